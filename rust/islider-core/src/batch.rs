@@ -1,0 +1,129 @@
+//! Many designs at once: the same kernel as a single run, one design per
+//! rayon task, results written into preallocated columns. A design's
+//! numbers do not depend on the thread count or its position in the batch.
+
+use crate::drives::Drive;
+use crate::dynamics::{Cylinder, Model};
+use crate::error::{Error, Result, Rule};
+use crate::integrator::{simulate_metrics, Options};
+use crate::kinematics::Mechanism;
+use crate::metrics::{Metrics, N_METRICS};
+use crate::params::Params;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Model options shared by every design of a batch.
+#[derive(Clone, Copy, Debug)]
+pub struct BatchSpec {
+    pub drive: Drive,
+    pub cylinder: Cylinder,
+    pub mechanism: Mechanism,
+    pub opts: Options,
+}
+
+/// Designs of a batch: a base and columns of overrides, by field index.
+pub struct Designs<'a> {
+    pub base: Params,
+    pub columns: Vec<(usize, &'a [f64])>,
+    pub len: usize,
+}
+
+impl Designs<'_> {
+    /// Design number i (each column has length 1 or `len`: broadcast).
+    #[inline]
+    pub fn get(&self, i: usize) -> Params {
+        let mut p = self.base;
+        for (field, col) in &self.columns {
+            let v = if col.len() == 1 { col[0] } else { col[i] };
+            p.set_index(*field, v);
+        }
+        p
+    }
+}
+
+/// Validate one design; `Err` names the parameter and rule.
+pub fn check_design(p: &Params, spec: &BatchSpec) -> Result<Model> {
+    Model::new(p, spec.drive.jm(), spec.cylinder, spec.mechanism)
+}
+
+/// Run one design: (status, metrics). Status 0 = ok, else the [`Rule`] code.
+pub fn run_design(p: &Params, spec: &BatchSpec) -> (i32, Metrics) {
+    match check_design(p, spec).and_then(|m| simulate_metrics(&m, &spec.drive, &spec.opts)) {
+        Ok(m) => (0, m),
+        Err(e) => (e.rule.code(), Metrics::NAN),
+    }
+}
+
+/// First invalid design, if any: (index, error, number of invalid designs).
+pub fn first_invalid(designs: &Designs, spec: &BatchSpec) -> Option<(usize, Error, usize)> {
+    let mut first = None;
+    let mut count = 0;
+    for i in 0..designs.len {
+        if let Err(e) = check_design(&designs.get(i), spec) {
+            count += 1;
+            if first.is_none() {
+                first = Some((i, e));
+            }
+        }
+    }
+    first.map(|(i, e)| (i, e, count))
+}
+
+/// Run a batch into `out` (len × N_METRICS, row-major) and `status` (len).
+/// Designs not started when `cancel` becomes true get status
+/// [`Rule::Interrupted`] and NaN metrics. Designs at or below
+/// `parallel_threshold` run on the calling thread.
+pub fn run_batch(
+    designs: &Designs,
+    spec: &BatchSpec,
+    out: &mut [f64],
+    status: &mut [i32],
+    cancel: &AtomicBool,
+) {
+    assert_eq!(out.len(), designs.len * N_METRICS);
+    assert_eq!(status.len(), designs.len);
+    let work = |(i, (row, st)): (usize, (&mut [f64], &mut i32))| {
+        if cancel.load(Ordering::Relaxed) {
+            *st = Rule::Interrupted.code();
+            row.copy_from_slice(&Metrics::NAN.to_array());
+            return;
+        }
+        let (s, m) = run_design(&designs.get(i), spec);
+        *st = s;
+        row.copy_from_slice(&m.to_array());
+    };
+    out.par_chunks_mut(N_METRICS)
+        .zip(status.par_iter_mut())
+        .enumerate()
+        .with_max_len(1)
+        .for_each(work);
+}
+
+/// Check that a design table is consistent (column lengths broadcast).
+pub fn check_lengths(columns: &[(usize, &[f64])]) -> Result<usize> {
+    let mut n = 1usize;
+    for (field, col) in columns {
+        let l = col.len();
+        if l == 0 {
+            return Err(Error::new(
+                crate::params::FIELDS[*field],
+                Rule::BadOption,
+                format!("designs['{}'] is empty", crate::params::FIELDS[*field]),
+            ));
+        }
+        if l != 1 {
+            if n != 1 && n != l {
+                return Err(Error::new(
+                    crate::params::FIELDS[*field],
+                    Rule::BadOption,
+                    format!(
+                        "designs['{}'] has length {l}, which does not broadcast with length {n}",
+                        crate::params::FIELDS[*field]
+                    ),
+                ));
+            }
+            n = l;
+        }
+    }
+    Ok(n)
+}

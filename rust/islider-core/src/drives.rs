@@ -1,0 +1,156 @@
+//! The drives (MODEL.md section 5): constant crank speed (inverse
+//! dynamics), the PM synchronous servo of eq. (31), and the separately
+//! excited DC motor of eq. (45).
+
+use crate::error::{Error, Result, Rule};
+use crate::params::{check_finite, check_nonnegative, check_positive};
+
+/// How the PM servo's q-axis current is set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PmControl {
+    /// A constant current iq [A].
+    Current { iq: f64 },
+    /// A PI speed loop with a current limit:
+    /// iq = clamp(kp (ω_ref − θ̇) + ki ∫(ω_ref − θ̇) dt, ±iq_max); the
+    /// integral stops while the output is saturated in the direction of the
+    /// error (conditional-integration anti-windup).
+    Speed {
+        /// Crank speed reference ω_ref [rad/s].
+        speed_ref: f64,
+        /// Proportional gain [A s/rad].
+        kp: f64,
+        /// Integral gain [A/rad].
+        ki: f64,
+        /// Current limit [A] (infinite for none).
+        iq_max: f64,
+    },
+}
+
+/// A drive on the crank. `gr` (gear ratio) is a mechanism parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive {
+    /// θ(t) = θ0 + ω t. The torque and current it takes are reported; kt
+    /// [N m/A] and bm [N m s/rad] convert the torque into a motor current.
+    ConstantSpeed { omega: f64, kt: f64, bm: f64 },
+    /// PM synchronous servo, eq. (31): τa = gr (Kt iq − gr Bm θ̇).
+    PmServo { kt: f64, bm: f64, jm: f64, control: PmControl },
+    /// Separately excited DC motor, eq. (45): La dia/dt = VT − Kb gr θ̇ − Ra ia.
+    DcMotor { kt: f64, kb: f64, ra: f64, la: f64, jm: f64, bm: f64, vt: f64 },
+}
+
+impl Default for Drive {
+    /// The paper's DC motor (section 5.2).
+    fn default() -> Self {
+        Drive::DcMotor { kt: 0.678, kb: 0.678, ra: 0.4, la: 0.05, jm: 0.0565, bm: 0.226, vt: 60.0 }
+    }
+}
+
+/// What a drive gives at one state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriveOut {
+    /// Motor current (ia or iq) [A].
+    pub current: f64,
+    /// Driving torque on the crank τa = gr (Kt i − gr Bm θ̇) [N m].
+    pub torque: f64,
+    /// Time derivative of the drive's own state (ia, or the PI integral).
+    pub ds: f64,
+}
+
+impl Drive {
+    /// Rotor inertia on the motor shaft [kg m²] (0 at constant speed, where
+    /// it does no work).
+    pub fn jm(&self) -> f64 {
+        match *self {
+            Drive::ConstantSpeed { .. } => 0.0,
+            Drive::PmServo { jm, .. } | Drive::DcMotor { jm, .. } => jm,
+        }
+    }
+
+    /// Whether the crank speed is imposed (no integration of θ̇).
+    pub fn is_constant_speed(&self) -> bool {
+        matches!(self, Drive::ConstantSpeed { .. })
+    }
+
+    /// Motor torque constant Kt and damping Bm.
+    pub fn kt_bm(&self) -> (f64, f64) {
+        match *self {
+            Drive::ConstantSpeed { kt, bm, .. }
+            | Drive::PmServo { kt, bm, .. }
+            | Drive::DcMotor { kt, bm, .. } => (kt, bm),
+        }
+    }
+
+    /// Check the drive's parameters (MODEL.md section 3).
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Drive::ConstantSpeed { omega, kt, bm } => {
+                check_finite("omega", omega)?;
+                check_positive("kt", kt)?;
+                check_nonnegative("bm", bm)?;
+            }
+            Drive::PmServo { kt, bm, jm, control } => {
+                check_finite("kt", kt)?;
+                check_nonnegative("bm", bm)?;
+                check_nonnegative("jm", jm)?;
+                match control {
+                    PmControl::Current { iq } => check_finite("iq", iq)?,
+                    PmControl::Speed { speed_ref, kp, ki, iq_max } => {
+                        check_finite("speed_ref", speed_ref)?;
+                        check_finite("kp", kp)?;
+                        check_finite("ki", ki)?;
+                        if iq_max.is_nan() || iq_max <= 0.0 {
+                            return Err(Error::new(
+                                "iq_max",
+                                Rule::NotPositive,
+                                format!("iq_max={iq_max} must be > 0 (or infinite for no limit)"),
+                            ));
+                        }
+                    }
+                }
+            }
+            Drive::DcMotor { kt, kb, ra, la, jm, bm, vt } => {
+                check_finite("kt", kt)?;
+                check_finite("kb", kb)?;
+                check_positive("ra", ra)?;
+                check_positive("la", la)?;
+                check_nonnegative("jm", jm)?;
+                check_nonnegative("bm", bm)?;
+                check_finite("vt", vt)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Current, torque and state derivative of a dynamic drive at crank
+    /// speed `omega` and drive state `s` (ia for the DC motor, the PI
+    /// integral for the servo's speed loop). Constant speed returns zeros:
+    /// its torque comes from inverse dynamics in the integrator.
+    #[inline(always)]
+    pub fn eval(&self, gr: f64, omega: f64, s: f64) -> DriveOut {
+        match *self {
+            Drive::ConstantSpeed { .. } => DriveOut::default(),
+            Drive::DcMotor { kt, kb, ra, la, bm, vt, .. } => DriveOut {
+                current: s,
+                torque: gr * (kt * s - gr * bm * omega),
+                ds: (vt - kb * gr * omega - ra * s) / la,
+            },
+            Drive::PmServo { kt, bm, control, .. } => {
+                let (current, ds) = match control {
+                    PmControl::Current { iq } => (iq, 0.0),
+                    PmControl::Speed { speed_ref, kp, ki, iq_max } => {
+                        let err = speed_ref - omega;
+                        let raw = kp * err + ki * s;
+                        if raw > iq_max {
+                            (iq_max, if err > 0.0 { 0.0 } else { err })
+                        } else if raw < -iq_max {
+                            (-iq_max, if err < 0.0 { 0.0 } else { err })
+                        } else {
+                            (raw, err)
+                        }
+                    }
+                };
+                DriveOut { current, torque: gr * (kt * current - gr * bm * omega), ds }
+            }
+        }
+    }
+}

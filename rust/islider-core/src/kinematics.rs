@@ -1,0 +1,233 @@
+//! Kinematics of the three stages and of the conventional slider–crank
+//! (MODEL.md section 2; the paper's eqs. 1–23).
+//!
+//! Everything is a function of the crank angle θ; primes are d/dθ. The hot
+//! path takes sin θ and cos θ once and needs no inverse trigonometry: sin φ
+//! and cos φ suffice.
+
+use crate::error::Result;
+use crate::params::Params;
+use std::f64::consts::TAU;
+
+/// Which mechanism: the paper's intermittent one, or the plain slider–crank
+/// it is compared with (stage 3's equations for every θ, no stops).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mechanism {
+    Intermittent,
+    Conventional,
+}
+
+/// Stage numbers as in the paper: 1 compression (right stop), 2 extension
+/// (left stop), 3 free slide.
+pub type Stage = u8;
+
+/// Per-design geometric constants, computed once.
+#[derive(Clone, Copy, Debug)]
+pub struct Geometry {
+    pub l1: f64,
+    pub l2: f64,
+    pub l3: f64,
+    pub ls: f64,
+    /// L = l2 + l3 + ls.
+    pub big_l: f64,
+    /// l2 + l3.
+    pub l23: f64,
+    /// c_d = l1 + d: x_D at the right stop.
+    pub cd: f64,
+    /// c_e = l1 + e: x_D at the left stop.
+    pub ce: f64,
+    /// θ1..θ4 [rad] (eqs. 1 and 5); for the conventional mechanism only θ4
+    /// is used, as the revolution marker (0 when the stops are not feasible).
+    pub theta: [f64; 4],
+    pub mechanism: Mechanism,
+}
+
+/// Critical angle of a stop at x_D = c (eqs. 1, 5): the crank angle at
+/// which the cylinder, at its free length, just touches the stop.
+#[inline]
+pub fn stop_angle(l1: f64, c: f64, big_l: f64) -> f64 {
+    ((l1 * l1 + c * c - big_l * big_l) / (2.0 * l1 * c)).acos()
+}
+
+/// θ1..θ4 of eqs. (1) and (5) (no validation).
+pub fn critical_angles_unchecked(p: &Params) -> [f64; 4] {
+    let big_l = p.big_l();
+    let t1 = stop_angle(p.l1, p.l1 + p.d, big_l);
+    let t2 = stop_angle(p.l1, p.l1 + p.e, big_l);
+    [t1, t2, TAU - t2, TAU - t1]
+}
+
+/// θ1..θ4 [rad] of a validated intermittent design.
+pub fn critical_angles(p: &Params) -> Result<[f64; 4]> {
+    p.validate(true)?;
+    Ok(critical_angles_unchecked(p))
+}
+
+/// Dwell angles (right, left) = (2 θ1, θ3 − θ2) [rad].
+pub fn dwell_angles(p: &Params) -> Result<(f64, f64)> {
+    let t = critical_angles(p)?;
+    Ok((2.0 * t[0], t[2] - t[1]))
+}
+
+/// The stop distance (d or e) giving a wanted critical angle: the inverse
+/// of eq. (1) / (5), c = l1 cos θc + sqrt(L² − l1² sin² θc), returned as
+/// c − l1. `theta_c` is θ1 (= dwell_right/2) or θ2 (= π − dwell_left/2).
+pub fn stop_for_angle(l1: f64, big_l: f64, theta_c: f64) -> f64 {
+    let (s, c) = theta_c.sin_cos();
+    l1 * c + (big_l * big_l - l1 * l1 * s * s).sqrt() - l1
+}
+
+impl Geometry {
+    /// Geometry of a design; validates the rules of the chosen mechanism.
+    pub fn new(p: &Params, mechanism: Mechanism) -> Result<Self> {
+        p.validate(mechanism == Mechanism::Intermittent)?;
+        let theta = match mechanism {
+            Mechanism::Intermittent => critical_angles_unchecked(p),
+            Mechanism::Conventional => {
+                let t = critical_angles_unchecked(p);
+                if t[3].is_finite() {
+                    t
+                } else {
+                    [0.0, 0.0, 0.0, 0.0]
+                }
+            }
+        };
+        Ok(Geometry {
+            l1: p.l1,
+            l2: p.l2,
+            l3: p.l3,
+            ls: p.ls,
+            big_l: p.big_l(),
+            l23: p.l2 + p.l3,
+            cd: p.l1 + p.d,
+            ce: p.l1 + p.e,
+            theta,
+            mechanism,
+        })
+    }
+
+    /// The stage at crank angle θ (any real θ; MODEL.md section 2 table).
+    pub fn stage_at(&self, theta: f64) -> Stage {
+        if self.mechanism == Mechanism::Conventional {
+            return 3;
+        }
+        let t = theta.rem_euclid(TAU);
+        let [t1, t2, t3, t4] = self.theta;
+        if t <= t1 || t >= t4 {
+            1
+        } else if t >= t2 && t <= t3 {
+            2
+        } else {
+            3
+        }
+    }
+
+    /// Kinematics of stage `stage` at the angle with sine `st`, cosine `ct`.
+    #[inline(always)]
+    pub fn kin(&self, stage: Stage, st: f64, ct: f64) -> Kin {
+        match stage {
+            1 => self.kin_stop(self.cd, st, ct),
+            2 => self.kin_stop(self.ce, st, ct),
+            _ => self.kin_free(st, ct),
+        }
+    }
+
+    /// Stages 1 and 2: the slider held at x_D = c (eqs. 3, 4, 7, 8, 17–20).
+    #[inline(always)]
+    pub fn kin_stop(&self, c: f64, st: f64, ct: f64) -> Kin {
+        let l1 = self.l1;
+        let r = (l1 * l1 + c * c - 2.0 * l1 * c * ct).sqrt();
+        let inv_r = 1.0 / r;
+        let sphi = l1 * st * inv_r;
+        let cphi = (c - l1 * ct) * inv_r;
+        // sin(θ+φ), cos(θ+φ) without trigonometry
+        let s_tp = c * st * inv_r;
+        let c_tp = (c * ct - l1) * inv_r;
+        let x_p = l1 * s_tp;
+        let phi_p = l1 * c_tp * inv_r;
+        let x_pp = l1 * c_tp * (1.0 + phi_p);
+        let phi_pp = -x_p * (1.0 + 2.0 * phi_p) * inv_r;
+        Kin {
+            x: r - self.l23,
+            x_p,
+            x_pp,
+            sphi,
+            cphi,
+            phi_p,
+            phi_pp,
+            xd: c,
+            xd_p: 0.0,
+            xd_pp: 0.0,
+            s_tp,
+            c_tp,
+        }
+    }
+
+    /// Stage 3 and the conventional mechanism: rigid cylinder x = ls
+    /// (eqs. 9, 10, 17, 19, 21–23).
+    #[inline(always)]
+    pub fn kin_free(&self, st: f64, ct: f64) -> Kin {
+        let l1 = self.l1;
+        let big_l = self.big_l;
+        let sphi = l1 * st / big_l;
+        let cphi = (1.0 - sphi * sphi).sqrt();
+        let lc = big_l * cphi;
+        let ls_ = big_l * sphi; // = l1 sin θ
+        let phi_p = l1 * ct / lc;
+        let phi_pp = (ls_ * phi_p * phi_p - l1 * st) / lc;
+        let xd = l1 * ct + lc;
+        let xd_p = -l1 * st - ls_ * phi_p;
+        let xd_pp = -l1 * ct - lc * phi_p * phi_p - ls_ * phi_pp;
+        Kin {
+            x: self.ls,
+            x_p: 0.0,
+            x_pp: 0.0,
+            sphi,
+            cphi,
+            phi_p,
+            phi_pp,
+            xd,
+            xd_p,
+            xd_pp,
+            s_tp: st * cphi + ct * sphi,
+            c_tp: ct * cphi - st * sphi,
+        }
+    }
+}
+
+/// Kinematic state of one stage at one angle. Primes are d/dθ.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Kin {
+    /// Cylinder length x [m] and its θ-derivatives.
+    pub x: f64,
+    pub x_p: f64,
+    pub x_pp: f64,
+    /// sin φ, cos φ of the rod angle φ (l1 sin θ = (l2+l3+x) sin φ).
+    pub sphi: f64,
+    pub cphi: f64,
+    /// φ' [1], φ'' [1].
+    pub phi_p: f64,
+    pub phi_pp: f64,
+    /// Slider position x_D [m] and its θ-derivatives.
+    pub xd: f64,
+    pub xd_p: f64,
+    pub xd_pp: f64,
+    /// sin(θ+φ), cos(θ+φ).
+    pub s_tp: f64,
+    pub c_tp: f64,
+}
+
+impl Kin {
+    /// The rod angle φ [rad].
+    pub fn phi(&self) -> f64 {
+        self.sphi.atan2(self.cphi)
+    }
+}
+
+/// Kinematics at any angle θ, the stage chosen by θ (for the conventional
+/// mechanism always stage 3).
+pub fn kinematics_at(g: &Geometry, theta: f64) -> (Stage, Kin) {
+    let stage = g.stage_at(theta);
+    let (st, ct) = theta.sin_cos();
+    (stage, g.kin(stage, st, ct))
+}

@@ -1,0 +1,850 @@
+"""Independent, slow reference implementation of the intermittent slider-crank.
+
+Pure numpy/scipy; it never imports islider_rs. It is written from
+/work/shared/MODEL.md, but deliberately avoids the closed-form derivative
+formulas printed there:
+
+* body positions come from the loop closure (A on the crank circle, D on the
+  X axis, |AD| = r), evaluated at a complex angle;
+* first derivatives d/dθ of positions (velocities per unit θ̇), of x, x_D and of
+  the potential V are taken by the complex step, Im f(θ + ih)/h, exact to
+  rounding;
+* the reduced mass is read off the kinetic energy, M̂ = 2T/θ̇² with θ̇ = 1;
+* second derivatives (M̂', x'', φ'', x_D'') are Richardson-extrapolated central
+  differences of complex-step first derivatives;
+* the DC-motor run is integrated by scipy's ``solve_ivp`` (DOP853, tight
+  tolerances) with terminal events at the stage boundaries;
+* ``conventional_torque_newton_euler`` is a Newton-Euler free-body balance of
+  a plain slider-crank, not an energy method.
+
+Stages are 1 (slider at the right stop), 2 (left stop), 3 (free slide; the
+conventional mechanism uses stage 3 for every θ).
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+PAPER = {
+    "l1": 0.065,
+    "l2": 0.052,
+    "l3": 0.053,
+    "ls": 0.075,
+    "d": 0.16,
+    "e": 0.07,
+    "m1": 1.311,
+    "m2": 0.32,
+    "m3": 0.32,
+    "m4": 3.0,
+    "ms": 0.5,
+    "g": 9.81,
+    "mu": 0.1,
+    "k": 100.0,
+    "gr": 1.0,
+}
+
+DC_MOTOR = {
+    "kt": 0.678,
+    "kb": 0.678,
+    "ra": 0.4,
+    "la": 0.05,
+    "jm": 0.0565,
+    "bm": 0.226,
+    "vt": 60.0,
+}
+
+JM = 0.0565
+V_EPS = 1e-3  # friction smoothing speed, m/s
+CS_H = 1e-30  # complex step
+FD_H = 4e-3  # largest central-difference step (radians) of the Richardson table
+FD_LEVELS = 3  # h, h/2, h/4 -> O(h^6)
+TWO_PI = 2.0 * math.pi
+
+CYLINDERS = ("pneumatic", "spring", "hooke")
+IMPACTS = ("plastic", "continuous")
+MECHANISMS = ("intermittent", "conventional")
+SEG_STAGE = {"intermittent": (1, 3, 2, 3), "conventional": (3, 3, 3, 3)}
+BODIES = ("crank", "ab", "bc", "cd", "slider")
+
+
+def _params(p=None) -> dict:
+    q = dict(PAPER)
+    if p:
+        unknown = set(p) - set(PAPER)
+        if unknown:
+            raise ValueError(f"unknown parameter(s): {sorted(unknown)}")
+        q.update({k: float(v) for k, v in p.items()})
+    return q
+
+
+def _check_stage(stage):
+    if stage not in (1, 2, 3):
+        raise ValueError(f"stage must be 1, 2 or 3, got {stage!r}")
+
+
+# ---------------------------------------------------------------------------
+# geometry
+# ---------------------------------------------------------------------------
+
+
+def critical_angles(p=None) -> np.ndarray:
+    """θ1..θ4 from the law of cosines on triangle O-A-D with |AD| = L."""
+    q = _params(p)
+    l1 = q["l1"]
+    L = q["l2"] + q["l3"] + q["ls"]
+    cd = l1 + q["d"]
+    ce = l1 + q["e"]
+    t1 = math.acos((l1 * l1 + cd * cd - L * L) / (2.0 * l1 * cd))
+    t2 = math.acos((l1 * l1 + ce * ce - L * L) / (2.0 * l1 * ce))
+    return np.array([t1, t2, TWO_PI - t2, TWO_PI - t1])
+
+
+def stage_of(p, theta) -> np.ndarray:
+    """Stage (1, 2, 3) of each angle (mod 2π), MODEL.md §2 table."""
+    t1, t2, t3, t4 = critical_angles(p)
+    th = np.mod(np.asarray(theta, dtype=float), TWO_PI)
+    st = np.full(th.shape, 3, dtype=int)
+    st[(th <= t1) | (th >= t4)] = 1
+    st[(th >= t2) & (th <= t3)] = 2
+    return st
+
+
+def _geom(q, stage, th, xp):
+    """Loop closure.  th may be complex (complex step); xp is cmath or numpy."""
+    l1, l2, l3, ls = q["l1"], q["l2"], q["l3"], q["ls"]
+    L = l2 + l3 + ls
+    ax = l1 * xp.cos(th)
+    ay = l1 * xp.sin(th)
+    if stage == 1:
+        xd = (l1 + q["d"]) + 0.0 * th
+    elif stage == 2:
+        xd = (l1 + q["e"]) + 0.0 * th
+    else:
+        # D on the X axis at distance L from A, to the right of A
+        xd = ax + xp.sqrt(L * L - ay * ay)
+    dx = xd - ax
+    dy = -ay
+    r = xp.sqrt(dx * dx + dy * dy)  # non-conjugated: analytic in th
+    ux = dx / r
+    uy = dy / r
+    x = r - (l2 + l3)
+    sb = l2 + 0.5 * x
+    return {
+        "A": (ax, ay),
+        "D": (xd, 0.0 * th),
+        "u": (ux, uy),
+        "x": x,
+        "xd": xd,
+        "crank": (0.5 * ax, 0.5 * ay),
+        "ab": (ax + 0.5 * l2 * ux, ay + 0.5 * l2 * uy),
+        "bc": (ax + sb * ux, ay + sb * uy),
+        "cd": (xd - 0.5 * l3 * ux, -0.5 * l3 * uy),
+        "slider": (xd, 0.0 * th),
+    }
+
+
+def _reduce(theta):
+    th = np.asarray(theta, dtype=float)
+    return np.mod(th, TWO_PI)
+
+
+def _cs(q, stage, th):
+    """Complex-step evaluation at real array th: (values, derivatives) dicts."""
+    g = _geom(q, stage, np.asarray(th, dtype=float) + 1j * CS_H, np)
+    val, der = {}, {}
+    for key, v in g.items():
+        if isinstance(v, tuple):
+            val[key] = tuple(np.real(c) for c in v)
+            der[key] = tuple(np.imag(c) / CS_H for c in v)
+        else:
+            val[key] = np.real(v)
+            der[key] = np.imag(v) / CS_H
+    return val, der
+
+
+def _phi_from_u(ux, uy):
+    # u = (cos φ, -sin φ)
+    return np.arctan2(-uy, ux)
+
+
+def _phi_p(val, der):
+    # u' = φ' n with n = (-sin φ, -cos φ) = (u_y, -u_x)
+    ux, uy = val["u"]
+    dux, duy = der["u"]
+    return dux * uy - duy * ux
+
+
+def _richardson(f, th, h=FD_H, levels=FD_LEVELS):
+    """Richardson-extrapolated central difference of f at th (array).
+
+    Steps are made exactly representable: hk = (th + h/2^k) - th.
+    """
+    th = np.asarray(th, dtype=float)
+    cols = []
+    for k in range(levels):
+        hk = (th + h / 2.0**k) - th
+        cols.append((f(th + hk) - f(th - hk)) / (2.0 * hk))
+    for j in range(1, levels):
+        fac = 4.0**j
+        cols = [(fac * cols[i + 1] - cols[i]) / (fac - 1.0) for i in range(len(cols) - 1)]
+    return cols[0]
+
+
+def positions(p, stage, theta) -> dict:
+    """Body centre positions (arrays shape theta.shape + (2,)), plus phi, x, xd.
+
+    Keys: crank, ab, bc, cd, slider (centres of mass), A, D (joints), phi, x, xd.
+    """
+    _check_stage(stage)
+    q = _params(p)
+    th = np.asarray(theta, dtype=float)
+    g = _geom(q, stage, th, np)
+    out = {k: np.stack(g[k], axis=-1) for k in (*BODIES, "A", "D")}
+    out["phi"] = _phi_from_u(*g["u"])
+    out["x"] = np.asarray(g["x"])
+    out["xd"] = np.asarray(g["xd"])
+    return out
+
+
+def velocity_maps(p, stage, theta, jm=JM) -> dict:
+    """Velocities per unit θ̇ (d/dθ) of every body, by the complex step.
+
+    Keys: crank, ab, bc, cd, slider (centre velocities, shape (..., 2)),
+    omega_crank (1), omega_rod (φ', the rate of AB, BC, CD), omega_rotor (gr),
+    x_p, xd_p, and the masses/inertias used: mass_*, inertia_*.
+    """
+    _check_stage(stage)
+    q = _params(p)
+    th = _reduce(theta)
+    val, der = _cs(q, stage, th)
+    out = {k: np.stack(der[k], axis=-1) for k in BODIES}
+    out["omega_crank"] = np.ones_like(th)
+    out["omega_rod"] = _phi_p(val, der)
+    out["omega_rotor"] = q["gr"] * np.ones_like(th)
+    out["x_p"] = der["x"]
+    out["xd_p"] = der["xd"]
+    x = val["x"]
+    out["mass_crank"], out["mass_ab"], out["mass_bc"] = q["m1"], q["m2"], q["ms"]
+    out["mass_cd"], out["mass_slider"] = q["m3"], q["m4"]
+    out["inertia_crank"] = q["m1"] * q["l1"] ** 2 / 12.0
+    out["inertia_ab"] = q["m2"] * q["l2"] ** 2 / 12.0
+    out["inertia_bc"] = q["ms"] * x**2 / 12.0
+    out["inertia_cd"] = q["m3"] * q["l3"] ** 2 / 12.0
+    out["inertia_rotor"] = jm
+    return out
+
+
+def _metric_product(q, va, vb, jm):
+    """J_bᵀ 𝕄 J_a from two velocity-map dicts (inertias taken from vb)."""
+    s = 0.0
+    for b in BODIES:
+        s = s + vb["mass_" + b] * np.sum(va[b] * vb[b], axis=-1)
+    s = s + vb["inertia_crank"] * va["omega_crank"] * vb["omega_crank"]
+    for b in ("ab", "bc", "cd"):
+        s = s + vb["inertia_" + b] * va["omega_rod"] * vb["omega_rod"]
+    s = s + jm * va["omega_rotor"] * vb["omega_rotor"]
+    return s
+
+
+def reduced_mass(p, stage, theta, jm=JM) -> np.ndarray:
+    """M̂(θ) = 2T/θ̇², T = ½ Σ (m |v_G|² + I ω²) with θ̇ = 1."""
+    q = _params(p)
+    v = velocity_maps(q, stage, theta, jm)
+    return _metric_product(q, v, v, jm)
+
+
+def reduced_mass_prime(p, stage, theta, jm=JM) -> np.ndarray:
+    q = _params(p)
+    return _richardson(lambda t: reduced_mass(q, stage, t, jm), _reduce(theta))
+
+
+def _vk(q, stage, x, cylinder):
+    if cylinder not in CYLINDERS:
+        raise ValueError(f"cylinder must be one of {CYLINDERS}, got {cylinder!r}")
+    k, ls = q["k"], q["ls"]
+    if cylinder == "pneumatic" or stage == 3:
+        return 0.0 * x
+    if cylinder == "spring":  # the paper's law, eq. (39)
+        return 0.5 * k * (ls * ls - x * x) if stage == 1 else 0.5 * k * (x * x - ls * ls)
+    return 0.5 * k * (x - ls) ** 2  # hooke
+
+
+def _potential_from_geom(q, stage, g, cylinder):
+    heights = (
+        q["m1"] * g["crank"][1]
+        + q["m2"] * g["ab"][1]
+        + q["ms"] * g["bc"][1]
+        + q["m3"] * g["cd"][1]
+        + q["m4"] * g["slider"][1]
+    )
+    return q["g"] * heights + _vk(q, stage, g["x"], cylinder)
+
+
+def potential(p, stage, theta, cylinder="pneumatic") -> np.ndarray:
+    """V(θ) = g Σ m y_G + Vk, heights from the body positions."""
+    _check_stage(stage)
+    q = _params(p)
+    g = _geom(q, stage, np.asarray(theta, dtype=float), np)
+    return np.asarray(_potential_from_geom(q, stage, g, cylinder))
+
+
+def potential_prime(p, stage, theta, cylinder="pneumatic") -> np.ndarray:
+    """V'(θ) by the complex step."""
+    _check_stage(stage)
+    q = _params(p)
+    th = _reduce(theta) + 1j * CS_H
+    g = _geom(q, stage, th, np)
+    return np.imag(_potential_from_geom(q, stage, g, cylinder)) / CS_H
+
+
+def kinematics(p, stage, theta) -> dict:
+    """x, φ, x_D and their first/second θ-derivatives, numerically.
+
+    Keys as islider_rs.kinematics: x x_p x_pp phi phi_p phi_pp xd xd_p xd_pp.
+    stage=None picks the stage of each angle (intermittent mechanism).
+    """
+    th = np.asarray(theta, dtype=float)
+    if stage is None:
+        st = stage_of(p, th)
+        out = None
+        for s in (1, 2, 3):
+            m = st == s
+            ks = kinematics(p, s, th)
+            if out is None:
+                out = {k: np.zeros(th.shape) for k in ks}
+                out["stage"] = st
+            for k, v in ks.items():
+                out[k] = np.where(m, v, out[k])
+        return out
+    _check_stage(stage)
+    q = _params(p)
+    thr = _reduce(th)
+
+    def first(t):
+        val, der = _cs(q, stage, t)
+        return val, der, _phi_p(val, der)
+
+    val, der, php = first(thr)
+    return {
+        "x": val["x"],
+        "x_p": der["x"],
+        "x_pp": _richardson(lambda t: first(t)[1]["x"], thr),
+        "phi": _phi_from_u(*val["u"]),
+        "phi_p": php,
+        "phi_pp": _richardson(lambda t: first(t)[2], thr),
+        "xd": val["xd"],
+        "xd_p": der["xd"],
+        "xd_pp": _richardson(lambda t: first(t)[1]["xd"], thr),
+    }
+
+
+def plastic_ratio(p, stage_a, stage_b, theta_b, jm=JM):
+    """θ̇⁺/θ̇⁻ = [J_bᵀ𝕄J_a]/[J_bᵀ𝕄J_b] at θ_b (MODEL.md §6)."""
+    q = _params(p)
+    va = velocity_maps(q, stage_a, theta_b, jm)
+    vb = velocity_maps(q, stage_b, theta_b, jm)
+    return _metric_product(q, va, vb, jm) / _metric_product(q, vb, vb, jm)
+
+
+def carnot_loss(p, stage_a, stage_b, theta_b, omega_before, omega_after, jm=JM):
+    """½ Σ m |v⁻ − v⁺|² + I (ω⁻ − ω⁺)²: the energy a perfectly inelastic impact loses."""
+    q = _params(p)
+    va = velocity_maps(q, stage_a, theta_b, jm)
+    vb = velocity_maps(q, stage_b, theta_b, jm)
+    diff = {}
+    for b in BODIES:
+        diff[b] = va[b] * omega_before - vb[b] * omega_after
+    for k in ("omega_crank", "omega_rod", "omega_rotor"):
+        diff[k] = va[k] * omega_before - vb[k] * omega_after
+    return 0.5 * _metric_product(q, diff, {**vb, **diff}, jm)
+
+
+def inverse_dynamics_torque(p, stage, omega, theta, cylinder="pneumatic", jm=JM):
+    """Crank torque at constant speed: ½M̂'ω² + V' − Q_friction (MODEL.md §7)."""
+    q = _params(p)
+    th = _reduce(theta)
+    mp = reduced_mass_prime(q, stage, th, jm)
+    vp = potential_prime(q, stage, th, cylinder)
+    xdp = velocity_maps(q, stage, th, jm)["xd_p"]
+    fr = q["mu"] * q["m4"] * q["g"] * np.tanh(xdp * omega / V_EPS) * xdp
+    return 0.5 * mp * omega**2 + vp + fr
+
+
+# ---------------------------------------------------------------------------
+# Newton-Euler inverse dynamics of the conventional slider-crank
+# ---------------------------------------------------------------------------
+
+
+def conventional_torque_newton_euler(p, omega, theta, jm=0.0) -> np.ndarray:
+    """Torque on the crank of a plain slider-crank at constant crank speed ω.
+
+    Crank OA (l1, m1, uniform rod); one rigid connecting rod of length
+    L = l2 + ls + l3 made of three collinear uniform rods AB (m2), BC (ms),
+    CD (m3); slider m4 on the X axis; gravity −Y; friction on the slider
+    −μ m4 g tanh(ẋ_D/v_ε) along X (MODEL.md's law, normal force = weight).
+    Relative-velocity/acceleration analysis, then the 8×8 linear system of the
+    free-body diagrams for (O_x, O_y, A_x, A_y, D_x, D_y, N, τ), with A the
+    force of the crank on the rod and D the force of the rod on the slider.
+    The rotor (jm) only matters through its angular acceleration, zero here.
+    """
+    q = _params(p)
+    th = np.atleast_1d(np.asarray(theta, dtype=float))
+    w = float(omega)
+    l1, l2, l3, ls = q["l1"], q["l2"], q["l3"], q["ls"]
+    m1, m2, ms, m3, m4, grav = q["m1"], q["m2"], q["ms"], q["m3"], q["m4"], q["g"]
+    L = l2 + ls + l3
+    alpha_c = 0.0  # constant crank speed
+
+    # crank kinematics
+    A = np.stack([l1 * np.cos(th), l1 * np.sin(th)], -1)
+    vA = w * np.stack([-A[:, 1], A[:, 0]], -1)
+    aA = -(w**2) * A + alpha_c * np.stack([-A[:, 1], A[:, 0]], -1)
+    G1 = 0.5 * A
+    aG1 = 0.5 * aA
+
+    # rod: D on the X axis, |AD| = L
+    xD = A[:, 0] + np.sqrt(L * L - A[:, 1] ** 2)
+    D = np.stack([xD, np.zeros_like(xD)], -1)
+    e = (D - A) / L
+    # v_D = v_A + Ω k×(L e), v_Dy = 0
+    Om = -vA[:, 1] / (L * e[:, 0])
+    vDx = vA[:, 0] - Om * L * e[:, 1]
+    # a_D = a_A + α k×(L e) − Ω² L e, a_Dy = 0
+    al = (Om**2 * L * e[:, 1] - aA[:, 1]) / (L * e[:, 0])
+    aDx = aA[:, 0] - al * L * e[:, 1] - Om**2 * L * e[:, 0]
+
+    # sub-rods of the connecting rod: (mass, length, centre distance from A)
+    subs = [(m2, l2, 0.5 * l2), (ms, ls, l2 + 0.5 * ls), (m3, l3, l2 + ls + 0.5 * l3)]
+    F_inert = np.zeros_like(A)  # Σ m a
+    M_inert = np.zeros(len(th))  # Σ I α + r×(m a), about A
+    M_grav = np.zeros(len(th))  # Σ r×(m g), about A
+    m_rod = 0.0
+    for m, ln, s in subs:
+        r = s * e
+        a = aA + al[:, None] * np.stack([-r[:, 1], r[:, 0]], -1) - (Om**2)[:, None] * r
+        F_inert += m * a
+        M_inert += m * ln * ln / 12.0 * al + m * (r[:, 0] * a[:, 1] - r[:, 1] * a[:, 0])
+        M_grav += -m * grav * r[:, 0]
+        m_rod += m
+
+    friction = -q["mu"] * m4 * grav * np.tanh(vDx / V_EPS)
+    DA = D - A
+    n = len(th)
+    K = np.zeros((n, 8, 8))
+    b = np.zeros((n, 8))
+    iOx, iOy, iAx, iAy, iDx, iDy, iN, iT = range(8)
+    # crank: forces O and −A_f, gravity; moments about O
+    K[:, 0, iOx], K[:, 0, iAx] = 1.0, -1.0
+    b[:, 0] = m1 * aG1[:, 0]
+    K[:, 1, iOy], K[:, 1, iAy] = 1.0, -1.0
+    b[:, 1] = m1 * aG1[:, 1] + m1 * grav
+    # τ + A×(−A_f) + G1×(m1 g) = I_G1 α_c + G1×(m1 a_G1) + Jm gr² α_c
+    K[:, 2, iT] = 1.0
+    K[:, 2, iAx] = A[:, 1]
+    K[:, 2, iAy] = -A[:, 0]
+    b[:, 2] = (
+        m1 * l1 * l1 / 12.0 * alpha_c
+        + m1 * (G1[:, 0] * aG1[:, 1] - G1[:, 1] * aG1[:, 0])
+        + m1 * grav * G1[:, 0]
+        + jm * q["gr"] ** 2 * alpha_c
+    )
+    # rod: A_f − D_f + m g = Σ m a
+    K[:, 3, iAx], K[:, 3, iDx] = 1.0, -1.0
+    b[:, 3] = F_inert[:, 0]
+    K[:, 4, iAy], K[:, 4, iDy] = 1.0, -1.0
+    b[:, 4] = F_inert[:, 1] + m_rod * grav
+    # moments about A: (D−A)×(−D_f) + Σ r×(m g) = Σ I α + r×(m a)
+    K[:, 5, iDx] = DA[:, 1]
+    K[:, 5, iDy] = -DA[:, 0]
+    b[:, 5] = M_inert - M_grav
+    # slider: D_f + N ŷ + friction x̂ − m4 g ŷ = m4 a_D (a_Dy = 0)
+    K[:, 6, iDx] = 1.0
+    b[:, 6] = m4 * aDx - friction
+    K[:, 7, iDy], K[:, 7, iN] = 1.0, 1.0
+    b[:, 7] = m4 * grav
+    z = np.linalg.solve(K, b[..., None])[..., 0]
+    tau = z[:, iT]
+    return tau.reshape(np.shape(theta)) if np.ndim(theta) else tau[0]
+
+
+# ---------------------------------------------------------------------------
+# DC-motor run
+# ---------------------------------------------------------------------------
+
+
+class _ScalarModel:
+    """Fast scalar (cmath) evaluation of M̂, M̂', V', x_D' for the integrator."""
+
+    def __init__(self, q, cylinder, jm):
+        self.q = q
+        self.cyl = cylinder
+        self.jm = jm
+
+    def _mv(self, stage, th, want_v):
+        q = self.q
+        g = _geom(q, stage, complex(th, CS_H), cmath)
+        h = CS_H
+        m = q["m1"] * ((g["crank"][0].imag / h) ** 2 + (g["crank"][1].imag / h) ** 2)
+        m += q["m1"] * q["l1"] ** 2 / 12.0 + self.jm * q["gr"] ** 2
+        ux, uy = g["u"][0].real, g["u"][1].real
+        php = (g["u"][0].imag * uy - g["u"][1].imag * ux) / h
+        x = g["x"].real
+        inert = q["m2"] * q["l2"] ** 2 / 12.0 + q["ms"] * x * x / 12.0
+        inert += q["m3"] * q["l3"] ** 2 / 12.0
+        m += inert * php * php
+        for key, mass in (("ab", q["m2"]), ("bc", q["ms"]), ("cd", q["m3"])):
+            m += mass * ((g[key][0].imag / h) ** 2 + (g[key][1].imag / h) ** 2)
+        xdp = g["xd"].imag / h
+        m += q["m4"] * xdp * xdp
+        if not want_v:
+            return m
+        vp = _potential_from_geom(q, stage, g, self.cyl).imag / h
+        return m, vp, xdp
+
+    def point(self, stage, th):
+        """(M̂, M̂', V', x_D') at real th."""
+        th = math.fmod(th, TWO_PI)
+        m, vp, xdp = self._mv(stage, th, True)
+        cols = []
+        for k in range(FD_LEVELS):
+            hk = (th + FD_H / 2.0**k) - th
+            cols.append(
+                (self._mv(stage, th + hk, False) - self._mv(stage, th - hk, False)) / (2.0 * hk)
+            )
+        for j in range(1, FD_LEVELS):
+            fac = 4.0**j
+            cols = [(fac * cols[i + 1] - cols[i]) / (fac - 1.0) for i in range(len(cols) - 1)]
+        return m, cols[0], vp, xdp
+
+
+def _derived(q, stage, theta, omega, ia, cylinder, mot, jm):
+    """Vectorised derived quantities at states of one stage."""
+    th = _reduce(theta)
+    omega = np.asarray(omega, dtype=float)
+    ia = np.asarray(ia, dtype=float)
+    M = reduced_mass(q, stage, th, jm)
+    Mp = reduced_mass_prime(q, stage, th, jm)
+    Vp = potential_prime(q, stage, th, cylinder)
+    V = potential(q, stage, th, cylinder)
+    kin = kinematics(q, stage, th)
+    gr = q["gr"]
+    tau = gr * (mot["kt"] * ia - gr * mot["bm"] * omega)
+    ff = q["mu"] * q["m4"] * q["g"] * np.tanh(kin["xd_p"] * omega / V_EPS) * kin["xd_p"]
+    alpha = (tau - ff - 0.5 * Mp * omega**2 - Vp) / M
+    accel = kin["xd_pp"] * omega**2 + kin["xd_p"] * alpha
+    return {
+        "alpha": alpha,
+        "torque": tau,
+        "current": ia,
+        "omega": omega,
+        "x": kin["x"],
+        "xd_ddot": accel,
+        "kinetic": 0.5 * M * omega**2,
+        "potential": V,
+        "mhat": M,
+    }
+
+
+def _segment_bounds(q, seg, rev):
+    t1, t2, t3, t4 = critical_angles(q)
+    b = (t4 - TWO_PI, t1, t2, t3, t4)
+    off = TWO_PI * rev
+    return b[seg] + off, b[seg + 1] + off
+
+
+def _initial_segment(q, theta0):
+    t1, t2, t3, t4 = critical_angles(q)
+    base = t4 - TWO_PI
+    rev = math.floor((theta0 - base) / TWO_PI)
+    rel = theta0 - TWO_PI * rev
+    if rel <= t1:
+        return 0, rev
+    if rel < t2:
+        return 1, rev
+    if rel <= t3:
+        return 2, rev
+    return 3, rev
+
+
+_METRIC_KEYS = (
+    "dwell_right",
+    "dwell_left",
+    "period",
+    "omega_mean",
+    "omega_fluctuation",
+    "torque_peak",
+    "torque_rms",
+    "current_peak",
+    "current_rms",
+    "accel_peak",
+    "x_min",
+    "x_max",
+    "impact_loss",
+)
+
+
+def simulate_dc(
+    p=None,
+    t_end=1.0,
+    cylinder="spring",
+    impact="plastic",
+    theta0=0.0,
+    omega0=0.0,
+    motor=None,
+    grid_dt=1e-4,
+    rtol=1e-12,
+    atol=1e-12,
+    mechanism="intermittent",
+    method="DOP853",
+    max_crossings=100000,
+):
+    """DC-motor run (MODEL.md §5.2) with stage changes located as events.
+
+    State: θ, θ̇, ia and the quadratures W_motor, W_damping, W_friction,
+    ∫τ² dt, ∫ia² dt.  Samples at t_k = k·grid_dt (dense output of each piece).
+    """
+    if cylinder not in CYLINDERS:
+        raise ValueError(f"cylinder must be one of {CYLINDERS}, got {cylinder!r}")
+    if impact not in IMPACTS:
+        raise ValueError(f"impact must be one of {IMPACTS}, got {impact!r}")
+    if mechanism not in MECHANISMS:
+        raise ValueError(f"mechanism must be one of {MECHANISMS}, got {mechanism!r}")
+    q = _params(p)
+    mot = dict(DC_MOTOR)
+    if motor:
+        unknown = set(motor) - set(DC_MOTOR)
+        if unknown:
+            raise ValueError(f"unknown motor parameter(s): {sorted(unknown)}")
+        mot.update({k: float(v) for k, v in motor.items()})
+    jm = mot["jm"]
+    gr, kt, kb, ra, la, bm, vt = (q["gr"], mot["kt"], mot["kb"], mot["ra"], mot["la"],
+                                  mot["bm"], mot["vt"])
+    fmu = q["mu"] * q["m4"] * q["g"]
+    seg_stage = SEG_STAGE[mechanism]
+    model = _ScalarModel(q, cylinder, jm)
+
+    def rhs(t, y, stage):
+        th, w, ia = y[0], y[1], y[2]
+        M, Mp, Vp, xdp = model.point(stage, th)
+        tau = gr * (kt * ia - gr * bm * w)
+        ff = fmu * math.tanh(xdp * w / V_EPS) * xdp
+        alpha = (tau - ff - 0.5 * Mp * w * w - Vp) / M
+        return [
+            w,
+            alpha,
+            (vt - kb * gr * w - ra * ia) / la,
+            gr * kt * ia * w,
+            gr * gr * bm * w * w,
+            ff * w,
+            tau * tau,
+            ia * ia,
+        ]
+
+    n_grid = int(math.floor(t_end / grid_dt + 1e-9))
+    tk = np.arange(n_grid + 1) * grid_dt
+    seg, rev = _initial_segment(q, float(theta0))
+    y = np.array([theta0, omega0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
+    t_cur = 0.0
+    pieces = []  # (t0, t1, stage, t_samples, y_samples, cumulative loss)
+    crossings = []
+    cum_loss = 0.0
+    nfev = 0
+    first = True
+    while True:
+        lo, hi = _segment_bounds(q, seg, rev)
+        stage = seg_stage[seg]
+
+        def ev_hi(t, yy, _s=stage, _b=hi):
+            return yy[0] - _b
+
+        def ev_lo(t, yy, _s=stage, _b=lo):
+            return yy[0] - _b
+
+        ev_hi.terminal, ev_hi.direction = True, 1.0
+        ev_lo.terminal, ev_lo.direction = True, -1.0
+        sel = (tk >= t_cur) if first else (tk > t_cur)
+        t_eval = tk[sel & (tk <= t_end)]
+        sol = solve_ivp(
+            rhs,
+            (t_cur, t_end),
+            y,
+            method=method,
+            t_eval=t_eval,
+            events=(ev_hi, ev_lo),
+            rtol=rtol,
+            atol=atol,
+            args=(stage,),
+        )
+        nfev += sol.nfev
+        if sol.status < 0:
+            raise RuntimeError(f"solve_ivp failed: {sol.message}")
+        first = False
+        if sol.status == 0:
+            pieces.append((t_cur, t_end, stage, sol.t, sol.y, cum_loss))
+            y_final = sol.y[:, -1] if sol.t.size else y
+            break
+        if sol.t_events[0].size:
+            te, ye, direction, bound = sol.t_events[0][0], sol.y_events[0][0], 1, hi
+            seg_new, rev_new = (seg + 1, rev) if seg < 3 else (0, rev + 1)
+        else:
+            te, ye, direction, bound = sol.t_events[1][0], sol.y_events[1][0], -1, lo
+            seg_new, rev_new = (seg - 1, rev) if seg > 0 else (3, rev - 1)
+        pieces.append((t_cur, te, stage, sol.t, sol.y, cum_loss))
+        sa, sb = stage, seg_stage[seg_new]
+        wb = float(ye[1])
+        if sa == sb or impact == "continuous":
+            wa = wb
+        else:
+            wa = float(plastic_ratio(q, sa, sb, bound, jm)) * wb
+        Ma = float(reduced_mass(q, sa, bound, jm))
+        Mb = float(reduced_mass(q, sb, bound, jm))
+        lost = 0.5 * Ma * wb * wb - 0.5 * Mb * wa * wa
+        cum_loss += lost
+        crossings.append(
+            {
+                "t": float(te),
+                "theta": float(bound),
+                "theta_mod": float(np.mod(bound, TWO_PI)),
+                "from_stage": sa,
+                "to_stage": sb,
+                "from_seg": seg,
+                "to_seg": seg_new,
+                "direction": direction,
+                "omega_before": wb,
+                "omega_after": wa,
+                "energy_lost": lost,
+                "current": float(ye[2]),
+                "state": ye.copy(),
+            }
+        )
+        if len(crossings) > max_crossings:
+            raise RuntimeError("too many stage crossings")
+        y = ye.copy()
+        y[0] = bound
+        y[1] = wa
+        t_cur = float(te)
+        seg, rev = seg_new, rev_new
+
+    # --- samples -----------------------------------------------------------
+    cols = {k: [] for k in ("t", "theta", "omega", "current", "stage", "alpha", "torque",
+                            "x", "xd_ddot", "kinetic", "potential", "w_motor", "w_damping",
+                            "w_friction", "impact_loss")}
+    for (_t0, _t1, stage, ts, ys, cl) in pieces:
+        if ts.size == 0:
+            continue
+        dv = _derived(q, stage, ys[0], ys[1], ys[2], cylinder, mot, jm)
+        cols["t"].append(ts)
+        cols["theta"].append(ys[0])
+        cols["omega"].append(ys[1])
+        cols["current"].append(ys[2])
+        cols["stage"].append(np.full(ts.shape, stage))
+        for k in ("alpha", "torque", "x", "xd_ddot", "kinetic", "potential"):
+            cols[k].append(dv[k])
+        cols["w_motor"].append(ys[3])
+        cols["w_damping"].append(ys[4])
+        cols["w_friction"].append(ys[5])
+        cols["impact_loss"].append(np.full(ts.shape, cl))
+    out = {k: np.concatenate(v) if v else np.zeros(0) for k, v in cols.items()}
+
+    # one-sided values at each crossing
+    cl = 0.0
+    for c in crossings:
+        ye = c["state"]
+        for side, st, w in (("before", c["from_stage"], c["omega_before"]),
+                            ("after", c["to_stage"], c["omega_after"])):
+            dv = _derived(q, st, c["theta"], w, ye[2], cylinder, mot, jm)
+            c["side_" + side] = {k: float(v) for k, v in dv.items()}
+        c["cum_loss_before"] = cl
+        cl += c["energy_lost"]
+        c["cum_loss_after"] = cl
+
+    # energy ledger closure (samples and both sides of every crossing)
+    E = out["kinetic"] + out["potential"]
+    e0 = E[0] if E.size else 0.0
+    ledger = out["w_motor"] - out["w_damping"] - out["w_friction"] - out["impact_loss"]
+    resid = [np.abs(E - e0 - ledger)] if E.size else []
+    for c in crossings:
+        ye = c["state"]
+        wl = ye[3] - ye[4] - ye[5]
+        for side, key in (("before", "cum_loss_before"), ("after", "cum_loss_after")):
+            s = c["side_" + side]
+            resid.append(np.array([abs(s["kinetic"] + s["potential"] - e0 - (wl - c[key]))]))
+    closure = float(np.max(np.concatenate(resid))) if resid else 0.0
+
+    metrics, per_rev = _metrics(out, crossings, pieces)
+    events = [
+        {k: c[k] for k in ("t", "theta", "theta_mod", "from_stage", "to_stage", "direction",
+                           "omega_before", "omega_after", "energy_lost")}
+        for c in crossings
+        if c["from_stage"] != c["to_stage"]
+    ]
+    out.update(
+        {
+            "events": events,
+            "crossings": crossings,
+            "metrics": metrics,
+            "per_revolution": per_rev,
+            "closure": closure,
+            "energy_closure": closure,
+            "final_state": np.asarray(y_final),
+            "nfev": nfev,
+        }
+    )
+    return out
+
+
+def _metrics(out, crossings, pieces):
+    starts = [
+        i
+        for i, c in enumerate(crossings)
+        if c["direction"] == 1 and c["from_seg"] == 3 and c["to_seg"] == 0
+    ]
+    revs = []
+    for i0, i1 in zip(starts[:-1], starts[1:]):
+        c0, c1 = crossings[i0], crossings[i1]
+        ts, te = c0["t"], c1["t"]
+        period = te - ts
+        dwell = {1: 0.0, 2: 0.0, 3: 0.0}
+        for t0, t1, st, *_ in pieces:
+            dwell[st] += max(0.0, min(t1, te) - max(t0, ts))
+        m = (out["t"] > ts) & (out["t"] < te)
+        vals = {k: list(out[k][m]) for k in ("omega", "torque", "current", "xd_ddot", "x")}
+        sides = [c0["side_after"], c1["side_before"]]
+        for c in crossings[i0 + 1 : i1]:
+            sides += [c["side_before"], c["side_after"]]
+        for s in sides:
+            for k in vals:
+                vals[k].append(s[k])
+        vals = {k: np.asarray(v) for k, v in vals.items()}
+        omega_mean = TWO_PI / period
+        y0, y1 = c0["state"], c1["state"]
+        revs.append(
+            {
+                "dwell_right": dwell[1],
+                "dwell_left": dwell[2],
+                "period": period,
+                "omega_mean": omega_mean,
+                "omega_fluctuation": (vals["omega"].max() - vals["omega"].min()) / omega_mean,
+                "torque_peak": np.abs(vals["torque"]).max(),
+                "torque_rms": math.sqrt((y1[6] - y0[6]) / period),
+                "current_peak": np.abs(vals["current"]).max(),
+                "current_rms": math.sqrt((y1[7] - y0[7]) / period),
+                "accel_peak": np.abs(vals["xd_ddot"]).max(),
+                "x_min": vals["x"].min(),
+                "x_max": vals["x"].max(),
+                "impact_loss": sum(c["energy_lost"] for c in crossings[i0:i1]),
+            }
+        )
+    metrics = {"revolutions": float(len(revs))}
+    for k in _METRIC_KEYS:
+        if revs:
+            metrics[k] = float(revs[-1][k])
+            metrics[k + "_avg"] = float(np.mean([r[k] for r in revs]))
+        else:
+            metrics[k] = math.nan
+            metrics[k + "_avg"] = math.nan
+    return metrics, revs
