@@ -621,8 +621,15 @@ def simulate_dc(
             raise ValueError(f"unknown motor parameter(s): {sorted(unknown)}")
         mot.update({k: float(v) for k, v in motor.items()})
     jm = mot["jm"]
-    gr, kt, kb, ra, la, bm, vt = (q["gr"], mot["kt"], mot["kb"], mot["ra"], mot["la"],
-                                  mot["bm"], mot["vt"])
+    gr, kt, kb, ra, la, bm, vt = (
+        q["gr"],
+        mot["kt"],
+        mot["kb"],
+        mot["ra"],
+        mot["la"],
+        mot["bm"],
+        mot["vt"],
+    )
     fmu = q["mu"] * q["m4"] * q["g"]
     seg_stage = SEG_STAGE[mechanism]
     model = _ScalarModel(q, cylinder, jm)
@@ -730,10 +737,27 @@ def simulate_dc(
         seg, rev = seg_new, rev_new
 
     # --- samples -----------------------------------------------------------
-    cols = {k: [] for k in ("t", "theta", "omega", "current", "stage", "alpha", "torque",
-                            "x", "xd_ddot", "kinetic", "potential", "w_motor", "w_damping",
-                            "w_friction", "impact_loss")}
-    for (_t0, _t1, stage, ts, ys, cl) in pieces:
+    cols = {
+        k: []
+        for k in (
+            "t",
+            "theta",
+            "omega",
+            "current",
+            "stage",
+            "alpha",
+            "torque",
+            "x",
+            "xd_ddot",
+            "kinetic",
+            "potential",
+            "w_motor",
+            "w_damping",
+            "w_friction",
+            "impact_loss",
+        )
+    }
+    for _t0, _t1, stage, ts, ys, cl in pieces:
         if ts.size == 0:
             continue
         dv = _derived(q, stage, ys[0], ys[1], ys[2], cylinder, mot, jm)
@@ -754,8 +778,10 @@ def simulate_dc(
     cl = 0.0
     for c in crossings:
         ye = c["state"]
-        for side, st, w in (("before", c["from_stage"], c["omega_before"]),
-                            ("after", c["to_stage"], c["omega_after"])):
+        for side, st, w in (
+            ("before", c["from_stage"], c["omega_before"]),
+            ("after", c["to_stage"], c["omega_after"]),
+        ):
             dv = _derived(q, st, c["theta"], w, ye[2], cylinder, mot, jm)
             c["side_" + side] = {k: float(v) for k, v in dv.items()}
         c["cum_loss_before"] = cl
@@ -777,8 +803,20 @@ def simulate_dc(
 
     metrics, per_rev = _metrics(out, crossings, pieces)
     events = [
-        {k: c[k] for k in ("t", "theta", "theta_mod", "from_stage", "to_stage", "direction",
-                           "omega_before", "omega_after", "energy_lost")}
+        {
+            k: c[k]
+            for k in (
+                "t",
+                "theta",
+                "theta_mod",
+                "from_stage",
+                "to_stage",
+                "direction",
+                "omega_before",
+                "omega_after",
+                "energy_lost",
+            )
+        }
         for c in crossings
         if c["from_stage"] != c["to_stage"]
     ]
@@ -804,7 +842,7 @@ def _metrics(out, crossings, pieces):
         if c["direction"] == 1 and c["from_seg"] == 3 and c["to_seg"] == 0
     ]
     revs = []
-    for i0, i1 in zip(starts[:-1], starts[1:]):
+    for i0, i1 in zip(starts[:-1], starts[1:], strict=True):
         c0, c1 = crossings[i0], crossings[i1]
         ts, te = c0["t"], c1["t"]
         period = te - ts

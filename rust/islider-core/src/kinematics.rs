@@ -231,3 +231,102 @@ pub fn kinematics_at(g: &Geometry, theta: f64) -> (Stage, Kin) {
     let (st, ct) = theta.sin_cos();
     (stage, g.kin(stage, st, ct))
 }
+
+/// Kinematics of many angles, column by column (the vectorised
+/// `kinematics()` of the Python API).
+#[derive(Clone, Debug, Default)]
+pub struct KinTable {
+    pub stage: Vec<u8>,
+    pub x: Vec<f64>,
+    pub x_p: Vec<f64>,
+    pub x_pp: Vec<f64>,
+    pub phi: Vec<f64>,
+    pub phi_p: Vec<f64>,
+    pub phi_pp: Vec<f64>,
+    pub xd: Vec<f64>,
+    pub xd_p: Vec<f64>,
+    pub xd_pp: Vec<f64>,
+}
+
+/// Evaluate [`kinematics_at`] at every angle of `theta`.
+pub fn kinematics_table(g: &Geometry, theta: &[f64]) -> KinTable {
+    let n = theta.len();
+    let mut t = KinTable {
+        stage: Vec::with_capacity(n),
+        x: Vec::with_capacity(n),
+        x_p: Vec::with_capacity(n),
+        x_pp: Vec::with_capacity(n),
+        phi: Vec::with_capacity(n),
+        phi_p: Vec::with_capacity(n),
+        phi_pp: Vec::with_capacity(n),
+        xd: Vec::with_capacity(n),
+        xd_p: Vec::with_capacity(n),
+        xd_pp: Vec::with_capacity(n),
+    };
+    for &th in theta {
+        let (s, k) = kinematics_at(g, th);
+        t.stage.push(s);
+        t.x.push(k.x);
+        t.x_p.push(k.x_p);
+        t.x_pp.push(k.x_pp);
+        t.phi.push(k.phi());
+        t.phi_p.push(k.phi_p);
+        t.phi_pp.push(k.phi_pp);
+        t.xd.push(k.xd);
+        t.xd_p.push(k.xd_p);
+        t.xd_pp.push(k.xd_pp);
+    }
+    t
+}
+
+/// Stops (d, e) [m] that give wanted dwell angles [rad] at the right and
+/// left stop: the closed-form inverse of eqs. (1) and (5),
+/// θ1 = dwell_right/2, θ2 = π − dwell_left/2, c = l1 cos θc + sqrt(L² − l1² sin² θc).
+/// The result is validated like any design (the other fields from `base`).
+pub fn design_stops(dwell_right: f64, dwell_left: f64, base: &Params) -> Result<(f64, f64)> {
+    use crate::error::{Error, Rule};
+    use std::f64::consts::PI;
+    for (name, v) in [("dwell_right", dwell_right), ("dwell_left", dwell_left)] {
+        crate::params::check_finite(name, v)?;
+        if !(v > 0.0 && v < PI) {
+            return Err(Error::new(
+                name,
+                Rule::BadOption,
+                format!(
+                    "{name}={v} rad must lie in (0, π): each stop holds the slider for less \
+                     than half a revolution"
+                ),
+            ));
+        }
+    }
+    if dwell_right + dwell_left >= 2.0 * PI {
+        return Err(Error::new(
+            "dwell_left",
+            Rule::BadOption,
+            format!("dwell_right + dwell_left = {} rad must be < 2π", dwell_right + dwell_left),
+        ));
+    }
+    let big_l = base.big_l();
+    if !(big_l > base.l1) {
+        return Err(Error::new(
+            "l1",
+            Rule::CrankTooLong,
+            format!("l1={} must be < l2+l3+ls={big_l}", base.l1),
+        ));
+    }
+    let d = stop_for_angle(base.l1, big_l, 0.5 * dwell_right);
+    let e = stop_for_angle(base.l1, big_l, PI - 0.5 * dwell_left);
+    let p = Params { d, e, ..*base };
+    p.validate(true).map_err(|err| {
+        Error::new(
+            err.param.as_str(),
+            err.rule,
+            format!(
+                "no feasible stops for dwell_right={dwell_right} rad, dwell_left={dwell_left} rad: \
+                 they give d={d}, e={e}, and {}",
+                err.message
+            ),
+        )
+    })?;
+    Ok((d, e))
+}

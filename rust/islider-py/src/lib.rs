@@ -1,1 +1,407 @@
-//! placeholder
+//! pyo3 bindings of islider-core as the module `islider_rs._core`.
+//! This layer converts and validates; the physics is in islider-core.
+
+mod convert;
+mod errors;
+
+use convert::{cylinder_of, drive_of, impact_of, mechanism_of, params_of};
+use errors::to_py;
+use islider_core::batch::{self, BatchSpec, Designs};
+use islider_core::integrator::{self, Options};
+use islider_core::kinematics::{self, Geometry};
+use islider_core::metrics::{METRIC_NAMES, N_METRICS};
+use islider_core::{Model, Params};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+
+fn arr<'py, T: numpy::Element>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
+    v.into_pyarray(py)
+}
+
+/// Field names of Params, in order.
+#[pyfunction]
+fn param_fields() -> Vec<&'static str> {
+    islider_core::params::FIELDS.to_vec()
+}
+
+/// Units of the Params fields, in order.
+#[pyfunction]
+fn param_units() -> Vec<&'static str> {
+    islider_core::params::UNITS.to_vec()
+}
+
+/// The paper's section 5 parameters.
+#[pyfunction]
+fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let p = Params::default();
+    for (k, v) in islider_core::params::FIELDS.iter().zip(p.to_array()) {
+        d.set_item(k, v)?;
+    }
+    Ok(d)
+}
+
+/// Validate a params dict for a mechanism; raises DesignError (ValueError).
+#[pyfunction]
+#[pyo3(signature = (params, mechanism = "intermittent"))]
+fn validate_params(params: &Bound<'_, PyDict>, mechanism: &str) -> PyResult<()> {
+    let p = params_of(params)?;
+    let m = mechanism_of(mechanism)?;
+    p.validate(m == islider_core::Mechanism::Intermittent).map_err(to_py)
+}
+
+/// Validate a drive spec dict; raises ValueError.
+#[pyfunction]
+fn validate_drive(drive: &Bound<'_, PyDict>) -> PyResult<()> {
+    drive_of(drive).map(|_| ())
+}
+
+/// θ1..θ4 [rad].
+#[pyfunction]
+fn critical_angles<'py>(py: Python<'py>, params: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = params_of(params)?;
+    let t = kinematics::critical_angles(&p).map_err(to_py)?;
+    Ok(arr(py, t.to_vec()))
+}
+
+/// (2 θ1, θ3 − θ2) [rad].
+#[pyfunction]
+fn dwell_angles(params: &Bound<'_, PyDict>) -> PyResult<(f64, f64)> {
+    let p = params_of(params)?;
+    kinematics::dwell_angles(&p).map_err(to_py)
+}
+
+/// (d, e) [m] giving the wanted dwell angles [rad].
+#[pyfunction]
+fn design_stops(dwell_right: f64, dwell_left: f64, params: &Bound<'_, PyDict>) -> PyResult<(f64, f64)> {
+    let p = params_of(params)?;
+    kinematics::design_stops(dwell_right, dwell_left, &p).map_err(to_py)
+}
+
+/// Kinematics at each angle of a 1-D array.
+#[pyfunction(name = "kinematics")]
+#[pyo3(signature = (params, theta, mechanism = "intermittent"))]
+fn kinematics_py<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    theta: PyReadonlyArray1<'py, f64>,
+    mechanism: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_of(params)?;
+    let g = Geometry::new(&p, mechanism_of(mechanism)?).map_err(to_py)?;
+    let th = theta.as_slice()?;
+    if let Some(bad) = th.iter().find(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!("theta={bad} must be finite")));
+    }
+    let t = py.allow_threads(|| kinematics::kinematics_table(&g, th));
+    let d = PyDict::new(py);
+    d.set_item("stage", arr(py, t.stage))?;
+    d.set_item("x", arr(py, t.x))?;
+    d.set_item("x_p", arr(py, t.x_p))?;
+    d.set_item("x_pp", arr(py, t.x_pp))?;
+    d.set_item("phi", arr(py, t.phi))?;
+    d.set_item("phi_p", arr(py, t.phi_p))?;
+    d.set_item("phi_pp", arr(py, t.phi_pp))?;
+    d.set_item("xd", arr(py, t.xd))?;
+    d.set_item("xd_p", arr(py, t.xd_p))?;
+    d.set_item("xd_pp", arr(py, t.xd_pp))?;
+    Ok(d)
+}
+
+/// Reduced mass M̂, M̂', V', V at each angle (for plots and tests).
+#[pyfunction]
+#[pyo3(signature = (params, theta, jm = 0.0, cylinder = "pneumatic", mechanism = "intermittent", stage = None))]
+fn reduced_dynamics<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    theta: PyReadonlyArray1<'py, f64>,
+    jm: f64,
+    cylinder: &str,
+    mechanism: &str,
+    stage: Option<u8>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_of(params)?;
+    let model = Model::new(&p, jm, cylinder_of(cylinder)?, mechanism_of(mechanism)?).map_err(to_py)?;
+    if let Some(s) = stage {
+        if !(1..=3).contains(&s) {
+            return Err(PyValueError::new_err(format!("stage={s} must be 1, 2 or 3")));
+        }
+    }
+    let th = theta.as_slice()?;
+    let n = th.len();
+    let (mut m, mut mp, mut vp, mut v) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    for &t in th {
+        let s = stage.unwrap_or_else(|| model.geom.stage_at(t));
+        let (st, ct) = t.sin_cos();
+        let r = model.reduced(s, st, ct);
+        m.push(r.m);
+        mp.push(r.m_p);
+        vp.push(r.v_p);
+        v.push(model.potential(s, st, &r.kin));
+    }
+    let d = PyDict::new(py);
+    d.set_item("m", arr(py, m))?;
+    d.set_item("m_p", arr(py, mp))?;
+    d.set_item("v_p", arr(py, vp))?;
+    d.set_item("v", arr(py, v))?;
+    Ok(d)
+}
+
+fn options(t_end: f64, dt: f64, impact: &str, theta0: f64, omega0: f64) -> PyResult<Options> {
+    let o = Options { t_end, dt, impact: impact_of(impact)?, theta0, omega0 };
+    o.validate().map_err(to_py)?;
+    Ok(o)
+}
+
+fn metrics_dict<'py>(py: Python<'py>, m: &islider_core::Metrics) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let a = m.to_array();
+    for (i, name) in METRIC_NAMES.iter().enumerate() {
+        d.set_item(*name, a[i])?;
+    }
+    for (i, name) in METRIC_NAMES.iter().enumerate() {
+        d.set_item(format!("{name}_avg"), a[13 + i])?;
+    }
+    d.set_item("revolutions", a[26])?;
+    Ok(d)
+}
+
+/// One run: time series, events, energy ledger and metrics.
+#[pyfunction]
+#[pyo3(signature = (params, drive, t_end, dt, cylinder, impact, mechanism, theta0, omega0))]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    drive: &Bound<'py, PyDict>,
+    t_end: f64,
+    dt: f64,
+    cylinder: &str,
+    impact: &str,
+    mechanism: &str,
+    theta0: f64,
+    omega0: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_of(params)?;
+    let drive = drive_of(drive)?;
+    let model = Model::new(&p, drive.jm(), cylinder_of(cylinder)?, mechanism_of(mechanism)?).map_err(to_py)?;
+    let opts = options(t_end, dt, impact, theta0, omega0)?;
+    let r = py
+        .allow_threads(|| integrator::simulate(&model, &drive, &opts))
+        .map_err(to_py)?;
+    let ts = r.series;
+    let closure = ts.closure();
+    let out = PyDict::new(py);
+    let series = PyDict::new(py);
+    series.set_item("t", arr(py, ts.t))?;
+    series.set_item("theta", arr(py, ts.theta))?;
+    series.set_item("omega", arr(py, ts.omega))?;
+    series.set_item("alpha", arr(py, ts.alpha))?;
+    series.set_item("stage", arr(py, ts.stage))?;
+    series.set_item("x", arr(py, ts.x))?;
+    series.set_item("x_dot", arr(py, ts.x_dot))?;
+    series.set_item("x_ddot", arr(py, ts.x_ddot))?;
+    series.set_item("phi", arr(py, ts.phi))?;
+    series.set_item("phi_dot", arr(py, ts.phi_dot))?;
+    series.set_item("phi_ddot", arr(py, ts.phi_ddot))?;
+    series.set_item("xd", arr(py, ts.xd))?;
+    series.set_item("xd_dot", arr(py, ts.xd_dot))?;
+    series.set_item("xd_ddot", arr(py, ts.xd_ddot))?;
+    series.set_item("torque", arr(py, ts.torque))?;
+    series.set_item("current", arr(py, ts.current))?;
+    out.set_item("series", series)?;
+    let energy = PyDict::new(py);
+    energy.set_item("kinetic", arr(py, ts.kinetic))?;
+    energy.set_item("potential", arr(py, ts.potential))?;
+    energy.set_item("w_motor", arr(py, ts.w_motor))?;
+    energy.set_item("w_damping", arr(py, ts.w_damping))?;
+    energy.set_item("w_friction", arr(py, ts.w_friction))?;
+    energy.set_item("impact_loss", arr(py, ts.impact_loss))?;
+    energy.set_item("closure", closure)?;
+    out.set_item("energy", energy)?;
+    let ev = &ts.events;
+    let events = PyDict::new(py);
+    events.set_item("t", arr(py, ev.iter().map(|e| e.t).collect()))?;
+    events.set_item("theta", arr(py, ev.iter().map(|e| e.theta).collect()))?;
+    events.set_item("from_stage", arr(py, ev.iter().map(|e| e.from_stage).collect()))?;
+    events.set_item("to_stage", arr(py, ev.iter().map(|e| e.to_stage).collect()))?;
+    events.set_item("omega_before", arr(py, ev.iter().map(|e| e.omega_before).collect()))?;
+    events.set_item("omega_after", arr(py, ev.iter().map(|e| e.omega_after).collect()))?;
+    events.set_item("energy_lost", arr(py, ev.iter().map(|e| e.energy_lost).collect()))?;
+    events.set_item("impulse", arr(py, ev.iter().map(|e| e.impulse).collect()))?;
+    out.set_item("events", events)?;
+    out.set_item("metrics", metrics_dict(py, &r.metrics)?)?;
+    Ok(out)
+}
+
+/// Names of the batch metric columns, in order.
+#[pyfunction]
+fn metric_names() -> Vec<String> {
+    let mut v: Vec<String> = METRIC_NAMES.iter().map(|s| s.to_string()).collect();
+    v.extend(METRIC_NAMES.iter().map(|s| format!("{s}_avg")));
+    v.push("revolutions".into());
+    v
+}
+
+/// Units of metric_names(), in order.
+#[pyfunction]
+fn metric_units() -> Vec<&'static str> {
+    let mut v = islider_core::metrics::METRIC_UNITS.to_vec();
+    v.extend(islider_core::metrics::METRIC_UNITS);
+    v.push("1");
+    v
+}
+
+fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
+    let mut map = pools
+        .lock()
+        .map_err(|_| PyValueError::new_err("thread pool registry poisoned"))?;
+    if let Some(p) = map.get(&threads) {
+        return Ok(p.clone());
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| PyValueError::new_err(format!("threads={threads}: {e}")))?,
+    );
+    map.insert(threads, p.clone());
+    Ok(p)
+}
+
+/// Many designs: columns of overrides by field name; returns (metrics
+/// (N, 27) array, status (N,) array). Releases the GIL; Ctrl-C stops the
+/// designs not yet started and raises KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(signature = (params, names, columns, drive, t_end, dt, cylinder, impact, mechanism, theta0, omega0, threads, invalid))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_batch<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    drive: &Bound<'py, PyDict>,
+    t_end: f64,
+    dt: f64,
+    cylinder: &str,
+    impact: &str,
+    mechanism: &str,
+    theta0: f64,
+    omega0: f64,
+    threads: Option<usize>,
+    invalid: &str,
+) -> PyResult<(Bound<'py, numpy::PyArray2<f64>>, Bound<'py, PyArray1<i32>>)> {
+    let base = params_of(params)?;
+    let drive = drive_of(drive)?;
+    let spec = BatchSpec {
+        drive,
+        cylinder: cylinder_of(cylinder)?,
+        mechanism: mechanism_of(mechanism)?,
+        opts: options(t_end, dt, impact, theta0, omega0)?,
+    };
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("names and columns differ in length"));
+    }
+    let raise = match invalid {
+        "raise" => true,
+        "nan" => false,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "invalid='{invalid}' must be 'raise' or 'nan'"
+            )))
+        }
+    };
+    if let Some(0) = threads {
+        return Err(PyValueError::new_err("threads=0 must be >= 1 (or None for all cores)"));
+    }
+    let slices: Vec<&[f64]> = columns
+        .iter()
+        .map(|c| c.as_slice())
+        .collect::<Result<_, _>>()?;
+    let mut cols = Vec::with_capacity(names.len());
+    for (name, s) in names.iter().zip(slices) {
+        let i = Params::field_index(name).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "designs has unknown parameter '{name}': the fields are {}",
+                islider_core::params::FIELDS.join(", ")
+            ))
+        })?;
+        cols.push((i, s));
+    }
+    let n = batch::check_lengths(&cols).map_err(to_py)?;
+    let designs = Designs { base, columns: cols, len: n };
+    if raise {
+        if let Some((i, e, count)) = py.allow_threads(|| batch::first_invalid(&designs, &spec)) {
+            return Err(to_py(islider_core::Error::new(
+                &e.param,
+                e.rule,
+                format!("design {i} is invalid ({count} of {n} are): {}", e.message),
+            )));
+        }
+    }
+    let mut out = vec![0.0; n * N_METRICS];
+    let mut status = vec![0i32; n];
+    let cancel = AtomicBool::new(false);
+    let pool = match threads {
+        Some(t) => Some(pool(t)?),
+        None => None,
+    };
+    let mut interrupted: Option<PyErr> = None;
+    py.allow_threads(|| {
+        std::thread::scope(|s| {
+            let handle = s.spawn(|| {
+                let mut work = || batch::run_batch(&designs, &spec, &mut out, &mut status, &cancel);
+                match (&pool, n) {
+                    (_, 0..=1) => work(),
+                    (Some(p), _) => p.install(work),
+                    (None, _) => work(),
+                }
+            });
+            while !handle.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                    cancel.store(true, Ordering::Relaxed);
+                    interrupted = Some(e);
+                }
+            }
+            if handle.join().is_err() {
+                interrupted = Some(PyValueError::new_err("a batch worker panicked"));
+            }
+        })
+    });
+    if let Some(e) = interrupted {
+        return Err(e);
+    }
+    let a = Array2::from_shape_vec((n, N_METRICS), out)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok((a.into_pyarray(py), status.into_pyarray(py)))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_function(wrap_pyfunction!(param_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(param_units, m)?)?;
+    m.add_function(wrap_pyfunction!(default_params, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_params, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_drive, m)?)?;
+    m.add_function(wrap_pyfunction!(critical_angles, m)?)?;
+    m.add_function(wrap_pyfunction!(dwell_angles, m)?)?;
+    m.add_function(wrap_pyfunction!(design_stops, m)?)?;
+    m.add_function(wrap_pyfunction!(kinematics_py, m)?)?;
+    m.add_function(wrap_pyfunction!(reduced_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(metric_names, m)?)?;
+    m.add_function(wrap_pyfunction!(metric_units, m)?)?;
+    Ok(())
+}

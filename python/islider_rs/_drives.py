@@ -1,0 +1,89 @@
+"""The drives (MODEL.md section 5). Values in SI units; the paper's DC motor
+values (section 5.2) are the defaults where the paper gives them."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from . import _core
+
+
+@dataclass(frozen=True)
+class ConstantSpeed:
+    """Constant crank speed θ(t) = θ0 + ω t (paper section 5.1).
+
+    omega [rad/s]; kt [N m/A] and bm [N m s/rad] turn the inverse-dynamics
+    torque into the current the motor must draw, i = (τa/gr + gr bm ω)/kt.
+    """
+
+    omega: float = 4.0
+    kt: float = 0.678
+    bm: float = 0.226
+
+    def __post_init__(self) -> None:
+        _core.validate_drive(self._spec())
+
+    def _spec(self) -> dict:
+        return {"kind": "constant_speed", **asdict(self)}
+
+
+@dataclass(frozen=True)
+class DcMotor:
+    """Separately excited DC motor (eq. 45): La dia/dt = vt − kb gr θ̇ − ra ia.
+
+    kt [N m/A], kb [V s/rad], ra [Ω], la [H], jm (rotor) [kg m²],
+    bm [N m s/rad], vt (armature voltage) [V]. Starts with ia(0) = 0.
+    """
+
+    kt: float = 0.678
+    kb: float = 0.678
+    ra: float = 0.4
+    la: float = 0.05
+    jm: float = 0.0565
+    bm: float = 0.226
+    vt: float = 60.0
+
+    def __post_init__(self) -> None:
+        _core.validate_drive(self._spec())
+
+    def _spec(self) -> dict:
+        return {"kind": "dc", **asdict(self)}
+
+
+@dataclass(frozen=True)
+class PmServo:
+    """PM synchronous servo (eq. 31): τa = gr (kt iq − gr bm θ̇).
+
+    Either a constant current ``iq`` [A], or a PI speed loop
+    iq = clamp(kp (speed_ref − θ̇) + ki ∫(speed_ref − θ̇) dt, ±iq_max) with
+    speed_ref [rad/s], kp [A s/rad], ki [A/rad], iq_max [A] (None: no limit;
+    the integral pauses while the output is saturated). kt [N m/A],
+    bm [N m s/rad], jm (rotor) [kg m²]; defaults are the paper's DC values.
+    """
+
+    kt: float = 0.678
+    bm: float = 0.226
+    jm: float = 0.0565
+    iq: float | None = None
+    speed_ref: float | None = None
+    kp: float | None = None
+    ki: float | None = None
+    iq_max: float | None = None
+
+    def __post_init__(self) -> None:
+        _core.validate_drive(self._spec())
+
+    def _spec(self) -> dict:
+        return {"kind": "pm", **asdict(self)}
+
+
+Drive = ConstantSpeed | DcMotor | PmServo
+
+
+def drive_spec(drive: object) -> dict:
+    """The spec dict the core reads, or TypeError."""
+    if not isinstance(drive, (ConstantSpeed, DcMotor, PmServo)):
+        raise TypeError(
+            f"drive must be ConstantSpeed, DcMotor or PmServo, not {type(drive).__name__}"
+        )
+    return drive._spec()
