@@ -6,7 +6,6 @@ core, for one design precisely and for many designs at once.
 All quantities are SI; angles in radians. See MODEL.md for the model.
 """
 
-from ._core import DesignError, __version__
 from ._api import (
     METRIC_NAMES,
     METRIC_UNITS,
@@ -18,11 +17,13 @@ from ._api import (
     critical_angles,
     design_stops,
     dwell_angles,
+    dwell_map,
     kinematics,
     reduced_dynamics,
     simulate,
     simulate_batch,
 )
+from ._core import DesignError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo
 from ._params import FIELDS, UNITS, Params
 
@@ -45,6 +46,7 @@ __all__ = [
     "critical_angles",
     "design_stops",
     "dwell_angles",
+    "dwell_map",
     "kinematics",
     "reduced_dynamics",
     "simulate",

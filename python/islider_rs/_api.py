@@ -3,7 +3,6 @@ convert arguments, check types and shape the results. No physics here."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any, NamedTuple
 
@@ -14,7 +13,7 @@ from ._drives import drive_spec
 from ._params import FIELDS, Params, _real
 
 METRIC_NAMES: tuple[str, ...] = tuple(_core.metric_names())
-METRIC_UNITS: dict[str, str] = dict(zip(METRIC_NAMES, _core.metric_units()))
+METRIC_UNITS: dict[str, str] = dict(zip(METRIC_NAMES, _core.metric_units(), strict=True))
 
 _CHOICES = {
     "cylinder": ("pneumatic", "spring", "hooke"),
@@ -152,13 +151,13 @@ class Events:
 
 
 SERIES = (
-    "t theta omega alpha stage x x_dot x_ddot phi phi_dot phi_ddot "
-    "xd xd_dot xd_ddot torque current"
+    "t theta omega alpha stage x x_dot x_ddot phi phi_dot phi_ddot xd xd_dot xd_ddot torque current"
 ).split()
 SERIES_UNITS = dict(
     zip(
         SERIES,
         "s rad rad/s rad/s^2 1 m m/s m/s^2 rad rad/s rad/s^2 m m/s m/s^2 N*m A".split(),
+        strict=True,
     )
 )
 
@@ -227,6 +226,7 @@ def simulate(
     mechanism: str = "intermittent",
     theta0: float = 0.0,
     omega0: float = 0.0,
+    locate_events: bool = True,
 ) -> Result:
     """Simulate one design from t = 0 to ``t_end`` [s] with fixed RK4 steps
     ``dt`` [s], locating every stage change (MODEL.md sections 4–7).
@@ -234,11 +234,45 @@ def simulate(
     drive: ConstantSpeed, DcMotor or PmServo. cylinder: "pneumatic",
     "spring" (the paper's eq. 39) or "hooke". impact: "plastic" (default)
     or "continuous". theta0 [rad], omega0 [rad/s] (ignored at constant
-    speed).
+    speed). locate_events=False steps across stage changes instead of
+    landing on them (only to show what that costs: RK4 drops to 1st order).
     """
     opts = _run_options(t_end, dt, cylinder, impact, mechanism, theta0, omega0)
-    raw = _core.simulate(_params(p), drive_spec(drive), **opts)
+    if not isinstance(locate_events, bool):
+        raise TypeError(f"locate_events must be a bool, not {type(locate_events).__name__}")
+    raw = _core.simulate(_params(p), drive_spec(drive), **opts, locate_events=locate_events)
     return Result(raw, {**opts, "drive": drive, "params": p})
+
+
+def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:
+    if not isinstance(designs, Mapping):
+        raise TypeError(f"designs must be a mapping of name -> array, not {type(designs).__name__}")
+    names, columns = [], []
+    for name, values in designs.items():
+        if name not in FIELDS:
+            raise ValueError(
+                f"designs has unknown parameter {name!r}: the fields are {', '.join(FIELDS)}"
+            )
+        arr = np.asarray(values)
+        if arr.dtype == object or not (
+            np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
+        ):
+            raise TypeError(f"designs[{name!r}] must be an array of real numbers")
+        if arr.ndim > 1:
+            raise ValueError(f"designs[{name!r}] must be 1-D (got shape {arr.shape})")
+        names.append(name)
+        columns.append(np.ascontiguousarray(arr.reshape(-1), dtype=np.float64))
+    return names, columns
+
+
+def dwell_map(p: Params, designs: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """Kinematic dwell angles [rad] of many designs at once (analytic, no
+    integration): ``right`` = 2 θ1, ``left`` = θ3 − θ2, and ``status``
+    (0 = feasible, else the code of the rule broken; NaN angles there).
+    ``designs`` maps Params field names to arrays broadcast to one length."""
+    names, columns = _design_columns(designs)
+    right, left, status = _core.dwell_map(_params(p), names, columns)
+    return {"right": right, "left": left, "status": status}
 
 
 def simulate_batch(
@@ -267,34 +301,16 @@ def simulate_batch(
     A design gives bit-identical metrics here and in :func:`simulate`.
     Ctrl-C stops the designs not yet started and raises KeyboardInterrupt.
     """
-    if not isinstance(designs, Mapping):
-        raise TypeError(f"designs must be a mapping of name -> array, not {type(designs).__name__}")
     opts = _run_options(t_end, dt, cylinder, impact, mechanism, theta0, omega0)
     _choice("invalid", invalid)
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)):
         raise TypeError(f"threads must be an int or None, not {type(threads).__name__}")
     if threads is not None and threads < 1:
         raise ValueError(f"threads={threads} must be >= 1 (or None for all cores)")
-    names, columns = [], []
-    for name, values in designs.items():
-        if name not in FIELDS:
-            raise ValueError(
-                f"designs has unknown parameter {name!r}: the fields are {', '.join(FIELDS)}"
-            )
-        arr = np.asarray(values)
-        if arr.dtype == object or not (
-            np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
-        ):
-            raise TypeError(f"designs[{name!r}] must be an array of real numbers")
-        if arr.ndim > 1:
-            raise ValueError(f"designs[{name!r}] must be 1-D (got shape {arr.shape})")
-        names.append(name)
-        columns.append(np.ascontiguousarray(arr.reshape(-1), dtype=np.float64))
+    names, columns = _design_columns(designs)
     metrics, status = _core.simulate_batch(
         _params(p), names, columns, drive_spec(drive), **opts, threads=threads, invalid=invalid
     )
     out = {name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)}
     out["status"] = status
     return out
-
-

@@ -7,7 +7,7 @@ from typing import Any
 from . import _core
 
 FIELDS: tuple[str, ...] = tuple(_core.param_fields())
-UNITS: dict[str, str] = dict(zip(FIELDS, _core.param_units()))
+UNITS: dict[str, str] = dict(zip(FIELDS, _core.param_units(), strict=True))
 _DEFAULTS: dict[str, float] = dict(_core.default_params())
 
 

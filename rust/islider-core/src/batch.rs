@@ -127,3 +127,27 @@ pub fn check_lengths(columns: &[(usize, &[f64])]) -> Result<usize> {
     }
     Ok(n)
 }
+
+/// Kinematic dwell angles of many designs (the analytic dwell map):
+/// right = 2 θ1, left = θ3 − θ2 [rad]; status as in [`run_batch`].
+pub fn dwell_batch(designs: &Designs, right: &mut [f64], left: &mut [f64], status: &mut [i32]) {
+    assert!(right.len() == designs.len && left.len() == designs.len && status.len() == designs.len);
+    right
+        .par_iter_mut()
+        .zip(left.par_iter_mut())
+        .zip(status.par_iter_mut())
+        .enumerate()
+        .with_min_len(4096)
+        .for_each(|(i, ((r, l), s))| match crate::kinematics::dwell_angles(&designs.get(i)) {
+            Ok((a, b)) => {
+                *r = a;
+                *l = b;
+                *s = 0;
+            }
+            Err(e) => {
+                *r = f64::NAN;
+                *l = f64::NAN;
+                *s = e.rule.code();
+            }
+        });
+}

@@ -59,11 +59,22 @@ pub struct Options {
     pub theta0: f64,
     /// Initial crank speed [rad/s] (ignored at constant speed).
     pub omega0: f64,
+    /// Locate each stage change (true, the default). false switches the
+    /// stage at the end of the step that crossed it, without landing on θb:
+    /// only for showing what that costs (RK4 falls to first order).
+    pub locate_events: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { t_end: 1.0, dt: 1e-4, impact: Impact::Plastic, theta0: 0.0, omega0: 0.0 }
+        Options {
+            t_end: 1.0,
+            dt: 1e-4,
+            impact: Impact::Plastic,
+            theta0: 0.0,
+            omega0: 0.0,
+            locate_events: true,
+        }
     }
 }
 
@@ -223,9 +234,7 @@ impl Segments {
     fn locate(&self, theta: f64) -> (usize, i64) {
         let rev = ((theta - self.b[0]) / TAU).floor();
         let local = theta - rev * TAU;
-        let seg = if self.n == 1 {
-            0
-        } else if local <= self.b[1] {
+        let seg = if self.n == 1 || local <= self.b[1] {
             0
         } else if local < self.b[2] {
             1
@@ -286,7 +295,7 @@ fn locate_on_hermite(thb: f64, th0: f64, w0: f64, th1: f64, w1: f64, h: f64) -> 
             hi = s;
         }
         let mut next = s - f / dv;
-        if !(next > lo && next < hi) || !next.is_finite() {
+        if !(next > lo && next < hi && next.is_finite()) {
             next = 0.5 * (lo + hi);
         }
         if (next - s).abs() <= 1e-16 || hi - lo <= 1e-16 {
@@ -460,13 +469,21 @@ impl<'a> Stepper<'a> {
                 }
                 let thb = if up { hi } else { lo };
                 // locate on the interpolant, then land on θb with RK4
-                let mut hs = if th0 == thb {
+                let mut hs = if !opts.locate_events {
+                    h
+                } else if th0 == thb {
                     0.0
                 } else {
                     h * locate_on_hermite(thb, th0, y[ix::OMEGA], th1, y1[ix::OMEGA], h)
                 };
-                let mut ys = if hs > 0.0 { self.rk4(stage, &y, &k1, hs) } else { y };
-                for _ in 0..4 {
+                let mut ys = if !opts.locate_events {
+                    y1
+                } else if hs > 0.0 {
+                    self.rk4(stage, &y, &k1, hs)
+                } else {
+                    y
+                };
+                for _ in 0..if opts.locate_events { 4 } else { 0 } {
                     let err = thb - ys[ix::THETA];
                     let w = ys[ix::OMEGA];
                     if err.abs() <= 2.0 * f64::EPSILON * thb.abs().max(1.0) || w == 0.0 {
@@ -479,7 +496,9 @@ impl<'a> Stepper<'a> {
                     hs = next;
                     ys = self.rk4(stage, &y, &k1, hs);
                 }
-                ys[ix::THETA] = thb;
+                if opts.locate_events {
+                    ys[ix::THETA] = thb;
+                }
                 let t_ev = if hs >= h { t_next } else { t + hs };
                 let (_, aux_before) = self.rhs(stage, &ys);
                 let before = Point { t: t_ev, y: ys, stage, aux: aux_before };

@@ -153,8 +153,8 @@ fn reduced_dynamics<'py>(
     Ok(d)
 }
 
-fn options(t_end: f64, dt: f64, impact: &str, theta0: f64, omega0: f64) -> PyResult<Options> {
-    let o = Options { t_end, dt, impact: impact_of(impact)?, theta0, omega0 };
+fn options(t_end: f64, dt: f64, impact: &str, theta0: f64, omega0: f64, locate_events: bool) -> PyResult<Options> {
+    let o = Options { t_end, dt, impact: impact_of(impact)?, theta0, omega0, locate_events };
     o.validate().map_err(to_py)?;
     Ok(o)
 }
@@ -174,7 +174,7 @@ fn metrics_dict<'py>(py: Python<'py>, m: &islider_core::Metrics) -> PyResult<Bou
 
 /// One run: time series, events, energy ledger and metrics.
 #[pyfunction]
-#[pyo3(signature = (params, drive, t_end, dt, cylinder, impact, mechanism, theta0, omega0))]
+#[pyo3(signature = (params, drive, t_end, dt, cylinder, impact, mechanism, theta0, omega0, locate_events = true))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -187,11 +187,12 @@ fn simulate<'py>(
     mechanism: &str,
     theta0: f64,
     omega0: f64,
+    locate_events: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = params_of(params)?;
     let drive = drive_of(drive)?;
     let model = Model::new(&p, drive.jm(), cylinder_of(cylinder)?, mechanism_of(mechanism)?).map_err(to_py)?;
-    let opts = options(t_end, dt, impact, theta0, omega0)?;
+    let opts = options(t_end, dt, impact, theta0, omega0, locate_events)?;
     let r = py
         .allow_threads(|| integrator::simulate(&model, &drive, &opts))
         .map_err(to_py)?;
@@ -305,7 +306,7 @@ fn simulate_batch<'py>(
         drive,
         cylinder: cylinder_of(cylinder)?,
         mechanism: mechanism_of(mechanism)?,
-        opts: options(t_end, dt, impact, theta0, omega0)?,
+        opts: options(t_end, dt, impact, theta0, omega0, true)?,
     };
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("names and columns differ in length"));
@@ -326,16 +327,7 @@ fn simulate_batch<'py>(
         .iter()
         .map(|c| c.as_slice())
         .collect::<Result<_, _>>()?;
-    let mut cols = Vec::with_capacity(names.len());
-    for (name, s) in names.iter().zip(slices) {
-        let i = Params::field_index(name).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "designs has unknown parameter '{name}': the fields are {}",
-                islider_core::params::FIELDS.join(", ")
-            ))
-        })?;
-        cols.push((i, s));
-    }
+    let cols = design_columns(&names, slices)?;
     let n = batch::check_lengths(&cols).map_err(to_py)?;
     let designs = Designs { base, columns: cols, len: n };
     if raise {
@@ -385,6 +377,45 @@ fn simulate_batch<'py>(
     Ok((a.into_pyarray(py), status.into_pyarray(py)))
 }
 
+fn design_columns<'a>(
+    names: &[String],
+    slices: Vec<&'a [f64]>,
+) -> PyResult<Vec<(usize, &'a [f64])>> {
+    let mut cols = Vec::with_capacity(names.len());
+    for (name, s) in names.iter().zip(slices) {
+        let i = Params::field_index(name).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "designs has unknown parameter '{name}': the fields are {}",
+                islider_core::params::FIELDS.join(", ")
+            ))
+        })?;
+        cols.push((i, s));
+    }
+    Ok(cols)
+}
+
+/// Kinematic dwell angles of many designs: (right, left, status) arrays.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn dwell_map<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i32>>)> {
+    let base = params_of(params)?;
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("names and columns differ in length"));
+    }
+    let slices: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect::<Result<_, _>>()?;
+    let cols = design_columns(&names, slices)?;
+    let n = batch::check_lengths(&cols).map_err(to_py)?;
+    let designs = Designs { base, columns: cols, len: n };
+    let (mut r, mut l, mut s) = (vec![0.0; n], vec![0.0; n], vec![0i32; n]);
+    py.allow_threads(|| batch::dwell_batch(&designs, &mut r, &mut l, &mut s));
+    Ok((arr(py, r), arr(py, l), arr(py, s)))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -402,6 +433,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(metric_names, m)?)?;
+    m.add_function(wrap_pyfunction!(dwell_map, m)?)?;
     m.add_function(wrap_pyfunction!(metric_units, m)?)?;
     Ok(())
 }
