@@ -85,8 +85,8 @@ def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[s
     th = np.asarray(theta)
     if not (np.issubdtype(th.dtype, np.floating) or np.issubdtype(th.dtype, np.integer)):
         raise TypeError(f"theta must be an array of real numbers, not dtype {th.dtype}")
-    th = np.ascontiguousarray(th, dtype=np.float64)
-    out = _core.kinematics(_params(p), th.ravel(), mechanism)
+    flat = np.ascontiguousarray(th.ravel(), dtype=np.float64)
+    out = _core.kinematics(_params(p), flat, mechanism)
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 
@@ -103,10 +103,9 @@ def reduced_dynamics(
     angles ``theta`` [rad] (stage chosen by θ unless given)."""
     _choice("cylinder", cylinder)
     _choice("mechanism", mechanism)
-    th = np.ascontiguousarray(np.asarray(theta, dtype=np.float64))
-    out = _core.reduced_dynamics(
-        _params(p), th.ravel(), _real("jm", jm), cylinder, mechanism, stage
-    )
+    th = np.asarray(theta, dtype=np.float64)
+    flat = np.ascontiguousarray(th.ravel())
+    out = _core.reduced_dynamics(_params(p), flat, _real("jm", jm), cylinder, mechanism, stage)
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 

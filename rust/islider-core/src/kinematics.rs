@@ -288,14 +288,11 @@ pub fn design_stops(dwell_right: f64, dwell_left: f64, base: &Params) -> Result<
     use std::f64::consts::PI;
     for (name, v) in [("dwell_right", dwell_right), ("dwell_left", dwell_left)] {
         crate::params::check_finite(name, v)?;
-        if !(v > 0.0 && v < PI) {
+        if !(v > 0.0 && v < 2.0 * PI) {
             return Err(Error::new(
                 name,
                 Rule::BadOption,
-                format!(
-                    "{name}={v} rad must lie in (0, π): each stop holds the slider for less \
-                     than half a revolution"
-                ),
+                format!("{name}={v} rad must lie in (0, 2π)"),
             ));
         }
     }
@@ -303,7 +300,10 @@ pub fn design_stops(dwell_right: f64, dwell_left: f64, base: &Params) -> Result<
         return Err(Error::new(
             "dwell_left",
             Rule::BadOption,
-            format!("dwell_right + dwell_left = {} rad must be < 2π", dwell_right + dwell_left),
+            format!(
+                "dwell_right + dwell_left = {} rad must be < 2π: the slider must also slide",
+                dwell_right + dwell_left
+            ),
         ));
     }
     let big_l = base.big_l();

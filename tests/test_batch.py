@@ -1,0 +1,87 @@
+"""simulate_batch: bit-identical to simulate, independent of thread count
+and position, invalid designs, bad input, Ctrl-C."""
+
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import islider_rs as isl
+
+SWEPT = isl.FIELDS  # every field swept at once
+
+
+def _columns(designs):
+    return {f: np.array([getattr(p, f) for p in designs]) for f in SWEPT}
+
+
+@pytest.mark.parametrize("drive", [isl.DcMotor(), isl.ConstantSpeed(30.0),
+                                   isl.PmServo(speed_ref=40.0, kp=2.0, ki=20.0, iq_max=40.0)])
+def test_batch_bit_identical_to_simulate(designs, drive):  # fmt: skip
+    base = isl.Params()
+    sub = designs[:12]
+    cols = _columns(sub)
+    kw = dict(t_end=0.4, dt=2e-4, cylinder="spring", impact="plastic")
+    m = isl.simulate_batch(base, cols, drive, threads=2, **kw)
+    assert (m["status"] == 0).all()
+    for i, p in enumerate(sub):
+        r = isl.simulate(base.replace(**{f: getattr(p, f) for f in SWEPT}), drive, **kw)
+        for k, v in r.metrics.items():
+            np.testing.assert_array_equal(m[k][i], v, err_msg=k)
+    # reversed order, other thread counts: the same bits
+    rev = {f: c[::-1].copy() for f, c in cols.items()}
+    m1 = isl.simulate_batch(base, rev, drive, threads=1, **kw)
+    for k in isl.METRIC_NAMES:
+        np.testing.assert_array_equal(m1[k][::-1], m[k], err_msg=k)
+
+
+def test_threads_none_and_broadcast():
+    base = isl.Params()
+    d = np.linspace(0.15, 0.17, 5)
+    a = isl.simulate_batch(base, {"d": d, "k": [80.0]}, isl.DcMotor(), 0.3, threads=None)
+    b = isl.simulate_batch(base, {"d": d, "k": np.full(5, 80.0)}, isl.DcMotor(), 0.3, threads=1)
+    for k in isl.METRIC_NAMES:
+        np.testing.assert_array_equal(a[k], b[k])
+    assert a["dwell_right"].shape == (5,)
+
+
+def test_invalid_designs():
+    base = isl.Params()
+    d = np.array([0.16, 0.3, 0.15, 0.01])
+    with pytest.raises(ValueError, match=r"design 1 is invalid \(2 of 4 are\): d=0.3"):
+        isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 0.2)
+    m = isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 0.45, invalid="nan")
+    assert list(m["status"]) == [0, 4, 0, 5]  # right stop never reached, never left
+    assert np.isnan(m["period"][[1, 3]]).all() and np.isfinite(m["x_min"][[0, 2]]).all()
+
+
+def test_bad_batch_input():
+    base, dr = isl.Params(), isl.DcMotor()
+    with pytest.raises(ValueError, match="unknown parameter 'dd'"):
+        isl.simulate_batch(base, {"dd": [0.1]}, dr, 0.1)
+    with pytest.raises(ValueError, match="does not broadcast"):
+        isl.simulate_batch(base, {"d": [0.15, 0.16], "e": [0.07, 0.06, 0.05]}, dr, 0.1)
+    with pytest.raises(TypeError, match="designs"):
+        isl.simulate_batch(base, [("d", [0.1])], dr, 0.1)
+    with pytest.raises(TypeError, match=r"designs\['d'\]"):
+        isl.simulate_batch(base, {"d": ["a"]}, dr, 0.1)
+    with pytest.raises(ValueError, match="threads"):
+        isl.simulate_batch(base, {"d": [0.16]}, dr, 0.1, threads=0)
+    with pytest.raises(ValueError, match="invalid"):
+        isl.simulate_batch(base, {"d": [0.16]}, dr, 0.1, invalid="skip")
+    with pytest.raises(ValueError, match="empty"):
+        isl.simulate_batch(base, {"d": []}, dr, 0.1)
+
+
+def test_ctrl_c_interrupts_a_long_batch():
+    base = isl.Params()
+    d = np.full(4000, 0.16)
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 1.0, threads=2)
+    assert time.perf_counter() - t0 < 3.0  # 4000 designs would take ~5 s
