@@ -56,12 +56,15 @@ __all__ = [
 
 def __getattr__(name: str):
     # sweeps, charts and design tools load on first use (xarray, matplotlib)
+    # (importing the submodule binds its name here; rebind the function)
     if name == "sweep":
         from .sweep import sweep
 
+        globals()["sweep"] = sweep
         return sweep
     if name == "design_for":
         from .design import design_for
 
+        globals()["design_for"] = design_for
         return design_for
     raise AttributeError(f"module 'islider_rs' has no attribute {name!r}")

@@ -70,9 +70,9 @@ pub fn first_invalid(designs: &Designs, spec: &BatchSpec) -> Option<(usize, Erro
 }
 
 /// Run a batch into `out` (len × N_METRICS, row-major) and `status` (len).
-/// Designs not started when `cancel` becomes true get status
-/// [`Rule::Interrupted`] and NaN metrics. Designs at or below
-/// `parallel_threshold` run on the calling thread.
+/// Designs run in groups of one SIMD width ([`crate::lockstep`]), groups in
+/// parallel on the current rayon pool. Groups not started when `cancel`
+/// becomes true get status [`Rule::Interrupted`] and NaN metrics.
 pub fn run_batch(
     designs: &Designs,
     spec: &BatchSpec,
@@ -82,21 +82,52 @@ pub fn run_batch(
 ) {
     assert_eq!(out.len(), designs.len * N_METRICS);
     assert_eq!(status.len(), designs.len);
-    let work = |(i, (row, st)): (usize, (&mut [f64], &mut i32))| {
-        if cancel.load(Ordering::Relaxed) {
-            *st = Rule::Interrupted.code();
-            row.copy_from_slice(&Metrics::NAN.to_array());
-            return;
-        }
-        let (s, m) = run_design(&designs.get(i), spec);
-        *st = s;
-        row.copy_from_slice(&m.to_array());
-    };
-    out.par_chunks_mut(N_METRICS)
-        .zip(status.par_iter_mut())
+    let width = crate::lockstep::kernel().1;
+    out.par_chunks_mut(width * N_METRICS)
+        .zip(status.par_chunks_mut(width))
         .enumerate()
         .with_max_len(1)
-        .for_each(work);
+        .for_each(|(g, (rows, st))| {
+            let nan = Metrics::NAN.to_array();
+            if cancel.load(Ordering::Relaxed) {
+                for (row, s) in rows.chunks_mut(N_METRICS).zip(st.iter_mut()) {
+                    *s = Rule::Interrupted.code();
+                    row.copy_from_slice(&nan);
+                }
+                return;
+            }
+            let mut models = Vec::with_capacity(width);
+            let mut slots = Vec::with_capacity(width);
+            for (j, s) in st.iter_mut().enumerate() {
+                match check_design(&designs.get(g * width + j), spec) {
+                    Ok(m) => {
+                        models.push(m);
+                        slots.push(j);
+                    }
+                    Err(e) => {
+                        *s = e.rule.code();
+                        rows[j * N_METRICS..(j + 1) * N_METRICS].copy_from_slice(&nan);
+                    }
+                }
+            }
+            if models.is_empty() {
+                return;
+            }
+            let results = crate::lockstep::run_group(&models, spec);
+            for (j, r) in slots.into_iter().zip(results) {
+                let row = &mut rows[j * N_METRICS..(j + 1) * N_METRICS];
+                match r {
+                    Ok(m) => {
+                        st[j] = 0;
+                        row.copy_from_slice(&m.to_array());
+                    }
+                    Err(e) => {
+                        st[j] = e.rule.code();
+                        row.copy_from_slice(&nan);
+                    }
+                }
+            }
+        });
 }
 
 /// Check that a design table is consistent (column lengths broadcast).

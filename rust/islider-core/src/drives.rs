@@ -3,6 +3,7 @@
 //! excited DC motor of eq. (45).
 
 use crate::error::{Error, Result, Rule};
+use crate::lanes::Real;
 use crate::params::{check_finite, check_nonnegative, check_positive};
 
 /// How the PM servo's q-axis current is set.
@@ -47,13 +48,13 @@ impl Default for Drive {
 
 /// What a drive gives at one state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct DriveOut {
+pub struct DriveOutT<R> {
     /// Motor current (ia or iq) [A].
-    pub current: f64,
+    pub current: R,
     /// Driving torque on the crank τa = gr (Kt i − gr Bm θ̇) [N m].
-    pub torque: f64,
+    pub torque: R,
     /// Time derivative of the drive's own state (ia, or the PI integral).
-    pub ds: f64,
+    pub ds: R,
 }
 
 impl Drive {
@@ -123,33 +124,38 @@ impl Drive {
 
     /// Current, torque and state derivative of a dynamic drive at crank
     /// speed `omega` and drive state `s` (ia for the DC motor, the PI
-    /// integral for the servo's speed loop). Constant speed returns zeros:
-    /// its torque comes from inverse dynamics in the integrator.
+    /// integral for the servo's speed loop), lane-wise. Constant speed
+    /// returns zeros: its torque comes from inverse dynamics.
     #[inline(always)]
-    pub fn eval(&self, gr: f64, omega: f64, s: f64) -> DriveOut {
+    pub fn eval<R: Real>(&self, gr: R, omega: R, s: R) -> DriveOutT<R> {
+        let sp = R::splat;
         match *self {
-            Drive::ConstantSpeed { .. } => DriveOut::default(),
-            Drive::DcMotor { kt, kb, ra, la, bm, vt, .. } => DriveOut {
+            Drive::ConstantSpeed { .. } => {
+                DriveOutT { current: sp(0.0), torque: sp(0.0), ds: sp(0.0) }
+            }
+            Drive::DcMotor { kt, kb, ra, la, bm, vt, .. } => DriveOutT {
                 current: s,
-                torque: gr * (kt * s - gr * bm * omega),
-                ds: (vt - kb * gr * omega - ra * s) / la,
+                torque: gr * (sp(kt) * s - gr * sp(bm) * omega),
+                ds: (sp(vt) - sp(kb) * gr * omega - sp(ra) * s) / sp(la),
             },
             Drive::PmServo { kt, bm, control, .. } => {
                 let (current, ds) = match control {
-                    PmControl::Current { iq } => (iq, 0.0),
+                    PmControl::Current { iq } => (sp(iq), sp(0.0)),
                     PmControl::Speed { speed_ref, kp, ki, iq_max } => {
-                        let err = speed_ref - omega;
-                        let raw = kp * err + ki * s;
-                        if raw > iq_max {
-                            (iq_max, if err > 0.0 { 0.0 } else { err })
-                        } else if raw < -iq_max {
-                            (-iq_max, if err < 0.0 { 0.0 } else { err })
-                        } else {
-                            (raw, err)
-                        }
+                        let err = sp(speed_ref) - omega;
+                        let raw = sp(kp) * err + sp(ki) * s;
+                        let hi = sp(iq_max).lt(raw);
+                        let lo = raw.lt(sp(-iq_max));
+                        let current = R::select(hi, sp(iq_max), R::select(lo, sp(-iq_max), raw));
+                        // conditional integration: pause while saturated
+                        // in the direction of the error
+                        let pause_hi = R::and(hi, sp(0.0).lt(err));
+                        let pause_lo = R::and(lo, err.lt(sp(0.0)));
+                        let ds = R::select(pause_hi, sp(0.0), R::select(pause_lo, sp(0.0), err));
+                        (current, ds)
                     }
                 };
-                DriveOut { current, torque: gr * (kt * current - gr * bm * omega), ds }
+                DriveOutT { current, torque: gr * (sp(kt) * current - gr * sp(bm) * omega), ds }
             }
         }
     }

@@ -18,7 +18,8 @@
 //! centre G_s. The body table of MODEL.md section 4 is used instead.
 
 use crate::error::{Error, Result, Rule};
-use crate::kinematics::{Geometry, Kin, Mechanism, Stage};
+use crate::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Mechanism, Stage};
+use crate::lanes::{tanh, Real, F};
 use crate::params::Params;
 
 /// The cylinder models of sections 3.1 and 3.2.
@@ -38,31 +39,185 @@ pub const V_EPS: f64 = 1e-3;
 /// Body velocities per unit θ̇ (the velocity map J of MODEL.md section 6),
 /// for the three rod bodies in the (u, n) frame, plus φ' and x_D'.
 /// The crank and rotor terms are the same in every stage and are kept in
-/// [`Model::i0`].
+/// [`Consts::i0`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct VelMap {
-    pub g2u: f64,
-    pub g2n: f64,
-    pub gsu: f64,
-    pub gsn: f64,
-    pub g3u: f64,
-    pub g3n: f64,
-    pub phi_p: f64,
-    pub xd_p: f64,
+pub struct VelMapT<R> {
+    pub g2u: R,
+    pub g2n: R,
+    pub gsu: R,
+    pub gsn: R,
+    pub g3u: R,
+    pub g3n: R,
+    pub phi_p: R,
+    pub xd_p: R,
     /// Cylinder length (its inertia is ms x²/12).
-    pub x: f64,
+    pub x: R,
 }
+pub type VelMap = VelMapT<f64>;
 
 /// One evaluation of the reduced model at (stage, θ).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Reduced {
-    pub kin: Kin,
+pub struct ReducedT<R> {
+    pub kin: KinT<R>,
     /// M̂ [kg m²].
-    pub m: f64,
+    pub m: R,
     /// M̂' = dM̂/dθ [kg m²/rad].
-    pub m_p: f64,
+    pub m_p: R,
     /// V' = dV/dθ [N m].
-    pub v_p: f64,
+    pub v_p: R,
+}
+pub type Reduced = ReducedT<f64>;
+
+/// Per-design constants of the reduced model, computed once; `R = f64` for
+/// one design, `R = F<N>` for N designs in lockstep.
+#[derive(Clone, Copy, Debug)]
+pub struct Consts<R> {
+    pub l1: R,
+    pub l2: R,
+    pub l3: R,
+    pub ls: R,
+    pub big_l: R,
+    pub l23: R,
+    /// x_D at the right and left stop.
+    pub cd: R,
+    pub ce: R,
+    /// m1 l1²/3 + Jm gr²: crank and rotor, the same in every stage.
+    pub i0: R,
+    /// Centroidal inertias of AB and CD, m l²/12.
+    pub i2: R,
+    pub i3: R,
+    /// ms/12 (the cylinder's inertia is ms x²/12).
+    pub is12: R,
+    /// Half lengths l2/2, l3/2.
+    pub a2: R,
+    pub a3: R,
+    /// g m1 l1/2.
+    pub gm1h: R,
+    /// μ m4 g.
+    pub fric: R,
+    pub m2: R,
+    pub ms: R,
+    pub m3: R,
+    pub m4: R,
+    pub g: R,
+    pub k: R,
+    pub gr: R,
+}
+
+macro_rules! consts_fields {
+    ($m:ident) => {
+        $m!(l1, l2, l3, ls, big_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric, m2, ms, m3, m4, g, k, gr)
+    };
+}
+
+impl<const N: usize> Consts<F<N>> {
+    /// The constants of N designs, lane i from `lanes[i]`.
+    pub fn gather(lanes: &[&Consts<f64>; N]) -> Self {
+        macro_rules! build {
+            ($($f:ident),*) => {
+                Consts { $($f: F(std::array::from_fn(|i| lanes[i].$f)),)* }
+            };
+        }
+        consts_fields!(build)
+    }
+}
+
+/// Kinematics of `stage` (1, 2, 3 as a real, per lane) at (sin θ, cos θ).
+#[inline(always)]
+pub fn kin_staged<R: Real>(c: &Consts<R>, stage: R, st: R, ct: R) -> KinT<R> {
+    let stop_c = R::select(stage.eq(R::splat(1.0)), c.cd, c.ce);
+    let held = kin_stop(c.l1, c.l23, stop_c, st, ct);
+    let free = kin_free(c.l1, c.big_l, c.ls, st, ct);
+    KinT::select(stage.eq(R::splat(3.0)), free, held)
+}
+
+/// Velocity map: body centre velocities per unit θ̇ in the (u, n) frame.
+///
+/// With A' = l1(−sin θ, cos θ): A'·u = −l1 sin(θ+φ), A'·n = −l1 cos(θ+φ);
+/// G2 = A + (l2/2)u, Gs = A + (l2 + x/2)u, G3 = D − (l3/2)u, D = (x_D, 0).
+#[inline(always)]
+pub fn velmap<R: Real>(c: &Consts<R>, k: &KinT<R>) -> VelMapT<R> {
+    let au = -c.l1 * k.s_tp;
+    let an = -c.l1 * k.c_tp;
+    let bs = c.l2 + R::splat(0.5) * k.x;
+    VelMapT {
+        g2u: au,
+        g2n: an + c.a2 * k.phi_p,
+        gsu: au + R::splat(0.5) * k.x_p,
+        gsn: an + bs * k.phi_p,
+        g3u: k.xd_p * k.cphi,
+        g3n: -k.xd_p * k.sphi - c.a3 * k.phi_p,
+        phi_p: k.phi_p,
+        xd_p: k.xd_p,
+        x: k.x,
+    }
+}
+
+/// J_bᵀ 𝕄 J_a: the mass-weighted product of two velocity maps at the same
+/// angle; M̂ when a = b.
+#[inline(always)]
+pub fn mass_product<R: Real>(c: &Consts<R>, a: &VelMapT<R>, b: &VelMapT<R>) -> R {
+    c.i0 + c.m2 * (a.g2u * b.g2u + a.g2n * b.g2n)
+        + c.ms * (a.gsu * b.gsu + a.gsn * b.gsn)
+        + c.m3 * (a.g3u * b.g3u + a.g3n * b.g3n)
+        + (c.i2 + c.i3 + c.is12 * a.x * b.x) * a.phi_p * b.phi_p
+        + c.m4 * a.xd_p * b.xd_p
+}
+
+/// M̂, M̂' and V' at (stage, sin θ, cos θ): the hot path of the integrator.
+///
+/// M̂' = 2 Σ m G'·G'' + 2 I φ'φ'' + (ms x x'/6) φ'² + 2 m4 x_D' x_D'', with
+/// G'' in the (u, n) frame from A''·u = −l1 cos(θ+φ), A''·n = l1 sin(θ+φ),
+/// u' = φ' n, n' = −φ' u; V' = g Σ m G'_y + V_k' with u_y = −sin φ,
+/// n_y = −cos φ.
+#[inline(always)]
+pub fn reduced<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, st: R, ct: R) -> ReducedT<R> {
+    let k = kin_staged(c, stage, st, ct);
+    let v = velmap(c, &k);
+    let half = R::splat(0.5);
+    let two = R::splat(2.0);
+    let pp2 = k.phi_p * k.phi_p;
+    let bs = c.l2 + half * k.x;
+    let a2u = -c.l1 * k.c_tp - c.a2 * pp2;
+    let a2n = c.l1 * k.s_tp + c.a2 * k.phi_pp;
+    let asu = -c.l1 * k.c_tp + half * k.x_pp - bs * pp2;
+    let asn = c.l1 * k.s_tp + k.x_p * k.phi_p + bs * k.phi_pp;
+    let a3u = k.xd_pp * k.cphi + c.a3 * pp2;
+    let a3n = -k.xd_pp * k.sphi - c.a3 * k.phi_pp;
+    let irod = c.i2 + c.i3 + c.is12 * k.x * k.x;
+    let m = mass_product(c, &v, &v);
+    let m_p = two
+        * (c.m2 * (v.g2u * a2u + v.g2n * a2n)
+            + c.ms * (v.gsu * asu + v.gsn * asn)
+            + c.m3 * (v.g3u * a3u + v.g3n * a3n)
+            + irod * k.phi_p * k.phi_pp
+            + c.m4 * k.xd_p * k.xd_pp)
+        + two * c.is12 * k.x * k.x_p * pp2;
+    let gy = |gu: R, gn: R| -(gu * k.sphi + gn * k.cphi);
+    let v_p = c.gm1h * ct
+        + c.g * (c.m2 * gy(v.g2u, v.g2n) + c.ms * gy(v.gsu, v.gsn) + c.m3 * gy(v.g3u, v.g3n))
+        + spring_p(c, cyl, stage, &k);
+    ReducedT { kin: k, m, m_p, v_p }
+}
+
+/// dV_k/dθ of the cylinder model (x' = 0 in stage 3, so no term there).
+#[inline(always)]
+fn spring_p<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, k: &KinT<R>) -> R {
+    match cyl {
+        Cylinder::Pneumatic => R::splat(0.0),
+        // eq. (39): −k x x' in stage 1, +k x x' in stage 2
+        Cylinder::Spring => {
+            R::select(stage.eq(R::splat(1.0)), -c.k, c.k) * k.x * k.x_p
+        }
+        Cylinder::Hooke => c.k * (k.x - c.ls) * k.x_p,
+    }
+}
+
+/// Generalized friction force on θ in the free slide [N m]:
+/// −μ m4 g tanh(x_D' θ̇ / v_ε) x_D' (zero while the slider is held, x_D' = 0).
+#[inline(always)]
+pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
+    -c.fric * tanh(k.xd_p * omega / R::splat(V_EPS)) * k.xd_p
 }
 
 /// The mechanical model of one design: geometry, inertias, cylinder model.
@@ -75,18 +230,8 @@ pub struct Model {
     pub jm: f64,
     /// m1 l1²/3 + Jm gr²: crank and rotor, the same in every stage.
     pub i0: f64,
-    /// Centroidal inertias of AB and CD, m l²/12.
-    i2: f64,
-    i3: f64,
-    /// ms/12 (the cylinder's inertia is ms x²/12).
-    is12: f64,
-    /// Half lengths l2/2, l3/2.
-    a2: f64,
-    a3: f64,
-    /// g m1 l1/2.
-    gm1h: f64,
-    /// μ m4 g.
-    fric: f64,
+    /// The constants of the reduced model.
+    pub c: Consts<f64>,
 }
 
 impl Model {
@@ -94,21 +239,8 @@ impl Model {
     pub fn new(p: &Params, jm: f64, cylinder: Cylinder, mechanism: Mechanism) -> Result<Self> {
         let geom = Geometry::new(p, mechanism)?;
         crate::params::check_nonnegative("jm", jm)?;
-        let model = Model {
-            geom,
-            params: *p,
-            cylinder,
-            jm,
-            i0: p.m1 * p.l1 * p.l1 / 3.0 + jm * p.gr * p.gr,
-            i2: p.m2 * p.l2 * p.l2 / 12.0,
-            i3: p.m3 * p.l3 * p.l3 / 12.0,
-            is12: p.ms / 12.0,
-            a2: 0.5 * p.l2,
-            a3: 0.5 * p.l3,
-            gm1h: p.g * p.m1 * p.l1 * 0.5,
-            fric: p.mu * p.m4 * p.g,
-        };
-        if model.i0 <= 0.0 {
+        let i0 = p.m1 * p.l1 * p.l1 / 3.0 + jm * p.gr * p.gr;
+        if i0 <= 0.0 {
             // Without crank or rotor inertia M̂ vanishes where every rod
             // body momentarily stops; require one of them.
             return Err(Error::new(
@@ -118,49 +250,50 @@ impl Model {
                     .to_string(),
             ));
         }
-        Ok(model)
+        let c = Consts {
+            l1: p.l1,
+            l2: p.l2,
+            l3: p.l3,
+            ls: p.ls,
+            big_l: geom.big_l,
+            l23: geom.l23,
+            cd: geom.cd,
+            ce: geom.ce,
+            i0,
+            i2: p.m2 * p.l2 * p.l2 / 12.0,
+            i3: p.m3 * p.l3 * p.l3 / 12.0,
+            is12: p.ms / 12.0,
+            a2: 0.5 * p.l2,
+            a3: 0.5 * p.l3,
+            gm1h: p.g * p.m1 * p.l1 * 0.5,
+            fric: p.mu * p.m4 * p.g,
+            m2: p.m2,
+            ms: p.ms,
+            m3: p.m3,
+            m4: p.m4,
+            g: p.g,
+            k: p.k,
+            gr: p.gr,
+        };
+        Ok(Model { geom, params: *p, cylinder, jm, i0, c })
     }
 
     /// The stage's kinematics at (sin θ, cos θ).
     #[inline(always)]
     pub fn kin(&self, stage: Stage, st: f64, ct: f64) -> Kin {
-        self.geom.kin(stage, st, ct)
+        kin_staged(&self.c, stage as f64, st, ct)
     }
 
-    /// Velocity map: body centre velocities per unit θ̇ in the (u, n) frame.
-    ///
-    /// With A' = l1(−sin θ, cos θ): A'·u = −l1 sin(θ+φ), A'·n = −l1 cos(θ+φ);
-    /// G2 = A + (l2/2)u, Gs = A + (l2 + x/2)u, G3 = D − (l3/2)u, D = (x_D, 0).
+    /// Velocity map of a kinematic state (see [`velmap`]).
     #[inline(always)]
     pub fn velmap(&self, k: &Kin) -> VelMap {
-        let l1 = self.geom.l1;
-        let au = -l1 * k.s_tp;
-        let an = -l1 * k.c_tp;
-        let bs = self.geom.l2 + 0.5 * k.x;
-        VelMap {
-            g2u: au,
-            g2n: an + self.a2 * k.phi_p,
-            gsu: au + 0.5 * k.x_p,
-            gsn: an + bs * k.phi_p,
-            g3u: k.xd_p * k.cphi,
-            g3n: -k.xd_p * k.sphi - self.a3 * k.phi_p,
-            phi_p: k.phi_p,
-            xd_p: k.xd_p,
-            x: k.x,
-        }
+        velmap(&self.c, k)
     }
 
-    /// J_bᵀ 𝕄 J_a: the mass-weighted product of two velocity maps at the
-    /// same angle (M̂ when a = b).
+    /// J_bᵀ 𝕄 J_a (see [`mass_product`]).
     #[inline(always)]
     pub fn mass_product(&self, a: &VelMap, b: &VelMap) -> f64 {
-        let p = &self.params;
-        self.i0
-            + p.m2 * (a.g2u * b.g2u + a.g2n * b.g2n)
-            + p.ms * (a.gsu * b.gsu + a.gsn * b.gsn)
-            + p.m3 * (a.g3u * b.g3u + a.g3n * b.g3n)
-            + (self.i2 + self.i3 + self.is12 * a.x * b.x) * a.phi_p * b.phi_p
-            + p.m4 * a.xd_p * b.xd_p
+        mass_product(&self.c, a, b)
     }
 
     /// M̂ alone at (stage, θ).
@@ -170,60 +303,21 @@ impl Model {
         self.mass_product(&v, &v)
     }
 
-    /// M̂, M̂' and V' at (stage, sin θ, cos θ): the hot path of the integrator.
+    /// M̂, M̂' and V' at (stage, sin θ, cos θ) (see [`reduced`]).
     #[inline(always)]
     pub fn reduced(&self, stage: Stage, st: f64, ct: f64) -> Reduced {
-        let k = self.kin(stage, st, ct);
-        let p = &self.params;
-        let l1 = self.geom.l1;
-        let v = self.velmap(&k);
-        // accelerations per unit θ̇², G'' in the (u, n) frame
-        // A''·u = −l1 cos(θ+φ), A''·n = l1 sin(θ+φ); u' = φ' n, n' = −φ' u.
-        let pp2 = k.phi_p * k.phi_p;
-        let bs = self.geom.l2 + 0.5 * k.x;
-        let a2u = -l1 * k.c_tp - self.a2 * pp2;
-        let a2n = l1 * k.s_tp + self.a2 * k.phi_pp;
-        let asu = -l1 * k.c_tp + 0.5 * k.x_pp - bs * pp2;
-        let asn = l1 * k.s_tp + k.x_p * k.phi_p + bs * k.phi_pp;
-        let a3u = k.xd_pp * k.cphi + self.a3 * pp2;
-        let a3n = -k.xd_pp * k.sphi - self.a3 * k.phi_pp;
-        let irod = self.i2 + self.i3 + self.is12 * k.x * k.x;
-        let m = self.mass_product(&v, &v);
-        let m_p = 2.0
-            * (p.m2 * (v.g2u * a2u + v.g2n * a2n)
-                + p.ms * (v.gsu * asu + v.gsn * asn)
-                + p.m3 * (v.g3u * a3u + v.g3n * a3n)
-                + irod * k.phi_p * k.phi_pp
-                + p.m4 * k.xd_p * k.xd_pp)
-            + 2.0 * self.is12 * k.x * k.x_p * pp2;
-        // V' = g Σ m G'_y + V_k'; u_y = −sin φ, n_y = −cos φ.
-        let gy = |gu: f64, gn: f64| -(gu * k.sphi + gn * k.cphi);
-        let v_p = self.gm1h * ct
-            + p.g * (p.m2 * gy(v.g2u, v.g2n) + p.ms * gy(v.gsu, v.gsn) + p.m3 * gy(v.g3u, v.g3n))
-            + self.spring_force_p(stage, &k);
-        Reduced { kin: k, m, m_p, v_p }
-    }
-
-    /// dV_k/dθ of the cylinder model.
-    #[inline(always)]
-    fn spring_force_p(&self, stage: Stage, k: &Kin) -> f64 {
-        let kk = self.params.k;
-        match (self.cylinder, stage) {
-            (Cylinder::Pneumatic, _) | (_, 3) => 0.0,
-            (Cylinder::Spring, 1) => -kk * k.x * k.x_p,
-            (Cylinder::Spring, _) => kk * k.x * k.x_p,
-            (Cylinder::Hooke, _) => kk * (k.x - self.geom.ls) * k.x_p,
-        }
+        reduced(&self.c, self.cylinder, stage as f64, st, ct)
     }
 
     /// Potential energy V(θ) [J] (eq. 29 plus V_k), heights from the centres.
     pub fn potential(&self, stage: Stage, st: f64, k: &Kin) -> f64 {
         let p = &self.params;
-        let y1 = 0.5 * self.geom.l1 * st;
-        let y2 = (self.a2 + self.geom.l3 + k.x) * k.sphi;
-        let ys = (self.geom.l3 + 0.5 * k.x) * k.sphi;
-        let y3 = self.a3 * k.sphi;
-        let ls = self.geom.ls;
+        let c = &self.c;
+        let y1 = 0.5 * p.l1 * st;
+        let y2 = (c.a2 + p.l3 + k.x) * k.sphi;
+        let ys = (p.l3 + 0.5 * k.x) * k.sphi;
+        let y3 = c.a3 * k.sphi;
+        let ls = p.ls;
         let kk = p.k;
         let vk = match (self.cylinder, stage) {
             (Cylinder::Pneumatic, _) | (_, 3) => 0.0,
@@ -234,13 +328,9 @@ impl Model {
         p.g * (p.m1 * y1 + p.m2 * y2 + p.ms * ys + p.m3 * y3) + vk
     }
 
-    /// Generalized friction force on θ in the free slide [N m]:
-    /// −μ m4 g tanh(x_D' θ̇ / v_ε) x_D' (zero while the slider is held).
+    /// Generalized friction force on θ [N m] (see [`friction`]).
     #[inline(always)]
-    pub fn friction(&self, stage: Stage, k: &Kin, omega: f64) -> f64 {
-        if stage != 3 || self.fric == 0.0 {
-            return 0.0;
-        }
-        -self.fric * (k.xd_p * omega / V_EPS).tanh() * k.xd_p
+    pub fn friction(&self, _stage: Stage, k: &Kin, omega: f64) -> f64 {
+        friction(&self.c, k, omega)
     }
 }

@@ -15,7 +15,8 @@
 //! and the rest of the step is integrated in the new stage.
 
 use crate::drives::Drive;
-use crate::dynamics::{Model, Reduced};
+use crate::dynamics::{friction, reduced, Consts, Cylinder, Model, ReducedT};
+use crate::lanes::{sin_cos, Real};
 use crate::error::{Error, Result, Rule};
 use crate::kinematics::{Mechanism, Stage};
 use crate::params::{check_finite, check_positive};
@@ -129,16 +130,95 @@ impl Options {
 
 /// Everything evaluated with the right-hand side at one state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Aux {
-    pub red: Reduced,
+pub struct AuxT<R> {
+    pub red: ReducedT<R>,
     /// θ̈ [rad/s²] (0 at constant speed).
-    pub alpha: f64,
+    pub alpha: R,
     /// Drive torque on the crank τa [N m].
-    pub torque: f64,
+    pub torque: R,
     /// Motor current [A].
-    pub current: f64,
+    pub current: R,
     /// Generalized friction force on θ [N m].
-    pub q_fric: f64,
+    pub q_fric: R,
+}
+pub type Aux = AuxT<f64>;
+
+/// What the right-hand side needs besides the per-design constants: the
+/// drive and the cylinder model, shared by every lane.
+#[derive(Clone, Copy, Debug)]
+pub struct Shared {
+    pub drive: Drive,
+    pub cylinder: Cylinder,
+    kt: f64,
+    bm: f64,
+    constant_speed: bool,
+}
+
+impl Shared {
+    pub fn new(drive: Drive, cylinder: Cylinder) -> Self {
+        let (kt, bm) = drive.kt_bm();
+        Shared { drive, cylinder, kt, bm, constant_speed: drive.is_constant_speed() }
+    }
+}
+
+/// Right-hand side of the state equation (eq. 43 with the drive), lane-wise:
+/// θ̈ = (τa + Q_friction − ½ M̂' θ̇² − V') / M̂, or, at constant speed, the
+/// torque that keeps θ̈ = 0.
+#[inline(always)]
+pub fn rhs<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY]) -> ([R; NY], AuxT<R>) {
+    let sp = R::splat;
+    let (st, ct) = sin_cos(y[ix::THETA]);
+    let red = reduced(c, sh.cylinder, stage, st, ct);
+    let w = y[ix::OMEGA];
+    let q_fric = friction(c, &red.kin, w);
+    let gr = c.gr;
+    let half = sp(0.5);
+    let (alpha, torque, current, ds) = if sh.constant_speed {
+        let torque = half * red.m_p * w * w + red.v_p - q_fric;
+        let current = (torque / gr + gr * sp(sh.bm) * w) / sp(sh.kt);
+        (sp(0.0), torque, current, sp(0.0))
+    } else {
+        let d = sh.drive.eval(gr, w, y[ix::DRIVE]);
+        let alpha = (d.torque + q_fric - half * red.m_p * w * w - red.v_p) / red.m;
+        (alpha, d.torque, d.current, d.ds)
+    };
+    let dy = [
+        w,
+        alpha,
+        ds,
+        gr * sp(sh.kt) * current * w,
+        gr * gr * sp(sh.bm) * w * w,
+        -q_fric * w,
+        torque * torque,
+        current * current,
+    ];
+    (dy, AuxT { red, alpha, torque, current, q_fric })
+}
+
+/// One classical RK4 step of length h from y, k1 = f(y) given, lane-wise.
+#[inline(always)]
+pub fn rk4<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY], k1: &[R; NY], h: R) -> [R; NY] {
+    let hh = R::splat(0.5) * h;
+    let mut yt = *y;
+    for i in 0..NY {
+        yt[i] = y[i] + hh * k1[i];
+    }
+    let (k2, _) = rhs(c, sh, stage, &yt);
+    for i in 0..NY {
+        yt[i] = y[i] + hh * k2[i];
+    }
+    let (k3, _) = rhs(c, sh, stage, &yt);
+    for i in 0..NY {
+        yt[i] = y[i] + h * k3[i];
+    }
+    let (k4, _) = rhs(c, sh, stage, &yt);
+    let h6 = h / R::splat(6.0);
+    let two = R::splat(2.0);
+    let mut out = *y;
+    for i in 0..NY {
+        out[i] = y[i] + h6 * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+    }
+    out
 }
 
 /// One node of the solution: a grid time, or one side of a stage change.
@@ -311,82 +391,32 @@ pub struct Stepper<'a> {
     pub model: &'a Model,
     pub drive: Drive,
     pub impact: Impact,
+    sh: Shared,
     segs: Segments,
-    gr: f64,
-    kt: f64,
-    bm: f64,
     constant_speed: bool,
 }
 
 impl<'a> Stepper<'a> {
     pub fn new(model: &'a Model, drive: Drive, impact: Impact) -> Self {
-        let (kt, bm) = drive.kt_bm();
         Stepper {
             model,
             drive,
             impact,
+            sh: Shared::new(drive, model.cylinder),
             segs: Segments::new(model),
-            gr: model.params.gr,
-            kt,
-            bm,
             constant_speed: drive.is_constant_speed(),
         }
     }
 
-    /// Right-hand side of the state equation in `stage`.
+    /// Right-hand side of the state equation in `stage` (see [`rhs`]).
     #[inline(always)]
     pub fn rhs(&self, stage: Stage, y: &State) -> (State, Aux) {
-        let (st, ct) = y[ix::THETA].sin_cos();
-        let red = self.model.reduced(stage, st, ct);
-        let w = y[ix::OMEGA];
-        let q_fric = self.model.friction(stage, &red.kin, w);
-        let gr = self.gr;
-        let (alpha, torque, current, ds) = if self.constant_speed {
-            // inverse dynamics: the torque that keeps θ̈ = 0
-            let torque = 0.5 * red.m_p * w * w + red.v_p - q_fric;
-            let current = (torque / gr + gr * self.bm * w) / self.kt;
-            (0.0, torque, current, 0.0)
-        } else {
-            let d = self.drive.eval(gr, w, y[ix::DRIVE]);
-            let alpha = (d.torque + q_fric - 0.5 * red.m_p * w * w - red.v_p) / red.m;
-            (alpha, d.torque, d.current, d.ds)
-        };
-        let dy = [
-            w,
-            alpha,
-            ds,
-            gr * self.kt * current * w,
-            gr * gr * self.bm * w * w,
-            -q_fric * w,
-            torque * torque,
-            current * current,
-        ];
-        (dy, Aux { red, alpha, torque, current, q_fric })
+        rhs(&self.model.c, &self.sh, stage as f64, y)
     }
 
-    /// One classical RK4 step of length h from y, k1 = f(y) given.
     #[inline(always)]
     fn rk4(&self, stage: Stage, y: &State, k1: &State, h: f64) -> State {
-        let hh = 0.5 * h;
-        let mut yt = [0.0; NY];
-        for i in 0..NY {
-            yt[i] = y[i] + hh * k1[i];
-        }
-        let (k2, _) = self.rhs(stage, &yt);
-        for i in 0..NY {
-            yt[i] = y[i] + hh * k2[i];
-        }
-        let (k3, _) = self.rhs(stage, &yt);
-        for i in 0..NY {
-            yt[i] = y[i] + h * k3[i];
-        }
-        let (k4, _) = self.rhs(stage, &yt);
-        let h6 = h / 6.0;
-        let mut out = [0.0; NY];
-        for i in 0..NY {
-            out[i] = y[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
-        out
+        rk4(&self.model.c, &self.sh, stage as f64, y, k1, h)
     }
 
     /// The velocity map at a crossing: (θ̇⁺, energy lost, drive impulse).
@@ -413,143 +443,200 @@ impl<'a> Stepper<'a> {
         }
     }
 
-    /// Integrate from t = 0 to t_end, feeding `sink`.
-    pub fn run<S: Sink>(&self, opts: &Options, sink: &mut S) -> Result<()> {
+    /// The state at t = 0 (validates the options).
+    pub fn start(&self, opts: &Options) -> Result<Lane> {
         opts.validate()?;
+        Ok(self.initial(opts))
+    }
+
+    /// The state at t = 0 of options already validated.
+    pub fn initial(&self, opts: &Options) -> Lane {
         let mut y: State = [0.0; NY];
         y[ix::THETA] = opts.theta0;
         y[ix::OMEGA] = match self.drive {
             Drive::ConstantSpeed { omega, .. } => omega,
             _ => opts.omega0,
         };
-        let (mut seg, mut rev) = self.segs.locate(opts.theta0);
-        let mut stage = self.segs.stage[seg];
-        let n_steps = opts.n_steps();
-        let mut t = 0.0;
-        let (mut k1, mut aux) = self.rhs(stage, &y);
-        sink.sample(&Point { t, y, stage, aux });
-        for k in 0..n_steps {
-            let t_next = opts.grid_time(k + 1, n_steps);
-            let mut n_events = 0;
-            loop {
-                let h = t_next - t;
-                if h <= 0.0 {
-                    break;
-                }
-                let y1 = self.rk4(stage, &y, &k1, h);
-                let (lo, hi) = self.segs.bounds(seg, rev);
-                let th0 = y[ix::THETA];
-                let th1 = y1[ix::THETA];
-                let up = th1 > hi || (th1 == hi && th0 < hi);
-                let down = !up && (th1 < lo || (th1 == lo && th0 > lo));
-                if !up && !down {
-                    if !th1.is_finite() || !y1[ix::OMEGA].is_finite() {
-                        return Err(Error::new(
-                            "dt",
-                            Rule::IntegrationFailed,
-                            format!("the integration diverged at t={t}: reduce dt={}", opts.dt),
-                        ));
-                    }
-                    y = y1;
-                    t = t_next;
-                    (k1, aux) = self.rhs(stage, &y);
-                    break;
-                }
-                n_events += 1;
-                if n_events > MAX_EVENTS_PER_STEP {
-                    return Err(Error::new(
-                        "dt",
-                        Rule::IntegrationFailed,
-                        format!(
-                            "more than {MAX_EVENTS_PER_STEP} stage changes in one step at t={t}: \
-                             the slider chatters at a stop (Zeno); reduce dt={} or change the design",
-                            opts.dt
-                        ),
-                    ));
-                }
-                let thb = if up { hi } else { lo };
-                // locate on the interpolant, then land on θb with RK4
-                let mut hs = if !opts.locate_events {
-                    h
-                } else if th0 == thb {
-                    0.0
-                } else {
-                    h * locate_on_hermite(thb, th0, y[ix::OMEGA], th1, y1[ix::OMEGA], h)
-                };
-                let mut ys = if !opts.locate_events {
-                    y1
-                } else if hs > 0.0 {
-                    self.rk4(stage, &y, &k1, hs)
-                } else {
-                    y
-                };
-                for _ in 0..if opts.locate_events { 4 } else { 0 } {
-                    let err = thb - ys[ix::THETA];
-                    let w = ys[ix::OMEGA];
-                    if err.abs() <= 2.0 * f64::EPSILON * thb.abs().max(1.0) || w == 0.0 {
-                        break;
-                    }
-                    let next = hs + err / w;
-                    if !(next >= 0.0 && next <= h) || next == hs {
-                        break;
-                    }
-                    hs = next;
-                    ys = self.rk4(stage, &y, &k1, hs);
-                }
-                if opts.locate_events {
-                    ys[ix::THETA] = thb;
-                }
-                let t_ev = if hs >= h { t_next } else { t + hs };
-                let (_, aux_before) = self.rhs(stage, &ys);
-                let before = Point { t: t_ev, y: ys, stage, aux: aux_before };
-                let from_stage = stage;
-                let from_seg = seg;
-                if up {
-                    seg = (seg + 1) % self.segs.n;
-                    if seg == 0 {
-                        rev += 1;
-                    }
-                } else {
-                    if seg == 0 {
-                        rev -= 1;
-                    }
-                    seg = (seg + self.segs.n - 1) % self.segs.n;
-                }
-                stage = self.segs.stage[seg];
-                let stage_change = self.segs.n > 1;
-                let w_before = ys[ix::OMEGA];
-                let (w_after, energy_lost, impulse) = if stage_change {
-                    self.transition(from_stage, stage, thb, w_before)
-                } else {
-                    (w_before, 0.0, 0.0)
-                };
-                ys[ix::OMEGA] = w_after;
-                ys[ix::W_MOTOR] += impulse * w_before;
-                let (k1n, auxn) = self.rhs(stage, &ys);
-                let after = Point { t: t_ev, y: ys, stage, aux: auxn };
-                let ev = Event {
-                    t: t_ev,
-                    theta: thb,
-                    from_stage,
-                    to_stage: stage,
-                    omega_before: w_before,
-                    omega_after: w_after,
-                    energy_lost,
-                    impulse,
-                    forward: up,
-                    revolution_start: up && seg == 0 && from_seg == self.segs.n - 1,
-                    stage_change,
-                };
-                sink.event(&before, &ev, &after);
-                y = ys;
-                t = t_ev;
-                k1 = k1n;
-                aux = auxn;
+        let (seg, rev) = self.segs.locate(opts.theta0);
+        let stage = self.segs.stage[seg];
+        let (k1, aux) = self.rhs(stage, &y);
+        Lane { t: 0.0, y, seg, rev, stage, k1, aux }
+    }
+
+    /// Bounds (lo, hi) of the lane's current segment on the unwrapped angle.
+    #[inline(always)]
+    pub fn bounds(&self, lane: &Lane) -> (f64, f64) {
+        self.segs.bounds(lane.seg, lane.rev)
+    }
+
+    /// Advance the lane over one grid interval, to `t_next`, locating and
+    /// applying every crossing on the way.
+    pub fn advance<S: Sink>(&self, lane: &mut Lane, t_next: f64, opts: &Options, sink: &mut S) -> Result<()> {
+        let Lane { mut t, mut y, mut seg, mut rev, mut stage, mut k1, mut aux } = *lane;
+        let mut n_events = 0;
+        loop {
+            let h = t_next - t;
+            if h <= 0.0 {
+                break;
             }
-            sink.sample(&Point { t, y, stage, aux });
+            let y1 = self.rk4(stage, &y, &k1, h);
+            let (lo, hi) = self.segs.bounds(seg, rev);
+            let th0 = y[ix::THETA];
+            let th1 = y1[ix::THETA];
+            let (up, down) = crossing(th0, th1, lo, hi);
+            if !up && !down {
+                if !th1.is_finite() || !y1[ix::OMEGA].is_finite() {
+                    return Err(diverged(t, opts.dt));
+                }
+                y = y1;
+                t = t_next;
+                (k1, aux) = self.rhs(stage, &y);
+                break;
+            }
+            n_events += 1;
+            if n_events > MAX_EVENTS_PER_STEP {
+                return Err(Error::new(
+                    "dt",
+                    Rule::IntegrationFailed,
+                    format!(
+                        "more than {MAX_EVENTS_PER_STEP} stage changes in one step at t={t}: \
+                         the slider chatters at a stop (Zeno); reduce dt={} or change the design",
+                        opts.dt
+                    ),
+                ));
+            }
+            let thb = if up { hi } else { lo };
+            // locate on the interpolant, then land on θb with RK4
+            let mut hs = if !opts.locate_events {
+                h
+            } else if th0 == thb {
+                0.0
+            } else {
+                h * locate_on_hermite(thb, th0, y[ix::OMEGA], th1, y1[ix::OMEGA], h)
+            };
+            let mut ys = if !opts.locate_events {
+                y1
+            } else if hs > 0.0 {
+                self.rk4(stage, &y, &k1, hs)
+            } else {
+                y
+            };
+            for _ in 0..if opts.locate_events { 4 } else { 0 } {
+                let err = thb - ys[ix::THETA];
+                let w = ys[ix::OMEGA];
+                if err.abs() <= 2.0 * f64::EPSILON * thb.abs().max(1.0) || w == 0.0 {
+                    break;
+                }
+                let next = hs + err / w;
+                if !(next >= 0.0 && next <= h) || next == hs {
+                    break;
+                }
+                hs = next;
+                ys = self.rk4(stage, &y, &k1, hs);
+            }
+            if opts.locate_events {
+                ys[ix::THETA] = thb;
+            }
+            let t_ev = if hs >= h { t_next } else { t + hs };
+            let (_, aux_before) = self.rhs(stage, &ys);
+            let before = Point { t: t_ev, y: ys, stage, aux: aux_before };
+            let from_stage = stage;
+            let from_seg = seg;
+            if up {
+                seg = (seg + 1) % self.segs.n;
+                if seg == 0 {
+                    rev += 1;
+                }
+            } else {
+                if seg == 0 {
+                    rev -= 1;
+                }
+                seg = (seg + self.segs.n - 1) % self.segs.n;
+            }
+            stage = self.segs.stage[seg];
+            let stage_change = self.segs.n > 1;
+            let w_before = ys[ix::OMEGA];
+            let (w_after, energy_lost, impulse) = if stage_change {
+                self.transition(from_stage, stage, thb, w_before)
+            } else {
+                (w_before, 0.0, 0.0)
+            };
+            ys[ix::OMEGA] = w_after;
+            ys[ix::W_MOTOR] += impulse * w_before;
+            let (k1n, auxn) = self.rhs(stage, &ys);
+            let after = Point { t: t_ev, y: ys, stage, aux: auxn };
+            let ev = Event {
+                t: t_ev,
+                theta: thb,
+                from_stage,
+                to_stage: stage,
+                omega_before: w_before,
+                omega_after: w_after,
+                energy_lost,
+                impulse,
+                forward: up,
+                revolution_start: up && seg == 0 && from_seg == self.segs.n - 1,
+                stage_change,
+            };
+            sink.event(&before, &ev, &after);
+            y = ys;
+            t = t_ev;
+            k1 = k1n;
+            aux = auxn;
+        }
+        *lane = Lane { t, y, seg, rev, stage, k1, aux };
+        Ok(())
+    }
+
+    /// Integrate from t = 0 to t_end, feeding `sink`.
+    pub fn run<S: Sink>(&self, opts: &Options, sink: &mut S) -> Result<()> {
+        let mut lane = self.start(opts)?;
+        sink.sample(&lane.point());
+        let n_steps = opts.n_steps();
+        for k in 0..n_steps {
+            self.advance(&mut lane, opts.grid_time(k + 1, n_steps), opts, sink)?;
+            sink.sample(&lane.point());
         }
         Ok(())
     }
+}
+
+/// The integration state of one design between grid times.
+#[derive(Clone, Copy, Debug)]
+pub struct Lane {
+    pub t: f64,
+    pub y: State,
+    /// Segment of the revolution and revolution number (see `Segments`).
+    pub seg: usize,
+    pub rev: i64,
+    pub stage: Stage,
+    /// f(y) and what came with it, at (t, y).
+    pub k1: State,
+    pub aux: Aux,
+}
+
+impl Lane {
+    #[inline(always)]
+    pub fn point(&self) -> Point {
+        Point { t: self.t, y: self.y, stage: self.stage, aux: self.aux }
+    }
+}
+
+/// Did a step from θ0 to θ1 leave [lo, hi] upward or downward?
+#[inline(always)]
+pub fn crossing(th0: f64, th1: f64, lo: f64, hi: f64) -> (bool, bool) {
+    let up = th1 > hi || (th1 == hi && th0 < hi);
+    let down = !up && (th1 < lo || (th1 == lo && th0 > lo));
+    (up, down)
+}
+
+/// The error of a run whose state stopped being finite.
+pub fn diverged(t: f64, dt: f64) -> Error {
+    Error::new(
+        "dt",
+        Rule::IntegrationFailed,
+        format!("the integration diverged at t={t}: reduce dt={dt}"),
+    )
 }
 
 /// Time series of a run on the grid t_k (MODEL.md section 7).

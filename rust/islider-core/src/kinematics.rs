@@ -6,6 +6,7 @@
 //! and cos φ suffice.
 
 use crate::error::Result;
+use crate::lanes::Real;
 use crate::params::Params;
 use std::f64::consts::TAU;
 
@@ -135,86 +136,131 @@ impl Geometry {
     /// Stages 1 and 2: the slider held at x_D = c (eqs. 3, 4, 7, 8, 17–20).
     #[inline(always)]
     pub fn kin_stop(&self, c: f64, st: f64, ct: f64) -> Kin {
-        let l1 = self.l1;
-        let r = (l1 * l1 + c * c - 2.0 * l1 * c * ct).sqrt();
-        let inv_r = 1.0 / r;
-        let sphi = l1 * st * inv_r;
-        let cphi = (c - l1 * ct) * inv_r;
-        // sin(θ+φ), cos(θ+φ) without trigonometry
-        let s_tp = c * st * inv_r;
-        let c_tp = (c * ct - l1) * inv_r;
-        let x_p = l1 * s_tp;
-        let phi_p = l1 * c_tp * inv_r;
-        let x_pp = l1 * c_tp * (1.0 + phi_p);
-        let phi_pp = -x_p * (1.0 + 2.0 * phi_p) * inv_r;
-        Kin {
-            x: r - self.l23,
-            x_p,
-            x_pp,
-            sphi,
-            cphi,
-            phi_p,
-            phi_pp,
-            xd: c,
-            xd_p: 0.0,
-            xd_pp: 0.0,
-            s_tp,
-            c_tp,
-        }
+        kin_stop(self.l1, self.l23, c, st, ct)
     }
 
-    /// Stage 3 and the conventional mechanism: rigid cylinder x = ls
-    /// (eqs. 9, 10, 17, 19, 21–23).
+    /// Stage 3 and the conventional mechanism: rigid cylinder x = ls.
     #[inline(always)]
     pub fn kin_free(&self, st: f64, ct: f64) -> Kin {
-        let l1 = self.l1;
-        let big_l = self.big_l;
-        let sphi = l1 * st / big_l;
-        let cphi = (1.0 - sphi * sphi).sqrt();
-        let lc = big_l * cphi;
-        let ls_ = big_l * sphi; // = l1 sin θ
-        let phi_p = l1 * ct / lc;
-        let phi_pp = (ls_ * phi_p * phi_p - l1 * st) / lc;
-        let xd = l1 * ct + lc;
-        let xd_p = -l1 * st - ls_ * phi_p;
-        let xd_pp = -l1 * ct - lc * phi_p * phi_p - ls_ * phi_pp;
-        Kin {
-            x: self.ls,
-            x_p: 0.0,
-            x_pp: 0.0,
-            sphi,
-            cphi,
-            phi_p,
-            phi_pp,
-            xd,
-            xd_p,
-            xd_pp,
-            s_tp: st * cphi + ct * sphi,
-            c_tp: ct * cphi - st * sphi,
-        }
+        kin_free(self.l1, self.big_l, self.ls, st, ct)
     }
 }
 
-/// Kinematic state of one stage at one angle. Primes are d/dθ.
+/// Stages 1 and 2: the slider held at x_D = c (eqs. 3, 4, 7, 8, 17–20):
+///
+///   r = sqrt(l1² + c² − 2 l1 c cos θ), x = r − (l2 + l3),
+///   sin φ = l1 sin θ / r, cos φ = (c − l1 cos θ)/r,
+///   x' = l1 sin(θ+φ), φ' = l1 cos(θ+φ)/r,
+///   x'' = l1 cos(θ+φ)(1 + φ'), φ'' = −x'(1 + 2φ')/r.
+#[inline(always)]
+pub fn kin_stop<R: Real>(l1: R, l23: R, c: R, st: R, ct: R) -> KinT<R> {
+    let one = R::splat(1.0);
+    let r = (l1 * l1 + c * c - R::splat(2.0) * l1 * c * ct).sqrt();
+    let inv_r = one / r;
+    let sphi = l1 * st * inv_r;
+    let cphi = (c - l1 * ct) * inv_r;
+    // sin(θ+φ), cos(θ+φ) without trigonometry
+    let s_tp = c * st * inv_r;
+    let c_tp = (c * ct - l1) * inv_r;
+    let x_p = l1 * s_tp;
+    let phi_p = l1 * c_tp * inv_r;
+    let x_pp = l1 * c_tp * (one + phi_p);
+    let phi_pp = -x_p * (one + R::splat(2.0) * phi_p) * inv_r;
+    let zero = R::splat(0.0);
+    KinT {
+        x: r - l23,
+        x_p,
+        x_pp,
+        sphi,
+        cphi,
+        phi_p,
+        phi_pp,
+        xd: c,
+        xd_p: zero,
+        xd_pp: zero,
+        s_tp,
+        c_tp,
+    }
+}
+
+/// Stage 3 and the conventional mechanism: rigid cylinder x = ls
+/// (eqs. 9, 10, 17, 19, 21–23):
+///
+///   sin φ = l1 sin θ / L, φ' = l1 cos θ/(L cos φ),
+///   φ'' = (L sin φ φ'² − l1 sin θ)/(L cos φ), x_D = l1 cos θ + L cos φ,
+///   x_D' = −l1 sin θ − L sin φ φ', x_D'' = −l1 cos θ − L cos φ φ'² − L sin φ φ''.
+#[inline(always)]
+pub fn kin_free<R: Real>(l1: R, big_l: R, ls: R, st: R, ct: R) -> KinT<R> {
+    let sphi = l1 * st / big_l;
+    let cphi = (R::splat(1.0) - sphi * sphi).sqrt();
+    let lc = big_l * cphi;
+    let lsn = big_l * sphi; // = l1 sin θ
+    let phi_p = l1 * ct / lc;
+    let phi_pp = (lsn * phi_p * phi_p - l1 * st) / lc;
+    let xd = l1 * ct + lc;
+    let xd_p = -l1 * st - lsn * phi_p;
+    let xd_pp = -l1 * ct - lc * phi_p * phi_p - lsn * phi_pp;
+    let zero = R::splat(0.0);
+    KinT {
+        x: ls,
+        x_p: zero,
+        x_pp: zero,
+        sphi,
+        cphi,
+        phi_p,
+        phi_pp,
+        xd,
+        xd_p,
+        xd_pp,
+        s_tp: st * cphi + ct * sphi,
+        c_tp: ct * cphi - st * sphi,
+    }
+}
+
+/// Kinematic state of one stage at one angle (or of N lanes). Primes are d/dθ.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Kin {
+pub struct KinT<R> {
     /// Cylinder length x [m] and its θ-derivatives.
-    pub x: f64,
-    pub x_p: f64,
-    pub x_pp: f64,
+    pub x: R,
+    pub x_p: R,
+    pub x_pp: R,
     /// sin φ, cos φ of the rod angle φ (l1 sin θ = (l2+l3+x) sin φ).
-    pub sphi: f64,
-    pub cphi: f64,
+    pub sphi: R,
+    pub cphi: R,
     /// φ' [1], φ'' [1].
-    pub phi_p: f64,
-    pub phi_pp: f64,
+    pub phi_p: R,
+    pub phi_pp: R,
     /// Slider position x_D [m] and its θ-derivatives.
-    pub xd: f64,
-    pub xd_p: f64,
-    pub xd_pp: f64,
+    pub xd: R,
+    pub xd_p: R,
+    pub xd_pp: R,
     /// sin(θ+φ), cos(θ+φ).
-    pub s_tp: f64,
-    pub c_tp: f64,
+    pub s_tp: R,
+    pub c_tp: R,
+}
+
+/// Kinematics of one design at one angle.
+pub type Kin = KinT<f64>;
+
+impl<R: Real> KinT<R> {
+    /// Field-wise select: a where m, else b.
+    #[inline(always)]
+    pub fn select(m: R::Mask, a: Self, b: Self) -> Self {
+        KinT {
+            x: R::select(m, a.x, b.x),
+            x_p: R::select(m, a.x_p, b.x_p),
+            x_pp: R::select(m, a.x_pp, b.x_pp),
+            sphi: R::select(m, a.sphi, b.sphi),
+            cphi: R::select(m, a.cphi, b.cphi),
+            phi_p: R::select(m, a.phi_p, b.phi_p),
+            phi_pp: R::select(m, a.phi_pp, b.phi_pp),
+            xd: R::select(m, a.xd, b.xd),
+            xd_p: R::select(m, a.xd_p, b.xd_p),
+            xd_pp: R::select(m, a.xd_pp, b.xd_pp),
+            s_tp: R::select(m, a.s_tp, b.s_tp),
+            c_tp: R::select(m, a.c_tp, b.c_tp),
+        }
+    }
 }
 
 impl Kin {
@@ -307,7 +353,7 @@ pub fn design_stops(dwell_right: f64, dwell_left: f64, base: &Params) -> Result<
         ));
     }
     let big_l = base.big_l();
-    if !(big_l > base.l1) {
+    if big_l <= base.l1 {
         return Err(Error::new(
             "l1",
             Rule::CrankTooLong,

@@ -17,6 +17,8 @@ pub mod dynamics;
 pub mod error;
 pub mod integrator;
 pub mod kinematics;
+pub mod lanes;
+pub mod lockstep;
 pub mod metrics;
 pub mod params;
 pub mod partition;

@@ -181,14 +181,17 @@ impl Open {
 
     #[inline]
     fn observe(&mut self, pt: &Point) {
-        let w = pt.y[ix::OMEGA];
         let d = time_derivatives(pt);
-        let x = pt.aux.red.kin.x;
+        self.observe_values(pt.y[ix::OMEGA], pt.aux.torque, pt.aux.current, d[5], pt.aux.red.kin.x);
+    }
+
+    #[inline(always)]
+    fn observe_values(&mut self, w: f64, torque: f64, current: f64, accel: f64, x: f64) {
         self.w_min = self.w_min.min(w);
         self.w_max = self.w_max.max(w);
-        self.torque_peak = self.torque_peak.max(pt.aux.torque.abs());
-        self.current_peak = self.current_peak.max(pt.aux.current.abs());
-        self.accel_peak = self.accel_peak.max(d[5].abs());
+        self.torque_peak = self.torque_peak.max(torque.abs());
+        self.current_peak = self.current_peak.max(current.abs());
+        self.accel_peak = self.accel_peak.max(accel.abs());
         self.x_min = self.x_min.min(x);
         self.x_max = self.x_max.max(x);
     }
@@ -224,6 +227,15 @@ pub struct MetricsSink {
 }
 
 impl MetricsSink {
+    /// A grid sample given by its values: θ̇, τa, i, ẍ_D (computed as
+    /// x_D' θ̈ + x_D'' θ̇², as [`time_derivatives`] does) and x.
+    #[inline(always)]
+    pub fn sample_values(&mut self, w: f64, torque: f64, current: f64, accel: f64, x: f64) {
+        if let Some(open) = self.open.as_mut() {
+            open.observe_values(w, torque, current, accel, x);
+        }
+    }
+
     pub fn finish(&self) -> Metrics {
         match self.last {
             None => Metrics::NAN,

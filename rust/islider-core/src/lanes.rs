@@ -1,0 +1,352 @@
+//! Lane arithmetic: the same kernel runs on one design (`f64`) or on N
+//! designs in lockstep (`F<N>`, N f64 lanes that LLVM maps to AVX-512 or
+//! AVX2 registers). Only IEEE operations that are correctly rounded per
+//! lane are used (+ − × ÷ √ floor, compare, select; no fused multiply–add),
+//! so a lane computes bit for bit what the scalar kernel computes.
+//! sin/cos and tanh are polynomial here, for the same reason: libm's would
+//! differ from any vector version.
+
+#![allow(clippy::needless_range_loop)] // lane loops read best indexed
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A real number, or a pack of lanes of them.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    type Mask: Copy;
+    fn splat(v: f64) -> Self;
+    fn sqrt(self) -> Self;
+    fn floor(self) -> Self;
+    fn abs(self) -> Self;
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    fn lt(self, o: Self) -> Self::Mask;
+    fn eq(self, o: Self) -> Self::Mask;
+    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn min(self, o: Self) -> Self;
+    fn max(self, o: Self) -> Self;
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn floor(self) -> Self {
+        f64::floor(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn select(m: bool, a: f64, b: f64) -> f64 {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn lt(self, o: f64) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn eq(self, o: f64) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn and(a: bool, b: bool) -> bool {
+        a & b
+    }
+    #[inline(always)]
+    fn min(self, o: f64) -> f64 {
+        if o < self {
+            o
+        } else {
+            self
+        }
+    }
+    #[inline(always)]
+    fn max(self, o: f64) -> f64 {
+        if o > self {
+            o
+        } else {
+            self
+        }
+    }
+}
+
+/// N f64 lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(64))]
+pub struct F<const N: usize>(pub [f64; N]);
+
+macro_rules! lanewise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<const N: usize> $tr for F<N> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                let mut r = [0.0; N];
+                for i in 0..N {
+                    r[i] = self.0[i] $op o.0[i];
+                }
+                F(r)
+            }
+        }
+    };
+}
+lanewise!(Add, add, +);
+lanewise!(Sub, sub, -);
+lanewise!(Mul, mul, *);
+lanewise!(Div, div, /);
+
+impl<const N: usize> Neg for F<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = -self.0[i];
+        }
+        F(r)
+    }
+}
+
+impl<const N: usize> F<N> {
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = f(self.0[i]);
+        }
+        F(r)
+    }
+}
+
+impl<const N: usize> Real for F<N> {
+    type Mask = [bool; N];
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        F([v; N])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+    #[inline(always)]
+    fn floor(self) -> Self {
+        self.map(f64::floor)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(f64::abs)
+    }
+    #[inline(always)]
+    fn select(m: [bool; N], a: Self, b: Self) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = if m[i] { a.0[i] } else { b.0[i] };
+        }
+        F(r)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> [bool; N] {
+        let mut r = [false; N];
+        for i in 0..N {
+            r[i] = self.0[i] < o.0[i];
+        }
+        r
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> [bool; N] {
+        let mut r = [false; N];
+        for i in 0..N {
+            r[i] = self.0[i] == o.0[i];
+        }
+        r
+    }
+    #[inline(always)]
+    fn and(a: [bool; N], b: [bool; N]) -> [bool; N] {
+        let mut r = [false; N];
+        for i in 0..N {
+            r[i] = a[i] & b[i];
+        }
+        r
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = if o.0[i] < self.0[i] { o.0[i] } else { self.0[i] };
+        }
+        F(r)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = if o.0[i] > self.0[i] { o.0[i] } else { self.0[i] };
+        }
+        F(r)
+    }
+}
+
+/// Horner evaluation of c[0] x^(n−1) + … + c[n−1].
+#[inline(always)]
+fn horner<R: Real>(x: R, c: &[f64]) -> R {
+    let mut acc = R::splat(c[0]);
+    for &ci in &c[1..] {
+        acc = acc * x + R::splat(ci);
+    }
+    acc
+}
+
+// Cephes sin/cos minimax coefficients on [−π/4, π/4] (relative error ~1e-16).
+const SIN_C: [f64; 6] = [
+    1.589_623_015_765_465_7e-10,
+    -2.505_074_776_285_780_7e-8,
+    2.755_731_362_138_572_5e-6,
+    -1.984_126_982_958_954e-4,
+    8.333_333_333_322_118e-3,
+    -1.666_666_666_666_663e-1,
+];
+const COS_C: [f64; 6] = [
+    -1.135_853_652_138_768_2e-11,
+    2.087_570_084_197_473e-9,
+    -2.755_731_417_929_674e-7,
+    2.480_158_728_885_170_5e-5,
+    -1.388_888_888_887_305_6e-3,
+    4.166_666_666_666_659e-2,
+];
+// π/2 in three parts (fdlibm): k·PIO2_1 is exact for |k| < 2^20.
+const PIO2_1: f64 = 1.570_796_326_734_125_6;
+const PIO2_2: f64 = 6.077_100_506_303_966e-11;
+const PIO2_3: f64 = 2.022_266_248_711_166_5e-21;
+
+/// (sin x, cos x) to about 1 ulp for |x| < 2^20 · π/2 (≈ 1.6e6 rad).
+#[inline(always)]
+pub fn sin_cos<R: Real>(x: R) -> (R, R) {
+    let k = (x * R::splat(std::f64::consts::FRAC_2_PI) + R::splat(0.5)).floor();
+    let r = ((x - k * R::splat(PIO2_1)) - k * R::splat(PIO2_2)) - k * R::splat(PIO2_3);
+    let z = r * r;
+    let s = r + r * z * horner(z, &SIN_C);
+    let c = R::splat(1.0) - R::splat(0.5) * z + z * z * horner(z, &COS_C);
+    // quadrant q = k mod 4
+    let q = k - R::splat(4.0) * (k * R::splat(0.25)).floor();
+    let q1 = q.eq(R::splat(1.0));
+    let q2 = q.eq(R::splat(2.0));
+    let q3 = q.eq(R::splat(3.0));
+    let sin = R::select(q1, c, R::select(q2, -s, R::select(q3, -c, s)));
+    let cos = R::select(q1, -s, R::select(q2, -c, R::select(q3, s, c)));
+    (sin, cos)
+}
+
+/// 2^(−n) for an integer-valued 0 ≤ n < 64, exactly, by its binary digits.
+#[inline(always)]
+fn exp2_neg_int<R: Real>(n: R) -> R {
+    let mut out = R::splat(1.0);
+    let mut rest = n;
+    let mut p = 32.0f64;
+    let mut factor = 2.0f64.powi(-32);
+    for _ in 0..6 {
+        let take = R::lt(R::splat(p - 0.5), rest);
+        out = R::select(take, out * R::splat(factor), out);
+        rest = R::select(take, rest - R::splat(p), rest);
+        p *= 0.5;
+        factor = factor.sqrt();
+    }
+    out
+}
+
+/// e^(−y) for 0 ≤ y ≤ 40.
+#[inline(always)]
+fn exp_neg<R: Real>(y: R) -> R {
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    let k = (y * R::splat(std::f64::consts::LOG2_E) + R::splat(0.5)).floor();
+    // r = k ln2 − y ∈ [−ln2/2, ln2/2]; e^(−y) = 2^(−k) e^r
+    let r = (k * R::splat(LN2_HI) - y) + k * R::splat(LN2_LO);
+    // Taylor to degree 13 on |r| ≤ 0.35: error < 1e-17
+    const C: [f64; 14] = [
+        1.0 / 6_227_020_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ];
+    horner(r, &C) * exp2_neg_int(k)
+}
+
+/// tanh x, absolute error ~1e-16 (tanh = ±1 to rounding beyond |x| = 20).
+#[inline(always)]
+pub fn tanh<R: Real>(x: R) -> R {
+    let a = x.abs().min(R::splat(20.0));
+    let e = exp_neg(R::splat(2.0) * a);
+    let t = (R::splat(1.0) - e) / (R::splat(1.0) + e);
+    R::select(x.lt(R::splat(0.0)), -t, t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..200_001 {
+            let x = -300.0 + 600.0 * i as f64 / 200_000.0;
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 4e-16, "{worst}");
+    }
+
+    #[test]
+    fn tanh_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..200_001 {
+            let x = -50.0 + 100.0 * i as f64 / 200_000.0;
+            worst = worst.max((tanh(x) - x.tanh()).abs());
+        }
+        for x in [1e-12, -3e-9, 1e-5, 0.0] {
+            worst = worst.max((tanh(x) - f64::tanh(x)).abs());
+        }
+        assert!(worst < 4e-16, "{worst}");
+    }
+
+    #[test]
+    fn lanes_equal_scalar_bit_for_bit() {
+        let xs = [0.3, -2.0, 17.5, 1e3, -0.0, 5.0, 1.0e-9, 40.0];
+        let v = F(xs);
+        let (s, c) = sin_cos(v);
+        let t = tanh(v * F::splat(3.0));
+        for i in 0..8 {
+            let (si, ci) = sin_cos(xs[i]);
+            assert_eq!(s.0[i].to_bits(), si.to_bits());
+            assert_eq!(c.0[i].to_bits(), ci.to_bits());
+            assert_eq!(t.0[i].to_bits(), tanh(xs[i] * 3.0).to_bits());
+        }
+    }
+}

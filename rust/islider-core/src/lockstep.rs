@@ -1,0 +1,211 @@
+//! N designs integrated in lockstep, one per SIMD lane.
+//!
+//! Every lane runs the kernel of [`crate::integrator::rhs`] on its own
+//! numbers (lanes never mix), so a lane computes exactly what the scalar
+//! run of the same design computes. All lanes share the grid t_k; a lane
+//! whose step crosses a critical angle leaves the vector for that one grid
+//! interval and is advanced by the scalar [`Stepper::advance`] — the very
+//! code of `simulate()` — then rejoins. Stage changes are rare (a few per
+//! revolution against hundreds of steps), so the vector path carries the
+//! load.
+//!
+//! The kernel is compiled three times: for AVX-512 (8 lanes), AVX2
+//! (4 lanes) and a portable fallback (4 lanes), picked at run time.
+
+#![allow(clippy::needless_range_loop)] // lane loops read best indexed
+
+use crate::batch::BatchSpec;
+use crate::dynamics::{Consts, Model};
+use crate::error::Error;
+use crate::integrator::{crossing, diverged, ix, rhs, rk4, Lane, Shared, Stepper, NY};
+use crate::lanes::{Real, F};
+use crate::metrics::{Metrics, MetricsSink};
+use crate::Sink;
+
+/// Run up to N designs (`models`, at least one) in lockstep; one result per
+/// model.
+#[inline(always)]
+pub fn run_lockstep<const N: usize>(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
+    let n_live = models.len();
+    assert!(n_live >= 1 && n_live <= N);
+    let opts = &spec.opts;
+    if let Err(e) = opts.validate().and_then(|_| spec.drive.validate()) {
+        return vec![Err(e); n_live];
+    }
+    let pick = |i: usize| &models[i.min(n_live - 1)];
+    let steppers: [Stepper; N] = std::array::from_fn(|i| Stepper::new(pick(i), spec.drive, opts.impact));
+    let c: Consts<F<N>> = Consts::gather(&std::array::from_fn(|i| &pick(i).c));
+    let sh = Shared::new(spec.drive, spec.cylinder);
+    let mut sinks: [MetricsSink; N] = std::array::from_fn(|_| MetricsSink::default());
+    let mut errors: [Option<Error>; N] = std::array::from_fn(|_| None);
+    let mut alive: [bool; N] = std::array::from_fn(|i| i < n_live);
+
+    // per-lane scalar bookkeeping; the state itself lives in the vectors
+    let mut lanes: [Lane; N] = std::array::from_fn(|i| steppers[i].initial(opts));
+    for i in 0..N {
+        sinks[i].sample(&lanes[i].point());
+    }
+    let gather = |lanes: &[Lane; N], f: &dyn Fn(&Lane) -> [f64; NY]| -> [F<N>; NY] {
+        let rows: [[f64; NY]; N] = std::array::from_fn(|i| f(&lanes[i]));
+        std::array::from_fn(|j| F(std::array::from_fn(|i| rows[i][j])))
+    };
+    let mut y = gather(&lanes, &|l| l.y);
+    let mut k1 = gather(&lanes, &|l| l.k1);
+    let mut stage = F(std::array::from_fn(|i| lanes[i].stage as f64));
+    let mut bounds: [(f64, f64); N] = std::array::from_fn(|i| steppers[i].bounds(&lanes[i]));
+
+    let n_steps = opts.n_steps();
+    for k in 0..n_steps {
+        let t = opts.grid_time(k, n_steps);
+        let t_next = opts.grid_time(k + 1, n_steps);
+        let h = t_next - t;
+        let y1 = rk4(&c, &sh, stage, &y, &k1, F::splat(h));
+        let (k1n, aux) = rhs(&c, &sh, stage, &y1);
+        let mut any_event = false;
+        for i in 0..N {
+            if !alive[i] {
+                continue;
+            }
+            let (lo, hi) = bounds[i];
+            let (up, down) = crossing(y[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
+            if up || down {
+                any_event = true;
+                continue;
+            }
+            if !y1[ix::THETA].0[i].is_finite() || !y1[ix::OMEGA].0[i].is_finite() {
+                errors[i] = Some(diverged(t, opts.dt));
+                alive[i] = false;
+                continue;
+            }
+            let w = y1[ix::OMEGA].0[i];
+            let kin = &aux.red.kin;
+            let accel = kin.xd_p.0[i] * aux.alpha.0[i] + kin.xd_pp.0[i] * (w * w);
+            sinks[i].sample_values(w, aux.torque.0[i], aux.current.0[i], accel, kin.x.0[i]);
+        }
+        if !any_event {
+            y = y1;
+            k1 = k1n;
+            continue;
+        }
+        // lanes that crossed: rebuild their scalar state, advance with the
+        // scalar code, and put them back
+        let y_old = y;
+        let k1_old = k1;
+        y = y1;
+        k1 = k1n;
+        for i in 0..N {
+            if !alive[i] {
+                continue;
+            }
+            let (lo, hi) = bounds[i];
+            let (up, down) = crossing(y_old[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
+            if !(up || down) {
+                continue;
+            }
+            let lane = &mut lanes[i];
+            lane.t = t;
+            lane.y = std::array::from_fn(|j| y_old[j].0[i]);
+            lane.k1 = std::array::from_fn(|j| k1_old[j].0[i]);
+            lane.stage = stage.0[i] as u8;
+            match steppers[i].advance(lane, t_next, opts, &mut sinks[i]) {
+                Ok(()) => {
+                    sinks[i].sample(&lane.point());
+                    for j in 0..NY {
+                        y[j].0[i] = lane.y[j];
+                        k1[j].0[i] = lane.k1[j];
+                    }
+                    stage.0[i] = lane.stage as f64;
+                    bounds[i] = steppers[i].bounds(lane);
+                }
+                Err(e) => {
+                    errors[i] = Some(e);
+                    alive[i] = false;
+                }
+            }
+        }
+    }
+    (0..n_live)
+        .map(|i| match errors[i].take() {
+            Some(e) => Err(e),
+            None => Ok(sinks[i].finish()),
+        })
+        .collect()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx")]
+unsafe fn run_avx512(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
+    run_lockstep::<8>(models, spec)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx")]
+unsafe fn run_avx2(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
+    run_lockstep::<4>(models, spec)
+}
+
+fn run_portable(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
+    run_lockstep::<4>(models, spec)
+}
+
+/// The kernel this machine runs: "avx512" (8 lanes), "avx2" (4) or
+/// "portable" (4). Chosen once per process; `ISLIDER_KERNEL=portable` or
+/// `avx2` forces a narrower one (for benchmarks).
+pub fn kernel() -> (&'static str, usize) {
+    static KERNEL: std::sync::OnceLock<(&'static str, usize)> = std::sync::OnceLock::new();
+    *KERNEL.get_or_init(choose_kernel)
+}
+
+fn choose_kernel() -> (&'static str, usize) {
+    if let Ok(v) = std::env::var("ISLIDER_KERNEL") {
+        match v.as_str() {
+            "portable" => return ("portable", 4),
+            "avx2" if detect_avx2() => return ("avx2", 4),
+            _ => {}
+        }
+    }
+    if detect_avx512() {
+        ("avx512", 8)
+    } else if detect_avx2() {
+        ("avx2", 4)
+    } else {
+        ("portable", 4)
+    }
+}
+
+fn detect_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+fn detect_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Run a group of at most `kernel().1` designs with the best kernel.
+pub fn run_group(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
+    match kernel().0 {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the CPU features were detected at run time.
+        "avx512" => unsafe { run_avx512(models, spec) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        "avx2" => unsafe { run_avx2(models, spec) },
+        _ => run_portable(models, spec),
+    }
+}
