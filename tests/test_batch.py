@@ -85,3 +85,24 @@ def test_ctrl_c_interrupts_a_long_batch():
     with pytest.raises(KeyboardInterrupt):
         isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 1.0, threads=2)
     assert time.perf_counter() - t0 < 3.0  # 4000 designs would take ~5 s
+
+
+def test_record_equals_simulate_series():
+    base = isl.Params()
+    d = np.array([0.15, 0.16, 0.3, 0.17])
+    chans = ["theta", "omega", "alpha", "stage", "x", "xd_ddot", "torque", "current", "phi"]
+    m = isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 0.3, dt=2e-4, record=chans,
+                           record_every=7, invalid="nan", cylinder="spring")  # fmt: skip
+    t = m["record_t"]
+    assert t[0] == 0.0 and t[-1] == 0.3 and len(t) == m["record"]["omega"].shape[1]
+    for i in (0, 1, 3):
+        r = isl.simulate(base.replace(d=d[i]), isl.DcMotor(), 0.3, dt=2e-4, cylinder="spring")
+        idx = np.searchsorted(r.t, t)
+        np.testing.assert_array_equal(r.t[idx], t)
+        for ch in chans:
+            np.testing.assert_array_equal(m["record"][ch][i], getattr(r, ch)[idx], err_msg=ch)
+    assert np.isnan(m["record"]["omega"][2]).all()
+    with pytest.raises(ValueError, match="unknown channel 'omgea'"):
+        isl.simulate_batch(base, {"d": d[:1]}, isl.DcMotor(), 0.1, record=["omgea"])
+    with pytest.raises(ValueError, match="record_every"):
+        isl.simulate_batch(base, {"d": d[:1]}, isl.DcMotor(), 0.1, record=["x"], record_every=0)

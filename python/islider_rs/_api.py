@@ -3,7 +3,7 @@ convert arguments, check types and shape the results. No physics here."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -287,7 +287,9 @@ def simulate_batch(
     omega0: float = 0.0,
     threads: int | None = None,
     invalid: str = "raise",
-) -> dict[str, np.ndarray]:
+    record: Sequence[str] | None = None,
+    record_every: int = 1,
+) -> dict[str, Any]:
     """Simulate many designs at once on a rayon pool (the GIL released).
 
     ``designs`` maps Params field names to arrays broadcast to one length N;
@@ -299,6 +301,11 @@ def simulate_batch(
     threads: None = all cores (or RAYON_NUM_THREADS), else that many.
     A design gives bit-identical metrics here and in :func:`simulate`.
     Ctrl-C stops the designs not yet started and raises KeyboardInterrupt.
+
+    Nothing per step is kept unless ``record`` names time-series channels
+    (any of :data:`SERIES`): then ``out["record"][name]`` is an (N, n_out)
+    array sampled every ``record_every`` steps (and at t_end), at the times
+    ``out["record_t"]`` [s] — the same values :func:`simulate` gives there.
     """
     opts = _run_options(t_end, dt, cylinder, impact, mechanism, theta0, omega0)
     _choice("invalid", invalid)
@@ -307,9 +314,32 @@ def simulate_batch(
     if threads is not None and threads < 1:
         raise ValueError(f"threads={threads} must be >= 1 (or None for all cores)")
     names, columns = _design_columns(designs)
-    metrics, status = _core.simulate_batch(
-        _params(p), names, columns, drive_spec(drive), **opts, threads=threads, invalid=invalid
+    rec = None
+    if record is not None:
+        if isinstance(record, str):
+            record = [record]
+        rec = list(record)
+        for ch in rec:
+            if not isinstance(ch, str):
+                raise TypeError(f"record must be a list of channel names, not {type(ch).__name__}")
+        if isinstance(record_every, bool) or not isinstance(record_every, int):
+            raise TypeError(f"record_every must be an int, not {type(record_every).__name__}")
+        if record_every < 1:
+            raise ValueError(f"record_every={record_every} must be >= 1")
+    metrics, status, recorded = _core.simulate_batch(
+        _params(p),
+        names,
+        columns,
+        drive_spec(drive),
+        **opts,
+        threads=threads,
+        invalid=invalid,
+        record=rec,
+        record_every=record_every,
     )
-    out = {name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)}
+    out: dict[str, Any] = {name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)}
     out["status"] = status
+    if rec is not None:
+        out["record"] = {ch: recorded[:, j, :] for j, ch in enumerate(rec)}
+        out["record_t"] = _core.record_times(opts["t_end"], opts["dt"], record_every)
     return out

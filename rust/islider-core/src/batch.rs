@@ -7,6 +7,7 @@ use crate::dynamics::{Cylinder, Model};
 use crate::error::{Error, Result, Rule};
 use crate::integrator::{simulate_metrics, Options};
 use crate::kinematics::Mechanism;
+use crate::lockstep::Record;
 use crate::metrics::{Metrics, N_METRICS};
 use crate::params::Params;
 use rayon::prelude::*;
@@ -80,15 +81,46 @@ pub fn run_batch(
     status: &mut [i32],
     cancel: &AtomicBool,
 ) {
+    run_batch_recording(designs, spec, out, status, cancel, None)
+}
+
+/// [`run_batch`], also recording channels into `rec.1`
+/// (len × rec.0.len(n_steps), NaN for invalid designs).
+pub fn run_batch_recording(
+    designs: &Designs,
+    spec: &BatchSpec,
+    out: &mut [f64],
+    status: &mut [i32],
+    cancel: &AtomicBool,
+    rec: Option<(&Record, &mut [f64])>,
+) {
     assert_eq!(out.len(), designs.len * N_METRICS);
     assert_eq!(status.len(), designs.len);
     let width = crate::lockstep::kernel().1;
+    let n_steps = spec.opts.n_steps();
+    let (record, rec_buf) = match rec {
+        Some((r, b)) => (Some(r), b),
+        None => (None, &mut [][..]),
+    };
+    let per = record.map_or(0, |r| r.len(n_steps));
+    assert_eq!(rec_buf.len(), designs.len * per);
+    // one dummy element per group when not recording, so the zip lines up
+    let mut dummy = vec![0.0; if record.is_some() { 0 } else { designs.len.div_ceil(width) }];
+    let rec_chunks = if record.is_some() {
+        rec_buf.par_chunks_mut(width * per.max(1))
+    } else {
+        dummy.par_chunks_mut(1)
+    };
     out.par_chunks_mut(width * N_METRICS)
         .zip(status.par_chunks_mut(width))
+        .zip(rec_chunks)
         .enumerate()
         .with_max_len(1)
-        .for_each(|(g, (rows, st))| {
+        .for_each(|(g, ((rows, st), rbuf))| {
             let nan = Metrics::NAN.to_array();
+            if record.is_some() {
+                rbuf.fill(f64::NAN);
+            }
             if cancel.load(Ordering::Relaxed) {
                 for (row, s) in rows.chunks_mut(N_METRICS).zip(st.iter_mut()) {
                     *s = Rule::Interrupted.code();
@@ -113,7 +145,17 @@ pub fn run_batch(
             if models.is_empty() {
                 return;
             }
-            let results = crate::lockstep::run_group(&models, spec);
+            let mut live_rec = vec![f64::NAN; if record.is_some() { models.len() * per } else { 0 }];
+            let results = crate::lockstep::run_group(
+                &models,
+                spec,
+                record.map(|r| (r, &mut live_rec[..])),
+            );
+            if record.is_some() {
+                for (m, &j) in slots.iter().enumerate() {
+                    rbuf[j * per..(j + 1) * per].copy_from_slice(&live_rec[m * per..(m + 1) * per]);
+                }
+            }
             for (j, r) in slots.into_iter().zip(results) {
                 let row = &mut rows[j * N_METRICS..(j + 1) * N_METRICS];
                 match r {

@@ -699,29 +699,59 @@ impl<'a> SeriesSink<'a> {
     }
 }
 
+/// Names of the recordable channels, in the order of [`channels`].
+pub const CHANNELS: [&str; 16] = [
+    "t", "theta", "omega", "alpha", "stage", "x", "x_dot", "x_ddot", "phi", "phi_dot",
+    "phi_ddot", "xd", "xd_dot", "xd_ddot", "torque", "current",
+];
+
+/// The time-series values of a node, in the order of [`CHANNELS`].
+#[inline]
+pub fn channels(pt: &Point) -> [f64; 16] {
+    let k = &pt.aux.red.kin;
+    let d = time_derivatives(pt);
+    [
+        pt.t,
+        pt.y[ix::THETA],
+        pt.y[ix::OMEGA],
+        pt.aux.alpha,
+        pt.stage as f64,
+        k.x,
+        d[0],
+        d[1],
+        k.phi(),
+        d[2],
+        d[3],
+        k.xd,
+        d[4],
+        d[5],
+        pt.aux.torque,
+        pt.aux.current,
+    ]
+}
+
 impl Sink for SeriesSink<'_> {
     fn sample(&mut self, pt: &Point) {
         let potential = self.model.potential(pt.stage, pt.y[ix::THETA].sin(), &pt.aux.red.kin);
         let ts = &mut self.ts;
-        let k = &pt.aux.red.kin;
-        let d = time_derivatives(pt);
+        let c = channels(pt);
         let w = pt.y[ix::OMEGA];
-        ts.t.push(pt.t);
-        ts.theta.push(pt.y[ix::THETA]);
-        ts.omega.push(w);
-        ts.alpha.push(pt.aux.alpha);
+        ts.t.push(c[0]);
+        ts.theta.push(c[1]);
+        ts.omega.push(c[2]);
+        ts.alpha.push(c[3]);
         ts.stage.push(pt.stage);
-        ts.x.push(k.x);
-        ts.x_dot.push(d[0]);
-        ts.x_ddot.push(d[1]);
-        ts.phi.push(k.phi());
-        ts.phi_dot.push(d[2]);
-        ts.phi_ddot.push(d[3]);
-        ts.xd.push(k.xd);
-        ts.xd_dot.push(d[4]);
-        ts.xd_ddot.push(d[5]);
-        ts.torque.push(pt.aux.torque);
-        ts.current.push(pt.aux.current);
+        ts.x.push(c[5]);
+        ts.x_dot.push(c[6]);
+        ts.x_ddot.push(c[7]);
+        ts.phi.push(c[8]);
+        ts.phi_dot.push(c[9]);
+        ts.phi_ddot.push(c[10]);
+        ts.xd.push(c[11]);
+        ts.xd_dot.push(c[12]);
+        ts.xd_ddot.push(c[13]);
+        ts.torque.push(c[14]);
+        ts.current.push(c[15]);
         ts.drive_state.push(pt.y[ix::DRIVE]);
         ts.kinetic.push(0.5 * pt.aux.red.m * w * w);
         ts.potential.push(potential);

@@ -25,7 +25,11 @@ use crate::Sink;
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
 /// model.
 #[inline(always)]
-pub fn run_lockstep<const N: usize>(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
+pub fn run_lockstep<const N: usize>(
+    models: &[Model],
+    spec: &BatchSpec,
+    mut rec: Option<(&Record, &mut [f64])>,
+) -> Vec<Result<Metrics, Error>> {
     let n_live = models.len();
     assert!(n_live >= 1 && n_live <= N);
     let opts = &spec.opts;
@@ -45,6 +49,12 @@ pub fn run_lockstep<const N: usize>(models: &[Model], spec: &BatchSpec) -> Vec<R
     for i in 0..N {
         sinks[i].sample(&lanes[i].point());
     }
+    let n_steps = opts.n_steps();
+    if let Some((r, buf)) = rec.as_mut() {
+        for i in 0..n_live {
+            r.write(buf, i, 0, n_steps, &lanes[i].point());
+        }
+    }
     let gather = |lanes: &[Lane; N], f: &dyn Fn(&Lane) -> [f64; NY]| -> [F<N>; NY] {
         let rows: [[f64; NY]; N] = std::array::from_fn(|i| f(&lanes[i]));
         std::array::from_fn(|j| F(std::array::from_fn(|i| rows[i][j])))
@@ -54,7 +64,6 @@ pub fn run_lockstep<const N: usize>(models: &[Model], spec: &BatchSpec) -> Vec<R
     let mut stage = F(std::array::from_fn(|i| lanes[i].stage as f64));
     let mut bounds: [(f64, f64); N] = std::array::from_fn(|i| steppers[i].bounds(&lanes[i]));
 
-    let n_steps = opts.n_steps();
     for k in 0..n_steps {
         let t = opts.grid_time(k, n_steps);
         let t_next = opts.grid_time(k + 1, n_steps);
@@ -81,6 +90,21 @@ pub fn run_lockstep<const N: usize>(models: &[Model], spec: &BatchSpec) -> Vec<R
             let kin = &aux.red.kin;
             let accel = kin.xd_p.0[i] * aux.alpha.0[i] + kin.xd_pp.0[i] * (w * w);
             sinks[i].sample_values(w, aux.torque.0[i], aux.current.0[i], accel, kin.x.0[i]);
+        }
+        if let Some((r, buf)) = rec.as_mut() {
+            if r.wants(k + 1, n_steps) {
+                for i in 0..n_live {
+                    let (lo, hi) = bounds[i];
+                    let (up, down) = crossing(y[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
+                    if alive[i] && !(up || down) {
+                        let yi: [f64; NY] = std::array::from_fn(|j| y1[j].0[i]);
+                        let st = stage.0[i] as u8;
+                        let (_, aux) = steppers[i].rhs(st, &yi);
+                        let pt = crate::integrator::Point { t: t_next, y: yi, stage: st, aux };
+                        r.write(buf, i, k + 1, n_steps, &pt);
+                    }
+                }
+            }
         }
         if !any_event {
             y = y1;
@@ -110,6 +134,11 @@ pub fn run_lockstep<const N: usize>(models: &[Model], spec: &BatchSpec) -> Vec<R
             match steppers[i].advance(lane, t_next, opts, &mut sinks[i]) {
                 Ok(()) => {
                     sinks[i].sample(&lane.point());
+                    if let Some((r, buf)) = rec.as_mut() {
+                        if i < n_live && r.wants(k + 1, n_steps) {
+                            r.write(buf, i, k + 1, n_steps, &lane.point());
+                        }
+                    }
                     for j in 0..NY {
                         y[j].0[i] = lane.y[j];
                         k1[j].0[i] = lane.k1[j];
@@ -134,19 +163,21 @@ pub fn run_lockstep<const N: usize>(models: &[Model], spec: &BatchSpec) -> Vec<R
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx")]
-unsafe fn run_avx512(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<8>(models, spec)
+unsafe fn run_avx512(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+    run_lockstep::<8>(models, spec, rec)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx")]
-unsafe fn run_avx2(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<4>(models, spec)
+unsafe fn run_avx2(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+    run_lockstep::<4>(models, spec, rec)
 }
 
-fn run_portable(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<4>(models, spec)
+fn run_portable(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+    run_lockstep::<4>(models, spec, rec)
 }
+
+type Rec<'a> = Option<(&'a Record, &'a mut [f64])>;
 
 /// The kernel this machine runs: "avx512" (8 lanes), "avx2" (4) or
 /// "portable" (4). Chosen once per process; `ISLIDER_KERNEL=portable` or
@@ -198,14 +229,65 @@ fn detect_avx2() -> bool {
 }
 
 /// Run a group of at most `kernel().1` designs with the best kernel.
-pub fn run_group(models: &[Model], spec: &BatchSpec) -> Vec<Result<Metrics, Error>> {
+/// `rec`: channels to record and a buffer of models.len() × n_channels × n_out.
+pub fn run_group(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
     match kernel().0 {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the CPU features were detected at run time.
-        "avx512" => unsafe { run_avx512(models, spec) },
+        "avx512" => unsafe { run_avx512(models, spec, rec) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above.
-        "avx2" => unsafe { run_avx2(models, spec) },
-        _ => run_portable(models, spec),
+        "avx2" => unsafe { run_avx2(models, spec, rec) },
+        _ => run_portable(models, spec, rec),
+    }
+}
+
+/// Channels of the time series to keep, every `every` grid steps
+/// (k = 0, every, 2 every, …, and the last step).
+#[derive(Clone, Debug)]
+pub struct Record {
+    /// Indices into [`crate::integrator::CHANNELS`].
+    pub channels: Vec<usize>,
+    pub every: usize,
+}
+
+impl Record {
+    /// Number of output times for a run of `n_steps`.
+    pub fn n_out(&self, n_steps: usize) -> usize {
+        n_steps.div_ceil(self.every) + 1
+    }
+
+    /// Values per design: channels × output times.
+    pub fn len(&self, n_steps: usize) -> usize {
+        self.channels.len() * self.n_out(n_steps)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.channels.is_empty()
+    }
+
+    #[inline]
+    fn wants(&self, k: usize, n_steps: usize) -> bool {
+        k.is_multiple_of(self.every) || k == n_steps
+    }
+
+    /// Output slot of grid step k.
+    fn slot(&self, k: usize, n_steps: usize) -> usize {
+        if k == n_steps {
+            self.n_out(n_steps) - 1
+        } else {
+            k / self.every
+        }
+    }
+
+    /// Write the channels of `pt` (grid step k) for model i of the group.
+    fn write(&self, buf: &mut [f64], i: usize, k: usize, n_steps: usize, pt: &crate::integrator::Point) {
+        let n_out = self.n_out(n_steps);
+        let base = i * self.len(n_steps);
+        let slot = self.slot(k, n_steps);
+        let c = crate::integrator::channels(pt);
+        for (j, &ch) in self.channels.iter().enumerate() {
+            buf[base + j * n_out + slot] = c[ch];
+        }
     }
 }

@@ -82,21 +82,33 @@ fn check_derivatives(p: &Params) {
     let l1 = p.l1;
     // stages 1 and 2 are also checked over the whole circle: the integrator
     // extends each stage's formulas past its bounds.
-    let mut ranges: Vec<(u8, f64, f64)> = stage_ranges(t).to_vec();
-    ranges.push((1, 0.0, TAU));
-    ranges.push((2, 0.0, TAU));
-    for (stage, a, b) in ranges {
+    let mut ranges: Vec<(u8, f64, f64, bool)> =
+        stage_ranges(t).iter().map(|&(s, a, b)| (s, a, b, true)).collect();
+    ranges.push((1, 0.0, TAU, false));
+    ranges.push((2, 0.0, TAU, false));
+    for (stage, a, b, own) in ranges {
         let n = 40;
         let pts: Vec<f64> = grid(a, b, n).collect();
         let f_x = |th: f64| kin_at(&g, stage, th).x;
         let f_phi = |th: f64| kin_at(&g, stage, th).phi();
         let f_xd = |th: f64| kin_at(&g, stage, th).xd;
-        let h1 = 1e-2;
-        let h2 = 2e-2;
+        // steps well inside the radius of convergence: r(θ) of a stop at
+        // x_D = c has complex zeros at θ = 2πn ± iδ, δ ≈ (c − l1)/sqrt(l1 c).
+        let hmax = |th: f64| match stage {
+            1 | 2 => {
+                let c = l1 + if stage == 1 { p.d } else { p.e };
+                let delta = (c - l1) / (l1 * c).sqrt();
+                let w = th.rem_euclid(TAU).min(TAU - th.rem_euclid(TAU));
+                0.1 * w.hypot(delta)
+            }
+            _ => 1.0,
+        };
         // reference values and their scales over the stage
         let refs: Vec<[f64; 6]> = pts
             .iter()
             .map(|&th| {
+                let h1 = hmax(th).min(1e-2);
+                let h2 = hmax(th).min(2e-2);
                 [
                     d1(f_x, th, h1),
                     d2(f_x, th, h2),
@@ -134,10 +146,13 @@ fn check_derivatives(p: &Params) {
                 );
             }
             // sin(θ+φ), cos(θ+φ) and the unit (sin φ, cos φ)
+            // (outside its own range a stop's r = |A − D| can be as small as
+            // c − l1 = d or e, and r² = l1² + c² − 2 l1 c cos θ loses digits)
+            let tol = if own { 1e-13 } else { 1e-10 };
             let phi = k.phi();
-            assert_close("s_tp", k.s_tp, (th + phi).sin(), 1e-13, 1.0);
-            assert_close("c_tp", k.c_tp, (th + phi).cos(), 1e-13, 1.0);
-            assert_close("unit", k.sphi.hypot(k.cphi), 1.0, 1e-13, 1.0);
+            assert_close("s_tp", k.s_tp, (th + phi).sin(), tol, 1.0);
+            assert_close("c_tp", k.c_tp, (th + phi).cos(), tol, 1.0);
+            assert_close("unit", k.sphi.hypot(k.cphi), 1.0, tol, 1.0);
         }
     }
 }

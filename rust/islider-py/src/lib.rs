@@ -7,6 +7,7 @@ mod errors;
 use convert::{cylinder_of, drive_of, impact_of, mechanism_of, params_of};
 use errors::to_py;
 use islider_core::batch::{self, BatchSpec, Designs};
+use islider_core::lockstep::Record;
 use islider_core::integrator::{self, Options};
 use islider_core::kinematics::{self, Geometry};
 use islider_core::metrics::{METRIC_NAMES, N_METRICS};
@@ -19,6 +20,14 @@ use pyo3::types::PyDict;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
+
+type BatchOut<'py> = (
+    Bound<'py, numpy::PyArray2<f64>>,
+    Bound<'py, PyArray1<i32>>,
+    Option<Bound<'py, numpy::PyArray3<f64>>>,
+);
+
+type DwellOut<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i32>>);
 
 fn arr<'py, T: numpy::Element>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
     v.into_pyarray(py)
@@ -282,7 +291,7 @@ fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
 /// (N, 27) array, status (N,) array). Releases the GIL; Ctrl-C stops the
 /// designs not yet started and raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (params, names, columns, drive, t_end, dt, cylinder, impact, mechanism, theta0, omega0, threads, invalid))]
+#[pyo3(signature = (params, names, columns, drive, t_end, dt, cylinder, impact, mechanism, theta0, omega0, threads, invalid, record = None, record_every = 1))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_batch<'py>(
     py: Python<'py>,
@@ -299,7 +308,9 @@ fn simulate_batch<'py>(
     omega0: f64,
     threads: Option<usize>,
     invalid: &str,
-) -> PyResult<(Bound<'py, numpy::PyArray2<f64>>, Bound<'py, PyArray1<i32>>)> {
+    record: Option<Vec<String>>,
+    record_every: usize,
+) -> PyResult<BatchOut<'py>> {
     let base = params_of(params)?;
     let drive = drive_of(drive)?;
     let spec = BatchSpec {
@@ -339,6 +350,34 @@ fn simulate_batch<'py>(
             )));
         }
     }
+    let rec = match record {
+        None => None,
+        Some(names) => {
+            if record_every == 0 {
+                return Err(PyValueError::new_err("record_every=0 must be >= 1"));
+            }
+            let mut channels = Vec::with_capacity(names.len());
+            for name in &names {
+                let j = integrator::CHANNELS.iter().position(|c| c == name).ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "record has unknown channel '{name}': the channels are {}",
+                        integrator::CHANNELS.join(", ")
+                    ))
+                })?;
+                channels.push(j);
+            }
+            Some(Record { channels, every: record_every })
+        }
+    };
+    let n_steps = spec.opts.n_steps();
+    let per = rec.as_ref().map_or(0, |r| r.len(n_steps));
+    if (n as f64) * (per as f64) > 2.0e9 {
+        return Err(PyValueError::new_err(format!(
+            "record would hold {:.3e} values: record fewer channels or raise record_every",
+            n as f64 * per as f64
+        )));
+    }
+    let mut rec_buf = vec![0.0; n * per];
     let mut out = vec![0.0; n * N_METRICS];
     let mut status = vec![0i32; n];
     let cancel = AtomicBool::new(false);
@@ -350,7 +389,16 @@ fn simulate_batch<'py>(
     py.allow_threads(|| {
         std::thread::scope(|s| {
             let handle = s.spawn(|| {
-                let mut work = || batch::run_batch(&designs, &spec, &mut out, &mut status, &cancel);
+                let mut work = || {
+                    batch::run_batch_recording(
+                        &designs,
+                        &spec,
+                        &mut out,
+                        &mut status,
+                        &cancel,
+                        rec.as_ref().map(|r| (r, &mut rec_buf[..])),
+                    )
+                };
                 match (&pool, n) {
                     (_, 0..=1) => work(),
                     (Some(p), _) => p.install(work),
@@ -374,7 +422,15 @@ fn simulate_batch<'py>(
     }
     let a = Array2::from_shape_vec((n, N_METRICS), out)
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok((a.into_pyarray(py), status.into_pyarray(py)))
+    let recorded = match &rec {
+        None => None,
+        Some(r) => Some(
+            numpy::ndarray::Array3::from_shape_vec((n, r.channels.len(), r.n_out(n_steps)), rec_buf)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?
+                .into_pyarray(py),
+        ),
+    };
+    Ok((a.into_pyarray(py), status.into_pyarray(py), recorded))
 }
 
 fn design_columns<'a>(
@@ -396,13 +452,12 @@ fn design_columns<'a>(
 
 /// Kinematic dwell angles of many designs: (right, left, status) arrays.
 #[pyfunction]
-#[allow(clippy::type_complexity)]
 fn dwell_map<'py>(
     py: Python<'py>,
     params: &Bound<'py, PyDict>,
     names: Vec<String>,
     columns: Vec<PyReadonlyArray1<'py, f64>>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i32>>)> {
+) -> PyResult<DwellOut<'py>> {
     let base = params_of(params)?;
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("names and columns differ in length"));
@@ -414,6 +469,16 @@ fn dwell_map<'py>(
     let (mut r, mut l, mut s) = (vec![0.0; n], vec![0.0; n], vec![0i32; n]);
     py.allow_threads(|| batch::dwell_batch(&designs, &mut r, &mut l, &mut s));
     Ok((arr(py, r), arr(py, l), arr(py, s)))
+}
+
+/// Output times [s] of `record` every `every` grid steps (and t_end).
+#[pyfunction]
+fn record_times<'py>(py: Python<'py>, t_end: f64, dt: f64, every: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let o = options(t_end, dt, "plastic", 0.0, 0.0, true)?;
+    let n = o.n_steps();
+    let mut v: Vec<f64> = (0..n).step_by(every.max(1)).map(|k| o.grid_time(k, n)).collect();
+    v.push(o.grid_time(n, n));
+    Ok(arr(py, v))
 }
 
 #[pymodule]
@@ -434,6 +499,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(metric_names, m)?)?;
     m.add_function(wrap_pyfunction!(dwell_map, m)?)?;
+    m.add_function(wrap_pyfunction!(record_times, m)?)?;
+    m.add("CHANNELS", integrator::CHANNELS.to_vec())?;
+    m.add("KERNEL", islider_core::lockstep::kernel().0)?;
+    m.add("LANES", islider_core::lockstep::kernel().1)?;
     m.add_function(wrap_pyfunction!(metric_units, m)?)?;
     Ok(())
 }

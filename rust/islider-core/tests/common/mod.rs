@@ -1,11 +1,12 @@
 //! Helpers shared by the integration tests, written from MODEL.md alone:
 //! random designs, MODEL.md section 3 as a predicate, Richardson-extrapolated
 //! finite differences, and the body positions of the section 4 table built
-//! directly from θ with our own loop closure (no code of the crate is used
-//! here except `Params` and its `validate`).
+//! directly from θ with our own loop closure (no physics of the crate is
+//! used here: only `Params`, its `validate`, and a recording `Sink`).
 #![allow(dead_code)]
 
-use islider_core::Params;
+use islider_core::integrator::{Event, Options, Point, Sink, Stepper};
+use islider_core::{Drive, Model, Params};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::{PI, TAU};
@@ -292,3 +293,39 @@ pub fn assert_close(what: &str, a: f64, b: f64, tol: f64, scale: f64) {
         err / scale
     );
 }
+
+/// Everything the stepper emits, in order.
+#[derive(Clone, Debug)]
+pub enum Node {
+    Sample(Point),
+    Event(Point, Event, Point),
+}
+
+#[derive(Default)]
+pub struct Rec(pub Vec<Node>);
+
+impl Sink for Rec {
+    fn sample(&mut self, pt: &Point) {
+        self.0.push(Node::Sample(*pt));
+    }
+    fn event(&mut self, before: &Point, ev: &Event, after: &Point) {
+        self.0.push(Node::Event(*before, *ev, *after));
+    }
+}
+
+pub fn record(model: &Model, drive: Drive, opts: &Options) -> Vec<Node> {
+    let mut rec = Rec::default();
+    Stepper::new(model, drive, opts.impact).run(opts, &mut rec).unwrap();
+    rec.0
+}
+
+pub fn events(nodes: &[Node]) -> Vec<(Point, Event, Point)> {
+    nodes
+        .iter()
+        .filter_map(|n| match n {
+            Node::Event(b, e, a) => Some((*b, *e, *a)),
+            _ => None,
+        })
+        .collect()
+}
+

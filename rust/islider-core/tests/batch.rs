@@ -1,0 +1,250 @@
+//! Batches (batch.rs): a design's metrics are bit-identical to a single
+//! `simulate_metrics` run whatever its position in the batch and whatever
+//! the thread count; invalid designs get their rule's status and NaN
+//! metrics; cancelled batches report `Interrupted`.
+
+mod common;
+
+use common::*;
+use islider_core::batch::{check_lengths, dwell_batch, first_invalid, run_batch, run_design, BatchSpec, Designs};
+use islider_core::integrator::{simulate_metrics, Options};
+use islider_core::metrics::N_METRICS;
+use islider_core::params::FIELDS;
+use islider_core::{kinematics, Cylinder, Drive, Mechanism, Model, Params, Rule};
+use rand::seq::SliceRandom;
+use std::sync::atomic::AtomicBool;
+
+fn spec() -> BatchSpec {
+    BatchSpec {
+        drive: Drive::default(),
+        cylinder: Cylinder::Spring,
+        mechanism: Mechanism::Intermittent,
+        opts: Options { t_end: 0.6, dt: 2e-4, ..Default::default() },
+    }
+}
+
+/// Columns of every field for a list of designs.
+fn columns(designs: &[Params]) -> Vec<Vec<f64>> {
+    (0..FIELDS.len()).map(|f| designs.iter().map(|p| p.to_array()[f]).collect()).collect()
+}
+
+fn run(designs: &[Params], spec: &BatchSpec) -> (Vec<f64>, Vec<i32>) {
+    let cols = columns(designs);
+    let d = Designs {
+        base: Params::default(),
+        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        len: designs.len(),
+    };
+    let mut out = vec![0.0; designs.len() * N_METRICS];
+    let mut status = vec![-1; designs.len()];
+    run_batch(&d, spec, &mut out, &mut status, &AtomicBool::new(false));
+    (out, status)
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Random designs with a few infeasible ones mixed in.
+fn mixed_designs(seed: u64, n: usize) -> Vec<Params> {
+    let mut r = rng(seed);
+    let mut v = random_feasible(&mut r, n);
+    v.push(Params { e: 0.2, ..Params::default() });
+    v.push(Params { d: 0.1, ..Params::default() });
+    v.push(Params { m1: f64::NAN, ..Params::default() });
+    v.push(Params { l1: -1.0, ..Params::default() });
+    v.push(Params { m1: 0.0, ..Params::default() });
+    v.shuffle(&mut r);
+    v
+}
+
+#[test]
+fn batch_equals_single_runs_bit_for_bit_in_any_order() {
+    let s = spec();
+    let designs = mixed_designs(61, 24);
+    let (out, status) = run(&designs, &s);
+    let mut n_ok = 0;
+    for (i, p) in designs.iter().enumerate() {
+        let row = &out[i * N_METRICS..(i + 1) * N_METRICS];
+        match Model::new(p, s.drive.jm(), s.cylinder, s.mechanism)
+            .and_then(|m| simulate_metrics(&m, &s.drive, &s.opts))
+        {
+            Ok(m) => {
+                n_ok += 1;
+                assert_eq!(status[i], 0);
+                assert_eq!(bits(row), bits(&m.to_array()), "design {i}");
+                let (st, m2) = run_design(p, &s);
+                assert_eq!((st, bits(&m2.to_array())), (0, bits(&m.to_array())));
+            }
+            Err(e) => {
+                assert_eq!(status[i], e.rule.code(), "design {i}: {e:?}");
+                assert_ne!(status[i], 0);
+                assert!(row[..N_METRICS - 1].iter().all(|v| v.is_nan()), "{row:?}");
+                assert_eq!(row[N_METRICS - 1], 0.0, "no revolutions");
+            }
+        }
+    }
+    assert!(n_ok >= 20);
+    let with_revs = (0..designs.len()).filter(|&i| out[i * N_METRICS + N_METRICS - 1] > 0.0).count();
+    assert!(with_revs >= 10, "{with_revs} designs complete a revolution");
+    // reversed and shuffled: each design's row moves with it, bit for bit
+    let mut idx: Vec<usize> = (0..designs.len()).collect();
+    idx.shuffle(&mut rng(62));
+    let perm: Vec<Params> = idx.iter().map(|&i| designs[i]).collect();
+    let (out2, status2) = run(&perm, &s);
+    for (j, &i) in idx.iter().enumerate() {
+        assert_eq!(status2[j], status[i]);
+        assert_eq!(
+            bits(&out2[j * N_METRICS..(j + 1) * N_METRICS]),
+            bits(&out[i * N_METRICS..(i + 1) * N_METRICS])
+        );
+    }
+    // a batch of one
+    let (one, _) = run(&designs[3..4], &s);
+    assert_eq!(bits(&one), bits(&out[3 * N_METRICS..4 * N_METRICS]));
+}
+
+#[test]
+fn thread_count_does_not_change_results() {
+    let s = BatchSpec { cylinder: Cylinder::Hooke, ..spec() };
+    let designs = mixed_designs(63, 20);
+    let pool = |n: usize| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let (o1, s1) = pool(1).install(|| run(&designs, &s));
+    let (o2, s2) = pool(2).install(|| run(&designs, &s));
+    let (o3, s3) = pool(3).install(|| run(&designs, &s));
+    assert_eq!(s1, s2);
+    assert_eq!(s1, s3);
+    assert_eq!(bits(&o1), bits(&o2));
+    assert_eq!(bits(&o1), bits(&o3));
+    assert!(s1.iter().filter(|&&x| x == 0).count() >= 18);
+}
+
+#[test]
+fn invalid_designs_get_their_rule_and_nan() {
+    let s = spec();
+    let designs = [
+        (Params { e: 0.2, ..Params::default() }, Rule::LeftStopAlwaysHeld),
+        (Params { e: 0.165, ..Params::default() }, Rule::StopsNotOrdered),
+        (Params { d: 0.1, ..Params::default() }, Rule::CylinderCollapses),
+        (Params { d: 0.3, ..Params::default() }, Rule::RightStopUnreached),
+        (Params { e: 0.01, ..Params::default() }, Rule::LeftStopUnreached),
+        (Params { ms: f64::INFINITY, ..Params::default() }, Rule::NotFinite),
+        (Params { l3: 0.0, ..Params::default() }, Rule::NotPositive),
+        (Params { k: -1.0, ..Params::default() }, Rule::Negative),
+        (Params::default(), Rule::Interrupted), // placeholder: valid
+    ];
+    let ps: Vec<Params> = designs.iter().map(|d| d.0).collect();
+    let (out, status) = run(&ps, &s);
+    for (i, (_, rule)) in designs.iter().enumerate() {
+        let row = &out[i * N_METRICS..(i + 1) * N_METRICS];
+        if i == designs.len() - 1 {
+            assert_eq!(status[i], 0);
+            assert!(row.iter().all(|v| v.is_finite()));
+            continue;
+        }
+        assert_eq!(status[i], rule.code(), "design {i}");
+        assert!(row[..N_METRICS - 1].iter().all(|v| v.is_nan()));
+    }
+    // first_invalid reports the first one and counts them all
+    let cols = columns(&ps);
+    let d = Designs {
+        base: Params::default(),
+        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        len: ps.len(),
+    };
+    let (i, e, n) = first_invalid(&d, &s).unwrap();
+    assert_eq!((i, e.rule, n), (0, Rule::LeftStopAlwaysHeld, designs.len() - 1));
+    assert_eq!(e.param, "e");
+    // without crank mass and rotor inertia (constant speed: jm = 0)
+    let cs = BatchSpec { drive: Drive::ConstantSpeed { omega: 5.0, kt: 1.0, bm: 0.0 }, ..s };
+    let (out, st) = run(&[Params { m1: 0.0, ..Params::default() }, Params::default()], &cs);
+    assert_eq!(st, vec![Rule::ReducedMassNotPositive.code(), 0]);
+    assert!(out[..N_METRICS - 1].iter().all(|v| v.is_nan()));
+    // a conventional batch accepts the designs with stops out of order
+    let conv = BatchSpec { mechanism: Mechanism::Conventional, ..s };
+    let (_, st) = run(&ps[..5], &conv);
+    assert!(st.iter().all(|&x| x == 0), "{st:?}");
+}
+
+#[test]
+fn integration_failure_is_a_status() {
+    // 60 rad per step, ~38 crossings: more than MAX_EVENTS_PER_STEP stage changes in one step
+    let s = BatchSpec {
+        drive: Drive::ConstantSpeed { omega: 3000.0, kt: 1.0, bm: 0.0 },
+        opts: Options { t_end: 1.0, dt: 0.02, ..Default::default() },
+        ..spec()
+    };
+    let (out, status) = run(&[Params::default(), Params { e: 0.2, ..Params::default() }], &s);
+    assert_eq!(status, vec![Rule::IntegrationFailed.code(), Rule::LeftStopAlwaysHeld.code()]);
+    assert!(out.chunks(N_METRICS).all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
+    // and a healthy step for the same speed runs
+    let ok = BatchSpec { opts: Options { t_end: 0.05, dt: 1e-5, ..Default::default() }, ..s };
+    assert_eq!(run(&[Params::default()], &ok).1, vec![0]);
+}
+
+#[test]
+fn cancelled_batch_is_interrupted() {
+    let s = spec();
+    let ps = mixed_designs(64, 6);
+    let cols = columns(&ps);
+    let d = Designs {
+        base: Params::default(),
+        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        len: ps.len(),
+    };
+    let mut out = vec![0.0; ps.len() * N_METRICS];
+    let mut status = vec![0; ps.len()];
+    run_batch(&d, &s, &mut out, &mut status, &AtomicBool::new(true));
+    assert!(status.iter().all(|&x| x == Rule::Interrupted.code()));
+    assert!(out.chunks(N_METRICS).all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
+}
+
+#[test]
+fn columns_broadcast() {
+    let d_col = [0.15, 0.16, 0.17];
+    let k_col = [55.0];
+    let cols: Vec<(usize, &[f64])> = vec![(4, &d_col), (13, &k_col)];
+    assert_eq!(check_lengths(&cols).unwrap(), 3);
+    let d = Designs { base: Params::default(), columns: cols, len: 3 };
+    for i in 0..3 {
+        let p = d.get(i);
+        assert_eq!(p, Params { d: d_col[i], k: 55.0, ..Params::default() });
+    }
+    let bad_a = [1.0, 2.0];
+    let bad_b = [1.0, 2.0, 3.0];
+    let e = check_lengths(&[(0, &bad_a[..]), (1, &bad_b[..])]).unwrap_err();
+    assert_eq!((e.rule, e.param.as_str()), (Rule::BadOption, "l2"));
+    assert!(e.message.contains("l2"));
+    let empty: [f64; 0] = [];
+    let e = check_lengths(&[(5, &empty[..])]).unwrap_err();
+    assert_eq!(e.param, "e");
+}
+
+#[test]
+fn dwell_batch_is_the_analytic_dwell() {
+    let mut ps = mixed_designs(65, 40);
+    ps.push(Params::default());
+    let cols = columns(&ps);
+    let d = Designs {
+        base: Params::default(),
+        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        len: ps.len(),
+    };
+    let (mut r, mut l, mut st) = (vec![0.0; ps.len()], vec![0.0; ps.len()], vec![0; ps.len()]);
+    dwell_batch(&d, &mut r, &mut l, &mut st);
+    for (i, p) in ps.iter().enumerate() {
+        match p.validate(true) {
+            Ok(()) => {
+                let t = crit(p);
+                assert_eq!(st[i], 0);
+                assert_close("right", r[i], 2.0 * t[0], 1e-14, 1.0);
+                assert_close("left", l[i], t[2] - t[1], 1e-14, 1.0);
+                assert_eq!((r[i], l[i]), kinematics::dwell_angles(p).unwrap());
+            }
+            Err(e) => {
+                assert_eq!(st[i], e.rule.code());
+                assert!(r[i].is_nan() && l[i].is_nan());
+            }
+        }
+    }
+}

@@ -1,0 +1,181 @@
+"""The islider command line: reproduce, simulate, errors and help."""
+
+import csv
+
+import pytest
+from matplotlib.image import imread
+
+import islider_rs as isl
+from islider_rs.cli import main
+
+
+def _error_line(capsys) -> str:
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("islider: error: ")
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def test_reproduce(tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main(["reproduce", "--out", str(out), "--quick"]) == 0
+    assert (out / "fig5.png").stat().st_size > 0
+    assert (out / "table.csv").stat().st_size > 0
+    assert "critical angle" in capsys.readouterr().out
+
+
+def test_simulate_writes_csv_and_png(tmp_path, capsys):
+    series, plot = tmp_path / "run" / "s.csv", tmp_path / "run" / "s.png"
+    rc = main(
+        [
+            "simulate",
+            "--t-end",
+            "0.3",
+            "--dt",
+            "1e-3",
+            "--d",
+            "0.15",
+            "--series",
+            str(series),
+            "--plot",
+            str(plot),
+        ]
+    )
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "omega_mean" in out and "dwell_right" in out
+    with open(series, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == isl.SERIES
+    assert len(rows) - 1 == 301  # t = 0, 1 ms, ..., 0.3 s
+    ref = isl.simulate(isl.Params(d=0.15), isl.DcMotor(), 0.3, dt=1e-3)
+    assert float(rows[-1][2]) == ref.omega[-1]
+    img = imread(plot)
+    assert img.ndim == 3 and img.shape[0] > 300
+
+
+def test_simulate_config_and_overrides(tmp_path, capsys):
+    cfg = tmp_path / "one.toml"
+    cfg.write_text(
+        '[params]\nd = 0.5\nk = 50\n\n[drive]\nkind = "constant"\nomega = 8.0\n\n'
+        '[options]\ndt = 1e-3\ncylinder = "spring"\n'
+    )
+    series = tmp_path / "c.csv"
+    # the command line wins over the config (d = 0.5 would be infeasible)
+    rc = main(
+        [
+            "simulate",
+            "--config",
+            str(cfg),
+            "--d",
+            "0.15",
+            "--series",
+            str(series),
+            "--no-plot",
+            "--json",
+        ]
+    )
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert '"omega_mean": 8.0' in out
+    with open(series, newline="") as f:
+        n = sum(1 for _ in f) - 1
+    assert n == 1572  # two revolutions at 8 rad/s, dt = 1 ms: t_end = pi/2
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["simulate", "--dd", "0.1"], ["--dd", "--d"]),
+        (["simulate", "--d", "abc"], ["--d", "abc"]),
+        (["simulate", "--d", "0.5", "--no-plot", "--no-series"], ["--d", "d=0.5"]),
+        (["simulate", "--cylinder", "air"], ["--cylinder", "air"]),
+        (["simulate", "--drive", "constant", "--vt", "30"], ["--vt", "constant"]),
+        (["simulate", "--dt", "0", "--no-plot", "--no-series"], ["--dt", "dt=0"]),
+        (["simulate", "--drive", "pm", "--no-plot", "--no-series"], ["PmServo", "iq"]),
+        (["simulate", "--plot", "x.foo"], ["--plot"]),
+        (["simulate", "--config", "missing.toml"], ["missing.toml"]),
+        (["reproduce", "--qick"], ["--qick", "--quick"]),
+        (["chart", "missing.zarr"], ["missing.zarr"]),
+        (["frob"], ["frob"]),
+    ],
+)
+def test_user_errors_give_one_line_and_exit_2(argv, words, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    line = _error_line(capsys)
+    for w in words:
+        assert w in line, line
+
+
+def test_parquet_without_pyarrow_is_a_clear_error(tmp_path, monkeypatch, capsys):
+    import islider_rs.cli as cli
+
+    monkeypatch.setattr(cli.importlib.util, "find_spec", lambda name: None)
+    assert main(["simulate", "--series", str(tmp_path / "s.parquet")]) == 2
+    line = _error_line(capsys)
+    assert "--series" in line and "pyarrow" in line
+    assert not (tmp_path / "s.parquet").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("[params]\nd = 0.15\nkk = 3\n", ["[params] kk", "line 3", "'k'"]),
+        ('[params]\nd = "x"\n', ["[params] d", "line 2", "real number"]),
+        ("[params]\nd = 0.15\n[options\n", ["invalid TOML", "line 3"]),
+        ("[param]\nd = 0.15\n", ["[param]", "line 1", "[params]"]),
+        ("[params]\n\nd = 0.5\n", ["[params] d", "line 3", "d=0.5"]),
+        ('[drive]\nkind = "dc"\nomega = 3\n', ["[drive] omega", "line 3", "'dc'"]),
+        ('[drive]\nkind = "ac"\n', ["[drive] kind", "line 2", "'ac'"]),
+        ('[options]\nimpact = "soft"\n', ["[options] impact", "line 2", "'plastic'"]),
+        ("[options]\nt_end = -1\n", ["[options] t_end", "line 2", "t_end=-1"]),
+    ],
+)
+def test_config_errors_name_the_key_and_line(text, words, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bad.toml").write_text(text)
+    assert main(["simulate", "--config", "bad.toml"]) == 2
+    line = _error_line(capsys)
+    assert "bad.toml" in line
+    for w in words:
+        assert w in line, line
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--help"],
+        ["reproduce", "--help"],
+        ["simulate", "--help"],
+        ["sweep", "--help"],
+        ["chart", "--help"],
+    ],
+)
+def test_help(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: islider" in out
+
+
+def test_simulate_help_lists_units(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    for text in (
+        "--l1 VALUE crank length OA [m]",
+        "[kg]",
+        "[N/m]",
+        "[m/s^2]",
+        "--vt VALUE",
+        "[V]",
+        "[rad/s]",
+        "[N m/A]",
+        "--t-end VALUE simulated time [s]",
+        "--iq-max",
+    ):
+        assert text in out, text
