@@ -18,8 +18,14 @@ def _columns(designs):
     return {f: np.array([getattr(p, f) for p in designs]) for f in SWEPT}
 
 
-@pytest.mark.parametrize("drive", [isl.DcMotor(), isl.ConstantSpeed(30.0),
-                                   isl.PmServo(speed_ref=40.0, kp=2.0, ki=20.0, iq_max=40.0)])
+@pytest.mark.parametrize(
+    "drive",
+    [
+        isl.DcMotor(),
+        isl.ConstantSpeed(30.0),
+        isl.PmServo(speed_ref=40.0, kp=2.0, ki=20.0, iq_max=40.0),
+    ],
+)
 def test_batch_bit_identical_to_simulate(designs, drive):  # fmt: skip
     base = isl.Params()
     sub = designs[:12]

@@ -58,7 +58,7 @@ def __getattr__(name: str):
     # sweeps, charts and design tools load on first use (xarray, matplotlib)
     # (importing the submodule binds its name here; rebind the function)
     if name == "sweep":
-        from .sweep import sweep
+        from .sweeps import sweep
 
         globals()["sweep"] = sweep
         return sweep

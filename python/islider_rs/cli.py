@@ -566,7 +566,7 @@ def _plot_run(r, kind: str, path: Path) -> None:
 
 def _cmd_sweep(args) -> int:
     # not "from . import sweep": the package's __getattr__ maps that name to a function
-    from .sweep import example_config, run_config
+    from .sweeps import example_config, run_config
 
     if args.example:
         text = example_config()

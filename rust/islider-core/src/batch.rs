@@ -146,11 +146,16 @@ pub fn run_batch_recording(
                 return;
             }
             let mut live_rec = vec![f64::NAN; if record.is_some() { models.len() * per } else { 0 }];
-            let results = crate::lockstep::run_group(
-                &models,
-                spec,
-                record.map(|r| (r, &mut live_rec[..])),
-            );
+            // a nearly empty group costs a whole vector pass: run it on the
+            // scalar path, which computes the same bits
+            let results = if record.is_none() && 2 * models.len() < width {
+                models
+                    .iter()
+                    .map(|m| simulate_metrics(m, &spec.drive, &spec.opts))
+                    .collect()
+            } else {
+                crate::lockstep::run_group(&models, spec, record.map(|r| (r, &mut live_rec[..])))
+            };
             if record.is_some() {
                 for (m, &j) in slots.iter().enumerate() {
                     rbuf[j * per..(j + 1) * per].copy_from_slice(&live_rec[m * per..(m + 1) * per]);

@@ -196,8 +196,20 @@ pub fn rhs<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY]) -> ([R; N
 }
 
 /// One classical RK4 step of length h from y, k1 = f(y) given, lane-wise.
+/// The update y + h/6 (k1 + 2k2 + 2k3 + k4) is summed with compensation
+/// (`comp` carries what rounding dropped, as in Kahan summation), so that
+/// the rounding of ~10⁴–10⁶ small increments onto θ ≈ 10² rad does not
+/// swamp RK4's O(h⁴) error. Returns (y_new, comp_new).
 #[inline(always)]
-pub fn rk4<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY], k1: &[R; NY], h: R) -> [R; NY] {
+pub fn rk4<R: Real>(
+    c: &Consts<R>,
+    sh: &Shared,
+    stage: R,
+    y: &[R; NY],
+    comp: &[R; NY],
+    k1: &[R; NY],
+    h: R,
+) -> ([R; NY], [R; NY]) {
     let hh = R::splat(0.5) * h;
     let mut yt = *y;
     for i in 0..NY {
@@ -215,10 +227,13 @@ pub fn rk4<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY], k1: &[R; 
     let h6 = h / R::splat(6.0);
     let two = R::splat(2.0);
     let mut out = *y;
+    let mut cout = *comp;
     for i in 0..NY {
-        out[i] = y[i] + h6 * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+        let incr = h6 * (k1[i] + two * (k2[i] + k3[i]) + k4[i]) + comp[i];
+        out[i] = y[i] + incr;
+        cout[i] = incr - (out[i] - y[i]);
     }
-    out
+    (out, cout)
 }
 
 /// One node of the solution: a grid time, or one side of a stage change.
@@ -415,8 +430,8 @@ impl<'a> Stepper<'a> {
     }
 
     #[inline(always)]
-    fn rk4(&self, stage: Stage, y: &State, k1: &State, h: f64) -> State {
-        rk4(&self.model.c, &self.sh, stage as f64, y, k1, h)
+    fn rk4(&self, stage: Stage, y: &State, comp: &State, k1: &State, h: f64) -> (State, State) {
+        rk4(&self.model.c, &self.sh, stage as f64, y, comp, k1, h)
     }
 
     /// The velocity map at a crossing: (θ̇⁺, energy lost, drive impulse).
@@ -460,7 +475,7 @@ impl<'a> Stepper<'a> {
         let (seg, rev) = self.segs.locate(opts.theta0);
         let stage = self.segs.stage[seg];
         let (k1, aux) = self.rhs(stage, &y);
-        Lane { t: 0.0, y, seg, rev, stage, k1, aux }
+        Lane { t: 0.0, y, comp: [0.0; NY], seg, rev, top_rev: rev, stage, k1, aux }
     }
 
     /// Bounds (lo, hi) of the lane's current segment on the unwrapped angle.
@@ -472,14 +487,14 @@ impl<'a> Stepper<'a> {
     /// Advance the lane over one grid interval, to `t_next`, locating and
     /// applying every crossing on the way.
     pub fn advance<S: Sink>(&self, lane: &mut Lane, t_next: f64, opts: &Options, sink: &mut S) -> Result<()> {
-        let Lane { mut t, mut y, mut seg, mut rev, mut stage, mut k1, mut aux } = *lane;
+        let Lane { mut t, mut y, mut comp, mut seg, mut rev, mut top_rev, mut stage, mut k1, mut aux } = *lane;
         let mut n_events = 0;
         loop {
             let h = t_next - t;
             if h <= 0.0 {
                 break;
             }
-            let y1 = self.rk4(stage, &y, &k1, h);
+            let (y1, c1) = self.rk4(stage, &y, &comp, &k1, h);
             let (lo, hi) = self.segs.bounds(seg, rev);
             let th0 = y[ix::THETA];
             let th1 = y1[ix::THETA];
@@ -489,6 +504,7 @@ impl<'a> Stepper<'a> {
                     return Err(diverged(t, opts.dt));
                 }
                 y = y1;
+                comp = c1;
                 t = t_next;
                 (k1, aux) = self.rhs(stage, &y);
                 break;
@@ -514,12 +530,12 @@ impl<'a> Stepper<'a> {
             } else {
                 h * locate_on_hermite(thb, th0, y[ix::OMEGA], th1, y1[ix::OMEGA], h)
             };
-            let mut ys = if !opts.locate_events {
-                y1
+            let (mut ys, mut cs) = if !opts.locate_events {
+                (y1, c1)
             } else if hs > 0.0 {
-                self.rk4(stage, &y, &k1, hs)
+                self.rk4(stage, &y, &comp, &k1, hs)
             } else {
-                y
+                (y, comp)
             };
             for _ in 0..if opts.locate_events { 4 } else { 0 } {
                 let err = thb - ys[ix::THETA];
@@ -532,10 +548,11 @@ impl<'a> Stepper<'a> {
                     break;
                 }
                 hs = next;
-                ys = self.rk4(stage, &y, &k1, hs);
+                (ys, cs) = self.rk4(stage, &y, &comp, &k1, hs);
             }
             if opts.locate_events {
                 ys[ix::THETA] = thb;
+                cs[ix::THETA] = 0.0;
             }
             let t_ev = if hs >= h { t_next } else { t + hs };
             let (_, aux_before) = self.rhs(stage, &ys);
@@ -565,6 +582,13 @@ impl<'a> Stepper<'a> {
             ys[ix::W_MOTOR] += impulse * w_before;
             let (k1n, auxn) = self.rhs(stage, &ys);
             let after = Point { t: t_ev, y: ys, stage, aux: auxn };
+            // a revolution starts at a forward crossing of θ4 into a
+            // revolution the crank has not been in before: rocking back and
+            // forth across θ4 starts none
+            let revolution_start = up && seg == 0 && from_seg == self.segs.n - 1 && rev > top_rev;
+            if revolution_start {
+                top_rev = rev;
+            }
             let ev = Event {
                 t: t_ev,
                 theta: thb,
@@ -575,16 +599,17 @@ impl<'a> Stepper<'a> {
                 energy_lost,
                 impulse,
                 forward: up,
-                revolution_start: up && seg == 0 && from_seg == self.segs.n - 1,
+                revolution_start,
                 stage_change,
             };
             sink.event(&before, &ev, &after);
             y = ys;
+            comp = cs;
             t = t_ev;
             k1 = k1n;
             aux = auxn;
         }
-        *lane = Lane { t, y, seg, rev, stage, k1, aux };
+        *lane = Lane { t, y, comp, seg, rev, top_rev, stage, k1, aux };
         Ok(())
     }
 
@@ -606,9 +631,13 @@ impl<'a> Stepper<'a> {
 pub struct Lane {
     pub t: f64,
     pub y: State,
+    /// Rounding compensation of y (see [`rk4`]).
+    pub comp: State,
     /// Segment of the revolution and revolution number (see `Segments`).
     pub seg: usize,
     pub rev: i64,
+    /// The highest revolution entered so far (revolution starts need a new one).
+    pub top_rev: i64,
     pub stage: Stage,
     /// f(y) and what came with it, at (t, y).
     pub k1: State,

@@ -61,6 +61,7 @@ pub fn run_lockstep<const N: usize>(
     };
     let mut y = gather(&lanes, &|l| l.y);
     let mut k1 = gather(&lanes, &|l| l.k1);
+    let mut comp = gather(&lanes, &|l| l.comp);
     let mut stage = F(std::array::from_fn(|i| lanes[i].stage as f64));
     let mut bounds: [(f64, f64); N] = std::array::from_fn(|i| steppers[i].bounds(&lanes[i]));
 
@@ -68,7 +69,7 @@ pub fn run_lockstep<const N: usize>(
         let t = opts.grid_time(k, n_steps);
         let t_next = opts.grid_time(k + 1, n_steps);
         let h = t_next - t;
-        let y1 = rk4(&c, &sh, stage, &y, &k1, F::splat(h));
+        let (y1, c1) = rk4(&c, &sh, stage, &y, &comp, &k1, F::splat(h));
         let (k1n, aux) = rhs(&c, &sh, stage, &y1);
         let mut any_event = false;
         for i in 0..N {
@@ -109,14 +110,17 @@ pub fn run_lockstep<const N: usize>(
         if !any_event {
             y = y1;
             k1 = k1n;
+            comp = c1;
             continue;
         }
         // lanes that crossed: rebuild their scalar state, advance with the
         // scalar code, and put them back
         let y_old = y;
         let k1_old = k1;
+        let comp_old = comp;
         y = y1;
         k1 = k1n;
+        comp = c1;
         for i in 0..N {
             if !alive[i] {
                 continue;
@@ -130,6 +134,7 @@ pub fn run_lockstep<const N: usize>(
             lane.t = t;
             lane.y = std::array::from_fn(|j| y_old[j].0[i]);
             lane.k1 = std::array::from_fn(|j| k1_old[j].0[i]);
+            lane.comp = std::array::from_fn(|j| comp_old[j].0[i]);
             lane.stage = stage.0[i] as u8;
             match steppers[i].advance(lane, t_next, opts, &mut sinks[i]) {
                 Ok(()) => {
@@ -142,6 +147,7 @@ pub fn run_lockstep<const N: usize>(
                     for j in 0..NY {
                         y[j].0[i] = lane.y[j];
                         k1[j].0[i] = lane.k1[j];
+                        comp[j].0[i] = lane.comp[j];
                     }
                     stage.0[i] = lane.stage as f64;
                     bounds[i] = steppers[i].bounds(lane);

@@ -2,7 +2,8 @@
 //! run streams past, so the batch path stores nothing per step.
 //!
 //! A revolution runs from one forward crossing of θ4 (entry into stage 1)
-//! to the next; it includes the impact at the crossing that starts it, not
+//! to the next, 2π further on (a crank rocking back and forth across θ4
+//! starts no new revolution); it includes the impact at the crossing that starts it, not
 //! the one that ends it. Peaks are max |q| over the nodes of the revolution
 //! (grid times and the one-sided values at each stage change); RMS values
 //! come from the integrals ∫q² dt carried in the RK4 state.

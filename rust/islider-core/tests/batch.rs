@@ -248,3 +248,57 @@ fn dwell_batch_is_the_analytic_dwell() {
         }
     }
 }
+
+/// Every drive, cylinder model, impact law and mechanism, batches of 1 to
+/// 17 designs (partly filled vector groups, invalid designs and designs
+/// whose integration fails sharing a group with good ones): each row equals
+/// its own single run bit for bit.
+#[test]
+fn every_spec_and_batch_size_matches_single_runs() {
+    let drives = [
+        Drive::default(),
+        Drive::ConstantSpeed { omega: 17.0, kt: 0.678, bm: 0.226 },
+        Drive::PmServo { kt: 0.678, bm: 0.1, jm: 0.02, control: islider_core::PmControl::Current { iq: 12.0 } },
+        Drive::PmServo {
+            kt: 0.678,
+            bm: 0.226,
+            jm: 0.0565,
+            control: islider_core::PmControl::Speed { speed_ref: 30.0, kp: 3.0, ki: 60.0, iq_max: 25.0 },
+        },
+    ];
+    let mut r = rng(66);
+    let mut pool = random_feasible(&mut r, 40);
+    pool.push(Params { e: 0.2, ..Params::default() });
+    pool.push(Params { l1: 0.5, ..Params::default() }); // conventional-only
+    let mut case = 0;
+    let mut with_revs = 0;
+    for (di, drive) in drives.iter().enumerate() {
+        for cylinder in [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke] {
+            for impact in [islider_core::Impact::Plastic, islider_core::Impact::Continuous] {
+                case += 1;
+                let mechanism = if case % 4 == 0 { Mechanism::Conventional } else { Mechanism::Intermittent };
+                let s = BatchSpec {
+                    drive: *drive,
+                    cylinder,
+                    mechanism,
+                    opts: Options { t_end: 0.8, dt: 2.5e-4, impact, theta0: 0.4, omega0: 6.0, ..Default::default() },
+                };
+                let n = 1 + (case * 7 + di) % 17;
+                pool.shuffle(&mut r);
+                let designs = &pool[..n];
+                let (out, status) = run(designs, &s);
+                for (i, p) in designs.iter().enumerate() {
+                    let (st, m) = run_design(p, &s);
+                    assert_eq!(status[i], st, "case {case} design {i}");
+                    with_revs += (m.revolutions > 0) as usize;
+                    assert_eq!(
+                        bits(&out[i * N_METRICS..(i + 1) * N_METRICS]),
+                        bits(&m.to_array()),
+                        "case {case} ({drive:?} {cylinder:?} {impact:?} {mechanism:?}) design {i} of {n}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(with_revs > 100, "{with_revs} runs complete a revolution");
+}

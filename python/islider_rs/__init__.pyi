@@ -1,0 +1,221 @@
+"""Type stubs of islider_rs (SI units, angles in radians)."""
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+import xarray
+
+from ._core import DesignError as DesignError
+
+__version__: str
+FIELDS: tuple[str, ...]
+UNITS: dict[str, str]
+METRIC_NAMES: tuple[str, ...]
+METRIC_UNITS: dict[str, str]
+SERIES: list[str]
+SERIES_UNITS: dict[str, str]
+
+Array = npt.NDArray[np.float64]
+
+class Params:
+    """Mechanism parameters [m, kg, m/s², N/m]; the paper's values by default."""
+
+    l1: float
+    l2: float
+    l3: float
+    ls: float
+    d: float
+    e: float
+    m1: float
+    m2: float
+    m3: float
+    m4: float
+    ms: float
+    g: float
+    mu: float
+    k: float
+    gr: float
+    def __init__(
+        self,
+        *,
+        l1: float = ...,
+        l2: float = ...,
+        l3: float = ...,
+        ls: float = ...,
+        d: float = ...,
+        e: float = ...,
+        m1: float = ...,
+        m2: float = ...,
+        m3: float = ...,
+        m4: float = ...,
+        ms: float = ...,
+        g: float = ...,
+        mu: float = ...,
+        k: float = ...,
+        gr: float = ...,
+    ) -> None: ...
+    def replace(self, **kwargs: float) -> Params: ...
+    def to_dict(self) -> dict[str, float]: ...
+
+@dataclass(frozen=True)
+class ConstantSpeed:
+    omega: float = 4.0
+    kt: float = 0.678
+    bm: float = 0.226
+
+@dataclass(frozen=True)
+class DcMotor:
+    kt: float = 0.678
+    kb: float = 0.678
+    ra: float = 0.4
+    la: float = 0.05
+    jm: float = 0.0565
+    bm: float = 0.226
+    vt: float = 60.0
+
+@dataclass(frozen=True)
+class PmServo:
+    kt: float = 0.678
+    bm: float = 0.226
+    jm: float = 0.0565
+    iq: float | None = None
+    speed_ref: float | None = None
+    kp: float | None = None
+    ki: float | None = None
+    iq_max: float | None = None
+
+Drive = ConstantSpeed | DcMotor | PmServo
+
+class Event(NamedTuple):
+    t: float
+    theta: float
+    from_stage: int
+    to_stage: int
+    omega_before: float
+    omega_after: float
+    energy_lost: float
+    impulse: float
+
+class Events:
+    t: Array
+    theta: Array
+    from_stage: npt.NDArray[np.uint8]
+    to_stage: npt.NDArray[np.uint8]
+    omega_before: Array
+    omega_after: Array
+    energy_lost: Array
+    impulse: Array
+    def __len__(self) -> int: ...
+    def __getitem__(self, i: int) -> Event: ...
+    def __iter__(self) -> Iterator[Event]: ...
+    def to_dict(self) -> dict[str, Array]: ...
+
+class Result:
+    t: Array
+    theta: Array
+    omega: Array
+    alpha: Array
+    stage: npt.NDArray[np.uint8]
+    x: Array
+    x_dot: Array
+    x_ddot: Array
+    phi: Array
+    phi_dot: Array
+    phi_ddot: Array
+    xd: Array
+    xd_dot: Array
+    xd_ddot: Array
+    torque: Array
+    current: Array
+    events: Events
+    energy: dict[str, Any]
+    closure: float
+    metrics: dict[str, float]
+    options: dict[str, Any]
+    def to_dict(self) -> dict[str, Array]: ...
+    def to_dataframe(self) -> Any: ...
+
+def critical_angles(p: Params) -> Array: ...
+def dwell_angles(p: Params) -> tuple[float, float]: ...
+def design_stops(
+    dwell_right: float,
+    dwell_left: float,
+    *,
+    l1: float | None = ...,
+    l2: float | None = ...,
+    l3: float | None = ...,
+    ls: float | None = ...,
+    base: Params | None = ...,
+) -> tuple[float, float]: ...
+def kinematics(p: Params, theta: Any, mechanism: str = ...) -> dict[str, npt.NDArray[Any]]: ...
+def reduced_dynamics(
+    p: Params,
+    theta: Any,
+    *,
+    jm: float = ...,
+    cylinder: str = ...,
+    mechanism: str = ...,
+    stage: int | None = ...,
+) -> dict[str, Array]: ...
+def dwell_map(p: Params, designs: Mapping[str, Any]) -> dict[str, npt.NDArray[Any]]: ...
+def simulate(
+    p: Params,
+    drive: Drive,
+    t_end: float,
+    dt: float = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    mechanism: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
+    locate_events: bool = ...,
+) -> Result: ...
+def simulate_batch(
+    p: Params,
+    designs: Mapping[str, Any],
+    drive: Drive,
+    t_end: float,
+    dt: float = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    mechanism: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
+    threads: int | None = ...,
+    invalid: str = ...,
+    record: Sequence[str] | None = ...,
+    record_every: int = ...,
+) -> dict[str, Any]: ...
+def sweep(
+    grid: Mapping[str, Any],
+    base: Params | None = ...,
+    drive: Drive | None = ...,
+    t_end: float = ...,
+    dt: float = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    mechanism: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
+    threads: int | None = ...,
+    store: str | None = ...,
+    client: Any = ...,
+    progress: bool = ...,
+    chunk_size: int | None = ...,
+    invalid: str = ...,
+) -> xarray.Dataset: ...
+def design_for(
+    dwell_right: float,
+    dwell_left: float,
+    drive: Drive | None = ...,
+    base: Params | None = ...,
+    t_end: float = ...,
+    dt: float = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    tol: float = ...,
+    **kw: Any,
+) -> tuple[float, float]: ...

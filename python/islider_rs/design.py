@@ -1,0 +1,216 @@
+"""Design for wanted dwell times: the stops (d, e) that make the slider rest
+``dwell_right`` seconds at the right stop and ``dwell_left`` seconds at the
+left one.
+
+At constant crank speed ω the dwell angles are ω times the dwell times and
+:func:`islider_rs.design_stops` inverts eqs. (1) and (5) in closed form. Under
+a motor the crank speed varies with the design, so the dwell times of the
+simulated last complete revolution are matched by a damped Newton iteration
+on the two dwell *angles* (each step one :func:`simulate_batch` call of five
+designs: the point and forward/backward differences), starting from the
+kinematic guess at the base design's mean speed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ._api import design_stops, simulate_batch
+from ._api import dwell_angles as _core_dwell
+from ._core import DesignError
+from ._drives import ConstantSpeed, DcMotor, drive_spec
+from ._params import Params
+
+__all__ = ["design_for"]
+
+_MAX_ITER = 30
+_STEP = 1e-5  # finite-difference step in the dwell angles [rad]
+
+
+def _positive(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise TypeError(f"{name} must be a real number [s], not {type(value).__name__}")
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name}={value!r} must be a finite dwell time > 0 [s]")
+    return v
+
+
+def _drive_text(drive: Any) -> str:
+    spec = drive_spec(drive)
+    fields = ", ".join(f"{k}={v:g}" for k, v in spec.items() if k != "kind" and v is not None)
+    return f"{type(drive).__name__}({fields})"
+
+
+def design_for(
+    dwell_right: float,
+    dwell_left: float,
+    drive: Any = None,
+    base: Params | None = None,
+    t_end: float = 1.0,
+    dt: float = 1e-4,
+    cylinder: str = "pneumatic",
+    impact: str = "plastic",
+    tol: float = 1e-6,
+    **kw: Any,
+) -> tuple[float, float]:
+    """The stops (d, e) [m] whose dwell times [s] at the right and left stop
+    are ``dwell_right`` and ``dwell_left``; the other fields from ``base``
+    (default: the paper's design).
+
+    drive (default :class:`DcMotor`): for :class:`ConstantSpeed` (ω) the
+    closed form ``design_stops(ω·dwell_right, ω·dwell_left)`` (exact, no
+    simulation). For a motor, the dwell times of the last complete
+    revolution of ``simulate(..., t_end, dt, cylinder, impact, **kw)``
+    (kw: theta0, omega0, threads) match the wanted ones within ``tol`` [s]
+    at the returned (d, e). Choose t_end long enough for the start-up to
+    settle (the DC motor defaults: about 1.5 s), else the answer depends on
+    which revolution is the last.
+
+    Raises ValueError with the reason when no design has those dwell times
+    (e.g. an angle the geometry cannot give, or a dwell longer than any
+    feasible stop gives at the speed the motor reaches).
+    """
+    tr = _positive("dwell_right", dwell_right)
+    tl = _positive("dwell_left", dwell_left)
+    if base is None:
+        base = Params()
+    if not isinstance(base, Params):
+        raise TypeError(f"base must be islider_rs.Params, not {type(base).__name__}")
+    if drive is None:
+        drive = DcMotor()
+    drive_spec(drive)  # TypeError for a non-drive
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not tol > 0:
+        raise ValueError(f"tol={tol!r} must be a number > 0 [s]")
+    mechanism = kw.get("mechanism", "intermittent")
+    if mechanism != "intermittent":
+        raise ValueError(
+            f"mechanism={mechanism!r}: only the intermittent mechanism has dwells to design"
+        )
+    wanted = np.array([tr, tl])
+
+    if isinstance(drive, ConstantSpeed):
+        w = drive.omega
+        try:
+            return design_stops(w * tr, w * tl, base=base)
+        except DesignError as exc:
+            raise ValueError(
+                f"no design dwells {tr:g} s and {tl:g} s at constant speed {w:g} rad/s: "
+                f"the dwell angles {w * tr:.6g} and {w * tl:.6g} rad are impossible: {exc}"
+            ) from exc
+
+    opts = dict(t_end=t_end, dt=dt, cylinder=cylinder, impact=impact, **kw)
+    what = f"dwell_right={tr:g} s and dwell_left={tl:g} s with {_drive_text(drive)}"
+    return _newton(base, drive, opts, wanted, tol, what)
+
+
+def _infeasible(a: np.ndarray, base: Params) -> DesignError | None:
+    """None if the dwell angles ``a`` have stops, else the core's reason."""
+    try:
+        design_stops(float(a[0]), float(a[1]), base=base)
+        return None
+    except DesignError as exc:
+        return exc
+
+
+def _last_feasible(a: np.ndarray, b: np.ndarray, base: Params) -> np.ndarray:
+    """The feasible point nearest ``b`` on the segment from feasible ``a``."""
+    lo, hi = 0.0, 1.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if _infeasible(a + mid * (b - a), base) is None:
+            lo = mid
+        else:
+            hi = mid
+    return a + lo * (b - a)
+
+
+def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
+    """Damped Newton on the dwell angles a = (2 θ1, θ3 − θ2) for the
+    simulated dwell times T(a) = wanted; the stops follow from
+    design_stops(a). Each step: one batch of the point and its forward and
+    backward differences."""
+    t_end = opts["t_end"]
+    m0 = simulate_batch(base, {"d": [base.d]}, drive, **opts)
+    w0 = float(m0["omega_mean"][0])
+    if not math.isfinite(w0):
+        raise ValueError(
+            f"no design found for {what}: the base design completes no revolution within "
+            f"t_end={t_end:g} s; increase t_end"
+        )
+    # the kinematic guess at the base design's mean speed, pulled back into the
+    # feasible set along the way from the base design's angles if need be
+    a_base = np.array(_core_dwell(base))
+    a = wanted * w0
+    if _infeasible(a, base) is not None:
+        a = _last_feasible(a_base, a, base)
+
+    h, best, edge = _STEP, None, 0
+    for _ in range(_MAX_ITER):
+        trial = [a, a + (h, 0), a - (h, 0), a + (0, h), a - (0, h)]
+        pts = [t for t in trial if _infeasible(t, base) is None]
+        stops = [design_stops(float(t[0]), float(t[1]), base=base) for t in pts]
+        m = simulate_batch(
+            base, {"d": [s[0] for s in stops], "e": [s[1] for s in stops]}, drive, **opts
+        )
+        got = {
+            tuple(t): (np.array([m["dwell_right"][i], m["dwell_left"][i]]), m["revolutions"][i])
+            for i, t in enumerate(pts)
+        }
+        d0, e0 = stops[0]
+        f0, rev0 = got[tuple(a)]
+        if not np.isfinite(f0).all():
+            raise ValueError(
+                f"no design found for {what}: the design d={d0:.6g}, e={e0:.6g} m completes "
+                f"no revolution within t_end={t_end:g} s; increase t_end"
+            )
+        resid = f0 - wanted
+        if best is None or np.abs(resid).max() < np.abs(best[2]).max():
+            best = (d0, e0, resid)
+        if np.abs(resid).max() <= tol:
+            return float(d0), float(e0)
+        jac = np.empty((2, 2))
+        for j, (fwd, bwd) in enumerate(((trial[1], trial[2]), (trial[3], trial[4]))):
+            # central where possible; one-sided where a side is infeasible or
+            # completes a different number of revolutions (the last one differs)
+            cols = [
+                sign * (got[tuple(t)][0] - f0) / h
+                for t, sign in ((fwd, 1.0), (bwd, -1.0))
+                if tuple(t) in got and got[tuple(t)][1] == rev0
+            ]
+            if not cols:
+                raise ValueError(
+                    f"no design found for {what}: the dwell times jump near d={d0:.6g}, "
+                    f"e={e0:.6g} m (the number of complete revolutions within "
+                    f"t_end={t_end:g} s changes); increase t_end"
+                )
+            jac[:, j] = np.mean(cols, axis=0)
+        try:
+            step = np.linalg.solve(jac, -resid)
+        except np.linalg.LinAlgError:
+            raise ValueError(
+                f"no design found for {what}: the dwell times do not change with the stops "
+                f"near d={d0:.6g}, e={e0:.6g} m"
+            ) from None
+        cand = a + step
+        reason = _infeasible(cand, base)
+        if reason is not None:  # stop at the edge of the feasible designs
+            edge += 1
+            if edge >= 3:
+                bd, be, br = best
+                raise ValueError(
+                    f"no design gives {what}: the nearest feasible design, d={bd:.6g}, "
+                    f"e={be:.6g} m, dwells {br[0] + wanted[0]:.6g} s and "
+                    f"{br[1] + wanted[1]:.6g} s, and going on breaks a rule: {reason}"
+                )
+            cand = _last_feasible(a, cand, base)
+        a = cand
+    bd, be, br = best
+    raise ValueError(
+        f"no design found for {what} within tol={tol:g} s after {_MAX_ITER} steps: the best, "
+        f"d={bd:.6g}, e={be:.6g} m, misses by {np.abs(br).max():.3g} s "
+        f"(is t_end={t_end:g} s long enough for the start-up to settle?)"
+    )

@@ -1,0 +1,153 @@
+"""Charts: kinematic dwell maps, sweep maps and line charts are written as
+valid PNG and SVG files; the kinematic grid helper agrees with the core."""
+
+import importlib
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import islider_rs as isl
+from islider_rs import charts
+
+sweep_mod = importlib.import_module("islider_rs.sweeps")
+
+
+def _valid(paths, stem=None):
+    assert len(paths) == 2
+    png, svg = paths
+    assert png.endswith(".png") and svg.endswith(".svg")
+    if stem is not None:
+        assert png == f"{stem}.png"
+    with open(png, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    root = ET.parse(svg).getroot()
+    assert root.tag.endswith("svg")
+    with open(svg, encoding="utf-8") as f:
+        return f.read()
+
+
+@pytest.fixture(scope="module")
+def ds():
+    grid = {"d": np.linspace(0.10, 0.185, 7), "e": np.linspace(0.045, 0.11, 6), "ms": [0.3, 0.6]}
+    return isl.sweep(grid, t_end=0.3, dt=2e-4, progress=False)
+
+
+def test_dwell_grid_matches_core_and_rules():
+    base = isl.Params()
+    d = np.array([[0.16, 0.19], [0.12, 0.15]])
+    e = np.array([[0.07, 0.07], [0.13, 0.06]])
+    g = charts._dwell_grid(base, ("d", "e"), (d, e))
+    assert g["right"][0, 0] == isl.dwell_angles(base)[0]
+    assert g["left"][1, 1] == isl.dwell_angles(base.replace(d=0.15, e=0.06))[1]
+    status = isl.simulate_batch(
+        base,
+        {"d": d.ravel(), "e": e.ravel()},
+        isl.ConstantSpeed(),
+        t_end=1e-3,
+        dt=1e-3,
+        invalid="nan",
+    )["status"]
+    np.testing.assert_array_equal(g["rule"].ravel(), status)
+    assert np.isnan(g["right"][0, 1]) and np.isnan(g["left"][1, 0])
+    param, msg = g["reasons"][int(g["rule"][0, 1])]
+    assert param == "d" and "never reaches the right stop" in msg
+    assert charts._rule_labels(msg) == (
+        "d ≥ l2 + l3 + ls",
+        "the slider never reaches the right stop",
+    )
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"metric": "dwell_left", "units": "fraction"},
+        {"metric": "stroke"},
+        {"x": "l1", "y": "d"},
+        {"x_values": np.linspace(0.11, 0.17, 20), "y_values": np.linspace(0.06, 0.1, 15)},
+    ],
+)
+def test_dwell_map_files(tmp_path, kw):
+    stem = str(tmp_path / "map")
+    text = _valid(charts.dwell_map(out=stem + ".png", **kw), stem)
+    assert "kinematic" in text  # the title, kept in the SVG's metadata
+
+
+def test_dwell_map_marks_design_and_rules(tmp_path):
+    base = isl.Params(l1=0.07, k=50.0)
+    out = charts.dwell_map(base=base, out=tmp_path / "m", resolution=41)
+    _valid(out)
+    with pytest.raises(ValueError, match="metric"):
+        charts.dwell_map(metric="dwell", out=tmp_path / "x")
+    with pytest.raises(ValueError, match="x='dd' must be a Params field"):
+        charts.dwell_map(x="dd", out=tmp_path / "x")
+
+
+def test_dynamic_map_and_line_chart(tmp_path, ds):
+    text = _valid(charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "a", ms=0.3))
+    assert "DC motor, VT = 60 V, pneumatic cylinder, plastic impacts" in text
+    assert "ms = 0.3 kg" in text
+    _valid(charts.dynamic_map(ds, "d", "e", "dwell_left_avg", reduce="max", out=tmp_path / "b"))
+    _valid(charts.dynamic_map(ds, "d", "e", "current_peak", reduce="mean", out=tmp_path / "c"))
+    _valid(charts.dynamic_map(ds, "e", "ms", "omega_fluctuation", out=tmp_path / "d", d=0.16))
+    _valid(charts.line_chart(ds, "d", "dwell_right", hue="e", ms=0.6, out=tmp_path / "e"))
+    _valid(charts.line_chart(ds, "e", "impact_loss", d=0.14, ms=0.3, out=tmp_path / "f"))
+    with pytest.raises(
+        ValueError, match=r"also varies over ms: fix them \(ms=\.\.\.\) or pass reduce"
+    ):
+        charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "g")
+    with pytest.raises(ValueError, match="metric='dwell' is not in this sweep"):
+        charts.dynamic_map(ds, "d", "e", "dwell", ms=0.3, out=tmp_path / "g")
+    with pytest.raises(ValueError, match="'k' is not a swept parameter"):
+        charts.dynamic_map(ds, "d", "k", "dwell_right", out=tmp_path / "g")
+    with pytest.raises(ValueError, match="also varies over"):
+        charts.line_chart(ds, "d", "dwell_right", out=tmp_path / "g")
+
+
+def test_kinematic_prediction_is_dwell_angle_over_mean_speed(ds):
+    sub = ds.sel(ms=0.3)
+    pred, _ = charts._kinematic_prediction(sub, "dwell_right")
+    i, j = 4, 1
+    p = isl.Params(d=float(sub.d[i]), e=float(sub.e[j]), ms=0.3)
+    want = isl.dwell_angles(p)[0] / float(sub["omega_mean"][i, j])
+    assert math.isclose(float(pred[i, j]), want, rel_tol=1e-15)
+    # close to the simulated dwell (the speed varies a little within a revolution)
+    sim = float(sub["dwell_right"][i, j])
+    assert abs(float(pred[i, j]) - sim) < 0.15 * sim
+
+
+def test_chart_store_zarr_netcdf_and_partial(tmp_path, ds):
+    store = str(tmp_path / "run.zarr")
+    grid = {"d": [0.14, 0.16, 0.19], "e": [0.06, 0.07, 0.08]}
+    isl.sweep(grid, store=store, t_end=0.3, dt=2e-4, progress=False)
+    files = charts.chart_store(store)
+    assert files == [
+        str(tmp_path / "run_dwell_right_d_e.png"),
+        str(tmp_path / "run_dwell_right_d_e.svg"),
+    ]
+    _valid(files)
+    _valid(charts.chart_store(store, y=None, metric="dwell_left", e=0.07, out=tmp_path / "line"))
+    _valid(charts.chart_store(store, y=None, metric="torque_rms", out=tmp_path / "hue"))  # hue = e
+
+    nc = str(tmp_path / "run.nc")
+    ds.to_netcdf(nc)
+    _valid(charts.chart_store(nc, metric="period", ms=0.6))
+
+    # a half-finished store still charts (the rest hatched "not run yet")
+    import zarr
+
+    g = zarr.open_group(store, mode="r+")
+    g["done"][1:, :] = 0
+    g["status"][1:, :] = -1
+    for m in isl.METRIC_NAMES:
+        g[m][1:, :] = np.nan
+    _valid(charts.chart_store(store, out=tmp_path / "partial"))
+    assert xr.open_zarr(store)["done"].sum() == 3
+
+
+def test_chart_store_missing(tmp_path):
+    with pytest.raises(ValueError, match="no such sweep store"):
+        charts.chart_store(tmp_path / "nothing.zarr")

@@ -1,0 +1,367 @@
+"""sweep(): labelled outer products equal simulate_batch; Zarr stores written
+chunk by chunk and resumed; Dask equals local; run_config and its errors."""
+
+import importlib
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+import zarr
+
+import islider_rs as isl
+
+sweep_mod = importlib.import_module("islider_rs.sweeps")
+
+RUN = dict(t_end=0.3, dt=2e-4)
+# 0.19 > l2 + l3 + ls = 0.18: the slider never reaches the right stop
+GRID = {"d": [0.14, 0.16, 0.19], "e": [0.06, 0.07], "ms": [0.3, 0.5]}
+
+
+def _flat_batch(grid, drive=None, **kw):
+    mesh = np.meshgrid(*[np.asarray(v, float) for v in grid.values()], indexing="ij")
+    cols = {k: m.ravel() for k, m in zip(grid, mesh, strict=True)}
+    out = isl.simulate_batch(isl.Params(), cols, drive or isl.DcMotor(), invalid="nan", **RUN, **kw)
+    return {k: v.reshape(mesh[0].shape) for k, v in out.items()}
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return isl.sweep(GRID, progress=False, **RUN)
+
+
+class Counter:
+    """Wraps sweep's chunk runner, counting chunks and designs, optionally
+    raising KeyboardInterrupt at the n-th chunk."""
+
+    def __init__(self, interrupt_at=None):
+        self.calls, self.designs, self.interrupt_at = 0, 0, interrupt_at
+        self.real = sweep_mod._run_chunk
+
+    def __call__(self, params, names, columns, *args):
+        self.calls += 1
+        if self.interrupt_at is not None and self.calls == self.interrupt_at:
+            raise KeyboardInterrupt
+        self.designs += len(columns[0])
+        return self.real(params, names, columns, *args)
+
+
+def test_sweep_labels_and_values_equal_simulate_batch(reference):
+    ds = reference
+    assert list(ds.dims) == ["d", "e", "ms"]
+    assert ds.sizes == {"d": 3, "e": 2, "ms": 2}
+    for k, v in GRID.items():
+        np.testing.assert_array_equal(ds[k].values, v)
+        assert ds[k].attrs["units"] == isl.UNITS[k]
+    assert set(isl.METRIC_NAMES) | {"status"} == set(ds.data_vars)
+    flat = _flat_batch(GRID)
+    for m in isl.METRIC_NAMES:
+        assert ds[m].dims == ("d", "e", "ms")
+        assert ds[m].attrs["units"] == isl.METRIC_UNITS[m]
+        np.testing.assert_array_equal(ds[m].values, flat[m], err_msg=m)
+    np.testing.assert_array_equal(ds["status"].values, flat["status"])
+    # the infeasible row: status non-zero, metrics NaN
+    assert (ds["status"].sel(d=0.19) > 0).all()
+    assert np.isnan(ds["dwell_right"].sel(d=0.19)).all()
+    assert (ds["status"].sel(d=[0.14, 0.16]) == 0).all()
+
+
+def test_sweep_attrs_are_netcdf_safe_and_complete(reference):
+    a = reference.attrs
+    for k, v in a.items():
+        assert isinstance(v, (str, float, int)) and not isinstance(v, bool), k
+    assert a["drive"] == "DcMotor" and a["drive_vt"] == 60.0
+    assert (a["cylinder"], a["impact"], a["mechanism"]) == ("pneumatic", "plastic", "intermittent")
+    assert a["t_end"] == 0.3 and a["dt"] == 2e-4
+    assert a["islider_rs_version"] == isl.__version__
+    assert a["base_l1"] == isl.Params().l1
+    spec = json.loads(a["islider_rs_spec"])
+    assert spec["dims"] == ["d", "e", "ms"]
+
+
+def test_chunking_and_threads_do_not_change_numbers(reference):
+    for chunk_size, threads in ((1, 1), (3, 2), (5, None)):
+        ds = isl.sweep(GRID, progress=False, chunk_size=chunk_size, threads=threads, **RUN)
+        xr.testing.assert_identical(ds, reference)
+
+
+def test_sweep_other_drive_and_options():
+    grid = {"e": [0.06, 0.08]}
+    drive = isl.ConstantSpeed(omega=30.0)
+    ds = isl.sweep(
+        grid,
+        drive=drive,
+        cylinder="spring",
+        impact="continuous",
+        progress=False,
+        t_end=0.6,
+        dt=2e-4,
+    )
+    mesh = isl.simulate_batch(
+        isl.Params(),
+        {"e": [0.06, 0.08]},
+        drive,
+        t_end=0.6,
+        dt=2e-4,
+        cylinder="spring",
+        impact="continuous",
+    )
+    np.testing.assert_array_equal(ds["dwell_left"].values, mesh["dwell_left"])
+    assert ds.attrs["drive"] == "ConstantSpeed" and ds.attrs["drive_omega"] == 30.0
+    assert ds.attrs["cylinder"] == "spring"
+
+
+def test_invalid_raise_names_the_grid_point():
+    with pytest.raises(
+        isl.DesignError, match=r"grid point d=0\.19, e=0\.06, ms=0\.3 is infeasible"
+    ) as ei:
+        isl.sweep(GRID, progress=False, invalid="raise", **RUN)
+    assert ei.value.param == "d" and ei.value.rule > 0
+    assert "never reaches the right stop" in str(ei.value)
+
+
+def test_bad_grids():
+    with pytest.raises(ValueError, match=r"unknown parameter 'dd'.*did you mean 'd'"):
+        isl.sweep({"dd": [0.15]}, progress=False, **RUN)
+    with pytest.raises(TypeError, match=r"grid\['d'\] must be real numbers"):
+        isl.sweep({"d": ["a"]}, progress=False, **RUN)
+    with pytest.raises(ValueError, match="empty"):
+        isl.sweep({"d": []}, progress=False, **RUN)
+    with pytest.raises(ValueError, match="at least one"):
+        isl.sweep({}, progress=False, **RUN)
+    with pytest.raises(ValueError, match="cylinder"):
+        isl.sweep({"d": [0.15]}, cylinder="air", progress=False, **RUN)
+
+
+def test_store_written_and_resumed(tmp_path, monkeypatch, reference):
+    store = str(tmp_path / "run.zarr")
+    count = Counter()
+    monkeypatch.setattr(sweep_mod, "_run_chunk", count)
+    ds = isl.sweep(GRID, store=store, chunk_size=2, progress=False, **RUN)
+    assert count.calls == 6 and count.designs == 12  # blocks of (1, 1, 2)
+    xr.testing.assert_identical(ds, reference)
+    on_disk = xr.open_zarr(store)
+    assert on_disk["done"].values.all()
+    assert on_disk["dwell_right"].attrs["units"] == "s"
+
+    # a finished store: nothing to run
+    count.calls = count.designs = 0
+    xr.testing.assert_identical(isl.sweep(GRID, store=store, progress=False, **RUN), reference)
+    assert count.calls == 0
+
+    # forget two chunks: only they run again (and the chunk_size asked for is the store's)
+    g = zarr.open_group(store, mode="r+")
+    done = g["done"][...]
+    done[1, 1, :] = 0
+    done[2, 0, :] = 0
+    g["done"][...] = done
+    g["dwell_right"][1, 1, :] = np.nan
+    ds = isl.sweep(GRID, store=store, chunk_size=100, progress=False, **RUN)
+    assert count.calls == 2 and count.designs == 4
+    xr.testing.assert_identical(ds, reference)
+
+
+def test_keyboard_interrupt_keeps_finished_chunks(tmp_path, monkeypatch, reference):
+    store = str(tmp_path / "run.zarr")
+    monkeypatch.setattr(sweep_mod, "_run_chunk", Counter(interrupt_at=4))
+    with pytest.raises(KeyboardInterrupt):
+        isl.sweep(GRID, store=store, chunk_size=2, progress=False, **RUN)
+    part = xr.open_zarr(store)  # readable while half done
+    assert int(part["done"].sum()) == 6  # three blocks of two designs
+    done = part["done"].values.astype(bool)
+    np.testing.assert_array_equal(
+        part["dwell_right"].values[done], reference["dwell_right"].values[done]
+    )
+    assert np.isnan(part["dwell_right"].values[~done]).all()
+    assert (part["status"].values[~done] == -1).all()
+
+    count = Counter()
+    monkeypatch.setattr(sweep_mod, "_run_chunk", count)
+    ds = isl.sweep(GRID, store=store, chunk_size=2, progress=True, **RUN)
+    assert count.calls == 3 and count.designs == 6
+    xr.testing.assert_identical(ds, reference)
+
+
+def test_store_of_another_sweep_is_refused(tmp_path):
+    store = str(tmp_path / "run.zarr")
+    isl.sweep({"d": [0.15, 0.16]}, store=store, progress=False, **RUN)
+    with pytest.raises(
+        ValueError, match=r"different sweep.*options\.t_end: 0\.3 in the store, 0\.4 now"
+    ):
+        isl.sweep({"d": [0.15, 0.16]}, store=store, progress=False, t_end=0.4, dt=2e-4)
+    with pytest.raises(ValueError, match=r"grid\.d"):
+        isl.sweep({"d": [0.15, 0.17]}, store=store, progress=False, **RUN)
+    with pytest.raises(ValueError, match=r"drive\.vt: 60\.0 in the store, 50\.0 now"):
+        isl.sweep(
+            {"d": [0.15, 0.16]}, store=store, drive=isl.DcMotor(vt=50.0), progress=False, **RUN
+        )
+    (tmp_path / "junk").mkdir()
+    with pytest.raises(ValueError, match="not"):
+        isl.sweep({"d": [0.15]}, store=str(tmp_path / "junk"), progress=False, **RUN)
+
+
+def test_dask_cluster_equals_local(tmp_path, reference):
+    from distributed import Client, LocalCluster
+
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        ds = isl.sweep(GRID, client=client, chunk_size=2, progress=False, **RUN)
+        xr.testing.assert_identical(ds, reference)
+        store = str(tmp_path / "dask.zarr")
+        ds2 = isl.sweep(GRID, client=client, store=store, progress=False, **RUN)
+        xr.testing.assert_identical(ds2, reference)
+        assert xr.open_zarr(store)["done"].values.all()
+        # run_config with `scheduler = ...` runs there too
+        cfg = tmp_path / "c.toml"
+        cfg.write_text(
+            "[grid]\nd = [0.14, 0.16, 0.19]\ne = [0.06, 0.07]\nms = [0.3, 0.5]\n"
+            f"[options]\nt_end = 0.3\ndt = 2e-4\nchunk_size = 3\n"
+            f"scheduler = {cluster.scheduler_address!r}\n".replace("'", '"')
+        )
+        out = sweep_mod.run_config(str(cfg), progress=False)
+        with xr.open_zarr(out) as got:
+            xr.testing.assert_identical(got[[*isl.METRIC_NAMES, "status"]].load(), reference)
+
+
+def test_sweep_stays_callable_after_importing_the_module():
+    import islider_rs.sweeps  # noqa: F401
+
+    assert callable(isl.sweep)
+    ds = isl.sweep({"d": [0.16]}, progress=False, **RUN)
+    assert ds.sizes == {"d": 1}
+
+
+# --------------------------------------------------------------------------
+# run_config
+
+
+def _write(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+def test_example_config_runs(tmp_path):
+    cfg = _write(tmp_path, sweep_mod.example_config())
+    out = sweep_mod.run_config(cfg, progress=False)
+    assert out == str(tmp_path / "s.zarr")
+    ds = xr.open_zarr(out)
+    assert ds.sizes == {"d": 3, "e": 3}
+    np.testing.assert_allclose(ds["e"].values, [0.06, 0.07, 0.08])
+    assert ds.attrs["t_end"] == 0.5 and ds.attrs["drive"] == "DcMotor"
+    assert (ds["status"].values == 0).all() and np.isfinite(ds["dwell_right"].values).all()
+    # a rerun of a finished sweep returns at once, the same
+    assert sweep_mod.run_config(cfg, progress=False) == out
+
+
+def test_config_to_netcdf_equals_sweep(tmp_path):
+    cfg = _write(
+        tmp_path,
+        """
+[grid]
+e = {start = 0.06, stop = 0.08, num = 2}
+[base]
+d = 0.15
+[drive]
+kind = "constant"
+omega = 25.0
+[options]
+t_end = 0.6
+dt = 2e-4
+cylinder = "hooke"
+chunk_size = 1
+""",
+    )
+    out = sweep_mod.run_config(cfg, out=str(tmp_path / "r.nc"), progress=False)
+    assert out.endswith("r.nc") and not (tmp_path / "r.partial.zarr").exists()
+    got = xr.open_dataset(out)
+    want = isl.sweep(
+        {"e": [0.06, 0.08]},
+        base=isl.Params(d=0.15),
+        drive=isl.ConstantSpeed(omega=25.0),
+        t_end=0.6,
+        dt=2e-4,
+        cylinder="hooke",
+        progress=False,
+    )
+    xr.testing.assert_identical(got.drop_vars("done", errors="ignore").load(), want)
+    assert sweep_mod.run_config(cfg, out=out, progress=False) == out  # already there
+
+
+BAD = [
+    (
+        "[grid]\nd = [0.15]\n[options]\nt_ned = 0.5\n",
+        r"\[options\] t_ned \(line 4\): unknown key 't_ned'.*did you mean 't_end'",
+    ),
+    (
+        "[grid]\nd = [0.15]\n[optoins]\nt_end = 0.5\n",
+        r"optoins \(line 3\): unknown key 'optoins'.*did you mean 'options'",
+    ),
+    ("[grid]\nd = [0.15]\ndd = [0.1]\n", r"\[grid\] dd \(line 3\): unknown parameter 'dd'"),
+    (
+        "[grid]\nd = [0.15]\n[base]\nkk = 1.0\n",
+        r"\[base\] kk \(line 4\): unknown parameter 'kk'.*did you mean 'k'",
+    ),
+    (
+        '[grid]\nd = [0.15]\n[options]\nt_end = "long"\n',
+        r"\[options\] t_end \(line 4\): must be a number",
+    ),
+    (
+        '[grid]\nd = [0.15]\n[options]\ncylinder = "air"\n',
+        r"\[options\] cylinder \(line 4\): 'air' must be one of",
+    ),
+    ("[grid]\nd = [0.15]\n[options]\ndt = -1.0\n", r"\[options\] dt \(line 4\): must be > 0"),
+    ("[grid]\nd = [0.15]\n[base]\nm1 = -1.0\n", r"\[base\] m1 \(line 4\): m1=-1 must be >= 0"),
+    ("[grid]\nd = {start = 0.1, stop = 0.2}\n", r"\[grid\] d \(line 2\): .*missing num"),
+    (
+        "[grid]\nd = {start = 0.1, stop = 0.2, num = 2.5}\n",
+        r"\[grid\] d \(line 2\): num must be an integer",
+    ),
+    ('[grid]\nd = [0.15, "x"]\n', r"\[grid\] d \(line 2\): must be a number"),
+    (
+        '[grid]\nd = [0.15]\n[drive]\nkind = "ac"\n',
+        r"\[drive\] kind \(line 4\): 'ac' must be one of 'dc', 'pm', 'constant'",
+    ),
+    (
+        '[grid]\nd = [0.15]\n[drive]\nkind = "dc"\nomega = 3.0\n',
+        r"\[drive\] omega \(line 5\): unknown field 'omega'",
+    ),
+    ("[grid]\nd = [0.15]\n[drive]\nra = -1.0\n", r"\[drive\] ra \(line 4\): .*ra"),
+    ("[grid]\nd = = 0.15\n", r"invalid TOML: .*\(at line 2, column 5\)"),
+    ("[base]\nd = 0.15\n", r"\[grid\]: must sweep at least one parameter"),
+]
+
+
+@pytest.mark.parametrize("text, pattern", BAD)
+def test_config_errors_are_one_line_and_name_the_key(tmp_path, text, pattern):
+    cfg = _write(tmp_path, text)
+    with pytest.raises(ValueError, match=pattern) as ei:
+        sweep_mod.run_config(cfg, progress=False)
+    assert "\n" not in str(ei.value)
+    assert str(ei.value).startswith(cfg)
+    assert not (tmp_path / "s.zarr").exists()
+
+
+def test_config_infeasible_grid_point(tmp_path):
+    text = '[grid]\nd = [0.16, 0.19]\n[options]\nt_end = 0.3\ndt = 2e-4\ninvalid = "{}"\n'
+    out = sweep_mod.run_config(_write(tmp_path, text.format("nan")), progress=False)
+    ds = xr.open_zarr(out)
+    assert ds["status"].values[0] == 0 and ds["status"].values[1] > 0
+    assert math.isnan(float(ds["dwell_right"][1])) and np.isfinite(float(ds["dwell_right"][0]))
+
+    cfg = _write(tmp_path, text.format("raise"), "r.toml")
+    with pytest.raises(
+        ValueError, match=r"\[grid\] d \(line 2\): grid point d=0\.19 is infeasible"
+    ) as ei:
+        sweep_mod.run_config(cfg, progress=False)
+    assert "\n" not in str(ei.value)
+    assert not (tmp_path / "r.zarr").exists()
