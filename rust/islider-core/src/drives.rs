@@ -136,7 +136,7 @@ impl Drive {
             Drive::DcMotor { kt, kb, ra, la, bm, vt, .. } => DriveOutT {
                 current: s,
                 torque: gr * (sp(kt) * s - gr * sp(bm) * omega),
-                ds: (sp(vt) - sp(kb) * gr * omega - sp(ra) * s) / sp(la),
+                ds: (sp(vt) - sp(kb) * gr * omega - sp(ra) * s) * sp(1.0 / la),
             },
             Drive::PmServo { kt, bm, control, .. } => {
                 let (current, ds) = match control {

@@ -77,6 +77,8 @@ pub struct Consts<R> {
     pub l3: R,
     pub ls: R,
     pub big_l: R,
+    /// l1 / L (sin φ = (l1/L) sin θ in the free slide).
+    pub l1_over_l: R,
     pub l23: R,
     /// x_D at the right and left stop.
     pub cd: R,
@@ -106,7 +108,7 @@ pub struct Consts<R> {
 
 macro_rules! consts_fields {
     ($m:ident) => {
-        $m!(l1, l2, l3, ls, big_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric, m2, ms, m3, m4, g, k, gr)
+        $m!(l1, l2, l3, ls, big_l, l1_over_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric, m2, ms, m3, m4, g, k, gr)
     };
 }
 
@@ -125,10 +127,21 @@ impl<const N: usize> Consts<F<N>> {
 /// Kinematics of `stage` (1, 2, 3 as a real, per lane) at (sin θ, cos θ).
 #[inline(always)]
 pub fn kin_staged<R: Real>(c: &Consts<R>, stage: R, st: R, ct: R) -> KinT<R> {
-    let stop_c = R::select(stage.eq(R::splat(1.0)), c.cd, c.ce);
-    let held = kin_stop(c.l1, c.l23, stop_c, st, ct);
-    let free = kin_free(c.l1, c.big_l, c.ls, st, ct);
-    KinT::select(stage.eq(R::splat(3.0)), free, held)
+    let is_free = stage.eq(R::splat(3.0));
+    // compute only the branch(es) some lane needs: lanes that start
+    // together mostly share a stage, and a lane's value is the same either way
+    let free = || kin_free(c.l1, c.big_l, c.l1_over_l, c.ls, st, ct);
+    let held = || {
+        let stop_c = R::select(stage.eq(R::splat(1.0)), c.cd, c.ce);
+        kin_stop(c.l1, c.l23, stop_c, st, ct)
+    };
+    if R::all(is_free) {
+        free()
+    } else if !R::any(is_free) {
+        held()
+    } else {
+        KinT::select(is_free, free(), held())
+    }
 }
 
 /// Velocity map: body centre velocities per unit θ̇ in the (u, n) frame.
@@ -217,7 +230,17 @@ fn spring_p<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, k: &KinT<R>) -> R {
 /// −μ m4 g tanh(x_D' θ̇ / v_ε) x_D' (zero while the slider is held, x_D' = 0).
 #[inline(always)]
 pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
-    -c.fric * tanh(k.xd_p * omega / R::splat(V_EPS)) * k.xd_p
+    let z = k.xd_p * omega * R::splat(1.0 / V_EPS);
+    // tanh z rounds to ±1 for |z| ≥ 20, and a held slider (x_D' = 0) feels
+    // none: when every lane is one or the other, skip the polynomial (the
+    // result is the same to the bit)
+    let needs_tanh = R::and(z.abs().lt(R::splat(20.0)), R::not(k.xd_p.eq(R::splat(0.0))));
+    let th = if R::any(needs_tanh) {
+        tanh(z)
+    } else {
+        R::select(z.lt(R::splat(0.0)), R::splat(-1.0), R::splat(1.0))
+    };
+    -c.fric * th * k.xd_p
 }
 
 /// The mechanical model of one design: geometry, inertias, cylinder model.
@@ -256,6 +279,7 @@ impl Model {
             l3: p.l3,
             ls: p.ls,
             big_l: geom.big_l,
+            l1_over_l: p.l1 / geom.big_l,
             l23: geom.l23,
             cd: geom.cd,
             ce: geom.ce,

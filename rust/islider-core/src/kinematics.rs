@@ -142,7 +142,7 @@ impl Geometry {
     /// Stage 3 and the conventional mechanism: rigid cylinder x = ls.
     #[inline(always)]
     pub fn kin_free(&self, st: f64, ct: f64) -> Kin {
-        kin_free(self.l1, self.big_l, self.ls, st, ct)
+        kin_free(self.l1, self.big_l, self.l1 / self.big_l, self.ls, st, ct)
     }
 }
 
@@ -190,13 +190,14 @@ pub fn kin_stop<R: Real>(l1: R, l23: R, c: R, st: R, ct: R) -> KinT<R> {
 ///   φ'' = (L sin φ φ'² − l1 sin θ)/(L cos φ), x_D = l1 cos θ + L cos φ,
 ///   x_D' = −l1 sin θ − L sin φ φ', x_D'' = −l1 cos θ − L cos φ φ'² − L sin φ φ''.
 #[inline(always)]
-pub fn kin_free<R: Real>(l1: R, big_l: R, ls: R, st: R, ct: R) -> KinT<R> {
-    let sphi = l1 * st / big_l;
+pub fn kin_free<R: Real>(l1: R, big_l: R, l1_over_l: R, ls: R, st: R, ct: R) -> KinT<R> {
+    let sphi = l1_over_l * st;
     let cphi = (R::splat(1.0) - sphi * sphi).sqrt();
     let lc = big_l * cphi;
+    let inv_lc = R::splat(1.0) / lc;
     let lsn = big_l * sphi; // = l1 sin θ
-    let phi_p = l1 * ct / lc;
-    let phi_pp = (lsn * phi_p * phi_p - l1 * st) / lc;
+    let phi_p = l1 * ct * inv_lc;
+    let phi_pp = (lsn * phi_p * phi_p - l1 * st) * inv_lc;
     let xd = l1 * ct + lc;
     let xd_p = -l1 * st - lsn * phi_p;
     let xd_pp = -l1 * ct - lc * phi_p * phi_p - lsn * phi_pp;

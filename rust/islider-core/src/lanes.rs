@@ -30,6 +30,10 @@ pub trait Real:
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
+    fn not(m: Self::Mask) -> Self::Mask;
+    /// Every lane of the mask set / any lane set.
+    fn all(m: Self::Mask) -> bool;
+    fn any(m: Self::Mask) -> bool;
 }
 
 impl Real for f64 {
@@ -85,6 +89,18 @@ impl Real for f64 {
         } else {
             self
         }
+    }
+    #[inline(always)]
+    fn not(m: bool) -> bool {
+        !m
+    }
+    #[inline(always)]
+    fn all(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
     }
 }
 
@@ -201,6 +217,22 @@ impl<const N: usize> Real for F<N> {
             r[i] = if o.0[i] > self.0[i] { o.0[i] } else { self.0[i] };
         }
         F(r)
+    }
+    #[inline(always)]
+    fn not(m: [bool; N]) -> [bool; N] {
+        let mut r = [false; N];
+        for i in 0..N {
+            r[i] = !m[i];
+        }
+        r
+    }
+    #[inline(always)]
+    fn all(m: [bool; N]) -> bool {
+        m.iter().all(|&b| b)
+    }
+    #[inline(always)]
+    fn any(m: [bool; N]) -> bool {
+        m.iter().any(|&b| b)
     }
 }
 

@@ -65,32 +65,47 @@ pub fn run_lockstep<const N: usize>(
     let mut stage = F(std::array::from_fn(|i| lanes[i].stage as f64));
     let mut bounds: [(f64, f64); N] = std::array::from_fn(|i| steppers[i].bounds(&lanes[i]));
 
+    let mut lo: F<N> = F(std::array::from_fn(|i| bounds[i].0));
+    let mut hi: F<N> = F(std::array::from_fn(|i| bounds[i].1));
+    // running extremes of the grid samples since each lane's last event;
+    // merged into the lane's sink before its next event (min and max are
+    // exact, so the order of merging does not matter)
+    let mut acc = Extremes::<N>::new();
+
     for k in 0..n_steps {
         let t = opts.grid_time(k, n_steps);
         let t_next = opts.grid_time(k + 1, n_steps);
         let h = t_next - t;
         let (y1, c1) = rk4(&c, &sh, stage, &y, &comp, &k1, F::splat(h));
         let (k1n, aux) = rhs(&c, &sh, stage, &y1);
-        let mut any_event = false;
+        // lanes that need the scalar path: a crossing, a non-finite state, or dead
+        let th0 = y[ix::THETA];
+        let th1 = y1[ix::THETA];
+        let w1 = y1[ix::OMEGA];
+        let mut special = [false; N];
         for i in 0..N {
-            if !alive[i] {
-                continue;
+            let (up, down) = crossing(th0.0[i], th1.0[i], lo.0[i], hi.0[i]);
+            let finite = (th1.0[i] - th1.0[i] == 0.0) & (w1.0[i] - w1.0[i] == 0.0);
+            special[i] = up | down | !finite | !alive[i];
+        }
+        let any_special = special.iter().any(|&b| b);
+        let kin = &aux.red.kin;
+        let accel = kin.xd_p * aux.alpha + kin.xd_pp * (w1 * w1);
+        acc.update(special, w1, aux.torque, aux.current, accel, kin.x);
+        let mut any_event = false;
+        if any_special {
+            for i in 0..N {
+                if !special[i] || !alive[i] {
+                    continue;
+                }
+                let (up, down) = crossing(th0.0[i], th1.0[i], lo.0[i], hi.0[i]);
+                if up || down {
+                    any_event = true;
+                } else {
+                    errors[i] = Some(diverged(t, opts.dt));
+                    alive[i] = false;
+                }
             }
-            let (lo, hi) = bounds[i];
-            let (up, down) = crossing(y[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
-            if up || down {
-                any_event = true;
-                continue;
-            }
-            if !y1[ix::THETA].0[i].is_finite() || !y1[ix::OMEGA].0[i].is_finite() {
-                errors[i] = Some(diverged(t, opts.dt));
-                alive[i] = false;
-                continue;
-            }
-            let w = y1[ix::OMEGA].0[i];
-            let kin = &aux.red.kin;
-            let accel = kin.xd_p.0[i] * aux.alpha.0[i] + kin.xd_pp.0[i] * (w * w);
-            sinks[i].sample_values(w, aux.torque.0[i], aux.current.0[i], accel, kin.x.0[i]);
         }
         if let Some((r, buf)) = rec.as_mut() {
             if r.wants(k + 1, n_steps) {
@@ -125,11 +140,11 @@ pub fn run_lockstep<const N: usize>(
             if !alive[i] {
                 continue;
             }
-            let (lo, hi) = bounds[i];
-            let (up, down) = crossing(y_old[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
+            let (up, down) = crossing(y_old[ix::THETA].0[i], y1[ix::THETA].0[i], lo.0[i], hi.0[i]);
             if !(up || down) {
                 continue;
             }
+            acc.flush(i, &mut sinks[i]);
             let lane = &mut lanes[i];
             lane.t = t;
             lane.y = std::array::from_fn(|j| y_old[j].0[i]);
@@ -151,6 +166,8 @@ pub fn run_lockstep<const N: usize>(
                     }
                     stage.0[i] = lane.stage as f64;
                     bounds[i] = steppers[i].bounds(lane);
+                    lo.0[i] = bounds[i].0;
+                    hi.0[i] = bounds[i].1;
                 }
                 Err(e) => {
                     errors[i] = Some(e);
@@ -159,12 +176,70 @@ pub fn run_lockstep<const N: usize>(
             }
         }
     }
+    for i in 0..N {
+        acc.flush(i, &mut sinks[i]);
+    }
     (0..n_live)
         .map(|i| match errors[i].take() {
             Some(e) => Err(e),
             None => Ok(sinks[i].finish()),
         })
         .collect()
+}
+
+/// Per-lane running extremes of the metrics' samples (see [`MetricsSink`]).
+struct Extremes<const N: usize> {
+    w_min: F<N>,
+    w_max: F<N>,
+    torque: F<N>,
+    current: F<N>,
+    accel: F<N>,
+    x_min: F<N>,
+    x_max: F<N>,
+}
+
+impl<const N: usize> Extremes<N> {
+    fn new() -> Self {
+        let inf = F::splat(f64::INFINITY);
+        Extremes {
+            w_min: inf,
+            w_max: -inf,
+            torque: F::splat(0.0),
+            current: F::splat(0.0),
+            accel: F::splat(0.0),
+            x_min: inf,
+            x_max: -inf,
+        }
+    }
+
+    /// Take in the samples of the lanes not marked `skip`.
+    #[inline(always)]
+    fn update(&mut self, skip: [bool; N], w: F<N>, torque: F<N>, current: F<N>, accel: F<N>, x: F<N>) {
+        let keep = |old: F<N>, new: F<N>| F::select(skip, old, new);
+        self.w_min = keep(self.w_min, self.w_min.min(w));
+        self.w_max = keep(self.w_max, self.w_max.max(w));
+        self.torque = keep(self.torque, self.torque.max(torque.abs()));
+        self.current = keep(self.current, self.current.max(current.abs()));
+        self.accel = keep(self.accel, self.accel.max(accel.abs()));
+        self.x_min = keep(self.x_min, self.x_min.min(x));
+        self.x_max = keep(self.x_max, self.x_max.max(x));
+    }
+
+    /// Hand lane i's extremes to its sink (as two samples) and reset them.
+    fn flush(&mut self, i: usize, sink: &mut MetricsSink) {
+        if self.w_min.0[i] <= self.w_max.0[i] {
+            let (t, c, a) = (self.torque.0[i], self.current.0[i], self.accel.0[i]);
+            sink.sample_values(self.w_min.0[i], t, c, a, self.x_min.0[i]);
+            sink.sample_values(self.w_max.0[i], t, c, a, self.x_max.0[i]);
+        }
+        self.w_min.0[i] = f64::INFINITY;
+        self.w_max.0[i] = f64::NEG_INFINITY;
+        self.torque.0[i] = 0.0;
+        self.current.0[i] = 0.0;
+        self.accel.0[i] = 0.0;
+        self.x_min.0[i] = f64::INFINITY;
+        self.x_max.0[i] = f64::NEG_INFINITY;
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
