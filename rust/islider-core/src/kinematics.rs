@@ -155,10 +155,13 @@ impl Geometry {
 #[inline(always)]
 pub fn kin_stop<R: Real>(l1: R, l23: R, c: R, st: R, ct: R) -> KinT<R> {
     let one = R::splat(1.0);
-    let r = (l1 * l1 + c * c - R::splat(2.0) * l1 * c * ct).sqrt();
+    // r² as a sum of squares: no cancellation when r ≪ c
+    let dx = c - l1 * ct;
+    let dy = l1 * st;
+    let r = (dx * dx + dy * dy).sqrt();
     let inv_r = one / r;
-    let sphi = l1 * st * inv_r;
-    let cphi = (c - l1 * ct) * inv_r;
+    let sphi = dy * inv_r;
+    let cphi = dx * inv_r;
     // sin(θ+φ), cos(θ+φ) without trigonometry
     let s_tp = c * st * inv_r;
     let c_tp = (c * ct - l1) * inv_r;
@@ -354,12 +357,19 @@ pub fn design_stops(dwell_right: f64, dwell_left: f64, base: &Params) -> Result<
         ));
     }
     let big_l = base.big_l();
-    if big_l <= base.l1 {
-        return Err(Error::new(
-            "l1",
-            Rule::CrankTooLong,
-            format!("l1={} must be < l2+l3+ls={big_l}", base.l1),
-        ));
+    // the closed form needs l1 sin θc < L (the rod reaches the X axis)
+    for (name, theta_c) in [("dwell_right", 0.5 * dwell_right), ("dwell_left", PI - 0.5 * dwell_left)] {
+        if base.l1 * theta_c.sin() >= big_l {
+            return Err(Error::new(
+                name,
+                Rule::BadOption,
+                format!(
+                    "no feasible stops for {name}: at the critical angle {theta_c} rad the crank \
+                     (l1={}) lifts A higher than the rod reaches (l2+l3+ls={big_l})",
+                    base.l1
+                ),
+            ));
+        }
     }
     let d = stop_for_angle(base.l1, big_l, 0.5 * dwell_right);
     let e = stop_for_angle(base.l1, big_l, PI - 0.5 * dwell_left);

@@ -85,7 +85,7 @@ pub fn run_lockstep<const N: usize>(
         let mut special = [false; N];
         for i in 0..N {
             let (up, down) = crossing(th0.0[i], th1.0[i], lo.0[i], hi.0[i]);
-            let finite = (th1.0[i] - th1.0[i] == 0.0) & (w1.0[i] - w1.0[i] == 0.0);
+            let finite = th1.0[i].is_finite() & w1.0[i].is_finite();
             special[i] = up | down | !finite | !alive[i];
         }
         let any_special = special.iter().any(|&b| b);

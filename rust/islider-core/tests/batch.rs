@@ -6,7 +6,9 @@
 mod common;
 
 use common::*;
-use islider_core::batch::{check_lengths, dwell_batch, first_invalid, run_batch, run_design, BatchSpec, Designs};
+use islider_core::batch::{
+    check_lengths, dwell_batch, first_invalid, run_batch, run_design, BatchSpec, Designs,
+};
 use islider_core::integrator::{simulate_metrics, Options};
 use islider_core::metrics::N_METRICS;
 use islider_core::params::FIELDS;
@@ -19,20 +21,30 @@ fn spec() -> BatchSpec {
         drive: Drive::default(),
         cylinder: Cylinder::Spring,
         mechanism: Mechanism::Intermittent,
-        opts: Options { t_end: 0.6, dt: 2e-4, ..Default::default() },
+        opts: Options {
+            t_end: 0.6,
+            dt: 2e-4,
+            ..Default::default()
+        },
     }
 }
 
 /// Columns of every field for a list of designs.
 fn columns(designs: &[Params]) -> Vec<Vec<f64>> {
-    (0..FIELDS.len()).map(|f| designs.iter().map(|p| p.to_array()[f]).collect()).collect()
+    (0..FIELDS.len())
+        .map(|f| designs.iter().map(|p| p.to_array()[f]).collect())
+        .collect()
 }
 
 fn run(designs: &[Params], spec: &BatchSpec) -> (Vec<f64>, Vec<i32>) {
     let cols = columns(designs);
     let d = Designs {
         base: Params::default(),
-        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        columns: cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i, c.as_slice()))
+            .collect(),
         len: designs.len(),
     };
     let mut out = vec![0.0; designs.len() * N_METRICS];
@@ -49,11 +61,26 @@ fn bits(v: &[f64]) -> Vec<u64> {
 fn mixed_designs(seed: u64, n: usize) -> Vec<Params> {
     let mut r = rng(seed);
     let mut v = random_feasible(&mut r, n);
-    v.push(Params { e: 0.2, ..Params::default() });
-    v.push(Params { d: 0.1, ..Params::default() });
-    v.push(Params { m1: f64::NAN, ..Params::default() });
-    v.push(Params { l1: -1.0, ..Params::default() });
-    v.push(Params { m1: 0.0, ..Params::default() });
+    v.push(Params {
+        e: 0.2,
+        ..Params::default()
+    });
+    v.push(Params {
+        d: 0.1,
+        ..Params::default()
+    });
+    v.push(Params {
+        m1: f64::NAN,
+        ..Params::default()
+    });
+    v.push(Params {
+        l1: -1.0,
+        ..Params::default()
+    });
+    v.push(Params {
+        m1: 0.0,
+        ..Params::default()
+    });
     v.shuffle(&mut r);
     v
 }
@@ -85,7 +112,9 @@ fn batch_equals_single_runs_bit_for_bit_in_any_order() {
         }
     }
     assert!(n_ok >= 20);
-    let with_revs = (0..designs.len()).filter(|&i| out[i * N_METRICS + N_METRICS - 1] > 0.0).count();
+    let with_revs = (0..designs.len())
+        .filter(|&i| out[i * N_METRICS + N_METRICS - 1] > 0.0)
+        .count();
     assert!(with_revs >= 10, "{with_revs} designs complete a revolution");
     // reversed and shuffled: each design's row moves with it, bit for bit
     let mut idx: Vec<usize> = (0..designs.len()).collect();
@@ -106,9 +135,17 @@ fn batch_equals_single_runs_bit_for_bit_in_any_order() {
 
 #[test]
 fn thread_count_does_not_change_results() {
-    let s = BatchSpec { cylinder: Cylinder::Hooke, ..spec() };
+    let s = BatchSpec {
+        cylinder: Cylinder::Hooke,
+        ..spec()
+    };
     let designs = mixed_designs(63, 20);
-    let pool = |n: usize| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
     let (o1, s1) = pool(1).install(|| run(&designs, &s));
     let (o2, s2) = pool(2).install(|| run(&designs, &s));
     let (o3, s3) = pool(3).install(|| run(&designs, &s));
@@ -123,14 +160,62 @@ fn thread_count_does_not_change_results() {
 fn invalid_designs_get_their_rule_and_nan() {
     let s = spec();
     let designs = [
-        (Params { e: 0.2, ..Params::default() }, Rule::LeftStopAlwaysHeld),
-        (Params { e: 0.165, ..Params::default() }, Rule::StopsNotOrdered),
-        (Params { d: 0.1, ..Params::default() }, Rule::CylinderCollapses),
-        (Params { d: 0.3, ..Params::default() }, Rule::RightStopUnreached),
-        (Params { e: 0.01, ..Params::default() }, Rule::LeftStopUnreached),
-        (Params { ms: f64::INFINITY, ..Params::default() }, Rule::NotFinite),
-        (Params { l3: 0.0, ..Params::default() }, Rule::NotPositive),
-        (Params { k: -1.0, ..Params::default() }, Rule::Negative),
+        (
+            Params {
+                e: 0.2,
+                ..Params::default()
+            },
+            Rule::LeftStopAlwaysHeld,
+        ),
+        (
+            Params {
+                e: 0.165,
+                ..Params::default()
+            },
+            Rule::StopsNotOrdered,
+        ),
+        (
+            Params {
+                d: 0.1,
+                ..Params::default()
+            },
+            Rule::CylinderCollapses,
+        ),
+        (
+            Params {
+                d: 0.3,
+                ..Params::default()
+            },
+            Rule::RightStopUnreached,
+        ),
+        (
+            Params {
+                e: 0.01,
+                ..Params::default()
+            },
+            Rule::LeftStopUnreached,
+        ),
+        (
+            Params {
+                ms: f64::INFINITY,
+                ..Params::default()
+            },
+            Rule::NotFinite,
+        ),
+        (
+            Params {
+                l3: 0.0,
+                ..Params::default()
+            },
+            Rule::NotPositive,
+        ),
+        (
+            Params {
+                k: -1.0,
+                ..Params::default()
+            },
+            Rule::Negative,
+        ),
         (Params::default(), Rule::Interrupted), // placeholder: valid
     ];
     let ps: Vec<Params> = designs.iter().map(|d| d.0).collect();
@@ -149,19 +234,45 @@ fn invalid_designs_get_their_rule_and_nan() {
     let cols = columns(&ps);
     let d = Designs {
         base: Params::default(),
-        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        columns: cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i, c.as_slice()))
+            .collect(),
         len: ps.len(),
     };
     let (i, e, n) = first_invalid(&d, &s).unwrap();
-    assert_eq!((i, e.rule, n), (0, Rule::LeftStopAlwaysHeld, designs.len() - 1));
+    assert_eq!(
+        (i, e.rule, n),
+        (0, Rule::LeftStopAlwaysHeld, designs.len() - 1)
+    );
     assert_eq!(e.param, "e");
     // without crank mass and rotor inertia (constant speed: jm = 0)
-    let cs = BatchSpec { drive: Drive::ConstantSpeed { omega: 5.0, kt: 1.0, bm: 0.0 }, ..s };
-    let (out, st) = run(&[Params { m1: 0.0, ..Params::default() }, Params::default()], &cs);
+    let cs = BatchSpec {
+        drive: Drive::ConstantSpeed {
+            omega: 5.0,
+            kt: 1.0,
+            bm: 0.0,
+        },
+        ..s
+    };
+    let (out, st) = run(
+        &[
+            Params {
+                m1: 0.0,
+                ..Params::default()
+            },
+            Params::default(),
+        ],
+        &cs,
+    );
     assert_eq!(st, vec![Rule::ReducedMassNotPositive.code(), 0]);
     assert!(out[..N_METRICS - 1].iter().all(|v| v.is_nan()));
     // a conventional batch accepts the designs with stops out of order
-    let conv = BatchSpec { mechanism: Mechanism::Conventional, ..s };
+    let conv = BatchSpec {
+        mechanism: Mechanism::Conventional,
+        ..s
+    };
     let (_, st) = run(&ps[..5], &conv);
     assert!(st.iter().all(|&x| x == 0), "{st:?}");
 }
@@ -170,15 +281,47 @@ fn invalid_designs_get_their_rule_and_nan() {
 fn integration_failure_is_a_status() {
     // 60 rad per step, ~38 crossings: more than MAX_EVENTS_PER_STEP stage changes in one step
     let s = BatchSpec {
-        drive: Drive::ConstantSpeed { omega: 3000.0, kt: 1.0, bm: 0.0 },
-        opts: Options { t_end: 1.0, dt: 0.02, ..Default::default() },
+        drive: Drive::ConstantSpeed {
+            omega: 3000.0,
+            kt: 1.0,
+            bm: 0.0,
+        },
+        opts: Options {
+            t_end: 1.0,
+            dt: 0.02,
+            ..Default::default()
+        },
         ..spec()
     };
-    let (out, status) = run(&[Params::default(), Params { e: 0.2, ..Params::default() }], &s);
-    assert_eq!(status, vec![Rule::IntegrationFailed.code(), Rule::LeftStopAlwaysHeld.code()]);
-    assert!(out.chunks(N_METRICS).all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
+    let (out, status) = run(
+        &[
+            Params::default(),
+            Params {
+                e: 0.2,
+                ..Params::default()
+            },
+        ],
+        &s,
+    );
+    assert_eq!(
+        status,
+        vec![
+            Rule::IntegrationFailed.code(),
+            Rule::LeftStopAlwaysHeld.code()
+        ]
+    );
+    assert!(out
+        .chunks(N_METRICS)
+        .all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
     // and a healthy step for the same speed runs
-    let ok = BatchSpec { opts: Options { t_end: 0.05, dt: 1e-5, ..Default::default() }, ..s };
+    let ok = BatchSpec {
+        opts: Options {
+            t_end: 0.05,
+            dt: 1e-5,
+            ..Default::default()
+        },
+        ..s
+    };
     assert_eq!(run(&[Params::default()], &ok).1, vec![0]);
 }
 
@@ -189,14 +332,20 @@ fn cancelled_batch_is_interrupted() {
     let cols = columns(&ps);
     let d = Designs {
         base: Params::default(),
-        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        columns: cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i, c.as_slice()))
+            .collect(),
         len: ps.len(),
     };
     let mut out = vec![0.0; ps.len() * N_METRICS];
     let mut status = vec![0; ps.len()];
     run_batch(&d, &s, &mut out, &mut status, &AtomicBool::new(true));
     assert!(status.iter().all(|&x| x == Rule::Interrupted.code()));
-    assert!(out.chunks(N_METRICS).all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
+    assert!(out
+        .chunks(N_METRICS)
+        .all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
 }
 
 #[test]
@@ -205,10 +354,21 @@ fn columns_broadcast() {
     let k_col = [55.0];
     let cols: Vec<(usize, &[f64])> = vec![(4, &d_col), (13, &k_col)];
     assert_eq!(check_lengths(&cols).unwrap(), 3);
-    let d = Designs { base: Params::default(), columns: cols, len: 3 };
-    for i in 0..3 {
+    let d = Designs {
+        base: Params::default(),
+        columns: cols,
+        len: 3,
+    };
+    for (i, &dv) in d_col.iter().enumerate() {
         let p = d.get(i);
-        assert_eq!(p, Params { d: d_col[i], k: 55.0, ..Params::default() });
+        assert_eq!(
+            p,
+            Params {
+                d: dv,
+                k: 55.0,
+                ..Params::default()
+            }
+        );
     }
     let bad_a = [1.0, 2.0];
     let bad_b = [1.0, 2.0, 3.0];
@@ -227,7 +387,11 @@ fn dwell_batch_is_the_analytic_dwell() {
     let cols = columns(&ps);
     let d = Designs {
         base: Params::default(),
-        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        columns: cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i, c.as_slice()))
+            .collect(),
         len: ps.len(),
     };
     let (mut r, mut l, mut st) = (vec![0.0; ps.len()], vec![0.0; ps.len()], vec![0; ps.len()]);
@@ -257,31 +421,65 @@ fn dwell_batch_is_the_analytic_dwell() {
 fn every_spec_and_batch_size_matches_single_runs() {
     let drives = [
         Drive::default(),
-        Drive::ConstantSpeed { omega: 17.0, kt: 0.678, bm: 0.226 },
-        Drive::PmServo { kt: 0.678, bm: 0.1, jm: 0.02, control: islider_core::PmControl::Current { iq: 12.0 } },
+        Drive::ConstantSpeed {
+            omega: 17.0,
+            kt: 0.678,
+            bm: 0.226,
+        },
+        Drive::PmServo {
+            kt: 0.678,
+            bm: 0.1,
+            jm: 0.02,
+            control: islider_core::PmControl::Current { iq: 12.0 },
+        },
         Drive::PmServo {
             kt: 0.678,
             bm: 0.226,
             jm: 0.0565,
-            control: islider_core::PmControl::Speed { speed_ref: 30.0, kp: 3.0, ki: 60.0, iq_max: 25.0 },
+            control: islider_core::PmControl::Speed {
+                speed_ref: 30.0,
+                kp: 3.0,
+                ki: 60.0,
+                iq_max: 25.0,
+            },
         },
     ];
     let mut r = rng(66);
     let mut pool = random_feasible(&mut r, 40);
-    pool.push(Params { e: 0.2, ..Params::default() });
-    pool.push(Params { l1: 0.5, ..Params::default() }); // conventional-only
+    pool.push(Params {
+        e: 0.2,
+        ..Params::default()
+    });
+    pool.push(Params {
+        l1: 0.5,
+        ..Params::default()
+    }); // conventional-only
     let mut case = 0;
     let mut with_revs = 0;
     for (di, drive) in drives.iter().enumerate() {
         for cylinder in [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke] {
-            for impact in [islider_core::Impact::Plastic, islider_core::Impact::Continuous] {
+            for impact in [
+                islider_core::Impact::Plastic,
+                islider_core::Impact::Continuous,
+            ] {
                 case += 1;
-                let mechanism = if case % 4 == 0 { Mechanism::Conventional } else { Mechanism::Intermittent };
+                let mechanism = if case % 4 == 0 {
+                    Mechanism::Conventional
+                } else {
+                    Mechanism::Intermittent
+                };
                 let s = BatchSpec {
                     drive: *drive,
                     cylinder,
                     mechanism,
-                    opts: Options { t_end: 0.8, dt: 2.5e-4, impact, theta0: 0.4, omega0: 6.0, ..Default::default() },
+                    opts: Options {
+                        t_end: 0.8,
+                        dt: 2.5e-4,
+                        impact,
+                        theta0: 0.4,
+                        omega0: 6.0,
+                        ..Default::default()
+                    },
                 };
                 let n = 1 + (case * 7 + di) % 17;
                 pool.shuffle(&mut r);

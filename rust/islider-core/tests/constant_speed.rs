@@ -14,7 +14,11 @@ use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};
 use std::f64::consts::{PI, TAU};
 
 fn cs(omega: f64) -> Drive {
-    Drive::ConstantSpeed { omega, kt: 0.678, bm: 0.226 }
+    Drive::ConstantSpeed {
+        omega,
+        kt: 0.678,
+        bm: 0.226,
+    }
 }
 
 fn model(p: &Params, mech: Mechanism) -> Model {
@@ -58,14 +62,29 @@ fn events_at_exact_times_and_analytic_dwell() {
         (300.0, 0.1, 0.2, 0.01),
         (-450.0, 0.1, 0.1, 0.0123),
     ] {
-        let opts = Options { t_end, dt, theta0, ..Default::default() };
+        let opts = Options {
+            t_end,
+            dt,
+            theta0,
+            ..Default::default()
+        };
         let r = simulate(&m, &cs(omega), &opts).unwrap();
         let ev = &r.series.events;
         let want = expected_crossings(t, theta0, omega, t_end);
         assert_eq!(ev.len(), want.len(), "omega {omega}: {ev:?}");
         for (e, w) in ev.iter().zip(&want) {
-            assert!((e.t - w.0).abs() <= 1e-12 * (1.0 + w.0), "omega {omega}: t {} vs {}", e.t, w.0);
-            assert!((e.theta - w.1).abs() <= 1e-12 * (1.0 + w.1.abs()), "theta {} vs {}", e.theta, w.1);
+            assert!(
+                (e.t - w.0).abs() <= 1e-12 * (1.0 + w.0),
+                "omega {omega}: t {} vs {}",
+                e.t,
+                w.0
+            );
+            assert!(
+                (e.theta - w.1).abs() <= 1e-12 * (1.0 + w.1.abs()),
+                "theta {} vs {}",
+                e.theta,
+                w.1
+            );
             assert_eq!((e.from_stage, e.to_stage), (w.2, w.3));
             assert_eq!(e.forward, omega > 0.0);
             assert_eq!(e.omega_before, omega);
@@ -88,7 +107,16 @@ fn events_at_exact_times_and_analytic_dwell() {
         }
     }
     // the paper's numbers at 4 rad/s
-    let r = simulate(&m, &cs(4.0), &Options { t_end: 3.2, dt: 1e-3, ..Default::default() }).unwrap();
+    let r = simulate(
+        &m,
+        &cs(4.0),
+        &Options {
+            t_end: 3.2,
+            dt: 1e-3,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!((r.metrics.last.dwell_right - 0.347915).abs() <= 1e-6);
     assert!((r.metrics.last.dwell_left - 0.483998).abs() <= 1e-6);
 }
@@ -105,7 +133,13 @@ fn impulse_and_loss_at_constant_speed() {
         let m = model(&p, Mechanism::Intermittent);
         let omega = 13.0;
         for impact in [Impact::Plastic, Impact::Continuous] {
-            let opts = Options { t_end: 1.2, dt: 2e-4, theta0: 0.2, impact, ..Default::default() };
+            let opts = Options {
+                t_end: 1.2,
+                dt: 2e-4,
+                theta0: 0.2,
+                impact,
+                ..Default::default()
+            };
             let nodes = record(&m, cs(omega), &opts);
             let evs = events(&nodes);
             assert!(evs.len() >= 8);
@@ -121,10 +155,22 @@ fn impulse_and_loss_at_constant_speed() {
                         let loss = 0.5 * omega * omega * (fa + fb - 2.0 * fab);
                         assert_close("loss", ev.energy_lost, loss, 1e-9, ke);
                         assert!(ev.energy_lost >= -1e-12);
-                        assert_close("impulse", ev.impulse, (fb - fab) * omega, 1e-9, fa * omega.abs());
+                        assert_close(
+                            "impulse",
+                            ev.impulse,
+                            (fb - fab) * omega,
+                            1e-9,
+                            fa * omega.abs(),
+                        );
                     }
                     Impact::Continuous => {
-                        assert_close("loss", ev.energy_lost, 0.5 * (fa - fb) * omega * omega, 1e-9, ke);
+                        assert_close(
+                            "loss",
+                            ev.energy_lost,
+                            0.5 * (fa - fb) * omega * omega,
+                            1e-9,
+                            ke,
+                        );
                         assert_eq!(ev.impulse, 0.0);
                     }
                 }
@@ -133,7 +179,11 @@ fn impulse_and_loss_at_constant_speed() {
             }
             let ts = simulate(&m, &cs(omega), &opts).unwrap().series;
             let w_end = ts.w_motor.last().unwrap().abs();
-            assert!(ts.closure() <= 1e-9 * w_end, "closure {:e} of {w_end}", ts.closure());
+            assert!(
+                ts.closure() <= 1e-9 * w_end,
+                "closure {:e} of {w_end}",
+                ts.closure()
+            );
         }
     }
 }
@@ -160,16 +210,23 @@ fn newton_euler(p: &Params, theta: f64, omega: f64) -> (f64, f64) {
     let d_dot_x = a_dot[0] + l * b_dot * n[0];
     let d_dd_x = a_dd[0] + l * (b_dd * n[0] - b_dot * b_dot * e[0]);
     // composite rod: mass, centre (distance s_g from A), inertia about it
-    let parts = [(p.m2, p.l2, 0.5 * p.l2), (p.ms, p.ls, p.l2 + 0.5 * p.ls), (p.m3, p.l3, p.l2 + p.ls + 0.5 * p.l3)];
+    let parts = [
+        (p.m2, p.l2, 0.5 * p.l2),
+        (p.ms, p.ls, p.l2 + 0.5 * p.ls),
+        (p.m3, p.l3, p.l2 + p.ls + 0.5 * p.l3),
+    ];
     let mr: f64 = parts.iter().map(|q| q.0).sum();
     let s_g = parts.iter().map(|q| q.0 * q.2).sum::<f64>() / mr;
-    let i_g: f64 = parts.iter().map(|q| q.0 * q.1 * q.1 / 12.0 + q.0 * (q.2 - s_g).powi(2)).sum();
+    let i_g: f64 = parts
+        .iter()
+        .map(|q| q.0 * q.1 * q.1 / 12.0 + q.0 * (q.2 - s_g).powi(2))
+        .sum();
     let g_dd = [
         a_dd[0] + s_g * (b_dd * n[0] - b_dot * b_dot * e[0]),
         a_dd[1] + s_g * (b_dd * n[1] - b_dot * b_dot * e[1]),
     ];
     let alpha_rod = -b_dd; // e points at angle −β
-    // slider: m4 ẍ_D = −F_Dx + friction (F_D: force of the slider on the rod)
+                           // slider: m4 ẍ_D = −F_Dx + friction (F_D: force of the slider on the rod)
     let fric = -p.mu * p.m4 * p.g * (d_dot_x / 1e-3).tanh();
     let f_dx = fric - p.m4 * d_dd_x;
     // rod: mr G̈ = F_A + F_D − mr g ŷ;  I_G α = r_A × F_A + r_D × F_D
@@ -189,31 +246,68 @@ fn newton_euler(p: &Params, theta: f64, omega: f64) -> (f64, f64) {
 /// dynamics.
 #[test]
 fn drive_torque_equals_newton_euler() {
-    let mut designs = vec![Params::default(), Params { gr: 1.3, mu: 0.3, ..Params::default() }];
-    designs.extend(random_feasible(&mut rng(52), 30).into_iter().filter(|p| p.validate(false).is_ok()));
+    let mut designs = vec![
+        Params::default(),
+        Params {
+            gr: 1.3,
+            mu: 0.3,
+            ..Params::default()
+        },
+    ];
+    designs.extend(
+        random_feasible(&mut rng(52), 30)
+            .into_iter()
+            .filter(|p| p.validate(false).is_ok()),
+    );
     let mut n_int = 0;
     for p in designs {
         for mech in [Mechanism::Conventional, Mechanism::Intermittent] {
             let m = model(&p, mech);
             for omega in [25.0, -9.0, 0.3] {
                 let drive = cs(omega);
-                let opts = Options { t_end: TAU / omega.abs() * 1.1, dt: 1e-3 / omega.abs(), theta0: 0.1, ..Default::default() };
+                let opts = Options {
+                    t_end: TAU / omega.abs() * 1.1,
+                    dt: 1e-3 / omega.abs(),
+                    theta0: 0.1,
+                    ..Default::default()
+                };
                 let ts = simulate(&m, &drive, &opts).unwrap().series;
-                let refs: Vec<(f64, f64)> = ts.theta.iter().map(|&th| newton_euler(&p, th, omega)).collect();
+                let refs: Vec<(f64, f64)> = ts
+                    .theta
+                    .iter()
+                    .map(|&th| newton_euler(&p, th, omega))
+                    .collect();
                 let peak = refs.iter().map(|r| r.0.abs()).fold(0.0, f64::max);
-                for i in 0..ts.t.len() {
+                for (i, &(tau, xdd)) in refs.iter().enumerate() {
                     if ts.stage[i] != 3 {
                         continue;
                     }
                     if mech == Mechanism::Intermittent {
                         n_int += 1;
                     }
-                    let (tau, xdd) = refs[i];
-                    assert_close(&format!("torque {mech:?} omega {omega} th {}", ts.theta[i]), ts.torque[i], tau, 1e-9, peak);
-                    assert_close("torque (pointwise)", ts.torque[i], tau, 1e-9, tau.abs() + 1e-6 * peak);
+                    assert_close(
+                        &format!("torque {mech:?} omega {omega} th {}", ts.theta[i]),
+                        ts.torque[i],
+                        tau,
+                        1e-9,
+                        peak,
+                    );
+                    assert_close(
+                        "torque (pointwise)",
+                        ts.torque[i],
+                        tau,
+                        1e-9,
+                        tau.abs() + 1e-6 * peak,
+                    );
                     let cur = (tau / p.gr + p.gr * 0.226 * omega) / 0.678;
                     assert_close("current", ts.current[i], cur, 1e-9, cur.abs() + peak);
-                    assert_close("accel", ts.xd_ddot[i], xdd, 1e-9, (p.l1 + 1.0) * omega * omega);
+                    assert_close(
+                        "accel",
+                        ts.xd_ddot[i],
+                        xdd,
+                        1e-9,
+                        (p.l1 + 1.0) * omega * omega,
+                    );
                     assert_eq!(ts.alpha[i], 0.0);
                 }
             }
@@ -244,7 +338,12 @@ fn revolution_metrics_at_constant_speed() {
         let m = model(&p, mech);
         for omega in [4.0, 31.0] {
             let period = TAU / omega;
-            let opts = Options { t_end: 3.3 * period, dt: period / 4000.0, theta0: 0.25, ..Default::default() };
+            let opts = Options {
+                t_end: 3.3 * period,
+                dt: period / 4000.0,
+                theta0: 0.25,
+                ..Default::default()
+            };
             let r = simulate(&m, &cs(omega), &opts).unwrap();
             let mt = r.metrics;
             assert_eq!(mt.revolutions, 2, "{mech:?}");
@@ -281,7 +380,9 @@ fn revolution_metrics_at_constant_speed() {
                     .map(|(&th, _)| th)
                     .chain([t4 + TAU, t4 + 2.0 * TAU])
                     .collect();
-                let peak = |f: &dyn Fn(f64) -> f64| nodes.iter().map(|&th| f(th).abs()).fold(0.0, f64::max);
+                let peak = |f: &dyn Fn(f64) -> f64| {
+                    nodes.iter().map(|&th| f(th).abs()).fold(0.0, f64::max)
+                };
                 let tp = peak(&tau);
                 assert_close("torque peak", mt.last.torque_peak, tp, 1e-9, tp);
                 let cp = peak(&cur);
@@ -292,7 +393,9 @@ fn revolution_metrics_at_constant_speed() {
                 assert_eq!(mt.last.impact_loss, 0.0);
                 assert_eq!((mt.last.dwell_right, mt.last.dwell_left), (0.0, 0.0));
                 // the sampled peak is the continuous one to sampling accuracy
-                let fine = (0..100_000).map(|i| tau(TAU * i as f64 / 1e5).abs()).fold(0.0, f64::max);
+                let fine = (0..100_000)
+                    .map(|i| tau(TAU * i as f64 / 1e5).abs())
+                    .fold(0.0, f64::max);
                 assert!((mt.last.torque_peak - fine).abs() <= 1e-4 * fine);
             } else {
                 assert!((mt.last.x_min - 0.055).abs() <= 1e-6, "{}", mt.last.x_min);
@@ -300,9 +403,13 @@ fn revolution_metrics_at_constant_speed() {
                 assert!((mt.last.dwell_right - 2.0 * m.geom.theta[0] / omega).abs() <= 1e-9);
                 // the revolution's impact loss: the four events from its start
                 let ev: Vec<&Event> = r.series.events.iter().collect();
-                let starts: Vec<usize> = (0..ev.len()).filter(|&i| ev[i].revolution_start).collect();
+                let starts: Vec<usize> =
+                    (0..ev.len()).filter(|&i| ev[i].revolution_start).collect();
                 let last_start = starts[starts.len() - 2];
-                let loss: f64 = ev[last_start..last_start + 4].iter().map(|e| e.energy_lost).sum();
+                let loss: f64 = ev[last_start..last_start + 4]
+                    .iter()
+                    .map(|e| e.energy_lost)
+                    .sum();
                 assert_close("impact loss", mt.last.impact_loss, loss, 1e-12, loss);
                 assert!(loss > 0.0);
             }
@@ -322,16 +429,32 @@ fn pm_servo_speed_loop_settles() {
             kt: 0.678,
             bm: 0.226,
             jm: 0.0565,
-            control: PmControl::Speed { speed_ref, kp: 3.0, ki: 60.0, iq_max },
+            control: PmControl::Speed {
+                speed_ref,
+                kp: 3.0,
+                ki: 60.0,
+                iq_max,
+            },
         };
         let m = Model::new(&p, drive.jm(), cyl, Mechanism::Intermittent).unwrap();
-        let opts = Options { t_end: 4.0, dt: 1e-4, ..Default::default() };
+        let opts = Options {
+            t_end: 4.0,
+            dt: 1e-4,
+            ..Default::default()
+        };
         let r = simulate(&m, &drive, &opts).unwrap();
         let mt = r.metrics;
         assert!(mt.revolutions > 5);
         let err = (mt.last.omega_mean - speed_ref).abs() / speed_ref;
-        println!("speed_ref {speed_ref}: omega_mean {} ({err:e}), fluctuation {}", mt.last.omega_mean, mt.last.omega_fluctuation);
-        assert!(err < 1e-3, "omega_mean {} vs {speed_ref}", mt.last.omega_mean);
+        println!(
+            "speed_ref {speed_ref}: omega_mean {} ({err:e}), fluctuation {}",
+            mt.last.omega_mean, mt.last.omega_fluctuation
+        );
+        assert!(
+            err < 1e-3,
+            "omega_mean {} vs {speed_ref}",
+            mt.last.omega_mean
+        );
         assert!(r.series.current.iter().all(|c| c.abs() <= iq_max));
         assert!(mt.last.current_peak <= iq_max);
         // last two revolutions nearly identical (periodic steady state)
@@ -345,7 +468,12 @@ fn pm_servo_speed_loop_settles() {
 fn constant_speed_state_is_imposed() {
     let p = Params::default();
     let m = model(&p, Mechanism::Intermittent);
-    let opts = Options { t_end: 0.5, dt: 1e-4, omega0: 99.0, ..Default::default() };
+    let opts = Options {
+        t_end: 0.5,
+        dt: 1e-4,
+        omega0: 99.0,
+        ..Default::default()
+    };
     let nodes = record(&m, cs(12.0), &opts);
     for n in &nodes {
         let pt = match n {
@@ -365,11 +493,24 @@ fn constant_speed_state_is_imposed() {
 /// (its critical angles do not exist) still counts revolutions, at θ = 0.
 #[test]
 fn conventional_marker_without_stops() {
-    let p = Params { d: 0.5, ..Params::default() };
+    let p = Params {
+        d: 0.5,
+        ..Params::default()
+    };
     assert!(p.validate(true).is_err());
     let m = model(&p, Mechanism::Conventional);
     let omega = 10.0;
-    let r = simulate(&m, &cs(omega), &Options { t_end: 2.1, dt: 1e-3, theta0: 0.5, ..Default::default() }).unwrap();
+    let r = simulate(
+        &m,
+        &cs(omega),
+        &Options {
+            t_end: 2.1,
+            dt: 1e-3,
+            theta0: 0.5,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!(r.series.events.is_empty(), "no stage changes");
     assert_eq!(r.metrics.revolutions, 2);
     assert!((r.metrics.last.period - TAU / omega).abs() <= 1e-12);

@@ -13,8 +13,11 @@ use islider_core::{Cylinder, Mechanism, Model, Params};
 use rand::Rng;
 use std::f64::consts::TAU;
 
-const CYLINDERS: [(Cylinder, u8); 3] =
-    [(Cylinder::Pneumatic, 0), (Cylinder::Spring, 1), (Cylinder::Hooke, 2)];
+const CYLINDERS: [(Cylinder, u8); 3] = [
+    (Cylinder::Pneumatic, 0),
+    (Cylinder::Spring, 1),
+    (Cylinder::Hooke, 2),
+];
 
 /// The paper's design with the DC rotor, then random designs with random
 /// rotor inertias.
@@ -108,8 +111,20 @@ fn derivatives_of_reduced_mass_and_potential() {
                 let what = format!("{cyl:?} stage {s} th {th} {p:?}");
                 worst[0] = worst[0].max((red.m_p - mp).abs() / red.m);
                 worst[1] = worst[1].max((red.v_p - vp).abs() / vscale);
-                assert_close(&format!("M' {what}"), red.m_p, mp, 1e-9, red.m.max(mp.abs()));
-                assert_close(&format!("V' {what}"), red.v_p, vp, 1e-9, vscale.max(vp.abs()));
+                assert_close(
+                    &format!("M' {what}"),
+                    red.m_p,
+                    mp,
+                    1e-9,
+                    red.m.max(mp.abs()),
+                );
+                assert_close(
+                    &format!("V' {what}"),
+                    red.v_p,
+                    vp,
+                    1e-9,
+                    vscale.max(vp.abs()),
+                );
                 // V itself from the heights of the bodies
                 let v_b = potential_from_bodies(&p, code, s, th);
                 let vref = p.g * (p.m1 + p.m2 + p.ms + p.m3) * (p.l1 + big_l(&p))
@@ -119,7 +134,10 @@ fn derivatives_of_reduced_mass_and_potential() {
             }
         }
     }
-    println!("worst relative error of M' {:e}, of V' {:e}", worst[0], worst[1]);
+    println!(
+        "worst relative error of M' {:e}, of V' {:e}",
+        worst[0], worst[1]
+    );
 }
 
 /// The cylinder models differ only by V_k, exactly as MODEL.md writes it.
@@ -127,13 +145,21 @@ fn derivatives_of_reduced_mass_and_potential() {
 fn cylinder_models_differ_only_by_the_spring() {
     let p = Params::default();
     let mk = |c| Model::new(&p, 0.0565, c, Mechanism::Intermittent).unwrap();
-    let (pn, sp, ho) = (mk(Cylinder::Pneumatic), mk(Cylinder::Spring), mk(Cylinder::Hooke));
+    let (pn, sp, ho) = (
+        mk(Cylinder::Pneumatic),
+        mk(Cylinder::Spring),
+        mk(Cylinder::Hooke),
+    );
     for (s, a, b) in stage_ranges(pn.geom.theta) {
         for th in grid(a, b, 50) {
             let (st, ct) = th.sin_cos();
             let k = pn.kin(s, st, ct);
             let (x, ls, kk) = (k.x, p.ls, p.k);
-            let (rp, rs, rh) = (pn.reduced(s, st, ct), sp.reduced(s, st, ct), ho.reduced(s, st, ct));
+            let (rp, rs, rh) = (
+                pn.reduced(s, st, ct),
+                sp.reduced(s, st, ct),
+                ho.reduced(s, st, ct),
+            );
             assert_eq!(rp.m, rs.m);
             assert_eq!(rp.m_p, rh.m_p);
             let (fs, fh) = match s {
@@ -164,7 +190,13 @@ fn friction_generalized_force() {
                 } else {
                     0.0
                 };
-                assert_close("friction", m.friction(s, &k, w), want, 1e-9, p.mu * p.m4 * p.g * p.l1 + 1e-12);
+                assert_close(
+                    "friction",
+                    m.friction(s, &k, w),
+                    want,
+                    1e-9,
+                    p.mu * p.m4 * p.g * p.l1 + 1e-12,
+                );
             }
         }
     }

@@ -14,7 +14,11 @@ fn expect(res: Result<(), Error>, param: &str, rule: Rule) {
     let e = res.expect_err("the design must be rejected");
     assert_eq!(e.rule, rule, "{e:?}");
     assert_eq!(e.param, param, "{e:?}");
-    assert!(e.message.contains(param), "message {:?} does not name {param}", e.message);
+    assert!(
+        e.message.contains(param),
+        "message {:?} does not name {param}",
+        e.message
+    );
     assert_eq!(e.to_string(), e.message);
     assert_ne!(e.rule.code(), 0);
 }
@@ -87,44 +91,92 @@ fn masses_friction_stiffness_must_be_nonnegative() {
 #[test]
 fn right_stop_unreached() {
     // d >= L = 0.18
-    expect(with(|p| p.d = 0.18).validate(true), "d", Rule::RightStopUnreached);
-    expect(with(|p| p.d = 0.2).validate(true), "d", Rule::RightStopUnreached);
+    expect(
+        with(|p| p.d = 0.18).validate(true),
+        "d",
+        Rule::RightStopUnreached,
+    );
+    expect(
+        with(|p| p.d = 0.2).validate(true),
+        "d",
+        Rule::RightStopUnreached,
+    );
     with(|p| p.d = 0.1799).validate(true).unwrap();
 }
 
 #[test]
 fn right_stop_always_held() {
     // L >= 2 l1 + d: l1 = 0.01 gives 2 l1 + d = 0.18 = L
-    expect(with(|p| p.l1 = 0.01).validate(true), "d", Rule::RightStopAlwaysHeld);
-    expect(with(|p| p.d = 0.04).validate(true), "d", Rule::RightStopAlwaysHeld);
+    expect(
+        with(|p| p.l1 = 0.01).validate(true),
+        "d",
+        Rule::RightStopAlwaysHeld,
+    );
+    expect(
+        with(|p| p.d = 0.04).validate(true),
+        "d",
+        Rule::RightStopAlwaysHeld,
+    );
 }
 
 #[test]
 fn left_stop_always_held() {
     // e >= L with d < L (so that rule is the one reported)
-    expect(with(|p| p.e = 0.18).validate(true), "e", Rule::LeftStopAlwaysHeld);
-    expect(with(|p| p.e = 0.19).validate(true), "e", Rule::LeftStopAlwaysHeld);
+    expect(
+        with(|p| p.e = 0.18).validate(true),
+        "e",
+        Rule::LeftStopAlwaysHeld,
+    );
+    expect(
+        with(|p| p.e = 0.19).validate(true),
+        "e",
+        Rule::LeftStopAlwaysHeld,
+    );
 }
 
 #[test]
 fn left_stop_unreached() {
     // L >= 2 l1 + e: 0.18 >= 0.13 + e
-    expect(with(|p| p.e = 0.05).validate(true), "e", Rule::LeftStopUnreached);
-    expect(with(|p| p.e = 0.04).validate(true), "e", Rule::LeftStopUnreached);
+    expect(
+        with(|p| p.e = 0.05).validate(true),
+        "e",
+        Rule::LeftStopUnreached,
+    );
+    expect(
+        with(|p| p.e = 0.04).validate(true),
+        "e",
+        Rule::LeftStopUnreached,
+    );
     with(|p| p.e = 0.0501).validate(true).unwrap();
 }
 
 #[test]
 fn stops_not_ordered() {
-    expect(with(|p| p.e = 0.16).validate(true), "e", Rule::StopsNotOrdered);
-    expect(with(|p| p.e = 0.17).validate(true), "e", Rule::StopsNotOrdered);
+    expect(
+        with(|p| p.e = 0.16).validate(true),
+        "e",
+        Rule::StopsNotOrdered,
+    );
+    expect(
+        with(|p| p.e = 0.17).validate(true),
+        "e",
+        Rule::StopsNotOrdered,
+    );
 }
 
 #[test]
 fn cylinder_collapses() {
     // d <= l2 + l3 = 0.105, all other rules kept
-    expect(with(|p| p.d = 0.105).validate(true), "d", Rule::CylinderCollapses);
-    expect(with(|p| p.d = 0.1).validate(true), "d", Rule::CylinderCollapses);
+    expect(
+        with(|p| p.d = 0.105).validate(true),
+        "d",
+        Rule::CylinderCollapses,
+    );
+    expect(
+        with(|p| p.d = 0.1).validate(true),
+        "d",
+        Rule::CylinderCollapses,
+    );
     with(|p| p.d = 0.106).validate(true).unwrap();
 }
 
@@ -169,7 +221,12 @@ fn validate_agrees_with_model_md_on_random_designs() {
     for _ in 0..20_000 {
         let p = random_params(&mut r);
         let want = model_feasible(&p);
-        assert_eq!(p.validate(true).is_ok(), want, "{p:?}: {:?}", p.validate(true));
+        assert_eq!(
+            p.validate(true).is_ok(),
+            want,
+            "{p:?}: {:?}",
+            p.validate(true)
+        );
         if want {
             ok += 1;
         } else {

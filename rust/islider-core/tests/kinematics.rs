@@ -28,7 +28,12 @@ fn critical_angles_of_the_paper() {
     let want = [39.9, 124.5, 235.5, 320.1];
     for i in 0..4 {
         let deg = t[i].to_degrees();
-        assert!((deg - want[i]).abs() <= 0.05, "theta{} = {deg} deg, paper {}", i + 1, want[i]);
+        assert!(
+            (deg - want[i]).abs() <= 0.05,
+            "theta{} = {deg} deg, paper {}",
+            i + 1,
+            want[i]
+        );
     }
     // and the Geometry carries the same angles
     assert_eq!(geom(&Params::default()).theta, t);
@@ -82,8 +87,10 @@ fn check_derivatives(p: &Params) {
     let l1 = p.l1;
     // stages 1 and 2 are also checked over the whole circle: the integrator
     // extends each stage's formulas past its bounds.
-    let mut ranges: Vec<(u8, f64, f64, bool)> =
-        stage_ranges(t).iter().map(|&(s, a, b)| (s, a, b, true)).collect();
+    let mut ranges: Vec<(u8, f64, f64, bool)> = stage_ranges(t)
+        .iter()
+        .map(|&(s, a, b)| (s, a, b, true))
+        .collect();
     ranges.push((1, 0.0, TAU, false));
     ranges.push((2, 0.0, TAU, false));
     for (stage, a, b, own) in ranges {
@@ -179,7 +186,10 @@ fn check_loop_closure(p: &Params) {
             let r = p.l2 + p.l3 + k.x;
             let c1 = p.l1 * th.sin() - r * k.sphi;
             let c2 = p.l1 * th.cos() + r * k.cphi - k.xd;
-            assert!(c1.abs() <= 1e-12 && c2.abs() <= 1e-12, "closure {c1:e} {c2:e} stage {stage} th {th}");
+            assert!(
+                c1.abs() <= 1e-12 && c2.abs() <= 1e-12,
+                "closure {c1:e} {c2:e} stage {stage} th {th}"
+            );
             // the stage's own constraint
             match stage {
                 1 => assert!((k.xd - (p.l1 + p.d)).abs() <= 1e-15),
@@ -278,7 +288,10 @@ fn continuity_at_critical_angles() {
 fn conventional_mechanism_is_stage_3_everywhere() {
     let mut designs = vec![Params::default()];
     designs.extend(
-        random_feasible(&mut rng(15), 100).into_iter().filter(|p| p.validate(false).is_ok()).take(50),
+        random_feasible(&mut rng(15), 100)
+            .into_iter()
+            .filter(|p| p.validate(false).is_ok())
+            .take(50),
     );
     // designs feasible only as a conventional slider-crank (no stops)
     let mut r = rng(16);
@@ -339,5 +352,74 @@ fn stop_for_angle_inverts_the_critical_angles() {
         let (dr, dl) = dwell_angles(&p).unwrap();
         assert_close("dwell right", dr, want_right, 1e-12, 1.0);
         assert_close("dwell left", dl, want_left, 1e-12, 1.0);
+    }
+}
+
+/// `design_stops` gives the stops of wanted dwell angles (the inverse of
+/// eqs. 1 and 5) and names the offending input when there are none.
+#[test]
+fn design_stops_inverts_the_dwell_angles() {
+    use islider_core::kinematics::design_stops;
+    use islider_core::Rule;
+    let mut designs = vec![Params::default()];
+    designs.extend(
+        random_feasible(&mut rng(19), 300)
+            .into_iter()
+            .filter(|p| p.l1 < big_l(p)),
+    );
+    assert!(designs.len() > 100);
+    for p in &designs {
+        let (dr, dl) = dwell_angles(p).unwrap();
+        let (d, e) = design_stops(dr, dl, p).unwrap();
+        assert_close("d", d, p.d, 1e-12, 1.0);
+        assert_close("e", e, p.e, 1e-12, 1.0);
+    }
+    let p = Params::default();
+    // the paper's dwell times at 4 rad/s give back the paper's stops
+    let (d, e) = design_stops(4.0 * 0.347915, 4.0 * 0.483998, &p).unwrap();
+    assert!(
+        (d - 0.16).abs() < 1e-5 && (e - 0.07).abs() < 1e-5,
+        "{d} {e}"
+    );
+    for (dr, dl, name) in [
+        (0.0, 1.0, "dwell_right"),
+        (-1.0, 1.0, "dwell_right"),
+        (f64::NAN, 1.0, "dwell_right"),
+        (1.0, 7.0, "dwell_left"),
+        (1.0, f64::INFINITY, "dwell_left"),
+        (3.5, 3.0, "dwell_left"),
+    ] {
+        let err = design_stops(dr, dl, &p).unwrap_err();
+        assert_eq!(err.param, name, "{err:?}");
+        assert!(err.message.contains(name), "{err:?}");
+        assert!(
+            matches!(err.rule, Rule::BadOption | Rule::NotFinite),
+            "{err:?}"
+        );
+    }
+    // feasible angles whose stops break a rule: the rule's parameter is named
+    let err = design_stops(6.0, 0.2, &p).unwrap_err();
+    assert!(err.param == "d" || err.param == "e", "{err:?}");
+    assert!(err.message.contains(&err.param));
+}
+
+/// Feasible intermittent designs with a crank longer than the rod
+/// (L < l1; Params::validate(true) accepts them, and their critical angles
+/// are well defined with l1 sin θc < L) also have their stops designed.
+#[test]
+fn design_stops_for_a_crank_longer_than_the_rod() {
+    use islider_core::kinematics::design_stops;
+    let designs: Vec<Params> = random_feasible(&mut rng(20), 400)
+        .into_iter()
+        .filter(|p| p.l1 > big_l(p))
+        .collect();
+    assert!(designs.len() >= 5, "{}", designs.len());
+    for p in &designs {
+        let t = crit(p);
+        assert!(p.l1 * t[0].sin() < big_l(p) && p.l1 * t[1].sin() < big_l(p));
+        let (dr, dl) = dwell_angles(p).unwrap();
+        let (d, e) = design_stops(dr, dl, p).unwrap_or_else(|err| panic!("{p:?}: {err}"));
+        assert_close("d", d, p.d, 1e-12, 1.0);
+        assert_close("e", e, p.e, 1e-12, 1.0);
     }
 }

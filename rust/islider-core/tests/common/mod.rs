@@ -32,7 +32,11 @@ pub fn model_feasible(p: &Params) -> bool {
         return false;
     }
     let l = big_l(p);
-    p.d < l && l < 2.0 * p.l1 + p.d && p.e < l && l < 2.0 * p.l1 + p.e && p.e < p.d
+    p.d < l
+        && l < 2.0 * p.l1 + p.d
+        && p.e < l
+        && l < 2.0 * p.l1 + p.e
+        && p.e < p.d
         && p.d > p.l2 + p.l3
 }
 
@@ -73,7 +77,12 @@ pub fn crit(p: &Params) -> [f64; 4] {
 
 /// The four stage intervals of a revolution: (stage, start, end).
 pub fn stage_ranges(t: [f64; 4]) -> [(u8, f64, f64); 4] {
-    [(1, t[3] - TAU, t[0]), (3, t[0], t[1]), (2, t[1], t[2]), (3, t[2], t[3])]
+    [
+        (1, t[3] - TAU, t[0]),
+        (3, t[0], t[1]),
+        (2, t[1], t[2]),
+        (3, t[2], t[3]),
+    ]
 }
 
 /// A feasible design that is also well conditioned for finite differences:
@@ -106,7 +115,10 @@ pub fn random_feasible(r: &mut StdRng, n: usize) -> Vec<Params> {
     let mut tries = 0;
     while out.len() < n {
         tries += 1;
-        assert!(tries < 1000 * n, "random design generator accepts too few designs");
+        assert!(
+            tries < 1000 * n,
+            "random design generator accepts too few designs"
+        );
         let p = random_params(r);
         if p.validate(true).is_ok() && well_conditioned(&p) {
             out.push(p);
@@ -295,6 +307,7 @@ pub fn assert_close(what: &str, a: f64, b: f64, tol: f64, scale: f64) {
 }
 
 /// Everything the stepper emits, in order.
+#[allow(clippy::large_enum_variant)] // a test recorder: simplicity over size
 #[derive(Clone, Debug)]
 pub enum Node {
     Sample(Point),
@@ -315,7 +328,9 @@ impl Sink for Rec {
 
 pub fn record(model: &Model, drive: Drive, opts: &Options) -> Vec<Node> {
     let mut rec = Rec::default();
-    Stepper::new(model, drive, opts.impact).run(opts, &mut rec).unwrap();
+    Stepper::new(model, drive, opts.impact)
+        .run(opts, &mut rec)
+        .unwrap();
     rec.0
 }
 
@@ -328,4 +343,3 @@ pub fn events(nodes: &[Node]) -> Vec<(Point, Event, Point)> {
         })
         .collect()
 }
-
