@@ -216,16 +216,20 @@ pub fn dwell_batch(designs: &Designs, right: &mut [f64], left: &mut [f64], statu
         .zip(status.par_iter_mut())
         .enumerate()
         .with_min_len(4096)
-        .for_each(|(i, ((r, l), s))| match crate::kinematics::dwell_angles(&designs.get(i)) {
-            Ok((a, b)) => {
-                *r = a;
-                *l = b;
-                *s = 0;
-            }
-            Err(e) => {
-                *r = f64::NAN;
-                *l = f64::NAN;
-                *s = e.rule.code();
+        .for_each(|(i, ((r, l), s))| {
+            let p = designs.get(i);
+            match p.violation(true) {
+                None => {
+                    let t = crate::kinematics::critical_angles_unchecked(&p);
+                    *r = 2.0 * t[0];
+                    *l = t[2] - t[1];
+                    *s = 0;
+                }
+                Some(rule) => {
+                    *r = f64::NAN;
+                    *l = f64::NAN;
+                    *s = rule.code();
+                }
             }
         });
 }

@@ -130,18 +130,24 @@ pub fn kin_staged<R: Real>(c: &Consts<R>, stage: R, st: R, ct: R) -> KinT<R> {
     let is_free = stage.eq(R::splat(3.0));
     // compute only the branch(es) some lane needs: lanes that start
     // together mostly share a stage, and a lane's value is the same either way
-    let free = || kin_free(c.l1, c.big_l, c.l1_over_l, c.ls, st, ct);
-    let held = || {
-        let stop_c = R::select(stage.eq(R::splat(1.0)), c.cd, c.ce);
-        kin_stop(c.l1, c.l23, stop_c, st, ct)
-    };
     if R::all(is_free) {
-        free()
+        kin_free_of(c, st, ct)
     } else if !R::any(is_free) {
-        held()
+        kin_held_of(c, stage, st, ct)
     } else {
-        KinT::select(is_free, free(), held())
+        KinT::select(is_free, kin_free_of(c, st, ct), kin_held_of(c, stage, st, ct))
     }
+}
+
+#[inline(always)]
+fn kin_free_of<R: Real>(c: &Consts<R>, st: R, ct: R) -> KinT<R> {
+    kin_free(c.l1, c.big_l, c.l1_over_l, c.ls, st, ct)
+}
+
+#[inline(always)]
+fn kin_held_of<R: Real>(c: &Consts<R>, stage: R, st: R, ct: R) -> KinT<R> {
+    let stop_c = R::select(stage.eq(R::splat(1.0)), c.cd, c.ce);
+    kin_stop(c.l1, c.l23, stop_c, st, ct)
 }
 
 /// Velocity map: body centre velocities per unit θ̇ in the (u, n) frame.

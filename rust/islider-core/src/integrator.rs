@@ -213,15 +213,15 @@ pub fn rk4<R: Real>(
     let hh = R::splat(0.5) * h;
     let mut yt = *y;
     for i in 0..NY {
-        yt[i] = y[i] + hh * k1[i];
+        yt[i] = hh.mul_add(k1[i], y[i]);
     }
     let (k2, _) = rhs(c, sh, stage, &yt);
     for i in 0..NY {
-        yt[i] = y[i] + hh * k2[i];
+        yt[i] = hh.mul_add(k2[i], y[i]);
     }
     let (k3, _) = rhs(c, sh, stage, &yt);
     for i in 0..NY {
-        yt[i] = y[i] + h * k3[i];
+        yt[i] = h.mul_add(k3[i], y[i]);
     }
     let (k4, _) = rhs(c, sh, stage, &yt);
     let h6 = h / R::splat(6.0);
@@ -229,7 +229,7 @@ pub fn rk4<R: Real>(
     let mut out = *y;
     let mut cout = *comp;
     for i in 0..NY {
-        let incr = h6 * (k1[i] + two * (k2[i] + k3[i]) + k4[i]) + comp[i];
+        let incr = h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]);
         out[i] = y[i] + incr;
         cout[i] = incr - (out[i] - y[i]);
     }
@@ -613,8 +613,25 @@ impl<'a> Stepper<'a> {
         Ok(())
     }
 
-    /// Integrate from t = 0 to t_end, feeding `sink`.
+    /// Integrate from t = 0 to t_end, feeding `sink` (compiled with FMA
+    /// instructions where the CPU has them: the results are the same).
     pub fn run<S: Sink>(&self, opts: &Options, sink: &mut S) -> Result<()> {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU feature was detected at run time.
+            return unsafe { self.run_fma(opts, sink) };
+        }
+        self.run_plain(opts, sink)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    unsafe fn run_fma<S: Sink>(&self, opts: &Options, sink: &mut S) -> Result<()> {
+        self.run_plain(opts, sink)
+    }
+
+    #[inline(always)]
+    fn run_plain<S: Sink>(&self, opts: &Options, sink: &mut S) -> Result<()> {
         let mut lane = self.start(opts)?;
         sink.sample(&lane.point());
         let n_steps = opts.n_steps();

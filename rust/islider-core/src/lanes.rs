@@ -1,8 +1,9 @@
 //! Lane arithmetic: the same kernel runs on one design (`f64`) or on N
 //! designs in lockstep (`F<N>`, N f64 lanes that LLVM maps to AVX-512 or
 //! AVX2 registers). Only IEEE operations that are correctly rounded per
-//! lane are used (+ − × ÷ √ floor, compare, select; no fused multiply–add),
-//! so a lane computes bit for bit what the scalar kernel computes.
+//! lane are used (+ − × ÷ √ floor, fused multiply–add where written as
+//! `mul_add`, compare, select; the compiler never fuses on its own), so a
+//! lane computes bit for bit what the scalar kernel computes.
 //! sin/cos and tanh are polynomial here, for the same reason: libm's would
 //! differ from any vector version.
 
@@ -31,6 +32,8 @@ pub trait Real:
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
     fn not(m: Self::Mask) -> Self::Mask;
+    /// self · a + b with one rounding (IEEE fused multiply–add).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// Every lane of the mask set / any lane set.
     fn all(m: Self::Mask) -> bool;
     fn any(m: Self::Mask) -> bool;
@@ -93,6 +96,10 @@ impl Real for f64 {
     #[inline(always)]
     fn not(m: bool) -> bool {
         !m
+    }
+    #[inline(always)]
+    fn mul_add(self, a: f64, b: f64) -> f64 {
+        f64::mul_add(self, a, b)
     }
     #[inline(always)]
     fn all(m: bool) -> bool {
@@ -219,6 +226,14 @@ impl<const N: usize> Real for F<N> {
         F(r)
     }
     #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = f64::mul_add(self.0[i], a.0[i], b.0[i]);
+        }
+        F(r)
+    }
+    #[inline(always)]
     fn not(m: [bool; N]) -> [bool; N] {
         let mut r = [false; N];
         for i in 0..N {
@@ -241,7 +256,7 @@ impl<const N: usize> Real for F<N> {
 fn horner<R: Real>(x: R, c: &[f64]) -> R {
     let mut acc = R::splat(c[0]);
     for &ci in &c[1..] {
-        acc = acc * x + R::splat(ci);
+        acc = acc.mul_add(x, R::splat(ci));
     }
     acc
 }

@@ -243,13 +243,13 @@ impl<const N: usize> Extremes<N> {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
 unsafe fn run_avx512(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
     run_lockstep::<8>(models, spec, rec)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,avx")]
+#[target_feature(enable = "avx2,avx,fma")]
 unsafe fn run_avx2(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
     run_lockstep::<4>(models, spec, rec)
 }
@@ -289,6 +289,7 @@ fn detect_avx512() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("fma")
             && is_x86_feature_detected!("avx512dq")
             && is_x86_feature_detected!("avx512vl")
     }
@@ -301,7 +302,7 @@ fn detect_avx512() -> bool {
 fn detect_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        is_x86_feature_detected!("avx2")
+        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

@@ -105,11 +105,28 @@ impl Params {
         }
     }
 
-    /// Set field number `i` (see [`FIELDS`]).
+    /// Set field number `i` (see [`FIELDS`]; out of range does nothing).
+    #[inline]
     pub fn set_index(&mut self, i: usize, v: f64) {
-        let mut a = self.to_array();
-        a[i] = v;
-        *self = Params::from_array(&a);
+        let f = match i {
+            0 => &mut self.l1,
+            1 => &mut self.l2,
+            2 => &mut self.l3,
+            3 => &mut self.ls,
+            4 => &mut self.d,
+            5 => &mut self.e,
+            6 => &mut self.m1,
+            7 => &mut self.m2,
+            8 => &mut self.m3,
+            9 => &mut self.m4,
+            10 => &mut self.ms,
+            11 => &mut self.g,
+            12 => &mut self.mu,
+            13 => &mut self.k,
+            14 => &mut self.gr,
+            _ => return,
+        };
+        *f = v;
     }
 
     /// Full length of the connecting rod with the cylinder at its free length,
@@ -122,14 +139,29 @@ impl Params {
     /// drive. `intermittent = false` checks the conventional mechanism (no
     /// stops, only L > l1).
     pub fn validate(&self, intermittent: bool) -> Result<()> {
+        self.check(intermittent, true)
+    }
+
+    /// The rule this design breaks, if any, without building a message
+    /// (the hot path of large batches).
+    pub fn violation(&self, intermittent: bool) -> Option<Rule> {
+        self.check(intermittent, false).err().map(|e| e.rule)
+    }
+
+    fn check(&self, intermittent: bool, with_message: bool) -> Result<()> {
+        macro_rules! fail {
+            ($name:expr, $rule:expr, $($fmt:tt)*) => {
+                return Err(Error::new(
+                    $name,
+                    $rule,
+                    if with_message { format!($($fmt)*) } else { String::new() },
+                ))
+            };
+        }
         let a = self.to_array();
         for (name, v) in FIELDS.iter().zip(a.iter()) {
             if !v.is_finite() {
-                return Err(Error::new(
-                    name,
-                    Rule::NotFinite,
-                    format!("{name}={v} must be finite"),
-                ));
+                fail!(name, Rule::NotFinite, "{name}={v} must be finite");
             }
         }
         for (name, v) in [
@@ -143,11 +175,7 @@ impl Params {
         ] {
             if v <= 0.0 {
                 let what = if name == "gr" { "the gear ratio" } else { "a length" };
-                return Err(Error::new(
-                    name,
-                    Rule::NotPositive,
-                    format!("{name}={v} must be > 0: {what}"),
-                ));
+                fail!(name, Rule::NotPositive, "{name}={v} must be > 0: {what}");
             }
         }
         for (name, v) in [
@@ -160,89 +188,43 @@ impl Params {
             ("k", self.k),
         ] {
             if v < 0.0 {
-                return Err(Error::new(
-                    name,
-                    Rule::Negative,
-                    format!("{name}={v} must be >= 0"),
-                ));
+                fail!(name, Rule::Negative, "{name}={v} must be >= 0");
             }
         }
         let big_l = self.big_l();
         if !intermittent {
             if big_l <= self.l1 {
-                return Err(Error::new(
-                    "l1",
-                    Rule::CrankTooLong,
-                    format!(
-                        "l1={} must be < l2+l3+ls={}: the crank cannot turn a full revolution",
-                        self.l1, big_l
-                    ),
-                ));
+                fail!("l1", Rule::CrankTooLong, "l1={} must be < l2+l3+ls={}: the crank cannot turn a full revolution",
+                        self.l1, big_l);
             }
             return Ok(());
         }
         if self.d >= big_l {
-            return Err(Error::new(
-                "d",
-                Rule::RightStopUnreached,
-                format!(
-                    "d={} must be < l2+l3+ls={}: the slider never reaches the right stop",
-                    self.d, big_l
-                ),
-            ));
+            fail!("d", Rule::RightStopUnreached, "d={} must be < l2+l3+ls={}: the slider never reaches the right stop",
+                    self.d, big_l);
         }
         if big_l >= 2.0 * self.l1 + self.d {
-            return Err(Error::new(
-                "d",
-                Rule::RightStopAlwaysHeld,
-                format!(
-                    "d={} must be > l2+l3+ls-2*l1={}: the slider never leaves the right stop",
+            fail!("d", Rule::RightStopAlwaysHeld, "d={} must be > l2+l3+ls-2*l1={}: the slider never leaves the right stop",
                     self.d,
-                    big_l - 2.0 * self.l1
-                ),
-            ));
+                    big_l - 2.0 * self.l1);
         }
         if self.e >= big_l {
-            return Err(Error::new(
-                "e",
-                Rule::LeftStopAlwaysHeld,
-                format!(
-                    "e={} must be < l2+l3+ls={}: the slider never leaves the left stop",
-                    self.e, big_l
-                ),
-            ));
+            fail!("e", Rule::LeftStopAlwaysHeld, "e={} must be < l2+l3+ls={}: the slider never leaves the left stop",
+                    self.e, big_l);
         }
         if big_l >= 2.0 * self.l1 + self.e {
-            return Err(Error::new(
-                "e",
-                Rule::LeftStopUnreached,
-                format!(
-                    "e={} must be > l2+l3+ls-2*l1={}: the slider never reaches the left stop",
+            fail!("e", Rule::LeftStopUnreached, "e={} must be > l2+l3+ls-2*l1={}: the slider never reaches the left stop",
                     self.e,
-                    big_l - 2.0 * self.l1
-                ),
-            ));
+                    big_l - 2.0 * self.l1);
         }
         if self.e >= self.d {
-            return Err(Error::new(
-                "e",
-                Rule::StopsNotOrdered,
-                format!(
-                    "e={} must be < d={}: the left stop must lie left of the right stop",
-                    self.e, self.d
-                ),
-            ));
+            fail!("e", Rule::StopsNotOrdered, "e={} must be < d={}: the left stop must lie left of the right stop",
+                    self.e, self.d);
         }
         if self.d <= self.l2 + self.l3 {
-            return Err(Error::new(
-                "d",
-                Rule::CylinderCollapses,
-                format!(
-                    "d={} must be > l2+l3={}: the cylinder would shrink to zero length at the right stop",
+            fail!("d", Rule::CylinderCollapses, "d={} must be > l2+l3={}: the cylinder would shrink to zero length at the right stop",
                     self.d,
-                    self.l2 + self.l3
-                ),
-            ));
+                    self.l2 + self.l3);
         }
         Ok(())
     }
