@@ -23,6 +23,7 @@ import numpy as np
 from ._api import METRIC_NAMES, METRIC_UNITS, dwell_angles
 from ._api import dwell_map as _dwell_angles_many
 from ._core import DesignError, __version__
+from ._labels import METRIC_LONG_NAMES, PARAM_LONG_NAMES
 from ._params import _DEFAULTS, FIELDS, UNITS, Params
 
 __all__ = ["chart_store", "dwell_map", "dynamic_map", "line_chart"]
@@ -91,42 +92,10 @@ def _dwell_grid(base: Params, names: Sequence[str], grids: Sequence[Any]) -> dic
 # labels
 
 
-_PARAM_TEXT = {
-    "l1": "crank length l1",
-    "l2": "rod AB length l2",
-    "l3": "rod CD length l3",
-    "ls": "cylinder free length ls",
-    "d": "right stop d",
-    "e": "left stop e",
-    "m1": "crank mass m1",
-    "m2": "rod AB mass m2",
-    "m3": "rod CD mass m3",
-    "m4": "slider mass m4",
-    "ms": "cylinder mass ms",
-    "g": "gravity g",
-    "mu": "slider friction μ",
-    "k": "cylinder spring k",
-    "gr": "gear ratio gr",
-}
+_SYMBOL = {"mu": "μ"}
+_PARAM_TEXT = {k: f"{v} {_SYMBOL.get(k, k)}" for k, v in PARAM_LONG_NAMES.items()}
+_METRIC_TEXT = METRIC_LONG_NAMES
 
-_METRIC_TEXT = {
-    "dwell_right": "dwell time at the right stop",
-    "dwell_left": "dwell time at the left stop",
-    "period": "cycle period",
-    "omega_mean": "mean crank speed",
-    "omega_fluctuation": "crank speed fluctuation (max − min)/mean",
-    "torque_peak": "peak drive torque",
-    "torque_rms": "RMS drive torque",
-    "current_peak": "peak motor current",
-    "current_rms": "RMS motor current",
-    "accel_peak": "peak slider acceleration",
-    "x_min": "minimum cylinder length",
-    "x_max": "maximum cylinder length",
-    "impact_loss": "energy lost at impacts per revolution",
-    "revolutions": "complete revolutions",
-}
-
-# shown in friendlier units: (factor, unit)
 _DISPLAY = {"s": (1e3, "ms"), "m": (1e3, "mm")}
 
 

@@ -28,6 +28,7 @@ from . import _api, _core
 from ._api import METRIC_NAMES, METRIC_UNITS
 from ._core import DesignError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo, drive_spec
+from ._labels import METRIC_LONG_NAMES, PARAM_LONG_NAMES
 from ._params import FIELDS, UNITS, Params
 
 if TYPE_CHECKING:
@@ -35,48 +36,12 @@ if TYPE_CHECKING:
 
 __all__ = ["example_config", "load_config", "run_config", "sweep"]
 
-#: What each Params field is (for labels and attrs).
-PARAM_LONG_NAMES: dict[str, str] = {
-    "l1": "crank OA length",
-    "l2": "rod AB length",
-    "l3": "rod CD length",
-    "ls": "cylinder free length",
-    "d": "right stop",
-    "e": "left stop",
-    "m1": "crank mass",
-    "m2": "rod AB mass",
-    "m3": "rod CD mass",
-    "m4": "slider mass",
-    "ms": "cylinder mass",
-    "g": "gravity",
-    "mu": "slider friction coefficient",
-    "k": "cylinder spring stiffness",
-    "gr": "gear ratio",
-}
-
-_METRIC_BASE_NAMES = {
-    "dwell_right": "dwell time at the right stop",
-    "dwell_left": "dwell time at the left stop",
-    "period": "cycle period",
-    "omega_mean": "mean crank speed",
-    "omega_fluctuation": "crank speed fluctuation (max-min)/mean",
-    "torque_peak": "peak drive torque",
-    "torque_rms": "RMS drive torque",
-    "current_peak": "peak motor current",
-    "current_rms": "RMS motor current",
-    "accel_peak": "peak slider acceleration",
-    "x_min": "minimum cylinder length",
-    "x_max": "maximum cylinder length",
-    "impact_loss": "energy lost at impacts per revolution",
-    "revolutions": "complete revolutions",
-}
-
 
 def metric_long_name(name: str) -> str:
     """A readable description of a metric of :data:`islider_rs.METRIC_NAMES`."""
-    if name.endswith("_avg") and name[:-4] in _METRIC_BASE_NAMES:
-        return _METRIC_BASE_NAMES[name[:-4]] + " (average over complete revolutions)"
-    return _METRIC_BASE_NAMES.get(name, name)
+    if name.endswith("_avg") and name[:-4] in METRIC_LONG_NAMES:
+        return METRIC_LONG_NAMES[name[:-4]] + " (average over complete revolutions)"
+    return METRIC_LONG_NAMES.get(name, name)
 
 
 STATUS_DOC = (
