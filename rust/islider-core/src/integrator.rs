@@ -32,11 +32,15 @@ pub mod ix {
     pub const THETA: usize = 0;
     pub const OMEGA: usize = 1;
     pub const DRIVE: usize = 2;
-    pub const W_MOTOR: usize = 3;
-    pub const W_DAMPING: usize = 4;
-    pub const W_FRICTION: usize = 5;
-    pub const TORQUE2: usize = 6;
-    pub const CURRENT2: usize = 7;
+    pub const TORQUE2: usize = 3;
+    pub const CURRENT2: usize = 4;
+    pub const W_MOTOR: usize = 5;
+    pub const W_DAMPING: usize = 6;
+    pub const W_FRICTION: usize = 7;
+    /// The leading components the metrics need (θ, θ̇, s, ∫τ², ∫i²): a batch
+    /// carries only these; each component's RK4 update is its own, so the
+    /// values are the same as in the full state.
+    pub const METRIC_STATE: usize = 5;
 }
 
 /// The velocity map applied at a stage change.
@@ -165,7 +169,7 @@ impl Shared {
 /// θ̈ = (τa + Q_friction − ½ M̂' θ̇² − V') / M̂, or, at constant speed, the
 /// torque that keeps θ̈ = 0.
 #[inline(always)]
-pub fn rhs<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY]) -> ([R; NY], AuxT<R>) {
+pub fn rhs<R: Real, const M: usize>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; M]) -> ([R; NY], AuxT<R>) {
     let sp = R::splat;
     let (st, ct) = sin_cos(y[ix::THETA]);
     let red = reduced(c, sh.cylinder, stage, st, ct);
@@ -186,11 +190,11 @@ pub fn rhs<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY]) -> ([R; N
         w,
         alpha,
         ds,
+        torque * torque,
+        current * current,
         gr * sp(sh.kt) * current * w,
         gr * gr * sp(sh.bm) * w * w,
         -q_fric * w,
-        torque * torque,
-        current * current,
     ];
     (dy, AuxT { red, alpha, torque, current, q_fric })
 }
@@ -201,26 +205,26 @@ pub fn rhs<R: Real>(c: &Consts<R>, sh: &Shared, stage: R, y: &[R; NY]) -> ([R; N
 /// the rounding of ~10⁴–10⁶ small increments onto θ ≈ 10² rad does not
 /// swamp RK4's O(h⁴) error. Returns (y_new, comp_new).
 #[inline(always)]
-pub fn rk4<R: Real>(
+pub fn rk4<R: Real, const M: usize>(
     c: &Consts<R>,
     sh: &Shared,
     stage: R,
-    y: &[R; NY],
-    comp: &[R; NY],
-    k1: &[R; NY],
+    y: &[R; M],
+    comp: &[R; M],
+    k1: &[R; M],
     h: R,
-) -> ([R; NY], [R; NY]) {
+) -> ([R; M], [R; M]) {
     let hh = R::splat(0.5) * h;
     let mut yt = *y;
-    for i in 0..NY {
+    for i in 0..M {
         yt[i] = hh.mul_add(k1[i], y[i]);
     }
     let (k2, _) = rhs(c, sh, stage, &yt);
-    for i in 0..NY {
+    for i in 0..M {
         yt[i] = hh.mul_add(k2[i], y[i]);
     }
     let (k3, _) = rhs(c, sh, stage, &yt);
-    for i in 0..NY {
+    for i in 0..M {
         yt[i] = h.mul_add(k3[i], y[i]);
     }
     let (k4, _) = rhs(c, sh, stage, &yt);
@@ -228,7 +232,7 @@ pub fn rk4<R: Real>(
     let two = R::splat(2.0);
     let mut out = *y;
     let mut cout = *comp;
-    for i in 0..NY {
+    for i in 0..M {
         let incr = h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]);
         out[i] = y[i] + incr;
         cout[i] = incr - (out[i] - y[i]);

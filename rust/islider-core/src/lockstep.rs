@@ -18,6 +18,9 @@ use crate::batch::BatchSpec;
 use crate::dynamics::{Consts, Model};
 use crate::error::Error;
 use crate::integrator::{crossing, diverged, ix, rhs, rk4, Lane, Shared, Stepper, NY};
+
+/// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
+const MB: usize = ix::METRIC_STATE;
 use crate::lanes::{Real, F};
 use crate::metrics::{Metrics, MetricsSink};
 use crate::Sink;
@@ -55,7 +58,7 @@ pub fn run_lockstep<const N: usize>(
             r.write(buf, i, 0, n_steps, &lanes[i].point());
         }
     }
-    let gather = |lanes: &[Lane; N], f: &dyn Fn(&Lane) -> [f64; NY]| -> [F<N>; NY] {
+    let gather = |lanes: &[Lane; N], f: &dyn Fn(&Lane) -> [f64; NY]| -> [F<N>; MB] {
         let rows: [[f64; NY]; N] = std::array::from_fn(|i| f(&lanes[i]));
         std::array::from_fn(|j| F(std::array::from_fn(|i| rows[i][j])))
     };
@@ -77,7 +80,8 @@ pub fn run_lockstep<const N: usize>(
         let t_next = opts.grid_time(k + 1, n_steps);
         let h = t_next - t;
         let (y1, c1) = rk4(&c, &sh, stage, &y, &comp, &k1, F::splat(h));
-        let (k1n, aux) = rhs(&c, &sh, stage, &y1);
+        let (k1_full, aux) = rhs(&c, &sh, stage, &y1);
+        let k1n: [F<N>; MB] = std::array::from_fn(|j| k1_full[j]);
         // lanes that need the scalar path: a crossing, a non-finite state, or dead
         let th0 = y[ix::THETA];
         let th1 = y1[ix::THETA];
@@ -113,7 +117,7 @@ pub fn run_lockstep<const N: usize>(
                     let (lo, hi) = bounds[i];
                     let (up, down) = crossing(y[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
                     if alive[i] && !(up || down) {
-                        let yi: [f64; NY] = std::array::from_fn(|j| y1[j].0[i]);
+                        let yi: [f64; NY] = std::array::from_fn(|j| if j < MB { y1[j].0[i] } else { 0.0 });
                         let st = stage.0[i] as u8;
                         let (_, aux) = steppers[i].rhs(st, &yi);
                         let pt = crate::integrator::Point { t: t_next, y: yi, stage: st, aux };
@@ -147,9 +151,10 @@ pub fn run_lockstep<const N: usize>(
             acc.flush(i, &mut sinks[i]);
             let lane = &mut lanes[i];
             lane.t = t;
-            lane.y = std::array::from_fn(|j| y_old[j].0[i]);
-            lane.k1 = std::array::from_fn(|j| k1_old[j].0[i]);
-            lane.comp = std::array::from_fn(|j| comp_old[j].0[i]);
+            // the ledger components (W) are not carried: zero, unused by metrics
+            lane.y = std::array::from_fn(|j| if j < MB { y_old[j].0[i] } else { 0.0 });
+            lane.k1 = std::array::from_fn(|j| if j < MB { k1_old[j].0[i] } else { 0.0 });
+            lane.comp = std::array::from_fn(|j| if j < MB { comp_old[j].0[i] } else { 0.0 });
             lane.stage = stage.0[i] as u8;
             match steppers[i].advance(lane, t_next, opts, &mut sinks[i]) {
                 Ok(()) => {
@@ -159,7 +164,7 @@ pub fn run_lockstep<const N: usize>(
                             r.write(buf, i, k + 1, n_steps, &lane.point());
                         }
                     }
-                    for j in 0..NY {
+                    for j in 0..MB {
                         y[j].0[i] = lane.y[j];
                         k1[j].0[i] = lane.k1[j];
                         comp[j].0[i] = lane.comp[j];
