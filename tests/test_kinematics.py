@@ -157,3 +157,18 @@ def test_dwell_map_matches_dwell_angles(designs):
         else:
             assert m["status"][i] == 0
             assert (m["right"][i], m["left"][i]) == want
+
+
+def test_dwell_map_out_reuse():
+    base = isl.Params()
+    g = {"d": np.linspace(0.12, 0.2, 101), "e": np.linspace(0.03, 0.09, 101)}
+    first = isl.dwell_map(base, g)
+    again = isl.dwell_map(base, g, out=first)
+    assert again["right"] is first["right"] and again["status"] is first["status"]
+    fresh = isl.dwell_map(base, g)
+    for k in ("right", "left", "status"):
+        np.testing.assert_array_equal(again[k], fresh[k])
+    with pytest.raises(ValueError, match="length 101"):
+        isl.dwell_map(base, g, out=isl.dwell_map(base, {"d": [0.16, 0.15]}))
+    with pytest.raises(TypeError, match="out"):
+        isl.dwell_map(base, g, out={"right": np.zeros(101)})

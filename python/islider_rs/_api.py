@@ -264,13 +264,36 @@ def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:
     return names, columns
 
 
-def dwell_map(p: Params, designs: Mapping[str, Any]) -> dict[str, np.ndarray]:
+def dwell_map(
+    p: Params, designs: Mapping[str, Any], out: Mapping[str, np.ndarray] | None = None
+) -> dict[str, np.ndarray]:
     """Kinematic dwell angles [rad] of many designs at once (analytic, no
     integration): ``right`` = 2 θ1, ``left`` = θ3 − θ2, and ``status``
     (0 = feasible, else the code of the rule broken; NaN angles there).
-    ``designs`` maps Params field names to arrays broadcast to one length."""
+    ``designs`` maps Params field names to arrays broadcast to one length.
+    ``out``: a previous result of the same length to write into (no new
+    allocation: repeated maps over large grids run at the core's speed)."""
     names, columns = _design_columns(designs)
-    right, left, status = _core.dwell_map(_params(p), names, columns)
+    bufs = None
+    if out is not None:
+        try:
+            bufs = (out["right"], out["left"], out["status"])
+        except (KeyError, TypeError) as exc:
+            raise TypeError("out must be a dict with arrays 'right', 'left', 'status'") from exc
+        for name, arr, dtype in zip(
+            ("right", "left", "status"), bufs, (np.float64, np.float64, np.int32), strict=True
+        ):
+            if not (
+                isinstance(arr, np.ndarray)
+                and arr.dtype == dtype
+                and arr.ndim == 1
+                and arr.flags.c_contiguous
+                and arr.flags.writeable
+            ):
+                raise TypeError(
+                    f"out[{name!r}] must be a writeable 1-D contiguous {np.dtype(dtype).name} array"
+                )
+    right, left, status = _core.dwell_map(_params(p), names, columns, bufs)
     return {"right": right, "left": left, "status": status}
 
 

@@ -31,7 +31,7 @@ pub struct Designs<'a> {
 
 impl Designs<'_> {
     /// Design number i (each column has length 1 or `len`: broadcast).
-    #[inline]
+    #[inline(always)]
     pub fn get(&self, i: usize) -> Params {
         let mut p = self.base;
         for (field, col) in &self.columns {

@@ -45,12 +45,13 @@ pub struct Geometry {
 
 /// Critical angle of a stop at x_D = c (eqs. 1, 5): the crank angle at
 /// which the cylinder, at its free length, just touches the stop.
-#[inline]
+#[inline(always)]
 pub fn stop_angle(l1: f64, c: f64, big_l: f64) -> f64 {
-    ((l1 * l1 + c * c - big_l * big_l) / (2.0 * l1 * c)).acos()
+    crate::lanes::acos((l1 * l1 + c * c - big_l * big_l) / (2.0 * l1 * c))
 }
 
 /// θ1..θ4 of eqs. (1) and (5) (no validation).
+#[inline(always)]
 pub fn critical_angles_unchecked(p: &Params) -> [f64; 4] {
     let big_l = p.big_l();
     let t1 = stop_angle(p.l1, p.l1 + p.d, big_l);

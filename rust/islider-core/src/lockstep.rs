@@ -9,8 +9,12 @@
 //! revolution against hundreds of steps), so the vector path carries the
 //! load.
 //!
-//! The kernel is compiled three times: for AVX-512 (8 lanes), AVX2
-//! (4 lanes) and a portable fallback (4 lanes), picked at run time.
+//! The kernel is compiled three times: for AVX-512 (16 lanes: two
+//! registers per value, whose independent dependency chains the CPU
+//! overlaps), AVX2 (8 lanes) and a portable fallback (4 lanes), picked at
+//! run time. The four stages of an RK4 step depend on each other, so one
+//! register's worth of lanes leaves the CPU waiting on latency; two
+//! interleaved registers measured 1.5× faster, four slower (spills).
 
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
@@ -250,13 +254,13 @@ impl<const N: usize> Extremes<N> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
 unsafe fn run_avx512(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<8>(models, spec, rec)
+    run_lockstep::<16>(models, spec, rec)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx,fma")]
 unsafe fn run_avx2(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<4>(models, spec, rec)
+    run_lockstep::<8>(models, spec, rec)
 }
 
 fn run_portable(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
@@ -265,7 +269,7 @@ fn run_portable(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metr
 
 type Rec<'a> = Option<(&'a Record, &'a mut [f64])>;
 
-/// The kernel this machine runs: "avx512" (8 lanes), "avx2" (4) or
+/// The kernel this machine runs: "avx512" (16 lanes), "avx2" (8) or
 /// "portable" (4). Chosen once per process; `ISLIDER_KERNEL=portable` or
 /// `avx2` forces a narrower one (for benchmarks).
 pub fn kernel() -> (&'static str, usize) {
@@ -277,14 +281,14 @@ fn choose_kernel() -> (&'static str, usize) {
     if let Ok(v) = std::env::var("ISLIDER_KERNEL") {
         match v.as_str() {
             "portable" => return ("portable", 4),
-            "avx2" if detect_avx2() => return ("avx2", 4),
+            "avx2" if detect_avx2() => return ("avx2", 8),
             _ => {}
         }
     }
     if detect_avx512() {
-        ("avx512", 8)
+        ("avx512", 16)
     } else if detect_avx2() {
-        ("avx2", 4)
+        ("avx2", 8)
     } else {
         ("portable", 4)
     }

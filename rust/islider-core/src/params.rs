@@ -139,19 +139,61 @@ impl Params {
     /// drive. `intermittent = false` checks the conventional mechanism (no
     /// stops, only L > l1).
     pub fn validate(&self, intermittent: bool) -> Result<()> {
-        self.check(intermittent, true)
+        self.check(intermittent, true).map_err(|(name, rule, message)| Error::new(name, rule, message))
     }
 
-    /// The rule this design breaks, if any, without building a message
-    /// (the hot path of large batches).
+    /// The rule this design breaks, if any, without building a message or
+    /// allocating (the hot path of large batches).
+    #[inline]
     pub fn violation(&self, intermittent: bool) -> Option<Rule> {
-        self.check(intermittent, false).err().map(|e| e.rule)
+        if self.plainly_feasible(intermittent) {
+            return None;
+        }
+        self.check(intermittent, false).err().map(|(_, rule, _)| rule)
     }
 
-    fn check(&self, intermittent: bool, with_message: bool) -> Result<()> {
+    /// A branch-free test that implies `check` passes (the same rules, all
+    /// evaluated at once); a design it does not accept goes through `check`,
+    /// which finds the rule. Only a fast path, tested to never accept what
+    /// `check` refuses.
+    #[inline(always)]
+    fn plainly_feasible(&self, intermittent: bool) -> bool {
+        let a = self.to_array();
+        // NaN or ±inf anywhere makes the sum NaN
+        let finite = a.iter().fold(0.0, |s, v| s + v * 0.0) == 0.0;
+        let positive = (self.l1 > 0.0)
+            & (self.l2 > 0.0)
+            & (self.l3 > 0.0)
+            & (self.ls > 0.0)
+            & (self.d > 0.0)
+            & (self.e > 0.0)
+            & (self.gr > 0.0);
+        let nonneg = (self.m1 >= 0.0)
+            & (self.m2 >= 0.0)
+            & (self.m3 >= 0.0)
+            & (self.m4 >= 0.0)
+            & (self.ms >= 0.0)
+            & (self.mu >= 0.0)
+            & (self.k >= 0.0);
+        let big_l = self.big_l();
+        let geometry = if intermittent {
+            (self.d < big_l)
+                & (big_l < 2.0 * self.l1 + self.d)
+                & (self.e < big_l)
+                & (big_l < 2.0 * self.l1 + self.e)
+                & (self.e < self.d)
+                & (self.d > self.l2 + self.l3)
+        } else {
+            big_l > self.l1
+        };
+        finite & positive & nonneg & geometry
+    }
+
+    #[inline(always)]
+    fn check(&self, intermittent: bool, with_message: bool) -> std::result::Result<(), (&'static str, Rule, String)> {
         macro_rules! fail {
             ($name:expr, $rule:expr, $($fmt:tt)*) => {
-                return Err(Error::new(
+                return Err((
                     $name,
                     $rule,
                     if with_message { format!($($fmt)*) } else { String::new() },
@@ -227,6 +269,39 @@ impl Params {
                     self.l2 + self.l3);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_path_never_accepts_an_infeasible_design() {
+        let mut state = 7u64;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let specials = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0, -1e-3];
+        let (mut accepted, mut refused) = (0, 0);
+        for i in 0..400_000 {
+            let mut p = Params::default();
+            for f in 0..15 {
+                let base = Params::default().to_array()[f];
+                let v = if i % 97 == f { specials[i % specials.len()] } else { base * (0.3 + 1.4 * rnd()) };
+                p.set_index(f, v);
+            }
+            for intermittent in [true, false] {
+                let fast = p.plainly_feasible(intermittent);
+                let full = p.check(intermittent, false).is_ok();
+                assert_eq!(fast, full, "{p:?} intermittent={intermittent}");
+                if full { accepted += 1 } else { refused += 1 }
+            }
+        }
+        assert!(accepted > 1000 && refused > 1000, "{accepted} {refused}");
     }
 }
 

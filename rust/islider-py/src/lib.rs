@@ -13,7 +13,7 @@ use islider_core::kinematics::{self, Geometry};
 use islider_core::metrics::{METRIC_NAMES, N_METRICS};
 use islider_core::{Model, Params};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -450,13 +450,16 @@ fn design_columns<'a>(
     Ok(cols)
 }
 
-/// Kinematic dwell angles of many designs: (right, left, status) arrays.
+/// Kinematic dwell angles of many designs: (right, left, status) arrays,
+/// written into `out` when given (preallocated, reused across calls).
 #[pyfunction]
+#[pyo3(signature = (params, names, columns, out = None))]
 fn dwell_map<'py>(
     py: Python<'py>,
     params: &Bound<'py, PyDict>,
     names: Vec<String>,
     columns: Vec<PyReadonlyArray1<'py, f64>>,
+    out: Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i32>>)>,
 ) -> PyResult<DwellOut<'py>> {
     let base = params_of(params)?;
     if names.len() != columns.len() {
@@ -466,9 +469,29 @@ fn dwell_map<'py>(
     let cols = design_columns(&names, slices)?;
     let n = batch::check_lengths(&cols).map_err(to_py)?;
     let designs = Designs { base, columns: cols, len: n };
-    let (mut r, mut l, mut s) = (vec![0.0; n], vec![0.0; n], vec![0i32; n]);
-    py.allow_threads(|| batch::dwell_batch(&designs, &mut r, &mut l, &mut s));
-    Ok((arr(py, r), arr(py, l), arr(py, s)))
+    let (r, l, s) = match out {
+        Some(o) => o,
+        None => unsafe {
+            // SAFETY: every element is written by dwell_batch before Python sees it
+            (PyArray1::new(py, n, false), PyArray1::new(py, n, false), PyArray1::new(py, n, false))
+        },
+    };
+    {
+        let mut rw = r.try_readwrite()?;
+        let mut lw = l.try_readwrite()?;
+        let mut sw = s.try_readwrite()?;
+        let (rs, ls, ss) = (rw.as_slice_mut()?, lw.as_slice_mut()?, sw.as_slice_mut()?);
+        if rs.len() != n || ls.len() != n || ss.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "out arrays must have the designs' length {n} (got {}, {}, {})",
+                rs.len(),
+                ls.len(),
+                ss.len()
+            )));
+        }
+        py.allow_threads(|| batch::dwell_batch(&designs, rs, ls, ss));
+    }
+    Ok((r, l, s))
 }
 
 /// Output times [s] of `record` every `every` grid steps (and t_end).
