@@ -272,6 +272,36 @@ impl Params {
     }
 }
 
+/// Validate a finite, strictly positive scalar option (dt, t_end, La, Ra ...).
+pub fn check_positive(name: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
+    }
+    if v <= 0.0 {
+        return Err(Error::new(name, Rule::NotPositive, format!("{name}={v} must be > 0")));
+    }
+    Ok(())
+}
+
+/// Validate a finite, non-negative scalar (jm, bm, ...).
+pub fn check_nonnegative(name: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
+    }
+    if v < 0.0 {
+        return Err(Error::new(name, Rule::Negative, format!("{name}={v} must be >= 0")));
+    }
+    Ok(())
+}
+
+/// Validate a finite scalar of any sign (omega, theta0, vt, ...).
+pub fn check_finite(name: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -303,34 +333,4 @@ mod tests {
         }
         assert!(accepted > 1000 && refused > 1000, "{accepted} {refused}");
     }
-}
-
-/// Validate a finite, strictly positive scalar option (dt, t_end, La, Ra ...).
-pub fn check_positive(name: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
-    }
-    if v <= 0.0 {
-        return Err(Error::new(name, Rule::NotPositive, format!("{name}={v} must be > 0")));
-    }
-    Ok(())
-}
-
-/// Validate a finite, non-negative scalar (jm, bm, ...).
-pub fn check_nonnegative(name: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
-    }
-    if v < 0.0 {
-        return Err(Error::new(name, Rule::Negative, format!("{name}={v} must be >= 0")));
-    }
-    Ok(())
-}
-
-/// Validate a finite scalar of any sign (omega, theta0, vt, ...).
-pub fn check_finite(name: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
-    }
-    Ok(())
 }

@@ -459,7 +459,7 @@ fn dwell_map<'py>(
     params: &Bound<'py, PyDict>,
     names: Vec<String>,
     columns: Vec<PyReadonlyArray1<'py, f64>>,
-    out: Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i32>>)>,
+    out: Option<DwellOut<'py>>,
 ) -> PyResult<DwellOut<'py>> {
     let base = params_of(params)?;
     if names.len() != columns.len() {
