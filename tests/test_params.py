@@ -121,3 +121,5 @@ def test_simulate_option_errors():
         isl.simulate({"l1": 0.1}, dr, 0.1)
     with pytest.raises(ValueError, match="dt"):
         isl.simulate(p, dr, 1e6, dt=1e-12)  # absurd step count, refused up front
+    with pytest.raises(ValueError, match="record_every"):
+        isl.simulate(p, dr, 1e4, dt=1e-4)  # 1e8 samples of time series: refused, not OOM

@@ -88,6 +88,8 @@ impl Default for Options {
 pub const MAX_EVENTS_PER_STEP: usize = 16;
 /// Most steps in one run (guards memory and time against absurd t_end/dt).
 pub const MAX_STEPS: f64 = 2.0e9;
+/// Most grid steps of a run that keeps its full time series (~4 GB).
+pub const MAX_SERIES: usize = 20_000_000;
 
 impl Options {
     pub fn validate(&self) -> Result<()> {
@@ -852,6 +854,20 @@ fn check_drive(drive: &Drive) -> Result<()> {
 /// Simulate one design, keeping the full time series and events.
 pub fn simulate(model: &Model, drive: &Drive, opts: &Options) -> Result<SimResult> {
     check_drive(drive)?;
+    opts.validate()?;
+    if opts.n_steps() > MAX_SERIES {
+        return Err(Error::new(
+            "dt",
+            Rule::BadOption,
+            format!(
+                "t_end={} with dt={} keeps {} samples of ~23 series: at most {MAX_SERIES} \
+                 (use a larger dt, or simulate_batch with record= and record_every=)",
+                opts.t_end,
+                opts.dt,
+                opts.n_steps() + 1
+            ),
+        ));
+    }
     let stepper = Stepper::new(model, *drive, opts.impact);
     let mut sink = (
         SeriesSink::new(model, opts.n_steps() + 1),

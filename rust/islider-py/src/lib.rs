@@ -371,7 +371,7 @@ fn simulate_batch<'py>(
     };
     let n_steps = spec.opts.n_steps();
     let per = rec.as_ref().map_or(0, |r| r.len(n_steps));
-    if (n as f64) * (per as f64) > 2.0e9 {
+    if (n as f64) * (per as f64) > 5.0e8 {
         return Err(PyValueError::new_err(format!(
             "record would hold {:.3e} values: record fewer channels or raise record_every",
             n as f64 * per as f64
