@@ -1,0 +1,55 @@
+"""The public names of API.md and of the type stubs exist at run time."""
+
+import ast
+from pathlib import Path
+
+import numpy as np
+
+import islider_rs as isl
+
+API = [
+    "Params", "critical_angles", "dwell_angles", "design_stops", "kinematics", "ConstantSpeed",
+    "DcMotor", "PmServo", "simulate", "simulate_batch", "sweep", "design_for",
+]  # fmt: skip
+RESULT = (
+    "t theta omega alpha stage x x_dot x_ddot phi phi_dot phi_ddot xd xd_dot xd_ddot "
+    "torque current events energy metrics"
+).split()
+METRICS = (
+    "dwell_right dwell_left period omega_mean omega_fluctuation torque_peak torque_rms "
+    "current_peak current_rms accel_peak x_min x_max impact_loss"
+).split()
+
+
+def test_api_md_names():
+    for name in API:
+        assert callable(getattr(isl, name)), name
+    r = isl.simulate(isl.Params(), isl.DcMotor(), 0.5)
+    for name in RESULT:
+        assert hasattr(r, name), name
+    for m in METRICS:
+        assert m in r.metrics and f"{m}_avg" in r.metrics
+    assert "revolutions" in r.metrics
+    for k in ("kinetic", "potential", "w_motor", "w_damping", "w_friction", "impact_loss"):
+        assert r.energy[k].shape == r.t.shape
+    assert np.isfinite(r.energy["closure"])
+    for k in ("t", "theta", "from_stage", "to_stage", "omega_before", "omega_after",
+              "energy_lost"):  # fmt: skip
+        assert len(getattr(r.events, k)) == len(r.events)
+    b = isl.simulate_batch(isl.Params(), {"d": [0.16]}, isl.DcMotor(), 0.3)
+    assert set(METRICS) <= set(b) and "status" in b and "revolutions_avg" not in b
+
+
+def test_stub_names_exist():
+    stub = Path(isl.__file__).with_name("__init__.pyi")
+    tree = ast.parse(stub.read_text())
+    names = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            names.add(node.target.id)
+    names -= {"Array"}
+    missing = sorted(n for n in names if not hasattr(isl, n))
+    assert not missing, missing
+    assert Path(isl.__file__).with_name("py.typed").exists()
