@@ -123,3 +123,12 @@ def test_simulate_option_errors():
         isl.simulate(p, dr, 1e6, dt=1e-12)  # absurd step count, refused up front
     with pytest.raises(ValueError, match="record_every"):
         isl.simulate(p, dr, 1e4, dt=1e-4)  # 1e8 samples of time series: refused, not OOM
+
+
+def test_reduced_dynamics_stage_errors():
+    p = isl.Params()
+    for bad in (-1, 0, 4):
+        with pytest.raises(ValueError, match="stage"):
+            isl.reduced_dynamics(p, [0.1], stage=bad)
+    with pytest.raises(TypeError, match="stage"):
+        isl.reduced_dynamics(p, [0.1], stage=1.5)

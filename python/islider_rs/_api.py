@@ -103,6 +103,12 @@ def reduced_dynamics(
     angles ``theta`` [rad] (stage chosen by θ unless given)."""
     _choice("cylinder", cylinder)
     _choice("mechanism", mechanism)
+    if stage is not None:
+        if isinstance(stage, bool) or not isinstance(stage, (int, np.integer)):
+            raise TypeError(f"stage must be 1, 2, 3 or None, not {type(stage).__name__}")
+        if stage not in (1, 2, 3):
+            raise ValueError(f"stage={stage} must be 1, 2 or 3 (or None: the stage of each θ)")
+        stage = int(stage)
     th = np.asarray(theta, dtype=np.float64)
     flat = np.ascontiguousarray(th.ravel())
     out = _core.reduced_dynamics(_params(p), flat, _real("jm", jm), cylinder, mechanism, stage)

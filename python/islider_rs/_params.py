@@ -33,6 +33,10 @@ class Params:
     [m]; d, e (right and left stop, x_D = l1 + d, l1 + e) [m]; m1, m2, m3, m4,
     ms (crank, AB, CD, slider, cylinder) [kg]; g [m/s²]; mu (slider friction)
     [-]; k (spring) [N/m]; gr (gear ratio) [-].
+
+    The rules checked are those of the intermittent mechanism (the stops
+    included); ``mechanism="conventional"`` runs use the same Params and
+    ignore d and e.
     """
 
     __slots__ = FIELDS

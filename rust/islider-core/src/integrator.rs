@@ -1,7 +1,7 @@
 //! Fixed-step RK4 on eq. (43) that locates every stage change
 //! (MODEL.md section 6).
 //!
-//! The state is y = [θ, θ̇, s, W_motor, W_damping, W_friction, ∫τ² dt, ∫i² dt],
+//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, W_motor, W_damping, W_friction],
 //! s being the drive's own state (DC armature current ia, or the PI
 //! integral of the servo's speed loop). The energy ledger and the RMS
 //! integrals ride in the same RK4 as the motion, so they are as accurate.
