@@ -257,9 +257,7 @@ pub struct Model {
     pub cylinder: Cylinder,
     /// Rotor inertia Jm [kg m²] (on the motor shaft).
     pub jm: f64,
-    /// m1 l1²/3 + Jm gr²: crank and rotor, the same in every stage.
-    pub i0: f64,
-    /// The constants of the reduced model.
+    /// The constants of the reduced model (crank + rotor inertia in `c.i0`).
     pub c: Consts<f64>,
 }
 
@@ -305,7 +303,7 @@ impl Model {
             k: p.k,
             gr: p.gr,
         };
-        Ok(Model { geom, params: *p, cylinder, jm, i0, c })
+        Ok(Model { geom, params: *p, cylinder, jm, c })
     }
 
     /// The stage's kinematics at (sin θ, cos θ).

@@ -44,7 +44,7 @@ pub fn reduced_mass_partitioned(model: &Model, stage: Stage, theta: f64) -> f64 
         + j3.transpose() * j3 * p.m3
         + jd.transpose() * jd * p.m4
         + jphi.transpose() * jphi * irod;
-    mass[(2, 2)] += model.i0;
+    mass[(2, 2)] += model.c.i0;
     if stage == 3 {
         // Q = [φ, θ]: drop the x row and column (x = ls is not a coordinate)
         let m2 = Matrix2::new(mass[(0, 0)], mass[(0, 2)], mass[(2, 0)], mass[(2, 2)]);
