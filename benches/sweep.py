@@ -1,7 +1,7 @@
-"""The canonical sweep benchmark (issue 4): 2,000 designs of
-shared/bench/canonical_designs.csv, DC startup, spring model (paper law),
-plastic impacts, t_end = 1 s, dt = 1e-4 (2e7 RK4 steps), on 1 and 2
-threads; the analytic dwell map; and a straightforward SciPy solve_ivp
+"""The canonical sweep benchmark (issue 4): the 2,000 designs of
+benches/canonical_designs.csv (see benches/README.md), DC startup, spring
+model (paper law), plastic impacts, t_end = 1 s, dt = 1e-4 (2e7 RK4 steps),
+on 1 and 2 threads; the analytic dwell map; and a straightforward SciPy solve_ivp
 implementation of the same model (tests/reference_model.py) timed on a few
 designs and extrapolated. Prints one JSON line.
 
@@ -21,8 +21,9 @@ import numpy as np
 
 import islider_rs as isl
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_CSV = ROOT.parent / "shared" / "bench" / "canonical_designs.csv"
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+DEFAULT_CSV = HERE / "canonical_designs.csv"
 
 
 def load(path: Path) -> dict[str, np.ndarray]:

@@ -1,7 +1,7 @@
 """Independent, slow reference implementation of the intermittent slider-crank.
 
 Pure numpy/scipy; it never imports islider_rs. It is written from
-/work/shared/MODEL.md, but deliberately avoids the closed-form derivative
+docs/model.md, but deliberately avoids the closed-form derivative
 formulas printed there:
 
 * body positions come from the loop closure (A on the crank circle, D on the
@@ -104,7 +104,7 @@ def critical_angles(p=None) -> np.ndarray:
 
 
 def stage_of(p, theta) -> np.ndarray:
-    """Stage (1, 2, 3) of each angle (mod 2π), MODEL.md §2 table."""
+    """Stage (1, 2, 3) of each angle (mod 2π), docs/model.md §2 table."""
     t1, t2, t3, t4 = critical_angles(p)
     th = np.mod(np.asarray(theta, dtype=float), TWO_PI)
     st = np.full(th.shape, 3, dtype=int)
@@ -343,7 +343,7 @@ def kinematics(p, stage, theta) -> dict:
 
 
 def plastic_ratio(p, stage_a, stage_b, theta_b, jm=JM):
-    """θ̇⁺/θ̇⁻ = [J_bᵀ𝕄J_a]/[J_bᵀ𝕄J_b] at θ_b (MODEL.md §6)."""
+    """θ̇⁺/θ̇⁻ = [J_bᵀ𝕄J_a]/[J_bᵀ𝕄J_b] at θ_b (docs/model.md §6)."""
     q = _params(p)
     va = velocity_maps(q, stage_a, theta_b, jm)
     vb = velocity_maps(q, stage_b, theta_b, jm)
@@ -364,7 +364,7 @@ def carnot_loss(p, stage_a, stage_b, theta_b, omega_before, omega_after, jm=JM):
 
 
 def inverse_dynamics_torque(p, stage, omega, theta, cylinder="pneumatic", jm=JM):
-    """Crank torque at constant speed: ½M̂'ω² + V' − Q_friction (MODEL.md §7)."""
+    """Crank torque at constant speed: ½M̂'ω² + V' − Q_friction (docs/model.md §5, §7)."""
     q = _params(p)
     th = _reduce(theta)
     mp = reduced_mass_prime(q, stage, th, jm)
@@ -385,7 +385,7 @@ def conventional_torque_newton_euler(p, omega, theta, jm=0.0) -> np.ndarray:
     Crank OA (l1, m1, uniform rod); one rigid connecting rod of length
     L = l2 + ls + l3 made of three collinear uniform rods AB (m2), BC (ms),
     CD (m3); slider m4 on the X axis; gravity −Y; friction on the slider
-    −μ m4 g tanh(ẋ_D/v_ε) along X (MODEL.md's law, normal force = weight).
+    −μ m4 g tanh(ẋ_D/v_ε) along X (docs/model.md §4, normal force = weight).
     Relative-velocity/acceleration analysis, then the 8×8 linear system of the
     free-body diagrams for (O_x, O_y, A_x, A_y, D_x, D_y, N, τ), with A the
     force of the crank on the rod and D the force of the rod on the slider.
@@ -602,7 +602,7 @@ def simulate_dc(
     method="DOP853",
     max_crossings=100000,
 ):
-    """DC-motor run (MODEL.md §5.2) with stage changes located as events.
+    """DC-motor run (docs/model.md §5, the paper's section 5.2), stage changes located as events.
 
     State: θ, θ̇, ia and the quadratures W_motor, W_damping, W_friction,
     ∫τ² dt, ∫ia² dt.  Samples at t_k = k·grid_dt (dense output of each piece).

@@ -133,10 +133,13 @@ def test_design_stops_inverts_dwell_angles(designs):
 
 
 def test_design_stops_errors():
-    with pytest.raises(ValueError, match="dwell_right"):
+    with pytest.raises(ValueError, match="dwell_angle_right"):
         isl.design_stops(-0.1, 1.0)
-    with pytest.raises(ValueError, match="dwell_left"):
+    with pytest.raises(ValueError, match="dwell_angle_left"):
         isl.design_stops(1.0, 7.0)
+    # the old argument names say what to use instead
+    with pytest.raises(TypeError, match="takes 'dwell_angle_right' now"):
+        isl.design_stops(dwell_right=1.0, dwell_left=1.0)
     with pytest.raises(ValueError, match="must be < 2π"):
         isl.design_stops(3.0, 3.5)
     # a very long right dwell needs the cylinder shorter than nothing

@@ -48,8 +48,9 @@ def test_override_replace_round_trip():
     ],
 )
 def test_each_rule_names_the_parameter(kw, param, words):
+    # the common rules raise on construction, the stop rules in check()
     with pytest.raises(ValueError) as exc:
-        isl.Params(**kw)
+        isl.Params(**kw).check()
     msg = str(exc.value)
     assert msg.startswith(f"{param}=")
     assert words in msg
@@ -58,8 +59,41 @@ def test_each_rule_names_the_parameter(kw, param, words):
 
 
 def test_issue_example_message():
-    with pytest.raises(ValueError, match=r"d=0.3 must be < l2\+l3\+ls=0.18"):
-        isl.Params(d=0.3)
+    with pytest.raises(ValueError, match=r"d=0.3 must be < l2\+l3\+ls = 0.18: the slider never"):
+        isl.Params(d=0.3).check()
+    # a derived bound prints rounded (0.18 - 2*0.055 is 0.06999999999999999 in floats)
+    with pytest.raises(ValueError) as exc:
+        isl.Params(l1=0.055, e=0.0699).check()
+    assert str(exc.value) == (
+        "e=0.0699 must be > l2+l3+ls-2*l1 = 0.07: the slider never reaches the left stop"
+    )
+
+
+def test_stop_rules_belong_to_the_intermittent_mechanism():
+    # l1 = 0.055 with the default stops: the slider never reaches the left
+    # stop, but it is a valid conventional slider-crank
+    p = isl.Params(l1=0.055)
+    r = isl.simulate(p, isl.ConstantSpeed(20.0), 2.0, mechanism="conventional")
+    # θ4 is first crossed at 5.59 rad: 40 rad hold 5 complete revolutions
+    assert r.metrics["revolutions"] == 5
+    assert abs(r.metrics["omega_mean"] - 20.0) < 1e-9
+    for call in (
+        lambda: isl.simulate(p, isl.ConstantSpeed(4.0), 2.0),
+        lambda: isl.critical_angles(p),
+        lambda: isl.kinematics(p, 0.0),
+        lambda: p.check("intermittent"),
+    ):
+        with pytest.raises(isl.DesignError) as exc:
+            call()
+        assert exc.value.param == "e" and isl.RULES[exc.value.rule].name == "left_stop_unreached"
+    m = isl.simulate_batch(
+        isl.Params(), {"l1": [0.055, 0.065]}, isl.ConstantSpeed(4.0), 2.0, mechanism="conventional"
+    )
+    assert (m["status"] == 0).all()
+    # the conventional mechanism has its own rule: the crank must turn
+    with pytest.raises(isl.DesignError, match="crank cannot turn") as exc:
+        isl.Params(l1=0.2).check("conventional")
+    assert exc.value.param == "l1"
 
 
 def test_reduced_mass_rule():

@@ -3,7 +3,8 @@ Chen (2009) — kinematics, dynamics by Hamilton's principle reduced to one
 equation in the crank angle, motor drives, event-located RK4 — with a Rust
 core, for one design precisely and for many designs at once.
 
-All quantities are SI; angles in radians. See MODEL.md for the model.
+All quantities are SI; angles in radians. The model is docs/model.md, the
+API docs/api.md, the metrics docs/metrics.md (in the repository).
 """
 
 from ._api import (
@@ -23,14 +24,31 @@ from ._api import (
     simulate,
     simulate_batch,
 )
-from ._core import DesignError, __version__
+from ._core import MAX_THREADS, DesignError, UnknownNameError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo
+from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
+from ._vocab import CHANNELS, CHOICES, METRICS, PARAMS, RULES, RUN_OPTIONS
+
+# loaded on first use (xarray, matplotlib): name -> (module, attribute or None)
+_LAZY = {
+    "sweep": ("sweeps", "sweep"),
+    "design_for": ("design", "design_for"),
+    "charts": ("charts", None),
+    "sweeps": ("sweeps", None),
+}
 
 __all__ = [
+    "CHANNELS",
+    "CHOICES",
     "FIELDS",
+    "MAX_THREADS",
+    "METRICS",
     "METRIC_NAMES",
     "METRIC_UNITS",
+    "PARAMS",
+    "RULES",
+    "RUN_OPTIONS",
     "SERIES",
     "SERIES_UNITS",
     "UNITS",
@@ -42,8 +60,12 @@ __all__ = [
     "Params",
     "PmServo",
     "Result",
+    "RunOptions",
+    "UnknownNameError",
     "__version__",
+    "charts",
     "critical_angles",
+    "design_for",
     "design_stops",
     "dwell_angles",
     "dwell_map",
@@ -51,20 +73,21 @@ __all__ = [
     "reduced_dynamics",
     "simulate",
     "simulate_batch",
+    "sweep",
 ]
 
 
 def __getattr__(name: str):
-    # sweeps, charts and design tools load on first use (xarray, matplotlib)
-    # (importing the submodule binds its name here; rebind the function)
-    if name == "sweep":
-        from .sweeps import sweep
+    if name in _LAZY:
+        import importlib
 
-        globals()["sweep"] = sweep
-        return sweep
-    if name == "design_for":
-        from .design import design_for
-
-        globals()["design_for"] = design_for
-        return design_for
+        module, attr = _LAZY[name]
+        mod = importlib.import_module(f".{module}", __name__)
+        value = mod if attr is None else getattr(mod, attr)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'islider_rs' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

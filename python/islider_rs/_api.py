@@ -10,17 +10,14 @@ import numpy as np
 
 from . import _core
 from ._drives import drive_spec
-from ._params import FIELDS, Params, _real
+from ._options import RunOptions
+from ._params import Params
+from ._vocab import CHANNELS, METRICS, PARAMS, check_name
 
-METRIC_NAMES: tuple[str, ...] = tuple(_core.metric_names())
-METRIC_UNITS: dict[str, str] = dict(zip(METRIC_NAMES, _core.metric_units(), strict=True))
-
-_CHOICES = {
-    "cylinder": ("pneumatic", "spring", "hooke"),
-    "impact": ("plastic", "continuous"),
-    "mechanism": ("intermittent", "conventional"),
-    "invalid": ("raise", "nan"),
-}
+METRIC_NAMES: tuple[str, ...] = tuple(METRICS)
+METRIC_UNITS: dict[str, str] = {name: m.unit for name, m in METRICS.items()}
+SERIES: tuple[str, ...] = tuple(CHANNELS)
+SERIES_UNITS: dict[str, str] = {name: c.unit for name, c in CHANNELS.items()}
 
 
 def _params(p: Any) -> dict[str, float]:
@@ -29,13 +26,13 @@ def _params(p: Any) -> dict[str, float]:
     return p.to_dict()
 
 
-def _choice(name: str, value: Any) -> str:
-    if not isinstance(value, str):
-        raise TypeError(f"{name} must be a str, not {type(value).__name__}")
-    if value not in _CHOICES[name]:
-        opts = ", ".join(repr(c) for c in _CHOICES[name])
-        raise ValueError(f"{name}={value!r} must be one of {opts}")
-    return value
+def _renamed(func: str, old: Mapping[str, Any], new: Mapping[str, str]) -> None:
+    """TypeError for arguments that were renamed to say their unit."""
+    for name in old:
+        if name in new:
+            raise TypeError(
+                f"{func}() takes {new[name]!r} now (the name says the unit), not {name!r}"
+            )
 
 
 def critical_angles(p: Params) -> np.ndarray:
@@ -49,28 +46,37 @@ def dwell_angles(p: Params) -> tuple[float, float]:
 
 
 def design_stops(
-    dwell_right: float,
-    dwell_left: float,
+    dwell_angle_right: float | None = None,
+    dwell_angle_left: float | None = None,
     *,
     l1: float | None = None,
     l2: float | None = None,
     l3: float | None = None,
     ls: float | None = None,
     base: Params | None = None,
+    **renamed: Any,
 ) -> tuple[float, float]:
     """Stops (d, e) [m] that give the wanted dwell angles [rad] at the right
     and left stop: the closed-form inverse of eqs. (1) and (5).
 
     Lengths not given come from ``base`` (default: the paper's). Raises
-    ValueError when no feasible design has those dwell angles.
+    DesignError (a ValueError) when no feasible design has those dwell
+    angles. (The arguments were called dwell_right, dwell_left before.)
     """
+    _renamed(
+        "design_stops",
+        renamed,
+        {"dwell_right": "dwell_angle_right", "dwell_left": "dwell_angle_left"},
+    )
+    if renamed:
+        check_name("argument", next(iter(renamed)), ["dwell_angle_right", "dwell_angle_left"])
+    if dwell_angle_right is None or dwell_angle_left is None:
+        raise TypeError("design_stops() needs dwell_angle_right and dwell_angle_left [rad]")
     values = (base or Params()).to_dict()
     for name, v in (("l1", l1), ("l2", l2), ("l3", l3), ("ls", ls)):
         if v is not None:
-            values[name] = _real(name, v)
-    return _core.design_stops(
-        _real("dwell_right", dwell_right), _real("dwell_left", dwell_left), values
-    )
+            values[name] = v
+    return _core.design_stops(dwell_angle_right, dwell_angle_left, values)
 
 
 def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[str, np.ndarray]:
@@ -81,7 +87,6 @@ def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[s
     xd_pp [m/rad²] (_p = d/dθ, _pp = d²/dθ²). ``mechanism="conventional"``
     gives the plain slider–crank (stage 3 everywhere).
     """
-    _choice("mechanism", mechanism)
     th = np.asarray(theta)
     if not (np.issubdtype(th.dtype, np.floating) or np.issubdtype(th.dtype, np.integer)):
         raise TypeError(f"theta must be an array of real numbers, not dtype {th.dtype}")
@@ -101,17 +106,9 @@ def reduced_dynamics(
 ) -> dict[str, np.ndarray]:
     """Reduced mass M̂ [kg m²], M̂' [kg m²/rad], V' [N m] and V [J] at
     angles ``theta`` [rad] (stage chosen by θ unless given)."""
-    _choice("cylinder", cylinder)
-    _choice("mechanism", mechanism)
-    if stage is not None:
-        if isinstance(stage, bool) or not isinstance(stage, (int, np.integer)):
-            raise TypeError(f"stage must be 1, 2, 3 or None, not {type(stage).__name__}")
-        if stage not in (1, 2, 3):
-            raise ValueError(f"stage={stage} must be 1, 2 or 3 (or None: the stage of each θ)")
-        stage = int(stage)
     th = np.asarray(theta, dtype=np.float64)
     flat = np.ascontiguousarray(th.ravel())
-    out = _core.reduced_dynamics(_params(p), flat, _real("jm", jm), cylinder, mechanism, stage)
+    out = _core.reduced_dynamics(_params(p), flat, jm, cylinder, mechanism, stage)
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 
@@ -153,18 +150,6 @@ class Events:
 
     def to_dict(self) -> dict[str, np.ndarray]:
         return {k: getattr(self, k) for k in Event._fields}
-
-
-SERIES = (
-    "t theta omega alpha stage x x_dot x_ddot phi phi_dot phi_ddot xd xd_dot xd_ddot torque current"
-).split()
-SERIES_UNITS = dict(
-    zip(
-        SERIES,
-        "s rad rad/s rad/s^2 1 m m/s m/s^2 rad rad/s rad/s^2 m m/s m/s^2 N*m A".split(),
-        strict=True,
-    )
-)
 
 
 class Result:
@@ -209,44 +194,28 @@ class Result:
         )
 
 
-def _run_options(t_end, dt, cylinder, impact, mechanism, theta0, omega0) -> dict:
-    return {
-        "t_end": _real("t_end", t_end),
-        "dt": _real("dt", dt),
-        "cylinder": _choice("cylinder", cylinder),
-        "impact": _choice("impact", impact),
-        "mechanism": _choice("mechanism", mechanism),
-        "theta0": _real("theta0", theta0),
-        "omega0": _real("omega0", omega0),
-    }
-
-
 def simulate(
     p: Params,
     drive: Any,
-    t_end: float,
-    dt: float = 1e-4,
-    cylinder: str = "pneumatic",
-    impact: str = "plastic",
-    mechanism: str = "intermittent",
-    theta0: float = 0.0,
-    omega0: float = 0.0,
-    locate_events: bool = True,
+    t_end: float | None = None,
+    dt: float | None = None,
+    *,
+    options: RunOptions | None = None,
+    **run: Any,
 ) -> Result:
     """Simulate one design from t = 0 to ``t_end`` [s] with fixed RK4 steps
-    ``dt`` [s], locating every stage change (MODEL.md sections 4–7).
+    ``dt`` [s] (default 1e-4), locating every stage change (docs/model.md
+    §4–7).
 
-    drive: ConstantSpeed, DcMotor or PmServo. cylinder: "pneumatic",
-    "spring" (the paper's eq. 39) or "hooke". impact: "plastic" (default)
-    or "continuous". theta0 [rad], omega0 [rad/s] (ignored at constant
-    speed). locate_events=False steps across stage changes instead of
-    landing on them (only to show what that costs: RK4 drops to 1st order).
+    drive: ConstantSpeed, DcMotor or PmServo. The run options — t_end, dt,
+    cylinder ("pneumatic", "spring", "hooke"), impact ("plastic",
+    "continuous"), mechanism ("intermittent", "conventional"), theta0
+    [rad], omega0 [rad/s], locate_events — come as keywords or as
+    ``options=RunOptions(...)`` (keywords given override it).
     """
-    opts = _run_options(t_end, dt, cylinder, impact, mechanism, theta0, omega0)
-    if not isinstance(locate_events, bool):
-        raise TypeError(f"locate_events must be a bool, not {type(locate_events).__name__}")
-    raw = _core.simulate(_params(p), drive_spec(drive), **opts, locate_events=locate_events)
-    return Result(raw, {**opts, "drive": drive, "params": p})
+    opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
+    raw = _core.simulate(_params(p), drive_spec(drive), opts.to_dict())
+    return Result(raw, {**opts.to_dict(), "drive": drive, "params": p})
 
 
 def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:
@@ -254,10 +223,7 @@ def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:
         raise TypeError(f"designs must be a mapping of name -> array, not {type(designs).__name__}")
     names, columns = [], []
     for name, values in designs.items():
-        if name not in FIELDS:
-            raise ValueError(
-                f"designs has unknown parameter {name!r}: the fields are {', '.join(FIELDS)}"
-            )
+        check_name("parameter", name, PARAMS, "designs")
         arr = np.asarray(values)
         if arr.dtype == object or not (
             np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
@@ -307,28 +273,28 @@ def simulate_batch(
     p: Params,
     designs: Mapping[str, Any],
     drive: Any,
-    t_end: float,
-    dt: float = 1e-4,
-    cylinder: str = "pneumatic",
-    impact: str = "plastic",
-    mechanism: str = "intermittent",
-    theta0: float = 0.0,
-    omega0: float = 0.0,
+    t_end: float | None = None,
+    dt: float | None = None,
+    *,
+    options: RunOptions | None = None,
     threads: int | None = None,
     invalid: str = "raise",
     record: Sequence[str] | None = None,
     record_every: int = 1,
+    **run: Any,
 ) -> dict[str, Any]:
     """Simulate many designs at once on a rayon pool (the GIL released).
 
     ``designs`` maps Params field names to arrays broadcast to one length N;
-    the other fields come from ``p``. Returns a dict of arrays (N,): every
-    metric of :class:`Result` (``dwell_right`` ... ``revolutions``) and
-    ``status`` (0 = ok, else the code of the rule the design breaks).
-    invalid="raise" (default) raises ValueError naming the first bad design,
-    its parameter and rule; invalid="nan" gives NaN metrics there.
-    threads: None = all cores (or RAYON_NUM_THREADS), else that many.
-    A design gives bit-identical metrics here and in :func:`simulate`.
+    the other fields come from ``p``. The run options are those of
+    :func:`simulate` (keywords or ``options=``). Returns a dict of arrays
+    (N,): every metric of :class:`Result` (``dwell_right`` ...
+    ``revolutions``) and ``status`` (0 = ok, else the code of the rule the
+    design breaks: ``isl.RULES[code]``). invalid="raise" (default) raises
+    DesignError naming the first bad design, its parameter and rule;
+    invalid="nan" gives NaN metrics there. threads: None = all cores (or
+    RAYON_NUM_THREADS), else that many (at most ``isl.MAX_THREADS``). A
+    design gives bit-identical metrics here and in :func:`simulate`.
     Ctrl-C stops the designs not yet started and raises KeyboardInterrupt.
 
     Nothing per step is kept unless ``record`` names time-series channels
@@ -336,39 +302,18 @@ def simulate_batch(
     array sampled every ``record_every`` steps (and at t_end), at the times
     ``out["record_t"]`` [s] — the same values :func:`simulate` gives there.
     """
-    opts = _run_options(t_end, dt, cylinder, impact, mechanism, theta0, omega0)
-    _choice("invalid", invalid)
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)):
-        raise TypeError(f"threads must be an int or None, not {type(threads).__name__}")
-    if threads is not None and threads < 1:
-        raise ValueError(f"threads={threads} must be >= 1 (or None for all cores)")
+    opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
     names, columns = _design_columns(designs)
-    rec = None
-    if record is not None:
-        if isinstance(record, str):
-            record = [record]
-        rec = list(record)
-        for ch in rec:
-            if not isinstance(ch, str):
-                raise TypeError(f"record must be a list of channel names, not {type(ch).__name__}")
-        if isinstance(record_every, bool) or not isinstance(record_every, int):
-            raise TypeError(f"record_every must be an int, not {type(record_every).__name__}")
-        if record_every < 1:
-            raise ValueError(f"record_every={record_every} must be >= 1")
+    if isinstance(record, str):
+        record = [record]
+    rec = None if record is None else list(record)
+    o = opts.to_dict()
     metrics, status, recorded = _core.simulate_batch(
-        _params(p),
-        names,
-        columns,
-        drive_spec(drive),
-        **opts,
-        threads=threads,
-        invalid=invalid,
-        record=rec,
-        record_every=record_every,
+        _params(p), names, columns, drive_spec(drive), o, threads, invalid, rec, record_every
     )
     out: dict[str, Any] = {name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)}
     out["status"] = status
     if rec is not None:
         out["record"] = {ch: recorded[:, j, :] for j, ch in enumerate(rec)}
-        out["record_t"] = _core.record_times(opts["t_end"], opts["dt"], record_every)
+        out["record_t"] = _core.record_times(o, record_every)
     return out

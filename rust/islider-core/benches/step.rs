@@ -4,14 +4,19 @@
 //! - one lockstep grid step of a full SIMD group (reported per design).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use islider_core::batch::BatchSpec;
-use islider_core::integrator::{Options, Stepper};
 use islider_core::metrics::MetricsSink;
+use islider_core::RunSpec;
 use islider_core::*;
+use islider_core::{RunOptions, Stepper};
 
 fn model() -> Model {
-    Model::new(&Params::default(), 0.0565, Cylinder::Spring, Mechanism::Intermittent)
-        .expect("paper design is feasible")
+    Model::new(
+        &Params::default(),
+        0.0565,
+        Cylinder::Spring,
+        Mechanism::Intermittent,
+    )
+    .expect("paper design is feasible")
 }
 
 fn bench(c: &mut Criterion) {
@@ -21,13 +26,21 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("rhs");
     for (stage, theta) in [(1u8, 0.3), (2, 3.0), (3, 1.5)] {
         let y = [theta, 60.0, 30.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        g.bench_function(format!("stage{stage}"), |b| b.iter(|| st.rhs(stage, black_box(&y))));
+        g.bench_function(format!("stage{stage}"), |b| {
+            b.iter(|| st.rhs(stage, black_box(&y)))
+        });
     }
     g.finish();
 
     // one grid step, amortised over a 0.1 s run (1000 steps, ~5 stage changes)
     let steps = 1000u64;
-    let opts = Options { t_end: 0.1, dt: 1e-4, theta0: 0.0, omega0: 60.0, ..Default::default() };
+    let opts = RunOptions {
+        t_end: 0.1,
+        dt: 1e-4,
+        theta0: 0.0,
+        omega0: 60.0,
+        ..Default::default()
+    };
     let mut g = c.benchmark_group("rk4_step");
     g.throughput(Throughput::Elements(steps));
     g.bench_function("scalar", |b| {
@@ -40,11 +53,21 @@ fn bench(c: &mut Criterion) {
     let (name, width) = lockstep::kernel();
     let models: Vec<Model> = (0..width)
         .map(|i| {
-            let p = Params { d: 0.15 + 0.002 * i as f64, ..Params::default() };
+            let p = Params {
+                d: 0.15 + 0.002 * i as f64,
+                ..Params::default()
+            };
             Model::new(&p, 0.0565, Cylinder::Spring, Mechanism::Intermittent).expect("feasible")
         })
         .collect();
-    let spec = BatchSpec { drive, cylinder: Cylinder::Spring, mechanism: Mechanism::Intermittent, opts };
+    let spec = RunSpec {
+        drive,
+        opts: RunOptions {
+            cylinder: Cylinder::Spring,
+            mechanism: Mechanism::Intermittent,
+            ..opts
+        },
+    };
     g.throughput(Throughput::Elements(steps * width as u64));
     g.bench_function(format!("lockstep_{name}_x{width}"), |b| {
         b.iter(|| lockstep::run_group(black_box(&models), &spec, None))

@@ -1,6 +1,6 @@
 use islider_core::dynamics::Consts;
-use islider_core::integrator::{rhs, rk4, Shared};
 use islider_core::lanes::{Real, F};
+use islider_core::rhs::{rhs, rk4, Shared};
 use islider_core::*;
 use std::time::Instant;
 
@@ -34,7 +34,13 @@ unsafe fn go_rk4(c: &Consts<F<8>>, sh: &Shared, stage: F<8>, n: usize) -> f64 {
 }
 
 fn main() {
-    let m = Model::new(&Params::default(), 0.0565, Cylinder::Spring, Mechanism::Intermittent).unwrap();
+    let m = Model::new(
+        &Params::default(),
+        0.0565,
+        Cylinder::Spring,
+        Mechanism::Intermittent,
+    )
+    .unwrap();
     let c: Consts<F<8>> = Consts::gather(&[&m.c; 8]);
     let sh = Shared::new(Drive::default(), Cylinder::Spring);
     for st in [1.0, 3.0] {
@@ -42,10 +48,18 @@ fn main() {
         let t0 = Instant::now();
         let r = unsafe { go(&c, &sh, F::splat(st), n) };
         let dt = t0.elapsed().as_secs_f64();
-        println!("stage {st}: {:.1} ns per 8-lane rhs ({:.2} ns/lane) {r}", dt / n as f64 * 1e9, dt / n as f64 * 1e9 / 8.0);
+        println!(
+            "stage {st}: {:.1} ns per 8-lane rhs ({:.2} ns/lane) {r}",
+            dt / n as f64 * 1e9,
+            dt / n as f64 * 1e9 / 8.0
+        );
         let t0 = Instant::now();
         let r = unsafe { go_rk4(&c, &sh, F::splat(st), n / 4) };
         let dt = t0.elapsed().as_secs_f64();
-        println!("  rk4+rhs: {:.1} ns per 8-lane step ({:.2} ns/lane-step) {r}", dt / (n / 4) as f64 * 1e9, dt / (n / 4) as f64 * 1e9 / 8.0);
+        println!(
+            "  rk4+rhs: {:.1} ns per 8-lane step ({:.2} ns/lane-step) {r}",
+            dt / (n / 4) as f64 * 1e9,
+            dt / (n / 4) as f64 * 1e9 / 8.0
+        );
     }
 }

@@ -1,4 +1,5 @@
-use islider_core::batch::{BatchSpec, Designs};
+use islider_core::batch::Designs;
+use islider_core::RunSpec;
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -6,21 +7,38 @@ use std::time::Instant;
 fn main() {
     let n = 512;
     let d: Vec<f64> = (0..n).map(|i| 0.15 + 0.02 * i as f64 / n as f64).collect();
-    let spec = BatchSpec {
+    let spec = RunSpec {
         drive: Drive::default(),
-        cylinder: Cylinder::Spring,
-        mechanism: Mechanism::Intermittent,
-        opts: Options { t_end: 1.0, dt: 1e-4, ..Default::default() },
+        opts: RunOptions {
+            t_end: 1.0,
+            dt: 1e-4,
+            cylinder: Cylinder::Spring,
+            ..Default::default()
+        },
     };
-    let designs = Designs { base: Params::default(), columns: vec![(4, &d[..])], len: n };
+    let designs = Designs {
+        base: Params::default(),
+        columns: vec![(4, &d[..])],
+        len: n,
+    };
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let mut out = vec![0.0; n * metrics::N_METRICS];
         let mut st = vec![0; n];
         let t0 = Instant::now();
-        pool.install(|| batch::run_batch(&designs, &spec, &mut out, &mut st, &AtomicBool::new(false)));
+        pool.install(|| {
+            batch::run_batch(&designs, &spec, &mut out, &mut st, &AtomicBool::new(false))
+        });
         let s = t0.elapsed().as_secs_f64();
-        println!("{threads} threads: {:.3} s, {:.1} M steps/s ({:?})", s, n as f64 * 1e4 / s / 1e6, lockstep::kernel());
+        println!(
+            "{threads} threads: {:.3} s, {:.1} M steps/s ({:?})",
+            s,
+            n as f64 * 1e4 / s / 1e6,
+            lockstep::kernel()
+        );
     }
     // raw: two OS threads each doing the same scalar work
     for threads in [1usize, 2] {
@@ -36,6 +54,9 @@ fn main() {
                 });
             }
         });
-        println!("raw fp loop x{threads}: {:.3} s", t0.elapsed().as_secs_f64());
+        println!(
+            "raw fp loop x{threads}: {:.3} s",
+            t0.elapsed().as_secs_f64()
+        );
     }
 }

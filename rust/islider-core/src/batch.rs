@@ -1,26 +1,15 @@
-//! Many designs at once: the same kernel as a single run, one design per
-//! rayon task, results written into preallocated columns. A design's
-//! numbers do not depend on the thread count or its position in the batch.
+//! Many designs at once: groups of one SIMD width run in lockstep
+//! ([`crate::lockstep`]), groups in parallel on the current rayon pool,
+//! results written into preallocated columns. A design's numbers do not
+//! depend on the thread count or its position in the batch.
 
-use crate::drives::Drive;
-use crate::dynamics::{Cylinder, Model};
 use crate::error::{Error, Result, Rule};
-use crate::integrator::{simulate_metrics, Options};
-use crate::kinematics::Mechanism;
-use crate::lockstep::Record;
 use crate::metrics::{Metrics, N_METRICS};
-use crate::params::Params;
+use crate::params::{Params, FIELDS};
+use crate::record::Record;
+use crate::run::{simulate_metrics, RunSpec};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// Model options shared by every design of a batch.
-#[derive(Clone, Copy, Debug)]
-pub struct BatchSpec {
-    pub drive: Drive,
-    pub cylinder: Cylinder,
-    pub mechanism: Mechanism,
-    pub opts: Options,
-}
 
 /// Designs of a batch: a base and columns of overrides, by field index.
 pub struct Designs<'a> {
@@ -42,25 +31,12 @@ impl Designs<'_> {
     }
 }
 
-/// Validate one design; `Err` names the parameter and rule.
-pub fn check_design(p: &Params, spec: &BatchSpec) -> Result<Model> {
-    Model::new(p, spec.drive.jm(), spec.cylinder, spec.mechanism)
-}
-
-/// Run one design: (status, metrics). Status 0 = ok, else the [`Rule`] code.
-pub fn run_design(p: &Params, spec: &BatchSpec) -> (i32, Metrics) {
-    match check_design(p, spec).and_then(|m| simulate_metrics(&m, &spec.drive, &spec.opts)) {
-        Ok(m) => (0, m),
-        Err(e) => (e.rule.code(), Metrics::NAN),
-    }
-}
-
 /// First invalid design, if any: (index, error, number of invalid designs).
-pub fn first_invalid(designs: &Designs, spec: &BatchSpec) -> Option<(usize, Error, usize)> {
+pub fn first_invalid(designs: &Designs, spec: &RunSpec) -> Option<(usize, Error, usize)> {
     let mut first = None;
     let mut count = 0;
     for i in 0..designs.len {
-        if let Err(e) = check_design(&designs.get(i), spec) {
+        if let Err(e) = spec.model(&designs.get(i)) {
             count += 1;
             if first.is_none() {
                 first = Some((i, e));
@@ -76,7 +52,7 @@ pub fn first_invalid(designs: &Designs, spec: &BatchSpec) -> Option<(usize, Erro
 /// becomes true get status [`Rule::Interrupted`] and NaN metrics.
 pub fn run_batch(
     designs: &Designs,
-    spec: &BatchSpec,
+    spec: &RunSpec,
     out: &mut [f64],
     status: &mut [i32],
     cancel: &AtomicBool,
@@ -88,7 +64,7 @@ pub fn run_batch(
 /// (len × rec.0.len(n_steps), NaN for invalid designs).
 pub fn run_batch_recording(
     designs: &Designs,
-    spec: &BatchSpec,
+    spec: &RunSpec,
     out: &mut [f64],
     status: &mut [i32],
     cancel: &AtomicBool,
@@ -105,7 +81,14 @@ pub fn run_batch_recording(
     let per = record.map_or(0, |r| r.len(n_steps));
     assert_eq!(rec_buf.len(), designs.len * per);
     // one dummy element per group when not recording, so the zip lines up
-    let mut dummy = vec![0.0; if record.is_some() { 0 } else { designs.len.div_ceil(width) }];
+    let mut dummy = vec![
+        0.0;
+        if record.is_some() {
+            0
+        } else {
+            designs.len.div_ceil(width)
+        }
+    ];
     let rec_chunks = if record.is_some() {
         rec_buf.par_chunks_mut(width * per.max(1))
     } else {
@@ -131,7 +114,7 @@ pub fn run_batch_recording(
             let mut models = Vec::with_capacity(width);
             let mut slots = Vec::with_capacity(width);
             for (j, s) in st.iter_mut().enumerate() {
-                match check_design(&designs.get(g * width + j), spec) {
+                match spec.model(&designs.get(g * width + j)) {
                     Ok(m) => {
                         models.push(m);
                         slots.push(j);
@@ -145,7 +128,14 @@ pub fn run_batch_recording(
             if models.is_empty() {
                 return;
             }
-            let mut live_rec = vec![f64::NAN; if record.is_some() { models.len() * per } else { 0 }];
+            let mut live_rec = vec![
+                f64::NAN;
+                if record.is_some() {
+                    models.len() * per
+                } else {
+                    0
+                }
+            ];
             // a nearly empty group costs a whole vector pass: run it on the
             // scalar path, which computes the same bits
             let results = if record.is_none() && 2 * models.len() < width {
@@ -184,19 +174,19 @@ pub fn check_lengths(columns: &[(usize, &[f64])]) -> Result<usize> {
         let l = col.len();
         if l == 0 {
             return Err(Error::new(
-                crate::params::FIELDS[*field],
+                FIELDS[*field],
                 Rule::BadOption,
-                format!("designs['{}'] is empty", crate::params::FIELDS[*field]),
+                format!("designs['{}'] is empty", FIELDS[*field]),
             ));
         }
         if l != 1 {
             if n != 1 && n != l {
                 return Err(Error::new(
-                    crate::params::FIELDS[*field],
+                    FIELDS[*field],
                     Rule::BadOption,
                     format!(
                         "designs['{}'] has length {l}, which does not broadcast with length {n}",
-                        crate::params::FIELDS[*field]
+                        FIELDS[*field]
                     ),
                 ));
             }

@@ -4,7 +4,10 @@
 
 use crate::error::{Error, Result, Rule};
 use crate::lanes::Real;
-use crate::params::{check_finite, check_nonnegative, check_positive};
+use crate::options::{check_finite, check_nonnegative, check_positive};
+
+/// The drives' kinds, as the binding and configs name them.
+pub const DRIVE_KINDS: &[&str] = &["constant_speed", "dc", "pm"];
 
 /// How the PM servo's q-axis current is set.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,15 +37,36 @@ pub enum Drive {
     /// [N m/A] and bm [N m s/rad] convert the torque into a motor current.
     ConstantSpeed { omega: f64, kt: f64, bm: f64 },
     /// PM synchronous servo, eq. (31): τa = gr (Kt iq − gr Bm θ̇).
-    PmServo { kt: f64, bm: f64, jm: f64, control: PmControl },
+    PmServo {
+        kt: f64,
+        bm: f64,
+        jm: f64,
+        control: PmControl,
+    },
     /// Separately excited DC motor, eq. (45): La dia/dt = VT − Kb gr θ̇ − Ra ia.
-    DcMotor { kt: f64, kb: f64, ra: f64, la: f64, jm: f64, bm: f64, vt: f64 },
+    DcMotor {
+        kt: f64,
+        kb: f64,
+        ra: f64,
+        la: f64,
+        jm: f64,
+        bm: f64,
+        vt: f64,
+    },
 }
 
 impl Default for Drive {
     /// The paper's DC motor (section 5.2).
     fn default() -> Self {
-        Drive::DcMotor { kt: 0.678, kb: 0.678, ra: 0.4, la: 0.05, jm: 0.0565, bm: 0.226, vt: 60.0 }
+        Drive::DcMotor {
+            kt: 0.678,
+            kb: 0.678,
+            ra: 0.4,
+            la: 0.05,
+            jm: 0.0565,
+            bm: 0.226,
+            vt: 60.0,
+        }
     }
 }
 
@@ -89,13 +113,23 @@ impl Drive {
                 check_positive("kt", kt)?;
                 check_nonnegative("bm", bm)?;
             }
-            Drive::PmServo { kt, bm, jm, control } => {
+            Drive::PmServo {
+                kt,
+                bm,
+                jm,
+                control,
+            } => {
                 check_finite("kt", kt)?;
                 check_nonnegative("bm", bm)?;
                 check_nonnegative("jm", jm)?;
                 match control {
                     PmControl::Current { iq } => check_finite("iq", iq)?,
-                    PmControl::Speed { speed_ref, kp, ki, iq_max } => {
+                    PmControl::Speed {
+                        speed_ref,
+                        kp,
+                        ki,
+                        iq_max,
+                    } => {
                         check_finite("speed_ref", speed_ref)?;
                         check_finite("kp", kp)?;
                         check_finite("ki", ki)?;
@@ -109,7 +143,15 @@ impl Drive {
                     }
                 }
             }
-            Drive::DcMotor { kt, kb, ra, la, jm, bm, vt } => {
+            Drive::DcMotor {
+                kt,
+                kb,
+                ra,
+                la,
+                jm,
+                bm,
+                vt,
+            } => {
                 check_finite("kt", kt)?;
                 check_finite("kb", kb)?;
                 check_positive("ra", ra)?;
@@ -130,18 +172,35 @@ impl Drive {
     pub fn eval<R: Real>(&self, gr: R, omega: R, s: R) -> DriveOutT<R> {
         let sp = R::splat;
         match *self {
-            Drive::ConstantSpeed { .. } => {
-                DriveOutT { current: sp(0.0), torque: sp(0.0), ds: sp(0.0) }
-            }
-            Drive::DcMotor { kt, kb, ra, la, bm, vt, .. } => DriveOutT {
+            Drive::ConstantSpeed { .. } => DriveOutT {
+                current: sp(0.0),
+                torque: sp(0.0),
+                ds: sp(0.0),
+            },
+            Drive::DcMotor {
+                kt,
+                kb,
+                ra,
+                la,
+                bm,
+                vt,
+                ..
+            } => DriveOutT {
                 current: s,
                 torque: gr * (sp(kt) * s - gr * sp(bm) * omega),
                 ds: (sp(vt) - sp(kb) * gr * omega - sp(ra) * s) * sp(1.0 / la),
             },
-            Drive::PmServo { kt, bm, control, .. } => {
+            Drive::PmServo {
+                kt, bm, control, ..
+            } => {
                 let (current, ds) = match control {
                     PmControl::Current { iq } => (sp(iq), sp(0.0)),
-                    PmControl::Speed { speed_ref, kp, ki, iq_max } => {
+                    PmControl::Speed {
+                        speed_ref,
+                        kp,
+                        ki,
+                        iq_max,
+                    } => {
                         let err = sp(speed_ref) - omega;
                         let raw = sp(kp) * err + sp(ki) * s;
                         let hi = sp(iq_max).lt(raw);
@@ -155,7 +214,11 @@ impl Drive {
                         (current, ds)
                     }
                 };
-                DriveOutT { current, torque: gr * (sp(kt) * current - gr * sp(bm) * omega), ds }
+                DriveOutT {
+                    current,
+                    torque: gr * (sp(kt) * current - gr * sp(bm) * omega),
+                    ds,
+                }
             }
         }
     }

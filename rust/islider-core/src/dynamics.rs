@@ -18,20 +18,11 @@
 //! centre G_s. The body table of MODEL.md section 4 is used instead.
 
 use crate::error::{Error, Result, Rule};
-use crate::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Mechanism, Stage};
+use crate::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
 use crate::lanes::{tanh, Real, F};
+pub use crate::options::Cylinder;
+use crate::options::{check_nonnegative, Mechanism};
 use crate::params::Params;
-
-/// The cylinder models of sections 3.1 and 3.2.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Cylinder {
-    /// Constant pressure through the regulating valve: no elastic force.
-    Pneumatic,
-    /// The paper's law, eq. (39): V = ½k(ls² − x²) in stage 1, ½k(x² − ls²) in stage 2.
-    Spring,
-    /// Hooke's law (beyond the paper): V = ½k(x − ls)² in stages 1 and 2.
-    Hooke,
-}
 
 /// Smoothing speed of the Coulomb friction, v_ε [m/s] (MODEL.md section 4).
 pub const V_EPS: f64 = 1e-3;
@@ -108,7 +99,10 @@ pub struct Consts<R> {
 
 macro_rules! consts_fields {
     ($m:ident) => {
-        $m!(l1, l2, l3, ls, big_l, l1_over_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric, m2, ms, m3, m4, g, k, gr)
+        $m!(
+            l1, l2, l3, ls, big_l, l1_over_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric,
+            m2, ms, m3, m4, g, k, gr
+        )
     };
 }
 
@@ -135,7 +129,11 @@ pub fn kin_staged<R: Real>(c: &Consts<R>, stage: R, st: R, ct: R) -> KinT<R> {
     } else if !R::any(is_free) {
         kin_held_of(c, stage, st, ct)
     } else {
-        KinT::select(is_free, kin_free_of(c, st, ct), kin_held_of(c, stage, st, ct))
+        KinT::select(
+            is_free,
+            kin_free_of(c, st, ct),
+            kin_held_of(c, stage, st, ct),
+        )
     }
 }
 
@@ -216,7 +214,12 @@ pub fn reduced<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, st: R, ct: R) ->
     let v_p = c.gm1h * ct
         + c.g * (c.m2 * gy(v.g2u, v.g2n) + c.ms * gy(v.gsu, v.gsn) + c.m3 * gy(v.g3u, v.g3n))
         + spring_p(c, cyl, stage, &k);
-    ReducedT { kin: k, m, m_p, v_p }
+    ReducedT {
+        kin: k,
+        m,
+        m_p,
+        v_p,
+    }
 }
 
 /// dV_k/dθ of the cylinder model (x' = 0 in stage 3, so no term there).
@@ -225,9 +228,7 @@ fn spring_p<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, k: &KinT<R>) -> R {
     match cyl {
         Cylinder::Pneumatic => R::splat(0.0),
         // eq. (39): −k x x' in stage 1, +k x x' in stage 2
-        Cylinder::Spring => {
-            R::select(stage.eq(R::splat(1.0)), -c.k, c.k) * k.x * k.x_p
-        }
+        Cylinder::Spring => R::select(stage.eq(R::splat(1.0)), -c.k, c.k) * k.x * k.x_p,
         Cylinder::Hooke => c.k * (k.x - c.ls) * k.x_p,
     }
 }
@@ -265,7 +266,7 @@ impl Model {
     /// Build and validate the model (MODEL.md section 3, M̂ > 0 included).
     pub fn new(p: &Params, jm: f64, cylinder: Cylinder, mechanism: Mechanism) -> Result<Self> {
         let geom = Geometry::new(p, mechanism)?;
-        crate::params::check_nonnegative("jm", jm)?;
+        check_nonnegative("jm", jm)?;
         let i0 = p.m1 * p.l1 * p.l1 / 3.0 + jm * p.gr * p.gr;
         if i0 <= 0.0 {
             // Without crank or rotor inertia M̂ vanishes where every rod
@@ -303,7 +304,13 @@ impl Model {
             k: p.k,
             gr: p.gr,
         };
-        Ok(Model { geom, params: *p, cylinder, jm, c })
+        Ok(Model {
+            geom,
+            params: *p,
+            cylinder,
+            jm,
+            c,
+        })
     }
 
     /// The stage's kinematics at (sin θ, cos θ).
@@ -358,7 +365,7 @@ impl Model {
 
     /// Generalized friction force on θ [N m] (see [`friction`]).
     #[inline(always)]
-    pub fn friction(&self, _stage: Stage, k: &Kin, omega: f64) -> f64 {
+    pub fn friction(&self, k: &Kin, omega: f64) -> f64 {
         friction(&self.c, k, omega)
     }
 }

@@ -1,40 +1,76 @@
-//! One error type for the whole core. Every rule of MODEL.md section 3 has a
-//! [`Rule`] with a stable numeric code (the `status` column of a batch).
+//! One error type for the whole core, and the table of rules: every rule a
+//! design or an option can break has a stable numeric code (the `status`
+//! column of a batch), a name, the condition it requires and a sentence
+//! saying what breaking it means (docs/model.md §3).
 
 use std::fmt;
 
-/// A feasibility or validity rule a design (or an option) can break.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(i32)]
-pub enum Rule {
+macro_rules! rule_table {
+    ($( $(#[$doc:meta])* $variant:ident = $code:literal, $name:literal, $cond:literal, $text:literal; )*) => {
+        /// A feasibility or validity rule a design (or an option) can break.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        #[repr(i32)]
+        pub enum Rule {
+            $( $(#[$doc])* $variant = $code, )*
+        }
+
+        /// Every rule, in code order.
+        pub const RULES: &[Rule] = &[ $( Rule::$variant, )* ];
+
+        impl Rule {
+            /// The rule's name (snake case, stable).
+            pub fn name(self) -> &'static str {
+                match self { $( Rule::$variant => $name, )* }
+            }
+            /// The condition the rule requires, in the parameters' names.
+            pub fn condition(self) -> &'static str {
+                match self { $( Rule::$variant => $cond, )* }
+            }
+            /// What breaking the rule means, in words.
+            pub fn text(self) -> &'static str {
+                match self { $( Rule::$variant => $text, )* }
+            }
+            /// The rule with this status code, if any.
+            pub fn from_code(code: i32) -> Option<Rule> {
+                match code { $( $code => Some(Rule::$variant), )* _ => None }
+            }
+        }
+    };
+}
+
+rule_table! {
     /// A value is NaN or infinite.
-    NotFinite = 1,
-    /// A length (or the gear ratio, La, Ra, dt, t_end) must be > 0.
-    NotPositive = 2,
+    NotFinite = 1, "not_finite", "value finite", "a value is NaN or infinite";
+    /// A length, the gear ratio, La, Ra, dt or t_end must be > 0.
+    NotPositive = 2, "not_positive", "value > 0", "a length, the gear ratio, a resistance, an inductance or a time must be positive";
     /// A mass, inertia, stiffness, friction or damping must be >= 0.
-    Negative = 3,
+    Negative = 3, "negative", "value >= 0", "a mass, inertia, stiffness, friction or damping must not be negative";
     /// d >= L: the slider never reaches the right stop.
-    RightStopUnreached = 4,
+    RightStopUnreached = 4, "right_stop_unreached", "d < l2+l3+ls", "the slider never reaches the right stop";
     /// L >= 2 l1 + d: the slider is always pressed on the right stop.
-    RightStopAlwaysHeld = 5,
+    RightStopAlwaysHeld = 5, "right_stop_always_held", "d > l2+l3+ls-2*l1", "the slider never leaves the right stop";
     /// e >= L: the slider is always pressed on the left stop.
-    LeftStopAlwaysHeld = 6,
+    LeftStopAlwaysHeld = 6, "left_stop_always_held", "e < l2+l3+ls", "the slider never leaves the left stop";
     /// L >= 2 l1 + e: the slider never reaches the left stop.
-    LeftStopUnreached = 7,
+    LeftStopUnreached = 7, "left_stop_unreached", "e > l2+l3+ls-2*l1", "the slider never reaches the left stop";
     /// e >= d: the stops are not ordered.
-    StopsNotOrdered = 8,
+    StopsNotOrdered = 8, "stops_not_ordered", "e < d", "the left stop must lie left of the right stop";
     /// d <= l2 + l3: the cylinder would reach zero length.
-    CylinderCollapses = 9,
+    CylinderCollapses = 9, "cylinder_collapses", "d > l2+l3", "the cylinder would shrink to zero length at the right stop";
     /// L <= l1: the conventional mechanism cannot turn a full revolution.
-    CrankTooLong = 10,
+    CrankTooLong = 10, "crank_too_long", "l1 < l2+l3+ls", "the crank cannot turn a full revolution";
     /// The reduced mass is not positive.
-    ReducedMassNotPositive = 11,
-    /// An option has an unknown value or a drive is incompletely specified.
-    BadOption = 12,
-    /// The integration broke down (too many stage changes in one step).
-    IntegrationFailed = 13,
+    ReducedMassNotPositive = 11, "reduced_mass_not_positive", "m1 l1^2/3 + jm gr^2 > 0", "the reduced mass must be positive: the crank or the rotor needs a mass";
+    /// An option has a value outside its range, or a drive is incompletely specified.
+    BadOption = 12, "bad_option", "option valid", "an option has a value outside its range, or a drive is incompletely specified";
+    /// The integration broke down (divergence, or too many stage changes in one step).
+    IntegrationFailed = 13, "integration_failed", "integration succeeds", "the integration broke down";
     /// The run was interrupted (Ctrl-C) before this design was computed.
-    Interrupted = 14,
+    Interrupted = 14, "interrupted", "not interrupted", "the run was interrupted before this design was computed";
+    /// A name (parameter, option, metric, channel, choice) is not known.
+    UnknownName = 15, "unknown_name", "name known", "a name is not one of the known names";
+    /// A value has the wrong type (a string where a number is needed, ...).
+    WrongType = 16, "wrong_type", "value of the right type", "a value has the wrong type";
 }
 
 impl Rule {
@@ -44,7 +80,7 @@ impl Rule {
     }
 }
 
-/// An invalid parameter: which one, its value, and the rule it breaks.
+/// An invalid parameter: which one, and the rule it breaks.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Error {
     /// The parameter name as the user spells it (`d`, `l1`, `dt`, ...).
@@ -74,3 +110,56 @@ impl fmt::Display for Error {
 impl std::error::Error for Error {}
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// The shortest text that reads back as `v`, in exponent form when very
+/// small or large (`5e-324`, not 324 digits), without a trailing `.0`.
+fn short(v: f64) -> String {
+    let s = format!("{v:?}");
+    match s.strip_suffix(".0") {
+        Some(t) => t.to_string(),
+        None => s,
+    }
+}
+
+/// A number for a message: a derived bound, rounded to 6 significant digits
+/// (`0.07`, not `0.06999999999999999`).
+pub fn num(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return short(v);
+    }
+    short(format!("{v:.5e}").parse().unwrap_or(v))
+}
+
+/// A value the user gave, for a message: as given when short, else to 10
+/// significant digits.
+pub fn val(v: f64) -> String {
+    let s = short(v);
+    if s.len() <= 12 || !v.is_finite() {
+        s
+    } else {
+        short(format!("{v:.9e}").parse().unwrap_or(v))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(num(0.06999999999999999), "0.07");
+        assert_eq!(num(0.18), "0.18");
+        assert_eq!(val(0.0699), "0.0699");
+        assert_eq!(val(5e-324), "5e-324");
+        assert!(val(0.1 + 0.2).len() <= 16);
+        assert!(val(1.0 / 3.0e300).len() <= 16);
+    }
+
+    #[test]
+    fn codes_round_trip() {
+        for (i, r) in RULES.iter().enumerate() {
+            assert_eq!(r.code(), i as i32 + 1);
+            assert_eq!(Rule::from_code(r.code()), Some(*r));
+        }
+    }
+}

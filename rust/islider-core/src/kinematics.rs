@@ -1,5 +1,5 @@
 //! Kinematics of the three stages and of the conventional slider–crank
-//! (MODEL.md section 2; the paper's eqs. 1–23).
+//! (docs/model.md §2; the paper's eqs. 1–23).
 //!
 //! Everything is a function of the crank angle θ; primes are d/dθ. The hot
 //! path takes sin θ and cos θ once and needs no inverse trigonometry: sin φ
@@ -7,16 +7,9 @@
 
 use crate::error::Result;
 use crate::lanes::Real;
+pub use crate::options::Mechanism;
 use crate::params::Params;
 use std::f64::consts::TAU;
-
-/// Which mechanism: the paper's intermittent one, or the plain slider–crank
-/// it is compared with (stage 3's equations for every θ, no stops).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mechanism {
-    Intermittent,
-    Conventional,
-}
 
 /// Stage numbers as in the paper: 1 compression (right stop), 2 extension
 /// (left stop), 3 free slide.
@@ -71,14 +64,6 @@ pub fn dwell_angles(p: &Params) -> Result<(f64, f64)> {
     Ok((2.0 * t[0], t[2] - t[1]))
 }
 
-/// The stop distance (d or e) giving a wanted critical angle: the inverse
-/// of eq. (1) / (5), c = l1 cos θc + sqrt(L² − l1² sin² θc), returned as
-/// c − l1. `theta_c` is θ1 (= dwell_right/2) or θ2 (= π − dwell_left/2).
-pub fn stop_for_angle(l1: f64, big_l: f64, theta_c: f64) -> f64 {
-    let (s, c) = theta_c.sin_cos();
-    l1 * c + (big_l * big_l - l1 * l1 * s * s).sqrt() - l1
-}
-
 impl Geometry {
     /// Geometry of a design; validates the rules of the chosen mechanism.
     pub fn new(p: &Params, mechanism: Mechanism) -> Result<Self> {
@@ -108,7 +93,7 @@ impl Geometry {
         })
     }
 
-    /// The stage at crank angle θ (any real θ; MODEL.md section 2 table).
+    /// The stage at crank angle θ (any real θ; docs/model.md §2 table).
     pub fn stage_at(&self, theta: f64) -> Stage {
         if self.mechanism == Mechanism::Conventional {
             return 3;
@@ -330,61 +315,26 @@ pub fn kinematics_table(g: &Geometry, theta: &[f64]) -> KinTable {
     t
 }
 
-/// Stops (d, e) [m] that give wanted dwell angles [rad] at the right and
-/// left stop: the closed-form inverse of eqs. (1) and (5),
-/// θ1 = dwell_right/2, θ2 = π − dwell_left/2, c = l1 cos θc + sqrt(L² − l1² sin² θc).
-/// The result is validated like any design (the other fields from `base`).
-pub fn design_stops(dwell_right: f64, dwell_left: f64, base: &Params) -> Result<(f64, f64)> {
-    use crate::error::{Error, Rule};
-    use std::f64::consts::PI;
-    for (name, v) in [("dwell_right", dwell_right), ("dwell_left", dwell_left)] {
-        crate::params::check_finite(name, v)?;
-        if !(v > 0.0 && v < 2.0 * PI) {
-            return Err(Error::new(
-                name,
-                Rule::BadOption,
-                format!("{name}={v} rad must lie in (0, 2π)"),
-            ));
-        }
+/// A stage number given by a user (1, 2 or 3), or an error naming `stage`.
+pub fn check_stage(s: i64) -> Result<Stage> {
+    match s {
+        1..=3 => Ok(s as Stage),
+        _ => Err(crate::error::Error::new(
+            "stage",
+            crate::error::Rule::BadOption,
+            format!("stage={s} must be 1, 2 or 3 (or None: the stage of each θ)"),
+        )),
     }
-    if dwell_right + dwell_left >= 2.0 * PI {
-        return Err(Error::new(
-            "dwell_left",
-            Rule::BadOption,
-            format!(
-                "dwell_right + dwell_left = {} rad must be < 2π: the slider must also slide",
-                dwell_right + dwell_left
-            ),
-        ));
+}
+
+/// Every angle finite, or an error naming `theta`.
+pub fn check_angles(theta: &[f64]) -> Result<()> {
+    match theta.iter().find(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(bad) => Err(crate::error::Error::new(
+            "theta",
+            crate::error::Rule::NotFinite,
+            format!("theta={bad} must be finite"),
+        )),
     }
-    let big_l = base.big_l();
-    // the closed form needs l1 sin θc < L (the rod reaches the X axis)
-    for (name, theta_c) in [("dwell_right", 0.5 * dwell_right), ("dwell_left", PI - 0.5 * dwell_left)] {
-        if base.l1 * theta_c.sin() >= big_l {
-            return Err(Error::new(
-                name,
-                Rule::BadOption,
-                format!(
-                    "no feasible stops for {name}: at the critical angle {theta_c} rad the crank \
-                     (l1={}) lifts A higher than the rod reaches (l2+l3+ls={big_l})",
-                    base.l1
-                ),
-            ));
-        }
-    }
-    let d = stop_for_angle(base.l1, big_l, 0.5 * dwell_right);
-    let e = stop_for_angle(base.l1, big_l, PI - 0.5 * dwell_left);
-    let p = Params { d, e, ..*base };
-    p.validate(true).map_err(|err| {
-        Error::new(
-            err.param.as_str(),
-            err.rule,
-            format!(
-                "no feasible stops for dwell_right={dwell_right} rad, dwell_left={dwell_left} rad: \
-                 they give d={d}, e={e}, and {}",
-                err.message
-            ),
-        )
-    })?;
-    Ok((d, e))
 }

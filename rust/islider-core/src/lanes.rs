@@ -213,7 +213,11 @@ impl<const N: usize> Real for F<N> {
     fn min(self, o: Self) -> Self {
         let mut r = [0.0; N];
         for i in 0..N {
-            r[i] = if o.0[i] < self.0[i] { o.0[i] } else { self.0[i] };
+            r[i] = if o.0[i] < self.0[i] {
+                o.0[i]
+            } else {
+                self.0[i]
+            };
         }
         F(r)
     }
@@ -221,7 +225,11 @@ impl<const N: usize> Real for F<N> {
     fn max(self, o: Self) -> Self {
         let mut r = [0.0; N];
         for i in 0..N {
-            r[i] = if o.0[i] > self.0[i] { o.0[i] } else { self.0[i] };
+            r[i] = if o.0[i] > self.0[i] {
+                o.0[i]
+            } else {
+                self.0[i]
+            };
         }
         F(r)
     }
@@ -413,7 +421,13 @@ pub fn acos(x: f64) -> f64 {
         -3.255_658_186_224_009e-1,
         1.666_666_666_666_666_6e-1,
     ];
-    const Q: [f64; 5] = [7.703_815_055_590_194e-2, -6.882_839_716_054_533e-1, 2.020_945_760_233_505_7, -2.403_394_911_734_414, 1.0];
+    const Q: [f64; 5] = [
+        7.703_815_055_590_194e-2,
+        -6.882_839_716_054_533e-1,
+        2.020_945_760_233_505_7,
+        -2.403_394_911_734_414,
+        1.0,
+    ];
     #[inline(always)]
     fn poly(z: f64, c: &[f64]) -> f64 {
         // plain multiply and add: this runs on the baseline target

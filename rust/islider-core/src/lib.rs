@@ -1,32 +1,59 @@
 //! islider-core: the physics of the intermittent slider–crank mechanism of
-//! Fung, Chiang and Chen (2009), free of Python. See MODEL.md for the model,
-//! equation by equation.
+//! Fung, Chiang and Chen (2009), free of Python. The model, equation by
+//! equation, is docs/model.md; the metrics are docs/metrics.md.
 //!
-//! - [`params`]: the design parameters and their feasibility rules;
-//! - [`kinematics`]: stages, critical angles, x, φ, x_D and θ-derivatives;
-//! - [`dynamics`]: the reduced mass M̂, M̂', V' and friction (eq. 43);
-//! - [`partition`]: the paper's coordinate-partitioning route to M̂ (reference);
+//! The modules, bottom-up (each uses only those above it):
+//!
+//! - [`error`]: the error type and the table of rules (status codes);
+//! - [`vocab`]: the shape of the name tables and the one name lookup;
+//! - [`lanes`]: lane arithmetic, f64 or N SIMD lanes, polynomial sin/cos/tanh;
+//! - [`params`]: the design parameters (their table) and feasibility rules;
 //! - [`drives`]: constant speed, PM servo, DC motor;
-//! - [`integrator`]: fixed-step RK4 with located stage changes and impacts;
-//! - [`metrics`]: per-revolution dwell, speed, torque, current, energy;
-//! - [`batch`]: many designs at once on a rayon pool.
+//! - [`options`]: the run options and the option choices;
+//! - [`kinematics`]: stages, critical angles, x, φ, x_D and θ-derivatives;
+//! - [`design`]: inverse design, the stops for wanted dwell angles;
+//! - [`dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
+//! - [`partition`]: the paper's coordinate-partitioning route to M̂ (reference);
+//! - [`stepping`]: state, solution node, stage-change event, sink;
+//! - [`rhs`]: the right-hand side of eq. (43) and one RK4 step;
+//! - [`events`]: segments of a revolution, crossing location, impact map;
+//! - [`stepper`]: fixed-step RK4 with located stage changes;
+//! - [`metrics`]: per-revolution metrics (their table), streamed;
+//! - [`series`]: the full time series (the channels' table) and the ledger;
+//! - [`record`]: which channels a batch keeps, and how often;
+//! - [`run`]: the run specification and `simulate` of one design;
+//! - [`lockstep`]: N designs per SIMD register, run-time kernel choice;
+//! - [`batch`]: many designs on a rayon pool, the analytic dwell map.
 
 pub mod batch;
+pub mod design;
 pub mod drives;
 pub mod dynamics;
 pub mod error;
-pub mod integrator;
+pub mod events;
 pub mod kinematics;
 pub mod lanes;
 pub mod lockstep;
 pub mod metrics;
+pub mod options;
 pub mod params;
 pub mod partition;
+pub mod record;
+pub mod rhs;
+pub mod run;
+pub mod series;
+pub mod stepper;
+pub mod stepping;
+pub mod vocab;
 
 pub use drives::{Drive, PmControl};
-pub use dynamics::{Cylinder, Model};
+pub use dynamics::Model;
 pub use error::{Error, Result, Rule};
-pub use integrator::{simulate, Event, Impact, Options, Sink, TimeSeries};
-pub use kinematics::{Geometry, Kin, Mechanism, Stage};
+pub use kinematics::{Geometry, Kin, Stage};
 pub use metrics::{Metrics, RevStats, METRIC_NAMES};
+pub use options::{Cylinder, Impact, Invalid, Mechanism, RunOptions};
 pub use params::Params;
+pub use run::{simulate, RunSpec, SimResult};
+pub use series::TimeSeries;
+pub use stepper::Stepper;
+pub use stepping::{Event, Point, Sink};

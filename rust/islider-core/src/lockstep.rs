@@ -1,6 +1,6 @@
 //! N designs integrated in lockstep, one per SIMD lane.
 //!
-//! Every lane runs the kernel of [`crate::integrator::rhs`] on its own
+//! Every lane runs the kernel of [`crate::rhs::rhs`] on its own
 //! numbers (lanes never mix), so a lane computes exactly what the scalar
 //! run of the same design computes. All lanes share the grid t_k; a lane
 //! whose step crosses a critical angle leaves the vector for that one grid
@@ -18,35 +18,39 @@
 
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
-use crate::batch::BatchSpec;
 use crate::dynamics::{Consts, Model};
 use crate::error::Error;
-use crate::integrator::{crossing, diverged, ix, rhs, rk4, Lane, Shared, Stepper, NY};
+use crate::events::crossing;
+use crate::lanes::{Real, F};
+use crate::metrics::{Metrics, MetricsSink};
+use crate::record::Record;
+use crate::rhs::{rhs, rk4, Shared};
+use crate::run::RunSpec;
+use crate::stepper::{diverged, Lane, Stepper};
+use crate::stepping::{ix, Point, Sink, NY};
 
 /// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
 const MB: usize = ix::METRIC_STATE;
-use crate::lanes::{Real, F};
-use crate::metrics::{Metrics, MetricsSink};
-use crate::Sink;
 
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
 /// model.
 #[inline(always)]
 pub fn run_lockstep<const N: usize>(
     models: &[Model],
-    spec: &BatchSpec,
+    spec: &RunSpec,
     mut rec: Option<(&Record, &mut [f64])>,
 ) -> Vec<Result<Metrics, Error>> {
     let n_live = models.len();
     assert!(n_live >= 1 && n_live <= N);
     let opts = &spec.opts;
-    if let Err(e) = opts.validate().and_then(|_| spec.drive.validate()) {
+    if let Err(e) = spec.validate() {
         return vec![Err(e); n_live];
     }
     let pick = |i: usize| &models[i.min(n_live - 1)];
-    let steppers: [Stepper; N] = std::array::from_fn(|i| Stepper::new(pick(i), spec.drive, opts.impact));
+    let steppers: [Stepper; N] =
+        std::array::from_fn(|i| Stepper::new(pick(i), spec.drive, opts.impact));
     let c: Consts<F<N>> = Consts::gather(&std::array::from_fn(|i| &pick(i).c));
-    let sh = Shared::new(spec.drive, spec.cylinder);
+    let sh = Shared::new(spec.drive, spec.opts.cylinder);
     let mut sinks: [MetricsSink; N] = std::array::from_fn(|_| MetricsSink::default());
     let mut errors: [Option<Error>; N] = std::array::from_fn(|_| None);
     let mut alive: [bool; N] = std::array::from_fn(|i| i < n_live);
@@ -121,10 +125,16 @@ pub fn run_lockstep<const N: usize>(
                     let (lo, hi) = bounds[i];
                     let (up, down) = crossing(y[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
                     if alive[i] && !(up || down) {
-                        let yi: [f64; NY] = std::array::from_fn(|j| if j < MB { y1[j].0[i] } else { 0.0 });
+                        let yi: [f64; NY] =
+                            std::array::from_fn(|j| if j < MB { y1[j].0[i] } else { 0.0 });
                         let st = stage.0[i] as u8;
                         let (_, aux) = steppers[i].rhs(st, &yi);
-                        let pt = crate::integrator::Point { t: t_next, y: yi, stage: st, aux };
+                        let pt = Point {
+                            t: t_next,
+                            y: yi,
+                            stage: st,
+                            aux,
+                        };
                         r.write(buf, i, k + 1, n_steps, &pt);
                     }
                 }
@@ -223,7 +233,15 @@ impl<const N: usize> Extremes<N> {
 
     /// Take in the samples of the lanes not marked `skip`.
     #[inline(always)]
-    fn update(&mut self, skip: [bool; N], w: F<N>, torque: F<N>, current: F<N>, accel: F<N>, x: F<N>) {
+    fn update(
+        &mut self,
+        skip: [bool; N],
+        w: F<N>,
+        torque: F<N>,
+        current: F<N>,
+        accel: F<N>,
+        x: F<N>,
+    ) {
         let keep = |old: F<N>, new: F<N>| F::select(skip, old, new);
         self.w_min = keep(self.w_min, self.w_min.min(w));
         self.w_max = keep(self.w_max, self.w_max.max(w));
@@ -253,17 +271,17 @@ impl<const N: usize> Extremes<N> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
-unsafe fn run_avx512(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+unsafe fn run_avx512(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
     run_lockstep::<16>(models, spec, rec)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx,fma")]
-unsafe fn run_avx2(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+unsafe fn run_avx2(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
     run_lockstep::<8>(models, spec, rec)
 }
 
-fn run_portable(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+fn run_portable(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
     run_lockstep::<4>(models, spec, rec)
 }
 
@@ -321,7 +339,7 @@ fn detect_avx2() -> bool {
 
 /// Run a group of at most `kernel().1` designs with the best kernel.
 /// `rec`: channels to record and a buffer of models.len() × n_channels × n_out.
-pub fn run_group(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+pub fn run_group(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
     match kernel().0 {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the CPU features were detected at run time.
@@ -330,55 +348,5 @@ pub fn run_group(models: &[Model], spec: &BatchSpec, rec: Rec) -> Vec<Result<Met
         // SAFETY: as above.
         "avx2" => unsafe { run_avx2(models, spec, rec) },
         _ => run_portable(models, spec, rec),
-    }
-}
-
-/// Channels of the time series to keep, every `every` grid steps
-/// (k = 0, every, 2 every, …, and the last step).
-#[derive(Clone, Debug)]
-pub struct Record {
-    /// Indices into [`crate::integrator::CHANNELS`].
-    pub channels: Vec<usize>,
-    pub every: usize,
-}
-
-impl Record {
-    /// Number of output times for a run of `n_steps`.
-    pub fn n_out(&self, n_steps: usize) -> usize {
-        n_steps.div_ceil(self.every) + 1
-    }
-
-    /// Values per design: channels × output times.
-    pub fn len(&self, n_steps: usize) -> usize {
-        self.channels.len() * self.n_out(n_steps)
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.channels.is_empty()
-    }
-
-    #[inline]
-    fn wants(&self, k: usize, n_steps: usize) -> bool {
-        k.is_multiple_of(self.every) || k == n_steps
-    }
-
-    /// Output slot of grid step k.
-    fn slot(&self, k: usize, n_steps: usize) -> usize {
-        if k == n_steps {
-            self.n_out(n_steps) - 1
-        } else {
-            k / self.every
-        }
-    }
-
-    /// Write the channels of `pt` (grid step k) for model i of the group.
-    fn write(&self, buf: &mut [f64], i: usize, k: usize, n_steps: usize, pt: &crate::integrator::Point) {
-        let n_out = self.n_out(n_steps);
-        let base = i * self.len(n_steps);
-        let slot = self.slot(k, n_steps);
-        let c = crate::integrator::channels(pt);
-        for (j, &ch) in self.channels.iter().enumerate() {
-            buf[base + j * n_out + slot] = c[ch];
-        }
     }
 }

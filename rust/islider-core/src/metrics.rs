@@ -1,4 +1,4 @@
-//! Summary metrics per revolution (MODEL.md section 7), computed while the
+//! Summary metrics per revolution (docs/metrics.md), computed while the
 //! run streams past, so the batch path stores nothing per step.
 //!
 //! A revolution runs from one forward crossing of θ4 (entry into stage 1)
@@ -8,116 +8,108 @@
 //! (grid times and the one-sided values at each stage change); RMS values
 //! come from the integrals ∫q² dt carried in the RK4 state.
 
-use crate::integrator::{ix, time_derivatives, Event, Point, Sink};
+use crate::stepping::{ix, time_derivatives, Event, Point, Sink};
+use crate::vocab::Entry;
 use std::f64::consts::TAU;
 
-/// Metrics of one revolution (or their average over revolutions).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RevStats {
-    /// Time in stage 1, at the right stop [s].
-    pub dwell_right: f64,
-    /// Time in stage 2, at the left stop [s].
-    pub dwell_left: f64,
-    /// Revolution period [s].
-    pub period: f64,
-    /// Mean crank speed 2π/period [rad/s].
-    pub omega_mean: f64,
-    /// (max θ̇ − min θ̇)/omega_mean [-].
-    pub omega_fluctuation: f64,
-    /// max |τa| [N m].
-    pub torque_peak: f64,
-    /// sqrt(∫τa² dt / period) [N m].
-    pub torque_rms: f64,
-    /// max |i| [A].
-    pub current_peak: f64,
-    /// sqrt(∫i² dt / period) [A].
-    pub current_rms: f64,
-    /// max |ẍ_D| [m/s²].
-    pub accel_peak: f64,
-    /// Cylinder length range [m].
-    pub x_min: f64,
-    pub x_max: f64,
-    /// Energy lost at the impacts of the revolution [J].
-    pub impact_loss: f64,
+macro_rules! metric_table {
+    ($( $name:ident : $unit:literal, $long:literal, $def:literal; )*) => {
+        /// Metrics of one revolution (or their average over revolutions).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct RevStats {
+            $( #[doc = $def] pub $name: f64, )*
+        }
+
+        /// The per-revolution metrics: name, unit, long name, definition.
+        pub const REV_METRICS: &[Entry] = &[
+            $( Entry { name: stringify!($name), unit: $unit, long_name: $long, definition: $def }, )*
+        ];
+
+        /// Number of per-revolution metrics.
+        pub const N_REV: usize = [$( stringify!($name), )*].len();
+
+        impl RevStats {
+            pub const NAN: RevStats = RevStats { $( $name: f64::NAN, )* };
+
+            pub fn to_array(&self) -> [f64; N_REV] {
+                [$( self.$name, )*]
+            }
+
+            fn from_array(a: &[f64; N_REV]) -> Self {
+                let mut it = a.iter().copied();
+                RevStats { $( $name: it.next().unwrap_or(f64::NAN), )* }
+            }
+        }
+    };
 }
 
-/// Metric names in output order (the `_avg` versions follow, then
-/// `revolutions`).
-pub const METRIC_NAMES: [&str; 13] = [
-    "dwell_right",
-    "dwell_left",
-    "period",
-    "omega_mean",
-    "omega_fluctuation",
-    "torque_peak",
-    "torque_rms",
-    "current_peak",
-    "current_rms",
-    "accel_peak",
-    "x_min",
-    "x_max",
-    "impact_loss",
-];
+metric_table! {
+    dwell_right: "s", "dwell time at the right stop", "time in stage 1 (held at the right stop) during the revolution";
+    dwell_left: "s", "dwell time at the left stop", "time in stage 2 (held at the left stop) during the revolution";
+    period: "s", "cycle period", "duration of the revolution, from a forward crossing of θ4 to the next one 2π later";
+    omega_mean: "rad/s", "mean crank speed", "2π / period";
+    omega_fluctuation: "1", "crank speed fluctuation (max-min)/mean", "(max θ̇ − min θ̇) / omega_mean over the revolution";
+    torque_peak: "N m", "peak drive torque", "max |τa| over the revolution's nodes";
+    torque_rms: "N m", "RMS drive torque", "sqrt(∫τa² dt / period) over the revolution";
+    current_peak: "A", "peak motor current", "max |i| over the revolution's nodes";
+    current_rms: "A", "RMS motor current", "sqrt(∫i² dt / period) over the revolution";
+    accel_peak: "m/s^2", "peak slider acceleration", "max |ẍ_D| over the revolution's nodes";
+    x_min: "m", "minimum cylinder length", "min x over the revolution's nodes";
+    x_max: "m", "maximum cylinder length", "max x over the revolution's nodes";
+    impact_loss: "J", "energy lost at impacts per revolution", "sum of the energy the impact law removes at the revolution's stage changes (the one that starts it included)";
+}
 
-/// Units of [`METRIC_NAMES`].
-pub const METRIC_UNITS: [&str; 13] =
-    ["s", "s", "s", "rad/s", "1", "N m", "N m", "A", "A", "m/s^2", "m", "m", "J"];
-
-/// Number of values [`Metrics::to_array`] gives: 13 last, 13 averages, revolutions.
-pub const N_METRICS: usize = 27;
-
-impl RevStats {
-    pub const NAN: RevStats = RevStats {
-        dwell_right: f64::NAN,
-        dwell_left: f64::NAN,
-        period: f64::NAN,
-        omega_mean: f64::NAN,
-        omega_fluctuation: f64::NAN,
-        torque_peak: f64::NAN,
-        torque_rms: f64::NAN,
-        current_peak: f64::NAN,
-        current_rms: f64::NAN,
-        accel_peak: f64::NAN,
-        x_min: f64::NAN,
-        x_max: f64::NAN,
-        impact_loss: f64::NAN,
-    };
-
-    pub fn to_array(&self) -> [f64; 13] {
-        [
-            self.dwell_right,
-            self.dwell_left,
-            self.period,
-            self.omega_mean,
-            self.omega_fluctuation,
-            self.torque_peak,
-            self.torque_rms,
-            self.current_peak,
-            self.current_rms,
-            self.accel_peak,
-            self.x_min,
-            self.x_max,
-            self.impact_loss,
-        ]
+/// Names of the per-revolution metrics in output order (the `_avg`
+/// versions follow, then `revolutions`: see [`columns`]).
+pub const METRIC_NAMES: [&str; N_REV] = {
+    let mut n = [""; N_REV];
+    let mut i = 0;
+    while i < N_REV {
+        n[i] = REV_METRICS[i].name;
+        i += 1;
     }
+    n
+};
 
-    fn from_array(a: &[f64; 13]) -> Self {
-        RevStats {
-            dwell_right: a[0],
-            dwell_left: a[1],
-            period: a[2],
-            omega_mean: a[3],
-            omega_fluctuation: a[4],
-            torque_peak: a[5],
-            torque_rms: a[6],
-            current_peak: a[7],
-            current_rms: a[8],
-            accel_peak: a[9],
-            x_min: a[10],
-            x_max: a[11],
-            impact_loss: a[12],
-        }
-    }
+/// Number of values [`Metrics::to_array`] gives: the last revolution's,
+/// their averages, and the count of revolutions.
+pub const N_METRICS: usize = 2 * N_REV + 1;
+
+/// One metric column of a batch or a run: name, unit, long name, definition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column {
+    pub name: String,
+    pub unit: &'static str,
+    pub long_name: String,
+    pub definition: String,
+}
+
+/// The metric columns in the order of [`Metrics::to_array`]: each metric
+/// of the last complete revolution, each `_avg` over all complete
+/// revolutions, then `revolutions`.
+pub fn columns() -> Vec<Column> {
+    let last = REV_METRICS.iter().map(|e| Column {
+        name: e.name.to_string(),
+        unit: e.unit,
+        long_name: e.long_name.to_string(),
+        definition: format!(
+            "{}; of the last complete revolution before t_end",
+            e.definition
+        ),
+    });
+    let avg = REV_METRICS.iter().map(|e| Column {
+        name: format!("{}_avg", e.name),
+        unit: e.unit,
+        long_name: format!("{} (mean over revolutions)", e.long_name),
+        definition: format!("{}; mean over all complete revolutions", e.definition),
+    });
+    let count = std::iter::once(Column {
+        name: "revolutions".to_string(),
+        unit: "1",
+        long_name: "complete revolutions".to_string(),
+        definition: "number of complete revolutions before t_end".to_string(),
+    });
+    last.chain(avg).chain(count).collect()
 }
 
 /// Metrics of a run: the last complete revolution, the mean over all
@@ -131,14 +123,18 @@ pub struct Metrics {
 
 impl Metrics {
     /// All metrics, no complete revolution: NaN everywhere.
-    pub const NAN: Metrics = Metrics { last: RevStats::NAN, avg: RevStats::NAN, revolutions: 0 };
+    pub const NAN: Metrics = Metrics {
+        last: RevStats::NAN,
+        avg: RevStats::NAN,
+        revolutions: 0,
+    };
 
-    /// [last (13), avg (13), revolutions].
+    /// [last (N_REV), avg (N_REV), revolutions]: the order of [`columns`].
     pub fn to_array(&self) -> [f64; N_METRICS] {
         let mut out = [0.0; N_METRICS];
-        out[..13].copy_from_slice(&self.last.to_array());
-        out[13..26].copy_from_slice(&self.avg.to_array());
-        out[26] = self.revolutions as f64;
+        out[..N_REV].copy_from_slice(&self.last.to_array());
+        out[N_REV..2 * N_REV].copy_from_slice(&self.avg.to_array());
+        out[2 * N_REV] = self.revolutions as f64;
         out
     }
 }
@@ -183,7 +179,13 @@ impl Open {
     #[inline]
     fn observe(&mut self, pt: &Point) {
         let d = time_derivatives(pt);
-        self.observe_values(pt.y[ix::OMEGA], pt.aux.torque, pt.aux.current, d[5], pt.aux.red.kin.x);
+        self.observe_values(
+            pt.y[ix::OMEGA],
+            pt.aux.torque,
+            pt.aux.current,
+            d[5],
+            pt.aux.red.kin.x,
+        );
     }
 
     #[inline(always)]
@@ -223,7 +225,7 @@ impl Open {
 pub struct MetricsSink {
     open: Option<Open>,
     last: Option<RevStats>,
-    sum: [f64; 13],
+    sum: [f64; N_REV],
     count: usize,
 }
 
@@ -242,11 +244,15 @@ impl MetricsSink {
             None => Metrics::NAN,
             Some(last) => {
                 let n = self.count as f64;
-                let mut avg = [0.0; 13];
+                let mut avg = [0.0; N_REV];
                 for (a, s) in avg.iter_mut().zip(self.sum.iter()) {
                     *a = s / n;
                 }
-                Metrics { last, avg: RevStats::from_array(&avg), revolutions: self.count }
+                Metrics {
+                    last,
+                    avg: RevStats::from_array(&avg),
+                    revolutions: self.count,
+                }
             }
         }
     }

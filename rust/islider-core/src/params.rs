@@ -1,132 +1,114 @@
-//! Mechanism parameters (MODEL.md section 1) and their feasibility rules
-//! (MODEL.md section 3). SI units throughout.
+//! Mechanism parameters (docs/model.md §1) and their feasibility rules
+//! (docs/model.md §3). SI units throughout. The field list below is the
+//! one table of the parameters: the struct, the names, units, long names,
+//! defaults and the conversions to and from arrays all come from it.
 
-use crate::error::{Error, Result, Rule};
+use crate::error::{num, val, Error, Result, Rule};
+use crate::vocab::Entry;
 
-/// Mechanism parameters; `Default` gives the paper's section 5 values.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
-    /// Crank length OA [m].
-    pub l1: f64,
-    /// Rod AB length [m].
-    pub l2: f64,
-    /// Rod CD length [m].
-    pub l3: f64,
-    /// Free length of the cylinder BC [m].
-    pub ls: f64,
-    /// Right stop: x_D = l1 + d [m].
-    pub d: f64,
-    /// Left stop: x_D = l1 + e [m].
-    pub e: f64,
-    /// Crank mass [kg].
-    pub m1: f64,
-    /// Rod AB mass [kg].
-    pub m2: f64,
-    /// Rod CD mass [kg].
-    pub m3: f64,
-    /// Slider mass [kg].
-    pub m4: f64,
-    /// Cylinder (or spring) mass [kg].
-    pub ms: f64,
-    /// Gravity [m/s²], acting along −Y.
-    pub g: f64,
-    /// Slider Coulomb friction coefficient [-].
-    pub mu: f64,
-    /// Spring stiffness [N/m] (spring and hooke cylinder models).
-    pub k: f64,
-    /// Gear ratio motor/crank [-].
-    pub gr: f64,
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Params {
-            l1: 0.065,
-            l2: 0.052,
-            l3: 0.053,
-            ls: 0.075,
-            d: 0.16,
-            e: 0.07,
-            m1: 1.311,
-            m2: 0.32,
-            m3: 0.32,
-            m4: 3.0,
-            ms: 0.5,
-            g: 9.81,
-            mu: 0.1,
-            k: 100.0,
-            gr: 1.0,
+macro_rules! params_table {
+    ($( $(#[$doc:meta])* $field:ident : $unit:literal, $default:expr, $long:literal; )*) => {
+        /// Mechanism parameters; `Default` gives the paper's section 5 values.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            $( $(#[$doc])* pub $field: f64, )*
         }
-    }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params { $( $field: $default, )* }
+            }
+        }
+
+        /// The parameters' table: name, unit, long name (in field order).
+        pub const PARAMS: &[Entry] = &[
+            $( Entry { name: stringify!($field), unit: $unit, long_name: $long, definition: "" }, )*
+        ];
+
+        /// Number of fields.
+        pub const N_FIELDS: usize = [$( stringify!($field), )*].len();
+
+        /// The field names, in order; the same names in Python.
+        pub const FIELDS: [&str; N_FIELDS] = [$( stringify!($field), )*];
+
+        impl Params {
+            /// The parameters as an array in the order of [`FIELDS`].
+            pub fn to_array(&self) -> [f64; N_FIELDS] {
+                [$( self.$field, )*]
+            }
+
+            /// Parameters from an array in the order of [`FIELDS`].
+            pub fn from_array(a: &[f64; N_FIELDS]) -> Self {
+                let mut p = Params::default();
+                for (i, v) in a.iter().enumerate() {
+                    p.set_index(i, *v);
+                }
+                p
+            }
+
+            /// Set field number `i` (see [`FIELDS`]; out of range does nothing).
+            #[inline]
+            pub fn set_index(&mut self, i: usize, v: f64) {
+                #[allow(non_camel_case_types)]
+                #[repr(usize)]
+                enum Index { $( $field, )* }
+                match i {
+                    $( x if x == Index::$field as usize => self.$field = v, )*
+                    _ => {}
+                }
+            }
+        }
+    };
 }
 
-/// The field names, in order; the same names in Python.
-pub const FIELDS: [&str; 15] = [
-    "l1", "l2", "l3", "ls", "d", "e", "m1", "m2", "m3", "m4", "ms", "g", "mu", "k", "gr",
-];
+params_table! {
+    /// Crank length OA [m].
+    l1: "m", 0.065, "crank OA length";
+    /// Rod AB length [m].
+    l2: "m", 0.052, "rod AB length";
+    /// Rod CD length [m].
+    l3: "m", 0.053, "rod CD length";
+    /// Free length of the cylinder BC [m].
+    ls: "m", 0.075, "cylinder free length";
+    /// Right stop: x_D = l1 + d [m].
+    d: "m", 0.16, "right stop";
+    /// Left stop: x_D = l1 + e [m].
+    e: "m", 0.07, "left stop";
+    /// Crank mass [kg].
+    m1: "kg", 1.311, "crank mass";
+    /// Rod AB mass [kg].
+    m2: "kg", 0.32, "rod AB mass";
+    /// Rod CD mass [kg].
+    m3: "kg", 0.32, "rod CD mass";
+    /// Slider mass [kg].
+    m4: "kg", 3.0, "slider mass";
+    /// Cylinder (or spring) mass [kg].
+    ms: "kg", 0.5, "cylinder mass";
+    /// Gravity [m/s²], acting along −Y.
+    g: "m/s^2", 9.81, "gravity";
+    /// Slider Coulomb friction coefficient [-].
+    mu: "1", 0.1, "slider friction coefficient";
+    /// Spring stiffness [N/m] (spring and hooke cylinder models).
+    k: "N/m", 100.0, "cylinder spring stiffness";
+    /// Gear ratio motor/crank [-].
+    gr: "1", 1.0, "gear ratio";
+}
 
 /// Units of each field, in the order of [`FIELDS`].
-pub const UNITS: [&str; 15] = [
-    "m", "m", "m", "m", "m", "m", "kg", "kg", "kg", "kg", "kg", "m/s^2", "1", "N/m", "1",
-];
+pub const UNITS: [&str; N_FIELDS] = {
+    let mut u = [""; N_FIELDS];
+    let mut i = 0;
+    while i < N_FIELDS {
+        u[i] = PARAMS[i].unit;
+        i += 1;
+    }
+    u
+};
 
 impl Params {
     /// Index of a field name in [`FIELDS`].
     pub fn field_index(name: &str) -> Option<usize> {
         FIELDS.iter().position(|f| *f == name)
-    }
-
-    /// The parameters as an array in the order of [`FIELDS`].
-    pub fn to_array(&self) -> [f64; 15] {
-        [
-            self.l1, self.l2, self.l3, self.ls, self.d, self.e, self.m1, self.m2, self.m3,
-            self.m4, self.ms, self.g, self.mu, self.k, self.gr,
-        ]
-    }
-
-    /// Parameters from an array in the order of [`FIELDS`].
-    pub fn from_array(a: &[f64; 15]) -> Self {
-        Params {
-            l1: a[0],
-            l2: a[1],
-            l3: a[2],
-            ls: a[3],
-            d: a[4],
-            e: a[5],
-            m1: a[6],
-            m2: a[7],
-            m3: a[8],
-            m4: a[9],
-            ms: a[10],
-            g: a[11],
-            mu: a[12],
-            k: a[13],
-            gr: a[14],
-        }
-    }
-
-    /// Set field number `i` (see [`FIELDS`]; out of range does nothing).
-    #[inline]
-    pub fn set_index(&mut self, i: usize, v: f64) {
-        let f = match i {
-            0 => &mut self.l1,
-            1 => &mut self.l2,
-            2 => &mut self.l3,
-            3 => &mut self.ls,
-            4 => &mut self.d,
-            5 => &mut self.e,
-            6 => &mut self.m1,
-            7 => &mut self.m2,
-            8 => &mut self.m3,
-            9 => &mut self.m4,
-            10 => &mut self.ms,
-            11 => &mut self.g,
-            12 => &mut self.mu,
-            13 => &mut self.k,
-            14 => &mut self.gr,
-            _ => return,
-        };
-        *f = v;
     }
 
     /// Full length of the connecting rod with the cylinder at its free length,
@@ -135,11 +117,20 @@ impl Params {
         self.l2 + self.l3 + self.ls
     }
 
-    /// Check every rule of MODEL.md section 3 that does not depend on the
-    /// drive. `intermittent = false` checks the conventional mechanism (no
-    /// stops, only L > l1).
+    /// Check the rules that do not depend on the mechanism: every value
+    /// finite, lengths and the gear ratio positive, masses, friction and
+    /// stiffness non-negative. This is what `Params(...)` checks in Python.
+    pub fn validate_common(&self) -> Result<()> {
+        self.check_common(true)
+            .map_err(|(name, rule, message)| Error::new(name, rule, message))
+    }
+
+    /// Check every rule of docs/model.md §3 for a mechanism:
+    /// `intermittent = true` adds the stop rules, `false` checks the
+    /// conventional mechanism (no stops, only L > l1).
     pub fn validate(&self, intermittent: bool) -> Result<()> {
-        self.check(intermittent, true).map_err(|(name, rule, message)| Error::new(name, rule, message))
+        self.check(intermittent, true)
+            .map_err(|(name, rule, message)| Error::new(name, rule, message))
     }
 
     /// The rule this design breaks, if any, without building a message or
@@ -149,7 +140,9 @@ impl Params {
         if self.plainly_feasible(intermittent) {
             return None;
         }
-        self.check(intermittent, false).err().map(|(_, rule, _)| rule)
+        self.check(intermittent, false)
+            .err()
+            .map(|(_, rule, _)| rule)
     }
 
     /// A branch-free test that implies `check` passes (the same rules, all
@@ -190,20 +183,16 @@ impl Params {
     }
 
     #[inline(always)]
-    fn check(&self, intermittent: bool, with_message: bool) -> std::result::Result<(), (&'static str, Rule, String)> {
-        macro_rules! fail {
-            ($name:expr, $rule:expr, $($fmt:tt)*) => {
-                return Err((
-                    $name,
-                    $rule,
-                    if with_message { format!($($fmt)*) } else { String::new() },
-                ))
-            };
-        }
+    fn check_common(&self, with_message: bool) -> std::result::Result<(), Failure> {
+        let fail = |name: &'static str, rule: Rule, msg: &dyn Fn() -> String| {
+            Err((name, rule, if with_message { msg() } else { String::new() }))
+        };
         let a = self.to_array();
         for (name, v) in FIELDS.iter().zip(a.iter()) {
             if !v.is_finite() {
-                fail!(name, Rule::NotFinite, "{name}={v} must be finite");
+                return fail(name, Rule::NotFinite, &|| {
+                    format!("{name}={} must be finite", val(*v))
+                });
             }
         }
         for (name, v) in [
@@ -216,8 +205,14 @@ impl Params {
             ("gr", self.gr),
         ] {
             if v <= 0.0 {
-                let what = if name == "gr" { "the gear ratio" } else { "a length" };
-                fail!(name, Rule::NotPositive, "{name}={v} must be > 0: {what}");
+                let what = if name == "gr" {
+                    "the gear ratio"
+                } else {
+                    "a length"
+                };
+                return fail(name, Rule::NotPositive, &|| {
+                    format!("{name}={} must be > 0: {what}", val(v))
+                });
             }
         }
         for (name, v) in [
@@ -230,77 +225,75 @@ impl Params {
             ("k", self.k),
         ] {
             if v < 0.0 {
-                fail!(name, Rule::Negative, "{name}={v} must be >= 0");
+                return fail(name, Rule::Negative, &|| {
+                    format!("{name}={} must be >= 0", val(v))
+                });
             }
         }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn check(&self, intermittent: bool, with_message: bool) -> std::result::Result<(), Failure> {
+        self.check_common(with_message)?;
+        // "{param}={value} must be {condition with the bound's value}: {the rule's text}"
+        let fail = |name: &'static str, rule: Rule, value: f64, bound: f64| {
+            let message = if with_message {
+                let cond = rule.condition();
+                let (lhs_op, rhs) = cond.split_at(cond.rfind(' ').map_or(0, |i| i + 1));
+                let is_param = FIELDS.contains(&rhs);
+                let shown = if is_param {
+                    format!("{rhs}={}", val(bound))
+                } else {
+                    format!("{rhs} = {}", num(bound))
+                };
+                let op = lhs_op.trim().rsplit(' ').next().unwrap_or("");
+                format!(
+                    "{name}={} must be {op} {shown}: {}",
+                    val(value),
+                    rule.text()
+                )
+            } else {
+                String::new()
+            };
+            Err((name, rule, message))
+        };
         let big_l = self.big_l();
         if !intermittent {
             if big_l <= self.l1 {
-                fail!("l1", Rule::CrankTooLong, "l1={} must be < l2+l3+ls={}: the crank cannot turn a full revolution",
-                        self.l1, big_l);
+                return fail("l1", Rule::CrankTooLong, self.l1, big_l);
             }
             return Ok(());
         }
         if self.d >= big_l {
-            fail!("d", Rule::RightStopUnreached, "d={} must be < l2+l3+ls={}: the slider never reaches the right stop",
-                    self.d, big_l);
+            return fail("d", Rule::RightStopUnreached, self.d, big_l);
         }
         if big_l >= 2.0 * self.l1 + self.d {
-            fail!("d", Rule::RightStopAlwaysHeld, "d={} must be > l2+l3+ls-2*l1={}: the slider never leaves the right stop",
-                    self.d,
-                    big_l - 2.0 * self.l1);
+            return fail(
+                "d",
+                Rule::RightStopAlwaysHeld,
+                self.d,
+                big_l - 2.0 * self.l1,
+            );
         }
         if self.e >= big_l {
-            fail!("e", Rule::LeftStopAlwaysHeld, "e={} must be < l2+l3+ls={}: the slider never leaves the left stop",
-                    self.e, big_l);
+            return fail("e", Rule::LeftStopAlwaysHeld, self.e, big_l);
         }
         if big_l >= 2.0 * self.l1 + self.e {
-            fail!("e", Rule::LeftStopUnreached, "e={} must be > l2+l3+ls-2*l1={}: the slider never reaches the left stop",
-                    self.e,
-                    big_l - 2.0 * self.l1);
+            return fail("e", Rule::LeftStopUnreached, self.e, big_l - 2.0 * self.l1);
         }
         if self.e >= self.d {
-            fail!("e", Rule::StopsNotOrdered, "e={} must be < d={}: the left stop must lie left of the right stop",
-                    self.e, self.d);
+            return fail("e", Rule::StopsNotOrdered, self.e, self.d);
         }
         if self.d <= self.l2 + self.l3 {
-            fail!("d", Rule::CylinderCollapses, "d={} must be > l2+l3={}: the cylinder would shrink to zero length at the right stop",
-                    self.d,
-                    self.l2 + self.l3);
+            return fail("d", Rule::CylinderCollapses, self.d, self.l2 + self.l3);
         }
         Ok(())
     }
 }
 
-/// Validate a finite, strictly positive scalar option (dt, t_end, La, Ra ...).
-pub fn check_positive(name: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
-    }
-    if v <= 0.0 {
-        return Err(Error::new(name, Rule::NotPositive, format!("{name}={v} must be > 0")));
-    }
-    Ok(())
-}
-
-/// Validate a finite, non-negative scalar (jm, bm, ...).
-pub fn check_nonnegative(name: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
-    }
-    if v < 0.0 {
-        return Err(Error::new(name, Rule::Negative, format!("{name}={v} must be >= 0")));
-    }
-    Ok(())
-}
-
-/// Validate a finite scalar of any sign (omega, theta0, vt, ...).
-pub fn check_finite(name: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::new(name, Rule::NotFinite, format!("{name}={v} must be finite")));
-    }
-    Ok(())
-}
+/// A broken rule: (parameter, rule, message; empty when not asked for).
+type Failure = (&'static str, Rule, String);
 
 #[cfg(test)]
 mod tests {
@@ -321,14 +314,22 @@ mod tests {
             let mut p = Params::default();
             for f in 0..15 {
                 let base = Params::default().to_array()[f];
-                let v = if i % 97 == f { specials[i % specials.len()] } else { base * (0.3 + 1.4 * rnd()) };
+                let v = if i % 97 == f {
+                    specials[i % specials.len()]
+                } else {
+                    base * (0.3 + 1.4 * rnd())
+                };
                 p.set_index(f, v);
             }
             for intermittent in [true, false] {
                 let fast = p.plainly_feasible(intermittent);
                 let full = p.check(intermittent, false).is_ok();
                 assert_eq!(fast, full, "{p:?} intermittent={intermittent}");
-                if full { accepted += 1 } else { refused += 1 }
+                if full {
+                    accepted += 1
+                } else {
+                    refused += 1
+                }
             }
         }
         assert!(accepted > 1000 && refused > 1000, "{accepted} {refused}");

@@ -6,22 +6,22 @@
 mod common;
 
 use common::*;
-use islider_core::batch::{
-    check_lengths, dwell_batch, first_invalid, run_batch, run_design, BatchSpec, Designs,
-};
-use islider_core::integrator::{simulate_metrics, Options};
+use islider_core::batch::{check_lengths, dwell_batch, first_invalid, run_batch, Designs};
 use islider_core::metrics::N_METRICS;
 use islider_core::params::FIELDS;
+use islider_core::run::simulate_metrics;
+use islider_core::RunOptions;
+use islider_core::RunSpec;
 use islider_core::{kinematics, Cylinder, Drive, Mechanism, Model, Params, Rule};
 use rand::seq::SliceRandom;
 use std::sync::atomic::AtomicBool;
 
-fn spec() -> BatchSpec {
-    BatchSpec {
+fn spec() -> RunSpec {
+    RunSpec {
         drive: Drive::default(),
-        cylinder: Cylinder::Spring,
-        mechanism: Mechanism::Intermittent,
-        opts: Options {
+        opts: RunOptions {
+            cylinder: Cylinder::Spring,
+            mechanism: Mechanism::Intermittent,
             t_end: 0.6,
             dt: 2e-4,
             ..Default::default()
@@ -36,7 +36,7 @@ fn columns(designs: &[Params]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn run(designs: &[Params], spec: &BatchSpec) -> (Vec<f64>, Vec<i32>) {
+fn run(designs: &[Params], spec: &RunSpec) -> (Vec<f64>, Vec<i32>) {
     let cols = columns(designs);
     let d = Designs {
         base: Params::default(),
@@ -93,14 +93,14 @@ fn batch_equals_single_runs_bit_for_bit_in_any_order() {
     let mut n_ok = 0;
     for (i, p) in designs.iter().enumerate() {
         let row = &out[i * N_METRICS..(i + 1) * N_METRICS];
-        match Model::new(p, s.drive.jm(), s.cylinder, s.mechanism)
+        match Model::new(p, s.drive.jm(), s.opts.cylinder, s.opts.mechanism)
             .and_then(|m| simulate_metrics(&m, &s.drive, &s.opts))
         {
             Ok(m) => {
                 n_ok += 1;
                 assert_eq!(status[i], 0);
                 assert_eq!(bits(row), bits(&m.to_array()), "design {i}");
-                let (st, m2) = run_design(p, &s);
+                let (st, m2) = s.run_design(p);
                 assert_eq!((st, bits(&m2.to_array())), (0, bits(&m.to_array())));
             }
             Err(e) => {
@@ -135,9 +135,13 @@ fn batch_equals_single_runs_bit_for_bit_in_any_order() {
 
 #[test]
 fn thread_count_does_not_change_results() {
-    let s = BatchSpec {
-        cylinder: Cylinder::Hooke,
-        ..spec()
+    let s0 = spec();
+    let s = RunSpec {
+        opts: RunOptions {
+            cylinder: Cylinder::Hooke,
+            ..s0.opts
+        },
+        ..s0
     };
     let designs = mixed_designs(63, 20);
     let pool = |n: usize| {
@@ -248,7 +252,7 @@ fn invalid_designs_get_their_rule_and_nan() {
     );
     assert_eq!(e.param, "e");
     // without crank mass and rotor inertia (constant speed: jm = 0)
-    let cs = BatchSpec {
+    let cs = RunSpec {
         drive: Drive::ConstantSpeed {
             omega: 5.0,
             kt: 1.0,
@@ -269,8 +273,11 @@ fn invalid_designs_get_their_rule_and_nan() {
     assert_eq!(st, vec![Rule::ReducedMassNotPositive.code(), 0]);
     assert!(out[..N_METRICS - 1].iter().all(|v| v.is_nan()));
     // a conventional batch accepts the designs with stops out of order
-    let conv = BatchSpec {
-        mechanism: Mechanism::Conventional,
+    let conv = RunSpec {
+        opts: RunOptions {
+            mechanism: Mechanism::Conventional,
+            ..s.opts
+        },
         ..s
     };
     let (_, st) = run(&ps[..5], &conv);
@@ -280,18 +287,17 @@ fn invalid_designs_get_their_rule_and_nan() {
 #[test]
 fn integration_failure_is_a_status() {
     // 60 rad per step, ~38 crossings: more than MAX_EVENTS_PER_STEP stage changes in one step
-    let s = BatchSpec {
+    let s = RunSpec {
         drive: Drive::ConstantSpeed {
             omega: 3000.0,
             kt: 1.0,
             bm: 0.0,
         },
-        opts: Options {
+        opts: RunOptions {
             t_end: 1.0,
             dt: 0.02,
             ..Default::default()
         },
-        ..spec()
     };
     let (out, status) = run(
         &[
@@ -314,8 +320,8 @@ fn integration_failure_is_a_status() {
         .chunks(N_METRICS)
         .all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
     // and a healthy step for the same speed runs
-    let ok = BatchSpec {
-        opts: Options {
+    let ok = RunSpec {
+        opts: RunOptions {
             t_end: 0.05,
             dt: 1e-5,
             ..Default::default()
@@ -468,11 +474,11 @@ fn every_spec_and_batch_size_matches_single_runs() {
                 } else {
                     Mechanism::Intermittent
                 };
-                let s = BatchSpec {
+                let s = RunSpec {
                     drive: *drive,
-                    cylinder,
-                    mechanism,
-                    opts: Options {
+                    opts: RunOptions {
+                        cylinder,
+                        mechanism,
                         t_end: 0.8,
                         dt: 2.5e-4,
                         impact,
@@ -486,7 +492,7 @@ fn every_spec_and_batch_size_matches_single_runs() {
                 let designs = &pool[..n];
                 let (out, status) = run(designs, &s);
                 for (i, p) in designs.iter().enumerate() {
-                    let (st, m) = run_design(p, &s);
+                    let (st, m) = s.run_design(p);
                     assert_eq!(status[i], st, "case {case} design {i}");
                     with_revs += (m.revolutions > 0) as usize;
                     assert_eq!(

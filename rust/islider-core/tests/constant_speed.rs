@@ -8,8 +8,9 @@
 mod common;
 
 use common::*;
-use islider_core::integrator::{ix, simulate, Event, Impact, Options, Stepper};
 use islider_core::metrics::RevStats;
+use islider_core::stepping::ix;
+use islider_core::{simulate, Event, Impact, RunOptions, Stepper};
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};
 use std::f64::consts::{PI, TAU};
 
@@ -62,7 +63,7 @@ fn events_at_exact_times_and_analytic_dwell() {
         (300.0, 0.1, 0.2, 0.01),
         (-450.0, 0.1, 0.1, 0.0123),
     ] {
-        let opts = Options {
+        let opts = RunOptions {
             t_end,
             dt,
             theta0,
@@ -110,7 +111,7 @@ fn events_at_exact_times_and_analytic_dwell() {
     let r = simulate(
         &m,
         &cs(4.0),
-        &Options {
+        &RunOptions {
             t_end: 3.2,
             dt: 1e-3,
             ..Default::default()
@@ -133,7 +134,7 @@ fn impulse_and_loss_at_constant_speed() {
         let m = model(&p, Mechanism::Intermittent);
         let omega = 13.0;
         for impact in [Impact::Plastic, Impact::Continuous] {
-            let opts = Options {
+            let opts = RunOptions {
                 t_end: 1.2,
                 dt: 2e-4,
                 theta0: 0.2,
@@ -265,7 +266,7 @@ fn drive_torque_equals_newton_euler() {
             let m = model(&p, mech);
             for omega in [25.0, -9.0, 0.3] {
                 let drive = cs(omega);
-                let opts = Options {
+                let opts = RunOptions {
                     t_end: TAU / omega.abs() * 1.1,
                     dt: 1e-3 / omega.abs(),
                     theta0: 0.1,
@@ -279,7 +280,7 @@ fn drive_torque_equals_newton_euler() {
                     .collect();
                 let peak = refs.iter().map(|r| r.0.abs()).fold(0.0, f64::max);
                 for (i, &(tau, xdd)) in refs.iter().enumerate() {
-                    if ts.stage[i] != 3 {
+                    if ts.stage[i] != 3.0 {
                         continue;
                     }
                     if mech == Mechanism::Intermittent {
@@ -338,7 +339,7 @@ fn revolution_metrics_at_constant_speed() {
         let m = model(&p, mech);
         for omega in [4.0, 31.0] {
             let period = TAU / omega;
-            let opts = Options {
+            let opts = RunOptions {
                 t_end: 3.3 * period,
                 dt: period / 4000.0,
                 theta0: 0.25,
@@ -437,7 +438,7 @@ fn pm_servo_speed_loop_settles() {
             },
         };
         let m = Model::new(&p, drive.jm(), cyl, Mechanism::Intermittent).unwrap();
-        let opts = Options {
+        let opts = RunOptions {
             t_end: 4.0,
             dt: 1e-4,
             ..Default::default()
@@ -468,7 +469,7 @@ fn pm_servo_speed_loop_settles() {
 fn constant_speed_state_is_imposed() {
     let p = Params::default();
     let m = model(&p, Mechanism::Intermittent);
-    let opts = Options {
+    let opts = RunOptions {
         t_end: 0.5,
         dt: 1e-4,
         omega0: 99.0,
@@ -503,7 +504,7 @@ fn conventional_marker_without_stops() {
     let r = simulate(
         &m,
         &cs(omega),
-        &Options {
+        &RunOptions {
             t_end: 2.1,
             dt: 1e-3,
             theta0: 0.5,

@@ -192,7 +192,7 @@ fn friction_generalized_force() {
                 };
                 assert_close(
                     "friction",
-                    m.friction(s, &k, w),
+                    m.friction(&k, w),
                     want,
                     1e-9,
                     p.mu * p.m4 * p.g * p.l1 + 1e-12,

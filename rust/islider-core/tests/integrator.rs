@@ -9,7 +9,8 @@
 mod common;
 
 use common::*;
-use islider_core::integrator::{ix, simulate, Event, Impact, Options, Point, Stepper};
+use islider_core::stepping::ix;
+use islider_core::{simulate, Event, Impact, Point, RunOptions, Stepper};
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};
 
 const CYLINDERS: [Cylinder; 3] = [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke];
@@ -37,7 +38,7 @@ fn energy_ledger_closes_on_the_dc_startup() {
     for cyl in CYLINDERS {
         for impact in IMPACTS {
             let m = model(&p, &drive, cyl);
-            let opts = Options {
+            let opts = RunOptions {
                 t_end: 1.0,
                 dt: 1e-4,
                 impact,
@@ -65,9 +66,9 @@ fn energy_ledger_closes_on_the_dc_startup() {
                 Cylinder::Hooke => 2,
             };
             let e_of = |i: usize| {
-                0.5 * energy_reduced_mass(&p, drive.jm(), ts.stage[i], ts.theta[i])
+                0.5 * energy_reduced_mass(&p, drive.jm(), ts.stage[i] as u8, ts.theta[i])
                     * ts.omega[i].powi(2)
-                    + potential_from_bodies(&p, code, ts.stage[i], ts.theta[i])
+                    + potential_from_bodies(&p, code, ts.stage[i] as u8, ts.theta[i])
             };
             let e0 = e_of(0);
             for i in (0..n).step_by(97).chain([n - 1]) {
@@ -111,7 +112,7 @@ fn free_coast_conserves_energy_between_events() {
     for cyl in CYLINDERS {
         for impact in IMPACTS {
             let m = model(&p, &drive, cyl);
-            let opts = Options {
+            let opts = RunOptions {
                 t_end: 0.5,
                 dt: 1e-4,
                 impact,
@@ -240,7 +241,7 @@ fn impact_laws() {
             let cyl = CYLINDERS[i % 3];
             let m = model(p, &drive, cyl);
             for impact in IMPACTS {
-                let opts = Options {
+                let opts = RunOptions {
                     t_end: 0.4,
                     dt: 1e-4,
                     impact,
@@ -331,7 +332,7 @@ fn series_obeys_eq_43_and_the_dc_motor() {
     };
     let m = model(&p, &drive, Cylinder::Spring);
     let dt = 1e-4;
-    let opts = Options {
+    let opts = RunOptions {
         t_end: 0.6,
         dt,
         ..Default::default()
@@ -341,7 +342,7 @@ fn series_obeys_eq_43_and_the_dc_motor() {
     let near_event = |t: f64| ev_t.iter().any(|&te| (te - t).abs() < 3.0 * dt);
     let mut checked = 0;
     for i in (3..ts.t.len() - 3).step_by(7) {
-        let (th, w, s) = (ts.theta[i], ts.omega[i], ts.stage[i]);
+        let (th, w, s) = (ts.theta[i], ts.omega[i], ts.stage[i] as u8);
         let ia = ts.drive_state[i];
         assert_eq!(ts.current[i], ia);
         let tau = p.gr * (kt * ia - p.gr * bm * w);
@@ -382,14 +383,14 @@ fn series_time_derivatives() {
     let p = Params::default();
     let drive = Drive::default();
     let m = model(&p, &drive, Cylinder::Hooke);
-    let opts = Options {
+    let opts = RunOptions {
         t_end: 0.5,
         dt: 1e-4,
         ..Default::default()
     };
     let ts = simulate(&m, &drive, &opts).unwrap().series;
     for i in (0..ts.t.len()).step_by(13) {
-        let (th, w, a, s) = (ts.theta[i], ts.omega[i], ts.alpha[i], ts.stage[i]);
+        let (th, w, a, s) = (ts.theta[i], ts.omega[i], ts.alpha[i], ts.stage[i] as u8);
         assert_eq!(s, m.geom.stage_at(th), "stage at t={}", ts.t[i]);
         let (st, ct) = th.sin_cos();
         let k = m.kin(s, st, ct);
@@ -431,7 +432,7 @@ fn dc_run(dt: f64, locate_events: bool) -> (f64, Vec<f64>) {
     let p = Params::default();
     let drive = Drive::default();
     let m = model(&p, &drive, Cylinder::Spring);
-    let opts = Options {
+    let opts = RunOptions {
         t_end: 1.0,
         dt,
         locate_events,
@@ -551,7 +552,7 @@ fn backward_coast() {
         ..Params::default()
     };
     let m = model(&p, &drive, Cylinder::Spring);
-    let opts = Options {
+    let opts = RunOptions {
         t_end: 0.4,
         dt: 1e-4,
         impact: Impact::Plastic,
@@ -606,7 +607,7 @@ fn rocking_across_theta4_is_not_a_revolution() {
         };
         let m = model(&p, &drive, Cylinder::Spring);
         let t4 = m.geom.theta[3];
-        let opts = Options {
+        let opts = RunOptions {
             t_end: 6.0,
             dt: 1e-4,
             theta0: t4 - 0.3,
@@ -663,7 +664,7 @@ fn revolution_starts_are_2pi_apart() {
     let r = simulate(
         &m,
         &drive,
-        &Options {
+        &RunOptions {
             t_end: 1.5,
             ..Default::default()
         },
@@ -757,7 +758,7 @@ fn pm_speed_loop_law_and_anti_windup() {
     let ts = simulate(
         &m,
         &drive,
-        &Options {
+        &RunOptions {
             t_end: 2.0,
             ..Default::default()
         },
@@ -793,7 +794,7 @@ fn pm_speed_loop_law_and_anti_windup() {
 /// each complete revolution, against `simulate_metrics`.
 #[test]
 fn metrics_from_the_nodes() {
-    use islider_core::integrator::simulate_metrics;
+    use islider_core::run::simulate_metrics;
     use std::f64::consts::TAU;
     let p = Params::default();
     let drives = [
@@ -817,7 +818,7 @@ fn metrics_from_the_nodes() {
     ];
     for drive in drives {
         let m = model(&p, &drive, Cylinder::Spring);
-        let opts = Options {
+        let opts = RunOptions {
             t_end: 1.2,
             dt: 1e-4,
             ..Default::default()

@@ -7,8 +7,9 @@
 mod common;
 
 use common::*;
+use islider_core::design::stop_for_angle;
 use islider_core::kinematics::{
-    critical_angles, dwell_angles, kinematics_at, stop_for_angle, Geometry, Kin, Mechanism,
+    critical_angles, dwell_angles, kinematics_at, Geometry, Kin, Mechanism,
 };
 use islider_core::Params;
 use std::f64::consts::{PI, TAU};
@@ -359,7 +360,7 @@ fn stop_for_angle_inverts_the_critical_angles() {
 /// eqs. 1 and 5) and names the offending input when there are none.
 #[test]
 fn design_stops_inverts_the_dwell_angles() {
-    use islider_core::kinematics::design_stops;
+    use islider_core::design::design_stops;
     use islider_core::Rule;
     let mut designs = vec![Params::default()];
     designs.extend(
@@ -382,12 +383,12 @@ fn design_stops_inverts_the_dwell_angles() {
         "{d} {e}"
     );
     for (dr, dl, name) in [
-        (0.0, 1.0, "dwell_right"),
-        (-1.0, 1.0, "dwell_right"),
-        (f64::NAN, 1.0, "dwell_right"),
-        (1.0, 7.0, "dwell_left"),
-        (1.0, f64::INFINITY, "dwell_left"),
-        (3.5, 3.0, "dwell_left"),
+        (0.0, 1.0, "dwell_angle_right"),
+        (-1.0, 1.0, "dwell_angle_right"),
+        (f64::NAN, 1.0, "dwell_angle_right"),
+        (1.0, 7.0, "dwell_angle_left"),
+        (1.0, f64::INFINITY, "dwell_angle_left"),
+        (3.5, 3.0, "dwell_angle_left"),
     ] {
         let err = design_stops(dr, dl, &p).unwrap_err();
         assert_eq!(err.param, name, "{err:?}");
@@ -408,7 +409,7 @@ fn design_stops_inverts_the_dwell_angles() {
 /// are well defined with l1 sin θc < L) also have their stops designed.
 #[test]
 fn design_stops_for_a_crank_longer_than_the_rod() {
-    use islider_core::kinematics::design_stops;
+    use islider_core::design::design_stops;
     let designs: Vec<Params> = random_feasible(&mut rng(20), 400)
         .into_iter()
         .filter(|p| p.l1 > big_l(p))

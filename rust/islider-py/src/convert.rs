@@ -1,75 +1,108 @@
 //! Conversions from Python values to core types, with errors that name the
-//! parameter. No physics here.
+//! parameter (all through `errors::to_py`). No physics, no rules: the core
+//! checks every value.
 
-use islider_core::{Cylinder, Drive, Impact, Mechanism, Params, PmControl};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use crate::errors::{to_py, wrong_type};
+use islider_core::drives::DRIVE_KINDS;
+use islider_core::options::{OptionKind, RUN_OPTIONS};
+use islider_core::params::FIELDS;
+use islider_core::vocab::lookup;
+use islider_core::{Drive, Error, Params, PmControl, Rule, RunOptions};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict};
 
-/// A float from a Python value, or TypeError naming the parameter.
+fn type_name(v: &Bound<'_, PyAny>) -> String {
+    v.get_type()
+        .name()
+        .map(|s| s.to_string())
+        .unwrap_or_else(|_| "?".into())
+}
+
+/// A float from a Python value, or TypeError naming the parameter. Python
+/// ints too large for a float are a DesignError (not finite), not an
+/// OverflowError.
 pub fn float_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
-    if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyTypeError::new_err(format!(
-            "{name} must be a real number, not bool"
+    if v.is_instance_of::<PyBool>() || matches!(type_name(v).as_str(), "bool" | "bool_") {
+        return Err(wrong_type(
+            name,
+            format!("{name} must be a real number, not bool"),
+        ));
+    }
+    match v.extract::<f64>() {
+        Ok(x) => Ok(x),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(v.py()) => {
+            Err(to_py(Error::new(
+                name,
+                Rule::NotFinite,
+                format!("{name} is too large for a float and must be finite"),
+            )))
+        }
+        Err(_) => Err(wrong_type(
+            name,
+            format!("{name} must be a real number, not {}", type_name(v)),
+        )),
+    }
+}
+
+/// A str from a Python value, or TypeError naming the parameter.
+pub fn str_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
+    v.extract::<String>()
+        .map_err(|_| wrong_type(name, format!("{name} must be a str, not {}", type_name(v))))
+}
+
+/// A positive count (threads, record_every) from a Python int.
+pub fn count_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let not_int = || wrong_type(name, format!("{name} must be an int, not {}", type_name(v)));
+    if v.is_instance_of::<PyBool>() || matches!(type_name(v).as_str(), "bool" | "bool_") {
+        return Err(not_int());
+    }
+    let n: i128 = match v.extract::<i128>() {
+        Ok(n) => n,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(v.py()) => i128::MAX,
+        Err(_) => return Err(not_int()),
+    };
+    if n < 1 {
+        return Err(to_py(Error::new(
+            name,
+            Rule::NotPositive,
+            format!("{name}={n} must be >= 1"),
         )));
     }
-    v.extract::<f64>().map_err(|_| {
-        let tn = v
-            .get_type()
-            .name()
-            .map(|s| s.to_string())
-            .unwrap_or_else(|_| "?".into());
-        PyTypeError::new_err(format!("{name} must be a real number, not {tn}"))
-    })
+    Ok(usize::try_from(n).unwrap_or(usize::MAX))
 }
 
 /// Params from a dict of field -> float (missing fields take the paper defaults).
 pub fn params_of(d: &Bound<'_, PyDict>) -> PyResult<Params> {
     let mut p = Params::default();
     for (k, v) in d.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| PyTypeError::new_err("parameter names must be str"))?;
-        let i = Params::field_index(&key).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "unknown parameter '{key}': the fields are {}",
-                islider_core::params::FIELDS.join(", ")
-            ))
-        })?;
+        let key = str_of("parameter name", &k)?;
+        let i = lookup("parameter", "", &key, &FIELDS).map_err(to_py)?;
         p.set_index(i, float_of(&key, &v)?);
     }
     Ok(p)
 }
 
-pub fn cylinder_of(s: &str) -> PyResult<Cylinder> {
-    match s {
-        "pneumatic" => Ok(Cylinder::Pneumatic),
-        "spring" => Ok(Cylinder::Spring),
-        "hooke" => Ok(Cylinder::Hooke),
-        _ => Err(PyValueError::new_err(format!(
-            "cylinder='{s}' must be one of 'pneumatic', 'spring', 'hooke'"
-        ))),
+/// Run options from a dict of option -> value (missing ones take the defaults).
+pub fn run_options_of(d: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
+    let mut o = RunOptions::default();
+    let names = RunOptions::names();
+    for (k, v) in d.iter() {
+        let key = str_of("option name", &k)?;
+        let i = lookup("run option", "", &key, &names).map_err(to_py)?;
+        match RUN_OPTIONS[i].1 {
+            OptionKind::Number(_) => o.set_number(&key, float_of(&key, &v)?),
+            OptionKind::Choice(_) => o.set_choice(&key, &str_of(&key, &v)?),
+            OptionKind::Flag => {
+                let b = v.downcast::<PyBool>().map_err(|_| {
+                    wrong_type(&key, format!("{key} must be a bool, not {}", type_name(&v)))
+                })?;
+                o.set_flag(&key, b.is_true())
+            }
+        }
+        .map_err(to_py)?;
     }
-}
-
-pub fn impact_of(s: &str) -> PyResult<Impact> {
-    match s {
-        "plastic" => Ok(Impact::Plastic),
-        "continuous" => Ok(Impact::Continuous),
-        _ => Err(PyValueError::new_err(format!(
-            "impact='{s}' must be one of 'plastic', 'continuous'"
-        ))),
-    }
-}
-
-pub fn mechanism_of(s: &str) -> PyResult<Mechanism> {
-    match s {
-        "intermittent" => Ok(Mechanism::Intermittent),
-        "conventional" => Ok(Mechanism::Conventional),
-        _ => Err(PyValueError::new_err(format!(
-            "mechanism='{s}' must be one of 'intermittent', 'conventional'"
-        ))),
-    }
+    o.validate().map_err(to_py)?;
+    Ok(o)
 }
 
 fn get(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<f64>> {
@@ -81,15 +114,27 @@ fn get(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<f64>> {
 }
 
 fn req(d: &Bound<'_, PyDict>, key: &str, kind: &str) -> PyResult<f64> {
-    get(d, key)?.ok_or_else(|| PyValueError::new_err(format!("{kind} needs {key}")))
+    get(d, key)?.ok_or_else(|| {
+        to_py(Error::new(
+            key,
+            Rule::BadOption,
+            format!("{kind} needs {key}"),
+        ))
+    })
 }
 
-/// A drive from its spec dict {"kind": "constant_speed" | "dc" | "pm", ...}.
+fn bad(param: &str, message: &str) -> PyErr {
+    to_py(Error::new(param, Rule::BadOption, message.to_string()))
+}
+
+/// A drive from its spec dict {"kind": "constant_speed" | "dc" | "pm", ...},
+/// validated by the core.
 pub fn drive_of(d: &Bound<'_, PyDict>) -> PyResult<Drive> {
-    let kind: String = d
-        .get_item("kind")?
-        .ok_or_else(|| PyValueError::new_err("drive spec needs 'kind'"))?
-        .extract()?;
+    let kind = match d.get_item("kind")? {
+        Some(k) => str_of("drive kind", &k)?,
+        None => return Err(bad("kind", "drive spec needs 'kind'")),
+    };
+    lookup("drive kind", "drive", &kind, DRIVE_KINDS).map_err(to_py)?;
     let drive = match kind.as_str() {
         "constant_speed" => Drive::ConstantSpeed {
             omega: req(d, "omega", "ConstantSpeed")?,
@@ -105,7 +150,7 @@ pub fn drive_of(d: &Bound<'_, PyDict>) -> PyResult<Drive> {
             bm: req(d, "bm", "DcMotor")?,
             vt: req(d, "vt", "DcMotor")?,
         },
-        "pm" => {
+        _ => {
             let iq = get(d, "iq")?;
             let speed_ref = get(d, "speed_ref")?;
             let control = match (iq, speed_ref) {
@@ -117,12 +162,14 @@ pub fn drive_of(d: &Bound<'_, PyDict>) -> PyResult<Drive> {
                     iq_max: get(d, "iq_max")?.unwrap_or(f64::INFINITY),
                 },
                 (Some(_), Some(_)) => {
-                    return Err(PyValueError::new_err(
+                    return Err(bad(
+                        "iq",
                         "PmServo takes either iq (constant current) or speed_ref (speed loop), not both",
                     ))
                 }
                 (None, None) => {
-                    return Err(PyValueError::new_err(
+                    return Err(bad(
+                        "iq",
                         "PmServo needs iq (constant current) or speed_ref with kp, ki (speed loop)",
                     ))
                 }
@@ -134,12 +181,25 @@ pub fn drive_of(d: &Bound<'_, PyDict>) -> PyResult<Drive> {
                 control,
             }
         }
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "drive kind '{other}' must be 'constant_speed', 'dc' or 'pm'"
-            )))
-        }
     };
-    drive.validate().map_err(crate::errors::to_py)?;
+    drive.validate().map_err(to_py)?;
     Ok(drive)
+}
+
+/// Design columns: (field index, values) each.
+pub type Columns<'a> = Vec<(usize, &'a [f64])>;
+
+/// Design columns by field name: (field index, values), lengths checked
+/// to broadcast (the core's rule); returns the columns and the length.
+pub fn columns_of<'a>(names: &[String], slices: Vec<&'a [f64]>) -> PyResult<(Columns<'a>, usize)> {
+    if names.len() != slices.len() {
+        return Err(bad("designs", "names and columns differ in length"));
+    }
+    let mut cols = Vec::with_capacity(names.len());
+    for (name, s) in names.iter().zip(slices) {
+        let i = lookup("parameter", "designs", name, &FIELDS).map_err(to_py)?;
+        cols.push((i, s));
+    }
+    let n = islider_core::batch::check_lengths(&cols).map_err(to_py)?;
+    Ok((cols, n))
 }

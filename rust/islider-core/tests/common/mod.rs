@@ -5,8 +5,8 @@
 //! used here: only `Params`, its `validate`, and a recording `Sink`).
 #![allow(dead_code)]
 
-use islider_core::integrator::{Event, Options, Point, Sink, Stepper};
 use islider_core::{Drive, Model, Params};
+use islider_core::{Event, Point, RunOptions, Sink, Stepper};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::{PI, TAU};
@@ -326,7 +326,7 @@ impl Sink for Rec {
     }
 }
 
-pub fn record(model: &Model, drive: Drive, opts: &Options) -> Vec<Node> {
+pub fn record(model: &Model, drive: Drive, opts: &RunOptions) -> Vec<Node> {
     let mut rec = Rec::default();
     Stepper::new(model, drive, opts.impact)
         .run(opts, &mut rec)

@@ -1,0 +1,70 @@
+"""The run options (docs/api.md): one frozen dataclass that ``simulate``,
+``simulate_batch``, ``sweep``, ``design_for`` and the command line all pass
+through, checked once, by the Rust core."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from . import _core
+from ._vocab import RUN_OPTIONS, check_name
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """How to run a design (SI units).
+
+    t_end [s]: end time. dt [s]: fixed RK4 step. cylinder: "pneumatic",
+    "spring" (the paper's eq. 39) or "hooke". impact: "plastic" (default)
+    or "continuous". mechanism: "intermittent" or "conventional".
+    theta0 [rad], omega0 [rad/s] (ignored at constant speed): the initial
+    state. locate_events: land on every stage change (False steps across
+    them, only to show what that costs: RK4 drops to first order).
+
+    Checked on construction by the core: a bad value raises DesignError
+    (a ValueError) naming the option, a wrong type TypeError.
+    """
+
+    t_end: float
+    dt: float = 1e-4
+    cylinder: str = "pneumatic"
+    impact: str = "plastic"
+    mechanism: str = "intermittent"
+    theta0: float = 0.0
+    omega0: float = 0.0
+    locate_events: bool = True
+
+    def __post_init__(self) -> None:
+        _core.validate_run_options(self.__dict__)
+        for name, opt in RUN_OPTIONS.items():
+            if opt.kind == "number":
+                object.__setattr__(self, name, float(getattr(self, name)))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The options as a dict (``RunOptions(**o.to_dict())`` round-trips)."""
+        return dataclasses.asdict(self)
+
+    def replace(self, **changes: Any) -> RunOptions:
+        """New options with some changed; None values are ignored, an
+        unknown name raises UnknownNameError with a did-you-mean."""
+        for name in changes:
+            check_name("run option", name, RUN_OPTIONS)
+        kept = {k: v for k, v in changes.items() if v is not None}
+        return dataclasses.replace(self, **kept)
+
+    @classmethod
+    def resolve(cls, options: RunOptions | None = None, **given: Any) -> RunOptions:
+        """The options of a call: ``options`` (if given) with the keywords
+        given (not None) applied; t_end must come from one of them."""
+        if options is not None and not isinstance(options, RunOptions):
+            raise TypeError(f"options must be RunOptions, not {type(options).__name__}")
+        for name in given:
+            check_name("run option", name, RUN_OPTIONS)
+        kept = {k: v for k, v in given.items() if v is not None}
+        if options is None:
+            if "t_end" not in kept:
+                raise TypeError("t_end is required (or options=RunOptions(t_end=...))")
+            return cls(**kept)
+        return dataclasses.replace(options, **kept) if kept else options

@@ -1,0 +1,143 @@
+"""The vocabularies of islider_rs — parameters, metrics, time-series
+channels, option choices and rules — read from the Rust core's tables
+(one definition each, in ``rust/islider-core``). Every label, unit, long
+name, help text and "unknown name" message in the package comes from here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from . import _core
+from ._core import DesignError, UnknownNameError
+
+__all__ = [
+    "CHANNELS",
+    "CHOICES",
+    "METRICS",
+    "PARAMS",
+    "RULES",
+    "RUN_OPTIONS",
+    "Channel",
+    "DesignError",
+    "Field",
+    "Metric",
+    "Rule",
+    "RunOption",
+    "UnknownNameError",
+    "check_name",
+    "label",
+    "unit",
+]
+
+
+@dataclass(frozen=True)
+class Field:
+    """A Params field: name, SI unit, long name, the paper's default."""
+
+    name: str
+    unit: str
+    long_name: str
+    default: float
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A metric column: name, SI unit, long name, definition (docs/metrics.md)."""
+
+    name: str
+    unit: str
+    long_name: str
+    definition: str
+
+
+@dataclass(frozen=True)
+class Channel:
+    """A time-series channel: name, SI unit, long name."""
+
+    name: str
+    unit: str
+    long_name: str
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A rule a design or option can break: its status code, name, the
+    condition it requires and what breaking it means."""
+
+    code: int
+    name: str
+    condition: str
+    text: str
+
+
+@dataclass(frozen=True)
+class RunOption:
+    """A run option: name, kind ("number", "choice", "flag"), unit (numbers)
+    or choices, what it is, and its default."""
+
+    name: str
+    kind: str
+    unit: str
+    choices: tuple[str, ...]
+    text: str
+    default: object
+
+
+_V = _core.vocabulary()
+
+#: The Params fields in order: name -> Field.
+PARAMS: dict[str, Field] = {r[0]: Field(*r) for r in _V["params"]}
+#: The metric columns in output order (``_avg`` variants and ``revolutions`` included).
+METRICS: dict[str, Metric] = {r[0]: Metric(*r) for r in _V["metrics"]}
+#: The time-series channels in output order.
+CHANNELS: dict[str, Channel] = {r[0]: Channel(*r) for r in _V["channels"]}
+#: The choices of each option: cylinder, impact, mechanism, invalid, drive.
+CHOICES: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in _V["choices"].items()}
+#: The rules by status code.
+RULES: dict[int, Rule] = {r[0]: Rule(*r) for r in _V["rules"]}
+#: The run options in order.
+RUN_OPTIONS: dict[str, RunOption] = {
+    name: RunOption(
+        name,
+        kind,
+        extra if kind == "number" else "",
+        tuple(extra) if kind == "choice" else (),
+        text,
+        _V["run_option_defaults"][name],
+    )
+    for name, kind, extra, text in _V["run_options"]
+}
+
+
+def check_name(what: str, name: object, known: Iterable[str], context: str = "") -> str:
+    """``name`` if it is one of ``known``, else :class:`UnknownNameError`
+    (a DesignError and a TypeError) with a did-you-mean, from the core's one
+    lookup; ``what`` says what kind of name ("parameter", "metric", ...),
+    ``context`` where it was given."""
+    known = [str(k) for k in known]
+    return known[_core.lookup(what, name, known, context)]
+
+
+def unit(name: str) -> str:
+    """The SI unit of a parameter, metric or channel ('' if none)."""
+    for table in (PARAMS, METRICS, CHANNELS):
+        if name in table:
+            return table[name].unit
+    return ""
+
+
+def label(name: str) -> str:
+    """'right stop d [m]' for a parameter, 'dwell time at the right stop [s]'
+    for a metric, 'crank speed θ̇ [rad/s]' for a channel."""
+    if name in PARAMS:
+        text = f"{PARAMS[name].long_name} {name}"
+    elif name in METRICS:
+        text = METRICS[name].long_name
+    elif name in CHANNELS:
+        text = CHANNELS[name].long_name
+    else:
+        return name
+    u = unit(name)
+    return f"{text} [{'-' if u == '1' else u}]"

@@ -1,0 +1,342 @@
+//! The run options: one struct, [`RunOptions`], for `simulate`,
+//! `simulate_batch`, sweeps and inverse design, validated in one place; and
+//! the option choices (cylinder model, impact law, mechanism, what a batch
+//! does with invalid designs), each an enum with its table of names.
+
+use crate::error::{val, Error, Result, Rule};
+use crate::vocab::lookup;
+
+macro_rules! choice {
+    ($(#[$doc:meta])* $enum:ident, $option:literal, { $( $(#[$vdoc:meta])* $variant:ident = $name:literal, )* }) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum $enum { $( $(#[$vdoc])* $variant, )* }
+
+        impl $enum {
+            /// The option's name (`cylinder`, `impact`, ...).
+            pub const OPTION: &'static str = $option;
+            /// The names of the choices, in order.
+            pub const NAMES: &'static [&'static str] = &[ $( $name, )* ];
+            const ALL: &'static [$enum] = &[ $( $enum::$variant, )* ];
+
+            /// The choice called `s`, or an error naming the option.
+            pub fn parse(s: &str) -> Result<Self> {
+                lookup("choice", $option, s, Self::NAMES)
+                    .map(|i| Self::ALL[i])
+                    .map_err(|e| Error::new($option, Rule::UnknownName, e.message))
+            }
+
+            /// The choice's name.
+            pub fn name(self) -> &'static str {
+                match self { $( $enum::$variant => $name, )* }
+            }
+        }
+    };
+}
+
+choice!(
+    /// The cylinder models (docs/model.md §4).
+    Cylinder, "cylinder", {
+        /// Constant pressure through the regulating valve: no elastic force.
+        Pneumatic = "pneumatic",
+        /// The paper's law, eq. (39): V = ½k(ls² − x²) in stage 1, ½k(x² − ls²) in stage 2.
+        Spring = "spring",
+        /// Hooke's law (beyond the paper): V = ½k(x − ls)² in stages 1 and 2.
+        Hooke = "hooke",
+    }
+);
+
+choice!(
+    /// The velocity map applied at a stage change (docs/model.md §6).
+    Impact, "impact", {
+        /// Perfectly inelastic impact of the 1-DOF system (never adds energy).
+        Plastic = "plastic",
+        /// θ̇⁺ = θ̇⁻: what a naive switch of equations does.
+        Continuous = "continuous",
+    }
+);
+
+choice!(
+    /// Which mechanism: the paper's intermittent one, or the plain
+    /// slider–crank it is compared with (stage 3's equations for every θ,
+    /// no stops).
+    Mechanism, "mechanism", {
+        Intermittent = "intermittent",
+        Conventional = "conventional",
+    }
+);
+
+choice!(
+    /// What a batch does with designs that break a rule.
+    Invalid, "invalid", {
+        /// Raise an error naming the first invalid design.
+        Raise = "raise",
+        /// NaN metrics and the rule's code as status.
+        Nan = "nan",
+    }
+);
+
+/// The option choices: (option name, choice names).
+pub const CHOICES: &[(&str, &[&str])] = &[
+    (Cylinder::OPTION, Cylinder::NAMES),
+    (Impact::OPTION, Impact::NAMES),
+    (Mechanism::OPTION, Mechanism::NAMES),
+    (Invalid::OPTION, Invalid::NAMES),
+    ("drive", crate::drives::DRIVE_KINDS),
+];
+
+/// Most stage changes located inside one step before the run is declared
+/// Zeno-like and stopped.
+pub const MAX_EVENTS_PER_STEP: usize = 16;
+/// Most steps in one run (guards memory and time against absurd t_end/dt).
+pub const MAX_STEPS: f64 = 2.0e9;
+/// Most grid steps of a run that keeps its full time series (~4 GB).
+pub const MAX_SERIES: usize = 20_000_000;
+
+/// How to run a design: the time grid, the model options and the initial
+/// state. The drive is given beside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    /// End time [s].
+    pub t_end: f64,
+    /// Fixed RK4 step [s].
+    pub dt: f64,
+    pub cylinder: Cylinder,
+    pub impact: Impact,
+    pub mechanism: Mechanism,
+    /// Initial crank angle [rad].
+    pub theta0: f64,
+    /// Initial crank speed [rad/s] (ignored at constant speed).
+    pub omega0: f64,
+    /// Locate each stage change (true, the default). false switches the
+    /// stage at the end of the step that crossed it, without landing on θb:
+    /// only for showing what that costs (RK4 falls to first order).
+    pub locate_events: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            t_end: 1.0,
+            dt: 1e-4,
+            cylinder: Cylinder::Pneumatic,
+            impact: Impact::Plastic,
+            mechanism: Mechanism::Intermittent,
+            theta0: 0.0,
+            omega0: 0.0,
+            locate_events: true,
+        }
+    }
+}
+
+/// What kind of value an option takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OptionKind {
+    /// A real number, with its unit.
+    Number(&'static str),
+    /// One of the names of a choice.
+    Choice(&'static [&'static str]),
+    /// true or false.
+    Flag,
+}
+
+/// The run options: (name, kind, what it is).
+pub const RUN_OPTIONS: &[(&str, OptionKind, &str)] = &[
+    ("t_end", OptionKind::Number("s"), "end time of the run"),
+    ("dt", OptionKind::Number("s"), "fixed RK4 step"),
+    (
+        "cylinder",
+        OptionKind::Choice(Cylinder::NAMES),
+        "cylinder model",
+    ),
+    (
+        "impact",
+        OptionKind::Choice(Impact::NAMES),
+        "velocity map at a stage change",
+    ),
+    (
+        "mechanism",
+        OptionKind::Choice(Mechanism::NAMES),
+        "intermittent or conventional slider-crank",
+    ),
+    ("theta0", OptionKind::Number("rad"), "initial crank angle"),
+    (
+        "omega0",
+        OptionKind::Number("rad/s"),
+        "initial crank speed, ignored at constant speed",
+    ),
+    (
+        "locate_events",
+        OptionKind::Flag,
+        "land each step on every stage change (false: step across, 1st order)",
+    ),
+];
+
+impl RunOptions {
+    /// The names of the run options, in the order of [`RUN_OPTIONS`].
+    pub fn names() -> Vec<&'static str> {
+        RUN_OPTIONS.iter().map(|o| o.0).collect()
+    }
+
+    /// Set a numeric option by name.
+    pub fn set_number(&mut self, name: &str, v: f64) -> Result<()> {
+        match name {
+            "t_end" => self.t_end = v,
+            "dt" => self.dt = v,
+            "theta0" => self.theta0 = v,
+            "omega0" => self.omega0 = v,
+            _ => return Err(self.kind_error(name, "a number")),
+        }
+        Ok(())
+    }
+
+    /// Set a choice option by name.
+    pub fn set_choice(&mut self, name: &str, s: &str) -> Result<()> {
+        match name {
+            "cylinder" => self.cylinder = Cylinder::parse(s)?,
+            "impact" => self.impact = Impact::parse(s)?,
+            "mechanism" => self.mechanism = Mechanism::parse(s)?,
+            _ => return Err(self.kind_error(name, "a name")),
+        }
+        Ok(())
+    }
+
+    /// Set a flag option by name.
+    pub fn set_flag(&mut self, name: &str, b: bool) -> Result<()> {
+        match name {
+            "locate_events" => self.locate_events = b,
+            _ => return Err(self.kind_error(name, "true or false")),
+        }
+        Ok(())
+    }
+
+    fn kind_error(&self, name: &str, what: &str) -> Error {
+        match lookup("run option", "", name, &Self::names()) {
+            Err(e) => e,
+            Ok(_) => Error::new(
+                name,
+                Rule::WrongType,
+                format!("{name} does not take {what}"),
+            ),
+        }
+    }
+
+    /// Check every option (the one place they are checked).
+    pub fn validate(&self) -> Result<()> {
+        check_positive("t_end", self.t_end)?;
+        check_positive("dt", self.dt)?;
+        check_finite("theta0", self.theta0)?;
+        check_finite("omega0", self.omega0)?;
+        if self.t_end / self.dt > MAX_STEPS {
+            return Err(Error::new(
+                "dt",
+                Rule::BadOption,
+                format!(
+                    "dt={} gives {:.3e} steps for t_end={}: at most {MAX_STEPS:e}",
+                    val(self.dt),
+                    self.t_end / self.dt,
+                    val(self.t_end)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of steps of the grid; the last step ends exactly at t_end.
+    pub fn n_steps(&self) -> usize {
+        let r = self.t_end / self.dt;
+        let n = r.round();
+        if (r - n).abs() <= 1e-9 * r.max(1.0) {
+            (n as usize).max(1)
+        } else {
+            r.ceil() as usize
+        }
+    }
+
+    /// Grid time k (k = n_steps gives t_end exactly).
+    #[inline]
+    pub fn grid_time(&self, k: usize, n_steps: usize) -> f64 {
+        if k >= n_steps {
+            self.t_end
+        } else {
+            k as f64 * self.dt
+        }
+    }
+}
+
+/// Validate a finite, strictly positive scalar (dt, t_end, La, Ra ...).
+pub fn check_positive(name: &str, v: f64) -> Result<()> {
+    check_finite(name, v)?;
+    if v <= 0.0 {
+        return Err(Error::new(
+            name,
+            Rule::NotPositive,
+            format!("{name}={} must be > 0", val(v)),
+        ));
+    }
+    Ok(())
+}
+
+/// Validate a finite, non-negative scalar (jm, bm, ...).
+pub fn check_nonnegative(name: &str, v: f64) -> Result<()> {
+    check_finite(name, v)?;
+    if v < 0.0 {
+        return Err(Error::new(
+            name,
+            Rule::Negative,
+            format!("{name}={} must be >= 0", val(v)),
+        ));
+    }
+    Ok(())
+}
+
+/// Validate a finite scalar of any sign (omega, theta0, vt, ...).
+pub fn check_finite(name: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::new(
+            name,
+            Rule::NotFinite,
+            format!("{name}={} must be finite", val(v)),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn choices_parse_and_name() {
+        assert_eq!(Cylinder::parse("spring"), Ok(Cylinder::Spring));
+        assert_eq!(Impact::Continuous.name(), "continuous");
+        let e = Mechanism::parse("intermitent").unwrap_err();
+        assert_eq!(e.param, "mechanism");
+        assert_eq!(e.rule, Rule::UnknownName);
+        assert!(
+            e.message.contains("did you mean 'intermittent'"),
+            "{}",
+            e.message
+        );
+    }
+
+    #[test]
+    fn options_set_by_name() {
+        let mut o = RunOptions::default();
+        o.set_number("dt", 2e-4).unwrap();
+        o.set_choice("impact", "continuous").unwrap();
+        assert_eq!((o.dt, o.impact), (2e-4, Impact::Continuous));
+        assert_eq!(
+            o.set_number("dtt", 1.0).unwrap_err().rule,
+            Rule::UnknownName
+        );
+        assert_eq!(
+            o.set_number("cylinder", 1.0).unwrap_err().rule,
+            Rule::WrongType
+        );
+        assert_eq!(
+            RunOptions { dt: 0.0, ..o }.validate().unwrap_err().param,
+            "dt"
+        );
+    }
+}

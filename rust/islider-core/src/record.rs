@@ -1,0 +1,77 @@
+//! Output sampling of a batch: which channels of the time series to keep,
+//! and every how many grid steps (`simulate_batch(record=...)`).
+
+use crate::error::Result;
+use crate::series::{channels, CHANNELS};
+use crate::stepping::Point;
+use crate::vocab::{lookup, names};
+
+/// Channels of the time series to keep, every `every` grid steps
+/// (k = 0, every, 2 every, …, and the last step).
+#[derive(Clone, Debug)]
+pub struct Record {
+    /// Indices into [`crate::series::CHANNELS`].
+    pub channels: Vec<usize>,
+    pub every: usize,
+}
+
+impl Record {
+    /// Number of output times for a run of `n_steps`.
+    pub fn n_out(&self, n_steps: usize) -> usize {
+        n_steps.div_ceil(self.every) + 1
+    }
+
+    /// Values per design: channels × output times.
+    pub fn len(&self, n_steps: usize) -> usize {
+        self.channels.len() * self.n_out(n_steps)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.channels.is_empty()
+    }
+
+    #[inline]
+    pub fn wants(&self, k: usize, n_steps: usize) -> bool {
+        k.is_multiple_of(self.every) || k == n_steps
+    }
+
+    /// Output slot of grid step k.
+    pub fn slot(&self, k: usize, n_steps: usize) -> usize {
+        if k == n_steps {
+            self.n_out(n_steps) - 1
+        } else {
+            k / self.every
+        }
+    }
+
+    /// Write the channels of `pt` (grid step k) for model i of the group.
+    pub fn write(&self, buf: &mut [f64], i: usize, k: usize, n_steps: usize, pt: &Point) {
+        let n_out = self.n_out(n_steps);
+        let base = i * self.len(n_steps);
+        let slot = self.slot(k, n_steps);
+        let c = channels(pt);
+        for (j, &ch) in self.channels.iter().enumerate() {
+            buf[base + j * n_out + slot] = c[ch];
+        }
+    }
+}
+
+impl Record {
+    /// A record of the named channels every `every` steps; unknown names
+    /// and `every = 0` are errors naming `record` / `record_every`.
+    pub fn new(names_: &[String], every: usize) -> Result<Record> {
+        if every == 0 {
+            return Err(crate::error::Error::new(
+                "record_every",
+                crate::error::Rule::NotPositive,
+                "record_every=0 must be >= 1".to_string(),
+            ));
+        }
+        let known = names(CHANNELS);
+        let channels = names_
+            .iter()
+            .map(|n| lookup("channel", "record", n, &known))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Record { channels, every })
+    }
+}

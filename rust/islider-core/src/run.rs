@@ -1,0 +1,90 @@
+//! A run of one design: the run specification (the drive and the run
+//! options, shared by every design of a batch) and `simulate` (full time
+//! series) / `simulate_metrics` (metrics only).
+
+use crate::drives::Drive;
+use crate::dynamics::Model;
+use crate::error::{val, Error, Result, Rule};
+use crate::metrics::{Metrics, MetricsSink};
+use crate::options::{RunOptions, MAX_SERIES};
+use crate::params::Params;
+use crate::series::{SeriesSink, TimeSeries};
+use crate::stepper::Stepper;
+
+/// How to run a design: the drive and the run options.
+#[derive(Clone, Copy, Debug)]
+pub struct RunSpec {
+    pub drive: Drive,
+    pub opts: RunOptions,
+}
+
+impl RunSpec {
+    /// Check the drive and the options.
+    pub fn validate(&self) -> Result<()> {
+        self.drive.validate()?;
+        self.opts.validate()
+    }
+
+    /// The model of one design under this spec (validates the design for
+    /// the spec's mechanism; `Err` names the parameter and rule).
+    pub fn model(&self, p: &Params) -> Result<Model> {
+        Model::new(p, self.drive.jm(), self.opts.cylinder, self.opts.mechanism)
+    }
+
+    /// Run one design to its metrics: (status, metrics); status 0 = ok,
+    /// else the [`Rule`] code (NaN metrics).
+    pub fn run_design(&self, p: &Params) -> (i32, Metrics) {
+        match self
+            .model(p)
+            .and_then(|m| simulate_metrics(&m, &self.drive, &self.opts))
+        {
+            Ok(m) => (0, m),
+            Err(e) => (e.rule.code(), Metrics::NAN),
+        }
+    }
+}
+
+/// Result of one run.
+#[derive(Clone, Debug)]
+pub struct SimResult {
+    pub series: TimeSeries,
+    pub metrics: Metrics,
+}
+
+/// Simulate one design, keeping the full time series and events.
+pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimResult> {
+    drive.validate()?;
+    opts.validate()?;
+    if opts.n_steps() > MAX_SERIES {
+        return Err(Error::new(
+            "dt",
+            Rule::BadOption,
+            format!(
+                "t_end={} with dt={} keeps {} samples of ~23 series: at most {MAX_SERIES} \
+                 (use a larger dt, or simulate_batch with record= and record_every=)",
+                val(opts.t_end),
+                val(opts.dt),
+                opts.n_steps() + 1
+            ),
+        ));
+    }
+    let stepper = Stepper::new(model, *drive, opts.impact);
+    let mut sink = (
+        SeriesSink::new(model, opts.n_steps() + 1),
+        MetricsSink::default(),
+    );
+    stepper.run(opts, &mut sink)?;
+    Ok(SimResult {
+        series: sink.0.ts,
+        metrics: sink.1.finish(),
+    })
+}
+
+/// Simulate one design, keeping only the metrics (the batch path).
+pub fn simulate_metrics(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metrics> {
+    drive.validate()?;
+    let stepper = Stepper::new(model, *drive, opts.impact);
+    let mut sink = MetricsSink::default();
+    stepper.run(opts, &mut sink)?;
+    Ok(sink.finish())
+}

@@ -1,0 +1,364 @@
+//! Fixed-step RK4 on eq. (43) that locates every stage change
+//! (docs/model.md §6).
+//!
+//! Each step of the fixed grid t_k = k dt is integrated with the current
+//! stage's right-hand side (every stage's formulas extend smoothly past its
+//! bounds). If θ left the current segment of the revolution, the crossing
+//! is located on the step's own cubic Hermite interpolant in θ, the partial
+//! step is redone with RK4 (and refined by Newton on that RK4 map until θ
+//! lands on θb to rounding), θ is snapped to θb, the impact law is applied,
+//! and the rest of the step is integrated in the new stage.
+
+use crate::drives::Drive;
+use crate::dynamics::Model;
+use crate::error::{Error, Result, Rule};
+use crate::events::{crossing, locate_on_hermite, Segments};
+use crate::kinematics::Stage;
+use crate::options::{Impact, RunOptions, MAX_EVENTS_PER_STEP};
+use crate::rhs::{rhs, rk4, Shared};
+use crate::stepping::{ix, Aux, Event, Point, Sink, State, NY};
+
+/// The integrator for one design and drive.
+pub struct Stepper<'a> {
+    pub model: &'a Model,
+    pub drive: Drive,
+    pub impact: Impact,
+    sh: Shared,
+    segs: Segments,
+    constant_speed: bool,
+}
+
+/// Where a step that crossed θb ends: the partial step hs and the state
+/// (with its rounding compensation) there.
+struct Landing {
+    hs: f64,
+    y: State,
+    comp: State,
+}
+
+impl<'a> Stepper<'a> {
+    pub fn new(model: &'a Model, drive: Drive, impact: Impact) -> Self {
+        Stepper {
+            model,
+            drive,
+            impact,
+            sh: Shared::new(drive, model.cylinder),
+            segs: Segments::new(model),
+            constant_speed: drive.is_constant_speed(),
+        }
+    }
+
+    /// Right-hand side of the state equation in `stage` (see [`rhs`]).
+    #[inline(always)]
+    pub fn rhs(&self, stage: Stage, y: &State) -> (State, Aux) {
+        rhs(&self.model.c, &self.sh, stage as f64, y)
+    }
+
+    #[inline(always)]
+    fn rk4(&self, stage: Stage, y: &State, comp: &State, k1: &State, h: f64) -> (State, State) {
+        rk4(&self.model.c, &self.sh, stage as f64, y, comp, k1, h)
+    }
+
+    /// The velocity map at a crossing: (θ̇⁺, energy lost, drive impulse).
+    pub fn transition(&self, from: Stage, to: Stage, thb: f64, w: f64) -> (f64, f64, f64) {
+        crate::events::impact_map(
+            self.model,
+            self.impact,
+            self.constant_speed,
+            from,
+            to,
+            thb,
+            w,
+        )
+    }
+
+    /// The state at t = 0 (validates the options).
+    pub fn start(&self, opts: &RunOptions) -> Result<Lane> {
+        opts.validate()?;
+        Ok(self.initial(opts))
+    }
+
+    /// The state at t = 0 of options already validated.
+    pub fn initial(&self, opts: &RunOptions) -> Lane {
+        let mut y: State = [0.0; NY];
+        y[ix::THETA] = opts.theta0;
+        y[ix::OMEGA] = match self.drive {
+            Drive::ConstantSpeed { omega, .. } => omega,
+            _ => opts.omega0,
+        };
+        let (seg, rev) = self.segs.locate(opts.theta0);
+        let stage = self.segs.stage[seg];
+        let (k1, aux) = self.rhs(stage, &y);
+        Lane {
+            t: 0.0,
+            y,
+            comp: [0.0; NY],
+            seg,
+            rev,
+            top_rev: rev,
+            stage,
+            k1,
+            aux,
+        }
+    }
+
+    /// Bounds (lo, hi) of the lane's current segment on the unwrapped angle.
+    #[inline(always)]
+    pub fn bounds(&self, lane: &Lane) -> (f64, f64) {
+        self.segs.bounds(lane.seg, lane.rev)
+    }
+
+    /// Locate the crossing of θb inside the step of length h from `lane`
+    /// (whose full step ended at y1): on the step's Hermite interpolant,
+    /// then Newton on the RK4 map until θ lands on θb to rounding, and θ
+    /// snapped to θb.
+    fn locate(&self, lane: &Lane, thb: f64, h: f64, y1: &State) -> Landing {
+        let (y, comp, k1, stage) = (&lane.y, &lane.comp, &lane.k1, lane.stage);
+        let th0 = y[ix::THETA];
+        let mut hs = if th0 == thb {
+            0.0
+        } else {
+            h * locate_on_hermite(thb, th0, y[ix::OMEGA], y1[ix::THETA], y1[ix::OMEGA], h)
+        };
+        let (mut ys, mut cs) = if hs > 0.0 {
+            self.rk4(stage, y, comp, k1, hs)
+        } else {
+            (*y, *comp)
+        };
+        for _ in 0..4 {
+            let err = thb - ys[ix::THETA];
+            let w = ys[ix::OMEGA];
+            if err.abs() <= 2.0 * f64::EPSILON * thb.abs().max(1.0) || w == 0.0 {
+                break;
+            }
+            let next = hs + err / w;
+            if !(next >= 0.0 && next <= h) || next == hs {
+                break;
+            }
+            hs = next;
+            (ys, cs) = self.rk4(stage, y, comp, k1, hs);
+        }
+        ys[ix::THETA] = thb;
+        cs[ix::THETA] = 0.0;
+        Landing {
+            hs,
+            y: ys,
+            comp: cs,
+        }
+    }
+
+    /// Cross into the neighbouring segment at the end of `landing`: the
+    /// segment and revolution bookkeeping, the impact map and its share of
+    /// the ledger, the event to the sink; the lane continues from there.
+    fn cross<S: Sink>(
+        &self,
+        lane: &mut Lane,
+        up: bool,
+        thb: f64,
+        t_ev: f64,
+        landing: Landing,
+        sink: &mut S,
+    ) {
+        let Landing {
+            y: mut ys,
+            comp: cs,
+            ..
+        } = landing;
+        let (_, aux_before) = self.rhs(lane.stage, &ys);
+        let before = Point {
+            t: t_ev,
+            y: ys,
+            stage: lane.stage,
+            aux: aux_before,
+        };
+        let from_stage = lane.stage;
+        let from_seg = lane.seg;
+        let n = self.segs.n;
+        if up {
+            lane.seg = (lane.seg + 1) % n;
+            if lane.seg == 0 {
+                lane.rev += 1;
+            }
+        } else {
+            if lane.seg == 0 {
+                lane.rev -= 1;
+            }
+            lane.seg = (lane.seg + n - 1) % n;
+        }
+        lane.stage = self.segs.stage[lane.seg];
+        let stage_change = n > 1;
+        let w_before = ys[ix::OMEGA];
+        let (w_after, energy_lost, impulse) = if stage_change {
+            self.transition(from_stage, lane.stage, thb, w_before)
+        } else {
+            (w_before, 0.0, 0.0)
+        };
+        ys[ix::OMEGA] = w_after;
+        ys[ix::W_MOTOR] += impulse * w_before;
+        let (k1n, auxn) = self.rhs(lane.stage, &ys);
+        let after = Point {
+            t: t_ev,
+            y: ys,
+            stage: lane.stage,
+            aux: auxn,
+        };
+        // a revolution starts at a forward crossing of θ4 into a revolution
+        // the crank has not been in before: rocking back and forth across
+        // θ4 starts none
+        let revolution_start = up && lane.seg == 0 && from_seg == n - 1 && lane.rev > lane.top_rev;
+        if revolution_start {
+            lane.top_rev = lane.rev;
+        }
+        let ev = Event {
+            t: t_ev,
+            theta: thb,
+            from_stage,
+            to_stage: lane.stage,
+            omega_before: w_before,
+            omega_after: w_after,
+            energy_lost,
+            impulse,
+            forward: up,
+            revolution_start,
+            stage_change,
+        };
+        sink.event(&before, &ev, &after);
+        lane.y = ys;
+        lane.comp = cs;
+        lane.t = t_ev;
+        lane.k1 = k1n;
+        lane.aux = auxn;
+    }
+
+    /// Advance the lane over one grid interval, to `t_next`, locating and
+    /// applying every crossing on the way (or, with `locate_events = false`,
+    /// switching the stage at the end of the step that crossed).
+    pub fn advance<S: Sink>(
+        &self,
+        lane: &mut Lane,
+        t_next: f64,
+        opts: &RunOptions,
+        sink: &mut S,
+    ) -> Result<()> {
+        let mut n_events = 0;
+        loop {
+            let h = t_next - lane.t;
+            if h <= 0.0 {
+                return Ok(());
+            }
+            let (y1, c1) = self.rk4(lane.stage, &lane.y, &lane.comp, &lane.k1, h);
+            let (lo, hi) = self.segs.bounds(lane.seg, lane.rev);
+            let (up, down) = crossing(lane.y[ix::THETA], y1[ix::THETA], lo, hi);
+            if !up && !down {
+                if !y1[ix::THETA].is_finite() || !y1[ix::OMEGA].is_finite() {
+                    return Err(diverged(lane.t, opts.dt));
+                }
+                lane.y = y1;
+                lane.comp = c1;
+                lane.t = t_next;
+                (lane.k1, lane.aux) = self.rhs(lane.stage, &lane.y);
+                return Ok(());
+            }
+            n_events += 1;
+            if n_events > MAX_EVENTS_PER_STEP {
+                return Err(zeno(lane.t, opts.dt));
+            }
+            let thb = if up { hi } else { lo };
+            let landing = if opts.locate_events {
+                self.locate(lane, thb, h, &y1)
+            } else {
+                Landing {
+                    hs: h,
+                    y: y1,
+                    comp: c1,
+                }
+            };
+            let t_ev = if landing.hs >= h {
+                t_next
+            } else {
+                lane.t + landing.hs
+            };
+            self.cross(lane, up, thb, t_ev, landing, sink);
+        }
+    }
+
+    /// Integrate from t = 0 to t_end, feeding `sink` (compiled with FMA
+    /// instructions where the CPU has them: the results are the same).
+    pub fn run<S: Sink>(&self, opts: &RunOptions, sink: &mut S) -> Result<()> {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU feature was detected at run time.
+            return unsafe { self.run_fma(opts, sink) };
+        }
+        self.run_plain(opts, sink)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    unsafe fn run_fma<S: Sink>(&self, opts: &RunOptions, sink: &mut S) -> Result<()> {
+        self.run_plain(opts, sink)
+    }
+
+    #[inline(always)]
+    fn run_plain<S: Sink>(&self, opts: &RunOptions, sink: &mut S) -> Result<()> {
+        let mut lane = self.start(opts)?;
+        sink.sample(&lane.point());
+        let n_steps = opts.n_steps();
+        for k in 0..n_steps {
+            self.advance(&mut lane, opts.grid_time(k + 1, n_steps), opts, sink)?;
+            sink.sample(&lane.point());
+        }
+        Ok(())
+    }
+}
+
+/// The integration state of one design between grid times.
+#[derive(Clone, Copy, Debug)]
+pub struct Lane {
+    pub t: f64,
+    pub y: State,
+    /// Rounding compensation of y (see [`rk4`]).
+    pub comp: State,
+    /// Segment of the revolution and revolution number (see `Segments`).
+    pub seg: usize,
+    pub rev: i64,
+    /// The highest revolution entered so far (revolution starts need a new one).
+    pub top_rev: i64,
+    pub stage: Stage,
+    /// f(y) and what came with it, at (t, y).
+    pub k1: State,
+    pub aux: Aux,
+}
+
+impl Lane {
+    #[inline(always)]
+    pub fn point(&self) -> Point {
+        Point {
+            t: self.t,
+            y: self.y,
+            stage: self.stage,
+            aux: self.aux,
+        }
+    }
+}
+
+/// The error of a run whose state stopped being finite.
+pub fn diverged(t: f64, dt: f64) -> Error {
+    Error::new(
+        "dt",
+        Rule::IntegrationFailed,
+        format!("the integration diverged at t={t}: reduce dt={dt}"),
+    )
+}
+
+/// The error of a run that met more stage changes in one step than allowed.
+fn zeno(t: f64, dt: f64) -> Error {
+    Error::new(
+        "dt",
+        Rule::IntegrationFailed,
+        format!(
+            "more than {MAX_EVENTS_PER_STEP} stage changes in one step at t={t}: \
+             the slider chatters at a stop (Zeno); reduce dt={dt} or change the design"
+        ),
+    )
+}

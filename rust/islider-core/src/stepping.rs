@@ -1,0 +1,118 @@
+//! The stepping vocabulary shared by the stepper, the metrics and the time
+//! series: the integrated state, a node of the solution, a stage change,
+//! and the sink that receives them (docs/model.md §6).
+//!
+//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, W_motor, W_damping, W_friction],
+//! s being the drive's own state (DC armature current ia, or the PI
+//! integral of the servo's speed loop). The energy ledger and the RMS
+//! integrals ride in the same RK4 as the motion, so they are as accurate.
+
+use crate::dynamics::ReducedT;
+use crate::kinematics::Stage;
+
+/// Length of the integrated state.
+pub const NY: usize = 8;
+/// State vector.
+pub type State = [f64; NY];
+
+/// Index of each state component.
+pub mod ix {
+    pub const THETA: usize = 0;
+    pub const OMEGA: usize = 1;
+    pub const DRIVE: usize = 2;
+    pub const TORQUE2: usize = 3;
+    pub const CURRENT2: usize = 4;
+    pub const W_MOTOR: usize = 5;
+    pub const W_DAMPING: usize = 6;
+    pub const W_FRICTION: usize = 7;
+    /// The leading components the metrics need (θ, θ̇, s, ∫τ², ∫i²): a batch
+    /// carries only these; each component's RK4 update is its own, so the
+    /// values are the same as in the full state.
+    pub const METRIC_STATE: usize = 5;
+}
+
+/// Everything evaluated with the right-hand side at one state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AuxT<R> {
+    pub red: ReducedT<R>,
+    /// θ̈ [rad/s²] (0 at constant speed).
+    pub alpha: R,
+    /// Drive torque on the crank τa [N m].
+    pub torque: R,
+    /// Motor current [A].
+    pub current: R,
+    /// Generalized friction force on θ [N m].
+    pub q_fric: R,
+}
+pub type Aux = AuxT<f64>;
+
+/// One node of the solution: a grid time, or one side of a stage change.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    pub t: f64,
+    pub y: State,
+    pub stage: Stage,
+    pub aux: Aux,
+}
+
+/// One crossing of a critical angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Event {
+    /// Time [s] and (unwrapped) crank angle [rad] of the crossing.
+    pub t: f64,
+    pub theta: f64,
+    pub from_stage: Stage,
+    pub to_stage: Stage,
+    /// θ̇ before and after the velocity map [rad/s].
+    pub omega_before: f64,
+    pub omega_after: f64,
+    /// Mechanical energy removed by the map [J] (negative: created).
+    pub energy_lost: f64,
+    /// Angular impulse the constant-speed drive supplies [N m s] (0 else).
+    pub impulse: f64,
+    /// Crossed with θ increasing.
+    pub forward: bool,
+    /// A forward crossing of θ4 (entry into stage 1): a revolution starts.
+    pub revolution_start: bool,
+    /// A real stage change (false for the conventional mechanism's θ4 marker).
+    pub stage_change: bool,
+}
+
+/// Receives the solution as it is computed.
+pub trait Sink {
+    /// A grid time t_k (k = 0 ..= n_steps).
+    fn sample(&mut self, pt: &Point);
+    /// A crossing, with the one-sided nodes before and after the map.
+    fn event(&mut self, before: &Point, ev: &Event, after: &Point);
+}
+
+/// Two sinks fed together.
+impl<A: Sink, B: Sink> Sink for (A, B) {
+    #[inline]
+    fn sample(&mut self, pt: &Point) {
+        self.0.sample(pt);
+        self.1.sample(pt);
+    }
+    #[inline]
+    fn event(&mut self, before: &Point, ev: &Event, after: &Point) {
+        self.0.event(before, ev, after);
+        self.1.event(before, ev, after);
+    }
+}
+
+/// Time derivatives of a point's kinematics: (ẋ, ẍ, φ̇, φ̈, ẋ_D, ẍ_D).
+#[inline]
+pub fn time_derivatives(pt: &Point) -> [f64; 6] {
+    let k = &pt.aux.red.kin;
+    let w = pt.y[ix::OMEGA];
+    let a = pt.aux.alpha;
+    let w2 = w * w;
+    [
+        k.x_p * w,
+        k.x_p * a + k.x_pp * w2,
+        k.phi_p * w,
+        k.phi_p * a + k.phi_pp * w2,
+        k.xd_p * w,
+        k.xd_p * a + k.xd_pp * w2,
+    ]
+}

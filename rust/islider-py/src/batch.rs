@@ -1,0 +1,196 @@
+//! Many designs: simulate_batch (metrics, optionally recorded channels),
+//! the analytic dwell map, and the record's output times.
+
+use crate::convert::{columns_of, count_of, drive_of, params_of, run_options_of};
+use crate::errors::to_py;
+use crate::interrupt::{pool, run_interruptible};
+use islider_core::batch::{self, Designs};
+use islider_core::metrics::N_METRICS;
+use islider_core::record::Record;
+use islider_core::{Error, Invalid, Rule, RunOptions, RunSpec};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+type BatchOut<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<i32>>,
+    Option<Bound<'py, PyArray3<f64>>>,
+);
+type DwellOut<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<i32>>,
+);
+
+/// Most values a batch's record may hold.
+const MAX_RECORD: f64 = 5.0e8;
+
+fn shape_error(e: impl std::fmt::Display) -> PyErr {
+    to_py(Error::new("designs", Rule::BadOption, e.to_string()))
+}
+
+/// Many designs: columns of overrides by field name; returns (metrics
+/// (N, n_metrics), status (N,), recorded (N, channels, n_out) or None).
+/// Releases the GIL; Ctrl-C stops the designs not yet started and raises
+/// KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(signature = (params, names, columns, drive, options, threads = None, invalid = "raise", record = None, record_every = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_batch<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    drive: &Bound<'py, PyDict>,
+    options: &Bound<'py, PyDict>,
+    threads: Option<Bound<'py, PyAny>>,
+    invalid: &str,
+    record: Option<Vec<String>>,
+    record_every: Option<Bound<'py, PyAny>>,
+) -> PyResult<BatchOut<'py>> {
+    let base = params_of(params)?;
+    let spec = RunSpec {
+        drive: drive_of(drive)?,
+        opts: run_options_of(options)?,
+    };
+    let invalid = Invalid::parse(invalid).map_err(to_py)?;
+    let pool = match threads {
+        Some(t) if !t.is_none() => Some(pool(count_of("threads", &t)?)?),
+        _ => None,
+    };
+    let every = match record_every {
+        Some(v) if !v.is_none() => count_of("record_every", &v)?,
+        _ => 1,
+    };
+    let slices: Vec<&[f64]> = columns
+        .iter()
+        .map(|c| c.as_slice())
+        .collect::<Result<_, _>>()?;
+    let (cols, n) = columns_of(&names, slices)?;
+    let designs = Designs {
+        base,
+        columns: cols,
+        len: n,
+    };
+    if invalid == Invalid::Raise {
+        if let Some((i, e, count)) = py.allow_threads(|| batch::first_invalid(&designs, &spec)) {
+            return Err(to_py(Error::new(
+                &e.param,
+                e.rule,
+                format!("design {i} is invalid ({count} of {n} are): {}", e.message),
+            )));
+        }
+    }
+    let rec = match record {
+        None => None,
+        Some(names) => Some(Record::new(&names, every).map_err(to_py)?),
+    };
+    let n_steps = spec.opts.n_steps();
+    let per = rec.as_ref().map_or(0, |r| r.len(n_steps));
+    if (n as f64) * (per as f64) > MAX_RECORD {
+        return Err(to_py(Error::new(
+            "record",
+            Rule::BadOption,
+            format!(
+                "record would hold {:.3e} values (at most {MAX_RECORD:e}): record fewer channels or raise record_every",
+                n as f64 * per as f64
+            ),
+        )));
+    }
+    let mut rec_buf = vec![0.0; n * per];
+    let mut out = vec![0.0; n * N_METRICS];
+    let mut status = vec![0i32; n];
+    let pool = if n <= 1 { None } else { pool };
+    run_interruptible(py, pool, |cancel| {
+        batch::run_batch_recording(
+            &designs,
+            &spec,
+            &mut out,
+            &mut status,
+            cancel,
+            rec.as_ref().map(|r| (r, &mut rec_buf[..])),
+        )
+    })?;
+    let metrics = Array2::from_shape_vec((n, N_METRICS), out).map_err(shape_error)?;
+    let recorded = match &rec {
+        None => None,
+        Some(r) => Some(
+            Array3::from_shape_vec((n, r.channels.len(), r.n_out(n_steps)), rec_buf)
+                .map_err(shape_error)?
+                .into_pyarray(py),
+        ),
+    };
+    Ok((metrics.into_pyarray(py), status.into_pyarray(py), recorded))
+}
+
+/// Kinematic dwell angles of many designs: (right, left, status) arrays,
+/// written into `out` when given (preallocated, reused across calls).
+#[pyfunction]
+#[pyo3(signature = (params, names, columns, out = None))]
+pub fn dwell_map<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    out: Option<DwellOut<'py>>,
+) -> PyResult<DwellOut<'py>> {
+    let base = params_of(params)?;
+    let slices: Vec<&[f64]> = columns
+        .iter()
+        .map(|c| c.as_slice())
+        .collect::<Result<_, _>>()?;
+    let (cols, n) = columns_of(&names, slices)?;
+    let designs = Designs {
+        base,
+        columns: cols,
+        len: n,
+    };
+    let (r, l, s) = match out {
+        Some(o) => o,
+        None => unsafe {
+            // SAFETY: every element is written by dwell_batch before Python sees it
+            (
+                PyArray1::new(py, n, false),
+                PyArray1::new(py, n, false),
+                PyArray1::new(py, n, false),
+            )
+        },
+    };
+    {
+        let mut rw = r.try_readwrite()?;
+        let mut lw = l.try_readwrite()?;
+        let mut sw = s.try_readwrite()?;
+        let (rs, ls, ss) = (rw.as_slice_mut()?, lw.as_slice_mut()?, sw.as_slice_mut()?);
+        if rs.len() != n || ls.len() != n || ss.len() != n {
+            return Err(to_py(Error::new(
+                "out",
+                Rule::BadOption,
+                format!(
+                    "out arrays must have the designs' length {n} (got {}, {}, {})",
+                    rs.len(),
+                    ls.len(),
+                    ss.len()
+                ),
+            )));
+        }
+        py.allow_threads(|| batch::dwell_batch(&designs, rs, ls, ss));
+    }
+    Ok((r, l, s))
+}
+
+/// Output times [s] of `record` every `every` grid steps (and t_end).
+#[pyfunction]
+pub fn record_times<'py>(
+    py: Python<'py>,
+    options: &Bound<'py, PyDict>,
+    every: Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let o: RunOptions = run_options_of(options)?;
+    let every = count_of("record_every", &every)?;
+    let n = o.n_steps();
+    let mut v: Vec<f64> = (0..n).step_by(every).map(|k| o.grid_time(k, n)).collect();
+    v.push(o.grid_time(n, n));
+    Ok(v.into_pyarray(py))
+}

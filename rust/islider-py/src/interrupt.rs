@@ -1,0 +1,91 @@
+//! Long work off the GIL, interruptible with Ctrl-C, on cached rayon pools.
+//! The work runs on a scoped thread; this thread, holding no GIL, checks
+//! Python's signals every 20 ms and raises the cancel flag the core polls.
+
+use crate::errors::to_py;
+use islider_core::{Error, Rule};
+use pyo3::prelude::*;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Most threads a batch may ask for: 4 per core of this machine.
+pub fn max_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The rayon pool of `threads` threads (made once, then reused).
+pub fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    let max = max_threads();
+    if threads > max {
+        return Err(to_py(Error::new(
+            "threads",
+            Rule::BadOption,
+            format!("threads={threads} must be <= {max} (4 per core of this machine), or None for all cores"),
+        )));
+    }
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
+    let mut map = pools
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some(p) = map.get(&threads) {
+        return Ok(p.clone());
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| {
+                to_py(Error::new(
+                    "threads",
+                    Rule::BadOption,
+                    format!("threads={threads}: {e}"),
+                ))
+            })?,
+    );
+    map.insert(threads, p.clone());
+    Ok(p)
+}
+
+/// Run `work(cancel)` without the GIL, on `pool` if given (else the global
+/// rayon pool). Ctrl-C sets `cancel` and the KeyboardInterrupt is returned
+/// once the work has stopped.
+pub fn run_interruptible<F>(
+    py: Python<'_>,
+    pool: Option<Arc<rayon::ThreadPool>>,
+    work: F,
+) -> PyResult<()>
+where
+    F: FnOnce(&AtomicBool) + Send,
+{
+    let cancel = AtomicBool::new(false);
+    let mut interrupted: Option<PyErr> = None;
+    py.allow_threads(|| {
+        std::thread::scope(|s| {
+            let cancel = &cancel;
+            let handle = s.spawn(move || match &pool {
+                Some(p) => p.install(|| work(cancel)),
+                None => work(cancel),
+            });
+            while !handle.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                    cancel.store(true, Ordering::Relaxed);
+                    interrupted.get_or_insert(e);
+                }
+            }
+            if handle.join().is_err() {
+                interrupted = Some(to_py(Error::new(
+                    "designs",
+                    Rule::IntegrationFailed,
+                    "a batch worker panicked (a bug: please report the design)".to_string(),
+                )));
+            }
+        })
+    });
+    match interrupted {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}

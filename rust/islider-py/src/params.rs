@@ -1,0 +1,63 @@
+//! Validation of designs, drives and run options, and the functions of a
+//! design alone (critical angles, dwell angles, inverse design).
+
+use crate::convert::{drive_of, params_of, run_options_of};
+use crate::errors::to_py;
+use islider_core::{kinematics, Mechanism};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Validate a params dict: the mechanism-independent rules when
+/// `mechanism` is None, else every rule of that mechanism (DesignError).
+#[pyfunction]
+#[pyo3(signature = (params, mechanism = None))]
+pub fn validate_params(params: &Bound<'_, PyDict>, mechanism: Option<&str>) -> PyResult<()> {
+    let p = params_of(params)?;
+    match mechanism {
+        None => p.validate_common(),
+        Some(m) => p.validate(Mechanism::parse(m).map_err(to_py)? == Mechanism::Intermittent),
+    }
+    .map_err(to_py)
+}
+
+/// Validate a drive spec dict.
+#[pyfunction]
+pub fn validate_drive(drive: &Bound<'_, PyDict>) -> PyResult<()> {
+    drive_of(drive).map(|_| ())
+}
+
+/// θ1..θ4 [rad].
+#[pyfunction]
+pub fn critical_angles<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = params_of(params)?;
+    let t = kinematics::critical_angles(&p).map_err(to_py)?;
+    Ok(t.to_vec().into_pyarray(py))
+}
+
+/// (2 θ1, θ3 − θ2) [rad].
+#[pyfunction]
+pub fn dwell_angles(params: &Bound<'_, PyDict>) -> PyResult<(f64, f64)> {
+    let p = params_of(params)?;
+    kinematics::dwell_angles(&p).map_err(to_py)
+}
+
+/// (d, e) [m] giving the wanted dwell angles [rad].
+#[pyfunction]
+pub fn design_stops(
+    dwell_angle_right: f64,
+    dwell_angle_left: f64,
+    params: &Bound<'_, PyDict>,
+) -> PyResult<(f64, f64)> {
+    let p = params_of(params)?;
+    islider_core::design::design_stops(dwell_angle_right, dwell_angle_left, &p).map_err(to_py)
+}
+
+/// Validate a run-options dict (every option checked by the core).
+#[pyfunction]
+pub fn validate_run_options(options: &Bound<'_, PyDict>) -> PyResult<()> {
+    run_options_of(options).map(|_| ())
+}

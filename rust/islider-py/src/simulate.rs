@@ -1,0 +1,89 @@
+//! One run: time series, events, energy ledger and metrics.
+
+use crate::convert::{drive_of, params_of, run_options_of};
+use crate::errors::to_py;
+use crate::interrupt::run_interruptible;
+use islider_core::{run, Metrics, RunSpec};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Metrics as a dict {column name: value}, in the core's column order.
+pub fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (c, v) in islider_core::metrics::columns().iter().zip(m.to_array()) {
+        d.set_item(c.name.as_str(), v)?;
+    }
+    Ok(d)
+}
+
+/// One run of a design: {"series", "energy", "events", "metrics"}.
+#[pyfunction]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    drive: &Bound<'py, PyDict>,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = params_of(params)?;
+    let spec = RunSpec {
+        drive: drive_of(drive)?,
+        opts: run_options_of(options)?,
+    };
+    let model = spec.model(&p).map_err(to_py)?;
+    let mut result = None;
+    run_interruptible(py, None, |_cancel| {
+        result = Some(run::simulate(&model, &spec.drive, &spec.opts));
+    })?;
+    let r = match result {
+        Some(r) => r.map_err(to_py)?,
+        None => unreachable!("the run stores its result before returning"),
+    };
+    let closure = r.series.closure();
+    let ts = r.series;
+    let out = PyDict::new(py);
+    let series = PyDict::new(py);
+    for (name, col) in ts.channels.into_columns() {
+        series.set_item(name, col.into_pyarray(py))?;
+    }
+    out.set_item("series", series)?;
+    let energy = PyDict::new(py);
+    for (name, col) in [
+        ("kinetic", ts.kinetic),
+        ("potential", ts.potential),
+        ("w_motor", ts.w_motor),
+        ("w_damping", ts.w_damping),
+        ("w_friction", ts.w_friction),
+        ("impact_loss", ts.impact_loss),
+    ] {
+        energy.set_item(name, col.into_pyarray(py))?;
+    }
+    energy.set_item("closure", closure)?;
+    out.set_item("energy", energy)?;
+    let ev = &ts.events;
+    let events = PyDict::new(py);
+    let col = |f: &dyn Fn(&islider_core::Event) -> f64| ev.iter().map(f).collect::<Vec<f64>>();
+    events.set_item("t", col(&|e| e.t).into_pyarray(py))?;
+    events.set_item("theta", col(&|e| e.theta).into_pyarray(py))?;
+    events.set_item(
+        "from_stage",
+        ev.iter()
+            .map(|e| e.from_stage)
+            .collect::<Vec<u8>>()
+            .into_pyarray(py),
+    )?;
+    events.set_item(
+        "to_stage",
+        ev.iter()
+            .map(|e| e.to_stage)
+            .collect::<Vec<u8>>()
+            .into_pyarray(py),
+    )?;
+    events.set_item("omega_before", col(&|e| e.omega_before).into_pyarray(py))?;
+    events.set_item("omega_after", col(&|e| e.omega_after).into_pyarray(py))?;
+    events.set_item("energy_lost", col(&|e| e.energy_lost).into_pyarray(py))?;
+    events.set_item("impulse", col(&|e| e.impulse).into_pyarray(py))?;
+    out.set_item("events", events)?;
+    out.set_item("metrics", metrics_dict(py, &r.metrics)?)?;
+    Ok(out)
+}

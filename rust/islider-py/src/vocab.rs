@@ -1,0 +1,103 @@
+//! The core's tables, exported: `_core.vocabulary()` is where Python reads
+//! every name, unit, long name, definition, choice and rule text.
+
+use islider_core::error::RULES;
+use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
+use islider_core::params::PARAMS;
+use islider_core::series::CHANNELS;
+use islider_core::vocab::Entry;
+use islider_core::Params;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+fn entries<'py>(py: Python<'py>, table: &[Entry]) -> PyResult<Bound<'py, PyList>> {
+    let l = PyList::empty(py);
+    for e in table {
+        l.append((e.name, e.unit, e.long_name, e.definition))?;
+    }
+    Ok(l)
+}
+
+/// The vocabularies: {"params": [(name, unit, long_name, default)],
+/// "metrics": [(name, unit, long_name, definition)], "channels": [(name,
+/// unit, long_name)], "choices": {option: [names]}, "rules": [(code,
+/// name, condition, text)], "run_options": [(name, kind, unit or choices,
+/// text)]}.
+#[pyfunction]
+pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let defaults = Params::default().to_array();
+    let params = PyList::empty(py);
+    for (e, v) in PARAMS.iter().zip(defaults) {
+        params.append((e.name, e.unit, e.long_name, v))?;
+    }
+    d.set_item("params", params)?;
+    let metrics = PyList::empty(py);
+    for c in islider_core::metrics::columns() {
+        metrics.append((c.name, c.unit, c.long_name, c.definition))?;
+    }
+    d.set_item("metrics", metrics)?;
+    let channels = PyList::empty(py);
+    for e in entries(py, CHANNELS)?.iter() {
+        let (n, u, l, _): (String, String, String, String) = e.extract()?;
+        channels.append((n, u, l))?;
+    }
+    d.set_item("channels", channels)?;
+    let choices = PyDict::new(py);
+    for (opt, names) in CHOICES {
+        choices.set_item(*opt, names.to_vec())?;
+    }
+    d.set_item("choices", choices)?;
+    let rules = PyList::empty(py);
+    for r in RULES {
+        rules.append((r.code(), r.name(), r.condition(), r.text()))?;
+    }
+    d.set_item("rules", rules)?;
+    let opts = PyList::empty(py);
+    for (name, kind, text) in RUN_OPTIONS {
+        let item = match kind {
+            OptionKind::Number(unit) => {
+                (*name, "number", unit.into_pyobject(py)?.into_any(), *text)
+            }
+            OptionKind::Choice(c) => (
+                *name,
+                "choice",
+                c.to_vec().into_pyobject(py)?.into_any(),
+                *text,
+            ),
+            OptionKind::Flag => (*name, "flag", "".into_pyobject(py)?.into_any(), *text),
+        };
+        opts.append(item)?;
+    }
+    d.set_item("run_options", opts)?;
+    let defaults = islider_core::RunOptions::default();
+    let od = PyDict::new(py);
+    od.set_item("t_end", defaults.t_end)?;
+    od.set_item("dt", defaults.dt)?;
+    od.set_item("cylinder", defaults.cylinder.name())?;
+    od.set_item("impact", defaults.impact.name())?;
+    od.set_item("mechanism", defaults.mechanism.name())?;
+    od.set_item("theta0", defaults.theta0)?;
+    od.set_item("omega0", defaults.omega0)?;
+    od.set_item("locate_events", defaults.locate_events)?;
+    d.set_item("run_option_defaults", od)?;
+    Ok(d)
+}
+
+/// Index of `name` in `known`, or UnknownNameError with a did-you-mean
+/// (the core's one lookup; `what`: "parameter", "metric", ...).
+#[pyfunction]
+#[pyo3(signature = (what, name, known, context = ""))]
+pub fn lookup(
+    what: &str,
+    name: &Bound<'_, PyAny>,
+    known: Vec<String>,
+    context: &str,
+) -> PyResult<usize> {
+    let name = match name.extract::<String>() {
+        Ok(s) => s,
+        Err(_) => name.repr()?.to_string(),
+    };
+    let known: Vec<&str> = known.iter().map(String::as_str).collect();
+    islider_core::vocab::lookup(what, context, &name, &known).map_err(crate::errors::to_py)
+}
