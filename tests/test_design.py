@@ -44,7 +44,7 @@ def test_constant_speed_other_base():
 def test_constant_speed_impossible():
     with pytest.raises(
         ValueError,
-        match=r"no design dwells 0\.5 s and 0\.1 s at constant speed 20 rad/s.*dwell_right=10 rad",
+        match=r"no design dwells 0\.5 s and 0\.1 s at constant speed 20 rad/s.*dwell_angle_right=10 rad",
     ):
         isl.design_for(0.5, 0.1, drive=isl.ConstantSpeed(omega=20.0))
 
@@ -73,7 +73,7 @@ def test_pm_servo_speed_loop_round_trips():
 
 def test_dc_motor_no_design_says_why():
     # the right dwell needs d below l2 + l3: the cylinder would vanish
-    with pytest.raises(ValueError, match=r"nearest feasible design, d=0\.105.*l2\+l3=0\.105"):
+    with pytest.raises(ValueError, match=r"nearest feasible design, d=0\.105.*l2\+l3 = 0\.105"):
         isl.design_for(0.06, 0.03, **DC)
     # the two dwells together leave no time to slide
     with pytest.raises(ValueError, match=r"no design gives .*the slider must also slide"):
@@ -81,9 +81,9 @@ def test_dc_motor_no_design_says_why():
 
 
 def test_bad_arguments():
-    with pytest.raises(ValueError, match=r"dwell_right=-0\.1 must be a finite dwell time > 0"):
+    with pytest.raises(ValueError, match=r"dwell_time_right=-0\.1 must be a finite dwell time > 0"):
         isl.design_for(-0.1, 0.03)
-    with pytest.raises(TypeError, match="dwell_left must be a real number"):
+    with pytest.raises(TypeError, match="dwell_time_left must be a real number"):
         isl.design_for(0.03, "0.1")
     with pytest.raises(ValueError, match="only the intermittent mechanism"):
         isl.design_for(0.03, 0.03, mechanism="conventional")
@@ -91,3 +91,8 @@ def test_bad_arguments():
         isl.design_for(0.03, 0.03, tol=0.0)
     with pytest.raises(ValueError, match="completes no revolution within t_end=0.05 s"):
         isl.design_for(0.03, 0.03, t_end=0.05, dt=2e-4)
+    # the old argument names say the new ones; a misspelt option suggests one
+    with pytest.raises(TypeError, match="takes 'dwell_time_left' now"):
+        isl.design_for(0.03, dwell_left=0.03)
+    with pytest.raises(isl.UnknownNameError, match="did you mean 'impact'"):
+        isl.design_for(0.03, 0.03, impakt="plastic")

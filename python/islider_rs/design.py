@@ -1,6 +1,6 @@
 """Design for wanted dwell times: the stops (d, e) that make the slider rest
-``dwell_right`` seconds at the right stop and ``dwell_left`` seconds at the
-left one.
+``dwell_time_right`` seconds at the right stop and ``dwell_time_left``
+seconds at the left one.
 
 At constant crank speed ω the dwell angles are ω times the dwell times and
 :func:`islider_rs.design_stops` inverts eqs. (1) and (5) in closed form. Under
@@ -18,10 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from ._api import design_stops, simulate_batch
+from ._api import _renamed, design_stops, simulate_batch
 from ._api import dwell_angles as _core_dwell
 from ._core import DesignError
 from ._drives import ConstantSpeed, DcMotor, drive_spec
+from ._options import RunOptions
 from ._params import Params
 
 __all__ = ["design_for"]
@@ -46,36 +47,47 @@ def _drive_text(drive: Any) -> str:
 
 
 def design_for(
-    dwell_right: float,
-    dwell_left: float,
+    dwell_time_right: float | None = None,
+    dwell_time_left: float | None = None,
     drive: Any = None,
     base: Params | None = None,
-    t_end: float = 1.0,
-    dt: float = 1e-4,
-    cylinder: str = "pneumatic",
-    impact: str = "plastic",
+    t_end: float | None = None,
+    dt: float | None = None,
+    *,
     tol: float = 1e-6,
-    **kw: Any,
+    options: RunOptions | None = None,
+    threads: int | None = None,
+    **run: Any,
 ) -> tuple[float, float]:
     """The stops (d, e) [m] whose dwell times [s] at the right and left stop
-    are ``dwell_right`` and ``dwell_left``; the other fields from ``base``
-    (default: the paper's design).
+    are ``dwell_time_right`` and ``dwell_time_left``; the other fields from
+    ``base`` (default: the paper's design).
 
     drive (default :class:`DcMotor`): for :class:`ConstantSpeed` (ω) the
-    closed form ``design_stops(ω·dwell_right, ω·dwell_left)`` (exact, no
-    simulation). For a motor, the dwell times of the last complete
-    revolution of ``simulate(..., t_end, dt, cylinder, impact, **kw)``
-    (kw: theta0, omega0, threads) match the wanted ones within ``tol`` [s]
+    closed form ``design_stops(ω·dwell_time_right, ω·dwell_time_left)``
+    (exact, no simulation). For a motor, the dwell times of the last
+    complete revolution of ``simulate(...)`` under the run options (t_end
+    [s], default 1.0, dt, cylinder, impact, theta0, omega0 as keywords, or
+    ``options=RunOptions(...)``) match the wanted ones within ``tol`` [s]
     at the returned (d, e). Choose t_end long enough for the start-up to
     settle (the DC motor defaults: about 1.5 s), else the answer depends on
-    which revolution is the last.
+    which revolution is the last. (The times were called dwell_right and
+    dwell_left before.)
 
     Raises ValueError with the reason when no design has those dwell times
     (e.g. an angle the geometry cannot give, or a dwell longer than any
     feasible stop gives at the speed the motor reaches).
     """
-    tr = _positive("dwell_right", dwell_right)
-    tl = _positive("dwell_left", dwell_left)
+    renamed = {"dwell_right": "dwell_time_right", "dwell_left": "dwell_time_left"}
+    _renamed("design_for", run, renamed)
+    if dwell_time_right is None or dwell_time_left is None:
+        raise TypeError("design_for() needs dwell_time_right and dwell_time_left [s]")
+    if options is None and t_end is None:
+        t_end = 1.0
+    opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
+    dwell_right, dwell_left = dwell_time_right, dwell_time_left
+    tr = _positive("dwell_time_right", dwell_right)
+    tl = _positive("dwell_time_left", dwell_left)
     if base is None:
         base = Params()
     if not isinstance(base, Params):
@@ -85,10 +97,9 @@ def design_for(
     drive_spec(drive)  # TypeError for a non-drive
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not tol > 0:
         raise ValueError(f"tol={tol!r} must be a number > 0 [s]")
-    mechanism = kw.get("mechanism", "intermittent")
-    if mechanism != "intermittent":
+    if opts.mechanism != "intermittent":
         raise ValueError(
-            f"mechanism={mechanism!r}: only the intermittent mechanism has dwells to design"
+            f"mechanism={opts.mechanism!r}: only the intermittent mechanism has dwells to design"
         )
     wanted = np.array([tr, tl])
 
@@ -102,9 +113,8 @@ def design_for(
                 f"the dwell angles {w * tr:.6g} and {w * tl:.6g} rad are impossible: {exc}"
             ) from exc
 
-    opts = dict(t_end=t_end, dt=dt, cylinder=cylinder, impact=impact, **kw)
-    what = f"dwell_right={tr:g} s and dwell_left={tl:g} s with {_drive_text(drive)}"
-    return _newton(base, drive, opts, wanted, tol, what)
+    what = f"dwell_time_right={tr:g} s and dwell_time_left={tl:g} s with {_drive_text(drive)}"
+    return _newton(base, drive, dict(options=opts, threads=threads), wanted, tol, what)
 
 
 def _infeasible(a: np.ndarray, base: Params) -> DesignError | None:
@@ -133,7 +143,7 @@ def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
     simulated dwell times T(a) = wanted; the stops follow from
     design_stops(a). Each step: one batch of the point and its forward and
     backward differences."""
-    t_end = opts["t_end"]
+    t_end = opts["options"].t_end
     m0 = simulate_batch(base, {"d": [base.d]}, drive, **opts)
     w0 = float(m0["omega_mean"][0])
     if not math.isfinite(w0):
