@@ -83,14 +83,31 @@ def test_bad_batch_input():
 
 
 def test_ctrl_c_interrupts_a_long_batch():
+    # 40,000 designs take ~8 s on 2 cores (far longer on one): the SIGINT is
+    # sent only once the batch is known to be running — the process has
+    # burnt 0.3 s of CPU since the call began (the caller's thread is
+    # parked in the core) — and the batch must stop within 1.5 s of it.
     base = isl.Params()
-    d = np.full(4000, 0.16)
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-    t0 = time.perf_counter()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 1.0, threads=2)
-    assert time.perf_counter() - t0 < 3.0  # 4000 designs would take ~5 s
+    d = np.full(40_000, 0.16)
+    sent = {}
+
+    def interrupt_when_running():
+        cpu0 = time.process_time()
+        deadline = time.monotonic() + 60.0
+        while time.process_time() - cpu0 < 0.3 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        sent["t"] = time.perf_counter()
+        os.kill(os.getpid(), signal.SIGINT)
+
+    watcher = threading.Thread(target=interrupt_when_running)
+    watcher.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 1.0, threads=2)
+        returned = time.perf_counter()
+    finally:
+        watcher.join()
+    assert returned - sent["t"] < 1.5
 
 
 def test_record_equals_simulate_series():

@@ -8,14 +8,23 @@ import numpy as np
 import numpy.typing as npt
 import xarray
 
+from ._core import MAX_THREADS as MAX_THREADS
 from ._core import DesignError as DesignError
+from ._core import UnknownNameError as UnknownNameError
+from ._options import RunOptions as RunOptions
+from ._vocab import CHANNELS as CHANNELS
+from ._vocab import CHOICES as CHOICES
+from ._vocab import METRICS as METRICS
+from ._vocab import PARAMS as PARAMS
+from ._vocab import RULES as RULES
+from ._vocab import RUN_OPTIONS as RUN_OPTIONS
 
 __version__: str
 FIELDS: tuple[str, ...]
 UNITS: dict[str, str]
 METRIC_NAMES: tuple[str, ...]
 METRIC_UNITS: dict[str, str]
-SERIES: list[str]
+SERIES: tuple[str, ...]
 SERIES_UNITS: dict[str, str]
 
 Array = npt.NDArray[np.float64]
@@ -58,6 +67,7 @@ class Params:
         gr: float = ...,
     ) -> None: ...
     def replace(self, **kwargs: float) -> Params: ...
+    def check(self, mechanism: str = ...) -> Params: ...
     def to_dict(self) -> dict[str, float]: ...
 
 @dataclass(frozen=True)
@@ -118,7 +128,7 @@ class Result:
     theta: Array
     omega: Array
     alpha: Array
-    stage: npt.NDArray[np.uint8]
+    stage: Array
     x: Array
     x_dot: Array
     x_ddot: Array
@@ -141,8 +151,8 @@ class Result:
 def critical_angles(p: Params) -> Array: ...
 def dwell_angles(p: Params) -> tuple[float, float]: ...
 def design_stops(
-    dwell_right: float,
-    dwell_left: float,
+    dwell_angle_right: float,
+    dwell_angle_left: float,
     *,
     l1: float | None = ...,
     l2: float | None = ...,
@@ -160,12 +170,18 @@ def reduced_dynamics(
     mechanism: str = ...,
     stage: int | None = ...,
 ) -> dict[str, Array]: ...
-def dwell_map(p: Params, designs: Mapping[str, Any]) -> dict[str, npt.NDArray[Any]]: ...
+def dwell_map(
+    p: Params, designs: Mapping[str, Any], out: Mapping[str, npt.NDArray[Any]] | None = ...
+) -> dict[str, npt.NDArray[Any]]: ...
+
+# the run options (RunOptions' fields) as keywords; options=RunOptions(...) instead
 def simulate(
     p: Params,
     drive: Drive,
-    t_end: float,
-    dt: float = ...,
+    t_end: float | None = ...,
+    dt: float | None = ...,
+    *,
+    options: RunOptions | None = ...,
     cylinder: str = ...,
     impact: str = ...,
     mechanism: str = ...,
@@ -177,45 +193,53 @@ def simulate_batch(
     p: Params,
     designs: Mapping[str, Any],
     drive: Drive,
-    t_end: float,
-    dt: float = ...,
+    t_end: float | None = ...,
+    dt: float | None = ...,
+    *,
+    options: RunOptions | None = ...,
+    threads: int | None = ...,
+    invalid: str = ...,
+    record: Sequence[str] | None = ...,
+    record_every: int = ...,
     cylinder: str = ...,
     impact: str = ...,
     mechanism: str = ...,
     theta0: float = ...,
     omega0: float = ...,
-    threads: int | None = ...,
-    invalid: str = ...,
-    record: Sequence[str] | None = ...,
-    record_every: int = ...,
 ) -> dict[str, Any]: ...
 def sweep(
     grid: Mapping[str, Any],
     base: Params | None = ...,
     drive: Drive | None = ...,
-    t_end: float = ...,
-    dt: float = ...,
-    cylinder: str = ...,
-    impact: str = ...,
-    mechanism: str = ...,
-    theta0: float = ...,
-    omega0: float = ...,
+    t_end: float | None = ...,
+    dt: float | None = ...,
+    *,
+    options: RunOptions | None = ...,
     threads: int | None = ...,
     store: str | None = ...,
     client: Any = ...,
     progress: bool = ...,
     chunk_size: int | None = ...,
     invalid: str = ...,
-) -> xarray.Dataset: ...
-def design_for(
-    dwell_right: float,
-    dwell_left: float,
-    drive: Drive | None = ...,
-    base: Params | None = ...,
-    t_end: float = ...,
-    dt: float = ...,
     cylinder: str = ...,
     impact: str = ...,
+    mechanism: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
+) -> xarray.Dataset: ...
+def design_for(
+    dwell_time_right: float,
+    dwell_time_left: float,
+    drive: Drive | None = ...,
+    base: Params | None = ...,
+    t_end: float | None = ...,
+    dt: float | None = ...,
+    *,
     tol: float = ...,
-    **kw: Any,
+    options: RunOptions | None = ...,
+    threads: int | None = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
 ) -> tuple[float, float]: ...

@@ -7,67 +7,79 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
-CHANNELS: list[str]
 KERNEL: str
 LANES: int
+MAX_THREADS: int
+__all__ = [
+    "DesignError",
+    "KERNEL",
+    "LANES",
+    "MAX_THREADS",
+    "UnknownNameError",
+    "__version__",
+    "critical_angles",
+    "design_stops",
+    "dwell_angles",
+    "dwell_map",
+    "kinematics",
+    "lookup",
+    "record_times",
+    "reduced_dynamics",
+    "simulate",
+    "simulate_batch",
+    "validate_drive",
+    "validate_params",
+    "validate_run_options",
+    "vocabulary",
+]
 
 class DesignError(ValueError):
     param: str
     rule: int
 
-def param_fields() -> list[str]: ...
-def param_units() -> list[str]: ...
-def default_params() -> dict[str, float]: ...
-def validate_params(params: dict[str, float], mechanism: str = ...) -> None: ...
+class UnknownNameError(DesignError, TypeError): ...
+
+_F64 = npt.NDArray[np.float64]
+
+def vocabulary() -> dict[str, Any]: ...
+def lookup(what: str, name: object, known: list[str], context: str = "") -> int: ...
+def validate_params(params: dict[str, Any], mechanism: str | None = None) -> None: ...
 def validate_drive(drive: dict[str, Any]) -> None: ...
-def critical_angles(params: dict[str, float]) -> npt.NDArray[np.float64]: ...
-def dwell_angles(params: dict[str, float]) -> tuple[float, float]: ...
+def validate_run_options(options: dict[str, Any]) -> None: ...
+def critical_angles(params: dict[str, Any]) -> _F64: ...
+def dwell_angles(params: dict[str, Any]) -> tuple[float, float]: ...
 def design_stops(
-    dwell_right: float, dwell_left: float, params: dict[str, float]
+    dwell_angle_right: float, dwell_angle_left: float, params: dict[str, Any]
 ) -> tuple[float, float]: ...
 def kinematics(
-    params: dict[str, float], theta: npt.NDArray[np.float64], mechanism: str = ...
+    params: dict[str, Any], theta: _F64, mechanism: str = "intermittent"
 ) -> dict[str, npt.NDArray[Any]]: ...
 def reduced_dynamics(
-    params: dict[str, float],
-    theta: npt.NDArray[np.float64],
-    jm: float = ...,
-    cylinder: str = ...,
-    mechanism: str = ...,
-    stage: int | None = ...,
-) -> dict[str, npt.NDArray[np.float64]]: ...
+    params: dict[str, Any],
+    theta: _F64,
+    jm: Any = None,
+    cylinder: str = "pneumatic",
+    mechanism: str = "intermittent",
+    stage: Any = None,
+) -> dict[str, _F64]: ...
 def simulate(
-    params: dict[str, float],
-    drive: dict[str, Any],
-    t_end: float,
-    dt: float,
-    cylinder: str,
-    impact: str,
-    mechanism: str,
-    theta0: float,
-    omega0: float,
-    locate_events: bool = ...,
+    params: dict[str, Any], drive: dict[str, Any], options: dict[str, Any]
 ) -> dict[str, Any]: ...
 def simulate_batch(
-    params: dict[str, float],
+    params: dict[str, Any],
     names: list[str],
-    columns: list[npt.NDArray[np.float64]],
+    columns: list[_F64],
     drive: dict[str, Any],
-    t_end: float,
-    dt: float,
-    cylinder: str,
-    impact: str,
-    mechanism: str,
-    theta0: float,
-    omega0: float,
-    threads: int | None,
-    invalid: str,
-    record: list[str] | None = ...,
-    record_every: int = ...,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32], npt.NDArray[np.float64] | None]: ...
+    options: dict[str, Any],
+    threads: Any = None,
+    invalid: str = "raise",
+    record: list[str] | None = None,
+    record_every: Any = None,
+) -> tuple[_F64, npt.NDArray[np.int32], _F64 | None]: ...
 def dwell_map(
-    params: dict[str, float], names: list[str], columns: list[npt.NDArray[np.float64]]
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.int32]]: ...
-def record_times(t_end: float, dt: float, every: int) -> npt.NDArray[np.float64]: ...
-def metric_names() -> list[str]: ...
-def metric_units() -> list[str]: ...
+    params: dict[str, Any],
+    names: list[str],
+    columns: list[_F64],
+    out: tuple[_F64, _F64, npt.NDArray[np.int32]] | None = None,
+) -> tuple[_F64, _F64, npt.NDArray[np.int32]]: ...
+def record_times(options: dict[str, Any], every: Any) -> _F64: ...
