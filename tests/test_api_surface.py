@@ -1,4 +1,4 @@
-"""The public names of API.md and of the type stubs exist at run time."""
+"""The public names of docs/api.md and of the type stubs exist at run time."""
 
 import ast
 from pathlib import Path

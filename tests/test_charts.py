@@ -1,5 +1,6 @@
 """Charts: kinematic dwell maps, sweep maps and line charts are written as
-valid PNG and SVG files; the kinematic grid helper agrees with the core."""
+valid PNG and SVG files; the kinematic grid helper agrees with the core and
+infeasible regions are labelled from the rule table."""
 
 import importlib
 import math
@@ -11,6 +12,7 @@ import xarray as xr
 
 import islider_rs as isl
 from islider_rs import charts
+from islider_rs.charts import kinematic_grid, labels, sweep_charts
 
 sweep_mod = importlib.import_module("islider_rs.sweeps")
 
@@ -39,7 +41,7 @@ def test_dwell_grid_matches_core_and_rules():
     base = isl.Params()
     d = np.array([[0.16, 0.19], [0.12, 0.15]])
     e = np.array([[0.07, 0.07], [0.13, 0.06]])
-    g = charts._dwell_grid(base, ("d", "e"), (d, e))
+    g = kinematic_grid.dwell_grid(base, ("d", "e"), (d, e))
     assert g["right"][0, 0] == isl.dwell_angles(base)[0]
     assert g["left"][1, 1] == isl.dwell_angles(base.replace(d=0.15, e=0.06))[1]
     status = isl.simulate_batch(
@@ -52,12 +54,17 @@ def test_dwell_grid_matches_core_and_rules():
     )["status"]
     np.testing.assert_array_equal(g["rule"].ravel(), status)
     assert np.isnan(g["right"][0, 1]) and np.isnan(g["left"][1, 0])
-    param, msg = g["reasons"][int(g["rule"][0, 1])]
-    assert param == "d" and "never reaches the right stop" in msg
-    assert charts._rule_labels(msg) == (
+    # the labels of a region: the rule's condition negated, and its text
+    assert labels.rule_labels(int(g["rule"][0, 1])) == (
         "d ≥ l2 + l3 + ls",
         "the slider never reaches the right stop",
     )
+    assert labels.rule_labels(int(g["rule"][1, 0])) == (
+        "e ≥ d",
+        "the left stop must lie left of the right stop",
+    )
+    # a rule not on one parameter: its name
+    assert labels.rule_labels(13) == ("integration failed", isl.RULES[13].text)
 
 
 @pytest.mark.parametrize(
@@ -109,7 +116,7 @@ def test_dynamic_map_and_line_chart(tmp_path, ds):
 
 def test_kinematic_prediction_is_dwell_angle_over_mean_speed(ds):
     sub = ds.sel(ms=0.3)
-    pred, _ = charts._kinematic_prediction(sub, "dwell_right")
+    pred = sweep_charts._kinematic_prediction(sub, "dwell_right")
     i, j = 4, 1
     p = isl.Params(d=float(sub.d[i]), e=float(sub.e[j]), ms=0.3)
     want = isl.dwell_angles(p)[0] / float(sub["omega_mean"][i, j])

@@ -48,7 +48,7 @@ def test_simulate_writes_csv_and_png(tmp_path, capsys):
     assert "omega_mean" in out and "dwell_right" in out
     with open(series, newline="") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == isl.SERIES
+    assert rows[0] == list(isl.SERIES)
     assert len(rows) - 1 == 301  # t = 0, 1 ms, ..., 0.3 s
     ref = isl.simulate(isl.Params(d=0.15), isl.DcMotor(), 0.3, dt=1e-3)
     assert float(rows[-1][2]) == ref.omega[-1]
@@ -111,9 +111,9 @@ def test_user_errors_give_one_line_and_exit_2(argv, words, tmp_path, monkeypatch
 
 
 def test_parquet_without_pyarrow_is_a_clear_error(tmp_path, monkeypatch, capsys):
-    import islider_rs.cli as cli
+    import islider_rs.cli.simulate as simulate_cmd
 
-    monkeypatch.setattr(cli.importlib.util, "find_spec", lambda name: None)
+    monkeypatch.setattr(simulate_cmd.importlib.util, "find_spec", lambda name: None)
     assert main(["simulate", "--series", str(tmp_path / "s.parquet")]) == 2
     line = _error_line(capsys)
     assert "--series" in line and "pyarrow" in line
@@ -126,11 +126,11 @@ def test_parquet_without_pyarrow_is_a_clear_error(tmp_path, monkeypatch, capsys)
         ("[params]\nd = 0.15\nkk = 3\n", ["[params] kk", "line 3", "'k'"]),
         ('[params]\nd = "x"\n', ["[params] d", "line 2", "real number"]),
         ("[params]\nd = 0.15\n[options\n", ["invalid TOML", "line 3"]),
-        ("[param]\nd = 0.15\n", ["[param]", "line 1", "[params]"]),
+        ("[param]\nd = 0.15\n", ["[param]", "line 1", "did you mean 'params'"]),
         ("[params]\n\nd = 0.5\n", ["[params] d", "line 3", "d=0.5"]),
         ('[drive]\nkind = "dc"\nomega = 3\n', ["[drive] omega", "line 3", "'dc'"]),
         ('[drive]\nkind = "ac"\n', ["[drive] kind", "line 2", "'ac'"]),
-        ('[options]\nimpact = "soft"\n', ["[options] impact", "line 2", "'plastic'"]),
+        ('[options]\nimpact = "soft"\n', ["[options] impact", "line 2", "'soft'", "plastic"]),
         ("[options]\nt_end = -1\n", ["[options] t_end", "line 2", "t_end=-1"]),
     ],
 )
@@ -167,7 +167,7 @@ def test_simulate_help_lists_units(capsys):
         main(["simulate", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     for text in (
-        "--l1 VALUE crank length OA [m]",
+        "--l1 VALUE crank OA length [m]",
         "[kg]",
         "[N/m]",
         "[m/s^2]",
@@ -175,7 +175,29 @@ def test_simulate_help_lists_units(capsys):
         "[V]",
         "[rad/s]",
         "[N m/A]",
-        "--t-end VALUE simulated time [s]",
+        "--t-end VALUE end time of the run [s]",
+        "--mu VALUE slider friction coefficient [-]",
+        "--cylinder {pneumatic,spring,hooke}",
         "--iq-max",
     ):
         assert text in out, text
+
+
+def test_run_options_reach_the_core_as_one_object(tmp_path, capsys):
+    import json
+
+    args = ["simulate", "--t-end", "0.3", "--dt", "1e-3", "--no-plot", "--no-series", "--json"]
+    assert main([*args, "--no-locate-events"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    ref = isl.simulate(isl.Params(), isl.DcMotor(), 0.3, dt=1e-3, locate_events=False)
+    assert got["dwell_right"] == ref.metrics["dwell_right"]
+
+
+def test_module_entry_point():
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "islider_rs.cli", "--help"], capture_output=True, text=True
+    )
+    assert out.returncode == 0 and "usage: islider" in out.stdout

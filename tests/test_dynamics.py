@@ -1,4 +1,4 @@
-"""Dynamics (MODEL.md sections 4-7) against the independent reference
+"""Dynamics (docs/model.md §4–7) against the independent reference
 model (tests/reference_model.py: loop-closure positions, complex-step
 velocities, SciPy solve_ivp with event functions)."""
 

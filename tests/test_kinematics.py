@@ -1,4 +1,4 @@
-"""Kinematics (MODEL.md section 2) against the paper's numbers, closed
+"""Kinematics (docs/model.md §2) against the paper's numbers, closed
 forms, finite differences and the independent reference model."""
 
 import numpy as np

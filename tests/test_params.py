@@ -1,5 +1,5 @@
 """Params: defaults, overrides, round trip, and every feasibility rule of
-MODEL.md section 3 with a message that names the parameter."""
+docs/model.md §3 with a message that names the parameter."""
 
 import math
 

@@ -12,7 +12,7 @@ MOTOR_OFF = {"kt": 0.0, "bm": 0.0, "vt": 0.0}
 
 
 def _closed_forms(p, stage, th):
-    """MODEL.md §2 formulas, written out independently of the reference."""
+    """docs/model.md §2 formulas, written out independently of the reference."""
     l1, l2, l3, ls, d, e = (p[k] for k in ("l1", "l2", "l3", "ls", "d", "e"))
     L = l2 + l3 + ls
     if stage in (1, 2):
@@ -49,7 +49,7 @@ def _closed_forms(p, stage, th):
 
 
 def _mhat_table(p, stage, th, jm):
-    """M̂ from MODEL.md §4's table with the closed-form rates."""
+    """M̂ from docs/model.md §4's table with the closed-form rates."""
     k = _closed_forms(p, stage, th)
     l1, l2, l3 = p["l1"], p["l2"], p["l3"]
     phi, php, x, xp = k["phi"], k["phi_p"], k["x"], k["x_p"]

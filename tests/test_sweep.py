@@ -13,6 +13,8 @@ import zarr
 import islider_rs as isl
 
 sweep_mod = importlib.import_module("islider_rs.sweeps")
+# the unit of work every runner calls (wrapped below to count and interrupt)
+chunk_mod = importlib.import_module("islider_rs.sweeps.chunk")
 
 RUN = dict(t_end=0.3, dt=2e-4)
 # 0.19 > l2 + l3 + ls = 0.18: the slider never reaches the right stop
@@ -37,7 +39,7 @@ class Counter:
 
     def __init__(self, interrupt_at=None):
         self.calls, self.designs, self.interrupt_at = 0, 0, interrupt_at
-        self.real = sweep_mod._run_chunk
+        self.real = chunk_mod.run_chunk
 
     def __call__(self, params, names, columns, *args):
         self.calls += 1
@@ -121,6 +123,31 @@ def test_invalid_raise_names_the_grid_point():
     assert "never reaches the right stop" in str(ei.value)
 
 
+def test_run_options_as_one_object(reference):
+    opts = isl.RunOptions(**RUN)
+    xr.testing.assert_identical(isl.sweep(GRID, progress=False, options=opts), reference)
+    # a keyword given wins over options
+    ds = isl.sweep({"e": [0.06]}, progress=False, options=opts, cylinder="spring")
+    assert ds.attrs["cylinder"] == "spring" and ds.attrs["t_end"] == 0.3
+    assert isl.sweep({"e": [0.06]}, progress=False, dt=1e-3).attrs["t_end"] == 1.0
+    with pytest.raises(TypeError, match="options must be RunOptions"):
+        isl.sweep({"e": [0.06]}, progress=False, options=dict(RUN))
+
+
+def test_bad_arguments_raise_before_anything_is_stored(tmp_path):
+    store = tmp_path / "s.zarr"
+    for kw, pattern in [
+        ({"threads": 0}, "threads=0 must be >= 1"),
+        ({"invalid": "rase"}, "unknown choice 'rase'"),
+        ({"chunk_size": 0}, "chunk_size=0 must be >= 1"),
+        ({"mechanism": "intermitent"}, "did you mean 'intermittent'|unknown choice"),
+    ]:
+        with pytest.raises(ValueError, match=pattern) as ei:
+            isl.sweep({"d": [0.16]}, store=str(store), progress=False, **RUN, **kw)
+        assert ei.value.param == next(iter(kw))
+        assert not store.exists()
+
+
 def test_bad_grids():
     with pytest.raises(ValueError, match=r"unknown parameter 'dd'.*did you mean 'd'"):
         isl.sweep({"dd": [0.15]}, progress=False, **RUN)
@@ -137,7 +164,7 @@ def test_bad_grids():
 def test_store_written_and_resumed(tmp_path, monkeypatch, reference):
     store = str(tmp_path / "run.zarr")
     count = Counter()
-    monkeypatch.setattr(sweep_mod, "_run_chunk", count)
+    monkeypatch.setattr(chunk_mod, "run_chunk", count)
     ds = isl.sweep(GRID, store=store, chunk_size=2, progress=False, **RUN)
     assert count.calls == 6 and count.designs == 12  # blocks of (1, 1, 2)
     xr.testing.assert_identical(ds, reference)
@@ -164,7 +191,7 @@ def test_store_written_and_resumed(tmp_path, monkeypatch, reference):
 
 def test_keyboard_interrupt_keeps_finished_chunks(tmp_path, monkeypatch, reference):
     store = str(tmp_path / "run.zarr")
-    monkeypatch.setattr(sweep_mod, "_run_chunk", Counter(interrupt_at=4))
+    monkeypatch.setattr(chunk_mod, "run_chunk", Counter(interrupt_at=4))
     with pytest.raises(KeyboardInterrupt):
         isl.sweep(GRID, store=store, chunk_size=2, progress=False, **RUN)
     part = xr.open_zarr(store)  # readable while half done
@@ -177,7 +204,7 @@ def test_keyboard_interrupt_keeps_finished_chunks(tmp_path, monkeypatch, referen
     assert (part["status"].values[~done] == -1).all()
 
     count = Counter()
-    monkeypatch.setattr(sweep_mod, "_run_chunk", count)
+    monkeypatch.setattr(chunk_mod, "run_chunk", count)
     ds = isl.sweep(GRID, store=store, chunk_size=2, progress=True, **RUN)
     assert count.calls == 3 and count.designs == 6
     xr.testing.assert_identical(ds, reference)
@@ -300,11 +327,11 @@ chunk_size = 1
 BAD = [
     (
         "[grid]\nd = [0.15]\n[options]\nt_ned = 0.5\n",
-        r"\[options\] t_ned \(line 4\): unknown key 't_ned'.*did you mean 't_end'",
+        r"\[options\] t_ned \(line 4\): unknown option 't_ned' \(did you mean 't_end'\?\)",
     ),
     (
         "[grid]\nd = [0.15]\n[optoins]\nt_end = 0.5\n",
-        r"optoins \(line 3\): unknown key 'optoins'.*did you mean 'options'",
+        r"\[optoins\] \(line 3\): unknown table 'optoins' \(did you mean 'options'\?\)",
     ),
     ("[grid]\nd = [0.15]\ndd = [0.1]\n", r"\[grid\] dd \(line 3\): unknown parameter 'dd'"),
     (
@@ -313,27 +340,27 @@ BAD = [
     ),
     (
         '[grid]\nd = [0.15]\n[options]\nt_end = "long"\n',
-        r"\[options\] t_end \(line 4\): must be a number",
+        r"\[options\] t_end \(line 4\): must be a real number",
     ),
     (
         '[grid]\nd = [0.15]\n[options]\ncylinder = "air"\n',
-        r"\[options\] cylinder \(line 4\): 'air' must be one of",
+        r"\[options\] cylinder \(line 4\): cylinder: unknown choice 'air'; the choices are",
     ),
-    ("[grid]\nd = [0.15]\n[options]\ndt = -1.0\n", r"\[options\] dt \(line 4\): must be > 0"),
+    ("[grid]\nd = [0.15]\n[options]\ndt = -1.0\n", r"\[options\] dt \(line 4\): dt=-1 must be > 0"),
     ("[grid]\nd = [0.15]\n[base]\nm1 = -1.0\n", r"\[base\] m1 \(line 4\): m1=-1 must be >= 0"),
     ("[grid]\nd = {start = 0.1, stop = 0.2}\n", r"\[grid\] d \(line 2\): .*missing num"),
     (
         "[grid]\nd = {start = 0.1, stop = 0.2, num = 2.5}\n",
         r"\[grid\] d \(line 2\): num must be an integer",
     ),
-    ('[grid]\nd = [0.15, "x"]\n', r"\[grid\] d \(line 2\): must be a number"),
+    ('[grid]\nd = [0.15, "x"]\n', r"\[grid\] d \(line 2\): must be a real number"),
     (
         '[grid]\nd = [0.15]\n[drive]\nkind = "ac"\n',
-        r"\[drive\] kind \(line 4\): 'ac' must be one of 'dc', 'pm', 'constant'",
+        r"\[drive\] kind \(line 4\): unknown drive kind 'ac'; the drive kinds are dc, pm, constant",
     ),
     (
         '[grid]\nd = [0.15]\n[drive]\nkind = "dc"\nomega = 3.0\n',
-        r"\[drive\] omega \(line 5\): unknown field 'omega'",
+        r"\[drive\] omega \(line 5\): kind = 'dc': unknown drive option 'omega'",
     ),
     ("[grid]\nd = [0.15]\n[drive]\nra = -1.0\n", r"\[drive\] ra \(line 4\): .*ra"),
     ("[grid]\nd = = 0.15\n", r"invalid TOML: .*\(at line 2, column 5\)"),
@@ -349,6 +376,30 @@ def test_config_errors_are_one_line_and_name_the_key(tmp_path, text, pattern):
     assert "\n" not in str(ei.value)
     assert str(ei.value).startswith(cfg)
     assert not (tmp_path / "s.zarr").exists()
+
+
+@pytest.mark.parametrize(
+    "line, pattern",
+    [
+        ("threads = 0", r"\[options\] threads \(line 6\): threads=0 must be >= 1"),
+        ("chunk_size = 0", r"\[options\] chunk_size \(line 6\): chunk_size=0 must be >= 1"),
+        ('invalid = "rase"', r"\[options\] invalid \(line 6\): .*unknown choice 'rase'"),
+        ("locate_events = 1", r"\[options\] locate_events \(line 6\): must be true or false"),
+    ],
+)
+def test_config_errors_of_the_run_name_their_key(tmp_path, line, pattern):
+    text = f"[grid]\nd = [0.16]\n[options]\nt_end = 0.3\ndt = 2e-4\n{line}\n"
+    with pytest.raises(ValueError, match=pattern):
+        sweep_mod.run_config(_write(tmp_path, text), progress=False)
+    assert not (tmp_path / "s.zarr").exists()
+
+
+def test_config_locate_events_reaches_the_core(tmp_path):
+    text = "[grid]\nd = [0.16]\n[options]\nt_end = 0.3\ndt = 2e-4\nlocate_events = false\n"
+    ds = xr.open_zarr(sweep_mod.run_config(_write(tmp_path, text), progress=False))
+    want = isl.simulate(isl.Params(d=0.16), isl.DcMotor(), 0.3, dt=2e-4, locate_events=False)
+    assert float(ds["dwell_right"][0]) == want.metrics["dwell_right"]
+    assert ds.attrs["locate_events"] == 0
 
 
 def test_config_infeasible_grid_point(tmp_path):

@@ -161,7 +161,7 @@ class Result:
     xd_ddot [m/s²], torque (τa on the crank) [N m], current [A].
     ``events``: the stage changes; ``energy``: the ledger arrays kinetic,
     potential, w_motor, w_damping, w_friction, impact_loss [J] and
-    ``closure`` [J]; ``metrics``: MODEL.md section 7, last complete
+    ``closure`` [J]; ``metrics``: docs/model.md §7, last complete
     revolution, plus ``_avg`` over all of them and ``revolutions``.
     """
 

@@ -1,4 +1,4 @@
-"""The drives (MODEL.md section 5). Values in SI units; the paper's DC motor
+"""The drives (docs/model.md §5). Values in SI units; the paper's DC motor
 values (section 5.2) are the defaults where the paper gives them."""
 
 from __future__ import annotations

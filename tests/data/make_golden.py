@@ -39,8 +39,15 @@ def main() -> None:
                     if mech == "conventional" and imp == "continuous":
                         continue  # no stage changes: the impact law is unused
                     m = isl.simulate_batch(
-                        base, cols, drive, T_END, dt=DT, cylinder=cyl, impact=imp,
-                        mechanism=mech, threads=2,
+                        base,
+                        cols,
+                        drive,
+                        T_END,
+                        dt=DT,
+                        cylinder=cyl,
+                        impact=imp,
+                        mechanism=mech,
+                        threads=2,
                     )
                     assert (m["status"] == 0).all()
                     key = f"{dname}/{cyl}/{imp}/{mech}"

@@ -1,4 +1,4 @@
-//! The drives (MODEL.md section 5): constant crank speed (inverse
+//! The drives (docs/model.md §5): constant crank speed (inverse
 //! dynamics), the PM synchronous servo of eq. (31), and the separately
 //! excited DC motor of eq. (45).
 
@@ -105,7 +105,7 @@ impl Drive {
         }
     }
 
-    /// Check the drive's parameters (MODEL.md section 3).
+    /// Check the drive's parameters (docs/model.md §3).
     pub fn validate(&self) -> Result<()> {
         match *self {
             Drive::ConstantSpeed { omega, kt, bm } => {

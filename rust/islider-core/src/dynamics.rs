@@ -1,6 +1,6 @@
 //! The reduced dynamics of eq. (43): M̂(θ) θ̈ + ½ M̂'(θ) θ̇² + V'(θ) = Q_θ.
 //!
-//! This file is where the reduced mass lives (MODEL.md section 4). The fast
+//! This file is where the reduced mass lives (docs/model.md §4). The fast
 //! closed form here writes every body's centre velocity per unit θ̇, G', in
 //! the rod's own frame (u along A→D, n = u'/φ'), so
 //!
@@ -15,7 +15,7 @@
 //! eq. (26) keeps only rod CD's rotation about its centre and drops the
 //! translation of its centre (m3 l3² φ̇²/8 when D is held); and one cross
 //! term of eq. (27) (the cylinder) has a sign that does not follow from its
-//! centre G_s. The body table of MODEL.md section 4 is used instead.
+//! centre G_s. The body table of docs/model.md §4 is used instead.
 
 use crate::error::{Error, Result, Rule};
 use crate::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
@@ -24,10 +24,10 @@ pub use crate::options::Cylinder;
 use crate::options::{check_nonnegative, Mechanism};
 use crate::params::Params;
 
-/// Smoothing speed of the Coulomb friction, v_ε [m/s] (MODEL.md section 4).
+/// Smoothing speed of the Coulomb friction, v_ε [m/s] (docs/model.md §4).
 pub const V_EPS: f64 = 1e-3;
 
-/// Body velocities per unit θ̇ (the velocity map J of MODEL.md section 6),
+/// Body velocities per unit θ̇ (the velocity map J of docs/model.md §6),
 /// for the three rod bodies in the (u, n) frame, plus φ' and x_D'.
 /// The crank and rotor terms are the same in every stage and are kept in
 /// [`Consts::i0`].
@@ -88,6 +88,7 @@ pub struct Consts<R> {
     pub gm1h: R,
     /// μ m4 g.
     pub fric: R,
+    pub m1: R,
     pub m2: R,
     pub ms: R,
     pub m3: R,
@@ -101,7 +102,7 @@ macro_rules! consts_fields {
     ($m:ident) => {
         $m!(
             l1, l2, l3, ls, big_l, l1_over_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric,
-            m2, ms, m3, m4, g, k, gr
+            m1, m2, ms, m3, m4, g, k, gr
         )
     };
 }
@@ -250,11 +251,14 @@ pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
     -c.fric * th * k.xd_p
 }
 
-/// The mechanical model of one design: geometry, inertias, cylinder model.
+/// The mechanical model of one design: its geometry (the scalar store of
+/// the lengths and critical angles, what the kinematics read) and the
+/// constants of the reduced model (everything the right-hand side reads,
+/// derived once from the parameters; gathered into SIMD lanes for a batch),
+/// with the cylinder model and the rotor inertia.
 #[derive(Clone, Copy, Debug)]
 pub struct Model {
     pub geom: Geometry,
-    pub params: Params,
     pub cylinder: Cylinder,
     /// Rotor inertia Jm [kg m²] (on the motor shaft).
     pub jm: f64,
@@ -263,7 +267,7 @@ pub struct Model {
 }
 
 impl Model {
-    /// Build and validate the model (MODEL.md section 3, M̂ > 0 included).
+    /// Build and validate the model (docs/model.md §3, M̂ > 0 included).
     pub fn new(p: &Params, jm: f64, cylinder: Cylinder, mechanism: Mechanism) -> Result<Self> {
         let geom = Geometry::new(p, mechanism)?;
         check_nonnegative("jm", jm)?;
@@ -296,6 +300,7 @@ impl Model {
             a3: 0.5 * p.l3,
             gm1h: p.g * p.m1 * p.l1 * 0.5,
             fric: p.mu * p.m4 * p.g,
+            m1: p.m1,
             m2: p.m2,
             ms: p.ms,
             m3: p.m3,
@@ -306,7 +311,6 @@ impl Model {
         };
         Ok(Model {
             geom,
-            params: *p,
             cylinder,
             jm,
             c,
@@ -346,8 +350,8 @@ impl Model {
 
     /// Potential energy V(θ) [J] (eq. 29 plus V_k), heights from the centres.
     pub fn potential(&self, stage: Stage, st: f64, k: &Kin) -> f64 {
-        let p = &self.params;
         let c = &self.c;
+        let p = c;
         let y1 = 0.5 * p.l1 * st;
         let y2 = (c.a2 + p.l3 + k.x) * k.sphi;
         let ys = (p.l3 + 0.5 * k.x) * k.sphi;

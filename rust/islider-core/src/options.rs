@@ -227,6 +227,17 @@ impl RunOptions {
         check_positive("dt", self.dt)?;
         check_finite("theta0", self.theta0)?;
         check_finite("omega0", self.omega0)?;
+        if self.dt > self.t_end {
+            return Err(Error::new(
+                "dt",
+                Rule::BadOption,
+                format!(
+                    "dt={} must be <= t_end={}: a step longer than the run",
+                    val(self.dt),
+                    val(self.t_end)
+                ),
+            ));
+        }
         if self.t_end / self.dt > MAX_STEPS {
             return Err(Error::new(
                 "dt",

@@ -18,7 +18,7 @@ use nalgebra::{Matrix2, Matrix2x3, Matrix3, RowVector3, Vector2, Vector3};
 /// M̂ by coordinate partitioning at (stage, θ).
 pub fn reduced_mass_partitioned(model: &Model, stage: Stage, theta: f64) -> f64 {
     let g = &model.geom;
-    let p = &model.params;
+    let p = &model.c;
     let (st, ct) = theta.sin_cos();
     let k = g.kin(stage, st, ct);
     let (sp, cp) = (k.sphi, k.cphi);

@@ -1,4 +1,4 @@
-//! Constant crank speed (MODEL.md sections 5–7): events at the exact times
+//! Constant crank speed (docs/model.md §5–7): events at the exact times
 //! (θb − θ0)/ω, analytic dwell times, the plastic impact's impulse and loss
 //! from finite-difference velocity maps, the drive torque against a
 //! textbook Newton–Euler inverse dynamics of the slider–crank written here,

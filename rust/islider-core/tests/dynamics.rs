@@ -1,4 +1,4 @@
-//! Reduced dynamics (MODEL.md section 4): the closed-form M̂ against the
+//! Reduced dynamics (docs/model.md §4): the closed-form M̂ against the
 //! paper's coordinate partitioning and against the kinetic energy of the
 //! body table (2T/θ̇² with finite-difference velocities of bodies placed by
 //! our own loop closure); M̂' and V' against Richardson central differences
@@ -140,7 +140,7 @@ fn derivatives_of_reduced_mass_and_potential() {
     );
 }
 
-/// The cylinder models differ only by V_k, exactly as MODEL.md writes it.
+/// The cylinder models differ only by V_k, exactly as docs/model.md writes it.
 #[test]
 fn cylinder_models_differ_only_by_the_spring() {
     let p = Params::default();

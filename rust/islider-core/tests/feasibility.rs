@@ -1,4 +1,4 @@
-//! Feasibility (MODEL.md section 3): every `Rule` reachable from
+//! Feasibility (docs/model.md §3): every `Rule` reachable from
 //! `Params::validate` and `Model::new` is broken on purpose and the error
 //! must name the parameter (in `param` and in the message); and
 //! `validate` agrees with the section 3 inequalities on random designs.
@@ -212,7 +212,7 @@ fn reduced_mass_must_be_positive() {
 }
 
 /// `validate(true)` accepts exactly the designs that satisfy the
-/// inequalities of MODEL.md section 3, and `validate(false)` those with
+/// inequalities of docs/model.md §3, and `validate(false)` those with
 /// L > l1 (and valid values).
 #[test]
 fn validate_agrees_with_model_md_on_random_designs() {

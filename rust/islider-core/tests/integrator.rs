@@ -1,4 +1,4 @@
-//! The event-located RK4 (MODEL.md sections 4–7): the energy ledger closes,
+//! The event-located RK4 (docs/model.md §4–7): the energy ledger closes,
 //! a free coast conserves energy between events and loses exactly the
 //! reported energy at each, the plastic law never creates energy and maps
 //! θ̇ by J_bᵀ𝕄J_a / J_bᵀ𝕄J_b (velocity maps by finite differences of the
@@ -376,7 +376,7 @@ fn series_obeys_eq_43_and_the_dc_motor() {
     assert!(ts.events.len() > 10);
 }
 
-/// Time series fields are the time derivatives MODEL.md defines:
+/// Time series fields are the time derivatives docs/model.md defines:
 /// ẋ = x' θ̇, ẍ = x' θ̈ + x'' θ̇², the same for φ and x_D.
 #[test]
 fn series_time_derivatives() {
@@ -789,7 +789,7 @@ fn pm_speed_loop_law_and_anti_windup() {
     assert!(held > 100, "{held} saturated steps");
 }
 
-/// Every metric of MODEL.md section 7, recomputed here from the nodes the
+/// Every metric of docs/model.md §7, recomputed here from the nodes the
 /// stepper emits (grid samples and both sides of each stage change), over
 /// each complete revolution, against `simulate_metrics`.
 #[test]

@@ -1,4 +1,4 @@
-//! Kinematics (MODEL.md section 2): critical angles and dwell times of the
+//! Kinematics (docs/model.md §2): critical angles and dwell times of the
 //! paper, the cylinder's range, every θ-derivative against finite
 //! differences of the stage formulas themselves, loop closure, continuity
 //! at the critical angles, the conventional mechanism, and the closed-form
@@ -215,7 +215,7 @@ fn loop_closure_holds() {
     }
 }
 
-/// The stages mean what MODEL.md says: in stage 1 the slider is pressed on
+/// The stages mean what docs/model.md says: in stage 1 the slider is pressed on
 /// the right stop and the cylinder is shorter than ls; in stage 2 it is on
 /// the left stop and longer; in stage 3 the rigid rod puts the slider
 /// strictly between the stops.

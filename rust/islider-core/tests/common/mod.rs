@@ -1,5 +1,5 @@
-//! Helpers shared by the integration tests, written from MODEL.md alone:
-//! random designs, MODEL.md section 3 as a predicate, Richardson-extrapolated
+//! Helpers shared by the integration tests, written from docs/model.md alone:
+//! random designs, docs/model.md §3 as a predicate, Richardson-extrapolated
 //! finite differences, and the body positions of the section 4 table built
 //! directly from θ with our own loop closure (no physics of the crate is
 //! used here: only `Params`, its `validate`, and a recording `Sink`).
@@ -20,7 +20,7 @@ pub fn big_l(p: &Params) -> f64 {
     p.l2 + p.l3 + p.ls
 }
 
-/// MODEL.md section 3 for the intermittent mechanism, written out again.
+/// docs/model.md §3 for the intermittent mechanism, written out again.
 pub fn model_feasible(p: &Params) -> bool {
     let a = p.to_array();
     if a.iter().any(|v| !v.is_finite()) {
@@ -164,7 +164,7 @@ pub fn d2<F: Fn(f64) -> f64>(f: F, x: f64, h: f64) -> f64 {
     t[3][3]
 }
 
-/// Positions of every body of the MODEL.md section 4 table in `stage`, built
+/// Positions of every body of the docs/model.md §4 table in `stage`, built
 /// directly from θ: stages 1–2 hold D at the stop, stage 3 keeps |AD| = L
 /// (D on the X axis right of A).
 #[derive(Clone, Copy, Debug)]
@@ -280,7 +280,7 @@ pub fn energy_reduced_mass(p: &Params, jm: f64, stage: u8, theta: f64) -> f64 {
 }
 
 /// Potential energy from the body heights (gravity along −Y) plus the
-/// cylinder model's V_k (MODEL.md section 4), `cyl` = 0 pneumatic, 1 the
+/// cylinder model's V_k (docs/model.md §4), `cyl` = 0 pneumatic, 1 the
 /// paper's spring law (eq. 39), 2 Hooke.
 pub fn potential_from_bodies(p: &Params, cyl: u8, stage: u8, theta: f64) -> f64 {
     let b = bodies(p, stage, theta);

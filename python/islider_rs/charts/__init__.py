@@ -1,0 +1,24 @@
+"""Charts of the mechanism's design space: kinematic dwell maps, maps and
+line charts of sweep metrics. Every chart is written as PNG and SVG with
+labelled axes and units, a colour bar with units, and a title stating the
+drive, cylinder model and impact law ("kinematic" for kinematic maps).
+
+    figure.py          matplotlib plumbing: figures, PNG + SVG, colours
+                       (the reproduction's figures use it too)
+    labels.py          the words on the charts, from the vocabulary tables
+    regions.py         filled contours and hatched infeasible regions
+    kinematic_grid.py  dwell angles and rule codes over a grid (the core)
+    kinematic_map.py   dwell_map(): kinematic maps over two Params fields
+    sweep_charts.py    dynamic_map(), line_chart(): charts of a sweep
+    store.py           open_store(), chart_store(): charts of a store on disk
+
+Matplotlib's object API only (no pyplot, no global state, no windows).
+Physics stays in the Rust core: the kinematic numbers come from
+:func:`islider_rs.dwell_map`, the dynamic ones from a sweep.
+"""
+
+from .kinematic_map import dwell_map
+from .store import chart_store, open_store
+from .sweep_charts import dynamic_map, line_chart
+
+__all__ = ["chart_store", "dwell_map", "dynamic_map", "line_chart", "open_store"]

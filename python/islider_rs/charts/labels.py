@@ -1,0 +1,120 @@
+"""The words on the charts, from the vocabulary tables: axis labels with
+units, metric descriptions, the labels of infeasible regions (from the rule
+table: the broken condition and what breaking it means) and the titles'
+description of a sweep's drive and run options."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from .._vocab import METRICS, PARAMS, RULES
+from .._vocab import unit as _unit
+
+# how a unit string of the tables is printed, and the units shown scaled
+_UNIT_TEXT = {"1": "-", "m/s^2": "m/s²", "rad/s^2": "rad/s²", "N m": "N·m", "kg m^2": "kg·m²"}
+_DISPLAY = {"s": (1e3, "ms"), "m": (1e3, "mm")}
+_GREEK = {"mu": "μ"}  # how a field's name is written as a symbol
+_NEGATED = {"<": "≥", ">": "≤", "<=": ">", ">=": "<"}
+
+
+def fmt(v: float) -> str:
+    return f"{v:.4g}"
+
+
+def unit_text(unit: str) -> str:
+    return _UNIT_TEXT.get(unit, unit)
+
+
+def tex_unit(unit: str) -> str:
+    """A unit of the tables in matplotlib's mathtext: 'm/s^2' -> 'm/s$^2$'."""
+    return unit.replace("^2", "$^2$")
+
+
+def axis_label(words: str, name: str) -> str:
+    """'slider speed $\\dot x_D$ (m/s)': the words (with their mathtext
+    symbol) and the unit of the parameter, metric or channel ``name``."""
+    return f"{words} ({tex_unit(_unit(name))})"
+
+
+def param_label(name: str) -> str:
+    """'right stop d [m]'."""
+    f = PARAMS[name]
+    return f"{f.long_name} {_GREEK.get(name, name)} [{unit_text(f.unit)}]"
+
+
+def param_value(name: str, value: float) -> str:
+    """'ms = 0.3 kg'."""
+    return f"{name} = {fmt(value)} {unit_text(PARAMS[name].unit)}"
+
+
+def metric_display(name: str) -> tuple[str, float, str]:
+    """(description, factor, unit) for showing a metric: dwell times in ms,
+    lengths in mm."""
+    m = METRICS[name]
+    factor, shown = _DISPLAY.get(m.unit, (1.0, m.unit))
+    return m.long_name, factor, unit_text(shown)
+
+
+def capitalised(text: str) -> str:
+    return text[:1].upper() + text[1:]
+
+
+def _pretty(expr: str) -> str:
+    """'l2+l3+ls-2*l1' -> 'l2 + l3 + ls − 2·l1'."""
+    return expr.strip().replace("*", "·").replace("-", " − ").replace("+", " + ")
+
+
+def rule_labels(code: int) -> tuple[str, str]:
+    """(short, long) labels of the region where rule ``code`` is broken,
+    from the rule table: ('d ≥ l2 + l3 + ls', 'the slider never reaches the
+    right stop'). A condition on one parameter is shown negated, any other
+    by the rule's name."""
+    rule = RULES.get(int(code))
+    if rule is None:
+        return f"status {code}", "infeasible"
+    for op in ("<=", ">=", "<", ">"):
+        lhs, sep, rhs = rule.condition.partition(f" {op} ")
+        if sep and lhs.strip() in PARAMS:
+            return f"{lhs.strip()} {_NEGATED[op]} {_pretty(rhs)}", rule.text
+    return rule.name.replace("_", " "), rule.text
+
+
+def drive_text(attrs: Mapping[str, Any]) -> str:
+    """The drive of a sweep (from its attrs), for a title."""
+    kind = attrs.get("drive", "?")
+    if kind == "ConstantSpeed":
+        return f"constant speed ω = {fmt(attrs.get('drive_omega', math.nan))} rad/s"
+    if kind == "DcMotor":
+        return f"DC motor, VT = {fmt(attrs.get('drive_vt', math.nan))} V"
+    if kind == "PmServo":
+        if "drive_iq" in attrs:
+            return f"PM servo, iq = {fmt(attrs['drive_iq'])} A"
+        if "drive_speed_ref" in attrs:
+            return f"PM servo, speed reference {fmt(attrs['drive_speed_ref'])} rad/s"
+        return "PM servo"
+    return str(kind)
+
+
+def run_text(attrs: Mapping[str, Any]) -> str:
+    """The drive and run options of a sweep, for a title."""
+    text = (
+        f"{drive_text(attrs)}, {attrs.get('cylinder', '?')} cylinder, "
+        f"{attrs.get('impact', '?')} impacts"
+    )
+    if attrs.get("mechanism", "intermittent") != "intermittent":
+        text += f", {attrs['mechanism']} mechanism"
+    if "t_end" in attrs:
+        text += f", t_end = {fmt(attrs['t_end'])} s"
+    return text
+
+
+def others_text(values: Mapping[str, float], shown: Sequence[str]) -> str:
+    """The fields (not ``shown``) that differ from the paper's, for a subtitle."""
+    diff = [
+        param_value(f, v) for f, v in values.items() if f not in shown and v != PARAMS[f].default
+    ]
+    if not diff:
+        return "other parameters: the paper's section 5 values"
+    return "other parameters as the paper's except " + ", ".join(diff)

@@ -1,0 +1,21 @@
+"""The ``islider`` command line.
+
+    islider reproduce [--out DIR] [--quick]      the paper's Fig. 5, Fig. 6 and numbers
+    islider simulate [options | --config F.toml] one design: metrics, series, plot
+    islider sweep CONFIG.toml [--out P]          a sweep described in TOML
+    islider chart P [--x d --y e --metric M]     charts of a sweep store
+
+User errors (bad values, bad TOML, missing files) print one line
+``islider: error: ...`` on stderr and exit with status 2.
+
+    parser.py    the argument parser (help texts from the vocabulary)
+    settings.py  simulate's values: defaults, config, command line, with origins
+    simulate.py  the simulate command
+    commands.py  the reproduce, sweep and chart commands
+    entry.py     main(): run a command, one-line errors
+"""
+
+from .entry import main
+from .parser import PROG, CliError, build_parser
+
+__all__ = ["PROG", "CliError", "build_parser", "main"]

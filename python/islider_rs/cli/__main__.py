@@ -1,0 +1,7 @@
+"""``python -m islider_rs.cli``."""
+
+import sys
+
+from .entry import main
+
+sys.exit(main())

@@ -1,0 +1,276 @@
+"""The argument parser of ``islider``: the subcommands and their options,
+with help texts, units and defaults read from the vocabulary tables and
+the drive classes."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+from .._config import DEFAULT_DRIVE, DRIVES, all_drive_fields
+from .._vocab import CHANNELS, METRICS, PARAMS, RUN_OPTIONS
+from ..reproduce.paper import OMEGA, VT
+
+PROG = "islider"
+#: The channels ``islider simulate --plot`` draws, one panel each.
+PLOT_CHANNELS = ("omega", "current", "xd")
+# the metrics named in the help of sweep and chart
+_HELP_METRICS = ("dwell_right", "omega_mean", "torque_rms", "current_rms")
+
+
+class CliError(Exception):
+    """A user error: reported as one line on stderr, exit status 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that raises CliError instead of printing usage and exiting."""
+
+    def error(self, message: str):  # noqa: D401 - argparse's hook
+        raise CliError(message)
+
+
+def option(name: str) -> str:
+    """The command-line option of a name: t_end -> --t-end."""
+    return "--" + name.replace("_", "-")
+
+
+# what the drive kinds are, for --drive's help
+_DRIVE_KINDS_HELP = {
+    "dc": "separately excited DC motor",
+    "pm": "PM servo with constant iq or a PI speed loop",
+    "constant": "prescribed crank speed",
+}
+# the drives' fields: (unit, what it is) -- the core's vocabulary has no
+# table of drive fields (yet); which drives take a field, and its default,
+# come from the drive classes
+_DRIVE_HELP = {
+    "omega": ("rad/s", "crank speed"),
+    "kt": ("N m/A", "torque constant"),
+    "kb": ("V s/rad", "back-emf constant"),
+    "ra": ("ohm", "armature resistance"),
+    "la": ("H", "armature inductance"),
+    "jm": ("kg m^2", "rotor inertia"),
+    "bm": ("N m s/rad", "viscous damping of the motor"),
+    "vt": ("V", "armature voltage"),
+    "iq": ("A", "constant q-axis current"),
+    "speed_ref": ("rad/s", "speed-loop reference"),
+    "kp": ("A s/rad", "speed-loop proportional gain"),
+    "ki": ("A/rad", "speed-loop integral gain"),
+    "iq_max": ("A", "speed-loop current limit"),
+}
+# t_end's default depends on the drive
+_T_END_DEFAULT = "1.4 for dc and pm, two revolutions for constant"
+
+
+def _unit(unit: str) -> str:
+    return "-" if unit == "1" else unit
+
+
+def _channel_text(name: str) -> str:
+    c = CHANNELS[name]
+    return f"{c.long_name} [{_unit(c.unit)}]"
+
+
+def _metric_text(name: str) -> str:
+    m = METRICS[name]
+    return f"{m.long_name} [{_unit(m.unit)}]"
+
+
+def _drive_defaults(name: str) -> tuple[list[str], str]:
+    """(kinds that take the drive field ``name``, its default as text)."""
+    kinds, values = [], set()
+    for kind, cls in DRIVES.items():
+        for f in dataclasses.fields(cls):
+            if f.name == name:
+                kinds.append(kind)
+                values.add(f.default)
+    if values == {None}:
+        return kinds, "none"
+    return kinds, f"{values.pop():g}" if len(values) == 1 else "?"
+
+
+def _add_simulate(sub) -> None:
+    sim = sub.add_parser(
+        "simulate",
+        allow_abbrev=False,
+        help="simulate one design: print its metrics, write its time series and a plot",
+        description="Simulate one design from t = 0 (event-located RK4). Values come from "
+        "the paper's defaults, then --config FILE.toml ([params] or [base], [drive] with "
+        f"kind = {'|'.join(repr(k) for k in DRIVES)}, [options] with "
+        f"{', '.join(RUN_OPTIONS)}), then the options below. The series file has "
+        "the columns " + ", ".join(f"{c.name} [{_unit(c.unit)}]" for c in CHANNELS.values()) + ".",
+    )
+    sim.add_argument(
+        "--config",
+        metavar="FILE.toml",
+        help="TOML file with [params], [drive] and [options] tables",
+    )
+    g = sim.add_argument_group("mechanism parameters (paper's section 5 defaults)")
+    for name, f in PARAMS.items():
+        g.add_argument(
+            option(name),
+            dest=f"p_{name}",
+            type=float,
+            metavar="VALUE",
+            help=f"{f.long_name} [{_unit(f.unit)}] (default {f.default:g})",
+        )
+    g = sim.add_argument_group("drive (defaults: the paper's DC motor values)")
+    g.add_argument(
+        "--drive",
+        choices=tuple(DRIVES),
+        help=", ".join(f"{k}: {_DRIVE_KINDS_HELP[k]}" for k in DRIVES)
+        + f" (default {DEFAULT_DRIVE})",
+    )
+    for name in all_drive_fields():
+        kinds, default = _drive_defaults(name)
+        unit, text = _DRIVE_HELP[name]
+        g.add_argument(
+            option(name),
+            dest=f"d_{name}",
+            type=float,
+            metavar="VALUE",
+            help=f"{text} [{unit}] ({', '.join(kinds)}; default {default})",
+        )
+    g = sim.add_argument_group("run")
+    for name, opt in RUN_OPTIONS.items():
+        if opt.kind == "number":
+            default = _T_END_DEFAULT if name == "t_end" else f"{opt.default:g}"
+            g.add_argument(
+                option(name),
+                dest=f"o_{name}",
+                type=float,
+                metavar="VALUE",
+                help=f"{opt.text} [{opt.unit}] (default {default})",
+            )
+        elif opt.kind == "choice":  # the core checks the name
+            g.add_argument(
+                option(name),
+                dest=f"o_{name}",
+                metavar="{" + ",".join(opt.choices) + "}",
+                help=f"{opt.text}: {', '.join(opt.choices)} (default {opt.default})",
+            )
+        elif opt.kind == "flag":
+            g.add_argument(
+                option(name),
+                dest=f"o_{name}",
+                action=argparse.BooleanOptionalAction,
+                help=f"{opt.text} (default {'yes' if opt.default else 'no'})",
+            )
+    g = sim.add_argument_group("output")
+    g.add_argument(
+        "--series",
+        metavar="PATH",
+        default="islider-series.csv",
+        help="time series file, .csv or .parquet (needs pyarrow) (default: islider-series.csv)",
+    )
+    g.add_argument(
+        "--plot",
+        metavar="PATH",
+        default="islider-simulate.png",
+        help="plot of "
+        + ", ".join(_channel_text(c) for c in PLOT_CHANNELS)
+        + " (default: islider-simulate.png)",
+    )
+    g.add_argument("--no-series", action="store_true", help="do not write the series")
+    g.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    g.add_argument(
+        "--json",
+        action="store_true",
+        help="print the metrics as JSON (NaN as null) instead of a table",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``islider`` (all subcommands)."""
+    parser = Parser(
+        prog=PROG,
+        allow_abbrev=False,
+        description="Intermittent slider-crank (Fung, Chiang, Chen 2009): reproduce the "
+        "paper, simulate one design, sweep many, chart a sweep. SI units throughout, "
+        "angles in radians.",
+    )
+    sub = parser.add_subparsers(
+        dest="command", metavar="COMMAND", required=True, parser_class=Parser
+    )
+
+    rep = sub.add_parser(
+        "reproduce",
+        allow_abbrev=False,
+        help="the paper's Fig. 5, Fig. 6 and its numbers, side by side with ours",
+        description="Write Fig. 5 ("
+        + ", ".join(_channel_text(c) for c in ("xd", "xd_dot", "xd_ddot", "x"))
+        + f" at a constant {OMEGA:g} rad/s), Fig. 6 ("
+        + ", ".join(_channel_text(c) for c in ("omega", "current"))
+        + f" at DC startup, VT = {VT:g} V), the {_channel_text('torque')} at {OMEGA:g} rad/s, "
+        "table.md, table.csv and report.md.",
+    )
+    rep.add_argument(
+        "--out",
+        metavar="DIR",
+        default="islider-reproduce",
+        help="output directory (default: islider-reproduce)",
+    )
+    rep.add_argument(
+        "--quick",
+        action="store_true",
+        help="coarser sampling (dt 1 ms at constant speed, 0.5 ms at startup)",
+    )
+
+    _add_simulate(sub)
+
+    swp = sub.add_parser(
+        "sweep",
+        allow_abbrev=False,
+        help="run a sweep described in TOML, with a progress bar",
+        description="Run the outer product of the parameter values in CONFIG.toml and "
+        "write the metrics ("
+        + ", ".join(_metric_text(m) for m in _HELP_METRICS)
+        + ", ...) to a store; a rerun resumes. --example prints an example "
+        "config (or writes it to CONFIG if that file does not exist).",
+    )
+    swp.add_argument("config", nargs="?", metavar="CONFIG.toml")
+    swp.add_argument(
+        "--out",
+        metavar="P",
+        help="Zarr store, or a NetCDF file if it ends in .nc "
+        "(default: CONFIG with the suffix .zarr)",
+    )
+    swp.add_argument("--example", action="store_true", help="an example config")
+    swp.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    cht = sub.add_parser(
+        "chart",
+        allow_abbrev=False,
+        help="chart a metric of a sweep store",
+        description="Chart one metric of a sweep store against one swept parameter (a line "
+        "chart) or two (a map). Parameters and metrics keep their units ("
+        + ", ".join(f"{n} [{_unit(PARAMS[n].unit)}]" for n in ("d", "m4", "k"))
+        + ", "
+        + ", ".join(f"{n} [{_unit(METRICS[n].unit)}]" for n in _HELP_METRICS)
+        + ").",
+    )
+    cht.add_argument("store", metavar="P", help="the store written by islider sweep")
+    cht.add_argument("--x", default="d", help="parameter on the x axis (default d)")
+    cht.add_argument(
+        "--y", default="e", help="parameter on the y axis (default e); 'none' for a line chart"
+    )
+    cht.add_argument(
+        "--metric",
+        default="dwell_right",
+        help=f"metric to show (default {_metric_text('dwell_right')})",
+    )
+    cht.add_argument(
+        "--out",
+        metavar="FILE",
+        help="output image; its extension sets the format "
+        "(default: named after the store and metric)",
+    )
+    cht.add_argument(
+        "--sel",
+        metavar="NAME=VALUE",
+        nargs="+",
+        action="extend",
+        default=[],
+        help="fix the other swept parameters, e.g. P --sel k=100 ms=0.5 (give P first)",
+    )
+    return parser

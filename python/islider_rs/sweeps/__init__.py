@@ -1,0 +1,23 @@
+"""Design sweeps: the outer product of parameter grids, run in chunks through
+:func:`islider_rs.simulate_batch`, labelled as an :class:`xarray.Dataset`,
+optionally written chunk by chunk to a Zarr store (a rerun resumes) and
+optionally spread over a Dask cluster; and the TOML front end
+:func:`run_config` used by ``islider sweep``.
+
+    grid.py     the grid and its chunks
+    dataset.py  the spec, attributes and labelled Dataset of a sweep
+    store.py    the resumable Zarr store
+    chunk.py    one chunk of designs through the core (the unit of work)
+    local.py    running the chunks here
+    cluster.py  running the chunks on a Dask cluster
+    run.py      sweep(): the above put together
+    config.py   a TOML config -> sweep -> a store or NetCDF file
+
+No physics here: every number comes from the Rust core.
+"""
+
+from .config import example_config, load_config, run_config
+from .dataset import STATUS_DOC, metric_long_name
+from .run import sweep
+
+__all__ = ["STATUS_DOC", "example_config", "load_config", "metric_long_name", "run_config", "sweep"]

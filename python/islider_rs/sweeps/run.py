@@ -1,0 +1,234 @@
+"""sweep(): the outer product of a grid, cut into chunks, run here or on a
+Dask cluster (optionally into a resumable Zarr store) and labelled as an
+:class:`xarray.Dataset`."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .. import _api
+from .._core import DesignError
+from .._drives import DcMotor, drive_spec
+from .._options import RunOptions
+from .._params import Params
+from .._vocab import RULES
+from .chunk import Job
+from .cluster import run_dask
+from .dataset import empty_results, sweep_attrs, sweep_dataset, sweep_spec
+from .grid import (
+    block_columns,
+    block_shape,
+    block_size,
+    blocks,
+    chunk_shape,
+    default_chunk_size,
+    grid_shape,
+    normalise_grid,
+)
+from .local import run_local
+from .store import Store
+
+if TYPE_CHECKING:
+    import xarray
+
+SWEEP_T_END = 1.0  # s, when neither t_end nor options is given
+
+
+def run_options(options: RunOptions | None = None, **given: Any) -> RunOptions:
+    """One :class:`RunOptions` from ``options`` and/or the run keywords
+    (those not None win over ``options``); a sweep runs 1 s unless told
+    otherwise."""
+    if options is None and given.get("t_end") is None:
+        given["t_end"] = SWEEP_T_END
+    return RunOptions.resolve(options, **given)
+
+
+def preflight(
+    base: Params,
+    grid: Mapping[str, np.ndarray],
+    drive: Any,
+    options: RunOptions,
+    threads: int | None,
+    invalid: str,
+) -> None:
+    """One step of the designs through the core before anything is stored
+    or run, so that a bad argument (threads, invalid, an option the core
+    refuses) raises at once. With invalid="raise", every design takes that
+    step and the first infeasible grid point raises a DesignError naming it."""
+    names = list(grid)
+    coords = list(grid.values())
+    one_step = options.replace(t_end=options.dt)
+    if invalid != "raise":
+        first = {n: c[:1] for n, c in zip(names, coords, strict=True)}
+        _api.simulate_batch(base, first, drive, options=one_step, threads=threads, invalid=invalid)
+        return
+    cols = block_columns(coords, tuple(slice(0, n) for n in grid_shape(grid)))
+    status = _api.simulate_batch(
+        base,
+        dict(zip(names, cols, strict=True)),
+        drive,
+        options=one_step,
+        threads=threads,
+        invalid="nan",
+    )["status"]
+    bad = np.flatnonzero(status)
+    if bad.size == 0:
+        return
+    i = int(bad[0])
+    point = {n: float(c[i]) for n, c in zip(names, cols, strict=True)}
+    where = ", ".join(f"{n}={v:g}" for n, v in point.items())
+    # the core says why (its message names the value and the rule)
+    code = int(status[i])
+    reason, param = (RULES[code].text if code in RULES else f"status {code}"), names[0]
+    try:
+        _api.simulate(base.replace(**point), drive, options=one_step)
+    except DesignError as exc:
+        reason, param = str(exc), exc.param
+    err = DesignError(
+        f"grid point {where} is infeasible ({bad.size} of {status.size} are): {reason}"
+    )
+    err.param, err.rule = param, code
+    raise err
+
+
+def sweep(
+    grid: Mapping[str, Any],
+    base: Params | None = None,
+    drive: Any = None,
+    t_end: float | None = None,
+    dt: float | None = None,
+    cylinder: str | None = None,
+    impact: str | None = None,
+    mechanism: str | None = None,
+    theta0: float | None = None,
+    omega0: float | None = None,
+    threads: int | None = None,
+    store: str | os.PathLike | None = None,
+    client: Any = None,
+    progress: bool = True,
+    chunk_size: int | None = None,
+    invalid: str = "nan",
+    options: RunOptions | None = None,
+) -> xarray.Dataset:
+    """Simulate the outer product of ``grid`` and label it.
+
+    grid: Params field name -> 1-D values (one dimension per name, in this
+    order); the other fields come from ``base`` (default: the paper's).
+    drive (default :class:`DcMotor`), threads: as :func:`simulate_batch`.
+    The run options: ``options`` (a :class:`RunOptions`) and/or the
+    keywords t_end (default 1 s), dt, cylinder, impact, mechanism, theta0,
+    omega0 (defaults those of :class:`RunOptions`; a keyword given wins over
+    ``options``).
+
+    Returns an :class:`xarray.Dataset` with those dims and coords (attrs
+    ``units``), one variable per metric of :data:`METRIC_NAMES` (attrs
+    ``units``) and ``status`` (0 ok, else the rule code; with
+    ``invalid="nan"`` infeasible designs have NaN metrics, with
+    ``invalid="raise"`` the first infeasible grid point raises a
+    :class:`DesignError` before anything runs). ``ds.attrs``: drive class
+    and fields, run options, base params and the version.
+
+    store: a Zarr directory; every finished chunk is written as it completes
+    (with its ``done`` flags), and a rerun with the same store and the same
+    sweep skips the finished chunks (a different sweep raises ValueError
+    naming the differences; the store's chunk layout wins over
+    ``chunk_size``). ``xarray.open_zarr(store)`` reads it at any time;
+    Ctrl-C leaves every finished chunk in it.
+
+    client: a ``dask.distributed.Client``: chunks run as tasks on its workers
+    (``threads=1`` per task unless given) and are gathered as they finish.
+    chunk_size: designs per chunk (default: from the grid size and the
+    number of threads or workers). progress: a tqdm bar with ETA.
+    """
+    if base is None:
+        base = Params()
+    elif not isinstance(base, Params):
+        raise TypeError(f"base must be islider_rs.Params, not {type(base).__name__}")
+    if drive is None:
+        drive = DcMotor()
+    drive_spec(drive)  # TypeError for a non-drive
+    opts = run_options(
+        options,
+        t_end=t_end,
+        dt=dt,
+        cylinder=cylinder,
+        impact=impact,
+        mechanism=mechanism,
+        theta0=theta0,
+        omega0=omega0,
+    )
+    if chunk_size is not None:  # the sweep's own argument (the core has no chunks)
+        if isinstance(chunk_size, bool) or not isinstance(chunk_size, int):
+            raise TypeError(f"chunk_size must be an int or None, not {type(chunk_size).__name__}")
+        if chunk_size < 1:
+            err = DesignError(f"chunk_size={chunk_size} must be >= 1")
+            err.param, err.rule = "chunk_size", 2  # RULES[2]: value > 0
+            raise err
+    grid = normalise_grid(grid)
+    names = list(grid)
+    coords = list(grid.values())
+    shape = grid_shape(grid)
+    n = math.prod(shape)
+    # threads, invalid, the options and the drive: checked by the core here
+    preflight(base, grid, drive, opts, threads, invalid)
+
+    if client is not None:
+        workers = max(1, sum(client.nthreads().values()))
+        task_threads = 1 if threads is None else threads
+    else:
+        workers = threads or os.cpu_count() or 1
+        task_threads = threads
+    if chunk_size is None:
+        chunk_size = default_chunk_size(n, workers, client is not None)
+
+    spec = sweep_spec(grid, base, drive, opts)
+    attrs = sweep_attrs(spec, base, drive, invalid)
+
+    if store is not None:
+        st = Store(os.fspath(store), grid, attrs, spec, chunk_size)
+        todo = [b for b in blocks(shape, st.cshape) if not st.done[b].all()]
+        write: Callable = st.write
+        results = None
+    else:
+        st = None
+        todo = blocks(shape, chunk_shape(shape, chunk_size))
+        results = empty_results(shape)
+
+        def write(block, res):
+            bshape = block_shape(block)
+            for k, arr in results.items():
+                arr[block] = res[k].reshape(bshape)
+
+    from tqdm.auto import tqdm
+
+    remaining = sum(block_size(b) for b in todo)
+    bar = tqdm(
+        total=n,
+        initial=n - remaining,
+        unit="design",
+        desc="sweep",
+        disable=not progress,
+        smoothing=0.1,
+        dynamic_ncols=True,
+    )
+
+    def on_result(block, res):
+        write(block, res)
+        bar.update(block_size(block))
+
+    job = Job(base.to_dict(), tuple(names), drive, opts, task_threads, invalid)
+    try:
+        if client is None:
+            run_local(todo, coords, job, on_result)
+        else:
+            run_dask(client, todo, coords, job, on_result)
+    finally:
+        bar.close()
+    if st is not None:
+        return st.dataset()
+    return sweep_dataset(grid, results, attrs)
