@@ -53,3 +53,47 @@ def test_stub_names_exist():
     missing = sorted(n for n in names if not hasattr(isl, n))
     assert not missing, missing
     assert Path(isl.__file__).with_name("py.typed").exists()
+
+
+def test_lazy_modules_are_listed_and_reachable():
+    names = dir(isl)
+    for name in ("charts", "sweep", "design_for", "RunOptions", "UnknownNameError", "RULES"):
+        assert name in names, name
+    assert callable(isl.charts.dwell_map) and callable(isl.sweep) and callable(isl.design_for)
+
+
+def test_stub_params_fields_are_the_core_table():
+    stub = Path(isl.__file__).with_name("__init__.pyi")
+    tree = ast.parse(stub.read_text())
+    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Params")
+    fields = [n.target.id for n in cls.body if isinstance(n, ast.AnnAssign)]
+    assert tuple(fields) == isl.FIELDS == tuple(isl.PARAMS)
+    opts = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "simulate")
+    kw = {a.arg for a in opts.args.kwonlyargs} | {a.arg for a in opts.args.args}
+    assert set(isl.RUN_OPTIONS) <= kw
+
+
+def test_every_error_carries_param_and_rule():
+    # a rule, an unknown name, a bad choice, a bad count: one mapping each
+    cases = [
+        (lambda: isl.Params(l1=-1.0), isl.DesignError, "l1"),
+        (lambda: isl.Params(l11=1.0), isl.UnknownNameError, "l11"),
+        (lambda: isl.RunOptions(t_end=1.0, cylinder="air"), isl.UnknownNameError, "cylinder"),
+        (lambda: isl.RunOptions(t_end=1.0, dtt=1e-4), TypeError, None),
+        (lambda: isl.simulate_batch(isl.Params(), {"d": [0.16]}, isl.DcMotor(), 0.1, threads=0),
+         isl.DesignError, "threads"),
+        (lambda: isl.simulate_batch(isl.Params(), {"dd": [0.16]}, isl.DcMotor(), 0.1),
+         isl.UnknownNameError, "dd"),
+        (lambda: isl.simulate(isl.Params(), isl.DcMotor(), 0.1, dt=0.2), isl.DesignError, "dt"),
+    ]  # fmt: skip
+    for call, exc_type, param in cases:
+        try:
+            call()
+        except exc_type as exc:
+            if param is not None:
+                assert exc.param == param and exc.rule in isl.RULES, (exc.param, exc.rule)
+        else:
+            raise AssertionError(f"{call} did not raise {exc_type.__name__}")
+    # an unknown name is caught as a ValueError and as a TypeError alike
+    assert issubclass(isl.UnknownNameError, ValueError)
+    assert issubclass(isl.UnknownNameError, TypeError)
