@@ -97,3 +97,11 @@ def test_every_error_carries_param_and_rule():
     # an unknown name is caught as a ValueError and as a TypeError alike
     assert issubclass(isl.UnknownNameError, ValueError)
     assert issubclass(isl.UnknownNameError, TypeError)
+
+
+def test_events_index_and_slice():
+    r = isl.simulate(isl.Params(), isl.DcMotor(), 0.5)
+    first = r.events[:3]
+    assert isinstance(first, isl.Events) and len(first) == 3
+    assert first[2] == r.events[2]
+    np.testing.assert_array_equal(first.t, r.events.t[:3])

@@ -2,7 +2,7 @@
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -119,7 +119,10 @@ class Events:
     energy_lost: Array
     impulse: Array
     def __len__(self) -> int: ...
+    @overload
     def __getitem__(self, i: int) -> Event: ...
+    @overload
+    def __getitem__(self, i: slice) -> Events: ...
     def __iter__(self) -> Iterator[Event]: ...
     def to_dict(self) -> dict[str, Array]: ...
 

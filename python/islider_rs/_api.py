@@ -139,7 +139,9 @@ class Events:
     def __len__(self) -> int:
         return len(self.t)
 
-    def __getitem__(self, i: int) -> Event:
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return Events({k: getattr(self, k)[i] for k in Event._fields})
         return Event(*(getattr(self, k)[i].item() for k in Event._fields))
 
     def __iter__(self):
