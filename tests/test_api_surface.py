@@ -105,3 +105,24 @@ def test_events_index_and_slice():
     assert isinstance(first, isl.Events) and len(first) == 3
     assert first[2] == r.events[2]
     np.testing.assert_array_equal(first.t, r.events.t[:3])
+
+
+def test_run_options_dataclass_is_the_core_table():
+    import dataclasses
+
+    fields = {f.name: f.default for f in dataclasses.fields(isl.RunOptions)}
+    assert list(fields) == list(isl.RUN_OPTIONS)
+    for name, opt in isl.RUN_OPTIONS.items():
+        if name != "t_end":  # required in Python: a run has no natural length
+            assert fields[name] == opt.default, name
+
+
+def test_errors_pickle():
+    import pickle
+
+    for make in (lambda: isl.Params(l1=-1.0), lambda: isl.Params(l11=1.0)):
+        try:
+            make()
+        except isl.DesignError as exc:
+            back = pickle.loads(pickle.dumps(exc))
+            assert type(back) is type(exc) and str(back) == str(exc)

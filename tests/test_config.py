@@ -220,3 +220,12 @@ def test_load_config_gives_one_options_object(tmp_path):
     assert kw["threads"] == 2 and "t_end" not in kw
     p.write_text("[grid]\nd = [0.15]\n")
     assert load_config(p)["options"] == isl.RunOptions(t_end=1.0)  # a sweep's default t_end
+
+
+def test_drive_kind_is_the_cores_name(tmp_path):
+    # the config takes the core's drive kinds (isl.CHOICES["drive"]) and the old "constant"
+    import islider_rs as isl
+    from islider_rs import _config
+
+    assert set(isl.CHOICES["drive"]) <= set(_config.DRIVES)
+    assert _config.DRIVES["constant_speed"] is _config.DRIVES["constant"] is isl.ConstantSpeed

@@ -356,7 +356,8 @@ BAD = [
     ('[grid]\nd = [0.15, "x"]\n', r"\[grid\] d \(line 2\): must be a real number"),
     (
         '[grid]\nd = [0.15]\n[drive]\nkind = "ac"\n',
-        r"\[drive\] kind \(line 4\): unknown drive kind 'ac'; the drive kinds are dc, pm, constant",
+        r"\[drive\] kind \(line 4\): unknown drive kind 'ac'; "
+        r"the drive kinds are constant_speed, dc, pm, constant",
     ),
     (
         '[grid]\nd = [0.15]\n[drive]\nkind = "dc"\nomega = 3.0\n',

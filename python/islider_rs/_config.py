@@ -22,10 +22,15 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from ._drives import ConstantSpeed, DcMotor, PmServo
-from ._vocab import PARAMS, RUN_OPTIONS, UnknownNameError, check_name
+from ._vocab import CHOICES, PARAMS, RUN_OPTIONS, UnknownNameError, check_name
 
-#: The drive table: ``kind`` in a [drive] table -> the drive class.
-DRIVES: dict[str, type] = {"dc": DcMotor, "pm": PmServo, "constant": ConstantSpeed}
+#: The drive table: ``kind`` in a [drive] table -> the drive class, keyed by
+#: the core's drive kinds (``isl.CHOICES["drive"]``); "constant" is accepted
+#: too, as the first releases spelled it.
+DRIVES: dict[str, type] = dict(
+    zip(CHOICES["drive"], (ConstantSpeed, DcMotor, PmServo), strict=True),
+    constant=ConstantSpeed,
+)
 DEFAULT_DRIVE = "dc"
 
 

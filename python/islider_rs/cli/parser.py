@@ -38,7 +38,8 @@ def option(name: str) -> str:
 _DRIVE_KINDS_HELP = {
     "dc": "separately excited DC motor",
     "pm": "PM servo with constant iq or a PI speed loop",
-    "constant": "prescribed crank speed",
+    "constant_speed": "prescribed crank speed",
+    "constant": "prescribed crank speed (the old name of constant_speed)",
 }
 # the drives' fields: (unit, what it is) -- the core's vocabulary has no
 # table of drive fields (yet); which drives take a field, and its default,

@@ -102,18 +102,15 @@ def sweep(
     drive: Any = None,
     t_end: float | None = None,
     dt: float | None = None,
-    cylinder: str | None = None,
-    impact: str | None = None,
-    mechanism: str | None = None,
-    theta0: float | None = None,
-    omega0: float | None = None,
+    *,
+    options: RunOptions | None = None,
     threads: int | None = None,
     store: str | os.PathLike | None = None,
     client: Any = None,
     progress: bool = True,
     chunk_size: int | None = None,
     invalid: str = "nan",
-    options: RunOptions | None = None,
+    **run: Any,
 ) -> xarray.Dataset:
     """Simulate the outer product of ``grid`` and label it.
 
@@ -121,9 +118,10 @@ def sweep(
     order); the other fields come from ``base`` (default: the paper's).
     drive (default :class:`DcMotor`), threads: as :func:`simulate_batch`.
     The run options: ``options`` (a :class:`RunOptions`) and/or the
-    keywords t_end (default 1 s), dt, cylinder, impact, mechanism, theta0,
-    omega0 (defaults those of :class:`RunOptions`; a keyword given wins over
-    ``options``).
+    keywords t_end [s] (default 1 s), dt [s], cylinder, impact, mechanism,
+    theta0 [rad], omega0 [rad/s], locate_events (defaults those of
+    :class:`RunOptions`; a keyword given wins over ``options``; a misspelt
+    one raises UnknownNameError with a did-you-mean).
 
     Returns an :class:`xarray.Dataset` with those dims and coords (attrs
     ``units``), one variable per metric of :data:`METRIC_NAMES` (attrs
@@ -152,16 +150,7 @@ def sweep(
     if drive is None:
         drive = DcMotor()
     drive_spec(drive)  # TypeError for a non-drive
-    opts = run_options(
-        options,
-        t_end=t_end,
-        dt=dt,
-        cylinder=cylinder,
-        impact=impact,
-        mechanism=mechanism,
-        theta0=theta0,
-        omega0=omega0,
-    )
+    opts = run_options(options, t_end=t_end, dt=dt, **run)
     if chunk_size is not None:  # the sweep's own argument (the core has no chunks)
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, int):
             raise TypeError(f"chunk_size must be an int or None, not {type(chunk_size).__name__}")

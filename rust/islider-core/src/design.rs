@@ -1,8 +1,7 @@
 //! Inverse design: the stops (d, e) that give wanted dwell angles, the
 //! closed-form inverse of eqs. (1) and (5) (docs/model.md §2).
 
-use crate::error::{num, val, Error, Result, Rule};
-use crate::options::check_finite;
+use crate::error::{check_finite, num, val, Error, Result, Rule};
 use crate::params::Params;
 use std::f64::consts::PI;
 

@@ -2,9 +2,9 @@
 //! dynamics), the PM synchronous servo of eq. (31), and the separately
 //! excited DC motor of eq. (45).
 
+use crate::error::{check_finite, check_nonnegative, check_positive};
 use crate::error::{Error, Result, Rule};
 use crate::lanes::Real;
-use crate::options::{check_finite, check_nonnegative, check_positive};
 
 /// The drives' kinds, as the binding and configs name them.
 pub const DRIVE_KINDS: &[&str] = &["constant_speed", "dc", "pm"];

@@ -17,11 +17,12 @@
 //! term of eq. (27) (the cylinder) has a sign that does not follow from its
 //! centre G_s. The body table of docs/model.md §4 is used instead.
 
+use crate::error::check_nonnegative;
 use crate::error::{Error, Result, Rule};
 use crate::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
 use crate::lanes::{tanh, Real, F};
 pub use crate::options::Cylinder;
-use crate::options::{check_nonnegative, Mechanism};
+use crate::options::Mechanism;
 use crate::params::Params;
 
 /// Smoothing speed of the Coulomb friction, v_ε [m/s] (docs/model.md §4).

@@ -141,6 +141,44 @@ pub fn val(v: f64) -> String {
     }
 }
 
+/// Validate a finite, strictly positive scalar (dt, t_end, La, Ra ...).
+pub fn check_positive(name: &str, v: f64) -> Result<()> {
+    check_finite(name, v)?;
+    if v <= 0.0 {
+        return Err(Error::new(
+            name,
+            Rule::NotPositive,
+            format!("{name}={} must be > 0", val(v)),
+        ));
+    }
+    Ok(())
+}
+
+/// Validate a finite, non-negative scalar (jm, bm, ...).
+pub fn check_nonnegative(name: &str, v: f64) -> Result<()> {
+    check_finite(name, v)?;
+    if v < 0.0 {
+        return Err(Error::new(
+            name,
+            Rule::Negative,
+            format!("{name}={} must be >= 0", val(v)),
+        ));
+    }
+    Ok(())
+}
+
+/// Validate a finite scalar of any sign (omega, theta0, vt, ...).
+pub fn check_finite(name: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::new(
+            name,
+            Rule::NotFinite,
+            format!("{name}={} must be finite", val(v)),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

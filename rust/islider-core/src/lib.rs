@@ -8,8 +8,8 @@
 //! - [`vocab`]: the shape of the name tables and the one name lookup;
 //! - [`lanes`]: lane arithmetic, f64 or N SIMD lanes, polynomial sin/cos/tanh;
 //! - [`params`]: the design parameters (their table) and feasibility rules;
-//! - [`drives`]: constant speed, PM servo, DC motor;
-//! - [`options`]: the run options and the option choices;
+//! - [`drives`]: constant speed, PM servo, DC motor (their kinds);
+//! - [`options`]: the run options and the option choices (drive kinds included);
 //! - [`kinematics`]: stages, critical angles, x, φ, x_D and θ-derivatives;
 //! - [`design`]: inverse design, the stops for wanted dwell angles;
 //! - [`dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;

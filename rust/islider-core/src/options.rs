@@ -3,7 +3,7 @@
 //! the option choices (cylinder model, impact law, mechanism, what a batch
 //! does with invalid designs), each an enum with its table of names.
 
-use crate::error::{val, Error, Result, Rule};
+use crate::error::{check_finite, check_positive, val, Error, Result, Rule};
 use crate::vocab::lookup;
 
 macro_rules! choice {
@@ -273,44 +273,6 @@ impl RunOptions {
             k as f64 * self.dt
         }
     }
-}
-
-/// Validate a finite, strictly positive scalar (dt, t_end, La, Ra ...).
-pub fn check_positive(name: &str, v: f64) -> Result<()> {
-    check_finite(name, v)?;
-    if v <= 0.0 {
-        return Err(Error::new(
-            name,
-            Rule::NotPositive,
-            format!("{name}={} must be > 0", val(v)),
-        ));
-    }
-    Ok(())
-}
-
-/// Validate a finite, non-negative scalar (jm, bm, ...).
-pub fn check_nonnegative(name: &str, v: f64) -> Result<()> {
-    check_finite(name, v)?;
-    if v < 0.0 {
-        return Err(Error::new(
-            name,
-            Rule::Negative,
-            format!("{name}={} must be >= 0", val(v)),
-        ));
-    }
-    Ok(())
-}
-
-/// Validate a finite scalar of any sign (omega, theta0, vt, ...).
-pub fn check_finite(name: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::new(
-            name,
-            Rule::NotFinite,
-            format!("{name}={} must be finite", val(v)),
-        ));
-    }
-    Ok(())
 }
 
 #[cfg(test)]

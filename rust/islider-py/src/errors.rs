@@ -12,7 +12,7 @@ use pyo3::sync::GILOnceCell;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
 create_exception!(
-    _core,
+    islider_rs,
     DesignError,
     PyValueError,
     "A design or option breaks a rule of docs/model.md §3 (a ValueError). \
