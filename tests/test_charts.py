@@ -106,9 +106,9 @@ def test_dynamic_map_and_line_chart(tmp_path, ds):
         ValueError, match=r"also varies over ms: fix them \(ms=\.\.\.\) or pass reduce"
     ):
         charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "g")
-    with pytest.raises(ValueError, match="metric='dwell' is not in this sweep"):
+    with pytest.raises(isl.UnknownNameError, match="this sweep: unknown metric 'dwell'"):
         charts.dynamic_map(ds, "d", "e", "dwell", ms=0.3, out=tmp_path / "g")
-    with pytest.raises(ValueError, match="'k' is not a swept parameter"):
+    with pytest.raises(isl.UnknownNameError, match="unknown swept parameter 'k'"):
         charts.dynamic_map(ds, "d", "k", "dwell_right", out=tmp_path / "g")
     with pytest.raises(ValueError, match="also varies over"):
         charts.line_chart(ds, "d", "dwell_right", out=tmp_path / "g")

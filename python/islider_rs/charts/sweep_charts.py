@@ -14,7 +14,7 @@ import numpy as np
 
 from .._api import METRIC_NAMES
 from .._params import Params
-from .._vocab import PARAMS
+from .._vocab import PARAMS, check_name
 from .figure import colours, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
 from .labels import capitalised, metric_display, param_label, param_value, run_text
@@ -32,14 +32,12 @@ def _base_from_attrs(attrs: Mapping[str, Any]) -> Params:
 
 
 def _check(ds, names: Sequence[str], metric: str) -> None:
+    """Unknown dims or metrics: UnknownNameError with a did-you-mean (the
+    core's one lookup)."""
     for n in names:
-        if n not in ds.dims:
-            raise ValueError(
-                f"{n!r} is not a swept parameter of this sweep (dims: {list(ds.dims)})"
-            )
-    if metric not in ds.data_vars:
-        known = [m for m in METRIC_NAMES if m in ds.data_vars]
-        raise ValueError(f"metric={metric!r} is not in this sweep (metrics: {', '.join(known)})")
+        check_name("swept parameter", n, [str(d) for d in ds.dims], "this sweep")
+    known = [m for m in METRIC_NAMES if m in ds.data_vars]
+    check_name("metric", metric, known, "this sweep")
 
 
 def _select(ds, sel: Mapping[str, Any]):
