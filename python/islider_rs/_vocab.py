@@ -64,12 +64,16 @@ class Channel:
 @dataclass(frozen=True)
 class Rule:
     """A rule a design or option can break: its status code, name, the
-    condition it requires and what breaking it means."""
+    condition it requires (also as the comparison lhs op rhs; op "is" for a
+    rule that is no comparison) and what breaking it means."""
 
     code: int
     name: str
     condition: str
     text: str
+    lhs: str
+    op: str
+    rhs: str
 
 
 @dataclass(frozen=True)

@@ -74,10 +74,8 @@ def rule_labels(code: int) -> tuple[str, str]:
     rule = RULES.get(int(code))
     if rule is None:
         return f"status {code}", "infeasible"
-    for op in ("<=", ">=", "<", ">"):
-        lhs, sep, rhs = rule.condition.partition(f" {op} ")
-        if sep and lhs.strip() in PARAMS:
-            return f"{lhs.strip()} {_NEGATED[op]} {_pretty(rhs)}", rule.text
+    if rule.op in _NEGATED and rule.lhs in PARAMS:
+        return f"{rule.lhs} {_NEGATED[rule.op]} {_pretty(rule.rhs)}", rule.text
     return rule.name.replace("_", " "), rule.text
 
 

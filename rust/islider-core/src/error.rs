@@ -1,12 +1,13 @@
 //! One error type for the whole core, and the table of rules: every rule a
 //! design or an option can break has a stable numeric code (the `status`
-//! column of a batch), a name, the condition it requires and a sentence
-//! saying what breaking it means (docs/model.md §3).
+//! column of a batch), a name, the condition it requires (as the
+//! comparison `lhs op rhs`, in the parameters' names) and a sentence saying
+//! what breaking it means (docs/model.md §3).
 
 use std::fmt;
 
 macro_rules! rule_table {
-    ($( $(#[$doc:meta])* $variant:ident = $code:literal, $name:literal, $cond:literal, $text:literal; )*) => {
+    ($( $(#[$doc:meta])* $variant:ident = $code:literal, $name:literal, ($lhs:literal, $op:literal, $rhs:literal), $text:literal; )*) => {
         /// A feasibility or validity rule a design (or an option) can break.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
         #[repr(i32)]
@@ -22,9 +23,15 @@ macro_rules! rule_table {
             pub fn name(self) -> &'static str {
                 match self { $( Rule::$variant => $name, )* }
             }
-            /// The condition the rule requires, in the parameters' names.
+            /// The condition the rule requires, in the parameters' names
+            /// (`d < l2+l3+ls`).
             pub fn condition(self) -> &'static str {
-                match self { $( Rule::$variant => $cond, )* }
+                match self { $( Rule::$variant => concat!($lhs, " ", $op, " ", $rhs), )* }
+            }
+            /// The condition as (lhs, op, rhs): `("d", "<", "l2+l3+ls")`; op is
+            /// `is` for a rule that is no comparison.
+            pub fn comparison(self) -> (&'static str, &'static str, &'static str) {
+                match self { $( Rule::$variant => ($lhs, $op, $rhs), )* }
             }
             /// What breaking the rule means, in words.
             pub fn text(self) -> &'static str {
@@ -40,37 +47,37 @@ macro_rules! rule_table {
 
 rule_table! {
     /// A value is NaN or infinite.
-    NotFinite = 1, "not_finite", "value finite", "a value is NaN or infinite";
+    NotFinite = 1, "not_finite", ("value", "is", "finite"), "a value is NaN or infinite";
     /// A length, the gear ratio, La, Ra, dt or t_end must be > 0.
-    NotPositive = 2, "not_positive", "value > 0", "a length, the gear ratio, a resistance, an inductance or a time must be positive";
+    NotPositive = 2, "not_positive", ("value", ">", "0"), "a length, the gear ratio, a resistance, an inductance or a time must be positive";
     /// A mass, inertia, stiffness, friction or damping must be >= 0.
-    Negative = 3, "negative", "value >= 0", "a mass, inertia, stiffness, friction or damping must not be negative";
+    Negative = 3, "negative", ("value", ">=", "0"), "a mass, inertia, stiffness, friction or damping must not be negative";
     /// d >= L: the slider never reaches the right stop.
-    RightStopUnreached = 4, "right_stop_unreached", "d < l2+l3+ls", "the slider never reaches the right stop";
+    RightStopUnreached = 4, "right_stop_unreached", ("d", "<", "l2+l3+ls"), "the slider never reaches the right stop";
     /// L >= 2 l1 + d: the slider is always pressed on the right stop.
-    RightStopAlwaysHeld = 5, "right_stop_always_held", "d > l2+l3+ls-2*l1", "the slider never leaves the right stop";
+    RightStopAlwaysHeld = 5, "right_stop_always_held", ("d", ">", "l2+l3+ls-2*l1"), "the slider never leaves the right stop";
     /// e >= L: the slider is always pressed on the left stop.
-    LeftStopAlwaysHeld = 6, "left_stop_always_held", "e < l2+l3+ls", "the slider never leaves the left stop";
+    LeftStopAlwaysHeld = 6, "left_stop_always_held", ("e", "<", "l2+l3+ls"), "the slider never leaves the left stop";
     /// L >= 2 l1 + e: the slider never reaches the left stop.
-    LeftStopUnreached = 7, "left_stop_unreached", "e > l2+l3+ls-2*l1", "the slider never reaches the left stop";
+    LeftStopUnreached = 7, "left_stop_unreached", ("e", ">", "l2+l3+ls-2*l1"), "the slider never reaches the left stop";
     /// e >= d: the stops are not ordered.
-    StopsNotOrdered = 8, "stops_not_ordered", "e < d", "the left stop must lie left of the right stop";
+    StopsNotOrdered = 8, "stops_not_ordered", ("e", "<", "d"), "the left stop must lie left of the right stop";
     /// d <= l2 + l3: the cylinder would reach zero length.
-    CylinderCollapses = 9, "cylinder_collapses", "d > l2+l3", "the cylinder would shrink to zero length at the right stop";
+    CylinderCollapses = 9, "cylinder_collapses", ("d", ">", "l2+l3"), "the cylinder would shrink to zero length at the right stop";
     /// L <= l1: the conventional mechanism cannot turn a full revolution.
-    CrankTooLong = 10, "crank_too_long", "l1 < l2+l3+ls", "the crank cannot turn a full revolution";
+    CrankTooLong = 10, "crank_too_long", ("l1", "<", "l2+l3+ls"), "the crank cannot turn a full revolution";
     /// The reduced mass is not positive.
-    ReducedMassNotPositive = 11, "reduced_mass_not_positive", "m1 l1^2/3 + jm gr^2 > 0", "the reduced mass must be positive: the crank or the rotor needs a mass";
+    ReducedMassNotPositive = 11, "reduced_mass_not_positive", ("m1 l1^2/3 + jm gr^2", ">", "0"), "the reduced mass must be positive: the crank or the rotor needs a mass";
     /// An option has a value outside its range, or a drive is incompletely specified.
-    BadOption = 12, "bad_option", "option valid", "an option has a value outside its range, or a drive is incompletely specified";
+    BadOption = 12, "bad_option", ("option", "is", "valid"), "an option has a value outside its range, or a drive is incompletely specified";
     /// The integration broke down (divergence, or too many stage changes in one step).
-    IntegrationFailed = 13, "integration_failed", "integration succeeds", "the integration broke down";
+    IntegrationFailed = 13, "integration_failed", ("integration", "is", "successful"), "the integration broke down";
     /// The run was interrupted (Ctrl-C) before this design was computed.
-    Interrupted = 14, "interrupted", "not interrupted", "the run was interrupted before this design was computed";
+    Interrupted = 14, "interrupted", ("run", "is", "not interrupted"), "the run was interrupted before this design was computed";
     /// A name (parameter, option, metric, channel, choice) is not known.
-    UnknownName = 15, "unknown_name", "name known", "a name is not one of the known names";
+    UnknownName = 15, "unknown_name", ("name", "is", "known"), "a name is not one of the known names";
     /// A value has the wrong type (a string where a number is needed, ...).
-    WrongType = 16, "wrong_type", "value of the right type", "a value has the wrong type";
+    WrongType = 16, "wrong_type", ("value", "is", "of the right type"), "a value has the wrong type";
 }
 
 impl Rule {

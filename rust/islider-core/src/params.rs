@@ -239,15 +239,12 @@ impl Params {
         // "{param}={value} must be {condition with the bound's value}: {the rule's text}"
         let fail = |name: &'static str, rule: Rule, value: f64, bound: f64| {
             let message = if with_message {
-                let cond = rule.condition();
-                let (lhs_op, rhs) = cond.split_at(cond.rfind(' ').map_or(0, |i| i + 1));
-                let is_param = FIELDS.contains(&rhs);
-                let shown = if is_param {
+                let (_, op, rhs) = rule.comparison();
+                let shown = if FIELDS.contains(&rhs) {
                     format!("{rhs}={}", val(bound))
                 } else {
                     format!("{rhs} = {}", num(bound))
                 };
-                let op = lhs_op.trim().rsplit(' ').next().unwrap_or("");
                 format!(
                     "{name}={} must be {op} {shown}: {}",
                     val(value),

@@ -5,24 +5,15 @@ use islider_core::error::RULES;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
 use islider_core::params::PARAMS;
 use islider_core::series::CHANNELS;
-use islider_core::vocab::Entry;
 use islider_core::Params;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-fn entries<'py>(py: Python<'py>, table: &[Entry]) -> PyResult<Bound<'py, PyList>> {
-    let l = PyList::empty(py);
-    for e in table {
-        l.append((e.name, e.unit, e.long_name, e.definition))?;
-    }
-    Ok(l)
-}
-
 /// The vocabularies: {"params": [(name, unit, long_name, default)],
 /// "metrics": [(name, unit, long_name, definition)], "channels": [(name,
 /// unit, long_name)], "choices": {option: [names]}, "rules": [(code,
-/// name, condition, text)], "run_options": [(name, kind, unit or choices,
-/// text)]}.
+/// name, condition, text, lhs, op, rhs)], "run_options": [(name, kind,
+/// unit or choices, text)], "run_option_defaults": {name: default}}.
 #[pyfunction]
 pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
@@ -38,9 +29,8 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     }
     d.set_item("metrics", metrics)?;
     let channels = PyList::empty(py);
-    for e in entries(py, CHANNELS)?.iter() {
-        let (n, u, l, _): (String, String, String, String) = e.extract()?;
-        channels.append((n, u, l))?;
+    for e in CHANNELS {
+        channels.append((e.name, e.unit, e.long_name))?;
     }
     d.set_item("channels", channels)?;
     let choices = PyDict::new(py);
@@ -50,7 +40,8 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("choices", choices)?;
     let rules = PyList::empty(py);
     for r in RULES {
-        rules.append((r.code(), r.name(), r.condition(), r.text()))?;
+        let (lhs, op, rhs) = r.comparison();
+        rules.append((r.code(), r.name(), r.condition(), r.text(), lhs, op, rhs))?;
     }
     d.set_item("rules", rules)?;
     let opts = PyList::empty(py);
