@@ -167,6 +167,24 @@ pub fn run_batch_recording(
         });
 }
 
+/// Most threads a batch may ask for: 4 per core of this machine.
+pub fn max_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// A thread count a user asked for, within 1 ..= [`max_threads`].
+pub fn check_threads(threads: usize) -> Result<usize> {
+    let max = max_threads();
+    if threads == 0 || threads > max {
+        return Err(Error::new(
+            "threads",
+            Rule::BadOption,
+            format!("threads={threads} must be in 1..={max} (4 per core of this machine), or None for all cores"),
+        ));
+    }
+    Ok(threads)
+}
+
 /// Check that a design table is consistent (column lengths broadcast).
 pub fn check_lengths(columns: &[(usize, &[f64])]) -> Result<usize> {
     let mut n = 1usize;

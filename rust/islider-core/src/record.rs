@@ -1,7 +1,7 @@
 //! Output sampling of a batch: which channels of the time series to keep,
 //! and every how many grid steps (`simulate_batch(record=...)`).
 
-use crate::error::Result;
+use crate::error::{Error, Result, Rule};
 use crate::series::{channels, CHANNELS};
 use crate::stepping::Point;
 use crate::vocab::{lookup, names};
@@ -56,14 +56,34 @@ impl Record {
     }
 }
 
+/// Most values the record of one batch may hold (4 GB of f64).
+pub const MAX_RECORD: f64 = 5.0e8;
+
 impl Record {
+    /// The record's values for `n` designs of `n_steps`, or an error when
+    /// they would exceed [`MAX_RECORD`].
+    pub fn check_size(&self, n: usize, n_steps: usize) -> Result<usize> {
+        let total = n as f64 * self.len(n_steps) as f64;
+        if total > MAX_RECORD {
+            return Err(Error::new(
+                "record",
+                Rule::BadOption,
+                format!(
+                    "record would hold {total:.3e} values (at most {MAX_RECORD:e}): \
+                     record fewer channels or raise record_every"
+                ),
+            ));
+        }
+        Ok(self.len(n_steps))
+    }
+
     /// A record of the named channels every `every` steps; unknown names
     /// and `every = 0` are errors naming `record` / `record_every`.
     pub fn new(names_: &[String], every: usize) -> Result<Record> {
         if every == 0 {
-            return Err(crate::error::Error::new(
+            return Err(Error::new(
                 "record_every",
-                crate::error::Rule::NotPositive,
+                Rule::NotPositive,
                 "record_every=0 must be >= 1".to_string(),
             ));
         }

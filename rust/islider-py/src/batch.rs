@@ -1,10 +1,10 @@
 //! Many designs: simulate_batch (metrics, optionally recorded channels),
 //! the analytic dwell map, and the record's output times.
 
-use crate::convert::{columns_of, count_of, drive_of, params_of, run_options_of};
+use crate::convert::{count_of, designs_of, drive_of, params_of, run_options_of};
 use crate::errors::to_py;
 use crate::interrupt::{pool, run_interruptible};
-use islider_core::batch::{self, Designs};
+use islider_core::batch;
 use islider_core::metrics::N_METRICS;
 use islider_core::record::Record;
 use islider_core::{Error, Invalid, Rule, RunOptions, RunSpec};
@@ -23,9 +23,6 @@ type DwellOut<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<i32>>,
 );
-
-/// Most values a batch's record may hold.
-const MAX_RECORD: f64 = 5.0e8;
 
 fn shape_error(e: impl std::fmt::Display) -> PyErr {
     to_py(Error::new("designs", Rule::BadOption, e.to_string()))
@@ -64,16 +61,8 @@ pub fn simulate_batch<'py>(
         Some(v) if !v.is_none() => count_of("record_every", &v)?,
         _ => 1,
     };
-    let slices: Vec<&[f64]> = columns
-        .iter()
-        .map(|c| c.as_slice())
-        .collect::<Result<_, _>>()?;
-    let (cols, n) = columns_of(&names, slices)?;
-    let designs = Designs {
-        base,
-        columns: cols,
-        len: n,
-    };
+    let designs = designs_of(base, &names, &columns)?;
+    let n = designs.len;
     if invalid == Invalid::Raise {
         if let Some((i, e, count)) = py.allow_threads(|| batch::first_invalid(&designs, &spec)) {
             return Err(to_py(Error::new(
@@ -88,17 +77,10 @@ pub fn simulate_batch<'py>(
         Some(names) => Some(Record::new(&names, every).map_err(to_py)?),
     };
     let n_steps = spec.opts.n_steps();
-    let per = rec.as_ref().map_or(0, |r| r.len(n_steps));
-    if (n as f64) * (per as f64) > MAX_RECORD {
-        return Err(to_py(Error::new(
-            "record",
-            Rule::BadOption,
-            format!(
-                "record would hold {:.3e} values (at most {MAX_RECORD:e}): record fewer channels or raise record_every",
-                n as f64 * per as f64
-            ),
-        )));
-    }
+    let per = match &rec {
+        Some(r) => r.check_size(n, n_steps).map_err(to_py)?,
+        None => 0,
+    };
     let mut rec_buf = vec![0.0; n * per];
     let mut out = vec![0.0; n * N_METRICS];
     let mut status = vec![0i32; n];
@@ -137,16 +119,8 @@ pub fn dwell_map<'py>(
     out: Option<DwellOut<'py>>,
 ) -> PyResult<DwellOut<'py>> {
     let base = params_of(params)?;
-    let slices: Vec<&[f64]> = columns
-        .iter()
-        .map(|c| c.as_slice())
-        .collect::<Result<_, _>>()?;
-    let (cols, n) = columns_of(&names, slices)?;
-    let designs = Designs {
-        base,
-        columns: cols,
-        len: n,
-    };
+    let designs = designs_of(base, &names, &columns)?;
+    let n = designs.len;
     let (r, l, s) = match out {
         Some(o) => o,
         None => unsafe {

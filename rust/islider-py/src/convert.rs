@@ -3,11 +3,13 @@
 //! checks every value.
 
 use crate::errors::{to_py, wrong_type};
+use islider_core::batch::Designs;
 use islider_core::drives::DRIVE_KINDS;
 use islider_core::options::{OptionKind, RUN_OPTIONS};
 use islider_core::params::FIELDS;
 use islider_core::vocab::lookup;
 use islider_core::{Drive, Error, Params, PmControl, Rule, RunOptions};
+use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 
@@ -186,20 +188,25 @@ pub fn drive_of(d: &Bound<'_, PyDict>) -> PyResult<Drive> {
     Ok(drive)
 }
 
-/// Design columns: (field index, values) each.
-pub type Columns<'a> = Vec<(usize, &'a [f64])>;
-
-/// Design columns by field name: (field index, values), lengths checked
-/// to broadcast (the core's rule); returns the columns and the length.
-pub fn columns_of<'a>(names: &[String], slices: Vec<&'a [f64]>) -> PyResult<(Columns<'a>, usize)> {
-    if names.len() != slices.len() {
+/// The designs of a batch: `base` with columns of overrides by field name
+/// (lengths checked to broadcast, the core's rule).
+pub fn designs_of<'a>(
+    base: Params,
+    names: &[String],
+    columns: &'a [PyReadonlyArray1<'_, f64>],
+) -> PyResult<Designs<'a>> {
+    if names.len() != columns.len() {
         return Err(bad("designs", "names and columns differ in length"));
     }
     let mut cols = Vec::with_capacity(names.len());
-    for (name, s) in names.iter().zip(slices) {
+    for (name, c) in names.iter().zip(columns) {
         let i = lookup("parameter", "designs", name, &FIELDS).map_err(to_py)?;
-        cols.push((i, s));
+        cols.push((i, c.as_slice()?));
     }
-    let n = islider_core::batch::check_lengths(&cols).map_err(to_py)?;
-    Ok((cols, n))
+    let len = islider_core::batch::check_lengths(&cols).map_err(to_py)?;
+    Ok(Designs {
+        base,
+        columns: cols,
+        len,
+    })
 }

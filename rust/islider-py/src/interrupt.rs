@@ -9,21 +9,10 @@ use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Most threads a batch may ask for: 4 per core of this machine.
-pub fn max_threads() -> usize {
-    4 * std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
-/// The rayon pool of `threads` threads (made once, then reused).
+/// The rayon pool of `threads` threads (checked by the core; made once,
+/// then reused).
 pub fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
-    let max = max_threads();
-    if threads > max {
-        return Err(to_py(Error::new(
-            "threads",
-            Rule::BadOption,
-            format!("threads={threads} must be <= {max} (4 per core of this machine), or None for all cores"),
-        )));
-    }
+    let threads = islider_core::batch::check_threads(threads).map_err(to_py)?;
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
     let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
     let mut map = pools

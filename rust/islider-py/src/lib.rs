@@ -23,7 +23,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add("KERNEL", islider_core::lockstep::kernel().0)?;
     m.add("LANES", islider_core::lockstep::kernel().1)?;
-    m.add("MAX_THREADS", interrupt::max_threads())?;
+    m.add("MAX_THREADS", islider_core::batch::max_threads())?;
     m.add_function(wrap_pyfunction!(vocab::vocabulary, m)?)?;
     m.add_function(wrap_pyfunction!(vocab::lookup, m)?)?;
     m.add_function(wrap_pyfunction!(params::validate_params, m)?)?;
