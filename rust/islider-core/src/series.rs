@@ -8,7 +8,7 @@ use crate::vocab::Entry;
 use std::ops::Deref;
 
 macro_rules! channel_table {
-    ($( $name:ident : $unit:literal, $long:literal; )*) => {
+    (|$pt:ident, $k:ident, $d:ident| $( $name:ident : $unit:literal, $long:literal = $value:expr; )*) => {
         /// The time-series channels: name, unit, long name (in output order).
         pub const CHANNELS: &[Entry] = &[
             $( Entry { name: stringify!($name), unit: $unit, long_name: $long, definition: "" }, )*
@@ -37,51 +37,37 @@ macro_rules! channel_table {
                 vec![ $( (stringify!($name), self.$name), )* ]
             }
         }
+
+        /// The time-series values of a node, in the order of [`CHANNELS`].
+        #[inline]
+        pub fn channels($pt: &Point) -> [f64; N_CHANNELS] {
+            let $k = &$pt.aux.red.kin;
+            let $d = time_derivatives($pt);
+            [ $( $value, )* ]
+        }
     };
 }
 
+// each channel: name: unit, long name = its value at a node `pt` (with `k`
+// its kinematics and `d` the time derivatives [ẋ, ẍ, φ̇, φ̈, ẋ_D, ẍ_D])
 channel_table! {
-    t: "s", "time";
-    theta: "rad", "crank angle θ";
-    omega: "rad/s", "crank speed θ̇";
-    alpha: "rad/s^2", "crank acceleration θ̈";
-    stage: "1", "stage (1 right stop, 2 left stop, 3 free slide)";
-    x: "m", "cylinder length x";
-    x_dot: "m/s", "cylinder length rate ẋ";
-    x_ddot: "m/s^2", "cylinder length acceleration ẍ";
-    phi: "rad", "rod angle φ";
-    phi_dot: "rad/s", "rod angular speed φ̇";
-    phi_ddot: "rad/s^2", "rod angular acceleration φ̈";
-    xd: "m", "slider position x_D";
-    xd_dot: "m/s", "slider speed ẋ_D";
-    xd_ddot: "m/s^2", "slider acceleration ẍ_D";
-    torque: "N m", "drive torque on the crank τa";
-    current: "A", "motor current";
-}
-
-/// The time-series values of a node, in the order of [`CHANNELS`].
-#[inline]
-pub fn channels(pt: &Point) -> [f64; N_CHANNELS] {
-    let k = &pt.aux.red.kin;
-    let d = time_derivatives(pt);
-    [
-        pt.t,
-        pt.y[ix::THETA],
-        pt.y[ix::OMEGA],
-        pt.aux.alpha,
-        pt.stage as f64,
-        k.x,
-        d[0],
-        d[1],
-        k.phi(),
-        d[2],
-        d[3],
-        k.xd,
-        d[4],
-        d[5],
-        pt.aux.torque,
-        pt.aux.current,
-    ]
+    |pt, k, d|
+    t: "s", "time" = pt.t;
+    theta: "rad", "crank angle θ" = pt.y[ix::THETA];
+    omega: "rad/s", "crank speed θ̇" = pt.y[ix::OMEGA];
+    alpha: "rad/s^2", "crank acceleration θ̈" = pt.aux.alpha;
+    stage: "1", "stage (1 right stop, 2 left stop, 3 free slide)" = pt.stage as f64;
+    x: "m", "cylinder length x" = k.x;
+    x_dot: "m/s", "cylinder length rate ẋ" = d[0];
+    x_ddot: "m/s^2", "cylinder length acceleration ẍ" = d[1];
+    phi: "rad", "rod angle φ" = k.phi();
+    phi_dot: "rad/s", "rod angular speed φ̇" = d[2];
+    phi_ddot: "rad/s^2", "rod angular acceleration φ̈" = d[3];
+    xd: "m", "slider position x_D" = k.xd;
+    xd_dot: "m/s", "slider speed ẋ_D" = d[4];
+    xd_ddot: "m/s^2", "slider acceleration ẍ_D" = d[5];
+    torque: "N m", "drive torque on the crank τa" = pt.aux.torque;
+    current: "A", "motor current" = pt.aux.current;
 }
 
 /// Time series of a run on the grid t_k: the channels (reached as fields
