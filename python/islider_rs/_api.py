@@ -12,7 +12,7 @@ from . import _core
 from ._drives import drive_spec
 from ._options import RunOptions
 from ._params import Params
-from ._vocab import CHANNELS, METRICS, PARAMS, check_name
+from ._vocab import CHANNELS, METRICS, check_name
 
 METRIC_NAMES: tuple[str, ...] = tuple(METRICS)
 METRIC_UNITS: dict[str, str] = {name: m.unit for name, m in METRICS.items()}
@@ -225,7 +225,6 @@ def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:
         raise TypeError(f"designs must be a mapping of name -> array, not {type(designs).__name__}")
     names, columns = [], []
     for name, values in designs.items():
-        check_name("parameter", name, PARAMS, "designs")
         arr = np.asarray(values)
         if arr.dtype == object or not (
             np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)

@@ -87,3 +87,11 @@ def drive_spec(drive: object) -> dict:
             f"drive must be ConstantSpeed, DcMotor or PmServo, not {type(drive).__name__}"
         )
     return drive._spec()
+
+
+def drive_or_default(drive: object) -> Drive:
+    """``drive``, or the paper's DC motor for None; TypeError for a non-drive."""
+    if drive is None:
+        return DcMotor()
+    drive_spec(drive)
+    return drive  # type: ignore[return-value]

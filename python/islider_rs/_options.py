@@ -49,10 +49,8 @@ class RunOptions:
     def replace(self, **changes: Any) -> RunOptions:
         """New options with some changed; None values are ignored, an
         unknown name raises UnknownNameError with a did-you-mean."""
-        for name in changes:
-            check_name("run option", name, RUN_OPTIONS)
-        kept = {k: v for k, v in changes.items() if v is not None}
-        return dataclasses.replace(self, **kept)
+        kept = _given(changes)
+        return dataclasses.replace(self, **kept) if kept else self
 
     @classmethod
     def resolve(cls, options: RunOptions | None = None, **given: Any) -> RunOptions:
@@ -60,11 +58,17 @@ class RunOptions:
         given (not None) applied; t_end must come from one of them."""
         if options is not None and not isinstance(options, RunOptions):
             raise TypeError(f"options must be RunOptions, not {type(options).__name__}")
-        for name in given:
-            check_name("run option", name, RUN_OPTIONS)
-        kept = {k: v for k, v in given.items() if v is not None}
-        if options is None:
-            if "t_end" not in kept:
-                raise TypeError("t_end is required (or options=RunOptions(t_end=...))")
-            return cls(**kept)
-        return dataclasses.replace(options, **kept) if kept else options
+        if options is not None:
+            return options.replace(**given)
+        kept = _given(given)
+        if "t_end" not in kept:
+            raise TypeError("t_end is required (or options=RunOptions(t_end=...))")
+        return cls(**kept)
+
+
+def _given(options: dict[str, Any]) -> dict[str, Any]:
+    """The options given (not None); an unknown name raises UnknownNameError
+    with a did-you-mean."""
+    for name in options:
+        check_name("run option", name, RUN_OPTIONS)
+    return {k: v for k, v in options.items() if v is not None}

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from . import _core
-from ._vocab import PARAMS, check_name
+from ._vocab import PARAMS
 
 FIELDS: tuple[str, ...] = tuple(PARAMS)
 UNITS: dict[str, str] = {name: f.unit for name, f in PARAMS.items()}
@@ -34,10 +34,8 @@ class Params:
     __slots__ = FIELDS
 
     def __init__(self, **kwargs: float) -> None:
-        for name in kwargs:
-            check_name("parameter", name, FIELDS, "Params")
         values = {**_DEFAULTS, **kwargs}
-        _core.validate_params(values)
+        _core.validate_params(values)  # unknown names too (UnknownNameError)
         for name, value in values.items():
             object.__setattr__(self, name, float(value))
 
@@ -74,3 +72,12 @@ class Params:
 
 def _params_from_dict(d: dict[str, float]) -> Params:
     return Params(**d)
+
+
+def params_or_default(base: Any, name: str = "base") -> Params:
+    """``base``, or the paper's design for None; TypeError for anything else."""
+    if base is None:
+        return Params()
+    if not isinstance(base, Params):
+        raise TypeError(f"{name} must be islider_rs.Params, not {type(base).__name__}")
+    return base

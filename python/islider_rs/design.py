@@ -21,9 +21,9 @@ import numpy as np
 from ._api import _renamed, design_stops, simulate_batch
 from ._api import dwell_angles as _core_dwell
 from ._core import DesignError
-from ._drives import ConstantSpeed, DcMotor, drive_spec
+from ._drives import ConstantSpeed, drive_or_default, drive_spec
 from ._options import RunOptions
-from ._params import Params
+from ._params import Params, params_or_default
 
 __all__ = ["design_for"]
 
@@ -88,13 +88,8 @@ def design_for(
     dwell_right, dwell_left = dwell_time_right, dwell_time_left
     tr = _positive("dwell_time_right", dwell_right)
     tl = _positive("dwell_time_left", dwell_left)
-    if base is None:
-        base = Params()
-    if not isinstance(base, Params):
-        raise TypeError(f"base must be islider_rs.Params, not {type(base).__name__}")
-    if drive is None:
-        drive = DcMotor()
-    drive_spec(drive)  # TypeError for a non-drive
+    base = params_or_default(base)
+    drive = drive_or_default(drive)
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not tol > 0:
         raise ValueError(f"tol={tol!r} must be a number > 0 [s]")
     if opts.mechanism != "intermittent":

@@ -63,3 +63,15 @@ def colours(n: int) -> list:
     if n <= 10:
         return [colormaps["tab10"](i) for i in range(n)]
     return [colormaps["viridis"](i / max(1, n - 1)) for i in range(n)]
+
+
+def legend_below(fig, handles) -> None:
+    """The figure's legend in one row block below the axes."""
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        fontsize=8,
+        frameon=False,
+        handlelength=3.0,
+        handleheight=1.6,
+    )

@@ -11,9 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from .._params import Params
+from .._params import Params, params_or_default
 from .._vocab import PARAMS, UnknownNameError, check_name
-from .figure import new_figure, output_stem, save
+from .figure import legend_below, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
 from .labels import capitalised, fmt, others_text, param_label, rule_labels
 from .regions import extend, levels, shade
@@ -56,10 +56,7 @@ def dwell_map(
     ``dwell_map_<metric>_<x>_<y>`` in the working directory) and returns
     their paths.
     """
-    if base is None:
-        base = Params()
-    if not isinstance(base, Params):
-        raise TypeError(f"base must be islider_rs.Params, not {type(base).__name__}")
+    base = params_or_default(base)
     for axis, name in (("x", x), ("y", y)):
         try:
             check_name("parameter", name, PARAMS)
@@ -147,12 +144,5 @@ def dwell_map(
         f"{others_text(base.to_dict(), (x, y))}",
         fontsize=10,
     )
-    fig.legend(
-        handles=handles,
-        loc="outside lower center",
-        fontsize=8,
-        frameon=False,
-        handlelength=3.0,
-        handleheight=1.6,
-    )
+    legend_below(fig, handles)
     return save(fig, output_stem(out, f"dwell_map_{metric}_{x}_{y}"))

@@ -15,7 +15,7 @@ import numpy as np
 from .._api import METRIC_NAMES
 from .._params import Params
 from .._vocab import PARAMS, check_name
-from .figure import colours, new_figure, output_stem, save
+from .figure import colours, legend_below, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
 from .labels import capitalised, metric_display, param_label, param_value, run_text
 from .regions import extend, levels, mark_points, shade
@@ -213,14 +213,7 @@ def dynamic_map(
         title += "\n" + "; ".join(third)
     ax.set_title(title, fontsize=10)
     if handles:
-        fig.legend(
-            handles=handles,
-            loc="outside lower center",
-            fontsize=8,
-            frameon=False,
-            handlelength=3.0,
-            handleheight=1.6,
-        )
+        legend_below(fig, handles)
     return save(fig, output_stem(out, f"map_{metric}_{x}_{y}"))
 
 

@@ -13,9 +13,9 @@ import numpy as np
 
 from .. import _api
 from .._core import DesignError
-from .._drives import DcMotor, drive_spec
+from .._drives import drive_or_default
 from .._options import RunOptions
-from .._params import Params
+from .._params import Params, params_or_default
 from .._vocab import RULES
 from .chunk import Job
 from .cluster import run_dask
@@ -143,13 +143,8 @@ def sweep(
     chunk_size: designs per chunk (default: from the grid size and the
     number of threads or workers). progress: a tqdm bar with ETA.
     """
-    if base is None:
-        base = Params()
-    elif not isinstance(base, Params):
-        raise TypeError(f"base must be islider_rs.Params, not {type(base).__name__}")
-    if drive is None:
-        drive = DcMotor()
-    drive_spec(drive)  # TypeError for a non-drive
+    base = params_or_default(base)
+    drive = drive_or_default(drive)
     opts = run_options(options, t_end=t_end, dt=dt, **run)
     if chunk_size is not None:  # the sweep's own argument (the core has no chunks)
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, int):
