@@ -108,6 +108,12 @@ class Event(NamedTuple):
     omega_after: float
     energy_lost: float
     impulse: float
+    constraint: str
+    slider_speed_before: float
+    slider_speed_after: float
+    constraint_impulse: float
+
+class NotSettledWarning(UserWarning): ...
 
 class Events:
     t: Array
@@ -118,6 +124,10 @@ class Events:
     omega_after: Array
     energy_lost: Array
     impulse: Array
+    constraint: npt.NDArray[np.str_]
+    slider_speed_before: Array
+    slider_speed_after: Array
+    constraint_impulse: Array
     def __len__(self) -> int: ...
     @overload
     def __getitem__(self, i: int) -> Event: ...
@@ -148,6 +158,8 @@ class Result:
     closure: float
     metrics: dict[str, float]
     options: dict[str, Any]
+    @property
+    def settled(self) -> bool: ...
     def to_dict(self) -> dict[str, Array]: ...
     def to_dataframe(self) -> Any: ...
 
@@ -190,6 +202,8 @@ def simulate(
     mechanism: str = ...,
     theta0: float = ...,
     omega0: float = ...,
+    until: str = ...,
+    settle_tol: float = ...,
     locate_events: bool = ...,
 ) -> Result: ...
 def simulate_batch(
@@ -209,6 +223,8 @@ def simulate_batch(
     mechanism: str = ...,
     theta0: float = ...,
     omega0: float = ...,
+    until: str = ...,
+    settle_tol: float = ...,
 ) -> dict[str, Any]: ...
 def sweep(
     grid: Mapping[str, Any],
@@ -229,6 +245,8 @@ def sweep(
     mechanism: str = ...,
     theta0: float = ...,
     omega0: float = ...,
+    until: str = ...,
+    settle_tol: float = ...,
 ) -> xarray.Dataset: ...
 def design_for(
     dwell_time_right: float,
@@ -245,4 +263,6 @@ def design_for(
     impact: str = ...,
     theta0: float = ...,
     omega0: float = ...,
+    until: str = ...,
+    settle_tol: float = ...,
 ) -> tuple[float, float]: ...

@@ -3,6 +3,7 @@ convert arguments, check types and shape the results. No physics here."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
@@ -112,9 +113,18 @@ def reduced_dynamics(
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 
+class NotSettledWarning(UserWarning):
+    """A run asked to stop once settled reached its time limit first."""
+
+
 class Event(NamedTuple):
     """One stage change: time [s], crank angle [rad], stages, θ̇ before and
-    after [rad/s], energy lost [J], drive impulse [N m s]."""
+    after [rad/s], energy lost [J], drive impulse [N m s] (constant speed
+    only), the constraint that engages ("right_stop", "left_stop",
+    "cylinder_free_length"; "none" for the conventional mechanism's
+    revolution marker), the slider speed ẋ_D before and after [m/s], and
+    the magnitude of the impulse the engaging constraint takes [N s]
+    (docs/model.md §6)."""
 
     t: float
     theta: float
@@ -124,6 +134,10 @@ class Event(NamedTuple):
     omega_after: float
     energy_lost: float
     impulse: float
+    constraint: str
+    slider_speed_before: float
+    slider_speed_after: float
+    constraint_impulse: float
 
 
 class Events:
@@ -171,11 +185,19 @@ class Result:
         self._series: dict[str, np.ndarray] = raw["series"]
         for k, v in self._series.items():
             setattr(self, k, v)
-        self.events = Events(raw["events"])
+        events = dict(raw["events"])
+        events["constraint"] = np.asarray(events["constraint"], dtype=str)
+        self.events = Events(events)
         self.energy: dict[str, Any] = raw["energy"]
         self.closure: float = raw["energy"]["closure"]
         self.metrics: dict[str, float] = raw["metrics"]
         self.options = options
+
+    @property
+    def settled(self) -> bool:
+        """Whether the reported revolution starts within settle_tol of the
+        periodic orbit (``metrics["settled"] == 1``)."""
+        return self.metrics["settled"] == 1.0
 
     def to_dict(self) -> dict[str, np.ndarray]:
         """The time series as a dict of arrays."""
@@ -212,12 +234,24 @@ def simulate(
     drive: ConstantSpeed, DcMotor or PmServo. The run options — t_end, dt,
     cylinder ("pneumatic", "spring", "hooke"), impact ("plastic",
     "continuous"), mechanism ("intermittent", "conventional"), theta0
-    [rad], omega0 [rad/s], locate_events — come as keywords or as
-    ``options=RunOptions(...)`` (keywords given override it).
+    [rad], omega0 [rad/s], locate_events, until ("t_end", or "settled":
+    stop once the motion is periodic, t_end then being a time limit),
+    settle_tol — come as keywords or as ``options=RunOptions(...)``
+    (keywords given override it). With until="settled" a run that has not
+    settled by t_end warns (NotSettledWarning) and ``r.settled`` is False.
     """
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
     raw = _core.simulate(_params(p), drive_spec(drive), opts.to_dict())
-    return Result(raw, {**opts.to_dict(), "drive": drive, "params": p})
+    r = Result(raw, {**opts.to_dict(), "drive": drive, "params": p})
+    if opts.until == "settled" and not r.settled:
+        warnings.warn(
+            f"the motion has not settled by t_end={opts.t_end:g} s "
+            f"(settle_tol={opts.settle_tol:g}): the metrics are the last revolution's; "
+            "give a longer t_end",
+            NotSettledWarning,
+            stacklevel=2,
+        )
+    return r
 
 
 def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:

@@ -22,6 +22,11 @@ class RunOptions:
     theta0 [rad], omega0 [rad/s] (ignored at constant speed): the initial
     state. locate_events: land on every stage change (False steps across
     them, only to show what that costs: RK4 drops to first order).
+    until: "t_end" (default: the metrics are the last complete
+    revolution's) or "settled" (stop once the motion is periodic to within
+    settle_tol; t_end is then a time limit). settle_tol [1]: the relative
+    distance of a revolution's start state from the periodic orbit that
+    counts as settled (default 1e-9).
 
     Checked on construction by the core: a bad value raises DesignError
     (a ValueError) naming the option, a wrong type TypeError.
@@ -35,6 +40,8 @@ class RunOptions:
     theta0: float = 0.0
     omega0: float = 0.0
     locate_events: bool = True
+    until: str = "t_end"
+    settle_tol: float = 1e-9
 
     def __post_init__(self) -> None:
         _core.validate_run_options(self.__dict__)

@@ -120,8 +120,32 @@ pub fn crossing(th0: f64, th1: f64, lo: f64, hi: f64) -> (bool, bool) {
     (up, down)
 }
 
+/// What the velocity map does at one crossing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impact1 {
+    /// θ̇ after the map [rad/s].
+    pub omega_after: f64,
+    /// Mechanical energy removed [J] (negative: created).
+    pub energy_lost: f64,
+    /// Angular impulse the constant-speed drive supplies [N m s].
+    pub drive_impulse: f64,
+    /// Magnitude of the impulse the engaging constraint takes [N s].
+    pub constraint_impulse: f64,
+    /// Slider speed ẋ_D before and after [m/s].
+    pub slider_speed_before: f64,
+    pub slider_speed_after: f64,
+}
+
 /// The velocity map at a crossing of θb from stage `from` to `to` with
-/// crank speed w: (θ̇⁺, energy lost, drive impulse) (docs/model.md §6).
+/// crank speed w (docs/model.md §6).
+///
+/// The constraint impulse is the generalized impulse conjugate to the
+/// coordinate the engaging constraint fixes, with θ held: the slide x_D
+/// for a stop (its body-velocity direction J_xD = (J3 − Jh)/x_D'), the
+/// cylinder length x for its free length (J_x = (Jh − J3)/x', x' of the
+/// held stage): Λ = J_cᵀ 𝕄 (J_b θ̇⁺ − J_a θ̇⁻). The drive acts on θ alone and
+/// the loop-closure constraints do no work, so Λ is what the stop (or the
+/// cylinder's end of stroke) takes.
 pub fn impact_map(
     model: &Model,
     impact: Impact,
@@ -130,14 +154,16 @@ pub fn impact_map(
     to: Stage,
     thb: f64,
     w: f64,
-) -> (f64, f64, f64) {
+) -> Impact1 {
     let (st, ct) = thb.sin_cos();
-    let va = model.velmap(&model.kin(from, st, ct));
-    let vb = model.velmap(&model.kin(to, st, ct));
+    let ka = model.kin(from, st, ct);
+    let kb = model.kin(to, st, ct);
+    let va = model.velmap(&ka);
+    let vb = model.velmap(&kb);
     let ma = model.mass_product(&va, &va);
     let mb = model.mass_product(&vb, &vb);
     let mab = model.mass_product(&va, &vb);
-    match (impact, constant_speed) {
+    let (w_after, energy_lost, drive_impulse) = match (impact, constant_speed) {
         (Impact::Continuous, _) => (w, 0.5 * (ma - mb) * w * w, 0.0),
         (Impact::Plastic, false) => {
             let w_after = mab / mb * w;
@@ -150,5 +176,40 @@ pub fn impact_map(
             let impulse = (mb - mab) * w;
             (w, 0.5 * w * w * (ma + mb - 2.0 * mab), impulse)
         }
+    };
+    // J_cᵀ 𝕄 Δv from the products already formed: with (a, b) the maps
+    // before and after, one of them the free slide's (3), the other the
+    // held stage's (h); the crank and rotor terms cancel
+    let (free_is_a, den) = if from == 3 {
+        (true, ka.xd_p)
+    } else if to == 3 {
+        (false, ka.x_p)
+    } else {
+        (false, 0.0)
+    };
+    // Δp_3 = J3ᵀ𝕄Δv, Δp_h = Jhᵀ𝕄Δv
+    let dp_a = mab * w_after - ma * w; // Jaᵀ𝕄(Jb θ̇⁺ − Ja θ̇⁻)
+    let dp_b = mb * w_after - mab * w; // Jbᵀ𝕄(Jb θ̇⁺ − Ja θ̇⁻)
+    let (dp_free, dp_held) = if free_is_a {
+        (dp_a, dp_b)
+    } else {
+        (dp_b, dp_a)
+    };
+    let lambda = if den != 0.0 {
+        if to == 3 {
+            (dp_held - dp_free) / den
+        } else {
+            (dp_free - dp_held) / den
+        }
+    } else {
+        0.0
+    };
+    Impact1 {
+        omega_after: w_after,
+        energy_lost,
+        drive_impulse,
+        constraint_impulse: lambda.abs(),
+        slider_speed_before: ka.xd_p * w,
+        slider_speed_after: kb.xd_p * w_after,
     }
 }

@@ -15,6 +15,43 @@ use std::f64::consts::TAU;
 /// (left stop), 3 free slide.
 pub type Stage = u8;
 
+/// The constraint that engages at a stage change (docs/model.md §6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Constraint {
+    /// No stage change (the conventional mechanism's revolution marker).
+    None,
+    /// The slider meets the right stop (entry into stage 1).
+    RightStop,
+    /// The slider meets the left stop (entry into stage 2).
+    LeftStop,
+    /// The cylinder reaches its free length as the slider leaves a stop
+    /// (entry into stage 3).
+    CylinderFreeLength,
+}
+
+/// Names of the constraints, in the order of [`Constraint::code`].
+pub const CONSTRAINTS: &[&str] = &["none", "right_stop", "left_stop", "cylinder_free_length"];
+
+impl Constraint {
+    /// The constraint that engages on entering stage `to` (a real change).
+    pub fn entering(to: Stage) -> Self {
+        match to {
+            1 => Constraint::RightStop,
+            2 => Constraint::LeftStop,
+            _ => Constraint::CylinderFreeLength,
+        }
+    }
+
+    /// Index into [`CONSTRAINTS`].
+    pub fn code(self) -> usize {
+        self as usize
+    }
+
+    pub fn name(self) -> &'static str {
+        CONSTRAINTS[self.code()]
+    }
+}
+
 /// Per-design geometric constants, computed once.
 #[derive(Clone, Copy, Debug)]
 pub struct Geometry {

@@ -13,6 +13,7 @@
 //! - [`kinematics`]: stages, critical angles, x, φ, x_D and θ-derivatives;
 //! - [`design`]: inverse design, the stops for wanted dwell angles;
 //! - [`dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
+//! - [`inertia`]: the load inertia reflected to the motor shaft, its range;
 //! - [`partition`]: the paper's coordinate-partitioning route to M̂ (reference);
 //! - [`stepping`]: state, solution node, stage-change event, sink;
 //! - [`rhs`]: the right-hand side of eq. (43) and one RK4 step;
@@ -31,6 +32,7 @@ pub mod drives;
 pub mod dynamics;
 pub mod error;
 pub mod events;
+pub mod inertia;
 pub mod kinematics;
 pub mod lanes;
 pub mod lockstep;

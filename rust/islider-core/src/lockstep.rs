@@ -22,7 +22,7 @@ use crate::dynamics::{Consts, Model};
 use crate::error::Error;
 use crate::events::crossing;
 use crate::lanes::{Real, F};
-use crate::metrics::{Metrics, MetricsSink};
+use crate::metrics::{Metrics, MetricsSink, RunPeak, SettleRule};
 use crate::record::Record;
 use crate::rhs::{rhs, rk4, Shared};
 use crate::run::RunSpec;
@@ -51,7 +51,8 @@ pub fn run_lockstep<const N: usize>(
         std::array::from_fn(|i| Stepper::new(pick(i), spec.drive, opts.impact));
     let c: Consts<F<N>> = Consts::gather(&std::array::from_fn(|i| &pick(i).c));
     let sh = Shared::new(spec.drive, spec.opts.cylinder);
-    let mut sinks: [MetricsSink; N] = std::array::from_fn(|_| MetricsSink::default());
+    let rule = SettleRule::new(&spec.drive, opts);
+    let mut sinks: [MetricsSink; N] = std::array::from_fn(|_| MetricsSink::new(rule));
     let mut errors: [Option<Error>; N] = std::array::from_fn(|_| None);
     let mut alive: [bool; N] = std::array::from_fn(|i| i < n_live);
 
@@ -82,6 +83,12 @@ pub fn run_lockstep<const N: usize>(
     // merged into the lane's sink before its next event (min and max are
     // exact, so the order of merging does not matter)
     let mut acc = Extremes::<N>::new();
+    // the run's peaks |τa|, |i| over the vector path's samples, with the
+    // first time each is reached (merged into the sinks at the end)
+    let mut run_tq = F::splat(f64::NEG_INFINITY);
+    let mut run_tq_t = F::splat(f64::NAN);
+    let mut run_cu = F::splat(f64::NEG_INFINITY);
+    let mut run_cu_t = F::splat(f64::NAN);
 
     for k in 0..n_steps {
         let t = opts.grid_time(k, n_steps);
@@ -104,6 +111,17 @@ pub fn run_lockstep<const N: usize>(
         let kin = &aux.red.kin;
         let accel = kin.xd_p * aux.alpha + kin.xd_pp * (w1 * w1);
         acc.update(special, w1, aux.torque, aux.current, accel, kin.x);
+        {
+            let tq = aux.torque.abs();
+            let cu = aux.current.abs();
+            let tn = F::splat(t_next);
+            let up_tq: [bool; N] = std::array::from_fn(|i| !special[i] && tq.0[i] > run_tq.0[i]);
+            let up_cu: [bool; N] = std::array::from_fn(|i| !special[i] && cu.0[i] > run_cu.0[i]);
+            run_tq = F::select(up_tq, tq, run_tq);
+            run_tq_t = F::select(up_tq, tn, run_tq_t);
+            run_cu = F::select(up_cu, cu, run_cu);
+            run_cu_t = F::select(up_cu, tn, run_cu_t);
+        }
         let mut any_event = false;
         if any_special {
             for i in 0..N {
@@ -187,6 +205,10 @@ pub fn run_lockstep<const N: usize>(
                     bounds[i] = steppers[i].bounds(lane);
                     lo.0[i] = bounds[i].0;
                     hi.0[i] = bounds[i].1;
+                    if sinks[i].done() {
+                        // settled: this lane is finished
+                        alive[i] = false;
+                    }
                 }
                 Err(e) => {
                     errors[i] = Some(e);
@@ -194,14 +216,29 @@ pub fn run_lockstep<const N: usize>(
                 }
             }
         }
+        if !alive[..n_live].iter().any(|&a| a) {
+            break;
+        }
     }
     for i in 0..N {
         acc.flush(i, &mut sinks[i]);
+        let peak = |v: F<N>, t: F<N>| RunPeak {
+            value: v.0[i],
+            t: t.0[i],
+        };
+        sinks[i].merge_run_peaks(peak(run_tq, run_tq_t), peak(run_cu, run_cu_t));
     }
+    let refs: Vec<&Model> = models.iter().collect();
+    let jm = spec.drive.jm();
+    let ranges = crate::inertia::j_load_range::<F<N>, N>(&refs, &c, jm, |m, i| m.0[i], |th| F(*th));
     (0..n_live)
         .map(|i| match errors[i].take() {
             Some(e) => Err(e),
-            None => Ok(sinks[i].finish()),
+            None => {
+                let mut m = sinks[i].finish();
+                crate::run::set_inertia(&mut m, ranges[i].0, ranges[i].1, jm);
+                Ok(m)
+            }
         })
         .collect()
 }

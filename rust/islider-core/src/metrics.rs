@@ -8,6 +8,9 @@
 //! (grid times and the one-sided values at each stage change); RMS values
 //! come from the integrals ∫q² dt carried in the RK4 state.
 
+use crate::drives::{Drive, PmControl};
+use crate::kinematics::Constraint;
+use crate::options::{RunOptions, Until, SETTLE_BAND};
 use crate::stepping::{ix, time_derivatives, Event, Point, Sink};
 use crate::vocab::Entry;
 use std::f64::consts::TAU;
@@ -57,6 +60,55 @@ metric_table! {
     x_min: "m", "minimum cylinder length", "min x over the revolution's nodes";
     x_max: "m", "maximum cylinder length", "max x over the revolution's nodes";
     impact_loss: "J", "energy lost at impacts per revolution", "sum of the energy the impact law removes at the revolution's stage changes (the one that starts it included)";
+    speed_peak: "rad/s", "peak crank speed", "max |θ̇| over the revolution's nodes (the motor shaft turns gr times faster)";
+    regen_energy: "J", "energy returned to the drive per revolution", "∫ max(0, −τa θ̇) dt over the revolution: the mechanical energy the crank drives back into the motor (what a braking resistor must take, less the winding losses)";
+    hit_speed_right: "m/s", "slider speed arriving at the right stop", "max |ẋ_D| just before the slider meets the right stop during the revolution (NaN if it does not)";
+    hit_speed_left: "m/s", "slider speed arriving at the left stop", "max |ẋ_D| just before the slider meets the left stop during the revolution (NaN if it does not)";
+    hit_impulse_right: "N s", "impulse the right stop takes", "max over the revolution's arrivals at the right stop of the impulse the stop takes (docs/model.md §6)";
+    hit_impulse_left: "N s", "impulse the left stop takes", "max over the revolution's arrivals at the left stop of the impulse the stop takes (docs/model.md §6)";
+    hit_loss_right: "J", "energy lost arriving at the right stop", "sum of the energy lost at the revolution's arrivals at the right stop (entries into stage 1)";
+    hit_loss_left: "J", "energy lost arriving at the left stop", "sum of the energy lost at the revolution's arrivals at the left stop (entries into stage 2)";
+    leave_loss_right: "J", "energy lost leaving the right stop", "sum of the energy lost where the cylinder reaches its free length as the slider leaves the right stop (stage 1 to 3)";
+    leave_loss_left: "J", "energy lost leaving the left stop", "sum of the energy lost where the cylinder reaches its free length as the slider leaves the left stop (stage 2 to 3)";
+}
+
+macro_rules! run_table {
+    ($( $name:ident : $unit:literal, $long:literal, $def:literal; )*) => {
+        /// Metrics of the whole run (not per revolution).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct RunStats {
+            $( #[doc = $def] pub $name: f64, )*
+        }
+
+        /// The run-level metrics: name, unit, long name, definition.
+        pub const RUN_METRICS: &[Entry] = &[
+            $( Entry { name: stringify!($name), unit: $unit, long_name: $long, definition: $def }, )*
+        ];
+
+        /// Number of run-level metrics.
+        pub const N_RUN: usize = [$( stringify!($name), )*].len();
+
+        impl RunStats {
+            pub const NAN: RunStats = RunStats { $( $name: f64::NAN, )* };
+
+            pub fn to_array(&self) -> [f64; N_RUN] {
+                [$( self.$name, )*]
+            }
+        }
+    };
+}
+
+run_table! {
+    revolutions: "1", "complete revolutions", "number of complete revolutions before the run stopped (at t_end, or once settled)";
+    settled: "1", "settled (1) or not (0)", "1 if the start state (θ̇ and the drive's state) of the reported revolution is within settle_tol of the periodic orbit, by the geometric extrapolation of docs/metrics.md; 0 if not";
+    t_settle: "s", "settling time", "middle of the first revolution from which every one-revolution mean crank speed stays within ±2 % of the reported revolution's";
+    torque_peak_run: "N m", "peak drive torque of the run", "max |τa| over every node of the run, start-up included";
+    t_torque_peak_run: "s", "time of the run's peak torque", "the first time |τa| reaches torque_peak_run";
+    current_peak_run: "A", "peak motor current of the run", "max |i| over every node of the run, start-up included";
+    t_current_peak_run: "s", "time of the run's peak current", "the first time |i| reaches current_peak_run";
+    j_load_min: "kg m^2", "minimum load inertia at the motor shaft", "min over θ of (M̂(θ) − Jm gr²)/gr²: the mechanism's reduced mass without the rotor, reflected to the motor shaft";
+    j_load_max: "kg m^2", "maximum load inertia at the motor shaft", "max over θ of (M̂(θ) − Jm gr²)/gr²";
+    inertia_ratio: "1", "load-to-rotor inertia ratio", "j_load_max / Jm (NaN at constant speed, where there is no rotor)";
 }
 
 /// Names of the per-revolution metrics in output order (the `_avg`
@@ -71,9 +123,9 @@ pub const METRIC_NAMES: [&str; N_REV] = {
     n
 };
 
-/// Number of values [`Metrics::to_array`] gives: the last revolution's,
-/// their averages, and the count of revolutions.
-pub const N_METRICS: usize = 2 * N_REV + 1;
+/// Number of values [`Metrics::to_array`] gives: the reported revolution's,
+/// their averages, and the run-level metrics.
+pub const N_METRICS: usize = 2 * N_REV + N_RUN;
 
 /// One metric column of a batch or a run: name, unit, long name, definition.
 #[derive(Clone, Debug, PartialEq)]
@@ -85,15 +137,16 @@ pub struct Column {
 }
 
 /// The metric columns in the order of [`Metrics::to_array`]: each metric
-/// of the last complete revolution, each `_avg` over all complete
-/// revolutions, then `revolutions`.
+/// of the reported revolution (the last complete one; with
+/// `until="settled"` the settled one), each `_avg` over all complete
+/// revolutions, then the run-level metrics ([`RUN_METRICS`]).
 pub fn columns() -> Vec<Column> {
     let last = REV_METRICS.iter().map(|e| Column {
         name: e.name.to_string(),
         unit: e.unit,
         long_name: e.long_name.to_string(),
         definition: format!(
-            "{}; of the last complete revolution before t_end",
+            "{}; of the last complete revolution (with until=\"settled\", the settled one)",
             e.definition
         ),
     });
@@ -103,38 +156,62 @@ pub fn columns() -> Vec<Column> {
         long_name: format!("{} (mean over revolutions)", e.long_name),
         definition: format!("{}; mean over all complete revolutions", e.definition),
     });
-    let count = std::iter::once(Column {
-        name: "revolutions".to_string(),
-        unit: "1",
-        long_name: "complete revolutions".to_string(),
-        definition: "number of complete revolutions before t_end".to_string(),
+    let run = RUN_METRICS.iter().map(|e| Column {
+        name: e.name.to_string(),
+        unit: e.unit,
+        long_name: e.long_name.to_string(),
+        definition: e.definition.to_string(),
     });
-    last.chain(avg).chain(count).collect()
+    last.chain(avg).chain(run).collect()
 }
 
-/// Metrics of a run: the last complete revolution, the mean over all
-/// complete revolutions, and their number.
+/// Index of a metric column by name (see [`columns`]).
+pub fn column_index(name: &str) -> Option<usize> {
+    if let Some(i) = REV_METRICS.iter().position(|e| e.name == name) {
+        return Some(i);
+    }
+    if let Some(base) = name.strip_suffix("_avg") {
+        if let Some(i) = REV_METRICS.iter().position(|e| e.name == base) {
+            return Some(N_REV + i);
+        }
+    }
+    RUN_METRICS
+        .iter()
+        .position(|e| e.name == name)
+        .map(|i| 2 * N_REV + i)
+}
+
+/// Metrics of a run: the reported revolution, the mean over all complete
+/// revolutions, and the run-level metrics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metrics {
     pub last: RevStats,
     pub avg: RevStats,
-    pub revolutions: usize,
+    pub run: RunStats,
 }
 
 impl Metrics {
-    /// All metrics, no complete revolution: NaN everywhere.
+    /// All metrics, no complete revolution: NaN everywhere, 0 revolutions.
     pub const NAN: Metrics = Metrics {
         last: RevStats::NAN,
         avg: RevStats::NAN,
-        revolutions: 0,
+        run: RunStats {
+            revolutions: 0.0,
+            ..RunStats::NAN
+        },
     };
 
-    /// [last (N_REV), avg (N_REV), revolutions]: the order of [`columns`].
+    /// Number of complete revolutions.
+    pub fn revolutions(&self) -> usize {
+        self.run.revolutions as usize
+    }
+
+    /// [last (N_REV), avg (N_REV), run (N_RUN)]: the order of [`columns`].
     pub fn to_array(&self) -> [f64; N_METRICS] {
         let mut out = [0.0; N_METRICS];
         out[..N_REV].copy_from_slice(&self.last.to_array());
         out[N_REV..2 * N_REV].copy_from_slice(&self.avg.to_array());
-        out[2 * N_REV] = self.revolutions as f64;
+        out[2 * N_REV..].copy_from_slice(&self.run.to_array());
         out
     }
 }
@@ -145,6 +222,7 @@ struct Open {
     t_start: f64,
     torque2_start: f64,
     current2_start: f64,
+    regen_start: f64,
     dwell: [f64; 2],
     seg_t0: f64,
     w_min: f64,
@@ -155,6 +233,11 @@ struct Open {
     x_min: f64,
     x_max: f64,
     loss: f64,
+    /// Per stop (right, left): arrival speed, impulse, loss; leaving loss.
+    hit_speed: [f64; 2],
+    hit_impulse: [f64; 2],
+    hit_loss: [f64; 2],
+    leave_loss: [f64; 2],
 }
 
 impl Open {
@@ -163,6 +246,7 @@ impl Open {
             t_start: pt.t,
             torque2_start: pt.y[ix::TORQUE2],
             current2_start: pt.y[ix::CURRENT2],
+            regen_start: pt.y[ix::REGEN],
             dwell: [0.0; 2],
             seg_t0: pt.t,
             w_min: f64::INFINITY,
@@ -173,6 +257,10 @@ impl Open {
             x_min: f64::INFINITY,
             x_max: f64::NEG_INFINITY,
             loss: 0.0,
+            hit_speed: [f64::NAN; 2],
+            hit_impulse: [f64::NAN; 2],
+            hit_loss: [0.0; 2],
+            leave_loss: [0.0; 2],
         }
     }
 
@@ -199,6 +287,26 @@ impl Open {
         self.x_max = self.x_max.max(x);
     }
 
+    /// What a stage change gives the stop metrics.
+    fn take_event(&mut self, ev: &Event) {
+        self.loss += ev.energy_lost;
+        let side = match ev.constraint {
+            Constraint::RightStop => Some((0, true)),
+            Constraint::LeftStop => Some((1, true)),
+            Constraint::CylinderFreeLength => Some((if ev.from_stage == 1 { 0 } else { 1 }, false)),
+            Constraint::None => None,
+        };
+        match side {
+            Some((i, true)) => {
+                self.hit_speed[i] = self.hit_speed[i].max(ev.slider_speed_before.abs());
+                self.hit_impulse[i] = self.hit_impulse[i].max(ev.constraint_impulse);
+                self.hit_loss[i] += ev.energy_lost;
+            }
+            Some((i, false)) => self.leave_loss[i] += ev.energy_lost,
+            None => {}
+        }
+    }
+
     fn close(&self, end: &Point, theta_span: f64) -> RevStats {
         let period = end.t - self.t_start;
         let omega_mean = theta_span / period;
@@ -216,57 +324,257 @@ impl Open {
             x_min: self.x_min,
             x_max: self.x_max,
             impact_loss: self.loss,
+            speed_peak: self.w_min.abs().max(self.w_max.abs()),
+            regen_energy: end.y[ix::REGEN] - self.regen_start,
+            hit_speed_right: self.hit_speed[0],
+            hit_speed_left: self.hit_speed[1],
+            hit_impulse_right: self.hit_impulse[0],
+            hit_impulse_left: self.hit_impulse[1],
+            hit_loss_right: self.hit_loss[0],
+            hit_loss_left: self.hit_loss[1],
+            leave_loss_right: self.leave_loss[0],
+            leave_loss_left: self.leave_loss[1],
+        }
+    }
+}
+
+/// When a run counts as settled, and whether it stops there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SettleRule {
+    /// Relative tolerance on the distance from the periodic orbit.
+    pub tol: f64,
+    /// Stop the run once settled (`until = "settled"`).
+    pub stop: bool,
+    /// Amperes per unit of the drive's own state (1 for the DC armature
+    /// current, ki for the servo's PI integral, 0 where it has none or
+    /// it feeds nothing back).
+    pub drive_gain: f64,
+}
+
+impl SettleRule {
+    pub fn new(drive: &Drive, opts: &RunOptions) -> Self {
+        let drive_gain = match *drive {
+            Drive::DcMotor { .. } => 1.0,
+            Drive::PmServo {
+                control: PmControl::Speed { ki, .. },
+                ..
+            } => ki.abs(),
+            _ => 0.0,
+        };
+        SettleRule {
+            tol: opts.settle_tol,
+            stop: opts.until == Until::Settled,
+            drive_gain,
+        }
+    }
+}
+
+impl Default for SettleRule {
+    fn default() -> Self {
+        SettleRule {
+            tol: crate::options::SETTLE_TOL,
+            stop: false,
+            drive_gain: 0.0,
+        }
+    }
+}
+
+/// The first node at which |q| reaches its maximum so far.
+#[derive(Clone, Copy, Debug)]
+pub struct RunPeak {
+    pub value: f64,
+    pub t: f64,
+}
+
+impl RunPeak {
+    const NONE: RunPeak = RunPeak {
+        value: f64::NEG_INFINITY,
+        t: f64::NAN,
+    };
+
+    #[inline(always)]
+    fn observe(&mut self, v: f64, t: f64) {
+        if v > self.value {
+            self.value = v;
+            self.t = t;
+        }
+    }
+
+    /// Merge a peak found elsewhere: the larger, the earlier on a tie.
+    pub fn merge(&mut self, other: RunPeak) {
+        if other.value > self.value || (other.value == self.value && other.t < self.t) {
+            *self = other;
+        }
+    }
+
+    fn value_or_nan(&self) -> f64 {
+        if self.value.is_finite() {
+            self.value
+        } else {
+            f64::NAN
         }
     }
 }
 
 /// Streams a run into [`Metrics`].
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct MetricsSink {
+    rule: SettleRule,
     open: Option<Open>,
     last: Option<RevStats>,
     sum: [f64; N_REV],
     count: usize,
+    /// (middle time, mean crank speed) of each complete revolution.
+    means: Vec<(f64, f64)>,
+    /// Start state (θ̇, drive state) of the latest revolution, and the
+    /// distances between the last three start states.
+    start: Option<(f64, f64)>,
+    deltas: [f64; 2],
+    settled: bool,
+    stopped: bool,
+    torque_run: RunPeak,
+    current_run: RunPeak,
+}
+
+impl Default for MetricsSink {
+    fn default() -> Self {
+        MetricsSink::new(SettleRule::default())
+    }
 }
 
 impl MetricsSink {
+    pub fn new(rule: SettleRule) -> Self {
+        MetricsSink {
+            rule,
+            open: None,
+            last: None,
+            sum: [0.0; N_REV],
+            count: 0,
+            means: Vec::new(),
+            start: None,
+            deltas: [f64::NAN; 2],
+            settled: false,
+            stopped: false,
+            torque_run: RunPeak::NONE,
+            current_run: RunPeak::NONE,
+        }
+    }
+
     /// A grid sample given by its values: θ̇, τa, i, ẍ_D (computed as
     /// x_D' θ̈ + x_D'' θ̇², as [`time_derivatives`] does) and x.
     #[inline(always)]
     pub fn sample_values(&mut self, w: f64, torque: f64, current: f64, accel: f64, x: f64) {
+        if self.stopped {
+            return;
+        }
         if let Some(open) = self.open.as_mut() {
             open.observe_values(w, torque, current, accel, x);
         }
     }
 
-    pub fn finish(&self) -> Metrics {
-        match self.last {
-            None => Metrics::NAN,
-            Some(last) => {
-                let n = self.count as f64;
-                let mut avg = [0.0; N_REV];
-                for (a, s) in avg.iter_mut().zip(self.sum.iter()) {
-                    *a = s / n;
+    /// Merge the run peaks (|τa|, |i|) of samples taken elsewhere (the
+    /// vector path of a batch).
+    pub fn merge_run_peaks(&mut self, torque: RunPeak, current: RunPeak) {
+        self.torque_run.merge(torque);
+        self.current_run.merge(current);
+    }
+
+    #[inline(always)]
+    fn observe_run(&mut self, pt: &Point) {
+        self.torque_run.observe(pt.aux.torque.abs(), pt.t);
+        self.current_run.observe(pt.aux.current.abs(), pt.t);
+    }
+
+    /// A revolution starts at `pt` (after `closed`, if one closed): the
+    /// settling test on the start states.
+    fn settle_test(&mut self, pt: &Point, closed: Option<&RevStats>) {
+        let z = (pt.y[ix::OMEGA], pt.y[ix::DRIVE]);
+        if let (Some(prev), Some(rev)) = (self.start, closed) {
+            let tiny = f64::MIN_POSITIVE;
+            let dw = (z.0 - prev.0).abs() / z.0.abs().max(tiny);
+            let ds = if self.rule.drive_gain > 0.0 {
+                self.rule.drive_gain * (z.1 - prev.1).abs() / rev.current_peak.max(tiny)
+            } else {
+                0.0
+            };
+            let delta = dw.max(ds);
+            // the slower of the last two contraction ratios, if both known
+            let rho = {
+                let r1 = delta / self.deltas[0];
+                let r2 = self.deltas[0] / self.deltas[1];
+                if r2.is_finite() {
+                    r1.max(r2)
+                } else {
+                    r1
                 }
-                Metrics {
-                    last,
-                    avg: RevStats::from_array(&avg),
-                    revolutions: self.count,
-                }
-            }
+            };
+            // distance of the closed revolution's start from the fixed
+            // point: Δ (1 + ρ + ρ² + …) = Δ / (1 − ρ)
+            self.settled =
+                delta <= 8.0 * f64::EPSILON || (rho < 1.0 && delta / (1.0 - rho) <= self.rule.tol);
+            self.deltas = [delta, self.deltas[0]];
         }
+        self.start = Some(z);
+        if self.settled && self.rule.stop {
+            self.stopped = true;
+        }
+    }
+
+    /// The settling time: the middle of the first revolution from which
+    /// every one-revolution mean stays within ±SETTLE_BAND of the last.
+    fn t_settle(&self) -> f64 {
+        let Some(&(_, last)) = self.means.last() else {
+            return f64::NAN;
+        };
+        let band = SETTLE_BAND * last.abs();
+        let mut first = self.means.len() - 1;
+        while first > 0 && (self.means[first - 1].1 - last).abs() <= band {
+            first -= 1;
+        }
+        self.means[first].0
+    }
+
+    pub fn finish(&self) -> Metrics {
+        let mut m = Metrics::NAN;
+        m.run.torque_peak_run = self.torque_run.value_or_nan();
+        m.run.t_torque_peak_run = self.torque_run.t;
+        m.run.current_peak_run = self.current_run.value_or_nan();
+        m.run.t_current_peak_run = self.current_run.t;
+        if let Some(last) = self.last {
+            let n = self.count as f64;
+            let mut avg = [0.0; N_REV];
+            for (a, s) in avg.iter_mut().zip(self.sum.iter()) {
+                *a = s / n;
+            }
+            m.last = last;
+            m.avg = RevStats::from_array(&avg);
+            m.run.revolutions = n;
+            m.run.settled = if self.settled { 1.0 } else { 0.0 };
+            m.run.t_settle = self.t_settle();
+        }
+        m
     }
 }
 
 impl Sink for MetricsSink {
     #[inline]
     fn sample(&mut self, pt: &Point) {
+        if self.stopped {
+            return;
+        }
+        self.observe_run(pt);
         if let Some(open) = self.open.as_mut() {
             open.observe(pt);
         }
     }
 
     fn event(&mut self, before: &Point, ev: &Event, after: &Point) {
+        if self.stopped {
+            return;
+        }
+        self.observe_run(before);
+        self.observe_run(after);
+        let mut closed = None;
         if let Some(open) = self.open.as_mut() {
             open.observe(before);
             if ev.from_stage == 1 || ev.from_stage == 2 {
@@ -279,15 +587,23 @@ impl Sink for MetricsSink {
                     *s += v;
                 }
                 self.count += 1;
+                self.means
+                    .push((open.t_start + 0.5 * stats.period, stats.omega_mean));
                 self.last = Some(stats);
+                closed = Some(stats);
             }
         }
         if ev.revolution_start {
+            self.settle_test(after, closed.as_ref());
             self.open = Some(Open::start(after));
         }
         if let Some(open) = self.open.as_mut() {
             open.observe(after);
-            open.loss += ev.energy_lost;
+            open.take_event(ev);
         }
+    }
+
+    fn done(&self) -> bool {
+        self.stopped
     }
 }

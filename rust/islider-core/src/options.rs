@@ -76,12 +76,24 @@ choice!(
     }
 );
 
+choice!(
+    /// When a run stops (docs/model.md §6, settled motion).
+    Until, "until", {
+        /// At t_end; the metrics are the last complete revolution's.
+        TEnd = "t_end",
+        /// At the first revolution whose start state is within settle_tol
+        /// of the periodic orbit (t_end is then a time limit).
+        Settled = "settled",
+    }
+);
+
 /// The option choices: (option name, choice names).
 pub const CHOICES: &[(&str, &[&str])] = &[
     (Cylinder::OPTION, Cylinder::NAMES),
     (Impact::OPTION, Impact::NAMES),
     (Mechanism::OPTION, Mechanism::NAMES),
     (Invalid::OPTION, Invalid::NAMES),
+    (Until::OPTION, Until::NAMES),
     ("drive", crate::drives::DRIVE_KINDS),
 ];
 
@@ -112,7 +124,19 @@ pub struct RunOptions {
     /// stage at the end of the step that crossed it, without landing on θb:
     /// only for showing what that costs (RK4 falls to first order).
     pub locate_events: bool,
+    /// Stop at t_end, or as soon as the motion has settled.
+    pub until: Until,
+    /// Relative tolerance of "settled": the estimated distance of a
+    /// revolution's start state (θ̇ and the drive's state) from the periodic
+    /// orbit [1].
+    pub settle_tol: f64,
 }
+
+/// Default of [`RunOptions::settle_tol`].
+pub const SETTLE_TOL: f64 = 1e-9;
+/// Band of the settling time: the one-revolution mean crank speed stays
+/// within ±2 % of its final value from `t_settle` on.
+pub const SETTLE_BAND: f64 = 0.02;
 
 impl Default for RunOptions {
     fn default() -> Self {
@@ -125,6 +149,8 @@ impl Default for RunOptions {
             theta0: 0.0,
             omega0: 0.0,
             locate_events: true,
+            until: Until::TEnd,
+            settle_tol: SETTLE_TOL,
         }
     }
 }
@@ -170,6 +196,16 @@ pub const RUN_OPTIONS: &[(&str, OptionKind, &str)] = &[
         OptionKind::Flag,
         "land each step on every stage change (false: step across, 1st order)",
     ),
+    (
+        "until",
+        OptionKind::Choice(Until::NAMES),
+        "stop at t_end, or once the motion has settled (t_end is then a time limit)",
+    ),
+    (
+        "settle_tol",
+        OptionKind::Number("1"),
+        "relative distance from the periodic orbit that counts as settled",
+    ),
 ];
 
 impl RunOptions {
@@ -185,6 +221,7 @@ impl RunOptions {
             "dt" => self.dt = v,
             "theta0" => self.theta0 = v,
             "omega0" => self.omega0 = v,
+            "settle_tol" => self.settle_tol = v,
             _ => return Err(self.kind_error(name, "a number")),
         }
         Ok(())
@@ -196,6 +233,7 @@ impl RunOptions {
             "cylinder" => self.cylinder = Cylinder::parse(s)?,
             "impact" => self.impact = Impact::parse(s)?,
             "mechanism" => self.mechanism = Mechanism::parse(s)?,
+            "until" => self.until = Until::parse(s)?,
             _ => return Err(self.kind_error(name, "a name")),
         }
         Ok(())
@@ -227,6 +265,16 @@ impl RunOptions {
         check_positive("dt", self.dt)?;
         check_finite("theta0", self.theta0)?;
         check_finite("omega0", self.omega0)?;
+        if !(self.settle_tol > 0.0 && self.settle_tol < 1.0) {
+            return Err(Error::new(
+                "settle_tol",
+                Rule::BadOption,
+                format!(
+                    "settle_tol={} must be > 0 and < 1 (a relative distance)",
+                    val(self.settle_tol)
+                ),
+            ));
+        }
         if self.dt > self.t_end {
             return Err(Error::new(
                 "dt",

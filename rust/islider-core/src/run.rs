@@ -5,7 +5,7 @@
 use crate::drives::Drive;
 use crate::dynamics::Model;
 use crate::error::{val, Error, Result, Rule};
-use crate::metrics::{Metrics, MetricsSink};
+use crate::metrics::{Metrics, MetricsSink, SettleRule};
 use crate::options::{RunOptions, MAX_SERIES};
 use crate::params::Params;
 use crate::series::{SeriesSink, TimeSeries};
@@ -71,12 +71,14 @@ pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimRe
     let stepper = Stepper::new(model, *drive, opts.impact);
     let mut sink = (
         SeriesSink::new(model, opts.n_steps() + 1),
-        MetricsSink::default(),
+        MetricsSink::new(SettleRule::new(drive, opts)),
     );
     stepper.run(opts, &mut sink)?;
+    let mut metrics = sink.1.finish();
+    with_inertia(&mut metrics, model, drive);
     Ok(SimResult {
         series: sink.0.ts,
-        metrics: sink.1.finish(),
+        metrics,
     })
 }
 
@@ -84,7 +86,22 @@ pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimRe
 pub fn simulate_metrics(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metrics> {
     drive.validate()?;
     let stepper = Stepper::new(model, *drive, opts.impact);
-    let mut sink = MetricsSink::default();
+    let mut sink = MetricsSink::new(SettleRule::new(drive, opts));
     stepper.run(opts, &mut sink)?;
-    Ok(sink.finish())
+    let mut metrics = sink.finish();
+    with_inertia(&mut metrics, model, drive);
+    Ok(metrics)
+}
+
+/// Fill in the load-inertia metrics of one design.
+fn with_inertia(m: &mut Metrics, model: &Model, drive: &Drive) {
+    let (lo, hi) = crate::inertia::j_load_range_one(model, drive.jm());
+    set_inertia(m, lo, hi, drive.jm());
+}
+
+/// The load-inertia metrics from J_load's range and the rotor inertia.
+pub fn set_inertia(m: &mut Metrics, lo: f64, hi: f64, jm: f64) {
+    m.run.j_load_min = lo;
+    m.run.j_load_max = hi;
+    m.run.inertia_ratio = if jm > 0.0 { hi / jm } else { f64::NAN };
 }

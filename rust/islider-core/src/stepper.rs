@@ -12,7 +12,8 @@
 use crate::drives::Drive;
 use crate::dynamics::Model;
 use crate::error::{Error, Result, Rule};
-use crate::events::{crossing, locate_on_hermite, Segments};
+use crate::events::{crossing, locate_on_hermite, Impact1, Segments};
+use crate::kinematics::Constraint;
 use crate::kinematics::Stage;
 use crate::options::{Impact, RunOptions, MAX_EVENTS_PER_STEP};
 use crate::rhs::{rhs, rk4, Shared};
@@ -59,8 +60,8 @@ impl<'a> Stepper<'a> {
         rk4(&self.model.c, &self.sh, stage as f64, y, comp, k1, h)
     }
 
-    /// The velocity map at a crossing: (θ̇⁺, energy lost, drive impulse).
-    pub fn transition(&self, from: Stage, to: Stage, thb: f64, w: f64) -> (f64, f64, f64) {
+    /// The velocity map at a crossing (see [`crate::events::impact_map`]).
+    pub fn transition(&self, from: Stage, to: Stage, thb: f64, w: f64) -> Impact1 {
         crate::events::impact_map(
             self.model,
             self.impact,
@@ -188,13 +189,22 @@ impl<'a> Stepper<'a> {
         lane.stage = self.segs.stage[lane.seg];
         let stage_change = n > 1;
         let w_before = ys[ix::OMEGA];
-        let (w_after, energy_lost, impulse) = if stage_change {
+        let map = if stage_change {
             self.transition(from_stage, lane.stage, thb, w_before)
         } else {
-            (w_before, 0.0, 0.0)
+            let v = aux_before.red.kin.xd_p * w_before;
+            Impact1 {
+                omega_after: w_before,
+                energy_lost: 0.0,
+                drive_impulse: 0.0,
+                constraint_impulse: 0.0,
+                slider_speed_before: v,
+                slider_speed_after: v,
+            }
         };
+        let w_after = map.omega_after;
         ys[ix::OMEGA] = w_after;
-        ys[ix::W_MOTOR] += impulse * w_before;
+        ys[ix::W_MOTOR] += map.drive_impulse * w_before;
         let (k1n, auxn) = self.rhs(lane.stage, &ys);
         let after = Point {
             t: t_ev,
@@ -216,8 +226,16 @@ impl<'a> Stepper<'a> {
             to_stage: lane.stage,
             omega_before: w_before,
             omega_after: w_after,
-            energy_lost,
-            impulse,
+            energy_lost: map.energy_lost,
+            impulse: map.drive_impulse,
+            constraint: if stage_change {
+                Constraint::entering(lane.stage)
+            } else {
+                Constraint::None
+            },
+            slider_speed_before: map.slider_speed_before,
+            slider_speed_after: map.slider_speed_after,
+            constraint_impulse: map.constraint_impulse,
             forward: up,
             revolution_start,
             stage_change,
@@ -307,6 +325,9 @@ impl<'a> Stepper<'a> {
         for k in 0..n_steps {
             self.advance(&mut lane, opts.grid_time(k + 1, n_steps), opts, sink)?;
             sink.sample(&lane.point());
+            if sink.done() {
+                break;
+            }
         }
         Ok(())
     }

@@ -2,16 +2,17 @@
 //! series: the integrated state, a node of the solution, a stage change,
 //! and the sink that receives them (docs/model.md §6).
 //!
-//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, W_motor, W_damping, W_friction],
+//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, ∫max(0, −τ θ̇) dt, W_motor,
+//! W_damping, W_friction],
 //! s being the drive's own state (DC armature current ia, or the PI
 //! integral of the servo's speed loop). The energy ledger and the RMS
 //! integrals ride in the same RK4 as the motion, so they are as accurate.
 
 use crate::dynamics::ReducedT;
-use crate::kinematics::Stage;
+use crate::kinematics::{Constraint, Stage};
 
 /// Length of the integrated state.
-pub const NY: usize = 8;
+pub const NY: usize = 9;
 /// State vector.
 pub type State = [f64; NY];
 
@@ -22,13 +23,15 @@ pub mod ix {
     pub const DRIVE: usize = 2;
     pub const TORQUE2: usize = 3;
     pub const CURRENT2: usize = 4;
-    pub const W_MOTOR: usize = 5;
-    pub const W_DAMPING: usize = 6;
-    pub const W_FRICTION: usize = 7;
-    /// The leading components the metrics need (θ, θ̇, s, ∫τ², ∫i²): a batch
-    /// carries only these; each component's RK4 update is its own, so the
-    /// values are the same as in the full state.
-    pub const METRIC_STATE: usize = 5;
+    /// ∫max(0, −τa θ̇) dt: the energy the crank returns to the drive.
+    pub const REGEN: usize = 5;
+    pub const W_MOTOR: usize = 6;
+    pub const W_DAMPING: usize = 7;
+    pub const W_FRICTION: usize = 8;
+    /// The leading components the metrics need (θ, θ̇, s, ∫τ², ∫i², regen):
+    /// a batch carries only these; each component's RK4 update is its own,
+    /// so the values are the same as in the full state.
+    pub const METRIC_STATE: usize = 6;
 }
 
 /// Everything evaluated with the right-hand side at one state.
@@ -70,6 +73,14 @@ pub struct Event {
     pub energy_lost: f64,
     /// Angular impulse the constant-speed drive supplies [N m s] (0 else).
     pub impulse: f64,
+    /// The constraint that engages (docs/model.md §6).
+    pub constraint: Constraint,
+    /// Slider speed ẋ_D just before and just after the map [m/s].
+    pub slider_speed_before: f64,
+    pub slider_speed_after: f64,
+    /// Magnitude of the impulse the engaging constraint takes [N s]: along
+    /// the slide for a stop, along the cylinder for its free length.
+    pub constraint_impulse: f64,
     /// Crossed with θ increasing.
     pub forward: bool,
     /// A forward crossing of θ4 (entry into stage 1): a revolution starts.
@@ -84,6 +95,10 @@ pub trait Sink {
     fn sample(&mut self, pt: &Point);
     /// A crossing, with the one-sided nodes before and after the map.
     fn event(&mut self, before: &Point, ev: &Event, after: &Point);
+    /// Whether the run may stop here (after the grid step just sampled).
+    fn done(&self) -> bool {
+        false
+    }
 }
 
 /// Two sinks fed together.
@@ -97,6 +112,10 @@ impl<A: Sink, B: Sink> Sink for (A, B) {
     fn event(&mut self, before: &Point, ev: &Event, after: &Point) {
         self.0.event(before, ev, after);
         self.1.event(before, ev, after);
+    }
+    #[inline]
+    fn done(&self) -> bool {
+        self.0.done() || self.1.done()
     }
 }
 

@@ -106,14 +106,14 @@ fn batch_equals_single_runs_bit_for_bit_in_any_order() {
             Err(e) => {
                 assert_eq!(status[i], e.rule.code(), "design {i}: {e:?}");
                 assert_ne!(status[i], 0);
-                assert!(row[..N_METRICS - 1].iter().all(|v| v.is_nan()), "{row:?}");
-                assert_eq!(row[N_METRICS - 1], 0.0, "no revolutions");
+                assert!(nan_row(row), "{row:?}");
+                assert_eq!(row[revs()], 0.0, "no revolutions");
             }
         }
     }
     assert!(n_ok >= 20);
     let with_revs = (0..designs.len())
-        .filter(|&i| out[i * N_METRICS + N_METRICS - 1] > 0.0)
+        .filter(|&i| out[i * N_METRICS + revs()] > 0.0)
         .count();
     assert!(with_revs >= 10, "{with_revs} designs complete a revolution");
     // reversed and shuffled: each design's row moves with it, bit for bit
@@ -232,7 +232,7 @@ fn invalid_designs_get_their_rule_and_nan() {
             continue;
         }
         assert_eq!(status[i], rule.code(), "design {i}");
-        assert!(row[..N_METRICS - 1].iter().all(|v| v.is_nan()));
+        assert!(nan_row(row));
     }
     // first_invalid reports the first one and counts them all
     let cols = columns(&ps);
@@ -271,7 +271,7 @@ fn invalid_designs_get_their_rule_and_nan() {
         &cs,
     );
     assert_eq!(st, vec![Rule::ReducedMassNotPositive.code(), 0]);
-    assert!(out[..N_METRICS - 1].iter().all(|v| v.is_nan()));
+    assert!(nan_row(&out[..N_METRICS]));
     // a conventional batch accepts the designs with stops out of order
     let conv = RunSpec {
         opts: RunOptions {
@@ -316,9 +316,7 @@ fn integration_failure_is_a_status() {
             Rule::LeftStopAlwaysHeld.code()
         ]
     );
-    assert!(out
-        .chunks(N_METRICS)
-        .all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
+    assert!(out.chunks(N_METRICS).all(|r| nan_row(r)));
     // and a healthy step for the same speed runs
     let ok = RunSpec {
         opts: RunOptions {
@@ -349,9 +347,7 @@ fn cancelled_batch_is_interrupted() {
     let mut status = vec![0; ps.len()];
     run_batch(&d, &s, &mut out, &mut status, &AtomicBool::new(true));
     assert!(status.iter().all(|&x| x == Rule::Interrupted.code()));
-    assert!(out
-        .chunks(N_METRICS)
-        .all(|r| r[..N_METRICS - 1].iter().all(|v| v.is_nan())));
+    assert!(out.chunks(N_METRICS).all(|r| nan_row(r)));
 }
 
 #[test]
@@ -494,7 +490,7 @@ fn every_spec_and_batch_size_matches_single_runs() {
                 for (i, p) in designs.iter().enumerate() {
                     let (st, m) = s.run_design(p);
                     assert_eq!(status[i], st, "case {case} design {i}");
-                    with_revs += (m.revolutions > 0) as usize;
+                    with_revs += (m.run.revolutions > 0.0) as usize;
                     assert_eq!(
                         bits(&out[i * N_METRICS..(i + 1) * N_METRICS]),
                         bits(&m.to_array()),
@@ -505,4 +501,16 @@ fn every_spec_and_batch_size_matches_single_runs() {
         }
     }
     assert!(with_revs > 100, "{with_revs} runs complete a revolution");
+}
+
+/// Column of the revolution count.
+fn revs() -> usize {
+    islider_core::metrics::column_index("revolutions").expect("revolutions column")
+}
+
+/// Every metric NaN but the revolution count (0): a design that did not run.
+fn nan_row(row: &[f64]) -> bool {
+    row.iter()
+        .enumerate()
+        .all(|(j, v)| if j == revs() { *v == 0.0 } else { v.is_nan() })
 }

@@ -97,7 +97,7 @@ fn events_at_exact_times_and_analytic_dwell() {
         }
         let revs = ev.iter().filter(|e| e.revolution_start).count();
         let mt = r.metrics;
-        assert_eq!(mt.revolutions, revs.saturating_sub(1));
+        assert_eq!(mt.revolutions(), revs.saturating_sub(1));
         if omega > 0.0 && revs >= 2 {
             assert!((mt.last.dwell_right - 2.0 * t[0] / omega).abs() <= 1e-9);
             assert!((mt.last.dwell_left - (t[2] - t[1]) / omega).abs() <= 1e-9);
@@ -347,7 +347,7 @@ fn revolution_metrics_at_constant_speed() {
             };
             let r = simulate(&m, &cs(omega), &opts).unwrap();
             let mt = r.metrics;
-            assert_eq!(mt.revolutions, 2, "{mech:?}");
+            assert_eq!(mt.revolutions(), 2, "{mech:?}");
             for s in [mt.last, mt.avg] {
                 assert!((s.period - period).abs() <= 1e-12 * period);
                 assert!((s.omega_mean - omega).abs() <= 1e-12 * omega);
@@ -355,7 +355,11 @@ fn revolution_metrics_at_constant_speed() {
             }
             let close = |a: &RevStats, b: &RevStats| {
                 for (x, y) in a.to_array().iter().zip(b.to_array().iter()) {
-                    assert!((x - y).abs() <= 1e-9 * (x.abs() + 1e-9), "{a:?} vs {b:?}");
+                    let both_nan = x.is_nan() && y.is_nan();
+                    assert!(
+                        both_nan || (x - y).abs() <= 1e-9 * (x.abs() + 1e-9),
+                        "{a:?} vs {b:?}"
+                    );
                 }
             };
             close(&mt.last, &mt.avg);
@@ -445,7 +449,7 @@ fn pm_servo_speed_loop_settles() {
         };
         let r = simulate(&m, &drive, &opts).unwrap();
         let mt = r.metrics;
-        assert!(mt.revolutions > 5);
+        assert!(mt.revolutions() > 5);
         let err = (mt.last.omega_mean - speed_ref).abs() / speed_ref;
         println!(
             "speed_ref {speed_ref}: omega_mean {} ({err:e}), fluctuation {}",
@@ -513,7 +517,7 @@ fn conventional_marker_without_stops() {
     )
     .unwrap();
     assert!(r.series.events.is_empty(), "no stage changes");
-    assert_eq!(r.metrics.revolutions, 2);
+    assert_eq!(r.metrics.revolutions(), 2);
     assert!((r.metrics.last.period - TAU / omega).abs() <= 1e-12);
     assert_eq!(r.metrics.last.impact_loss, 0.0);
 }

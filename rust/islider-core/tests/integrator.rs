@@ -650,7 +650,7 @@ fn rocking_across_theta4_is_not_a_revolution() {
                 1.0,
             );
         }
-        assert_eq!(r.metrics.revolutions, 0, "iq {iq}: {:?}", r.metrics.last);
+        assert_eq!(r.metrics.revolutions(), 0, "iq {iq}: {:?}", r.metrics.last);
         assert!(r.metrics.last.period.is_nan());
     }
 }
@@ -687,7 +687,7 @@ fn revolution_starts_are_2pi_apart() {
         );
         assert!(w[0].forward && w[0].from_stage == 3 && w[0].to_stage == 1);
     }
-    assert_eq!(r.metrics.revolutions, starts.len() - 1);
+    assert_eq!(r.metrics.revolutions(), starts.len() - 1);
     // the last revolution's period and dwell times from the events
     let k = r
         .series
@@ -725,7 +725,7 @@ fn revolution_starts_are_2pi_apart() {
     let loss: f64 = evs[..evs.len() - 1].iter().map(|e| e.energy_lost).sum();
     assert_close("impact loss", r.metrics.last.impact_loss, loss, 1e-12, loss);
     // averages over all complete revolutions
-    let n = r.metrics.revolutions as f64;
+    let n = r.metrics.revolutions() as f64;
     let first = starts[0].t;
     let last = starts.last().unwrap().t;
     assert_close(
@@ -909,7 +909,7 @@ fn metrics_from_the_nodes() {
         }
         let mt = simulate_metrics(&m, &drive, &opts).unwrap();
         assert!(revs.len() >= 3, "{drive:?}: {} revolutions", revs.len());
-        assert_eq!(mt.revolutions, revs.len());
+        assert_eq!(mt.revolutions(), revs.len());
         let last = mt.last.to_array();
         let avg = mt.avg.to_array();
         for q in 0..13 {

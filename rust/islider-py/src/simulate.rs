@@ -83,6 +83,24 @@ pub fn simulate<'py>(
     events.set_item("omega_after", col(&|e| e.omega_after).into_pyarray(py))?;
     events.set_item("energy_lost", col(&|e| e.energy_lost).into_pyarray(py))?;
     events.set_item("impulse", col(&|e| e.impulse).into_pyarray(py))?;
+    events.set_item(
+        "constraint",
+        ev.iter()
+            .map(|e| e.constraint.name())
+            .collect::<Vec<&str>>(),
+    )?;
+    events.set_item(
+        "slider_speed_before",
+        col(&|e| e.slider_speed_before).into_pyarray(py),
+    )?;
+    events.set_item(
+        "slider_speed_after",
+        col(&|e| e.slider_speed_after).into_pyarray(py),
+    )?;
+    events.set_item(
+        "constraint_impulse",
+        col(&|e| e.constraint_impulse).into_pyarray(py),
+    )?;
     out.set_item("events", events)?;
     out.set_item("metrics", metrics_dict(py, &r.metrics)?)?;
     Ok(out)

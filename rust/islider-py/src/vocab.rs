@@ -2,6 +2,7 @@
 //! every name, unit, long name, definition, choice and rule text.
 
 use islider_core::error::RULES;
+use islider_core::kinematics::CONSTRAINTS;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
 use islider_core::params::PARAMS;
 use islider_core::series::CHANNELS;
@@ -37,6 +38,7 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     for (opt, names) in CHOICES {
         choices.set_item(*opt, names.to_vec())?;
     }
+    choices.set_item("constraint", CONSTRAINTS.to_vec())?;
     d.set_item("choices", choices)?;
     let rules = PyList::empty(py);
     for r in RULES {
@@ -71,6 +73,8 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     od.set_item("theta0", defaults.theta0)?;
     od.set_item("omega0", defaults.omega0)?;
     od.set_item("locate_events", defaults.locate_events)?;
+    od.set_item("until", defaults.until.name())?;
+    od.set_item("settle_tol", defaults.settle_tol)?;
     d.set_item("run_option_defaults", od)?;
     Ok(d)
 }
