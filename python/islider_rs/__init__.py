@@ -27,9 +27,10 @@ from ._api import (
 )
 from ._core import MAX_THREADS, DesignError, UnknownNameError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo
+from ._motor import MotorLimits, check_motor, load_inertia
 from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
-from ._vocab import CHANNELS, CHOICES, METRICS, PARAMS, RULES, RUN_OPTIONS
+from ._vocab import CHANNELS, CHOICES, METRICS, MOTOR_LIMITS, PARAMS, RULES, RUN_OPTIONS
 
 # loaded on first use (xarray, matplotlib): name -> (module, attribute or None)
 _LAZY = {
@@ -47,6 +48,7 @@ __all__ = [
     "METRICS",
     "METRIC_NAMES",
     "METRIC_UNITS",
+    "MOTOR_LIMITS",
     "PARAMS",
     "RULES",
     "RUN_OPTIONS",
@@ -58,6 +60,7 @@ __all__ = [
     "DesignError",
     "Event",
     "Events",
+    "MotorLimits",
     "NotSettledWarning",
     "Params",
     "PmServo",
@@ -66,12 +69,14 @@ __all__ = [
     "UnknownNameError",
     "__version__",
     "charts",
+    "check_motor",
     "critical_angles",
     "design_for",
     "design_stops",
     "dwell_angles",
     "dwell_map",
     "kinematics",
+    "load_inertia",
     "reduced_dynamics",
     "simulate",
     "simulate_batch",

@@ -11,10 +11,14 @@ import xarray
 from ._core import MAX_THREADS as MAX_THREADS
 from ._core import DesignError as DesignError
 from ._core import UnknownNameError as UnknownNameError
+from ._motor import MotorLimits as MotorLimits
+from ._motor import check_motor as check_motor
+from ._motor import load_inertia as load_inertia
 from ._options import RunOptions as RunOptions
 from ._vocab import CHANNELS as CHANNELS
 from ._vocab import CHOICES as CHOICES
 from ._vocab import METRICS as METRICS
+from ._vocab import MOTOR_LIMITS as MOTOR_LIMITS
 from ._vocab import PARAMS as PARAMS
 from ._vocab import RULES as RULES
 from ._vocab import RUN_OPTIONS as RUN_OPTIONS
@@ -109,6 +113,7 @@ class Event(NamedTuple):
     energy_lost: float
     impulse: float
     constraint: str
+    revolution_start: bool
     slider_speed_before: float
     slider_speed_after: float
     constraint_impulse: float
@@ -125,6 +130,7 @@ class Events:
     energy_lost: Array
     impulse: Array
     constraint: npt.NDArray[np.str_]
+    revolution_start: npt.NDArray[np.bool_]
     slider_speed_before: Array
     slider_speed_after: Array
     constraint_impulse: Array

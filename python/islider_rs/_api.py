@@ -124,7 +124,8 @@ class Event(NamedTuple):
     "cylinder_free_length"; "none" for the conventional mechanism's
     revolution marker), the slider speed ẋ_D before and after [m/s], and
     the magnitude of the impulse the engaging constraint takes [N s]
-    (docs/model.md §6)."""
+    (docs/model.md §6); revolution_start: a forward crossing of θ4 that
+    starts a revolution (the metrics' revolutions run between them)."""
 
     t: float
     theta: float
@@ -135,6 +136,7 @@ class Event(NamedTuple):
     energy_lost: float
     impulse: float
     constraint: str
+    revolution_start: bool
     slider_speed_before: float
     slider_speed_after: float
     constraint_impulse: float
@@ -351,4 +353,14 @@ def simulate_batch(
     if rec is not None:
         out["record"] = {ch: recorded[:, j, :] for j, ch in enumerate(rec)}
         out["record_t"] = _core.record_times(o, record_every)
+    if opts.until == "settled":
+        unsettled = int(np.count_nonzero((status == 0) & (out["settled"] != 1.0)))
+        if unsettled:
+            warnings.warn(
+                f"{unsettled} of {int(np.count_nonzero(status == 0))} designs did not settle "
+                f"by t_end={opts.t_end:g} s: out['settled'] is 0 there and their metrics "
+                "are the last revolution's; give a longer t_end",
+                NotSettledWarning,
+                stacklevel=2,
+            )
     return out

@@ -115,6 +115,20 @@ RUN_OPTIONS: dict[str, RunOption] = {
 }
 
 
+@dataclass(frozen=True)
+class MotorLimit:
+    """A motor limit: name, SI unit at the motor shaft, the metric it bounds, definition."""
+
+    name: str
+    unit: str
+    metric: str
+    definition: str
+
+
+#: The motor limits of MotorLimits, in order (docs/metrics.md, motor sizing).
+MOTOR_LIMITS: dict[str, MotorLimit] = {r[0]: MotorLimit(*r) for r in _V["motor_limits"]}
+
+
 def check_name(what: str, name: object, known: Iterable[str], context: str = "") -> str:
     """``name`` if it is one of ``known``, else :class:`UnknownNameError`
     (a DesignError and a TypeError) with a did-you-mean, from the core's one

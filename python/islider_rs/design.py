@@ -14,11 +14,12 @@ kinematic guess at the base design's mean speed.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any
 
 import numpy as np
 
-from ._api import _renamed, design_stops, simulate_batch
+from ._api import NotSettledWarning, _renamed, design_stops, simulate_batch
 from ._api import dwell_angles as _core_dwell
 from ._core import DesignError
 from ._drives import ConstantSpeed, drive_or_default, drive_spec
@@ -65,14 +66,14 @@ def design_for(
 
     drive (default :class:`DcMotor`): for :class:`ConstantSpeed` (ω) the
     closed form ``design_stops(ω·dwell_time_right, ω·dwell_time_left)``
-    (exact, no simulation). For a motor, the dwell times of the last
-    complete revolution of ``simulate(...)`` under the run options (t_end
-    [s], default 1.0, dt, cylinder, impact, theta0, omega0 as keywords, or
-    ``options=RunOptions(...)``) match the wanted ones within ``tol`` [s]
-    at the returned (d, e). Choose t_end long enough for the start-up to
-    settle (the DC motor defaults: about 1.5 s), else the answer depends on
-    which revolution is the last. (The times were called dwell_right and
-    dwell_left before.)
+    (exact, no simulation). For a motor, the dwell times of the settled
+    (periodic) motion of ``simulate(..., until="settled")`` match the
+    wanted ones within ``tol`` [s] at the returned (d, e). The run options
+    come as keywords (t_end [s]: the time limit, default 4.0; dt,
+    cylinder, impact, theta0, omega0, settle_tol) or
+    ``options=RunOptions(...)``; ``until="t_end"`` designs for the last
+    complete revolution before t_end instead (a start-up study). (The
+    times were called dwell_right and dwell_left before.)
 
     Raises ValueError with the reason when no design has those dwell times
     (e.g. an angle the geometry cannot give, or a dwell longer than any
@@ -82,8 +83,9 @@ def design_for(
     _renamed("design_for", run, renamed)
     if dwell_time_right is None or dwell_time_left is None:
         raise TypeError("design_for() needs dwell_time_right and dwell_time_left [s]")
-    if options is None and t_end is None:
-        t_end = 1.0
+    if options is None:
+        t_end = 4.0 if t_end is None else t_end
+        run.setdefault("until", "settled")
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
     dwell_right, dwell_left = dwell_time_right, dwell_time_left
     tr = _positive("dwell_time_right", dwell_right)
@@ -133,13 +135,22 @@ def _last_feasible(a: np.ndarray, b: np.ndarray, base: Params) -> np.ndarray:
     return a + lo * (b - a)
 
 
+def _batch(base, designs, drive, opts):
+    """simulate_batch, its NotSettledWarning left out: _newton checks the
+    design it steps from and says so in its error."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotSettledWarning)
+        return simulate_batch(base, designs, drive, **opts)
+
+
 def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
     """Damped Newton on the dwell angles a = (2 θ1, θ3 − θ2) for the
     simulated dwell times T(a) = wanted; the stops follow from
     design_stops(a). Each step: one batch of the point and its forward and
     backward differences."""
     t_end = opts["options"].t_end
-    m0 = simulate_batch(base, {"d": [base.d]}, drive, **opts)
+    settled_mode = opts["options"].until == "settled"
+    m0 = _batch(base, {"d": [base.d]}, drive, opts)
     w0 = float(m0["omega_mean"][0])
     if not math.isfinite(w0):
         raise ValueError(
@@ -158,15 +169,18 @@ def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
         trial = [a, a + (h, 0), a - (h, 0), a + (0, h), a - (0, h)]
         pts = [t for t in trial if _infeasible(t, base) is None]
         stops = [design_stops(float(t[0]), float(t[1]), base=base) for t in pts]
-        m = simulate_batch(
-            base, {"d": [s[0] for s in stops], "e": [s[1] for s in stops]}, drive, **opts
-        )
+        m = _batch(base, {"d": [s[0] for s in stops], "e": [s[1] for s in stops]}, drive, opts)
         got = {
             tuple(t): (np.array([m["dwell_right"][i], m["dwell_left"][i]]), m["revolutions"][i])
             for i, t in enumerate(pts)
         }
         d0, e0 = stops[0]
         f0, rev0 = got[tuple(a)]
+        if settled_mode and m["settled"][0] != 1.0:
+            raise ValueError(
+                f"no design found for {what}: the design d={d0:.6g}, e={e0:.6g} m has not "
+                f"settled by t_end={t_end:g} s; increase t_end"
+            )
         if not np.isfinite(f0).all():
             raise ValueError(
                 f"no design found for {what}: the design d={d0:.6g}, e={e0:.6g} m completes "
@@ -184,7 +198,7 @@ def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
             cols = [
                 sign * (got[tuple(t)][0] - f0) / h
                 for t, sign in ((fwd, 1.0), (bwd, -1.0))
-                if tuple(t) in got and got[tuple(t)][1] == rev0
+                if tuple(t) in got and (settled_mode or got[tuple(t)][1] == rev0)
             ]
             if not cols:
                 raise ValueError(

@@ -7,8 +7,10 @@ import importlib.util
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
 
+from .._api import NotSettledWarning
 from .._config import make_drive
 from ..charts.labels import axis_label
 from .parser import PLOT_CHANNELS, CliError
@@ -61,8 +63,14 @@ def cmd_simulate(args) -> int:
         given = dict(s.options)
         if "t_end" not in given:  # two revolutions at constant speed
             omega = getattr(drive, "omega", None)
-            given["t_end"] = 4 * math.pi / abs(omega) if omega else 1.4
-        r = simulate(p, drive, options=RunOptions.resolve(None, **given))
+            if omega:
+                given["t_end"] = 4 * math.pi / abs(omega)
+            else:  # a motor: from start-up until the motion has settled
+                given["t_end"] = 4.0
+                given.setdefault("until", "settled")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotSettledWarning)  # said below
+            r = simulate(p, drive, options=RunOptions.resolve(None, **given))
     except (ValueError, TypeError) as exc:
         raise CliError(s.blame(exc)) from exc
 
@@ -80,11 +88,15 @@ def cmd_simulate(args) -> int:
             f"{len(r.events)} stage changes, {int(m['revolutions'])} complete revolutions, "
             f"energy closure {r.closure:.3g} J"
         )
-        print(f"{'metric':<18} {'last rev':>13} {'average':>13}  unit")
+        print(_settled_line(r))
+        head = "settled rev" if o["until"] == "settled" and r.settled else "last rev"
+        print(f"{'metric':<18} {head:>13} {'average':>13}  unit")
         for name in METRIC_NAMES:
             if name.endswith("_avg") or f"{name}_avg" not in m:
                 continue
             print(f"{name:<18} {m[name]:>13.6g} {m[f'{name}_avg']:>13.6g}  {METRICS[name].unit}")
+        for line in _design_lines(m, r.options["params"].gr):
+            print(line)
     out = sys.stderr if args.json else sys.stdout
     if series is not None:
         df = r.to_dataframe()
@@ -103,6 +115,57 @@ def cmd_simulate(args) -> int:
         _write("--plot", plot, lambda: _plot_run(r, kind, plot))
         print(f"wrote {plot}", file=out)
     return 0
+
+
+def _settled_line(r) -> str:
+    m, o = r.metrics, r.options
+    n = int(m["revolutions"])
+    if r.settled:
+        stop = "stopped there" if o["until"] == "settled" else f"by t_end = {o['t_end']:g} s"
+        return (
+            f"settled (periodic to settle_tol = {o['settle_tol']:g}) after {n} revolutions, "
+            f"{stop}; the one-revolution mean speed stays within ±2 % from "
+            f"t = {m['t_settle']:.3g} s"
+        )
+    if o["until"] == "settled":
+        return (
+            f"NOT settled by the time limit t_end = {o['t_end']:g} s: the metrics are "
+            "the last complete revolution's; give a longer --t-end"
+        )
+    return (
+        f"still settling at t_end = {o['t_end']:g} s: the metrics are of a transient "
+        "revolution (--until settled gives the periodic motion)"
+    )
+
+
+def _design_lines(m, gr: float) -> list[str]:
+    """The stops' and the motor's figures, as a designer reads them."""
+
+    def f(name: str, fmt: str = ".4g") -> str:
+        v = m[name]
+        return "n/a" if not math.isfinite(v) else format(v, fmt)
+
+    lines = ["", "stops (per revolution):"]
+    for side in ("right", "left"):
+        lines.append(
+            f"  {side:<5} stop: arrives at {f(f'hit_speed_{side}')} m/s, takes "
+            f"{f(f'hit_impulse_{side}')} N s; energy lost arriving {f(f'hit_loss_{side}')} J, "
+            f"leaving {f(f'leave_loss_{side}')} J"
+        )
+    lines += [
+        "",
+        "motor sizing (crank side; the motor shaft: torque / gr, speed × gr, "
+        f"gr = {gr:g}):",
+        f"  whole run:  peak torque {f('torque_peak_run')} N m at t = "
+        f"{f('t_torque_peak_run', '.4f')} s, peak current {f('current_peak_run')} A at "
+        f"t = {f('t_current_peak_run', '.4f')} s",
+        f"  revolution: RMS torque {f('torque_rms')} N m, peak {f('torque_peak')} N m; "
+        f"RMS current {f('current_rms')} A, peak {f('current_peak')} A; "
+        f"peak speed {f('speed_peak')} rad/s; returned to the drive {f('regen_energy')} J",
+        f"  load inertia at the motor shaft {f('j_load_min')} … {f('j_load_max')} kg m², "
+        f"ratio to the rotor {f('inertia_ratio', '.3g')}",
+    ]
+    return lines
 
 
 def _write(option: str, path: Path, write) -> None:

@@ -197,7 +197,7 @@ def _option(name: str) -> str:
 
 def example_config() -> str:
     """A commented TOML sweep description that runs as is (3 x 3 designs,
-    0.5 s each): write it to a file and pass it to :func:`run_config` or
+    each until its motion has settled, within 4 s): write it to a file and pass it to :func:`run_config` or
     ``islider sweep``. Names, units and choices come from the vocabulary."""
     return Template(_EXAMPLE).substitute(
         fields=" ".join(PARAMS),
@@ -234,13 +234,15 @@ vt = 60.0          # armature voltage [V]; also ${dc_others}
 # kind = "pm" takes kt, bm, jm and iq, or speed_ref, kp, ki, iq_max.
 
 [options]
-t_end = 0.5                  # ${t_end}
+t_end = 4.0                  # ${t_end} (with until = "settled": the time limit)
 dt = 2e-4                    # ${dt}
 cylinder = "pneumatic"       # ${cylinder}
 impact = "plastic"           # ${impact}
 mechanism = "intermittent"   # ${mechanism}
 theta0 = 0.0                 # ${theta0}
 omega0 = 0.0                 # ${omega0}
+until = "settled"            # ${until}
+# settle_tol = 1e-9          # ${settle_tol}
 invalid = "nan"              # infeasible designs: ${invalid} ("nan": status > 0, NaN metrics)
 # locate_events = false      # ${locate_events}
 # threads = 4                # threads per chunk (default: all cores; 1 per Dask task)

@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import _api
+from .._api import NotSettledWarning
 from .._core import DesignError
 from .._drives import drive_or_default
 from .._options import RunOptions
@@ -213,6 +215,32 @@ def sweep(
             run_dask(client, todo, coords, job, on_result)
     finally:
         bar.close()
-    if st is not None:
-        return st.dataset()
-    return sweep_dataset(grid, results, attrs)
+    ds = st.dataset() if st is not None else sweep_dataset(grid, results, attrs)
+    warn_unsettled(ds, opts)
+    return ds
+
+
+def warn_unsettled(ds: xarray.Dataset, opts: RunOptions) -> None:
+    """Say how many designs that ran had not settled (NotSettledWarning):
+    with until="t_end", their metrics are of a revolution still in the
+    start-up transient; with until="settled", they hit the time limit."""
+    if "settled" not in ds:
+        return
+    ran = (ds["status"] == 0).values
+    if "done" in ds:
+        ran &= ds["done"].values.astype(bool)
+    unsettled = int(np.count_nonzero(ran & (ds["settled"].values != 1.0)))
+    if not unsettled:
+        return
+    total = int(np.count_nonzero(ran))
+    if opts.until == "settled":
+        what = f"did not settle by the time limit t_end={opts.t_end:g} s"
+        fix = "give a longer t_end"
+    else:
+        what = f"were still settling at t_end={opts.t_end:g} s (metrics of a transient revolution)"
+        fix = 'use until="settled" for the periodic motion'
+    warnings.warn(
+        f"{unsettled} of {total} designs {what}; {fix} (ds['settled'] says which)",
+        NotSettledWarning,
+        stacklevel=3,
+    )

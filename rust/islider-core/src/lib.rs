@@ -23,6 +23,7 @@
 //! - [`series`]: the full time series (the channels' table) and the ledger;
 //! - [`record`]: which channels a batch keeps, and how often;
 //! - [`run`]: the run specification and `simulate` of one design;
+//! - [`motor`]: motor limits and the margins of a design against them;
 //! - [`lockstep`]: N designs per SIMD register, run-time kernel choice;
 //! - [`batch`]: many designs on a rayon pool, the analytic dwell map.
 
@@ -37,6 +38,7 @@ pub mod kinematics;
 pub mod lanes;
 pub mod lockstep;
 pub mod metrics;
+pub mod motor;
 pub mod options;
 pub mod params;
 pub mod partition;

@@ -11,6 +11,7 @@ mod convert;
 mod errors;
 mod interrupt;
 mod kinematics;
+mod motor;
 mod params;
 mod simulate;
 mod vocab;
@@ -34,6 +35,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params::design_stops, m)?)?;
     m.add_function(wrap_pyfunction!(kinematics::kinematics_py, m)?)?;
     m.add_function(wrap_pyfunction!(kinematics::reduced_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(motor::validate_motor_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(motor::check_motor, m)?)?;
+    m.add_function(wrap_pyfunction!(motor::load_inertia, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(batch::simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::dwell_map, m)?)?;

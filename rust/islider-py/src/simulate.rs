@@ -90,6 +90,13 @@ pub fn simulate<'py>(
             .collect::<Vec<&str>>(),
     )?;
     events.set_item(
+        "revolution_start",
+        ev.iter()
+            .map(|e| e.revolution_start)
+            .collect::<Vec<bool>>()
+            .into_pyarray(py),
+    )?;
+    events.set_item(
         "slider_speed_before",
         col(&|e| e.slider_speed_before).into_pyarray(py),
     )?;

@@ -76,6 +76,11 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     od.set_item("until", defaults.until.name())?;
     od.set_item("settle_tol", defaults.settle_tol)?;
     d.set_item("run_option_defaults", od)?;
+    let limits = PyList::empty(py);
+    for e in islider_core::motor::LIMITS {
+        limits.append((e.name, e.unit, e.metric, e.definition))?;
+    }
+    d.set_item("motor_limits", limits)?;
     Ok(d)
 }
 

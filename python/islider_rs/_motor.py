@@ -1,0 +1,141 @@
+"""Motor sizing (docs/metrics.md, "Motor sizing"): the limits of a motor,
+the margins of one design or a batch against them, and the load inertia
+reflected to the motor shaft. The limits' table and every check are the
+core's; this module only shapes the inputs and outputs."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._params import Params, params_or_default
+from ._vocab import MOTOR_LIMITS
+
+
+@dataclass(frozen=True)
+class MotorLimits:
+    """The limits of a motor, at the motor shaft (None: not checked).
+
+    torque_cont [N m]: continuous (rated) torque, against the RMS torque of
+    the reported (settled) revolution. torque_peak [N m]: peak torque,
+    against the whole run's peak (start-up included). current_cont [A],
+    current_peak [A]: the same for the current. speed_max [rad/s]: against
+    the reported revolution's peak speed. inertia_ratio_max [-]: largest
+    J_load,max / J_motor. envelope: the torque–speed envelope as (speed
+    [rad/s], torque [N m]) points, speeds increasing, linear between them,
+    no torque beyond the last speed.
+
+    Checked on construction by the core (DesignError naming the limit).
+    """
+
+    torque_cont: float | None = None
+    torque_peak: float | None = None
+    current_cont: float | None = None
+    current_peak: float | None = None
+    speed_max: float | None = None
+    inertia_ratio_max: float | None = None
+    envelope: tuple[tuple[float, float], ...] | None = None
+
+    def __post_init__(self) -> None:
+        _core.validate_motor_limits(self.to_dict())
+        for name in MOTOR_LIMITS:
+            v = getattr(self, name)
+            if v is not None:
+                object.__setattr__(self, name, float(v))
+        if self.envelope is not None:
+            pts = tuple((float(s), float(t)) for s, t in self.envelope)
+            object.__setattr__(self, "envelope", pts)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def _revolution_points(r: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(crank speed, crank torque) samples of a Result's reported revolution."""
+    starts = r.events.t[r.events.revolution_start]
+    if len(starts) < 2:
+        return np.zeros(0), np.zeros(0)
+    t0, t1 = starts[-2], starts[-1]
+    keep = (r.t >= t0) & (r.t <= t1)
+    return np.ascontiguousarray(r.omega[keep]), np.ascontiguousarray(r.torque[keep])
+
+
+def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
+    """Margins of a design or a batch against a motor's limits.
+
+    ``metrics``: a :class:`Result` (its metrics, and for the envelope every
+    (speed, torque) sample of its reported revolution), a dict of metric
+    values (``r.metrics``), a dict of metric arrays (``simulate_batch``),
+    or an xarray.Dataset (``sweep``). ``gr``: the gear ratio (a number or
+    an array per design); default the Result's, else 1.
+
+    Returns ``margin_<limit>`` = value at the motor shaft / limit for each
+    limit given (``margin_envelope``: the largest torque / envelope torque
+    at that speed; for a batch, of the corner (speed_peak, torque_peak)),
+    and ``ok`` (every margin ≤ 1) — floats for one design, arrays (or
+    DataArrays) for a batch.
+    """
+    if not isinstance(limits, MotorLimits):
+        raise TypeError(f"limits must be MotorLimits, not {type(limits).__name__}")
+    points = None
+    dataset = None
+    if hasattr(metrics, "events") and hasattr(metrics, "metrics"):
+        if gr is None:
+            gr = metrics.options["params"].gr
+        if limits.envelope:
+            points = _revolution_points(metrics)
+        values = metrics.metrics
+    elif hasattr(metrics, "data_vars"):
+        dataset = metrics
+        values = {k: metrics[k].values for k in metrics.data_vars}
+    elif isinstance(metrics, dict):
+        values = metrics
+    else:
+        raise TypeError(
+            "metrics must be a Result, a dict of metrics or an xarray.Dataset, "
+            f"not {type(metrics).__name__}"
+        )
+    shape = np.shape(next(iter(values.values()))) if values else ()
+    cols = {
+        k: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), shape).ravel())
+        for k, v in values.items()
+        if np.asarray(v).dtype.kind in "fiub"
+    }
+    n = int(np.prod(shape)) if shape else 1
+    g = np.ascontiguousarray(
+        np.broadcast_to(np.asarray(1.0 if gr is None else gr, dtype=float), shape).ravel()
+    )
+    if g.size != n:
+        raise ValueError(f"gr has {g.size} values for {n} designs")
+    out = _core.check_motor(cols, limits.to_dict(), g, points)
+    if not shape:
+        return {k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()}
+    shaped = {k: v.reshape(shape) for k, v in out.items()}
+    if dataset is not None:
+        import xarray as xr
+
+        dims = next(iter(dataset.data_vars.values())).dims
+        coords = {d: dataset.coords[d] for d in dims if d in dataset.coords}
+        return xr.Dataset({k: (dims, v) for k, v in shaped.items()}, coords=coords)
+    return shaped
+
+
+def load_inertia(
+    p: Params | None, theta: Any, drive: Any = None, mechanism: str = "intermittent"
+) -> np.ndarray:
+    """J_load(θ) = (M̂(θ) − Jm gr²)/gr² [kg m²]: the mechanism's reduced mass
+    without the rotor, reflected to the motor shaft, at crank angles
+    ``theta`` [rad] (the stage chosen by θ). ``drive`` gives Jm (default
+    the paper's DC motor; ConstantSpeed has none)."""
+    from ._drives import drive_or_default
+
+    d = drive_or_default(drive)
+    jm = float(getattr(d, "jm", 0.0))
+    th = np.asarray(theta, dtype=np.float64)
+    flat = np.ascontiguousarray(th.ravel())
+    out = _core.load_inertia(params_or_default(p).to_dict(), flat, jm, mechanism)
+    return out.reshape(th.shape)
