@@ -15,7 +15,38 @@ formulas printed there:
 * the DC-motor run is integrated by scipy's ``solve_ivp`` (DOP853, tight
   tolerances) with terminal events at the stage boundaries;
 * ``conventional_torque_newton_euler`` is a Newton-Euler free-body balance of
-  a plain slider-crank, not an energy method.
+  a plain slider-crank, not an energy method;
+* ``impact_full_coordinates`` solves each stage change as a plastic impact of
+  the bodies in full planar coordinates (below), not with the reduced map.
+
+**Full-coordinate impact.** Coordinates q (17): crank, rod AB, rod CD and
+the slider each (x_G, y_G, angle); the cylinder BC (x_G, y_G, angle, its
+length ℓ); the rotor angle ψ.  Mass matrix 𝕄 = diag(m, m, I_G) per body
+(docs/model.md §4: I_G = m l²/12, the cylinder ms ℓ²/12 about its centre,
+the slider a point mass, ℓ without mass: the model leaves out ms ℓ̇²/24),
+rotor jm.  The geometry at θb comes from ``positions`` (the rod bodies'
+angle is −φ, their axis u).  Velocity-level constraints Φ_q v = 0, each a
+row on q̇: crank pinned at O (2); A on crank = A on AB (2); B on AB = the
+cylinder's end G_s − (ℓ/2)u (2, its rate includes −ℓ̇ u/2); the cylinder's
+end G_s + (ℓ/2)u = C on CD (2); AB, BC, CD collinear (2 angle rates); D on
+CD = slider (2); slider on the X axis, not turning (2); rotor ψ̇ = gr θ̇ (1);
+and the stage's own constraint: ẋ_slider = 0 (stages 1, 2) or ℓ̇ = 0
+(stage 3).  That leaves one degree of freedom, θ.  The pre-impact velocity
+v⁻ solves stage a's rows with the crank rate set to θ̇⁻.  The perfectly
+inelastic impact into stage b solves
+
+    [[𝕄, −Φ_qᵀ], [Φ_q, 0]] [v⁺; λ] = [𝕄 v⁻; 0]
+
+(𝕄(v⁺ − v⁻) = Φ_qᵀ λ, v⁺ admissible in stage b).  With the crank rate held
+(constant speed, or the continuous law, which keeps θ̇) the row θ̇⁺ = θ̇⁻ is
+added and its λ is the drive's angular impulse.  The engaging constraint's
+row is normalised to the rate of the coordinate it fixes (x_D for a stop,
+ℓ for the free length), so its λ is the impulse conjugate to that
+coordinate [N s]: for any velocity field J_c that keeps every other row
+satisfied with θ held and moves that coordinate at unit rate, J_cᵀ𝕄(v⁺ −
+v⁻) = (Φ_q J_c)ᵀλ = λ_c.  Projecting on J_b (stage b's motion per unit θ̇)
+gives J_bᵀ𝕄J_b θ̇⁺ = J_bᵀ𝕄J_a θ̇⁻, the reduced plastic map, here obtained
+without it.
 
 Stages are 1 (slider at the right stop), 2 (left stop), 3 (free slide; the
 conventional mechanism uses stage 3 for every θ).
@@ -28,6 +59,7 @@ import math
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
 
 PAPER = {
     "l1": 0.065,
@@ -363,6 +395,181 @@ def carnot_loss(p, stage_a, stage_b, theta_b, omega_before, omega_after, jm=JM):
     return 0.5 * _metric_product(q, diff, {**vb, **diff}, jm)
 
 
+# ---------------------------------------------------------------------------
+# full-coordinate plastic impact (module docstring)
+# ---------------------------------------------------------------------------
+
+# coordinate indices: (x, y, angle) of crank, ab, bc (+ length), cd, slider; rotor
+_IX = {"crank": 0, "ab": 3, "bc": 6, "cd": 10, "slider": 13}
+_I_LEN = 9
+_I_ROTOR = 16
+_NQ = 17
+CONSTRAINT_OF_STAGE = {1: "right_stop", 2: "left_stop", 3: "cylinder_free_length"}
+
+
+def _full_system(q, stage, theta, jm):
+    """(𝕄, Φ_q, index of the stage's own row) at θ in full coordinates."""
+    pos = positions(q, stage, theta)
+    phi, x = float(pos["phi"]), float(pos["x"])
+    u = np.array([math.cos(phi), -math.sin(phi)])  # axis of AB, BC, CD (angle −φ)
+    A = pos["A"]
+    B = A + q["l2"] * u
+    C = A + (q["l2"] + x) * u
+    D = pos["D"]
+    G = {b: pos[b] for b in BODIES}
+    rows = []
+
+    def point(body, P, sign=1.0, len_coef=0.0):
+        """Two rows: velocity of point P of body (times sign), + len_coef·ℓ̇·u."""
+        i = _IX[body]
+        r = P - G[body]
+        rx = np.zeros(_NQ)
+        ry = np.zeros(_NQ)
+        rx[i], rx[i + 2] = 1.0, -r[1]
+        ry[i + 1], ry[i + 2] = 1.0, r[0]
+        rx[_I_LEN] += len_coef * u[0]
+        ry[_I_LEN] += len_coef * u[1]
+        return sign * rx, sign * ry
+
+    def pin(p1, p2):
+        for a, b in zip(p1, p2, strict=True):
+            rows.append(a + b)
+
+    def unit(*pairs):
+        r = np.zeros(_NQ)
+        for i, c in pairs:
+            r[i] += c
+        rows.append(r)
+
+    rows.extend(point("crank", np.zeros(2)))  # crank pinned at O
+    pin(point("crank", A), point("ab", A, -1.0))  # pin A
+    pin(point("ab", B), point("bc", B, -1.0, -0.5))  # pin B: −(G_s − ℓu/2)˙
+    pin(point("bc", C, 1.0, +0.5), point("cd", C, -1.0))  # pin C: (G_s + ℓu/2)˙
+    unit((_IX["ab"] + 2, 1.0), (_IX["bc"] + 2, -1.0))  # collinear
+    unit((_IX["bc"] + 2, 1.0), (_IX["cd"] + 2, -1.0))
+    s = _IX["slider"]
+    pin(point("cd", D), (-_unit_row(s), -_unit_row(s + 1)))  # pin D
+    unit((s + 1, 1.0))  # slider on the X axis
+    unit((s + 2, 1.0))  # slider does not turn
+    unit((_I_ROTOR, 1.0), (_IX["crank"] + 2, -q["gr"]))  # gear
+    own = len(rows)
+    if stage in (1, 2):
+        unit((s, 1.0))  # slider held: ẋ_D = 0
+    else:
+        unit((_I_LEN, 1.0))  # rigid cylinder: ℓ̇ = 0
+    mass = np.zeros(_NQ)
+    for body, m, inertia in (
+        ("crank", q["m1"], q["m1"] * q["l1"] ** 2 / 12.0),
+        ("ab", q["m2"], q["m2"] * q["l2"] ** 2 / 12.0),
+        ("bc", q["ms"], q["ms"] * x * x / 12.0),
+        ("cd", q["m3"], q["m3"] * q["l3"] ** 2 / 12.0),
+        ("slider", q["m4"], 0.0),
+    ):
+        i = _IX[body]
+        mass[i : i + 3] = (m, m, inertia)
+    mass[_I_ROTOR] = jm
+    return np.diag(mass), np.array(rows), own
+
+
+def _unit_row(i):
+    r = np.zeros(_NQ)
+    r[i] = 1.0
+    return r
+
+
+def full_velocity(p, stage, theta, omega, jm=JM):
+    """Full-coordinate velocity (17,) of a stage at θ with crank rate ω."""
+    q = _params(p)
+    _, phi_q, _ = _full_system(q, stage, float(theta), jm)
+    K = np.vstack([phi_q, _unit_row(_IX["crank"] + 2)])
+    rhs = np.zeros(_NQ)
+    rhs[-1] = omega
+    return np.linalg.solve(K, rhs)
+
+
+def impact_full_coordinates(p, stage_a, stage_b, theta_b, omega_before, jm=JM, hold_crank=False):
+    """Plastic impact a → b at θb in full coordinates (module docstring).
+
+    Returns omega_after, constraint (name), constraint_impulse (λ of the
+    engaging row, signed: the impulse on the coordinate it fixes), its
+    magnitude impulse_abs, drive_impulse (λ of the held crank row, 0 if
+    free), slider_speed_before/after, v_before, v_after, kinetic_lost
+    (T⁻ − T⁺) and energy_lost, the energy the impact dissipates, T⁻ − T⁺ +
+    drive_impulse·θ̇⁺ = ½ (v⁻ − v⁺)ᵀ𝕄(v⁻ − v⁺) (= kinetic_lost with the crank free).
+    """
+    q = _params(p)
+    th = float(theta_b)
+    _check_stage(stage_a)
+    _check_stage(stage_b)
+    v0 = full_velocity(q, stage_a, th, omega_before, jm)
+    mm, phi_q, own = _full_system(q, stage_b, th, jm)
+    if hold_crank:
+        phi_q = np.vstack([phi_q, _unit_row(_IX["crank"] + 2)])
+    nc = phi_q.shape[0]
+    K = np.zeros((_NQ + nc, _NQ + nc))
+    K[:_NQ, :_NQ] = mm
+    K[:_NQ, _NQ:] = -phi_q.T
+    K[_NQ:, :_NQ] = phi_q
+    rhs = np.zeros(_NQ + nc)
+    rhs[:_NQ] = mm @ v0
+    if hold_crank:
+        rhs[-1] = omega_before
+    z = np.linalg.solve(K, rhs)
+    v1, lam = z[:_NQ], z[_NQ:]
+    lam_c = float(lam[own])
+    s = _IX["slider"]
+    return {
+        "omega_after": float(v1[_IX["crank"] + 2]),
+        "constraint": CONSTRAINT_OF_STAGE[stage_b],
+        "constraint_impulse": lam_c,
+        "impulse_abs": abs(lam_c),
+        "drive_impulse": float(lam[-1]) if hold_crank else 0.0,
+        "slider_speed_before": float(v0[s]),
+        "slider_speed_after": float(v1[s]),
+        "kinetic_lost": float(0.5 * v0 @ mm @ v0 - 0.5 * v1 @ mm @ v1),
+        "energy_lost": float(0.5 * (v0 - v1) @ mm @ (v0 - v1)),
+        "v_before": v0,
+        "v_after": v1,
+    }
+
+
+def load_inertia_range(p, mechanism="intermittent", n=2001):
+    """(min, max) over θ of the mechanism's reduced mass at the motor shaft,
+    M̂(θ; jm = 0)/gr², each stage segment with its one-sided ends.
+
+    A dense grid per segment, then the interior grid extreme refined with a
+    bounded scalar minimisation between its two neighbours.
+    """
+    q = _params(p)
+    if mechanism == "conventional":
+        segs = [(3, 0.0, TWO_PI)]
+    else:
+        t1, t2, t3, t4 = critical_angles(q)
+        segs = [(1, t4 - TWO_PI, t1), (3, t1, t2), (2, t2, t3), (3, t3, t4)]
+    gr2 = q["gr"] ** 2
+
+    def f(stage, t):
+        return reduced_mass(q, stage, t, jm=0.0) / gr2
+
+    lo, hi = math.inf, -math.inf
+    for stage, a, b in segs:
+        th = np.linspace(a, b, n)
+        th[0], th[-1] = a, b
+        vals = f(stage, th)
+        lo, hi = min(lo, vals.min()), max(hi, vals.max())
+        for sign, i in ((1.0, int(np.argmin(vals))), (-1.0, int(np.argmax(vals)))):
+            if 0 < i < n - 1:
+                res = minimize_scalar(
+                    lambda t, _s=stage, _g=sign: _g * float(f(_s, t)),
+                    bounds=(th[i - 1], th[i + 1]),
+                    method="bounded",
+                    options={"xatol": 1e-12},
+                )
+                v = float(f(stage, res.x))
+                lo, hi = min(lo, v), max(hi, v)
+    return float(lo), float(hi)
+
+
 def inverse_dynamics_torque(p, stage, omega, theta, cylinder="pneumatic", jm=JM):
     """Crank torque at constant speed: ½M̂'ω² + V' − Q_friction (docs/model.md §5, §7)."""
     q = _params(p)
@@ -584,7 +791,30 @@ _METRIC_KEYS = (
     "x_min",
     "x_max",
     "impact_loss",
+    "speed_peak",
+    "regen_energy",
+    "hit_speed_right",
+    "hit_speed_left",
+    "hit_impulse_right",
+    "hit_impulse_left",
+    "hit_loss_right",
+    "hit_loss_left",
+    "leave_loss_right",
+    "leave_loss_left",
 )
+# run-level metrics (no _avg); the core's "settled" is a judgment, not computed here
+_RUN_KEYS = (
+    "revolutions",
+    "t_settle",
+    "torque_peak_run",
+    "t_torque_peak_run",
+    "current_peak_run",
+    "t_current_peak_run",
+    "j_load_min",
+    "j_load_max",
+    "inertia_ratio",
+)
+SETTLE_BAND = 0.02  # t_settle: omega_mean within ±2 % of the last revolution's
 
 
 def simulate_dc(
@@ -605,7 +835,11 @@ def simulate_dc(
     """DC-motor run (docs/model.md §5, the paper's section 5.2), stage changes located as events.
 
     State: θ, θ̇, ia and the quadratures W_motor, W_damping, W_friction,
-    ∫τ² dt, ∫ia² dt.  Samples at t_k = k·grid_dt (dense output of each piece).
+    ∫τ² dt, ∫ia² dt, ∫max(0, −τθ̇) dt (regenerated energy).  Samples at
+    t_k = k·grid_dt (dense output of each piece).  Each crossing also carries
+    the full-coordinate impact (``impact_full_coordinates``; with the
+    continuous law the crank rate is held, as that law keeps θ̇): constraint,
+    slider speeds and constraint_impulse.
     """
     if cylinder not in CYLINDERS:
         raise ValueError(f"cylinder must be one of {CYLINDERS}, got {cylinder!r}")
@@ -649,12 +883,13 @@ def simulate_dc(
             ff * w,
             tau * tau,
             ia * ia,
+            max(0.0, -tau * w),
         ]
 
     n_grid = int(math.floor(t_end / grid_dt + 1e-9))
     tk = np.arange(n_grid + 1) * grid_dt
     seg, rev = _initial_segment(q, float(theta0))
-    y = np.array([theta0, omega0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
+    y = np.array([theta0, omega0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
     t_cur = 0.0
     pieces = []  # (t0, t1, stage, t_samples, y_samples, cumulative loss)
     crossings = []
@@ -711,6 +946,11 @@ def simulate_dc(
         Mb = float(reduced_mass(q, sb, bound, jm))
         lost = 0.5 * Ma * wb * wb - 0.5 * Mb * wa * wa
         cum_loss += lost
+        full = None
+        if sa != sb:
+            full = impact_full_coordinates(
+                q, sa, sb, bound, wb, jm, hold_crank=(impact == "continuous")
+            )
         crossings.append(
             {
                 "t": float(te),
@@ -726,6 +966,11 @@ def simulate_dc(
                 "energy_lost": lost,
                 "current": float(ye[2]),
                 "state": ye.copy(),
+                "constraint": full["constraint"] if full else "",
+                "slider_speed_before": full["slider_speed_before"] if full else 0.0,
+                "slider_speed_after": full["slider_speed_after"] if full else 0.0,
+                "constraint_impulse": full["impulse_abs"] if full else 0.0,
+                "omega_after_full": full["omega_after"] if full else wa,
             }
         )
         if len(crossings) > max_crossings:
@@ -802,6 +1047,7 @@ def simulate_dc(
     closure = float(np.max(np.concatenate(resid))) if resid else 0.0
 
     metrics, per_rev = _metrics(out, crossings, pieces)
+    metrics.update(_run_metrics(q, out, crossings, per_rev, jm, mechanism))
     events = [
         {
             k: c[k]
@@ -815,6 +1061,11 @@ def simulate_dc(
                 "omega_before",
                 "omega_after",
                 "energy_lost",
+                "constraint",
+                "slider_speed_before",
+                "slider_speed_after",
+                "constraint_impulse",
+                "omega_after_full",
             )
         }
         for c in crossings
@@ -860,8 +1111,23 @@ def _metrics(out, crossings, pieces):
         vals = {k: np.asarray(v) for k, v in vals.items()}
         omega_mean = TWO_PI / period
         y0, y1 = c0["state"], c1["state"]
+        own = [c for c in crossings[i0:i1] if c["from_stage"] != c["to_stage"]]
+        stops = {}
+        for name, st in (("right", 1), ("left", 2)):
+            hits = [c for c in own if c["to_stage"] == st]
+            stops["hit_speed_" + name] = (
+                max(abs(c["slider_speed_before"]) for c in hits) if hits else math.nan
+            )
+            stops["hit_impulse_" + name] = (
+                max(c["constraint_impulse"] for c in hits) if hits else math.nan
+            )
+            stops["hit_loss_" + name] = sum(c["energy_lost"] for c in hits)
+            stops["leave_loss_" + name] = sum(
+                c["energy_lost"] for c in own if c["from_stage"] == st and c["to_stage"] == 3
+            )
         revs.append(
             {
+                "t_start": ts,
                 "dwell_right": dwell[1],
                 "dwell_left": dwell[2],
                 "period": period,
@@ -875,6 +1141,9 @@ def _metrics(out, crossings, pieces):
                 "x_min": vals["x"].min(),
                 "x_max": vals["x"].max(),
                 "impact_loss": sum(c["energy_lost"] for c in crossings[i0:i1]),
+                "speed_peak": np.abs(vals["omega"]).max(),
+                "regen_energy": y1[8] - y0[8],
+                **stops,
             }
         )
     metrics = {"revolutions": float(len(revs))}
@@ -886,3 +1155,31 @@ def _metrics(out, crossings, pieces):
             metrics[k] = math.nan
             metrics[k + "_avg"] = math.nan
     return metrics, revs
+
+
+def _run_metrics(q, out, crossings, revs, jm, mechanism):
+    """Run-level metrics: t_settle, run peaks with their first times, j_load."""
+    m = {}
+    om = [r["omega_mean"] for r in revs]
+    if om:
+        k = len(om) - 1
+        while k > 0 and abs(om[k - 1] - om[-1]) <= SETTLE_BAND * abs(om[-1]):
+            k -= 1
+        m["t_settle"] = revs[k]["t_start"] + 0.5 * revs[k]["period"]
+    else:
+        m["t_settle"] = math.nan
+    for name in ("torque", "current"):
+        ts = list(out["t"])
+        vs = list(np.abs(out[name]))
+        for c in crossings:
+            for side in ("before", "after"):
+                ts.append(c["t"])
+                vs.append(abs(c["side_" + side][name]))
+        ts, vs = np.asarray(ts), np.asarray(vs)
+        peak = vs.max()
+        m[name + "_peak_run"] = float(peak)
+        m["t_" + name + "_peak_run"] = float(ts[vs == peak].min())
+    lo, hi = load_inertia_range(q, mechanism)
+    m["j_load_min"], m["j_load_max"] = lo, hi
+    m["inertia_ratio"] = hi / jm if jm > 0 else math.inf
+    return m

@@ -41,8 +41,30 @@ def test_dc_startup_against_scipy(cylinder, impact):
     assert len(got.events) == len(want["events"])
     np.testing.assert_allclose(got.events.t, [e["t"] for e in want["events"]], rtol=0,
                                atol=1e-9)  # fmt: skip
+    assert set(got.metrics) - set(want["metrics"]) == {"settled"}
     for k, v in got.metrics.items():
-        assert v == pytest.approx(want["metrics"][k], rel=1e-7, abs=1e-9), k
+        if k == "settled":
+            # a judgment of the core (is the run settled by t_end?), not a
+            # quantity the reference recomputes; t_settle, its basis, is compared
+            continue
+        rel, ab = 1e-7, 1e-9
+        if k.startswith("t_") and k.endswith("_peak_run"):
+            # first node of the run-level peak: a grid (or event) time; a near
+            # tie between two nodes may pick a neighbour, at most one dt away
+            ab = 1e-4 * (1 + 1e-9)
+        elif k.startswith("regen_energy"):
+            # ∫max(0, −τθ̇)dt has a kink where τθ̇ changes sign; the core's
+            # fixed-step RK4 does not locate it, so its quadrature error is
+            # O(dt²) with an erratic sign: measured 2.05e-6 J of 2.074 J
+            # (1e-6 rel) at dt = 1e-4, 7e-8 J at dt = 1.25e-5, against the
+            # reference converged to 3e-9 rel (rtol 1e-12 vs 1e-13)
+            rel, ab = 5e-6, 1e-9
+        assert v == pytest.approx(want["metrics"][k], rel=rel, abs=ab, nan_ok=True), k
+    for g, w in zip(got.events, want["events"], strict=True):
+        assert g.constraint == w["constraint"]
+        assert g.constraint_impulse == pytest.approx(w["constraint_impulse"], rel=1e-7)
+        assert g.slider_speed_before == pytest.approx(w["slider_speed_before"], rel=1e-7, abs=1e-9)
+        assert g.slider_speed_after == pytest.approx(w["slider_speed_after"], rel=1e-7, abs=1e-9)
     np.testing.assert_allclose(got.omega, want["omega"], rtol=1e-8, atol=1e-7)
     np.testing.assert_allclose(got.current, want["current"], rtol=1e-8, atol=1e-7)
 
