@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -50,12 +52,15 @@ def run_chunk(
     invalid: str,
 ) -> dict[str, np.ndarray]:
     """simulate_batch on one chunk: the designs ``dict(zip(names, columns))``
-    over the base ``Params(**params)``."""
-    return _api.simulate_batch(
-        Params(**params),
-        dict(zip(names, columns, strict=True)),
-        drive,
-        options=options,
-        threads=threads,
-        invalid=invalid,
-    )
+    over the base ``Params(**params)`` (the sweep says at its end how many
+    designs had not settled, so the chunks do not)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", _api.NotSettledWarning)
+        return _api.simulate_batch(
+            Params(**params),
+            dict(zip(names, columns, strict=True)),
+            drive,
+            options=options,
+            threads=threads,
+            invalid=invalid,
+        )

@@ -64,7 +64,7 @@ def preflight(
     step and the first infeasible grid point raises a DesignError naming it."""
     names = list(grid)
     coords = list(grid.values())
-    one_step = options.replace(t_end=options.dt)
+    one_step = options.replace(t_end=options.dt, until="t_end")
     if invalid != "raise":
         first = {n: c[:1] for n, c in zip(names, coords, strict=True)}
         _api.simulate_batch(base, first, drive, options=one_step, threads=threads, invalid=invalid)

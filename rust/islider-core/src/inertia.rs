@@ -76,14 +76,28 @@ pub fn j_load_range<R: Real, const N: usize>(
             for (k, want_max) in [(argmin(&col), false), (argmax(&col), true)] {
                 let mut best = col[k];
                 if k > 0 && k < SAMPLES {
-                    let (f0, f1, f2) = (col[k - 1], col[k], col[k + 1]);
-                    let curv = f0 - 2.0 * f1 + f2;
-                    if curv != 0.0 {
-                        let off = 0.5 * (f0 - f2) / curv;
-                        let h = (b - a) / SAMPLES as f64;
-                        let th = a + (k as f64 + off) * h;
-                        let v = j_load(model, jm, segs[i].1[s], th);
-                        best = if want_max { best.max(v) } else { best.min(v) };
+                    let h = (b - a) / SAMPLES as f64;
+                    let th = a + k as f64 * h;
+                    let f = |t: f64| j_load(model, jm, segs[i].1[s], t);
+                    // two parabolic steps, the second on a 1/16 finer stencil
+                    let mut c = (th, h, (col[k - 1], col[k], col[k + 1]));
+                    for _ in 0..2 {
+                        let (t0, step, (f0, f1, f2)) = c;
+                        let curv = f0 - 2.0 * f1 + f2;
+                        if curv == 0.0 {
+                            break;
+                        }
+                        let tv = (t0 + 0.5 * (f0 - f2) / curv * step).clamp(a, b);
+                        let fine = step / 16.0;
+                        // every value taken is one inside the segment
+                        c = (
+                            tv,
+                            fine,
+                            (f((tv - fine).max(a)), f(tv), f((tv + fine).min(b))),
+                        );
+                        for v in [c.2 .0, c.2 .1, c.2 .2] {
+                            best = if want_max { best.max(v) } else { best.min(v) };
+                        }
                     }
                 }
                 if want_max {

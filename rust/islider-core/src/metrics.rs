@@ -10,7 +10,7 @@
 
 use crate::drives::{Drive, PmControl};
 use crate::kinematics::Constraint;
-use crate::options::{RunOptions, Until, SETTLE_BAND};
+use crate::options::{RunOptions, Until, SETTLE_BAND, SETTLE_NOISE};
 use crate::stepping::{ix, time_derivatives, Event, Point, Sink};
 use crate::vocab::Entry;
 use std::f64::consts::TAU;
@@ -511,7 +511,7 @@ impl MetricsSink {
             // distance of the closed revolution's start from the fixed
             // point: Δ (1 + ρ + ρ² + …) = Δ / (1 − ρ)
             self.settled =
-                delta <= 8.0 * f64::EPSILON || (rho < 1.0 && delta / (1.0 - rho) <= self.rule.tol);
+                delta <= SETTLE_NOISE || (rho < 1.0 && delta / (1.0 - rho) <= self.rule.tol);
             self.deltas = [delta, self.deltas[0]];
         }
         self.start = Some(z);

@@ -152,11 +152,7 @@ impl MotorLimits {
             let Some(cap) = self.envelope_torque(s) else {
                 return f64::NAN;
             };
-            let m = if t.abs() == 0.0 {
-                0.0
-            } else {
-                t.abs() / cap
-            };
+            let m = if t.abs() == 0.0 { 0.0 } else { t.abs() / cap };
             if m.is_nan() {
                 return f64::NAN;
             }
@@ -200,7 +196,9 @@ mod tests {
         assert_eq!(lim.envelope_torque(250.0), Some(0.0));
         let m = lim.envelope_margin([(150.0, 3.75), (10.0, -2.0)].into_iter());
         assert_eq!(m, 0.5);
-        assert!(lim.envelope_margin([(250.0, 1.0)].into_iter()).is_infinite());
+        assert!(lim
+            .envelope_margin([(250.0, 1.0)].into_iter())
+            .is_infinite());
     }
 
     #[test]

@@ -134,6 +134,11 @@ pub struct RunOptions {
 
 /// Default of [`RunOptions::settle_tol`].
 pub const SETTLE_TOL: f64 = 1e-9;
+/// Rounding floor of the change of a revolution's start state: the state
+/// at the crossing carries ~1e-14 of rounding, so successive starts of a
+/// periodic motion differ by up to that; a change below this counts as
+/// none (and settle_tol may not be smaller).
+pub const SETTLE_NOISE: f64 = 4e-13;
 /// Band of the settling time: the one-revolution mean crank speed stays
 /// within ±2 % of its final value from `t_settle` on.
 pub const SETTLE_BAND: f64 = 0.02;
@@ -265,12 +270,12 @@ impl RunOptions {
         check_positive("dt", self.dt)?;
         check_finite("theta0", self.theta0)?;
         check_finite("omega0", self.omega0)?;
-        if !(self.settle_tol > 0.0 && self.settle_tol < 1.0) {
+        if !(self.settle_tol >= SETTLE_NOISE && self.settle_tol < 1.0) {
             return Err(Error::new(
                 "settle_tol",
                 Rule::BadOption,
                 format!(
-                    "settle_tol={} must be > 0 and < 1 (a relative distance)",
+                    "settle_tol={} must be >= {SETTLE_NOISE:e} (the rounding floor) and < 1",
                     val(self.settle_tol)
                 ),
             ));
