@@ -113,7 +113,8 @@ def test_ctrl_c_interrupts_a_long_batch():
 def test_record_equals_simulate_series():
     base = isl.Params()
     d = np.array([0.15, 0.16, 0.3, 0.17])
-    chans = ["theta", "omega", "alpha", "stage", "x", "xd_ddot", "torque", "current", "phi"]
+    chans = ["theta", "omega", "alpha", "stage", "x", "xd_ddot", "xd_dddot", "torque", "current",
+             "phi"]  # fmt: skip
     m = isl.simulate_batch(base, {"d": d}, isl.DcMotor(), 0.3, dt=2e-4, record=chans,
                            record_every=7, invalid="nan", cylinder="spring")  # fmt: skip
     t = m["record_t"]

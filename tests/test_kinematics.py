@@ -175,3 +175,58 @@ def test_dwell_map_out_reuse():
         isl.dwell_map(base, g, out=isl.dwell_map(base, {"d": [0.16, 0.15]}))
     with pytest.raises(TypeError, match="out"):
         isl.dwell_map(base, g, out={"right": np.zeros(101)})
+
+
+def _interior(p, margin=0.01, n=7):
+    """Angles inside each stage of a revolution (not straddling a critical angle)."""
+    t = isl.critical_angles(p)
+    return np.concatenate([
+        np.linspace(-t[0] + margin, t[0] - margin, n),
+        np.linspace(t[0] + margin, t[1] - margin, n),
+        np.linspace(t[1] + margin, t[2] - margin, n),
+        np.linspace(t[2] + margin, t[3] - margin, n),
+    ])  # fmt: skip
+
+
+def test_third_derivatives_by_finite_differences(designs):
+    # x''', φ''', x_D''' against central differences of the analytic second
+    # derivatives: truncation h²/6 |q⁽⁵⁾| and rounding ε |q''| / h, both far
+    # below the tolerance with h = 1e-5
+    h = 1e-5
+    for p in [isl.Params(), *designs]:
+        th = _interior(p)
+        k0, kp, km = (isl.kinematics(p, th + s) for s in (0.0, h, -h))
+        for f in ("x", "phi", "xd"):
+            d3 = (kp[f + "_pp"] - km[f + "_pp"]) / (2 * h)
+            scale = max(np.abs(d3).max(), 1e-3)
+            np.testing.assert_allclose(k0[f + "_ppp"], d3, rtol=1e-6, atol=1e-7 * scale,
+                                       err_msg=f)  # fmt: skip
+        free = k0["stage"] == 3
+        assert (k0["x_ppp"][free] == 0).all() and (k0["xd_ppp"][~free] == 0).all()
+
+
+def test_third_derivatives_of_the_free_slide_closed_form(designs):
+    # the textbook slider–crank, differentiated independently: with
+    # λ = l1/L, u = λ sin θ, c = √(1 − u²), φ = asin u and
+    # x_D = l1 cos θ + L c (q = L c = √(L² − l1² sin² θ))
+    th = np.linspace(-1.0, 7.5, 401)
+    n = 0
+    for p in [isl.Params(), *designs]:
+        big_l = p.l2 + p.l3 + p.ls
+        if p.l1 >= 0.95 * big_l:
+            continue
+        n += 1
+        k = isl.kinematics(p, th, mechanism="conventional")
+        lam = p.l1 / big_l
+        u, u1, u2, u3 = lam * np.sin(th), lam * np.cos(th), -lam * np.sin(th), -lam * np.cos(th)
+        c = np.sqrt(1 - u**2)
+        phi3 = u3 / c + 3 * u * u1 * u2 / c**3 + u1**3 / c**3 + 3 * u**2 * u1**3 / c**5
+        s = big_l**2 - (p.l1 * np.sin(th)) ** 2
+        s1, s2, s3 = (-(p.l1**2) * np.sin(2 * th), -2 * p.l1**2 * np.cos(2 * th),
+                      4 * p.l1**2 * np.sin(2 * th))  # fmt: skip
+        q = np.sqrt(s)
+        xd3 = p.l1 * np.sin(th) + s3 / (2 * q) - 0.75 * s1 * s2 / q**3 + 0.375 * s1**3 / q**5
+        np.testing.assert_allclose(k["phi_ppp"], phi3, rtol=1e-9, atol=1e-10 * np.abs(phi3).max())
+        np.testing.assert_allclose(k["xd_ppp"], xd3, rtol=1e-9, atol=1e-10 * np.abs(xd3).max())
+        assert (k["x_ppp"] == 0).all()
+    assert n > 100

@@ -83,9 +83,11 @@ def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[s
     """Kinematics at crank angles ``theta`` [rad] (array-like, any shape).
 
     Returns arrays of theta's shape: stage (1, 2, 3), x [m], x_p [m/rad],
-    x_pp [m/rad²], phi [rad], phi_p [-], phi_pp [1/rad], xd [m], xd_p [m/rad],
-    xd_pp [m/rad²] (_p = d/dθ, _pp = d²/dθ²). ``mechanism="conventional"``
-    gives the plain slider–crank (stage 3 everywhere).
+    x_pp [m/rad²], x_ppp [m/rad³], phi [rad], phi_p [-], phi_pp [1/rad],
+    phi_ppp [1/rad²], xd [m], xd_p [m/rad], xd_pp [m/rad²], xd_ppp [m/rad³]
+    (_p = d/dθ, _pp = d²/dθ², _ppp = d³/dθ³, all analytic, of each angle's
+    stage; docs/model.md §2). ``mechanism="conventional"`` gives the plain
+    slider–crank (stage 3 everywhere).
     """
     th = np.asarray(theta)
     if not (np.issubdtype(th.dtype, np.floating) or np.issubdtype(th.dtype, np.integer)):

@@ -207,6 +207,59 @@ pub fn kin_free<R: Real>(l1: R, big_l: R, l1_over_l: R, ls: R, st: R, ct: R) -> 
     }
 }
 
+/// Third θ-derivatives (x''', φ''', x_D''') of stage `stage` at the angle
+/// with sine `st`, cosine `ct`, from that stage's kinematics `k` (docs/model.md
+/// §2). Not part of [`KinT`]: the integrator never needs them (only the
+/// slider's jerk in the time series and the kinematics table do).
+///
+/// Stages 1 and 2 (r = l2 + l3 + x, ψ = θ + φ; differentiate x'' = l1 cos ψ
+/// (1 + φ') and r φ'' = −x'(1 + 2φ'), using r' = x'):
+///
+///   x''' = −l1 sin ψ (1 + φ')² + l1 cos ψ φ'',
+///   φ''' = −[x''(1 + 2φ') + 3 x' φ''] / r,   x_D''' = 0.
+///
+/// Stage 3 and the conventional mechanism (differentiate L sin φ = l1 sin θ
+/// three times, and x_D''):
+///
+///   φ''' = (L cos φ φ'³ + 3 L sin φ φ' φ'' − l1 cos θ) / (L cos φ),
+///   x_D''' = l1 sin θ + L sin φ φ'³ − 3 L cos φ φ' φ'' − L sin φ φ''',  x''' = 0.
+pub fn third(g: &Geometry, stage: Stage, st: f64, ct: f64, k: &Kin) -> Third {
+    let l1 = g.l1;
+    match stage {
+        1 | 2 => {
+            let r = g.l23 + k.x;
+            let one_p = 1.0 + k.phi_p;
+            Third {
+                x_ppp: -l1 * k.s_tp * one_p * one_p + l1 * k.c_tp * k.phi_pp,
+                phi_ppp: -(k.x_pp * (1.0 + 2.0 * k.phi_p) + 3.0 * k.x_p * k.phi_pp) / r,
+                xd_ppp: 0.0,
+            }
+        }
+        _ => {
+            let lc = g.big_l * k.cphi;
+            let lsn = g.big_l * k.sphi;
+            let (w, a) = (k.phi_p, k.phi_pp);
+            let phi_ppp = (lc * w * w * w + 3.0 * lsn * w * a - l1 * ct) / lc;
+            Third {
+                x_ppp: 0.0,
+                phi_ppp,
+                xd_ppp: l1 * st + lsn * w * w * w - 3.0 * lc * w * a - lsn * phi_ppp,
+            }
+        }
+    }
+}
+
+/// Third θ-derivatives of one stage at one angle (see [`third`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Third {
+    /// x''' [m/rad³].
+    pub x_ppp: f64,
+    /// φ''' [1/rad²].
+    pub phi_ppp: f64,
+    /// x_D''' [m/rad³].
+    pub xd_ppp: f64,
+}
+
 /// Kinematic state of one stage at one angle (or of N lanes). Primes are d/dθ.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct KinT<R> {
@@ -269,7 +322,7 @@ pub fn kinematics_at(g: &Geometry, theta: f64) -> (Stage, Kin) {
 }
 
 /// Kinematics of many angles, column by column (the vectorised
-/// `kinematics()` of the Python API).
+/// `kinematics()` of the Python API), third derivatives included.
 #[derive(Clone, Debug, Default)]
 pub struct KinTable {
     pub stage: Vec<u8>,
@@ -282,6 +335,9 @@ pub struct KinTable {
     pub xd: Vec<f64>,
     pub xd_p: Vec<f64>,
     pub xd_pp: Vec<f64>,
+    pub x_ppp: Vec<f64>,
+    pub phi_ppp: Vec<f64>,
+    pub xd_ppp: Vec<f64>,
 }
 
 /// Evaluate [`kinematics_at`] at every angle of `theta`.
@@ -298,9 +354,14 @@ pub fn kinematics_table(g: &Geometry, theta: &[f64]) -> KinTable {
         xd: Vec::with_capacity(n),
         xd_p: Vec::with_capacity(n),
         xd_pp: Vec::with_capacity(n),
+        x_ppp: Vec::with_capacity(n),
+        phi_ppp: Vec::with_capacity(n),
+        xd_ppp: Vec::with_capacity(n),
     };
     for &th in theta {
         let (s, k) = kinematics_at(g, th);
+        let (st, ct) = th.sin_cos();
+        let k3 = third(g, s, st, ct, &k);
         t.stage.push(s);
         t.x.push(k.x);
         t.x_p.push(k.x_p);
@@ -311,6 +372,9 @@ pub fn kinematics_table(g: &Geometry, theta: &[f64]) -> KinTable {
         t.xd.push(k.xd);
         t.xd_p.push(k.xd_p);
         t.xd_pp.push(k.xd_pp);
+        t.x_ppp.push(k3.x_ppp);
+        t.phi_ppp.push(k3.phi_ppp);
+        t.xd_ppp.push(k3.xd_ppp);
     }
     t
 }

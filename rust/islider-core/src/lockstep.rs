@@ -63,7 +63,7 @@ pub fn run_lockstep<const N: usize>(
     let n_steps = opts.n_steps();
     if let Some((r, buf)) = rec.as_mut() {
         for i in 0..n_live {
-            r.write(buf, i, 0, n_steps, &lanes[i].point());
+            r.write(buf, i, 0, n_steps, &lanes[i].point(), &steppers[i]);
         }
     }
     let gather = |lanes: &[Lane; N], f: &dyn Fn(&Lane) -> [f64; NY]| -> [F<N>; MB] {
@@ -135,7 +135,7 @@ pub fn run_lockstep<const N: usize>(
                             stage: st,
                             aux,
                         };
-                        r.write(buf, i, k + 1, n_steps, &pt);
+                        r.write(buf, i, k + 1, n_steps, &pt, &steppers[i]);
                     }
                 }
             }
@@ -175,7 +175,7 @@ pub fn run_lockstep<const N: usize>(
                     sinks[i].sample(&lane.point());
                     if let Some((r, buf)) = rec.as_mut() {
                         if i < n_live && r.wants(k + 1, n_steps) {
-                            r.write(buf, i, k + 1, n_steps, &lane.point());
+                            r.write(buf, i, k + 1, n_steps, &lane.point(), &steppers[i]);
                         }
                     }
                     for j in 0..MB {

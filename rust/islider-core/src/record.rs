@@ -2,7 +2,8 @@
 //! and every how many grid steps (`simulate_batch(record=...)`).
 
 use crate::error::{Error, Result, Rule};
-use crate::series::{channels, CHANNELS};
+use crate::series::{channels, Ch, Higher, CHANNELS};
+use crate::stepper::Stepper;
 use crate::stepping::Point;
 use crate::vocab::{lookup, names};
 
@@ -44,12 +45,26 @@ impl Record {
         }
     }
 
-    /// Write the channels of `pt` (grid step k) for model i of the group.
-    pub fn write(&self, buf: &mut [f64], i: usize, k: usize, n_steps: usize, pt: &Point) {
+    /// Write the channels of `pt` (grid step k) for model i of the group,
+    /// run by `stepper` (θ⃛ is computed only if the slider's jerk is kept).
+    pub fn write(
+        &self,
+        buf: &mut [f64],
+        i: usize,
+        k: usize,
+        n_steps: usize,
+        pt: &Point,
+        stepper: &Stepper,
+    ) {
         let n_out = self.n_out(n_steps);
         let base = i * self.len(n_steps);
         let slot = self.slot(k, n_steps);
-        let c = channels(pt);
+        let hi = if self.channels.contains(&(Ch::xd_dddot as usize)) {
+            Higher::at(stepper, pt)
+        } else {
+            Higher::NONE
+        };
+        let c = channels(pt, &hi);
         for (j, &ch) in self.channels.iter().enumerate() {
             buf[base + j * n_out + slot] = c[ch];
         }

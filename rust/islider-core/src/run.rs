@@ -70,7 +70,7 @@ pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimRe
     }
     let stepper = Stepper::new(model, *drive, opts.impact);
     let mut sink = (
-        SeriesSink::new(model, opts.n_steps() + 1),
+        SeriesSink::new(&stepper, opts.n_steps() + 1),
         MetricsSink::default(),
     );
     stepper.run(opts, &mut sink)?;

@@ -1,14 +1,85 @@
 //! The full time series of a run (what `simulate()` returns): the table
-//! of the channels, the channels' values at a node, and the sink that
-//! keeps them with the energy ledger and the events (docs/metrics.md).
+//! of the channels, the channels' values at a node, the higher derivatives
+//! only the series needs (θ⃛ and x_D''', for the slider's jerk), and the
+//! sink that keeps them with the energy ledger and the events
+//! (docs/metrics.md; docs/model.md §7).
 
 use crate::dynamics::Model;
-use crate::stepping::{ix, time_derivatives, Event, Point, Sink};
+use crate::kinematics::third;
+use crate::stepper::Stepper;
+use crate::stepping::{ix, time_derivatives, Event, Point, Sink, State};
 use crate::vocab::Entry;
 use std::ops::Deref;
 
+/// What the jerk channel needs beyond a node: the crank's jerk θ⃛ = dθ̈/dt
+/// [rad/s³] and the slider's x_D''' [m/rad³]. Computed here, for the time
+/// series and for a batch record that asks for the jerk, never in the
+/// integrator (docs/model.md §7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Higher {
+    pub alpha_dot: f64,
+    pub xd_ppp: f64,
+}
+
+/// Relative size of the time step of θ⃛'s difference: the crank turns at
+/// most `JERK_STEP` rad over one step h (see [`Higher::at`]).
+pub const JERK_STEP: f64 = 1e-3;
+
+impl Higher {
+    /// Not computed (a batch record without the jerk channel).
+    pub const NONE: Higher = Higher {
+        alpha_dot: f64::NAN,
+        xd_ppp: f64::NAN,
+    };
+
+    /// θ⃛ and x_D''' at a node of `stepper`'s run.
+    ///
+    /// θ⃛ is 0 at constant speed. Otherwise θ̈ = f(y) is a function of the
+    /// state alone (θ, θ̇ and the drive's s; the stage is the node's), so
+    /// θ⃛ = ∇f·ẏ is the derivative of g(h) = f(y + h ẏ) at h = 0, with ẏ
+    /// the right-hand side at the node. It is taken as the fourth-order
+    /// central difference
+    ///
+    ///   θ⃛ ≈ [g(−2h) − 8 g(−h) + 8 g(h) − g(2h)] / (12 h),
+    ///   h = JERK_STEP / max(|θ̇|, √|θ̈|, 1 s⁻¹),
+    ///
+    /// (the crank turns at most 10⁻³ rad over h), whose truncation error is
+    /// h⁴ g⁽⁵⁾/30 ≈ 10⁻¹³ relative and whose rounding error is about
+    /// ε |θ̈| / h, ≈ 10⁻¹² relative to |θ̈| |θ̇|. Each stage's formulas extend
+    /// smoothly past its bounds, so the difference is one-sided-smooth at
+    /// nodes next to a stage change. Where θ̈ itself is not smooth within
+    /// ±2h (the servo's current limit switching in, the friction's tanh over
+    /// 10⁻³ m/s of slider speed while the slider nearly stands), the
+    /// difference is an average over that interval.
+    pub fn at(stepper: &Stepper, pt: &Point) -> Higher {
+        let g = &stepper.model.geom;
+        // the same sin θ, cos θ as the node's kinematics (the rhs's)
+        let (st, ct) = crate::lanes::sin_cos(pt.y[ix::THETA]);
+        let xd_ppp = third(g, pt.stage, st, ct, &pt.aux.red.kin).xd_ppp;
+        if stepper.drive.is_constant_speed() {
+            return Higher {
+                alpha_dot: 0.0,
+                xd_ppp,
+            };
+        }
+        let (dy, aux) = stepper.rhs(pt.stage, &pt.y);
+        let w = pt.y[ix::OMEGA];
+        let h = JERK_STEP / w.abs().max(aux.alpha.abs().sqrt()).max(1.0);
+        // θ̈ at y + j h ẏ (only θ, θ̇ and s enter the right-hand side)
+        let g_at = |j: f64| {
+            let mut y: State = pt.y;
+            for i in ix::THETA..=ix::DRIVE {
+                y[i] = pt.y[i] + j * h * dy[i];
+            }
+            stepper.rhs(pt.stage, &y).1.alpha
+        };
+        let alpha_dot = (g_at(-2.0) - 8.0 * g_at(-1.0) + 8.0 * g_at(1.0) - g_at(2.0)) / (12.0 * h);
+        Higher { alpha_dot, xd_ppp }
+    }
+}
+
 macro_rules! channel_table {
-    (|$pt:ident, $k:ident, $d:ident| $( $name:ident : $unit:literal, $long:literal = $value:expr; )*) => {
+    (|$pt:ident, $k:ident, $d:ident, $hi:ident| $( $name:ident : $unit:literal, $long:literal = $value:expr; )*) => {
         /// The time-series channels: name, unit, long name (in output order).
         pub const CHANNELS: &[Entry] = &[
             $( Entry { name: stringify!($name), unit: $unit, long_name: $long, definition: "" }, )*
@@ -38,9 +109,10 @@ macro_rules! channel_table {
             }
         }
 
-        /// The time-series values of a node, in the order of [`CHANNELS`].
+        /// The time-series values of a node, in the order of [`CHANNELS`]
+        /// (`hi`: the node's [`Higher`] derivatives, or [`Higher::NONE`]).
         #[inline]
-        pub fn channels($pt: &Point) -> [f64; N_CHANNELS] {
+        pub fn channels($pt: &Point, $hi: &Higher) -> [f64; N_CHANNELS] {
             let $k = &$pt.aux.red.kin;
             let $d = time_derivatives($pt);
             [ $( $value, )* ]
@@ -49,9 +121,10 @@ macro_rules! channel_table {
 }
 
 // each channel: name: unit, long name = its value at a node `pt` (with `k`
-// its kinematics and `d` the time derivatives [ẋ, ẍ, φ̇, φ̈, ẋ_D, ẍ_D])
+// its kinematics, `d` the time derivatives [ẋ, ẍ, φ̇, φ̈, ẋ_D, ẍ_D] and `hi`
+// θ⃛ and x_D''')
 channel_table! {
-    |pt, k, d|
+    |pt, k, d, hi|
     t: "s", "time" = pt.t;
     theta: "rad", "crank angle θ" = pt.y[ix::THETA];
     omega: "rad/s", "crank speed θ̇" = pt.y[ix::OMEGA];
@@ -68,6 +141,11 @@ channel_table! {
     xd_ddot: "m/s^2", "slider acceleration ẍ_D" = d[5];
     torque: "N m", "drive torque on the crank τa" = pt.aux.torque;
     current: "A", "motor current" = pt.aux.current;
+    // x⃛_D = x_D''' θ̇³ + 3 x_D'' θ̇ θ̈ + x_D' θ⃛ (θ⃛: Higher::at)
+    xd_dddot: "m/s^3", "slider jerk x⃛_D" = {
+        let (w, a) = (pt.y[ix::OMEGA], pt.aux.alpha);
+        hi.xd_ppp * w * w * w + 3.0 * k.xd_pp * w * a + k.xd_p * hi.alpha_dot
+    };
 }
 
 /// Time series of a run on the grid t_k: the channels (reached as fields
@@ -112,28 +190,33 @@ impl TimeSeries {
     }
 }
 
-/// Keeps the full time series of a run.
+/// Keeps the full time series of a run (of `stepper`, which also gives θ⃛).
 pub struct SeriesSink<'a> {
-    pub model: &'a Model,
+    pub stepper: &'a Stepper<'a>,
     pub ts: TimeSeries,
 }
 
 impl<'a> SeriesSink<'a> {
-    pub fn new(model: &'a Model, capacity: usize) -> Self {
+    pub fn new(stepper: &'a Stepper<'a>, capacity: usize) -> Self {
         let mut ts = TimeSeries::default();
         ts.channels.t.reserve(capacity);
-        SeriesSink { model, ts }
+        SeriesSink { stepper, ts }
+    }
+
+    fn model(&self) -> &Model {
+        self.stepper.model
     }
 }
 
 impl Sink for SeriesSink<'_> {
     fn sample(&mut self, pt: &Point) {
         let potential = self
-            .model
+            .model()
             .potential(pt.stage, pt.y[ix::THETA].sin(), &pt.aux.red.kin);
+        let hi = Higher::at(self.stepper, pt);
         let ts = &mut self.ts;
         let w = pt.y[ix::OMEGA];
-        ts.channels.push(&channels(pt));
+        ts.channels.push(&channels(pt, &hi));
         ts.drive_state.push(pt.y[ix::DRIVE]);
         ts.kinetic.push(0.5 * pt.aux.red.m * w * w);
         ts.potential.push(potential);

@@ -9,7 +9,7 @@ mod common;
 use common::*;
 use islider_core::design::stop_for_angle;
 use islider_core::kinematics::{
-    critical_angles, dwell_angles, kinematics_at, Geometry, Kin, Mechanism,
+    critical_angles, dwell_angles, kinematics_at, kinematics_table, third, Geometry, Kin, Mechanism,
 };
 use islider_core::Params;
 use std::f64::consts::{PI, TAU};
@@ -175,6 +175,110 @@ fn derivatives_match_finite_differences_random_designs() {
     let mut r = rng(11);
     for p in random_feasible(&mut r, 200) {
         check_derivatives(&p);
+    }
+}
+
+/// The third θ-derivatives of every stage ([`third`]) against Richardson
+/// central differences of the same stage's x'', φ'' and x_D'' (the second
+/// derivatives are checked against the positions above).
+fn check_third_derivatives(p: &Params) {
+    let g = geom(p);
+    let l1 = p.l1;
+    let mut ranges: Vec<(u8, f64, f64)> = stage_ranges(g.theta).to_vec();
+    ranges.push((1, 0.0, TAU));
+    ranges.push((2, 0.0, TAU));
+    for (stage, a, b) in ranges {
+        let pts: Vec<f64> = grid(a, b, 40).collect();
+        let f_x = |th: f64| kin_at(&g, stage, th).x_pp;
+        let f_phi = |th: f64| kin_at(&g, stage, th).phi_pp;
+        let f_xd = |th: f64| kin_at(&g, stage, th).xd_pp;
+        // as in check_derivatives: steps inside the radius of convergence
+        let hmax = |th: f64| match stage {
+            1 | 2 => {
+                let c = l1 + if stage == 1 { p.d } else { p.e };
+                let delta = (c - l1) / (l1 * c).sqrt();
+                let w = th.rem_euclid(TAU).min(TAU - th.rem_euclid(TAU));
+                (0.1 * w.hypot(delta)).min(1e-2)
+            }
+            _ => 1e-2,
+        };
+        let refs: Vec<[f64; 3]> = pts
+            .iter()
+            .map(|&th| {
+                let h = hmax(th);
+                [d1(f_x, th, h), d1(f_phi, th, h), d1(f_xd, th, h)]
+            })
+            .collect();
+        let floor = [l1, 1.0, l1];
+        let mut scale = [0.0f64; 3];
+        for r in &refs {
+            for q in 0..3 {
+                scale[q] = scale[q].max(r[q].abs()).max(1e-3 * floor[q]);
+            }
+        }
+        let names = ["x_ppp", "phi_ppp", "xd_ppp"];
+        for (&th, r) in pts.iter().zip(refs.iter()) {
+            let (st, ct) = th.sin_cos();
+            let k = g.kin(stage, st, ct);
+            let k3 = third(&g, stage, st, ct, &k);
+            let got = [k3.x_ppp, k3.phi_ppp, k3.xd_ppp];
+            for q in 0..3 {
+                assert_close(
+                    &format!("{} stage {stage} theta {th} design {p:?}", names[q]),
+                    got[q],
+                    r[q],
+                    1e-8,
+                    scale[q],
+                );
+            }
+            // what vanishes identically in the stage
+            if stage == 3 {
+                assert_eq!(k3.x_ppp, 0.0);
+            } else {
+                assert_eq!(k3.xd_ppp, 0.0);
+            }
+        }
+    }
+    // the conventional mechanism's third derivatives are stage 3's (where
+    // the design is one: L > l1)
+    let Ok(gc) = Geometry::new(p, Mechanism::Conventional) else {
+        return;
+    };
+    for th in grid(-1.0, 7.0, 50) {
+        let (st, ct) = th.sin_cos();
+        let (k, kc) = (g.kin(3, st, ct), gc.kin(3, st, ct));
+        assert_eq!(third(&g, 3, st, ct, &k), third(&gc, 3, st, ct, &kc));
+    }
+}
+
+#[test]
+fn third_derivatives_match_finite_differences_paper_design() {
+    check_third_derivatives(&Params::default());
+}
+
+#[test]
+fn third_derivatives_match_finite_differences_random_designs() {
+    let mut r = rng(21);
+    for p in random_feasible(&mut r, 200) {
+        check_third_derivatives(&p);
+    }
+}
+
+/// The kinematics table carries the third derivatives of each angle's stage.
+#[test]
+fn kinematics_table_has_third_derivatives() {
+    let g = geom(&Params::default());
+    let th: Vec<f64> = grid(-1.0, 7.5, 301).collect();
+    let t = kinematics_table(&g, &th);
+    for (i, &a) in th.iter().enumerate() {
+        let (stage, k) = kinematics_at(&g, a);
+        let (st, ct) = a.sin_cos();
+        let k3 = third(&g, stage, st, ct, &k);
+        assert_eq!(t.stage[i], stage);
+        assert_eq!(
+            (t.x_ppp[i], t.phi_ppp[i], t.xd_ppp[i]),
+            (k3.x_ppp, k3.phi_ppp, k3.xd_ppp)
+        );
     }
 }
 

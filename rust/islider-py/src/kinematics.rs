@@ -8,7 +8,7 @@ use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Kinematics at each angle of a 1-D array: {stage, x, x_p, ...}.
+/// Kinematics at each angle of a 1-D array: {stage, x, x_p, x_pp, x_ppp, ...}.
 #[pyfunction(name = "kinematics")]
 #[pyo3(signature = (params, theta, mechanism = "intermittent"))]
 pub fn kinematics_py<'py>(
@@ -34,6 +34,9 @@ pub fn kinematics_py<'py>(
         ("xd", t.xd),
         ("xd_p", t.xd_p),
         ("xd_pp", t.xd_pp),
+        ("x_ppp", t.x_ppp),
+        ("phi_ppp", t.phi_ppp),
+        ("xd_ppp", t.xd_ppp),
     ] {
         d.set_item(name, col.into_pyarray(py))?;
     }

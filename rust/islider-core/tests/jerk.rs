@@ -1,0 +1,104 @@
+//! The higher derivatives of the time series (docs/model.md §7): the
+//! slider's jerk at constant speed is x_D''' ω³ exactly, and the crank's
+//! jerk θ⃛ of `Higher::at` is the time derivative of the θ̈ series under a
+//! DC motor (Richardson central differences of the series, away from stage
+//! changes).
+
+mod common;
+
+use common::*;
+use islider_core::kinematics::third;
+use islider_core::series::Higher;
+use islider_core::stepping::ix;
+use islider_core::{simulate, Cylinder, Drive, Impact, Mechanism, Model, Params, RunOptions};
+use islider_core::{Point, Stepper};
+
+#[test]
+fn constant_speed_jerk_is_xd_ppp_omega_cubed() {
+    let mut designs = vec![Params::default()];
+    designs.extend(random_feasible(&mut rng(31), 20));
+    let omega = 9.0;
+    let drive = Drive::ConstantSpeed {
+        omega,
+        kt: 0.678,
+        bm: 0.226,
+    };
+    for p in designs {
+        let m = Model::new(&p, 0.0, Cylinder::Pneumatic, Mechanism::Intermittent).unwrap();
+        let opts = RunOptions {
+            t_end: 1.0,
+            dt: 1e-3,
+            ..Default::default()
+        };
+        let r = simulate(&m, &drive, &opts).unwrap();
+        let s = &r.series;
+        for i in 0..s.t.len() {
+            let th = s.theta[i];
+            let (st, ct) = th.sin_cos();
+            let stage = s.stage[i] as u8;
+            let k3 = third(&m.geom, stage, st, ct, &m.kin(stage, st, ct));
+            let want = k3.xd_ppp * omega * omega * omega;
+            // (the run's sin θ and cos θ are the lanes' polynomial, ~1 ulp)
+            assert_close("xd_dddot", s.xd_dddot[i], want, 1e-12, want.abs().max(1.0));
+            if stage != 3 {
+                assert_eq!(s.xd_dddot[i], 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn crank_jerk_is_the_time_derivative_of_alpha() {
+    let p = Params::default();
+    let drive = Drive::default();
+    let m = Model::new(&p, drive.jm(), Cylinder::Spring, Mechanism::Intermittent).unwrap();
+    let dt = 1e-5;
+    let opts = RunOptions {
+        t_end: 0.3,
+        dt,
+        cylinder: Cylinder::Spring,
+        ..Default::default()
+    };
+    let r = simulate(&m, &drive, &opts).unwrap();
+    let s = &r.series;
+    let stepper = Stepper::new(&m, drive, Impact::Plastic);
+    let n = s.t.len();
+    let near_event = |t: f64| s.events.iter().any(|e| (e.t - t).abs() <= 3.0 * dt);
+    let mut checked = 0;
+    let mut scale = 0.0f64;
+    let mut worst = 0.0f64;
+    for i in 2..n - 2 {
+        if near_event(s.t[i]) || (i - 2..=i + 2).any(|j| s.stage[j] != s.stage[i]) {
+            continue;
+        }
+        // the node, rebuilt from the series' state
+        let mut y = [0.0; 8];
+        y[ix::THETA] = s.theta[i];
+        y[ix::OMEGA] = s.omega[i];
+        y[ix::DRIVE] = s.drive_state[i];
+        let stage = s.stage[i] as u8;
+        let (_, aux) = stepper.rhs(stage, &y);
+        assert_eq!(aux.alpha, s.alpha[i]);
+        let pt = Point {
+            t: s.t[i],
+            y,
+            stage,
+            aux,
+        };
+        let got = Higher::at(&stepper, &pt).alpha_dot;
+        // Richardson: O(dt⁴) truncation; the series' own RK4 error is a
+        // smooth O(dt⁴) too
+        let a = &s.alpha;
+        let d1 = (a[i + 1] - a[i - 1]) / (2.0 * dt);
+        let d2 = (a[i + 2] - a[i - 2]) / (4.0 * dt);
+        let want = (4.0 * d1 - d2) / 3.0;
+        worst = worst.max((got - want).abs());
+        scale = scale.max(want.abs());
+        checked += 1;
+    }
+    assert!(checked > n * 9 / 10, "{checked} of {n}");
+    assert!(scale > 1e4, "θ⃛ up to {scale:e}");
+    // measured: 5e-12 of max |θ⃛|, mostly the reference's rounding
+    // (ε |θ̈| / dt ≈ 1e-7 rad/s³)
+    assert_close("alpha_dot", worst, 0.0, 1e-10, scale);
+}
