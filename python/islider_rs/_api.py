@@ -97,6 +97,25 @@ def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[s
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 
+def cam_law(name: str, u: Any) -> dict[str, np.ndarray]:
+    """A standard cam rise law, normalized: unit rise over u in [0, 1].
+
+    ``name`` is one of ``isl.CHOICES["cam_law"]`` ("cycloidal",
+    "modified_sine", "poly345"; another name is an UnknownNameError with a
+    did-you-mean); ``u`` an array-like of any shape. Returns arrays of u's
+    shape: s, v = ds/du, a = d²s/du², j = d³s/du³ (docs/model.md §9); for
+    u < 0 the dwell before (s = 0), for u > 1 the dwell after (s = 1), with
+    v = a = j = 0. A rise h over a cam angle β at speed ω gives the follower
+    h s, h v ω/β, h a ω²/β², h j ω³/β³.
+    """
+    uu = np.asarray(u)
+    if not (np.issubdtype(uu.dtype, np.floating) or np.issubdtype(uu.dtype, np.integer)):
+        raise TypeError(f"u must be an array of real numbers, not dtype {uu.dtype}")
+    flat = np.ascontiguousarray(uu.ravel(), dtype=np.float64)
+    out = _core.cam_law(name, flat)
+    return {k: v.reshape(uu.shape) for k, v in out.items()}
+
+
 def reduced_dynamics(
     p: Params,
     theta: Any,

@@ -17,6 +17,7 @@ __all__ = [
     "MAX_THREADS",
     "UnknownNameError",
     "__version__",
+    "cam_law",
     "critical_angles",
     "design_stops",
     "dwell_angles",
@@ -54,6 +55,7 @@ def design_stops(
 def kinematics(
     params: dict[str, Any], theta: _F64, mechanism: str = "intermittent"
 ) -> dict[str, npt.NDArray[Any]]: ...
+def cam_law(name: object, u: _F64) -> dict[str, _F64]: ...
 def reduced_dynamics(
     params: dict[str, Any],
     theta: _F64,

@@ -10,6 +10,7 @@
 //! - [`params`]: the design parameters (their table) and feasibility rules;
 //! - [`drives`]: constant speed, PM servo, DC motor (their kinds);
 //! - [`options`]: the run options and the option choices (drive kinds included);
+//! - [`cam`]: the standard cam rise laws the slider's motion is compared with;
 //! - [`kinematics`]: stages, critical angles, x, φ, x_D and θ-derivatives;
 //! - [`design`]: inverse design, the stops for wanted dwell angles;
 //! - [`dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
@@ -26,6 +27,7 @@
 //! - [`batch`]: many designs on a rayon pool, the analytic dwell map.
 
 pub mod batch;
+pub mod cam;
 pub mod design;
 pub mod drives;
 pub mod dynamics;

@@ -34,6 +34,8 @@ macro_rules! choice {
     };
 }
 
+pub(crate) use choice;
+
 choice!(
     /// The cylinder models (docs/model.md §4).
     Cylinder, "cylinder", {

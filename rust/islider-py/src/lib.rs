@@ -2,11 +2,12 @@
 //! This layer converts Python values to core types and back; the core
 //! checks every rule and holds all the physics. One file per wrapped
 //! concept: `vocab` (the tables), `params` (a design alone), `kinematics`,
-//! `simulate` (one run), `batch` (many designs); `convert` and `errors`
-//! are the two ways across the boundary, `interrupt` the GIL-free,
-//! Ctrl-C-aware execution on cached thread pools.
+//! `cam` (the cam rise laws), `simulate` (one run), `batch` (many
+//! designs); `convert` and `errors` are the two ways across the boundary,
+//! `interrupt` the GIL-free, Ctrl-C-aware execution on cached thread pools.
 
 mod batch;
+mod cam;
 mod convert;
 mod errors;
 mod interrupt;
@@ -34,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params::design_stops, m)?)?;
     m.add_function(wrap_pyfunction!(kinematics::kinematics_py, m)?)?;
     m.add_function(wrap_pyfunction!(kinematics::reduced_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(cam::cam_law, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(batch::simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::dwell_map, m)?)?;

@@ -1,6 +1,7 @@
 //! The core's tables, exported: `_core.vocabulary()` is where Python reads
 //! every name, unit, long name, definition, choice and rule text.
 
+use islider_core::cam::CamLaw;
 use islider_core::error::RULES;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
 use islider_core::params::PARAMS;
@@ -11,9 +12,9 @@ use pyo3::types::{PyDict, PyList};
 
 /// The vocabularies: {"params": [(name, unit, long_name, default)],
 /// "metrics": [(name, unit, long_name, definition)], "channels": [(name,
-/// unit, long_name)], "choices": {option: [names]}, "rules": [(code,
-/// name, condition, text, lhs, op, rhs)], "run_options": [(name, kind,
-/// unit or choices, text)], "run_option_defaults": {name: default}}.
+/// unit, long_name)], "choices": {option or "cam_law": [names]}, "rules":
+/// [(code, name, condition, text, lhs, op, rhs)], "run_options": [(name,
+/// kind, unit or choices, text)], "run_option_defaults": {name: default}}.
 #[pyfunction]
 pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
@@ -37,6 +38,8 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     for (opt, names) in CHOICES {
         choices.set_item(*opt, names.to_vec())?;
     }
+    // the cam laws, a choice of `cam_law()` (not a run option)
+    choices.set_item(CamLaw::OPTION, CamLaw::NAMES.to_vec())?;
     d.set_item("choices", choices)?;
     let rules = PyList::empty(py);
     for r in RULES {
