@@ -158,3 +158,38 @@ def test_chart_store_zarr_netcdf_and_partial(tmp_path, ds):
 def test_chart_store_missing(tmp_path):
     with pytest.raises(ValueError, match="no such sweep store"):
         charts.chart_store(tmp_path / "nothing.zarr")
+
+
+def test_cam_comparison_reports_the_peak_ratios(tmp_path):
+    p, omega = isl.Params().replace(d=0.15, e=0.06), 7.0
+    paths = charts.cam_comparison(p, omega=omega, out=tmp_path / "cam")
+    text = _valid(paths, str(tmp_path / "cam"))
+    peaks = charts.cam_peaks(p, omega)
+    # independently: the mechanism's finite peaks from the kinematics of the
+    # free slide, the laws' from their textbook coefficients C_a, C_j
+    t1, t2, t3, t4 = isl.critical_angles(p)
+    th = np.concatenate([np.linspace(t1, t2, 20001)[1:-1], np.linspace(t3, t4, 20001)[1:-1]])
+    k = isl.kinematics(p, th)
+    assert (k["stage"] == 3).all()
+    accel, jerk = np.abs(k["xd_pp"]).max() * omega**2, np.abs(k["xd_ppp"]).max() * omega**3
+    np.testing.assert_allclose(peaks["mechanism"]["accel"], accel, rtol=1e-6)
+    np.testing.assert_allclose(peaks["mechanism"]["jerk"], jerk, rtol=1e-6)
+    h, beta = p.d - p.e, t2 - t1
+    ms = 4 * math.pi**2 / (math.pi + 4)
+    coef = {"cycloidal": (2 * math.pi, 4 * math.pi**2), "modified_sine": (ms, 4 * math.pi * ms),
+            "poly345": (10 / math.sqrt(3), 60.0)}  # fmt: skip
+    assert set(peaks) == {"mechanism", *coef}
+    for law, (ca, cj) in coef.items():
+        a_law, j_law = h * ca * omega**2 / beta**2, h * cj * omega**3 / beta**3
+        np.testing.assert_allclose(peaks[law]["accel"], a_law, rtol=1e-4, err_msg=law)
+        np.testing.assert_allclose(peaks[law]["jerk"], j_law, rtol=1e-4, err_msg=law)
+        np.testing.assert_allclose(peaks[law]["accel_ratio"], accel / a_law, rtol=1e-4)
+        np.testing.assert_allclose(peaks[law]["jerk_ratio"], jerk / j_law, rtol=1e-4)
+        # the table shows them
+        assert (
+            f"{peaks[law]['accel_ratio']:.3f}" in text and f"{peaks[law]['jerk_ratio']:.3f}" in text
+        )
+    assert "impact" in text and "impulse" in text
+    assert "constant speed ω = 7 rad/s" in text
+    with pytest.raises(isl.UnknownNameError, match="did you mean 'cycloidal'"):
+        charts.cam_comparison(p, laws=("cycloid",), out=tmp_path / "bad")

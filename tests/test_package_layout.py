@@ -25,7 +25,15 @@ PUBLIC = {
         "metric_long_name",
         "STATUS_DOC",
     ],
-    "islider_rs.charts": ["dwell_map", "dynamic_map", "line_chart", "chart_store", "open_store"],
+    "islider_rs.charts": [
+        "dwell_map",
+        "dynamic_map",
+        "line_chart",
+        "chart_store",
+        "open_store",
+        "cam_comparison",
+        "cam_peaks",
+    ],
     "islider_rs.reproduce": ["reproduce", "PAPER", "OMEGA", "VT", "T_DC", "T_AVG", "SETTLE_BAND"],
     "islider_rs.cli": ["main", "build_parser", "CliError", "PROG"],
 }

@@ -10,15 +10,27 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     kinematic_grid.py  dwell angles and rule codes over a grid (the core)
     kinematic_map.py   dwell_map(): kinematic maps over two Params fields
     sweep_charts.py    dynamic_map(), line_chart(): charts of a sweep
+    cam.py             cam_comparison(): the slider's motion beside cam laws
     store.py           open_store(), chart_store(): charts of a store on disk
 
 Matplotlib's object API only (no pyplot, no global state, no windows).
 Physics stays in the Rust core: the kinematic numbers come from
-:func:`islider_rs.dwell_map`, the dynamic ones from a sweep.
+:func:`islider_rs.dwell_map`, the dynamic ones from a sweep, the slider's
+motion from :func:`islider_rs.kinematics` and the cam laws from
+:func:`islider_rs.cam_law`.
 """
 
+from .cam import cam_comparison, cam_peaks
 from .kinematic_map import dwell_map
 from .store import chart_store, open_store
 from .sweep_charts import dynamic_map, line_chart
 
-__all__ = ["chart_store", "dwell_map", "dynamic_map", "line_chart", "open_store"]
+__all__ = [
+    "cam_comparison",
+    "cam_peaks",
+    "chart_store",
+    "dwell_map",
+    "dynamic_map",
+    "line_chart",
+    "open_store",
+]

@@ -65,11 +65,13 @@ def colours(n: int) -> list:
     return [colormaps["viridis"](i / max(1, n - 1)) for i in range(n)]
 
 
-def legend_below(fig, handles) -> None:
-    """The figure's legend in one row block below the axes."""
+def legend_below(fig, handles, ncols: int = 1) -> None:
+    """The figure's legend in one row block below the axes (in ``ncols``
+    columns)."""
     fig.legend(
         handles=handles,
         loc="outside lower center",
+        ncols=ncols,
         fontsize=8,
         frameon=False,
         handlelength=3.0,

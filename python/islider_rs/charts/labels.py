@@ -13,7 +13,14 @@ from .._vocab import METRICS, PARAMS, RULES
 from .._vocab import unit as _unit
 
 # how a unit string of the tables is printed, and the units shown scaled
-_UNIT_TEXT = {"1": "-", "m/s^2": "m/s²", "rad/s^2": "rad/s²", "N m": "N·m", "kg m^2": "kg·m²"}
+_UNIT_TEXT = {
+    "1": "-",
+    "m/s^2": "m/s²",
+    "m/s^3": "m/s³",
+    "rad/s^2": "rad/s²",
+    "N m": "N·m",
+    "kg m^2": "kg·m²",
+}
 _DISPLAY = {"s": (1e3, "ms"), "m": (1e3, "mm")}
 _GREEK = {"mu": "μ"}  # how a field's name is written as a symbol
 _NEGATED = {"<": "≥", ">": "≤", "<=": ">", ">=": "<"}

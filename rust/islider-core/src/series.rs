@@ -142,7 +142,7 @@ channel_table! {
     torque: "N m", "drive torque on the crank τa" = pt.aux.torque;
     current: "A", "motor current" = pt.aux.current;
     // x⃛_D = x_D''' θ̇³ + 3 x_D'' θ̇ θ̈ + x_D' θ⃛ (θ⃛: Higher::at)
-    xd_dddot: "m/s^3", "slider jerk x⃛_D" = {
+    xd_dddot: "m/s^3", "slider jerk d³x_D/dt³" = {
         let (w, a) = (pt.y[ix::OMEGA], pt.aux.alpha);
         hi.xd_ppp * w * w * w + 3.0 * k.xd_pp * w * a + k.xd_p * hi.alpha_dot
     };
