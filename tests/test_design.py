@@ -8,12 +8,13 @@ import pytest
 
 import islider_rs as isl
 
-DC = dict(t_end=1.5, dt=2e-4)  # long enough for the DC start-up to settle
+# design_for's default: the settled motion, t_end the time limit
+DC = dict(t_end=5.0, dt=2e-4)
 
 
 def _dwells(d, e, drive, base=None, **kw):
     p = (base or isl.Params()).replace(d=d, e=e)
-    m = isl.simulate(p, drive, **kw).metrics
+    m = isl.simulate(p, drive, **{"until": "settled", **kw}).metrics
     return m["dwell_right"], m["dwell_left"]
 
 
@@ -70,6 +71,16 @@ def test_pm_servo_speed_loop_round_trips():
     d, e = isl.design_for(0.03, 0.05, drive=drive, tol=1e-6, **DC)
     got = _dwells(d, e, drive, **DC)
     assert abs(got[0] - 0.03) <= 1e-6 and abs(got[1] - 0.05) <= 1e-6
+
+
+def test_dc_motor_transient_design_for_the_last_revolution_before_t_end():
+    """until="t_end" designs for the last complete revolution of a start-up."""
+    run = dict(t_end=1.5, dt=2e-4, until="t_end")
+    d, e = isl.design_for(0.025, 0.035, tol=1e-7, **run)
+    got = _dwells(d, e, isl.DcMotor(), **run)
+    assert abs(got[0] - 0.025) <= 1e-7 and abs(got[1] - 0.035) <= 1e-7
+    settled = isl.design_for(0.025, 0.035, tol=1e-7)
+    assert abs(settled[0] - d) > 1e-7  # 1.5 s is still in the transient at 1e-9
 
 
 def test_dc_motor_no_design_says_why():

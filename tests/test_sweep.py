@@ -12,6 +12,10 @@ import zarr
 
 import islider_rs as isl
 
+# these sweeps are short start-ups on purpose (fast); the warning that their
+# designs are still settling is tested in test_settled.py
+pytestmark = pytest.mark.filterwarnings("ignore::islider_rs.NotSettledWarning")
+
 sweep_mod = importlib.import_module("islider_rs.sweeps")
 # the unit of work every runner calls (wrapped below to count and interrupt)
 chunk_mod = importlib.import_module("islider_rs.sweeps.chunk")
@@ -284,8 +288,10 @@ def test_example_config_runs(tmp_path):
     ds = xr.open_zarr(out)
     assert ds.sizes == {"d": 3, "e": 3}
     np.testing.assert_allclose(ds["e"].values, [0.06, 0.07, 0.08])
-    assert ds.attrs["t_end"] == 0.5 and ds.attrs["drive"] == "DcMotor"
+    assert ds.attrs["t_end"] == 4.0 and ds.attrs["drive"] == "DcMotor"
+    assert ds.attrs["until"] == "settled"
     assert (ds["status"].values == 0).all() and np.isfinite(ds["dwell_right"].values).all()
+    assert (ds["settled"].values == 1.0).all()  # the periodic motion, every design
     # a rerun of a finished sweep returns at once, the same
     assert sweep_mod.run_config(cfg, progress=False) == out
 

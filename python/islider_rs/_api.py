@@ -84,9 +84,11 @@ def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[s
     """Kinematics at crank angles ``theta`` [rad] (array-like, any shape).
 
     Returns arrays of theta's shape: stage (1, 2, 3), x [m], x_p [m/rad],
-    x_pp [m/rad²], phi [rad], phi_p [-], phi_pp [1/rad], xd [m], xd_p [m/rad],
-    xd_pp [m/rad²] (_p = d/dθ, _pp = d²/dθ²). ``mechanism="conventional"``
-    gives the plain slider–crank (stage 3 everywhere).
+    x_pp [m/rad²], x_ppp [m/rad³], phi [rad], phi_p [-], phi_pp [1/rad],
+    phi_ppp [1/rad²], xd [m], xd_p [m/rad], xd_pp [m/rad²], xd_ppp [m/rad³]
+    (_p = d/dθ, _pp = d²/dθ², _ppp = d³/dθ³, all analytic, of each angle's
+    stage; docs/model.md §2). ``mechanism="conventional"`` gives the plain
+    slider–crank (stage 3 everywhere).
     """
     th = np.asarray(theta)
     if not (np.issubdtype(th.dtype, np.floating) or np.issubdtype(th.dtype, np.integer)):
@@ -94,6 +96,25 @@ def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[s
     flat = np.ascontiguousarray(th.ravel(), dtype=np.float64)
     out = _core.kinematics(_params(p), flat, mechanism)
     return {k: v.reshape(th.shape) for k, v in out.items()}
+
+
+def cam_law(name: str, u: Any) -> dict[str, np.ndarray]:
+    """A standard cam rise law, normalized: unit rise over u in [0, 1].
+
+    ``name`` is one of ``isl.CHOICES["cam_law"]`` ("cycloidal",
+    "modified_sine", "poly345"; another name is an UnknownNameError with a
+    did-you-mean); ``u`` an array-like of any shape. Returns arrays of u's
+    shape: s, v = ds/du, a = d²s/du², j = d³s/du³ (docs/model.md §9); for
+    u < 0 the dwell before (s = 0), for u > 1 the dwell after (s = 1), with
+    v = a = j = 0. A rise h over a cam angle β at speed ω gives the follower
+    h s, h v ω/β, h a ω²/β², h j ω³/β³.
+    """
+    uu = np.asarray(u)
+    if not (np.issubdtype(uu.dtype, np.floating) or np.issubdtype(uu.dtype, np.integer)):
+        raise TypeError(f"u must be an array of real numbers, not dtype {uu.dtype}")
+    flat = np.ascontiguousarray(uu.ravel(), dtype=np.float64)
+    out = _core.cam_law(name, flat)
+    return {k: v.reshape(uu.shape) for k, v in out.items()}
 
 
 def reduced_dynamics(

@@ -154,8 +154,7 @@ def _design_lines(m, gr: float) -> list[str]:
         )
     lines += [
         "",
-        "motor sizing (crank side; the motor shaft: torque / gr, speed × gr, "
-        f"gr = {gr:g}):",
+        f"motor sizing (crank side; the motor shaft: torque / gr, speed × gr, gr = {gr:g}):",
         f"  whole run:  peak torque {f('torque_peak_run')} N m at t = "
         f"{f('t_torque_peak_run', '.4f')} s, peak current {f('current_peak_run')} A at "
         f"t = {f('t_current_peak_run', '.4f')} s",

@@ -197,8 +197,9 @@ def _option(name: str) -> str:
 
 def example_config() -> str:
     """A commented TOML sweep description that runs as is (3 x 3 designs,
-    each until its motion has settled, within 4 s): write it to a file and pass it to :func:`run_config` or
-    ``islider sweep``. Names, units and choices come from the vocabulary."""
+    each until its motion has settled, within 4 s): write it to a file and
+    pass it to :func:`run_config` or ``islider sweep``. Names, units and
+    choices come from the vocabulary."""
     return Template(_EXAMPLE).substitute(
         fields=" ".join(PARAMS),
         d=_param("d"),

@@ -57,7 +57,7 @@ pub fn j_load_range<R: Real, const N: usize>(
     for s in 0..n_seg {
         let stage = R::splat(segs[0].1[s] as f64);
         // samples[k][lane]
-        let mut samples = vec![[0.0f64; N]; SAMPLES + 1];
+        let mut samples = [[0.0f64; N]; SAMPLES + 1];
         for (k, row) in samples.iter_mut().enumerate() {
             let th: [f64; N] = std::array::from_fn(|i| {
                 let (a, b) = segs[i.min(models.len() - 1)].0[s];

@@ -2,11 +2,12 @@
 //! This layer converts Python values to core types and back; the core
 //! checks every rule and holds all the physics. One file per wrapped
 //! concept: `vocab` (the tables), `params` (a design alone), `kinematics`,
-//! `simulate` (one run), `batch` (many designs); `convert` and `errors`
-//! are the two ways across the boundary, `interrupt` the GIL-free,
-//! Ctrl-C-aware execution on cached thread pools.
+//! `cam` (the cam rise laws), `simulate` (one run), `batch` (many
+//! designs); `convert` and `errors` are the two ways across the boundary,
+//! `interrupt` the GIL-free, Ctrl-C-aware execution on cached thread pools.
 
 mod batch;
+mod cam;
 mod convert;
 mod errors;
 mod interrupt;
@@ -38,6 +39,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(motor::validate_motor_limits, m)?)?;
     m.add_function(wrap_pyfunction!(motor::check_motor, m)?)?;
     m.add_function(wrap_pyfunction!(motor::load_inertia, m)?)?;
+    m.add_function(wrap_pyfunction!(cam::cam_law, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(batch::simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::dwell_map, m)?)?;
