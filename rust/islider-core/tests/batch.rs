@@ -316,7 +316,7 @@ fn integration_failure_is_a_status() {
             Rule::LeftStopAlwaysHeld.code()
         ]
     );
-    assert!(out.chunks(N_METRICS).all(|r| nan_row(r)));
+    assert!(out.chunks(N_METRICS).all(nan_row));
     // and a healthy step for the same speed runs
     let ok = RunSpec {
         opts: RunOptions {
@@ -347,7 +347,7 @@ fn cancelled_batch_is_interrupted() {
     let mut status = vec![0; ps.len()];
     run_batch(&d, &s, &mut out, &mut status, &AtomicBool::new(true));
     assert!(status.iter().all(|&x| x == Rule::Interrupted.code()));
-    assert!(out.chunks(N_METRICS).all(|r| nan_row(r)));
+    assert!(out.chunks(N_METRICS).all(nan_row));
 }
 
 #[test]
