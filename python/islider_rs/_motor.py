@@ -54,28 +54,25 @@ class MotorLimits:
         return dataclasses.asdict(self)
 
 
-def _revolution_points(r: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(crank speed, crank torque) samples of a Result's reported revolution."""
-    starts = r.events.t[r.events.revolution_start]
-    if len(starts) < 2:
-        return np.zeros(0), np.zeros(0)
-    t0, t1 = starts[-2], starts[-1]
-    keep = (r.t >= t0) & (r.t <= t1)
-    return np.ascontiguousarray(r.omega[keep]), np.ascontiguousarray(r.torque[keep])
+def _run_points(r: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(crank speed, crank torque) at every sample of a Result: the peak
+    envelope bounds the intermittent torque, start-up included."""
+    return np.ascontiguousarray(r.omega), np.ascontiguousarray(r.torque)
 
 
 def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
     """Margins of a design or a batch against a motor's limits.
 
     ``metrics``: a :class:`Result` (its metrics, and for the envelope every
-    (speed, torque) sample of its reported revolution), a dict of metric
+    (speed, torque) sample of the run, start-up included), a dict of metric
     values (``r.metrics``), a dict of metric arrays (``simulate_batch``),
     or an xarray.Dataset (``sweep``). ``gr``: the gear ratio (a number or
     an array per design); default the Result's, else 1.
 
     Returns ``margin_<limit>`` = value at the motor shaft / limit for each
     limit given (``margin_envelope``: the largest torque / envelope torque
-    at that speed; for a batch, of the corner (speed_peak, torque_peak)),
+    at that speed; for metrics alone, of the corner (speed_peak,
+    torque_peak_run): the run's peak torque as if at the peak speed),
     and ``ok`` (every margin ≤ 1) — floats for one design, arrays (or
     DataArrays) for a batch.
     """
@@ -87,7 +84,7 @@ def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
         if gr is None:
             gr = metrics.options["params"].gr
         if limits.envelope:
-            points = _revolution_points(metrics)
+            points = _run_points(metrics)
         values = metrics.metrics
     elif hasattr(metrics, "data_vars"):
         dataset = metrics

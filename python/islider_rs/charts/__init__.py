@@ -11,6 +11,7 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     kinematic_map.py   dwell_map(): kinematic maps over two Params fields
     sweep_charts.py    dynamic_map(), line_chart(): charts of a sweep
     cam.py             cam_comparison(): the slider's motion beside cam laws
+    motor.py           motor_sizing(): torque–speed demand and load inertia
     store.py           open_store(), chart_store(): charts of a store on disk
 
 Matplotlib's object API only (no pyplot, no global state, no windows).
@@ -22,6 +23,7 @@ motion from :func:`islider_rs.kinematics` and the cam laws from
 
 from .cam import cam_comparison, cam_peaks
 from .kinematic_map import dwell_map
+from .motor import motor_sizing
 from .store import chart_store, open_store
 from .sweep_charts import dynamic_map, line_chart
 
@@ -32,5 +34,6 @@ __all__ = [
     "dwell_map",
     "dynamic_map",
     "line_chart",
+    "motor_sizing",
     "open_store",
 ]

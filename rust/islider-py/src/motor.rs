@@ -59,8 +59,8 @@ pub fn validate_motor_limits(limits: &Bound<'_, PyDict>) -> PyResult<()> {
 /// Margins of N designs: {"margin_<limit>": (N,), "margin_envelope": (N,),
 /// "ok": (N,) bool}, for the limits given. `metrics` maps metric names to
 /// (N,) arrays (crank side), `gr` is (N,); `points`: (speed, torque) arrays
-/// at the crank of one design's revolution for the envelope (else the
-/// corner (speed_peak, torque_peak) of each design).
+/// at the crank of one design's run for the envelope (else the corner
+/// (speed_peak, torque_peak_run) of each design: conservative).
 #[pyfunction]
 #[pyo3(signature = (metrics, limits, gr, points = None))]
 pub fn check_motor<'py>(
@@ -118,7 +118,7 @@ pub fn check_motor<'py>(
                 vec![lim.envelope_margin(pts)]
             }
             None => {
-                let (s, t) = (column("speed_peak")?, column("torque_peak")?);
+                let (s, t) = (column("speed_peak")?, column("torque_peak_run")?);
                 (0..n)
                     .map(|i| lim.envelope_margin(std::iter::once((s[i] * gr[i], t[i] / gr[i]))))
                     .collect()
