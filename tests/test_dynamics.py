@@ -53,12 +53,12 @@ def test_dc_startup_against_scipy(cylinder, impact):
             # tie between two nodes may pick a neighbour, at most one dt away
             ab = 1e-4 * (1 + 1e-9)
         elif k.startswith("regen_energy"):
-            # ∫max(0, −τθ̇)dt has a kink where τθ̇ changes sign; the core's
-            # fixed-step RK4 does not locate it, so its quadrature error is
-            # O(dt²) with an erratic sign: measured 2.05e-6 J of 2.074 J
-            # (1e-6 rel) at dt = 1e-4, 7e-8 J at dt = 1.25e-5, against the
-            # reference converged to 3e-9 rel (rtol 1e-12 vs 1e-13)
-            rel, ab = 5e-6, 1e-9
+            # ∫max(0, −τθ̇)dt is summed by trapezoids over the run's nodes
+            # (docs/metrics.md): second order, measured 1.0e-4, 2.6e-5,
+            # 5.7e-6, 1.3e-6 rel at dt = 2e-4, 1e-4, 5e-5, 2.5e-5 against
+            # the reference (converged to 3e-9 rel); the convergence order
+            # itself is checked in test_regen_converges_at_second_order
+            rel, ab = 5e-5, 1e-9
         assert v == pytest.approx(want["metrics"][k], rel=rel, abs=ab, nan_ok=True), k
     for g, w in zip(got.events, want["events"], strict=True):
         assert g.constraint == w["constraint"]
@@ -174,3 +174,17 @@ def test_pm_speed_loop_settles():
     assert r.metrics["omega_mean"] == pytest.approx(20.0, rel=0.02)
     assert np.abs(r.current).max() <= 30.0 + 1e-12
     assert r.closure < 1e-8 * r.energy["w_motor"][-1]
+
+
+def test_regen_converges_at_second_order():
+    """regen_energy (trapezoids over the nodes) against the SciPy reference:
+    the error falls 4x per halving of dt (order 2, measured 2.0-2.2)."""
+    p = isl.Params()
+    want = ref.simulate_dc(p.to_dict(), 1.0, cylinder="spring", impact="continuous")
+    w = want["metrics"]["regen_energy"]
+    errs = []
+    for dt in (2e-4, 1e-4, 5e-5):
+        r = isl.simulate(p, isl.DcMotor(), 1.0, dt=dt, cylinder="spring", impact="continuous")
+        errs.append(abs(r.metrics["regen_energy"] - w))
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert (orders > 1.8).all() and (orders < 2.5).all(), orders

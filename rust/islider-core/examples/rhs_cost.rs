@@ -6,7 +6,7 @@ use std::time::Instant;
 
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
 unsafe fn go(c: &Consts<F<8>>, sh: &Shared, stage: F<8>, n: usize) -> f64 {
-    let mut y = [F::splat(0.3); 9];
+    let mut y = [F::splat(0.3); 8];
     y[1] = F::splat(60.0);
     let mut acc = F::splat(0.0);
     for _ in 0..n {
@@ -19,9 +19,9 @@ unsafe fn go(c: &Consts<F<8>>, sh: &Shared, stage: F<8>, n: usize) -> f64 {
 
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
 unsafe fn go_rk4(c: &Consts<F<8>>, sh: &Shared, stage: F<8>, n: usize) -> f64 {
-    let mut y = [F::splat(0.3); 9];
+    let mut y = [F::splat(0.3); 8];
     y[1] = F::splat(60.0);
-    let mut comp = [F::splat(0.0); 9];
+    let mut comp = [F::splat(0.0); 8];
     let (mut k1, _) = rhs(c, sh, stage, &y);
     for _ in 0..n {
         let (y1, c1) = rk4(c, sh, stage, &y, &comp, &k1, F::splat(1e-5));

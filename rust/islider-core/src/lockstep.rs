@@ -22,12 +22,12 @@ use crate::dynamics::{Consts, Model};
 use crate::error::Error;
 use crate::events::crossing;
 use crate::lanes::{Real, F};
-use crate::metrics::{Metrics, MetricsSink, RunPeak, SettleRule};
+use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
 use crate::record::Record;
 use crate::rhs::{rhs, rk4, Shared};
 use crate::run::RunSpec;
 use crate::stepper::{diverged, Lane, Stepper};
-use crate::stepping::{ix, Point, Sink, NY};
+use crate::stepping::{ix, power_back, Point, Sink, NY};
 
 /// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
 const MB: usize = ix::METRIC_STATE;
@@ -89,6 +89,10 @@ pub fn run_lockstep<const N: usize>(
     let mut run_tq_t = F::splat(f64::NAN);
     let mut run_cu = F::splat(f64::NEG_INFINITY);
     let mut run_cu_t = F::splat(f64::NAN);
+    // the regen trapezoid sum and the power at the last node, per lane
+    // (handed to the sink around each scalar step: one sum in time order)
+    let mut rg_total = F(std::array::from_fn(|i| sinks[i].regen().total));
+    let mut rg_p = F(std::array::from_fn(|i| sinks[i].regen().p));
 
     for k in 0..n_steps {
         let t = opts.grid_time(k, n_steps);
@@ -121,6 +125,10 @@ pub fn run_lockstep<const N: usize>(
             run_tq_t = F::select(up_tq, tn, run_tq_t);
             run_cu = F::select(up_cu, cu, run_cu);
             run_cu_t = F::select(up_cu, tn, run_cu_t);
+            let p_new = power_back(aux.torque, w1);
+            let total = rg_total + F::splat(0.5) * (rg_p + p_new) * F::splat(h);
+            rg_total = F::select(special, rg_total, total);
+            rg_p = F::select(special, rg_p, p_new);
         }
         let mut any_event = false;
         if any_special {
@@ -188,9 +196,18 @@ pub fn run_lockstep<const N: usize>(
             lane.k1 = std::array::from_fn(|j| if j < MB { k1_old[j].0[i] } else { 0.0 });
             lane.comp = std::array::from_fn(|j| if j < MB { comp_old[j].0[i] } else { 0.0 });
             lane.stage = stage.0[i] as u8;
+            sinks[i].set_regen(Regen {
+                total: rg_total.0[i],
+                t,
+                p: rg_p.0[i],
+                started: true,
+            });
             match steppers[i].advance(lane, t_next, opts, &mut sinks[i]) {
                 Ok(()) => {
                     sinks[i].sample(&lane.point());
+                    let r = sinks[i].regen();
+                    rg_total.0[i] = r.total;
+                    rg_p.0[i] = r.p;
                     if let Some((r, buf)) = rec.as_mut() {
                         if i < n_live && r.wants(k + 1, n_steps) {
                             r.write(buf, i, k + 1, n_steps, &lane.point(), &steppers[i]);

@@ -11,7 +11,7 @@
 use crate::drives::{Drive, PmControl};
 use crate::kinematics::Constraint;
 use crate::options::{RunOptions, Until, SETTLE_BAND, SETTLE_NOISE};
-use crate::stepping::{ix, time_derivatives, Event, Point, Sink};
+use crate::stepping::{ix, power_back, time_derivatives, Event, Point, Sink};
 use crate::vocab::Entry;
 use std::f64::consts::TAU;
 
@@ -61,7 +61,7 @@ metric_table! {
     x_max: "m", "maximum cylinder length", "max x over the revolution's nodes";
     impact_loss: "J", "energy lost at impacts per revolution", "sum of the energy the impact law removes at the revolution's stage changes (the one that starts it included)";
     speed_peak: "rad/s", "peak crank speed", "max |θ̇| over the revolution's nodes (the motor shaft turns gr times faster)";
-    regen_energy: "J", "energy returned to the drive per revolution", "∫ max(0, −τa θ̇) dt over the revolution: the mechanical energy the crank drives back into the motor (what a braking resistor must take, less the winding losses)";
+    regen_energy: "J", "energy returned to the drive per revolution", "∫ max(0, −τa θ̇) dt over the revolution (trapezoids over its nodes): the mechanical energy the crank drives back into the motor (what a braking resistor must take, less the winding losses)";
     hit_speed_right: "m/s", "slider speed arriving at the right stop", "max |ẋ_D| just before the slider meets the right stop during the revolution (NaN if it does not)";
     hit_speed_left: "m/s", "slider speed arriving at the left stop", "max |ẋ_D| just before the slider meets the left stop during the revolution (NaN if it does not)";
     hit_impulse_right: "N s", "impulse the right stop takes", "max over the revolution's arrivals at the right stop of the impulse the stop takes (docs/model.md §6)";
@@ -246,7 +246,7 @@ impl Open {
             t_start: pt.t,
             torque2_start: pt.y[ix::TORQUE2],
             current2_start: pt.y[ix::CURRENT2],
-            regen_start: pt.y[ix::REGEN],
+            regen_start: 0.0,
             dwell: [0.0; 2],
             seg_t0: pt.t,
             w_min: f64::INFINITY,
@@ -325,7 +325,7 @@ impl Open {
             x_max: self.x_max,
             impact_loss: self.loss,
             speed_peak: self.w_min.abs().max(self.w_max.abs()),
-            regen_energy: end.y[ix::REGEN] - self.regen_start,
+            regen_energy: f64::NAN,
             hit_speed_right: self.hit_speed[0],
             hit_speed_left: self.hit_speed[1],
             hit_impulse_right: self.hit_impulse[0],
@@ -434,6 +434,31 @@ pub struct MetricsSink {
     stopped: bool,
     torque_run: RunPeak,
     current_run: RunPeak,
+    regen: Regen,
+}
+
+/// The running trapezoid sum of max(0, −τa θ̇) over the nodes of the run
+/// (grid samples and both sides of each stage change), in time order; a
+/// batch hands it to and from its vector path so the sums are the same.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Regen {
+    pub total: f64,
+    /// The last node: time and power.
+    pub t: f64,
+    pub p: f64,
+    pub started: bool,
+}
+
+impl Regen {
+    #[inline(always)]
+    pub fn node(&mut self, t: f64, p: f64) {
+        if self.started {
+            self.total += 0.5 * (self.p + p) * (t - self.t);
+        }
+        self.t = t;
+        self.p = p;
+        self.started = true;
+    }
 }
 
 impl Default for MetricsSink {
@@ -457,7 +482,18 @@ impl MetricsSink {
             stopped: false,
             torque_run: RunPeak::NONE,
             current_run: RunPeak::NONE,
+            regen: Regen::default(),
         }
+    }
+
+    /// The regen sum's state (for a batch's vector path).
+    pub fn regen(&self) -> Regen {
+        self.regen
+    }
+
+    /// Continue the regen sum from `r` (the vector path's state).
+    pub fn set_regen(&mut self, r: Regen) {
+        self.regen = r;
     }
 
     /// A grid sample given by its values: θ̇, τa, i, ẍ_D (computed as
@@ -483,6 +519,8 @@ impl MetricsSink {
     fn observe_run(&mut self, pt: &Point) {
         self.torque_run.observe(pt.aux.torque.abs(), pt.t);
         self.current_run.observe(pt.aux.current.abs(), pt.t);
+        self.regen
+            .node(pt.t, power_back(pt.aux.torque, pt.y[ix::OMEGA]));
     }
 
     /// A revolution starts at `pt` (after `closed`, if one closed): the
@@ -582,7 +620,8 @@ impl Sink for MetricsSink {
             }
             open.seg_t0 = ev.t;
             if ev.revolution_start {
-                let stats = open.close(before, TAU);
+                let mut stats = open.close(before, TAU);
+                stats.regen_energy = self.regen.total - open.regen_start;
                 for (s, v) in self.sum.iter_mut().zip(stats.to_array().iter()) {
                     *s += v;
                 }
@@ -595,7 +634,9 @@ impl Sink for MetricsSink {
         }
         if ev.revolution_start {
             self.settle_test(after, closed.as_ref());
-            self.open = Some(Open::start(after));
+            let mut open = Open::start(after);
+            open.regen_start = self.regen.total;
+            self.open = Some(open);
         }
         if let Some(open) = self.open.as_mut() {
             open.observe(after);

@@ -64,7 +64,6 @@ pub fn rhs<R: Real, const M: usize>(
         ds,
         torque * torque,
         current * current,
-        sp(0.0).max(-(torque * w)),
         gr * sp(sh.kt) * current * w,
         gr * gr * sp(sh.bm) * w * w,
         -q_fric * w,

@@ -2,8 +2,7 @@
 //! series: the integrated state, a node of the solution, a stage change,
 //! and the sink that receives them (docs/model.md §6).
 //!
-//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, ∫max(0, −τ θ̇) dt, W_motor,
-//! W_damping, W_friction],
+//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, W_motor, W_damping, W_friction],
 //! s being the drive's own state (DC armature current ia, or the PI
 //! integral of the servo's speed loop). The energy ledger and the RMS
 //! integrals ride in the same RK4 as the motion, so they are as accurate.
@@ -12,7 +11,7 @@ use crate::dynamics::ReducedT;
 use crate::kinematics::{Constraint, Stage};
 
 /// Length of the integrated state.
-pub const NY: usize = 9;
+pub const NY: usize = 8;
 /// State vector.
 pub type State = [f64; NY];
 
@@ -23,15 +22,13 @@ pub mod ix {
     pub const DRIVE: usize = 2;
     pub const TORQUE2: usize = 3;
     pub const CURRENT2: usize = 4;
-    /// ∫max(0, −τa θ̇) dt: the energy the crank returns to the drive.
-    pub const REGEN: usize = 5;
-    pub const W_MOTOR: usize = 6;
-    pub const W_DAMPING: usize = 7;
-    pub const W_FRICTION: usize = 8;
-    /// The leading components the metrics need (θ, θ̇, s, ∫τ², ∫i², regen):
-    /// a batch carries only these; each component's RK4 update is its own,
-    /// so the values are the same as in the full state.
-    pub const METRIC_STATE: usize = 6;
+    pub const W_MOTOR: usize = 5;
+    pub const W_DAMPING: usize = 6;
+    pub const W_FRICTION: usize = 7;
+    /// The leading components the metrics need (θ, θ̇, s, ∫τ², ∫i²): a batch
+    /// carries only these; each component's RK4 update is its own, so the
+    /// values are the same as in the full state.
+    pub const METRIC_STATE: usize = 5;
 }
 
 /// Everything evaluated with the right-hand side at one state.
@@ -134,4 +131,11 @@ pub fn time_derivatives(pt: &Point) -> [f64; 6] {
         k.xd_p * w,
         k.xd_p * a + k.xd_pp * w2,
     ]
+}
+
+/// The power the crank returns to the drive, max(0, −τa θ̇) [W] (the
+/// integrand of the regen metric; one expression for every path).
+#[inline(always)]
+pub fn power_back<R: crate::lanes::Real>(torque: R, omega: R) -> R {
+    R::splat(0.0).max(-(torque * omega))
 }
