@@ -49,6 +49,7 @@ def reproduce(out_dir: str, quick: bool = False, *, echo: bool = True) -> dict:
         float(kin.metrics["impact_loss"]),
         runs["dt_kin"],
         runs["dt_dc"],
+        runs["dc_pneumatic_plastic"],
     )
     files.append(write_report(out, fields))
     seconds = {"simulate": t_sim, "total": time.perf_counter() - t0, "runs": runs["seconds"]}

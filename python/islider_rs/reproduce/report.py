@@ -11,6 +11,8 @@ from pathlib import Path
 from string import Template
 from typing import Any
 
+import numpy as np
+
 from .._params import Params
 from .._vocab import PARAMS
 from .paper import OMEGA, PAPER, SETTLE_BAND, T_AVG, T_DC, THETA_ROUNDING, VT
@@ -210,6 +212,54 @@ def _impulses(kin_loss: float) -> str:
     )
 
 
+def _startup_stops(r: Any, first: int = 4) -> str:
+    """A markdown table of the stops' figures per revolution of the run
+    ``r`` (the core's per-event values, grouped by revolution)."""
+    ev = r.events
+    starts = np.flatnonzero(ev.revolution_start)
+    rows = []
+    for n, (i0, i1) in enumerate(zip(starts[:-1], starts[1:], strict=True), start=1):
+        cells = {}
+        for side, stop, stage in (("right", "right_stop", 1), ("left", "left_stop", 2)):
+            hit = [j for j in range(i0, i1) if ev.constraint[j] == stop]
+            leave = [
+                j
+                for j in range(i0, i1)
+                if ev.constraint[j] == "cylinder_free_length" and ev.from_stage[j] == stage
+            ]
+            cells[side] = (
+                max(abs(ev.slider_speed_before[j]) for j in hit) if hit else np.nan,
+                max(ev.constraint_impulse[j] for j in hit) if hit else np.nan,
+                sum(ev.energy_lost[j] for j in hit),
+                sum(ev.energy_lost[j] for j in leave),
+            )
+        rows.append((n, float(ev.t[i0]), cells))
+    if not rows:
+        return "(no complete revolution)"
+    shown = rows if len(rows) <= first + 1 else [*rows[:first], None, rows[-1]]
+    lines = [
+        "| revolution | from t [s] | right stop: speed [m/s], impulse [N s], "
+        "lost arriving / leaving [J] | left stop: speed, impulse, lost arriving / leaving |",
+        "|---|---|---|---|",
+    ]
+    for row in shown:
+        if row is None:
+            lines.append("| … | | | |")
+            continue
+        n, t, c = row
+        cols = [f"{v[0]:.3f}, {v[1]:.3f}, {v[2]:.2f} / {v[3]:.2f}" for v in (c["right"], c["left"])]
+        lines.append(f"| {n} | {t:.3f} | {cols[0]} | {cols[1]} |")
+    m = r.metrics
+    lines.append("")
+    lines.append(
+        f"The motor's current peaks at {m['current_peak_run']:.1f} A "
+        f"(t = {m['t_current_peak_run']:.3f} s) in the run-up, against "
+        f"{m['current_peak']:.1f} A in the last revolution: the start-up, not "
+        "the running machine, sizes the drive's peak current."
+    )
+    return "\n".join(lines)
+
+
 def report_fields(
     p: Params,
     rows: list[dict[str, Any]],
@@ -219,6 +269,7 @@ def report_fields(
     kin_loss: float,
     dt_kin: float,
     dt_dc: float,
+    startup_run: Any = None,
 ) -> dict[str, str]:
     """Every field of the template: numbers formatted, conclusions computed.
 
@@ -312,6 +363,7 @@ def report_fields(
         "table": markdown_table(rows),
         "impulses": _impulses(kin_loss),
         "paper_mu": f"{PARAMS['mu'].default:g}",
+        "startup_stops": "" if startup_run is None else _startup_stops(startup_run),
     }
 
 

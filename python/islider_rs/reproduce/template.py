@@ -49,6 +49,17 @@ The current peaks at ${current_peak_plastic} A
 (continuous); the paper gives no number, only Fig. 6b (axis to ${paper_current_axis} A, a peak of
 roughly ${paper_current_peak} A as read)${current_vs_paper}.
 
+## The stops' impacts in the start-up (pneumatic, plastic)
+
+What the stops take while the machine runs up (the paper gives no numbers
+here). Per revolution, from the stage changes of the run (docs/model.md §6):
+the slider's speed as it meets each stop, the impulse the stop takes, and
+the energy lost arriving at it and where the cylinder reaches its free
+length as the slider leaves it. Leaving a stop costs about as much energy
+as hitting it.
+
+${startup_stops}
+
 ## Driving torque at ${omega} rad/s — pneumatic vs spring
 
 ![torque](torque.png)
