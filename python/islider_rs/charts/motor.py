@@ -17,6 +17,13 @@ from .._motor import MotorLimits, check_motor, load_inertia
 from .figure import legend_below, new_figure_grid, output_stem, save
 
 
+def _key(label: str, **style: Any):
+    """A legend entry: a line (or marker) of ``style`` with ``label``."""
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], label=label, **style)
+
+
 def _revolution(r: Any) -> tuple[float, float]:
     starts = r.events.t[r.events.revolution_start]
     if len(starts) < 2:
@@ -43,8 +50,6 @@ def motor_sizing(
 
     Writes ``out``.png/.svg (default ``motor_sizing``); returns the paths.
     """
-    from matplotlib.lines import Line2D
-
     p = r.options["params"]
     drive = r.options["drive"]
     gr = p.gr
@@ -57,37 +62,21 @@ def motor_sizing(
     ax, ax_j = axes[0, 0], axes[1, 0]
     handles = []
     ax.plot(speed[early], torque[early], color="0.75", lw=0.7)
-    handles.append(Line2D([], [], color="0.75", lw=0.7, label="start-up (before the revolution)"))
+    handles.append(_key("start-up (before the revolution)", color="0.75", lw=0.7))
     settled = r.settled and r.options.get("until") == "settled"
     what = "settled revolution" if settled else "last complete revolution"
     ax.plot(speed[rev], torque[rev], color="tab:blue", lw=1.6)
-    handles.append(Line2D([], [], color="tab:blue", lw=1.6, label=what))
+    handles.append(_key(what, color="tab:blue", lw=1.6))
     mean_speed = gr * m["omega_mean"]
     ax.plot([mean_speed], [m["torque_rms"] / gr], marker="o", ms=7, color="tab:blue", ls="none")
-    handles.append(
-        Line2D(
-            [],
-            [],
-            marker="o",
-            ms=7,
-            color="tab:blue",
-            ls="none",
-            label=f"RMS torque {m['torque_rms'] / gr:.3g} N m at mean speed",
-        )  # fmt: skip
-    )
-    k = np.argmax(np.abs(torque))
+    handles.append(_key(f"RMS torque {m['torque_rms'] / gr:.3g} N m at mean speed",
+                        marker="o", ms=7, color="tab:blue", ls="none"))  # fmt: skip
+    # the run's peak torque, where the core found it (the first node reaching it)
+    k = min(int(np.searchsorted(r.t, m["t_torque_peak_run"])), len(r.t) - 1)
     ax.plot([speed[k]], [torque[k]], marker="*", ms=10, color="0.35", ls="none")
-    handles.append(
-        Line2D(
-            [],
-            [],
-            marker="*",
-            ms=10,
-            color="0.35",
-            ls="none",
-            label=f"peak of the run {abs(torque[k]):.3g} N m at t = {r.t[k]:.3f} s",
-        )  # fmt: skip
-    )
+    handles.append(_key(f"peak of the run {m['torque_peak_run'] / gr:.3g} N m at "
+                        f"t = {m['t_torque_peak_run']:.3f} s",
+                        marker="*", ms=10, color="0.35", ls="none"))  # fmt: skip
     x_hi = max(float(np.max(np.abs(speed))) * 1.15, 1e-9)
     if limits is not None:
         margins = check_motor(r, limits)
@@ -98,21 +87,21 @@ def motor_sizing(
             ax.plot(es, -et, color="tab:red", lw=1.4)
             x_hi = max(x_hi, 1.05 * es[-1])
             text = f"peak envelope (margin {margins['margin_envelope']:.2f})"
-            handles.append(Line2D([], [], color="tab:red", lw=1.4, label=text))
+            handles.append(_key(text, color="tab:red", lw=1.4))
         elif limits.torque_peak:
             for sgn in (1, -1):
                 ax.axhline(sgn * limits.torque_peak, color="tab:red", lw=1.4)
             text = f"peak torque (margin {margins['margin_torque_peak']:.2f})"
-            handles.append(Line2D([], [], color="tab:red", lw=1.4, label=text))
+            handles.append(_key(text, color="tab:red", lw=1.4))
         if limits.torque_cont:
             for sgn in (1, -1):
                 ax.axhline(sgn * limits.torque_cont, color="tab:orange", lw=1.2, ls="--")
             text = f"continuous torque (RMS margin {margins['margin_torque_cont']:.2f})"
-            handles.append(Line2D([], [], color="tab:orange", lw=1.2, ls="--", label=text))
+            handles.append(_key(text, color="tab:orange", lw=1.2, ls="--"))
         if limits.speed_max:
             ax.axvline(limits.speed_max, color="tab:purple", lw=1.2, ls="-.")
             text = f"maximum speed (margin {margins['margin_speed_max']:.2f})"
-            handles.append(Line2D([], [], color="tab:purple", lw=1.2, ls="-.", label=text))
+            handles.append(_key(text, color="tab:purple", lw=1.2, ls="-."))
         verdict = "within every limit" if margins["ok"] else "OVER a limit"
     else:
         verdict = "no limits given"

@@ -241,12 +241,13 @@ struct Open {
 }
 
 impl Open {
-    fn start(pt: &Point) -> Self {
+    /// A revolution starting at `pt`, the regen sum standing at `regen`.
+    fn start(pt: &Point, regen: f64) -> Self {
         Open {
             t_start: pt.t,
             torque2_start: pt.y[ix::TORQUE2],
             current2_start: pt.y[ix::CURRENT2],
-            regen_start: 0.0,
+            regen_start: regen,
             dwell: [0.0; 2],
             seg_t0: pt.t,
             w_min: f64::INFINITY,
@@ -307,7 +308,8 @@ impl Open {
         }
     }
 
-    fn close(&self, end: &Point, theta_span: f64) -> RevStats {
+    /// The revolution's metrics, ending at `end` with the regen sum at `regen`.
+    fn close(&self, end: &Point, theta_span: f64, regen: f64) -> RevStats {
         let period = end.t - self.t_start;
         let omega_mean = theta_span / period;
         RevStats {
@@ -325,7 +327,7 @@ impl Open {
             x_max: self.x_max,
             impact_loss: self.loss,
             speed_peak: self.w_min.abs().max(self.w_max.abs()),
-            regen_energy: f64::NAN,
+            regen_energy: regen - self.regen_start,
             hit_speed_right: self.hit_speed[0],
             hit_speed_left: self.hit_speed[1],
             hit_impulse_right: self.hit_impulse[0],
@@ -620,8 +622,7 @@ impl Sink for MetricsSink {
             }
             open.seg_t0 = ev.t;
             if ev.revolution_start {
-                let mut stats = open.close(before, TAU);
-                stats.regen_energy = self.regen.total - open.regen_start;
+                let stats = open.close(before, TAU, self.regen.total);
                 for (s, v) in self.sum.iter_mut().zip(stats.to_array().iter()) {
                     *s += v;
                 }
@@ -634,9 +635,7 @@ impl Sink for MetricsSink {
         }
         if ev.revolution_start {
             self.settle_test(after, closed.as_ref());
-            let mut open = Open::start(after);
-            open.regen_start = self.regen.total;
-            self.open = Some(open);
+            self.open = Some(Open::start(after, self.regen.total));
         }
         if let Some(open) = self.open.as_mut() {
             open.observe(after);

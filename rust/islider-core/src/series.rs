@@ -62,14 +62,20 @@ impl Higher {
                 xd_ppp,
             };
         }
-        let (dy, aux) = stepper.rhs(pt.stage, &pt.y);
+        // ẏ = (θ̇, θ̈, ṡ) at the node: θ̈ is the node's, ṡ the drive's
         let w = pt.y[ix::OMEGA];
-        let h = JERK_STEP / w.abs().max(aux.alpha.abs().sqrt()).max(1.0);
+        let alpha = pt.aux.alpha;
+        let ds = stepper
+            .drive
+            .eval(stepper.model.c.gr, w, pt.y[ix::DRIVE])
+            .ds;
+        let dy = [w, alpha, ds];
+        let h = JERK_STEP / w.abs().max(alpha.abs().sqrt()).max(1.0);
         // θ̈ at y + j h ẏ (only θ, θ̇ and s enter the right-hand side)
         let g_at = |j: f64| {
             let mut y: State = pt.y;
-            for i in ix::THETA..=ix::DRIVE {
-                y[i] = pt.y[i] + j * h * dy[i];
+            for (i, d) in [ix::THETA, ix::OMEGA, ix::DRIVE].into_iter().zip(dy) {
+                y[i] = pt.y[i] + j * h * d;
             }
             stepper.rhs(pt.stage, &y).1.alpha
         };
