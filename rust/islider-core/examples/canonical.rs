@@ -1,0 +1,81 @@
+//! The canonical sweep on the core alone, for kernel work without the
+//! Python build: `cargo run --release -p islider-core --example canonical
+//! [-- THREADS [REPEAT]]`. Reads benches/canonical_designs.csv, runs the
+//! benchmark of benches/sweep.py (DC start-up, spring, plastic, t_end = 1 s,
+//! dt = 1e-4) and prints the RK4 steps/s and a hash of every metric's bits
+//! (equal hashes: bit-identical results).
+
+use islider_core::batch::{run_batch, Designs};
+use islider_core::metrics::N_METRICS;
+use islider_core::params::FIELDS;
+use islider_core::*;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let repeat: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../benches/canonical_designs.csv"
+    );
+    let text = std::fs::read_to_string(path).expect("benches/canonical_designs.csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+    for line in lines.filter(|l| !l.trim().is_empty()) {
+        for (j, v) in line.split(',').enumerate() {
+            cols[j].push(v.trim().parse().expect("number"));
+        }
+    }
+    let n = cols[0].len();
+    let columns = header
+        .iter()
+        .zip(&cols)
+        .map(|(h, c)| {
+            let f = FIELDS.iter().position(|f| f == h).expect("a Params field");
+            (f, &c[..])
+        })
+        .collect();
+    let designs = Designs {
+        base: Params::default(),
+        columns,
+        len: n,
+    };
+    let spec = RunSpec {
+        drive: Drive::default(),
+        opts: RunOptions {
+            t_end: 1.0,
+            dt: 1e-4,
+            cylinder: Cylinder::Spring,
+            impact: Impact::Plastic,
+            ..Default::default()
+        },
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    let mut out = vec![0.0; n * N_METRICS];
+    let mut status = vec![0; n];
+    let cancel = AtomicBool::new(false);
+    let mut best = f64::INFINITY;
+    for _ in 0..repeat {
+        let t0 = Instant::now();
+        pool.install(|| run_batch(&designs, &spec, &mut out, &mut status, &cancel));
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    let steps = n as f64 * spec.opts.n_steps() as f64;
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in &out {
+        hash = (hash ^ v.to_bits()).wrapping_mul(0x100_0000_01b3);
+    }
+    let bad = status.iter().filter(|&&s| s != 0).count();
+    println!(
+        "kernel {:?} threads {threads}: {best:.4} s, {:.2} M RK4 steps/s, {:.1} ns/step/core, hash {hash:016x}, {bad} failed",
+        lockstep::kernel(),
+        steps / best / 1e6,
+        best * threads as f64 / steps * 1e9,
+    );
+}
