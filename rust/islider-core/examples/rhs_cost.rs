@@ -24,7 +24,7 @@ unsafe fn go_rk4(c: &Consts<F<8>>, sh: &Shared, stage: F<8>, n: usize) -> f64 {
     let mut comp = [F::splat(0.0); 8];
     let (mut k1, _) = rhs(c, sh, stage, &y);
     for _ in 0..n {
-        let (y1, c1) = rk4(c, sh, stage, &y, &comp, &k1, F::splat(1e-5));
+        let (y1, c1) = rk4(c, sh, stage, &y, &comp, &k1, 1e-5);
         let (k1n, _) = rhs(c, sh, stage, &y1);
         y = y1;
         comp = c1;

@@ -120,22 +120,61 @@ impl<const N: usize> Consts<F<N>> {
     }
 }
 
+/// Which stages the lanes of one evaluation are in. The stage never changes
+/// within an RK4 step (stage changes are events), so a step is evaluated
+/// with the formulas of its class: [`class::HELD`] (stages 1 and 2, the
+/// slider at a stop: x_D' = x_D'' = 0) and [`class::FREE`] (stage 3, the
+/// cylinder rigid: x = ls, x' = x'' = 0) drop the terms that are exactly
+/// zero there; [`class::ANY`] (a SIMD group whose lanes are in both) keeps
+/// them all. Dropping a term that is exactly ±0 from a sum leaves every
+/// other rounding as it was, so a lane gets the same bits in any class that
+/// contains its stage (up to the sign of an exact zero), and a batch stays
+/// bit-identical to `simulate`.
+pub mod class {
+    /// Lanes in stages 1 and 2 as well as 3.
+    pub const ANY: u8 = 0;
+    /// Every lane in stage 1 or 2.
+    pub const HELD: u8 = 1;
+    /// Every lane in stage 3.
+    pub const FREE: u8 = 2;
+}
+
+/// The class of a step's lanes (see [`class`]).
+#[inline(always)]
+pub fn class_of<R: Real>(stage: R) -> u8 {
+    let is_free = stage.eq(R::splat(3.0));
+    if R::all(is_free) {
+        class::FREE
+    } else if !R::any(is_free) {
+        class::HELD
+    } else {
+        class::ANY
+    }
+}
+
 /// Kinematics of `stage` (1, 2, 3 as a real, per lane) at (sin θ, cos θ).
 #[inline(always)]
 pub fn kin_staged<R: Real>(c: &Consts<R>, stage: R, st: R, ct: R) -> KinT<R> {
-    let is_free = stage.eq(R::splat(3.0));
     // compute only the branch(es) some lane needs: lanes that start
     // together mostly share a stage, and a lane's value is the same either way
-    if R::all(is_free) {
-        kin_free_of(c, st, ct)
-    } else if !R::any(is_free) {
-        kin_held_of(c, stage, st, ct)
-    } else {
-        KinT::select(
-            is_free,
+    match class_of(stage) {
+        class::FREE => kin_in::<R, { class::FREE }>(c, stage, st, ct),
+        class::HELD => kin_in::<R, { class::HELD }>(c, stage, st, ct),
+        _ => kin_in::<R, { class::ANY }>(c, stage, st, ct),
+    }
+}
+
+/// Kinematics of `stage` for lanes of class `C` (see [`class`]).
+#[inline(always)]
+pub fn kin_in<R: Real, const C: u8>(c: &Consts<R>, stage: R, st: R, ct: R) -> KinT<R> {
+    match C {
+        class::FREE => kin_free_of(c, st, ct),
+        class::HELD => kin_held_of(c, stage, st, ct),
+        _ => KinT::select(
+            stage.eq(R::splat(3.0)),
             kin_free_of(c, st, ct),
             kin_held_of(c, stage, st, ct),
-        )
+        ),
     }
 }
 
@@ -183,39 +222,130 @@ pub fn mass_product<R: Real>(c: &Consts<R>, a: &VelMapT<R>, b: &VelMapT<R>) -> R
         + c.m4 * a.xd_p * b.xd_p
 }
 
-/// M̂, M̂' and V' at (stage, sin θ, cos θ): the hot path of the integrator.
+/// M̂, M̂' and V' at (stage, sin θ, cos θ).
+#[inline(always)]
+pub fn reduced<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, st: R, ct: R) -> ReducedT<R> {
+    match class_of(stage) {
+        class::FREE => {
+            let k = kin_in::<R, { class::FREE }>(c, stage, st, ct);
+            reduced_in::<R, { class::FREE }>(c, cyl, stage, k, ct)
+        }
+        class::HELD => {
+            let k = kin_in::<R, { class::HELD }>(c, stage, st, ct);
+            reduced_in::<R, { class::HELD }>(c, cyl, stage, k, ct)
+        }
+        _ => {
+            let k = kin_in::<R, { class::ANY }>(c, stage, st, ct);
+            reduced_in::<R, { class::ANY }>(c, cyl, stage, k, ct)
+        }
+    }
+}
+
+/// M̂, M̂' and V' from the kinematics `k` of lanes of class `C` (see
+/// [`class`]; `ct` = cos θ): the hot path of the integrator.
 ///
 /// M̂' = 2 Σ m G'·G'' + 2 I φ'φ'' + (ms x x'/6) φ'² + 2 m4 x_D' x_D'', with
 /// G'' in the (u, n) frame from A''·u = −l1 cos(θ+φ), A''·n = l1 sin(θ+φ),
 /// u' = φ' n, n' = −φ' u; V' = g Σ m G'_y + V_k' with u_y = −sin φ,
-/// n_y = −cos φ.
+/// n_y = −cos φ. Each sum is written in one order for every class; a class
+/// leaves out only its exactly-zero terms (x_D' x_D'' terms while held, x'
+/// x'' terms in the free slide).
 #[inline(always)]
-pub fn reduced<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, st: R, ct: R) -> ReducedT<R> {
-    let k = kin_staged(c, stage, st, ct);
-    let v = velmap(c, &k);
+pub fn reduced_in<R: Real, const C: u8>(
+    c: &Consts<R>,
+    cyl: Cylinder,
+    stage: R,
+    k: KinT<R>,
+    ct: R,
+) -> ReducedT<R> {
+    // may x_D', x_D'' (slides) and x', x'' (stretches) be nonzero?
+    let slides = C != class::HELD;
+    let stretches = C != class::FREE;
     let half = R::splat(0.5);
     let two = R::splat(2.0);
-    let pp2 = k.phi_p * k.phi_p;
+    // velocity map (as [`velmap`], without its zero terms)
+    let au = -c.l1 * k.s_tp;
+    let an = -c.l1 * k.c_tp;
     let bs = c.l2 + half * k.x;
+    let g2u = au;
+    let g2n = an + c.a2 * k.phi_p;
+    let gsu = if stretches { au + half * k.x_p } else { au };
+    let gsn = an + bs * k.phi_p;
+    // held: x_D' = 0, so G3' = −(l3/2) φ' n only (g3u = 0)
+    let g3u = k.xd_p * k.cphi;
+    let g3n = if slides {
+        -k.xd_p * k.sphi - c.a3 * k.phi_p
+    } else {
+        -(c.a3 * k.phi_p)
+    };
+    let pp2 = k.phi_p * k.phi_p;
     let a2u = -c.l1 * k.c_tp - c.a2 * pp2;
     let a2n = c.l1 * k.s_tp + c.a2 * k.phi_pp;
-    let asu = -c.l1 * k.c_tp + half * k.x_pp - bs * pp2;
-    let asn = c.l1 * k.s_tp + k.x_p * k.phi_p + bs * k.phi_pp;
+    let asu = if stretches {
+        -c.l1 * k.c_tp + half * k.x_pp - bs * pp2
+    } else {
+        -c.l1 * k.c_tp - bs * pp2
+    };
+    let asn = if stretches {
+        c.l1 * k.s_tp + k.x_p * k.phi_p + bs * k.phi_pp
+    } else {
+        c.l1 * k.s_tp + bs * k.phi_pp
+    };
     let a3u = k.xd_pp * k.cphi + c.a3 * pp2;
-    let a3n = -k.xd_pp * k.sphi - c.a3 * k.phi_pp;
+    let a3n = if slides {
+        -k.xd_pp * k.sphi - c.a3 * k.phi_pp
+    } else {
+        -(c.a3 * k.phi_pp)
+    };
     let irod = c.i2 + c.i3 + c.is12 * k.x * k.x;
-    let m = mass_product(c, &v, &v);
-    let m_p = two
-        * (c.m2 * (v.g2u * a2u + v.g2n * a2n)
-            + c.ms * (v.gsu * asu + v.gsn * asn)
-            + c.m3 * (v.g3u * a3u + v.g3n * a3n)
-            + irod * k.phi_p * k.phi_pp
-            + c.m4 * k.xd_p * k.xd_pp)
-        + two * c.is12 * k.x * k.x_p * pp2;
+    // M̂ = J_aᵀ 𝕄 J_a (as [`mass_product`])
+    let t3 = if slides {
+        g3u * g3u + g3n * g3n
+    } else {
+        g3n * g3n
+    };
+    let m_rods = c.i0
+        + c.m2 * (g2u * g2u + g2n * g2n)
+        + c.ms * (gsu * gsu + gsn * gsn)
+        + c.m3 * t3
+        + irod * k.phi_p * k.phi_p;
+    let m = if slides {
+        m_rods + c.m4 * k.xd_p * k.xd_p
+    } else {
+        m_rods
+    };
+    let p3 = if slides {
+        g3u * a3u + g3n * a3n
+    } else {
+        g3n * a3n
+    };
+    let p_rods = c.m2 * (g2u * a2u + g2n * a2n)
+        + c.ms * (gsu * asu + gsn * asn)
+        + c.m3 * p3
+        + irod * k.phi_p * k.phi_pp;
+    let p_all = if slides {
+        p_rods + c.m4 * k.xd_p * k.xd_pp
+    } else {
+        p_rods
+    };
+    let m_p = if stretches {
+        two * p_all + two * c.is12 * k.x * k.x_p * pp2
+    } else {
+        two * p_all
+    };
     let gy = |gu: R, gn: R| -(gu * k.sphi + gn * k.cphi);
-    let v_p = c.gm1h * ct
-        + c.g * (c.m2 * gy(v.g2u, v.g2n) + c.ms * gy(v.gsu, v.gsn) + c.m3 * gy(v.g3u, v.g3n))
-        + spring_p(c, cyl, stage, &k);
+    let gy3 = if slides {
+        gy(g3u, g3n)
+    } else {
+        -(g3n * k.cphi)
+    };
+    let v_grav = c.gm1h * ct + c.g * (c.m2 * gy(g2u, g2n) + c.ms * gy(gsu, gsn) + c.m3 * gy3);
+    // the spring acts through x' only: nothing in the free slide
+    let v_p = if stretches || matches!(cyl, Cylinder::Pneumatic) {
+        v_grav + spring_p(c, cyl, stage, &k)
+    } else {
+        v_grav
+    };
     ReducedT {
         kin: k,
         m,
@@ -250,6 +380,17 @@ pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
         R::select(z.lt(R::splat(0.0)), R::splat(-1.0), R::splat(1.0))
     };
     -c.fric * th * k.xd_p
+}
+
+/// [`friction`] for lanes of class `C` (see [`class`]): a held slider
+/// (x_D' = 0) feels none, −0 exactly as [`friction`] gives it.
+#[inline(always)]
+pub fn friction_in<R: Real, const C: u8>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
+    if C == class::HELD {
+        R::splat(-0.0)
+    } else {
+        friction(c, k, omega)
+    }
 }
 
 /// The mechanical model of one design: its geometry (the scalar store of

@@ -181,8 +181,11 @@ pub fn kin_stop<R: Real>(l1: R, l23: R, c: R, st: R, ct: R) -> KinT<R> {
     // r² as a sum of squares: no cancellation when r ≪ c
     let dx = c - l1 * ct;
     let dy = l1 * st;
-    let r = (dx * dx + dy * dy).sqrt();
-    let inv_r = one / r;
+    let q = dx * dx + dy * dy;
+    // r = √q and 1/r = √q · (1/q): the root and the division run side by
+    // side (1/√q would wait for the root): a shorter critical path
+    let r = q.sqrt();
+    let inv_r = r * (one / q);
     let sphi = dy * inv_r;
     let cphi = dx * inv_r;
     // sin(θ+φ), cos(θ+φ) without trigonometry
@@ -218,9 +221,12 @@ pub fn kin_stop<R: Real>(l1: R, l23: R, c: R, st: R, ct: R) -> KinT<R> {
 #[inline(always)]
 pub fn kin_free<R: Real>(l1: R, big_l: R, l1_over_l: R, ls: R, st: R, ct: R) -> KinT<R> {
     let sphi = l1_over_l * st;
-    let cphi = (R::splat(1.0) - sphi * sphi).sqrt();
+    let q = R::splat(1.0) - sphi * sphi;
+    // cos φ = √q and 1/(L cos φ) = √q · 1/(L q): the root and the division
+    // run side by side (a shorter critical path than 1/(L √q))
+    let cphi = q.sqrt();
     let lc = big_l * cphi;
-    let inv_lc = R::splat(1.0) / lc;
+    let inv_lc = cphi * (R::splat(1.0) / (big_l * q));
     let lsn = big_l * sphi; // = l1 sin θ
     let phi_p = l1 * ct * inv_lc;
     let phi_pp = (lsn * phi_p * phi_p - l1 * st) * inv_lc;

@@ -29,6 +29,7 @@ pub trait Real:
     fn lt(self, o: Self) -> Self::Mask;
     fn eq(self, o: Self) -> Self::Mask;
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
     fn not(m: Self::Mask) -> Self::Mask;
@@ -76,6 +77,10 @@ impl Real for f64 {
     #[inline(always)]
     fn and(a: bool, b: bool) -> bool {
         a & b
+    }
+    #[inline(always)]
+    fn or(a: bool, b: bool) -> bool {
+        a | b
     }
     #[inline(always)]
     fn min(self, o: f64) -> f64 {
@@ -210,6 +215,14 @@ impl<const N: usize> Real for F<N> {
         r
     }
     #[inline(always)]
+    fn or(a: [bool; N], b: [bool; N]) -> [bool; N] {
+        let mut r = [false; N];
+        for i in 0..N {
+            r[i] = a[i] | b[i];
+        }
+        r
+    }
+    #[inline(always)]
     fn min(self, o: Self) -> Self {
         let mut r = [0.0; N];
         for i in 0..N {
@@ -309,6 +322,38 @@ pub fn sin_cos<R: Real>(x: R) -> (R, R) {
     (sin, cos)
 }
 
+/// (sin Δ, 1 − cos Δ) for |Δ| ≤ π/4 (the polynomials of [`sin_cos`]
+/// without its range reduction; 1 − cos Δ kept small, so that adding it
+/// loses nothing).
+#[inline(always)]
+fn sin_vers_small<R: Real>(d: R) -> (R, R) {
+    let z = d * d;
+    let s = d + d * z * horner(z, &SIN_C);
+    let vers = R::splat(0.5) * z - z * z * horner(z, &COS_C);
+    (s, vers)
+}
+
+/// (sin(θ+Δ), cos(θ+Δ)) from (s0, c0) = (sin θ, cos θ) and Δ by angle
+/// addition, sin(θ+Δ) = s0 + (c0 sin Δ − s0 (1 − cos Δ)) and likewise the
+/// cosine: about 2 ulp, against [`sin_cos`]'s 1 ulp of the *rounded* angle
+/// (whose rounding, ~10⁻¹⁴ rad at θ ≈ 100 rad, is larger). `at` = θ + Δ
+/// rounded: a lane with |Δ| > π/4 (a step far too long to be accurate
+/// anyway) takes [`sin_cos`] of it instead, so every lane's value depends
+/// on its own numbers only.
+#[inline(always)]
+pub fn sin_cos_shift<R: Real>(at: R, s0: R, c0: R, d: R) -> (R, R) {
+    let near = d.abs().lt(R::splat(std::f64::consts::FRAC_PI_4));
+    let (sd, vd) = sin_vers_small(d);
+    let s = s0 + c0.mul_add(sd, -(s0 * vd));
+    let c = c0 - s0.mul_add(sd, c0 * vd);
+    if R::all(near) {
+        (s, c)
+    } else {
+        let (sf, cf) = sin_cos(at);
+        (R::select(near, s, sf), R::select(near, c, cf))
+    }
+}
+
 /// 2^(−n) for an integer-valued 0 ≤ n < 64, exactly, by its binary digits.
 #[inline(always)]
 fn exp2_neg_int<R: Real>(n: R) -> R {
@@ -379,6 +424,25 @@ mod tests {
     }
 
     #[test]
+    fn sin_cos_shift_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..20_001 {
+            let th = -300.0 + 600.0 * i as f64 / 20_000.0;
+            let (s0, c0) = (th.sin(), th.cos());
+            for d in [1e-9, -3e-4, 2e-3, 0.05, -0.3, 0.78] {
+                let (s, c) = sin_cos_shift(th + d, s0, c0, d);
+                worst = worst
+                    .max((s - (th + d).sin()).abs())
+                    .max((c - (th + d).cos()).abs());
+            }
+        }
+        // a few ulp, plus the rounding of th + d in libm's argument
+        assert!(worst < 1e-13, "{worst}");
+        // past π/4 the lane takes sin_cos of the rounded angle
+        assert_eq!(sin_cos_shift(2.0, 0.0, 1.0, 2.0), sin_cos(2.0));
+    }
+
+    #[test]
     fn tanh_matches_libm() {
         let mut worst = 0.0f64;
         for i in 0..200_001 {
@@ -397,7 +461,13 @@ mod tests {
         let v = F(xs);
         let (s, c) = sin_cos(v);
         let t = tanh(v * F::splat(3.0));
+        let (sh, ch) = sin_cos_shift(v, s, c, F::splat(0.3));
         for i in 0..8 {
+            let (s1, c1) = sin_cos_shift(xs[i], s.0[i], c.0[i], 0.3);
+            assert_eq!(
+                (sh.0[i].to_bits(), ch.0[i].to_bits()),
+                (s1.to_bits(), c1.to_bits())
+            );
             let (si, ci) = sin_cos(xs[i]);
             assert_eq!(s.0[i].to_bits(), si.to_bits());
             assert_eq!(c.0[i].to_bits(), ci.to_bits());

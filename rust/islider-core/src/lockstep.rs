@@ -18,16 +18,15 @@
 
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
-use crate::dynamics::{Consts, Model};
+use crate::dynamics::{class, class_of, Consts, Model};
 use crate::error::Error;
-use crate::events::crossing;
-use crate::lanes::{Real, F};
+use crate::lanes::{sin_cos, Real, F};
 use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
 use crate::record::Record;
-use crate::rhs::{rhs, rk4, Shared};
+use crate::rhs::{rhs_in, rk4_in, Shared};
 use crate::run::RunSpec;
 use crate::stepper::{diverged, Lane, Stepper};
-use crate::stepping::{ix, power_back, Point, Sink, NY};
+use crate::stepping::{ix, power_back, AuxT, Point, Sink, NY};
 
 /// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
 const MB: usize = ix::METRIC_STATE;
@@ -54,6 +53,7 @@ pub fn run_lockstep<const N: usize>(
     let rule = SettleRule::new(&spec.drive, opts);
     let mut sinks: [MetricsSink; N] = std::array::from_fn(|_| MetricsSink::new(rule));
     let mut errors: [Option<Error>; N] = std::array::from_fn(|_| None);
+    // lanes still running (a mask: lanes past n_live never are)
     let mut alive: [bool; N] = std::array::from_fn(|i| i < n_live);
 
     // per-lane scalar bookkeeping; the state itself lives in the vectors
@@ -75,6 +75,8 @@ pub fn run_lockstep<const N: usize>(
     let mut k1 = gather(&lanes, &|l| l.k1);
     let mut comp = gather(&lanes, &|l| l.comp);
     let mut stage = F(std::array::from_fn(|i| lanes[i].stage as f64));
+    // sin θ, cos θ at each lane's node (the rhs's, carried into the next step)
+    let mut sc = sin_cos(y[ix::THETA]);
     let mut bounds: [(f64, f64); N] = std::array::from_fn(|i| steppers[i].bounds(&lanes[i]));
 
     let mut lo: F<N> = F(std::array::from_fn(|i| bounds[i].0));
@@ -98,20 +100,28 @@ pub fn run_lockstep<const N: usize>(
         let t = opts.grid_time(k, n_steps);
         let t_next = opts.grid_time(k + 1, n_steps);
         let h = t_next - t;
-        let (y1, c1) = rk4(&c, &sh, stage, &y, &comp, &k1, F::splat(h));
-        let (k1_full, aux) = rhs(&c, &sh, stage, &y1);
+        // one step of every lane, in the formulas of the lanes' stage class
+        let (y1, c1, sc1, k1_full, aux) = match class_of(stage) {
+            class::FREE => step::<N, { class::FREE }>(&c, &sh, stage, &y, sc, &comp, &k1, h),
+            class::HELD => step::<N, { class::HELD }>(&c, &sh, stage, &y, sc, &comp, &k1, h),
+            _ => step::<N, { class::ANY }>(&c, &sh, stage, &y, sc, &comp, &k1, h),
+        };
         let k1n: [F<N>; MB] = std::array::from_fn(|j| k1_full[j]);
-        // lanes that need the scalar path: a crossing, a non-finite state, or dead
+        // lanes that need the scalar path: a crossing of a segment bound
+        // (as [`crate::events::crossing`]), a non-finite state, or dead
         let th0 = y[ix::THETA];
         let th1 = y1[ix::THETA];
         let w1 = y1[ix::OMEGA];
-        let mut special = [false; N];
-        for i in 0..N {
-            let (up, down) = crossing(th0.0[i], th1.0[i], lo.0[i], hi.0[i]);
-            let finite = th1.0[i].is_finite() & w1.0[i].is_finite();
-            special[i] = up | down | !finite | !alive[i];
-        }
-        let any_special = special.iter().any(|&b| b);
+        let up = F::or(hi.lt(th1), F::and(th1.eq(hi), th0.lt(hi)));
+        let down = F::and(
+            F::not(up),
+            F::or(th1.lt(lo), F::and(th1.eq(lo), lo.lt(th0))),
+        );
+        let inf = F::splat(f64::INFINITY);
+        let finite = F::and(th1.abs().lt(inf), w1.abs().lt(inf));
+        let crossed = F::or(up, down);
+        let special = F::or(F::or(crossed, F::not(finite)), F::not(alive));
+        let any_special = F::any(special);
         let kin = &aux.red.kin;
         let accel = kin.xd_p * aux.alpha + kin.xd_pp * (w1 * w1);
         acc.update(special, w1, aux.torque, aux.current, accel, kin.x);
@@ -119,8 +129,8 @@ pub fn run_lockstep<const N: usize>(
             let tq = aux.torque.abs();
             let cu = aux.current.abs();
             let tn = F::splat(t_next);
-            let up_tq: [bool; N] = std::array::from_fn(|i| !special[i] && tq.0[i] > run_tq.0[i]);
-            let up_cu: [bool; N] = std::array::from_fn(|i| !special[i] && cu.0[i] > run_cu.0[i]);
+            let up_tq = F::and(F::not(special), run_tq.lt(tq));
+            let up_cu = F::and(F::not(special), run_cu.lt(cu));
             run_tq = F::select(up_tq, tq, run_tq);
             run_tq_t = F::select(up_tq, tn, run_tq_t);
             run_cu = F::select(up_cu, cu, run_cu);
@@ -136,8 +146,7 @@ pub fn run_lockstep<const N: usize>(
                 if !special[i] || !alive[i] {
                     continue;
                 }
-                let (up, down) = crossing(th0.0[i], th1.0[i], lo.0[i], hi.0[i]);
-                if up || down {
+                if crossed[i] {
                     any_event = true;
                 } else {
                     errors[i] = Some(diverged(t, opts.dt));
@@ -148,9 +157,7 @@ pub fn run_lockstep<const N: usize>(
         if let Some((r, buf)) = rec.as_mut() {
             if r.wants(k + 1, n_steps) {
                 for i in 0..n_live {
-                    let (lo, hi) = bounds[i];
-                    let (up, down) = crossing(y[ix::THETA].0[i], y1[ix::THETA].0[i], lo, hi);
-                    if alive[i] && !(up || down) {
+                    if alive[i] && !crossed[i] {
                         let yi: [f64; NY] =
                             std::array::from_fn(|j| if j < MB { y1[j].0[i] } else { 0.0 });
                         let st = stage.0[i] as u8;
@@ -170,6 +177,7 @@ pub fn run_lockstep<const N: usize>(
             y = y1;
             k1 = k1n;
             comp = c1;
+            sc = sc1;
             continue;
         }
         // lanes that crossed: rebuild their scalar state, advance with the
@@ -180,12 +188,9 @@ pub fn run_lockstep<const N: usize>(
         y = y1;
         k1 = k1n;
         comp = c1;
+        sc = sc1;
         for i in 0..N {
-            if !alive[i] {
-                continue;
-            }
-            let (up, down) = crossing(y_old[ix::THETA].0[i], y1[ix::THETA].0[i], lo.0[i], hi.0[i]);
-            if !(up || down) {
+            if !alive[i] || !crossed[i] {
                 continue;
             }
             acc.flush(i, &mut sinks[i]);
@@ -219,6 +224,9 @@ pub fn run_lockstep<const N: usize>(
                         comp[j].0[i] = lane.comp[j];
                     }
                     stage.0[i] = lane.stage as f64;
+                    let (s_i, c_i) = sin_cos(lane.y[ix::THETA]);
+                    sc.0 .0[i] = s_i;
+                    sc.1 .0[i] = c_i;
                     bounds[i] = steppers[i].bounds(lane);
                     lo.0[i] = bounds[i].0;
                     hi.0[i] = bounds[i].1;
@@ -258,6 +266,27 @@ pub fn run_lockstep<const N: usize>(
             }
         })
         .collect()
+}
+
+/// One grid step of every lane in the formulas of class `C`: the RK4 step,
+/// then sin θ, cos θ and the right-hand side at the new node (the next
+/// step's k1 and the node's torque, current, kinematics).
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[inline(always)]
+fn step<const N: usize, const C: u8>(
+    c: &Consts<F<N>>,
+    sh: &Shared,
+    stage: F<N>,
+    y: &[F<N>; MB],
+    sc: (F<N>, F<N>),
+    comp: &[F<N>; MB],
+    k1: &[F<N>; MB],
+    h: f64,
+) -> ([F<N>; MB], [F<N>; MB], (F<N>, F<N>), [F<N>; NY], AuxT<F<N>>) {
+    let (y1, c1) = rk4_in::<F<N>, MB, C>(c, sh, stage, y, sc, comp, k1, h);
+    let sc1 = sin_cos(y1[ix::THETA]);
+    let (k1_full, aux) = rhs_in::<F<N>, MB, C>(c, sh, stage, &y1, sc1);
+    (y1, c1, sc1, k1_full, aux)
 }
 
 /// Per-lane running extremes of the metrics' samples (see [`MetricsSink`]).

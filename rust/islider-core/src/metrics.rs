@@ -597,7 +597,7 @@ impl MetricsSink {
 }
 
 impl Sink for MetricsSink {
-    #[inline]
+    #[inline(always)]
     fn sample(&mut self, pt: &Point) {
         if self.stopped {
             return;

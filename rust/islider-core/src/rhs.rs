@@ -3,8 +3,8 @@
 //! for N designs in lockstep (docs/model.md §4–6).
 
 use crate::drives::Drive;
-use crate::dynamics::{friction, reduced, Consts};
-use crate::lanes::{sin_cos, Real};
+use crate::dynamics::{class, class_of, friction_in, kin_in, reduced_in, Consts};
+use crate::lanes::{sin_cos, sin_cos_shift, Real};
 use crate::options::Cylinder;
 use crate::stepping::{ix, AuxT, NY};
 
@@ -42,20 +42,44 @@ pub fn rhs<R: Real, const M: usize>(
     stage: R,
     y: &[R; M],
 ) -> ([R; NY], AuxT<R>) {
+    let sc = sin_cos(y[ix::THETA]);
+    match class_of(stage) {
+        class::FREE => rhs_in::<R, M, { class::FREE }>(c, sh, stage, y, sc),
+        class::HELD => rhs_in::<R, M, { class::HELD }>(c, sh, stage, y, sc),
+        _ => rhs_in::<R, M, { class::ANY }>(c, sh, stage, y, sc),
+    }
+}
+
+/// [`rhs`] for lanes of class `C` (see [`class`]), given (sin θ, cos θ).
+#[inline(always)]
+pub fn rhs_in<R: Real, const M: usize, const C: u8>(
+    c: &Consts<R>,
+    sh: &Shared,
+    stage: R,
+    y: &[R; M],
+    (st, ct): (R, R),
+) -> ([R; NY], AuxT<R>) {
     let sp = R::splat;
-    let (st, ct) = sin_cos(y[ix::THETA]);
-    let red = reduced(c, sh.cylinder, stage, st, ct);
+    let k = kin_in::<R, C>(c, stage, st, ct);
+    let red = reduced_in::<R, C>(c, sh.cylinder, stage, k, ct);
     let w = y[ix::OMEGA];
-    let q_fric = friction(c, &red.kin, w);
+    let q_fric = friction_in::<R, C>(c, &red.kin, w);
+    // a held slider feels no friction (q_fric = −0): the sums leave it out
+    let held = C == class::HELD;
     let gr = c.gr;
     let half = sp(0.5);
     let (alpha, torque, current, ds) = if sh.constant_speed {
-        let torque = half * red.m_p * w * w + red.v_p - q_fric;
+        let t = half * red.m_p * w * w + red.v_p;
+        let torque = if held { t } else { t - q_fric };
         let current = (torque / gr + gr * sp(sh.bm) * w) / sp(sh.kt);
         (sp(0.0), torque, current, sp(0.0))
     } else {
         let d = sh.drive.eval(gr, w, y[ix::DRIVE]);
-        let alpha = (d.torque + q_fric - half * red.m_p * w * w - red.v_p) / red.m;
+        let applied = if held { d.torque } else { d.torque + q_fric };
+        // 1/M̂ depends on θ only: its division runs while the drive and the
+        // friction (θ̇, s) are evaluated, off the critical path
+        let inv_m = sp(1.0) / red.m;
+        let alpha = (applied - half * red.m_p * w * w - red.v_p) * inv_m;
         (alpha, d.torque, d.current, d.ds)
     };
     let dy = [
@@ -93,23 +117,54 @@ pub fn rk4<R: Real, const M: usize>(
     y: &[R; M],
     comp: &[R; M],
     k1: &[R; M],
-    h: R,
+    h: f64,
 ) -> ([R; M], [R; M]) {
-    let hh = R::splat(0.5) * h;
+    let sc = sin_cos(y[ix::THETA]);
+    match class_of(stage) {
+        class::FREE => rk4_in::<R, M, { class::FREE }>(c, sh, stage, y, sc, comp, k1, h),
+        class::HELD => rk4_in::<R, M, { class::HELD }>(c, sh, stage, y, sc, comp, k1, h),
+        _ => rk4_in::<R, M, { class::ANY }>(c, sh, stage, y, sc, comp, k1, h),
+    }
+}
+
+/// [`rk4`] for lanes of class `C`, given `sc` = (sin θ, cos θ) at y.
+///
+/// The stages' angles are θ + Δ with Δ = (h/2) k1_θ, (h/2) k2_θ, h k3_θ;
+/// their sines and cosines come from (sin θ, cos θ) by angle addition
+/// ([`sin_cos_shift`]), and Δ's polynomials depend only on θ̇ at the step's
+/// start and the earlier stages, so they run beside the stages' other
+/// work, off the step's critical path.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn rk4_in<R: Real, const M: usize, const C: u8>(
+    c: &Consts<R>,
+    sh: &Shared,
+    stage: R,
+    y: &[R; M],
+    (s0, c0): (R, R),
+    comp: &[R; M],
+    k1: &[R; M],
+    h: f64,
+) -> ([R; M], [R; M]) {
+    let hf = R::splat(h);
+    let hh = R::splat(0.5 * h);
     let mut yt = *y;
     for i in 0..M {
         yt[i] = hh.mul_add(k1[i], y[i]);
     }
-    let (k2, _) = rhs(c, sh, stage, &yt);
+    let sc2 = sin_cos_shift(yt[ix::THETA], s0, c0, hh * k1[ix::THETA]);
+    let (k2, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc2);
     for i in 0..M {
         yt[i] = hh.mul_add(k2[i], y[i]);
     }
-    let (k3, _) = rhs(c, sh, stage, &yt);
+    let sc3 = sin_cos_shift(yt[ix::THETA], s0, c0, hh * k2[ix::THETA]);
+    let (k3, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc3);
     for i in 0..M {
-        yt[i] = h.mul_add(k3[i], y[i]);
+        yt[i] = hf.mul_add(k3[i], y[i]);
     }
-    let (k4, _) = rhs(c, sh, stage, &yt);
-    let h6 = h / R::splat(6.0);
+    let sc4 = sin_cos_shift(yt[ix::THETA], s0, c0, hf * k3[ix::THETA]);
+    let (k4, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc4);
+    let h6 = R::splat(h / 6.0);
     let two = R::splat(2.0);
     let mut out = *y;
     let mut cout = *comp;

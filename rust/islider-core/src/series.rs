@@ -34,7 +34,8 @@ impl Higher {
 
     /// θ⃛ and x_D''' at a node of `stepper`'s run.
     ///
-    /// θ⃛ is 0 at constant speed. Otherwise θ̈ = f(y) is a function of the
+    /// θ⃛ is 0 at constant speed, and not needed while the slider is held
+    /// (the jerk is 0 there). Otherwise θ̈ = f(y) is a function of the
     /// state alone (θ, θ̇ and the drive's s; the stage is the node's), so
     /// θ⃛ = ∇f·ẏ is the derivative of g(h) = f(y + h ẏ) at h = 0, with ẏ
     /// the right-hand side at the node. It is taken as the fourth-order
@@ -51,12 +52,16 @@ impl Higher {
     /// ±2h (the servo's current limit switching in, the friction's tanh over
     /// 10⁻³ m/s of slider speed while the slider nearly stands), the
     /// difference is an average over that interval.
+    #[inline(always)]
     pub fn at(stepper: &Stepper, pt: &Point) -> Higher {
         let g = &stepper.model.geom;
         // the same sin θ, cos θ as the node's kinematics (the rhs's)
         let (st, ct) = crate::lanes::sin_cos(pt.y[ix::THETA]);
         let xd_ppp = third(g, pt.stage, st, ct, &pt.aux.red.kin).xd_ppp;
-        if stepper.drive.is_constant_speed() {
+        if stepper.drive.is_constant_speed() || pt.aux.red.kin.xd_p == 0.0 {
+            // constant speed: θ⃛ = 0; the slider held (x_D' = 0): its jerk
+            // x_D''' θ̇³ + 3 x_D'' θ̇ θ̈ + x_D' θ⃛ is 0 whatever θ⃛ is, and
+            // nothing else reads θ⃛
             return Higher {
                 alpha_dot: 0.0,
                 xd_ppp,
@@ -72,14 +77,17 @@ impl Higher {
         let dy = [w, alpha, ds];
         let h = JERK_STEP / w.abs().max(alpha.abs().sqrt()).max(1.0);
         // θ̈ at y + j h ẏ (only θ, θ̇ and s enter the right-hand side)
-        let g_at = |j: f64| {
+        #[inline(always)]
+        fn g_at(stepper: &Stepper, pt: &Point, dy: [f64; 3], hj: f64) -> f64 {
             let mut y: State = pt.y;
             for (i, d) in [ix::THETA, ix::OMEGA, ix::DRIVE].into_iter().zip(dy) {
-                y[i] = pt.y[i] + j * h * d;
+                y[i] = pt.y[i] + hj * d;
             }
             stepper.rhs(pt.stage, &y).1.alpha
-        };
-        let alpha_dot = (g_at(-2.0) - 8.0 * g_at(-1.0) + 8.0 * g_at(1.0) - g_at(2.0)) / (12.0 * h);
+        }
+        let (m2, m1) = (g_at(stepper, pt, dy, -2.0 * h), g_at(stepper, pt, dy, -h));
+        let (p1, p2) = (g_at(stepper, pt, dy, h), g_at(stepper, pt, dy, 2.0 * h));
+        let alpha_dot = (m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * h);
         Higher { alpha_dot, xd_ppp }
     }
 }
@@ -105,8 +113,14 @@ macro_rules! channel_table {
         pub struct Channels { $( pub $name: Vec<f64>, )* }
 
         impl Channels {
+            #[inline(always)]
             fn push(&mut self, v: &[f64; N_CHANNELS]) {
                 $( self.$name.push(v[Ch::$name as usize]); )*
+            }
+
+            /// Room for `n` more nodes in every channel.
+            fn reserve(&mut self, n: usize) {
+                $( self.$name.reserve(n); )*
             }
 
             /// (name, column) for every channel, in the order of [`CHANNELS`].
@@ -117,7 +131,7 @@ macro_rules! channel_table {
 
         /// The time-series values of a node, in the order of [`CHANNELS`]
         /// (`hi`: the node's [`Higher`] derivatives, or [`Higher::NONE`]).
-        #[inline]
+        #[inline(always)]
         pub fn channels($pt: &Point, $hi: &Higher) -> [f64; N_CHANNELS] {
             let $k = &$pt.aux.red.kin;
             let $d = time_derivatives($pt);
@@ -205,7 +219,18 @@ pub struct SeriesSink<'a> {
 impl<'a> SeriesSink<'a> {
     pub fn new(stepper: &'a Stepper<'a>, capacity: usize) -> Self {
         let mut ts = TimeSeries::default();
-        ts.channels.t.reserve(capacity);
+        ts.channels.reserve(capacity);
+        for v in [
+            &mut ts.drive_state,
+            &mut ts.kinetic,
+            &mut ts.potential,
+            &mut ts.w_motor,
+            &mut ts.w_damping,
+            &mut ts.w_friction,
+            &mut ts.impact_loss,
+        ] {
+            v.reserve(capacity);
+        }
         SeriesSink { stepper, ts }
     }
 
@@ -215,6 +240,7 @@ impl<'a> SeriesSink<'a> {
 }
 
 impl Sink for SeriesSink<'_> {
+    #[inline(always)]
     fn sample(&mut self, pt: &Point) {
         let potential = self
             .model()

@@ -113,6 +113,7 @@ impl<'a> Stepper<'a> {
     /// (whose full step ended at y1): on the step's Hermite interpolant,
     /// then Newton on the RK4 map until θ lands on θb to rounding, and θ
     /// snapped to θb.
+    #[inline(always)]
     fn locate(&self, lane: &Lane, thb: f64, h: f64, y1: &State) -> Landing {
         let (y, comp, k1, stage) = (&lane.y, &lane.comp, &lane.k1, lane.stage);
         let th0 = y[ix::THETA];
@@ -251,6 +252,7 @@ impl<'a> Stepper<'a> {
     /// Advance the lane over one grid interval, to `t_next`, locating and
     /// applying every crossing on the way (or, with `locate_events = false`,
     /// switching the stage at the end of the step that crossed).
+    #[inline(always)]
     pub fn advance<S: Sink>(
         &self,
         lane: &mut Lane,

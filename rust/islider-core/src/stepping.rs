@@ -100,17 +100,17 @@ pub trait Sink {
 
 /// Two sinks fed together.
 impl<A: Sink, B: Sink> Sink for (A, B) {
-    #[inline]
+    #[inline(always)]
     fn sample(&mut self, pt: &Point) {
         self.0.sample(pt);
         self.1.sample(pt);
     }
-    #[inline]
+    #[inline(always)]
     fn event(&mut self, before: &Point, ev: &Event, after: &Point) {
         self.0.event(before, ev, after);
         self.1.event(before, ev, after);
     }
-    #[inline]
+    #[inline(always)]
     fn done(&self) -> bool {
         self.0.done() || self.1.done()
     }
