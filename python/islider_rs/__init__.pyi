@@ -212,6 +212,7 @@ def simulate(
     until: str = ...,
     settle_tol: float = ...,
     locate_events: bool = ...,
+    tol: float | None = ...,
 ) -> Result: ...
 def simulate_batch(
     p: Params,
@@ -232,6 +233,7 @@ def simulate_batch(
     omega0: float = ...,
     until: str = ...,
     settle_tol: float = ...,
+    tol: float | None = ...,
 ) -> dict[str, Any]: ...
 def sweep(
     grid: Mapping[str, Any],
@@ -254,6 +256,7 @@ def sweep(
     omega0: float = ...,
     until: str = ...,
     settle_tol: float = ...,
+    tol: float | None = ...,
 ) -> xarray.Dataset: ...
 def design_for(
     dwell_time_right: float,

@@ -259,9 +259,16 @@ def simulate(
     "continuous"), mechanism ("intermittent", "conventional"), theta0
     [rad], omega0 [rad/s], locate_events, until ("t_end", or "settled":
     stop once the motion is periodic, t_end then being a time limit),
-    settle_tol — come as keywords or as ``options=RunOptions(...)``
+    settle_tol, tol — come as keywords or as ``options=RunOptions(...)``
     (keywords given override it). With until="settled" a run that has not
     settled by t_end warns (NotSettledWarning) and ``r.settled`` is False.
+
+    ``tol`` (e.g. 1e-7) instead of ``dt``: the step is chosen for that
+    relative accuracy of the metrics of accuracy class "events" (dwell
+    times, period, RMS values, impact speeds, impulses and losses;
+    docs/accuracy.md); the series are those of the run at that step, and
+    ``r.metrics["dt"]``, ``r.metrics["error_estimate"]`` say which step and
+    how large the error is estimated to be.
     """
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
     raw = _core.simulate(_params(p), drive_spec(drive), opts.to_dict())
@@ -359,6 +366,12 @@ def simulate_batch(
     (any of :data:`SERIES`): then ``out["record"][name]`` is an (N, n_out)
     array sampled every ``record_every`` steps (and at t_end), at the times
     ``out["record_t"]`` [s] — the same values :func:`simulate` gives there.
+
+    With ``tol`` (instead of ``dt``) each design's step is chosen for that
+    relative accuracy (docs/accuracy.md): ``out["dt"]`` is the step each
+    design used and ``out["error_estimate"]`` its estimated relative error
+    (NaN without tol), bit-identical to :func:`simulate`'s; ``record``
+    needs a fixed dt.
     """
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
     names, columns = _design_columns(designs)

@@ -26,7 +26,11 @@ class RunOptions:
     revolution's) or "settled" (stop once the motion is periodic to within
     settle_tol; t_end is then a time limit). settle_tol [1]: the relative
     distance of a revolution's start state from the periodic orbit that
-    counts as settled (default 1e-9).
+    counts as settled (default 1e-9). tol [1]: a relative accuracy target
+    (1e-12 to 1e-2; None, the default, is off): each design's step is then
+    chosen for it and dt is not used — give one of dt and tol; the step
+    chosen and the error estimated are the metrics ``dt`` and
+    ``error_estimate`` (docs/accuracy.md).
 
     Checked on construction by the core: a bad value raises DesignError
     (a ValueError) naming the option, a wrong type TypeError.
@@ -42,11 +46,12 @@ class RunOptions:
     locate_events: bool = True
     until: str = "t_end"
     settle_tol: float = 1e-9
+    tol: float | None = None
 
     def __post_init__(self) -> None:
         _core.validate_run_options(self.__dict__)
         for name, opt in RUN_OPTIONS.items():
-            if opt.kind == "number":
+            if opt.kind == "number" and getattr(self, name) is not None:
                 object.__setattr__(self, name, float(getattr(self, name)))
 
     def to_dict(self) -> dict[str, Any]:
@@ -54,8 +59,9 @@ class RunOptions:
         return dataclasses.asdict(self)
 
     def replace(self, **changes: Any) -> RunOptions:
-        """New options with some changed; None values are ignored, an
-        unknown name raises UnknownNameError with a did-you-mean."""
+        """New options with some changed; None values are ignored (to
+        switch tol off, ``dataclasses.replace(o, tol=None)``), an unknown
+        name raises UnknownNameError with a did-you-mean."""
         kept = _given(changes)
         return dataclasses.replace(self, **kept) if kept else self
 

@@ -13,6 +13,7 @@ from . import _core
 from ._core import DesignError, UnknownNameError
 
 __all__ = [
+    "ACCURACY",
     "CHANNELS",
     "CHOICES",
     "METRICS",
@@ -44,12 +45,17 @@ class Field:
 
 @dataclass(frozen=True)
 class Metric:
-    """A metric column: name, SI unit, long name, definition (docs/metrics.md)."""
+    """A metric column: name, SI unit, long name, definition (docs/metrics.md)
+    and accuracy, how it converges with the step h (docs/accuracy.md):
+    "events" (located events and RK4 integrals, O(h⁴): what ``tol``
+    covers), "grid" (sampled at grid nodes or trapezoids, O(h²)),
+    "discrete" (counts, flags, threshold choices), "exact" (none)."""
 
     name: str
     unit: str
     long_name: str
     definition: str
+    accuracy: str
 
 
 @dataclass(frozen=True)
@@ -95,6 +101,8 @@ _V = _core.vocabulary()
 PARAMS: dict[str, Field] = {r[0]: Field(*r) for r in _V["params"]}
 #: The metric columns in output order (``_avg`` variants and ``revolutions`` included).
 METRICS: dict[str, Metric] = {r[0]: Metric(*r) for r in _V["metrics"]}
+#: The accuracy classes of the metrics (``Metric.accuracy``): class -> what it means.
+ACCURACY: dict[str, str] = dict(_V["accuracy"])
 #: The time-series channels in output order.
 CHANNELS: dict[str, Channel] = {r[0]: Channel(*r) for r in _V["channels"]}
 #: The choices of each option: cylinder, impact, mechanism, invalid, drive.

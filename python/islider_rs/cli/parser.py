@@ -135,7 +135,10 @@ def _add_simulate(sub) -> None:
     g = sim.add_argument_group("run")
     for name, opt in RUN_OPTIONS.items():
         if opt.kind == "number":
-            default = _T_END_DEFAULT if name == "t_end" else f"{opt.default:g}"
+            if name == "t_end":
+                default = _T_END_DEFAULT
+            else:
+                default = "off" if opt.default is None else f"{opt.default:g}"
             g.add_argument(
                 option(name),
                 dest=f"o_{name}",

@@ -88,6 +88,7 @@ def cmd_simulate(args) -> int:
             f"{len(r.events)} stage changes, {int(m['revolutions'])} complete revolutions, "
             f"energy closure {r.closure:.3g} J"
         )
+        print(_step_line(r))
         print(_settled_line(r))
         head = "settled rev" if o["until"] == "settled" and r.settled else "last rev"
         print(f"{'metric':<18} {head:>13} {'average':>13}  unit")
@@ -115,6 +116,17 @@ def cmd_simulate(args) -> int:
         _write("--plot", plot, lambda: _plot_run(r, kind, plot))
         print(f"wrote {plot}", file=out)
     return 0
+
+
+def _step_line(r) -> str:
+    """The step of the run: the fixed dt, or the one chosen for tol."""
+    m, tol = r.metrics, r.options.get("tol")
+    if tol is None:
+        return f"fixed step dt = {m['dt']:.6g} s"
+    return (
+        f"step dt = {m['dt']:.6g} s chosen for tol = {tol:g}: "
+        f"estimated relative error {m['error_estimate']:.2g} (docs/accuracy.md)"
+    )
 
 
 def _settled_line(r) -> str:
@@ -189,7 +201,9 @@ def _plot_run(r, kind: str, path: Path) -> None:
     o = r.options
     fig.suptitle(
         f"{kind} drive, {o['cylinder']} cylinder, {o['impact']} impacts, "
-        f"{o['mechanism']} (dt = {o['dt']:g} s)",
+        f"{o['mechanism']} (dt = {r.metrics['dt']:.4g} s"
+        + ("" if o.get("tol") is None else f", chosen for tol = {o['tol']:g}")
+        + ")",
         fontsize=10.5,
     )
     fig.savefig(path, dpi=120)

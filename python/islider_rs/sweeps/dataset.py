@@ -54,8 +54,9 @@ def sweep_attrs(spec: dict[str, Any], base, drive, invalid: str) -> dict[str, An
     for k, v in _drive_fields(drive).items():
         if v is not None:
             attrs[f"drive_{k}"] = float(v)
-    for k, v in spec["options"].items():  # netCDF has no bool
-        attrs[k] = int(v) if isinstance(v, bool) else v
+    for k, v in spec["options"].items():  # netCDF has no bool, no None (tol off)
+        if v is not None:
+            attrs[k] = int(v) if isinstance(v, bool) else v
     attrs["invalid"] = invalid
     for k, v in base.to_dict().items():
         attrs[f"base_{k}"] = float(v)

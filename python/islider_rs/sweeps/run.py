@@ -4,6 +4,8 @@ Dask cluster (optionally into a resumable Zarr store) and labelled as an
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import os
 import warnings
@@ -64,7 +66,8 @@ def preflight(
     step and the first infeasible grid point raises a DesignError naming it."""
     names = list(grid)
     coords = list(grid.values())
-    one_step = options.replace(t_end=options.dt, until="t_end")
+    # one fixed step (tol off: it would choose steps for a run of one step)
+    one_step = dataclasses.replace(options, t_end=options.dt, until="t_end", tol=None)
     if invalid != "raise":
         first = {n: c[:1] for n, c in zip(names, coords, strict=True)}
         _api.simulate_batch(base, first, drive, options=one_step, threads=threads, invalid=invalid)
@@ -121,7 +124,8 @@ def sweep(
     drive (default :class:`DcMotor`), threads: as :func:`simulate_batch`.
     The run options: ``options`` (a :class:`RunOptions`) and/or the
     keywords t_end [s] (default 1 s), dt [s], cylinder, impact, mechanism,
-    theta0 [rad], omega0 [rad/s], locate_events (defaults those of
+    theta0 [rad], omega0 [rad/s], locate_events, until, settle_tol, tol
+    (steps from an accuracy target, docs/accuracy.md) (defaults those of
     :class:`RunOptions`; a keyword given wins over ``options``; a misspelt
     one raises UnknownNameError with a did-you-mean).
 

@@ -2,13 +2,22 @@
 //! ([`crate::lockstep`]), groups in parallel on the current rayon pool,
 //! results written into preallocated columns. A design's numbers do not
 //! depend on the thread count or its position in the batch.
+//!
+//! With `tol` ([`crate::accuracy`]) the batch runs in rounds: every
+//! design's step plan asks for its next fixed-step run, the runs are
+//! bucketed by their step count (the pilots of all designs share one grid,
+//! the finer runs a ladder of them) and each bucket runs in lockstep groups;
+//! the results go back to the plans, until every plan has chosen.
 
+use crate::accuracy::{self, Plan};
+use crate::dynamics::Model;
 use crate::error::{Error, Result, Rule};
 use crate::metrics::{Metrics, N_METRICS};
 use crate::params::{Params, FIELDS};
 use crate::record::Record;
-use crate::run::{simulate_metrics, RunSpec};
+use crate::run::{simulate_metrics, stamp, RunSpec};
 use rayon::prelude::*;
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Designs of a batch: a base and columns of overrides, by field index.
@@ -72,6 +81,13 @@ pub fn run_batch_recording(
 ) {
     assert_eq!(out.len(), designs.len * N_METRICS);
     assert_eq!(status.len(), designs.len);
+    if let Some(tol) = spec.opts.tol {
+        assert!(
+            rec.is_none(),
+            "record is refused with tol (Record::check_run)"
+        );
+        return run_batch_tol(tol, designs, spec, out, status, cancel);
+    }
     let width = crate::lockstep::kernel().1;
     let n_steps = spec.opts.n_steps();
     let (record, rec_buf) = match rec {
@@ -136,15 +152,12 @@ pub fn run_batch_recording(
                     0
                 }
             ];
-            // a nearly empty group costs a whole vector pass: run it on the
-            // scalar path, which computes the same bits
-            let results = if record.is_none() && 2 * models.len() < width {
-                models
-                    .iter()
-                    .map(|m| simulate_metrics(m, &spec.drive, &spec.opts))
-                    .collect()
-            } else {
-                crate::lockstep::run_group(&models, spec, record.map(|r| (r, &mut live_rec[..])))
+            let results = match record {
+                None => run_models(&models, spec),
+                Some(r) => stamped(
+                    crate::lockstep::run_group(&models, spec, Some((r, &mut live_rec[..]))),
+                    spec,
+                ),
             };
             if record.is_some() {
                 for (m, &j) in slots.iter().enumerate() {
@@ -165,6 +178,126 @@ pub fn run_batch_recording(
                 }
             }
         });
+}
+
+/// Run a group of at most one SIMD width of models at the fixed step of
+/// `spec`, metrics only: in lockstep, or (a nearly empty group costs a
+/// whole vector pass) on the scalar path, which computes the same bits.
+fn run_models(models: &[Model], spec: &RunSpec) -> Vec<Result<Metrics>> {
+    if 2 * models.len() < crate::lockstep::kernel().1 {
+        models
+            .iter()
+            .map(|m| simulate_metrics(m, &spec.drive, &spec.opts))
+            .collect()
+    } else {
+        stamped(crate::lockstep::run_group(models, spec, None), spec)
+    }
+}
+
+/// Lockstep results with the step metrics of their fixed-step run.
+fn stamped(results: Vec<Result<Metrics>>, spec: &RunSpec) -> Vec<Result<Metrics>> {
+    results
+        .into_iter()
+        .map(|r| {
+            r.map(|mut m| {
+                stamp(&mut m, &spec.opts);
+                m
+            })
+        })
+        .collect()
+}
+
+/// [`run_batch`] with an accuracy target: each design's [`Plan`] fed round
+/// by round, its runs bucketed by step count and run in lockstep groups.
+fn run_batch_tol(
+    tol: f64,
+    designs: &Designs,
+    spec: &RunSpec,
+    out: &mut [f64],
+    status: &mut [i32],
+    cancel: &AtomicBool,
+) {
+    let width = crate::lockstep::kernel().1;
+    let nan = Metrics::NAN.to_array();
+    let mut plans: Vec<Option<Plan>> = (0..designs.len)
+        .map(|i| match spec.model(&designs.get(i)) {
+            Ok(_) => Some(Plan::new(tol, &spec.opts)),
+            Err(e) => {
+                status[i] = e.rule.code();
+                None
+            }
+        })
+        .collect();
+    loop {
+        // the runs wanted, by step count (largest first: the longest runs
+        // start first), in groups of one SIMD width
+        let mut buckets: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+        for (i, plan) in plans.iter().enumerate() {
+            if let Some(n) = plan.as_ref().and_then(Plan::next) {
+                buckets.entry(n).or_default().push(i);
+            }
+        }
+        if buckets.is_empty() || cancel.load(Ordering::Relaxed) {
+            break;
+        }
+        let tasks: Vec<(usize, &[usize])> = buckets
+            .iter()
+            .rev()
+            .flat_map(|(&n, idx)| idx.chunks(width).map(move |g| (n, g)))
+            .collect();
+        let results: Vec<Option<Vec<Result<Metrics>>>> = tasks
+            .par_iter()
+            .with_max_len(1)
+            .map(|&(n, group)| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let run = RunSpec {
+                    drive: spec.drive,
+                    opts: accuracy::fixed(&spec.opts, n),
+                };
+                let models: Vec<Model> = group
+                    .iter()
+                    .map(|&i| spec.model(&designs.get(i)).expect("checked above"))
+                    .collect();
+                Some(run_models(&models, &run))
+            })
+            .collect();
+        for (&(_, group), r) in tasks.iter().zip(results) {
+            match r {
+                Some(rs) => {
+                    for (&i, r) in group.iter().zip(rs) {
+                        if let Some(p) = plans[i].as_mut() {
+                            p.take(r);
+                        }
+                    }
+                }
+                None => {
+                    for &i in group {
+                        plans[i] = None;
+                        status[i] = Rule::Interrupted.code();
+                    }
+                }
+            }
+        }
+    }
+    for (i, plan) in plans.into_iter().enumerate() {
+        let row = &mut out[i * N_METRICS..(i + 1) * N_METRICS];
+        row.copy_from_slice(&nan);
+        let Some(plan) = plan else { continue };
+        if plan.next().is_some() {
+            // Ctrl-C came before its choice was made
+            status[i] = Rule::Interrupted.code();
+            continue;
+        }
+        match plan.result() {
+            Ok((m, _)) => {
+                status[i] = 0;
+                row.copy_from_slice(&m.to_array());
+            }
+            Err(e) => status[i] = e.rule.code(),
+        }
+    }
 }
 
 /// Most threads a batch may ask for: 4 per core of this machine.

@@ -78,6 +78,8 @@ rule_table! {
     UnknownName = 15, "unknown_name", ("name", "is", "known"), "a name is not one of the known names";
     /// A value has the wrong type (a string where a number is needed, ...).
     WrongType = 16, "wrong_type", ("value", "is", "of the right type"), "a value has the wrong type";
+    /// With tol: no step could be chosen (the pilot runs disagree at every refinement, or tol needs too many steps).
+    AccuracyNotReached = 17, "accuracy_not_reached", ("error_estimate", "<=", "tol"), "no step reaches the accuracy target tol: the runs at h and 2h disagree at every pilot step, or tol needs too many steps";
 }
 
 impl Rule {

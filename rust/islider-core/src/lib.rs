@@ -23,11 +23,13 @@
 //! - [`metrics`]: per-revolution metrics (their table), streamed;
 //! - [`series`]: the full time series (the channels' table) and the ledger;
 //! - [`record`]: which channels a batch keeps, and how often;
+//! - [`accuracy`]: steps from an accuracy target (`tol`): the step choice;
 //! - [`run`]: the run specification and `simulate` of one design;
 //! - [`motor`]: motor limits and the margins of a design against them;
 //! - [`lockstep`]: N designs per SIMD register, run-time kernel choice;
 //! - [`batch`]: many designs on a rayon pool, the analytic dwell map.
 
+pub mod accuracy;
 pub mod batch;
 pub mod cam;
 pub mod design;

@@ -132,7 +132,19 @@ pub struct RunOptions {
     /// revolution's start state (θ̇ and the drive's state) from the periodic
     /// orbit [1].
     pub settle_tol: f64,
+    /// Relative accuracy target [1]: `Some(tol)` chooses each design's step
+    /// for it ([`crate::accuracy`], docs/accuracy.md) and `dt` is not used;
+    /// `None` (the default) runs the fixed step `dt`.
+    pub tol: Option<f64>,
 }
+
+/// Default of [`RunOptions::dt`] [s].
+pub const DT: f64 = 1e-4;
+/// Smallest accuracy target `tol` (rounding: the metrics carry ~1e-14).
+pub const TOL_MIN: f64 = 1e-12;
+/// Largest accuracy target `tol` (beyond it the pilot runs are far from
+/// the h⁴ regime the step choice relies on).
+pub const TOL_MAX: f64 = 1e-2;
 
 /// Default of [`RunOptions::settle_tol`].
 pub const SETTLE_TOL: f64 = 1e-9;
@@ -149,7 +161,7 @@ impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
             t_end: 1.0,
-            dt: 1e-4,
+            dt: DT,
             cylinder: Cylinder::Pneumatic,
             impact: Impact::Plastic,
             mechanism: Mechanism::Intermittent,
@@ -158,6 +170,7 @@ impl Default for RunOptions {
             locate_events: true,
             until: Until::TEnd,
             settle_tol: SETTLE_TOL,
+            tol: None,
         }
     }
 }
@@ -213,6 +226,11 @@ pub const RUN_OPTIONS: &[(&str, OptionKind, &str)] = &[
         OptionKind::Number("1"),
         "relative distance from the periodic orbit that counts as settled",
     ),
+    (
+        "tol",
+        OptionKind::Number("1"),
+        "relative accuracy target: each design's step is chosen for it (dt unused; off by default)",
+    ),
 ];
 
 impl RunOptions {
@@ -229,7 +247,18 @@ impl RunOptions {
             "theta0" => self.theta0 = v,
             "omega0" => self.omega0 = v,
             "settle_tol" => self.settle_tol = v,
+            "tol" => self.tol = Some(v),
             _ => return Err(self.kind_error(name, "a number")),
+        }
+        Ok(())
+    }
+
+    /// Switch an option that may be off back to off (`tol=None`); the
+    /// other options always have a value.
+    pub fn clear(&mut self, name: &str) -> Result<()> {
+        match name {
+            "tol" => self.tol = None,
+            _ => return Err(self.kind_error(name, "None")),
         }
         Ok(())
     }
@@ -270,6 +299,15 @@ impl RunOptions {
     pub fn validate(&self) -> Result<()> {
         check_positive("t_end", self.t_end)?;
         check_positive("dt", self.dt)?;
+        if let Some(tol) = self.tol {
+            return self.validate_tol(tol);
+        }
+        self.validate_common()?;
+        self.validate_dt()
+    }
+
+    /// The options that do not depend on how the step is chosen.
+    fn validate_common(&self) -> Result<()> {
         check_finite("theta0", self.theta0)?;
         check_finite("omega0", self.omega0)?;
         if !(self.settle_tol >= SETTLE_NOISE && self.settle_tol < 1.0) {
@@ -282,6 +320,11 @@ impl RunOptions {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// The fixed step against the run's length.
+    fn validate_dt(&self) -> Result<()> {
         if self.dt > self.t_end {
             return Err(Error::new(
                 "dt",
@@ -303,6 +346,46 @@ impl RunOptions {
                     self.t_end / self.dt,
                     val(self.t_end)
                 ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The accuracy target and what it needs (docs/accuracy.md). The step
+    /// is then chosen per design, so dt is not checked against t_end.
+    fn validate_tol(&self, tol: f64) -> Result<()> {
+        check_positive("tol", tol)?;
+        let bad = |message: String| Err(Error::new("tol", Rule::BadOption, message));
+        if !(TOL_MIN..=TOL_MAX).contains(&tol) {
+            return bad(format!(
+                "tol={} must be in [{TOL_MIN:e}, {TOL_MAX:e}]: a relative accuracy target \
+                 (below {TOL_MIN:e} rounding dominates, above {TOL_MAX:e} the runs are too coarse \
+                 to estimate their error)",
+                val(tol)
+            ));
+        }
+        if self.dt != DT {
+            return bad(format!(
+                "tol={} chooses each design's step itself (the metric dt reports it): \
+                 give tol or dt, not both (dt={})",
+                val(tol),
+                val(self.dt)
+            ));
+        }
+        if !self.locate_events {
+            return bad(format!(
+                "tol={} needs locate_events=True: stepping across the stage changes is first \
+                 order, and the error estimate assumes RK4's fourth",
+                val(tol)
+            ));
+        }
+        self.validate_common()?;
+        if self.until == Until::Settled && self.settle_tol > tol {
+            return bad(format!(
+                "tol={} must be >= settle_tol={} with until=\"settled\": the settled metrics are \
+                 only that close to the periodic orbit (lower settle_tol)",
+                val(tol),
+                val(self.settle_tol)
             ));
         }
         Ok(())

@@ -2,6 +2,7 @@
 //! and every how many grid steps (`simulate_batch(record=...)`).
 
 use crate::error::{Error, Result, Rule};
+use crate::options::RunOptions;
 use crate::series::{channels, Ch, Higher, CHANNELS};
 use crate::stepper::Stepper;
 use crate::stepping::Point;
@@ -90,6 +91,21 @@ impl Record {
             ));
         }
         Ok(self.len(n_steps))
+    }
+
+    /// Whether the run can be recorded: the designs of a batch share one
+    /// grid, so not with `tol` (each design has its own step).
+    pub fn check_run(&self, opts: &RunOptions) -> Result<()> {
+        if opts.tol.is_some() {
+            return Err(Error::new(
+                "record",
+                Rule::BadOption,
+                "record= needs a fixed dt: with tol each design runs at its own step \
+                 (simulate(..., tol=...) gives a design's time series)"
+                    .to_string(),
+            ));
+        }
+        Ok(())
     }
 
     /// A record of the named channels every `every` steps; unknown names

@@ -1,7 +1,9 @@
 //! A run of one design: the run specification (the drive and the run
 //! options, shared by every design of a batch) and `simulate` (full time
-//! series) / `simulate_metrics` (metrics only).
+//! series) / `simulate_metrics` (metrics only). With `tol` both choose the
+//! step by the plan of [`crate::accuracy`], fed with fixed-step runs.
 
+use crate::accuracy;
 use crate::drives::Drive;
 use crate::dynamics::Model;
 use crate::error::{val, Error, Result, Rule};
@@ -51,10 +53,27 @@ pub struct SimResult {
     pub metrics: Metrics,
 }
 
-/// Simulate one design, keeping the full time series and events.
+/// Simulate one design, keeping the full time series and events (with
+/// `tol`, those of the run at the step chosen for it).
 pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimResult> {
     drive.validate()?;
     opts.validate()?;
+    match opts.tol {
+        None => simulate_fixed(model, drive, opts),
+        Some(tol) => {
+            let (metrics, r) = accuracy::choose(tol, opts, |o| {
+                simulate_fixed(model, drive, o).map(|r| (r.metrics, r))
+            })?;
+            Ok(SimResult {
+                series: r.series,
+                metrics,
+            })
+        }
+    }
+}
+
+/// [`simulate`] at the fixed step `opts.dt`.
+fn simulate_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimResult> {
     if opts.n_steps() > MAX_SERIES {
         return Err(Error::new(
             "dt",
@@ -76,21 +95,45 @@ pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimRe
     stepper.run(opts, &mut sink)?;
     let mut metrics = sink.1.finish();
     with_inertia(&mut metrics, model, drive);
+    stamp(&mut metrics, opts);
     Ok(SimResult {
         series: sink.0.ts,
         metrics,
     })
 }
 
-/// Simulate one design, keeping only the metrics (the batch path).
+/// Simulate one design, keeping only the metrics (the batch path; with
+/// `tol`, the metrics of the run at the step chosen for it).
 pub fn simulate_metrics(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metrics> {
     drive.validate()?;
+    match opts.tol {
+        None => metrics_fixed(model, drive, opts),
+        Some(tol) => {
+            opts.validate()?;
+            accuracy::choose(tol, opts, |o| {
+                metrics_fixed(model, drive, o).map(|m| (m, ()))
+            })
+            .map(|(m, ())| m)
+        }
+    }
+}
+
+/// [`simulate_metrics`] at the fixed step `opts.dt`.
+fn metrics_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metrics> {
     let stepper = Stepper::new(model, *drive, opts.impact);
     let mut sink = MetricsSink::new(SettleRule::new(drive, opts));
     stepper.run(opts, &mut sink)?;
     let mut metrics = sink.finish();
     with_inertia(&mut metrics, model, drive);
+    stamp(&mut metrics, opts);
     Ok(metrics)
+}
+
+/// The step metrics of a fixed-step run: dt the run's, no error estimate
+/// (a run with `tol` sets both for the step it chose).
+pub fn stamp(m: &mut Metrics, opts: &RunOptions) {
+    m.run.dt = opts.dt;
+    m.run.error_estimate = f64::NAN;
 }
 
 /// Fill in the load-inertia metrics of one design.

@@ -74,7 +74,11 @@ pub fn simulate_batch<'py>(
     }
     let rec = match record {
         None => None,
-        Some(names) => Some(Record::new(&names, every).map_err(to_py)?),
+        Some(names) => {
+            let r = Record::new(&names, every).map_err(to_py)?;
+            r.check_run(&spec.opts).map_err(to_py)?;
+            Some(r)
+        }
     };
     let n_steps = spec.opts.n_steps();
     let per = match &rec {

@@ -91,6 +91,10 @@ pub fn run_options_of(d: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
     for (k, v) in d.iter() {
         let key = str_of("option name", &k)?;
         let i = lookup("run option", "", &key, &names).map_err(to_py)?;
+        // None: an option that may be off (tol) is off; the others say what they take
+        if v.is_none() && o.clear(&key).is_ok() {
+            continue;
+        }
         match RUN_OPTIONS[i].1 {
             OptionKind::Number(_) => o.set_number(&key, float_of(&key, &v)?),
             OptionKind::Choice(_) => o.set_choice(&key, &str_of(&key, &v)?),

@@ -4,6 +4,7 @@
 use islider_core::cam::CamLaw;
 use islider_core::error::RULES;
 use islider_core::kinematics::CONSTRAINTS;
+use islider_core::metrics::Accuracy;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
 use islider_core::params::PARAMS;
 use islider_core::series::CHANNELS;
@@ -12,7 +13,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 /// The vocabularies: {"params": [(name, unit, long_name, default)],
-/// "metrics": [(name, unit, long_name, definition)], "channels": [(name,
+/// "metrics": [(name, unit, long_name, definition, accuracy)], "accuracy":
+/// [(class, what it means)], "channels": [(name,
 /// unit, long_name)], "choices": {option or "cam_law": [names]}, "rules":
 /// [(code, name, condition, text, lhs, op, rhs)], "run_options": [(name,
 /// kind, unit or choices, text)], "run_option_defaults": {name: default}}.
@@ -27,9 +29,15 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("params", params)?;
     let metrics = PyList::empty(py);
     for c in islider_core::metrics::columns() {
-        metrics.append((c.name, c.unit, c.long_name, c.definition))?;
+        metrics.append((c.name, c.unit, c.long_name, c.definition, c.accuracy.name()))?;
     }
     d.set_item("metrics", metrics)?;
+    let accuracy = PyList::empty(py);
+    for name in Accuracy::NAMES {
+        let a = Accuracy::parse(name).map_err(crate::errors::to_py)?;
+        accuracy.append((a.name(), a.text()))?;
+    }
+    d.set_item("accuracy", accuracy)?;
     let channels = PyList::empty(py);
     for e in CHANNELS {
         channels.append((e.name, e.unit, e.long_name))?;
@@ -78,6 +86,7 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     od.set_item("locate_events", defaults.locate_events)?;
     od.set_item("until", defaults.until.name())?;
     od.set_item("settle_tol", defaults.settle_tol)?;
+    od.set_item("tol", defaults.tol)?;
     d.set_item("run_option_defaults", od)?;
     let limits = PyList::empty(py);
     for e in islider_core::motor::LIMITS {
