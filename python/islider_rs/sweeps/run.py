@@ -4,7 +4,6 @@ Dask cluster (optionally into a resumable Zarr store) and labelled as an
 
 from __future__ import annotations
 
-import dataclasses
 
 import math
 import os
@@ -66,8 +65,7 @@ def preflight(
     step and the first infeasible grid point raises a DesignError naming it."""
     names = list(grid)
     coords = list(grid.values())
-    # one fixed step (tol off: it would choose steps for a run of one step)
-    one_step = dataclasses.replace(options, t_end=options.dt, until="t_end", tol=None)
+    one_step = options.replace(t_end=options.dt, until="t_end")
     if invalid != "raise":
         first = {n: c[:1] for n, c in zip(names, coords, strict=True)}
         _api.simulate_batch(base, first, drive, options=one_step, threads=threads, invalid=invalid)

@@ -27,11 +27,13 @@
 //! (`batch.rs`). Both feed the same runs (bit-identical for any grid), so
 //! both reach the same choice and the same bits.
 
+use crate::drives::{Drive, PmControl};
+use crate::dynamics::Model;
 use crate::error::{num, val, Error, Result, Rule};
 use crate::metrics::{
     Accuracy, Metrics, N_REV, N_RUN, REV_ACCURACY, REV_METRICS, RUN_ACCURACY, RUN_METRICS,
 };
-use crate::options::{RunOptions, Until, MAX_STEPS};
+use crate::options::{Mechanism, RunOptions, Until, MAX_STEPS};
 
 /// Reference step of the h⁴ law [s].
 pub const H_REF: f64 = 1e-4;
@@ -42,10 +44,10 @@ pub const E_REF: f64 = 1e-11;
 /// Smallest pilot step [s].
 pub const H_MIN: f64 = 1e-6;
 /// Largest pilot step [s]: beyond it the pair (h, 2h) is not yet in the h⁴
-/// regime for the faster designs (at h = 1.6 ms some random designs'
-/// estimates fall 10× short), while their errors there are ≲ 1e-6: a tol
-/// above ~3e-6 gets more accuracy than it asks for.
-pub const H_MAX: f64 = 2e-3;
+/// regime for the faster designs (random designs' estimates fell up to 15×
+/// short at h = 1.6 ms, 7× at 1 ms), while the covered metrics' errors at
+/// 1 ms are ≲ 1e-7: a tol above ~1e-7 gets more accuracy than it asks for.
+pub const H_MAX: f64 = 1e-3;
 /// Fraction of tol a refined step aims at (the ladder rounds it smaller).
 pub const SAFETY: f64 = 0.5;
 /// A covered metric is measured relative to its own size, but never to
@@ -123,6 +125,57 @@ pub fn pilot_steps(tol: f64, t_end: f64) -> Option<usize> {
 /// the ladder (the step rounded down).
 pub fn final_steps(n: usize, e: f64, tol: f64) -> Option<usize> {
     rung_at_least(n as f64 * (e / (SAFETY * tol)).powf(0.25))
+}
+
+/// Whether `tol` can be met with this drive: the step choice assumes a
+/// right-hand side that is smooth between the located stage changes, and
+/// the servo's current limit is not (it clamps iq inside steps, where it
+/// is not located: RK4 falls to first order, the metrics' errors stay
+/// ~1e-6 at any step and the estimate says nothing). Ok without tol.
+pub fn check(drive: &Drive, opts: &RunOptions) -> Result<()> {
+    let Some(tol) = opts.tol else { return Ok(()) };
+    if let Drive::PmServo {
+        control: PmControl::Speed { iq_max, .. },
+        ..
+    } = *drive
+    {
+        if iq_max.is_finite() {
+            return Err(Error::new(
+                "tol",
+                Rule::BadOption,
+                format!(
+                    "tol={} needs a right-hand side smooth between the stage changes, and the \
+                     servo's current limit iq_max={} clamps iq inside steps (RK4 falls to first \
+                     order there, the error cannot be estimated): run a fixed dt, or iq_max=None",
+                    val(tol),
+                    val(iq_max)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `tol` can be met for this design: the conventional mechanism's
+/// slider reverses twice a revolution, where the Coulomb friction (smoothed
+/// over v_ε = 1e-3 m/s) puts a kink into the right-hand side that RK4 does
+/// not resolve at any practical step (its errors wander at 1e-9..1e-7 and
+/// the estimate falls far short). Ok without tol, or without friction.
+pub fn check_design(model: &Model, opts: &RunOptions) -> Result<()> {
+    let Some(tol) = opts.tol else { return Ok(()) };
+    if model.geom.mechanism == Mechanism::Conventional && model.c.fric != 0.0 {
+        return Err(Error::new(
+            "mu",
+            Rule::AccuracyNotReached,
+            format!(
+                "tol={} with the conventional mechanism needs no slider friction (mu = 0, or m4 or \
+                 g = 0): the friction's kink at each slider reversal keeps RK4 from fourth order \
+                 and the error from being estimated; run a fixed dt",
+                val(tol)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The covered metrics of a run as (name, unit, value) in column order:
@@ -500,8 +553,9 @@ mod tests {
     fn pilot_follows_the_h4_law_on_the_ladder() {
         // tol = E_REF gives H_REF: 1 s / 1e-4 = 10000 → the rung above
         assert_eq!(pilot_steps(E_REF, 1.0), rung_at_least(1e4));
-        // 10⁴ × tol: h × 10, one decade of steps fewer
+        // 10⁴ × tol: h × 10, one decade of steps fewer (and H_MAX)
         let n = pilot_steps(1e-7, 1.0).unwrap();
+        assert_eq!(pilot_steps(1e-8, 1.0), rung_at_least(1e4 / 10f64.powf(0.75)));
         assert_eq!(n, 1024, "h = 1e-3 s rounded down onto the ladder");
         assert!(step(1.0, n) <= 1e-3 && step(1.0, n) > 1e-3 / 1.19);
         // the clamps

@@ -219,12 +219,17 @@ fn run_batch_tol(
 ) {
     let width = crate::lockstep::kernel().1;
     let nan = Metrics::NAN.to_array();
+    let call = spec.validate();
     let mut plans: Vec<Option<Plan>> = (0..designs.len)
-        .map(|i| match spec.model(&designs.get(i)) {
-            Ok(_) => Some(Plan::new(tol, &spec.opts)),
-            Err(e) => {
-                status[i] = e.rule.code();
-                None
+        .map(|i| {
+            match call.clone().and_then(|()| spec.model(&designs.get(i))).and_then(|m| {
+                accuracy::check_design(&m, &spec.opts)
+            }) {
+                Ok(()) => Some(Plan::new(tol, &spec.opts)),
+                Err(e) => {
+                    status[i] = e.rule.code();
+                    None
+                }
             }
         })
         .collect();

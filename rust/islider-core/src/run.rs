@@ -21,10 +21,12 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
-    /// Check the drive and the options.
+    /// Check the drive and the options (and, with tol, that the drive
+    /// allows it).
     pub fn validate(&self) -> Result<()> {
         self.drive.validate()?;
-        self.opts.validate()
+        self.opts.validate()?;
+        accuracy::check(&self.drive, &self.opts)
     }
 
     /// The model of one design under this spec (validates the design for
@@ -61,6 +63,8 @@ pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimRe
     match opts.tol {
         None => simulate_fixed(model, drive, opts),
         Some(tol) => {
+            accuracy::check(drive, opts)?;
+            accuracy::check_design(model, opts)?;
             let (metrics, r) = accuracy::choose(tol, opts, |o| {
                 simulate_fixed(model, drive, o).map(|r| (r.metrics, r))
             })?;
@@ -110,6 +114,8 @@ pub fn simulate_metrics(model: &Model, drive: &Drive, opts: &RunOptions) -> Resu
         None => metrics_fixed(model, drive, opts),
         Some(tol) => {
             opts.validate()?;
+            accuracy::check(drive, opts)?;
+            accuracy::check_design(model, opts)?;
             accuracy::choose(tol, opts, |o| {
                 metrics_fixed(model, drive, o).map(|m| (m, ()))
             })

@@ -52,6 +52,7 @@ pub fn simulate_batch<'py>(
         drive: drive_of(drive)?,
         opts: run_options_of(options)?,
     };
+    spec.validate().map_err(to_py)?;
     let invalid = Invalid::parse(invalid).map_err(to_py)?;
     let pool = match threads {
         Some(t) if !t.is_none() => Some(pool(count_of("threads", &t)?)?),

@@ -30,6 +30,7 @@ pub fn simulate<'py>(
         drive: drive_of(drive)?,
         opts: run_options_of(options)?,
     };
+    spec.validate().map_err(to_py)?;
     let model = spec.model(&p).map_err(to_py)?;
     let mut result = None;
     run_interruptible(py, None, |_cancel| {
