@@ -41,11 +41,13 @@ def test_dc_startup_against_scipy(cylinder, impact):
     assert len(got.events) == len(want["events"])
     np.testing.assert_allclose(got.events.t, [e["t"] for e in want["events"]], rtol=0,
                                atol=1e-9)  # fmt: skip
-    assert set(got.metrics) - set(want["metrics"]) == {"settled"}
+    # the step and its error estimate describe the run, not the motion
+    assert set(got.metrics) - set(want["metrics"]) == {"settled", "dt", "error_estimate"}
     for k, v in got.metrics.items():
-        if k == "settled":
-            # a judgment of the core (is the run settled by t_end?), not a
-            # quantity the reference recomputes; t_settle, its basis, is compared
+        if k in ("settled", "dt", "error_estimate"):
+            # settled: a judgment of the core (is the run settled by t_end?),
+            # not a quantity the reference recomputes; t_settle, its basis,
+            # is compared
             continue
         rel, ab = 1e-7, 1e-9
         if k.startswith("t_") and k.endswith("_peak_run"):

@@ -37,9 +37,12 @@ use crate::options::{Mechanism, RunOptions, Until, MAX_STEPS};
 
 /// Reference step of the h⁴ law [s].
 pub const H_REF: f64 = 1e-4;
-/// Relative error of the covered metrics at [`H_REF`]: the largest
-/// Richardson estimate over the 2,000 canonical designs (DC start-up, 1 s,
-/// spring cylinder, plastic impacts) was 7.5·10⁻¹²; rounded up.
+/// Relative error of the covered metrics at [`H_REF`], measured: over the
+/// 2,000 canonical designs (benches/canonical_designs.csv: DC start-up,
+/// 1 s, spring cylinder, plastic impacts) the Richardson estimate at 1e-4 s
+/// is 5.1·10⁻¹² (median) to 1.1·10⁻¹¹ (largest), the true error against
+/// dt = 2.5e-5 s 5.0·10⁻¹² to 1.0·10⁻¹¹. The pilot for tol thus puts the
+/// worst of them near tol (the ladder rounds its step down).
 pub const E_REF: f64 = 1e-11;
 /// Smallest pilot step [s].
 pub const H_MIN: f64 = 1e-6;
@@ -555,7 +558,10 @@ mod tests {
         assert_eq!(pilot_steps(E_REF, 1.0), rung_at_least(1e4));
         // 10⁴ × tol: h × 10, one decade of steps fewer (and H_MAX)
         let n = pilot_steps(1e-7, 1.0).unwrap();
-        assert_eq!(pilot_steps(1e-8, 1.0), rung_at_least(1e4 / 10f64.powf(0.75)));
+        assert_eq!(
+            pilot_steps(1e-8, 1.0),
+            rung_at_least(1e4 / 10f64.powf(0.75))
+        );
         assert_eq!(n, 1024, "h = 1e-3 s rounded down onto the ladder");
         assert!(step(1.0, n) <= 1e-3 && step(1.0, n) > 1e-3 / 1.19);
         // the clamps
@@ -614,8 +620,9 @@ mod tests {
         // a grid-sampled metric does not count
         let mut c = a;
         c.last.x_min = 1.0;
-        b.last.x_min = 2.0;
         c.last.torque_peak = 5.0;
+        c.avg.regen_energy = 3.0;
+        c.run.torque_peak_run = 9.0;
         assert_eq!(estimate(&c, &a, false), Ok(0.0));
         // near zero: measured against 1e-3 of the largest value of its unit
         let (z1, z2) = (metrics(0.02, 1e-12, 9.0), metrics(0.02, 2e-12, 9.0));

@@ -222,9 +222,11 @@ fn run_batch_tol(
     let call = spec.validate();
     let mut plans: Vec<Option<Plan>> = (0..designs.len)
         .map(|i| {
-            match call.clone().and_then(|()| spec.model(&designs.get(i))).and_then(|m| {
-                accuracy::check_design(&m, &spec.opts)
-            }) {
+            match call
+                .clone()
+                .and_then(|()| spec.model(&designs.get(i)))
+                .and_then(|m| accuracy::check_design(&m, &spec.opts))
+            {
                 Ok(()) => Some(Plan::new(tol, &spec.opts)),
                 Err(e) => {
                     status[i] = e.rule.code();

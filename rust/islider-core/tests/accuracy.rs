@@ -11,7 +11,9 @@ use islider_core::batch::{run_batch, Designs};
 use islider_core::metrics::{column_index, N_METRICS};
 use islider_core::params::FIELDS;
 use islider_core::run::simulate_metrics;
-use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl, Rule, RunOptions, RunSpec};
+use islider_core::{
+    Cylinder, Drive, Mechanism, Model, Params, PmControl, Rule, RunOptions, RunSpec,
+};
 use rand::seq::SliceRandom;
 use std::sync::atomic::AtomicBool;
 
@@ -33,7 +35,11 @@ fn run(designs: &[Params], spec: &RunSpec, cancel: bool) -> (Vec<f64>, Vec<i32>)
         .collect();
     let d = Designs {
         base: Params::default(),
-        columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+        columns: cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i, c.as_slice()))
+            .collect(),
         len: designs.len(),
     };
     let mut out = vec![0.0; designs.len() * N_METRICS];
@@ -70,7 +76,11 @@ fn tol_batch_equals_single_runs_bit_for_bit_in_any_order_and_thread_count() {
             Ok(m) => {
                 assert_eq!(status[i], 0, "design {i}");
                 assert_eq!(bits(row), bits(&m), "design {i}");
-                assert!(row[est] >= 0.0 && row[est].is_finite(), "design {i}: {}", row[est]);
+                assert!(
+                    row[est] >= 0.0 && row[est].is_finite(),
+                    "design {i}: {}",
+                    row[est]
+                );
                 // the step is one of the grid's: t_end / n, n an integer
                 let n = 0.5 / row[dt];
                 assert!((n - n.round()).abs() < 1e-9, "{n}");
@@ -81,7 +91,10 @@ fn tol_batch_equals_single_runs_bit_for_bit_in_any_order_and_thread_count() {
     }
     steps.sort_unstable();
     steps.dedup();
-    assert!(steps.len() >= 2, "some designs needed a finer step: {steps:?}");
+    assert!(
+        steps.len() >= 2,
+        "some designs needed a finer step: {steps:?}"
+    );
     // shuffled, on 1 and 3 threads: each row moves with its design
     let mut idx: Vec<usize> = (0..designs.len()).collect();
     idx.shuffle(&mut rng(72));
@@ -133,7 +146,10 @@ fn the_chosen_run_is_the_fixed_step_run_at_that_step() {
 fn ctrl_c_interrupts_a_tol_batch() {
     let designs = random_feasible(&mut rng(74), 20);
     let (out, status) = run(&designs, &spec(1e-7), true);
-    assert!(status.iter().all(|&s| s == Rule::Interrupted.code()), "{status:?}");
+    assert!(
+        status.iter().all(|&s| s == Rule::Interrupted.code()),
+        "{status:?}"
+    );
     assert!(out.iter().all(|v| v.is_nan() || *v == 0.0));
 }
 

@@ -228,7 +228,12 @@ fn invalid_designs_get_their_rule_and_nan() {
         let row = &out[i * N_METRICS..(i + 1) * N_METRICS];
         if i == designs.len() - 1 {
             assert_eq!(status[i], 0);
-            assert!(row.iter().all(|v| v.is_finite()));
+            // every metric but the error estimate, which needs tol
+            let est = islider_core::metrics::column_index("error_estimate").unwrap();
+            assert!(row
+                .iter()
+                .enumerate()
+                .all(|(j, v)| v.is_finite() != (j == est)));
             continue;
         }
         assert_eq!(status[i], rule.code(), "design {i}");
