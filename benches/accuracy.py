@@ -58,9 +58,12 @@ def rel_error(m, ref, names) -> np.ndarray:
 
 
 def per_metric(m, ref, names) -> dict[str, float]:
-    """max over designs of |m − ref| / |ref|, per metric."""
+    """max over designs of |m − ref| / |ref|, per metric (those not zero
+    in most designs: regen_energy is, under the DC motor)."""
     out = {}
     for n in names:
+        if not np.nanmedian(np.abs(ref[n])) > 0:
+            continue
         with np.errstate(invalid="ignore", divide="ignore"):
             e = np.abs(m[n] - ref[n]) / np.abs(ref[n])
         e = e[np.isfinite(e)]
@@ -109,7 +112,9 @@ def main() -> None:
     pilot = res_tol["dt"].max()
     out["pilot_dt"] = float(pilot)
     out["share_at_pilot"] = float(np.mean(res_tol["dt"] == pilot))
-    steps, counts = np.unique(np.round(RUN["t_end"] / res_tol["dt"]).astype(int), return_counts=True)
+    steps, counts = np.unique(
+        np.round(RUN["t_end"] / res_tol["dt"]).astype(int), return_counts=True
+    )
     out["steps_chosen"] = {int(s): int(c) for s, c in zip(steps, counts, strict=True)}
 
     # accuracy against the fine reference

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import threading
 import time
@@ -224,6 +225,22 @@ def test_the_metric_classes_converge_as_they_say():
     for name in ("torque_peak", "x_min", "x_max", "omega_fluctuation"):
         assert isl.METRICS[name].accuracy == "grid"
         assert rel(1e-4, name) > 1e-7, name
+
+
+def test_the_docs_class_table_is_the_cores():
+    from islider_rs._vocab import ACCURACY
+
+    text = (CSV.parents[1] / "docs" / "accuracy.md").read_text()
+    rows = re.findall(r"^\| `(\w+)` \| ((?:`\w+`(?:, )?)+) \|", text, re.M)
+    documented = {cls: set(re.findall(r"`(\w+)`", names)) for cls, names in rows}
+    core: dict[str, set[str]] = {}
+    for name, metric in isl.METRICS.items():
+        if name.endswith("_avg"):
+            assert metric.accuracy == isl.METRICS[name[: -len("_avg")]].accuracy, name
+        else:
+            core.setdefault(metric.accuracy, set()).add(name)
+    assert documented == core
+    assert set(ACCURACY) == set(core) and all(ACCURACY.values())
 
 
 @pytest.mark.filterwarnings("ignore::islider_rs.NotSettledWarning")

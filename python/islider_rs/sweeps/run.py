@@ -4,7 +4,6 @@ Dask cluster (optionally into a resumable Zarr store) and labelled as an
 
 from __future__ import annotations
 
-
 import math
 import os
 import warnings

@@ -68,7 +68,7 @@ pub const EXTRAPOLATE_MAX: f64 = 256.0;
 const QUARTERS: [f64; 4] = [
     1.0,
     1.189_207_115_002_721,
-    1.414_213_562_373_095_1,
+    std::f64::consts::SQRT_2,
     1.681_792_830_507_429,
 ];
 
@@ -268,7 +268,7 @@ enum Phase {
     /// The run that reaches tol, and its estimated error.
     Final { n: usize, est: f64 },
     /// The choice: the metrics (dt and error_estimate set) and the steps.
-    Done(Result<(Metrics, usize)>),
+    Done(Box<Result<(Metrics, usize)>>),
 }
 
 /// The step choice for one design: asks for fixed-step runs ([`Plan::next`],
@@ -306,7 +306,7 @@ impl Plan {
             phase: Phase::Coarse,
         };
         if n == usize::MAX {
-            plan.phase = Phase::Done(Err(plan.too_many(opts.t_end / H_MAX)));
+            plan.phase = Phase::Done(Box::new(Err(plan.too_many(opts.t_end / H_MAX))));
         }
         plan
     }
@@ -330,10 +330,10 @@ impl Plan {
             }
             Phase::Fine => self.decide(r),
             Phase::Final { n, est } => {
-                self.phase = Phase::Done(match r {
+                self.phase = Phase::Done(Box::new(match r {
                     Ok(m) => Ok((self.chosen(m, n, est), n)),
                     Err(e) => Err(self.failed(e, n)),
-                })
+                }))
             }
             done @ Phase::Done(_) => self.phase = done,
         }
@@ -343,7 +343,7 @@ impl Plan {
     /// that stopped the choice. Call once [`Plan::next`] is None.
     pub fn result(self) -> Result<(Metrics, usize)> {
         match self.phase {
-            Phase::Done(r) => r,
+            Phase::Done(r) => *r,
             _ => Err(Error::new(
                 "tol",
                 Rule::Interrupted,
@@ -369,7 +369,7 @@ impl Plan {
                 {
                     return self.refine(Some(f))
                 }
-                Ok(e) if e <= self.tol => Phase::Done(Ok((self.chosen(f, n, e), n))),
+                Ok(e) if e <= self.tol => Phase::Done(Box::new(Ok((self.chosen(f, n, e), n)))),
                 Ok(e) if e > EXTRAPOLATE_MAX * self.tol && can_refine => {
                     return self.refine(Some(f))
                 }
@@ -378,17 +378,17 @@ impl Plan {
                         n: nf,
                         est: e * (n as f64 / nf as f64).powi(4),
                     },
-                    None => Phase::Done(Err(
+                    None => Phase::Done(Box::new(Err(
                         self.too_many(n as f64 * (e / (SAFETY * self.tol)).powf(0.25))
-                    )),
+                    ))),
                 },
                 Err(_) if can_refine => return self.refine(Some(f)),
-                Err(why) => Phase::Done(Err(self.disagree(&why))),
+                Err(why) => Phase::Done(Box::new(Err(self.disagree(&why)))),
             },
             (Err(_), Ok(f)) if can_refine => return self.refine(Some(f)),
-            (Err(e), Ok(_)) => Phase::Done(Err(self.failed(e, n / 2))),
+            (Err(e), Ok(_)) => Phase::Done(Box::new(Err(self.failed(e, n / 2)))),
             (_, Err(_)) if can_refine => return self.refine(None),
-            (_, Err(e)) => Phase::Done(Err(self.failed(e, n))),
+            (_, Err(e)) => Phase::Done(Box::new(Err(self.failed(e, n)))),
         };
     }
 
@@ -398,7 +398,10 @@ impl Plan {
         self.level += 1;
         let grow = if fine.is_some() { 2 } else { 4 };
         match self.n.checked_mul(grow).filter(|&m| m as f64 <= MAX_STEPS) {
-            None => self.phase = Phase::Done(Err(self.too_many(self.n as f64 * grow as f64))),
+            None => {
+                let e = self.too_many(self.n as f64 * grow as f64);
+                self.phase = Phase::Done(Box::new(Err(e)));
+            }
             Some(m) => {
                 self.n = m;
                 self.phase = match fine {
