@@ -195,6 +195,9 @@ def test_tol_and_dt_together_and_the_other_rules():
         p, {"mu": [0.1, 0.0]}, dc, 0.2, tol=1e-7, mechanism="conventional", invalid="nan"
     )
     assert list(m["status"]) == [17, 0] and np.isnan(m["dwell_right"][0])
+    with pytest.raises(isl.DesignError, match="design 0 is invalid") as info:
+        isl.simulate_batch(p, {"mu": [0.1, 0.0]}, dc, 0.2, tol=1e-7, mechanism="conventional")
+    assert (info.value.param, info.value.rule) == ("mu", 17)
     # switching tol off again
     import dataclasses
 

@@ -40,12 +40,16 @@ impl Designs<'_> {
     }
 }
 
-/// First invalid design, if any: (index, error, number of invalid designs).
+/// First invalid design, if any: (index, error, number of invalid designs);
+/// with tol, a design the step choice cannot serve counts too.
 pub fn first_invalid(designs: &Designs, spec: &RunSpec) -> Option<(usize, Error, usize)> {
     let mut first = None;
     let mut count = 0;
     for i in 0..designs.len {
-        if let Err(e) = spec.model(&designs.get(i)) {
+        let checked = spec
+            .model(&designs.get(i))
+            .and_then(|m| accuracy::check_design(&m, &spec.opts));
+        if let Err(e) = checked {
             count += 1;
             if first.is_none() {
                 first = Some((i, e));
