@@ -198,6 +198,10 @@ def test_tol_and_dt_together_and_the_other_rules():
     with pytest.raises(isl.DesignError, match="design 0 is invalid") as info:
         isl.simulate_batch(p, {"mu": [0.1, 0.0]}, dc, 0.2, tol=1e-7, mechanism="conventional")
     assert (info.value.param, info.value.rule) == ("mu", 17)
+    # simulate keeps every sample: a tol needing more steps than it may keep is refused
+    with pytest.raises(isl.DesignError, match="time series") as info:
+        isl.simulate(p, dc, 1e4, tol=1e-12)
+    assert (info.value.param, info.value.rule) == ("tol", 17)
     # switching tol off again
     import dataclasses
 

@@ -284,6 +284,8 @@ pub struct Plan {
     n: usize,
     /// Fine pilot steps of the first level (for messages).
     n0: usize,
+    /// Most steps of one run (fewer where the run keeps its time series).
+    limit: usize,
     level: u32,
     coarse: Option<Result<Metrics>>,
     phase: Phase,
@@ -291,8 +293,9 @@ pub struct Plan {
 
 impl Plan {
     /// The plan of a run with accuracy target `tol` and options `opts`
-    /// (validated, `opts.tol == Some(tol)`).
-    pub fn new(tol: f64, opts: &RunOptions) -> Plan {
+    /// (validated, `opts.tol == Some(tol)`), each run of at most `limit`
+    /// steps ([`MAX_STEPS`], or `MAX_SERIES` where the series are kept).
+    pub fn new(tol: f64, opts: &RunOptions, limit: usize) -> Plan {
         let n = pilot_steps(tol, opts.t_end).unwrap_or(usize::MAX);
         let mut plan = Plan {
             tol,
@@ -301,12 +304,14 @@ impl Plan {
             settle_tol: opts.settle_tol,
             n,
             n0: n,
+            limit,
             level: 0,
             coarse: None,
             phase: Phase::Coarse,
         };
-        if n == usize::MAX {
-            plan.phase = Phase::Done(Box::new(Err(plan.too_many(opts.t_end / H_MAX))));
+        if n > limit {
+            let h = (H_REF * (tol / E_REF).powf(0.25)).clamp(H_MIN, H_MAX);
+            plan.phase = Phase::Done(Box::new(Err(plan.too_many(opts.t_end / h))));
         }
         plan
     }
@@ -373,7 +378,7 @@ impl Plan {
                 Ok(e) if e > EXTRAPOLATE_MAX * self.tol && can_refine => {
                     return self.refine(Some(f))
                 }
-                Ok(e) => match final_steps(n, e, self.tol) {
+                Ok(e) => match final_steps(n, e, self.tol).filter(|&nf| nf <= self.limit) {
                     Some(nf) => Phase::Final {
                         n: nf,
                         est: e * (n as f64 / nf as f64).powi(4),
@@ -397,7 +402,7 @@ impl Plan {
     fn refine(&mut self, fine: Option<Metrics>) {
         self.level += 1;
         let grow = if fine.is_some() { 2 } else { 4 };
-        match self.n.checked_mul(grow).filter(|&m| m as f64 <= MAX_STEPS) {
+        match self.n.checked_mul(grow).filter(|&m| m <= self.limit) {
             None => {
                 let e = self.too_many(self.n as f64 * grow as f64);
                 self.phase = Phase::Done(Box::new(Err(e)));
@@ -435,14 +440,20 @@ impl Plan {
     }
 
     fn too_many(&self, steps: f64) -> Error {
+        let kept = if (self.limit as f64) < MAX_STEPS {
+            " in a run that keeps its time series (simulate_batch runs up to 2e9)"
+        } else {
+            ""
+        };
         Error::new(
             "tol",
             Rule::AccuracyNotReached,
             format!(
-                "tol={} needs {steps:.3e} steps for t_end={} (at most {MAX_STEPS:e}): \
+                "tol={} needs {steps:.3e} steps for t_end={} (at most {:e}{kept}): \
                  give a larger tol or a shorter t_end",
                 val(self.tol),
-                val(self.t_end)
+                val(self.t_end),
+                self.limit as f64
             ),
         )
     }
@@ -484,13 +495,15 @@ impl Plan {
 
 /// Run one design for `tol`: feed its plan with `run` (a fixed-step run of
 /// the options given, returning its metrics and whatever else the caller
-/// keeps, e.g. the time series) and return the chosen run's.
+/// keeps, e.g. the time series; at most `limit` steps) and return the
+/// chosen run's.
 pub fn choose<T>(
     tol: f64,
     opts: &RunOptions,
+    limit: usize,
     mut run: impl FnMut(&RunOptions) -> Result<(Metrics, T)>,
 ) -> Result<(Metrics, T)> {
-    let mut plan = Plan::new(tol, opts);
+    let mut plan = Plan::new(tol, opts, limit);
     let mut kept: Vec<(usize, T)> = Vec::new();
     while let Some(n) = plan.next() {
         let r = run(&fixed(opts, n)).map(|(m, t)| {
@@ -679,7 +692,7 @@ mod tests {
             tol: Some(tol),
             ..Default::default()
         };
-        let mut plan = Plan::new(tol, &opts);
+        let mut plan = Plan::new(tol, &opts, MAX_STEPS as usize);
         let mut asked = Vec::new();
         while let Some(n) = plan.next() {
             asked.push(n);
@@ -757,7 +770,7 @@ mod tests {
             tol: Some(1e-7),
             ..Default::default()
         };
-        let mut plan = Plan::new(1e-7, &opts);
+        let mut plan = Plan::new(1e-7, &opts, MAX_STEPS as usize);
         let mut k = 0.0;
         let mut runs = 0;
         while plan.next().is_some() {
@@ -783,7 +796,7 @@ mod tests {
             until: Until::Settled,
             ..Default::default()
         };
-        let mut plan = Plan::new(1e-6, &opts);
+        let mut plan = Plan::new(1e-6, &opts, MAX_STEPS as usize);
         let mut asked = Vec::new();
         while let Some(n) = plan.next() {
             asked.push(n);
@@ -810,5 +823,33 @@ mod tests {
         let c = 1e-10 / step(4.0, n0).powi(4);
         let (m, n, asked) = feed_settled(c, 0.0);
         assert_eq!((asked.len(), n, m.run.settled), (2, n0, 0.0));
+    }
+
+    #[test]
+    fn a_plan_never_asks_for_more_steps_than_its_limit() {
+        let opts = RunOptions {
+            t_end: 1.0,
+            tol: Some(1e-7),
+            ..Default::default()
+        };
+        // the pilot itself is beyond the limit: refused before any run
+        let plan = Plan::new(1e-7, &opts, 512);
+        assert_eq!(plan.next(), None);
+        let e = plan.result().unwrap_err();
+        assert_eq!(
+            (e.param.as_str(), e.rule),
+            ("tol", Rule::AccuracyNotReached)
+        );
+        assert!(e.message.contains("keeps its time series"), "{}", e.message);
+        // a finer run beyond it: refused instead of run
+        let mut plan = Plan::new(1e-7, &opts, 1100);
+        let mut asked = Vec::new();
+        while let Some(n) = plan.next() {
+            asked.push(n);
+            let err = 1e-6 * (1024.0 / n as f64).powi(4);
+            plan.take(Ok(metrics(0.02 * (1.0 + err), 13.0, 9.0)));
+        }
+        assert_eq!(asked, vec![512, 1024]);
+        assert_eq!(plan.result().unwrap_err().rule, Rule::AccuracyNotReached);
     }
 }

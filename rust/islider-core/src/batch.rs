@@ -13,6 +13,7 @@ use crate::accuracy::{self, Plan};
 use crate::dynamics::Model;
 use crate::error::{Error, Result, Rule};
 use crate::metrics::{Metrics, N_METRICS};
+use crate::options::MAX_STEPS;
 use crate::params::{Params, FIELDS};
 use crate::record::Record;
 use crate::run::{simulate_metrics, stamp, RunSpec};
@@ -231,7 +232,7 @@ fn run_batch_tol(
                 .and_then(|()| spec.model(&designs.get(i)))
                 .and_then(|m| accuracy::check_design(&m, &spec.opts))
             {
-                Ok(()) => Some(Plan::new(tol, &spec.opts)),
+                Ok(()) => Some(Plan::new(tol, &spec.opts, MAX_STEPS as usize)),
                 Err(e) => {
                     status[i] = e.rule.code();
                     None

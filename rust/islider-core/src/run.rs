@@ -8,7 +8,7 @@ use crate::drives::Drive;
 use crate::dynamics::Model;
 use crate::error::{val, Error, Result, Rule};
 use crate::metrics::{Metrics, MetricsSink, SettleRule};
-use crate::options::{RunOptions, MAX_SERIES};
+use crate::options::{RunOptions, MAX_SERIES, MAX_STEPS};
 use crate::params::Params;
 use crate::series::{SeriesSink, TimeSeries};
 use crate::stepper::Stepper;
@@ -65,7 +65,7 @@ pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimRe
         Some(tol) => {
             accuracy::check(drive, opts)?;
             accuracy::check_design(model, opts)?;
-            let (metrics, r) = accuracy::choose(tol, opts, |o| {
+            let (metrics, r) = accuracy::choose(tol, opts, MAX_SERIES, |o| {
                 simulate_fixed(model, drive, o).map(|r| (r.metrics, r))
             })?;
             Ok(SimResult {
@@ -116,7 +116,7 @@ pub fn simulate_metrics(model: &Model, drive: &Drive, opts: &RunOptions) -> Resu
             opts.validate()?;
             accuracy::check(drive, opts)?;
             accuracy::check_design(model, opts)?;
-            accuracy::choose(tol, opts, |o| {
+            accuracy::choose(tol, opts, MAX_STEPS as usize, |o| {
                 metrics_fixed(model, drive, o).map(|m| (m, ()))
             })
             .map(|(m, ())| m)

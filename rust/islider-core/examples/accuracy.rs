@@ -1,0 +1,104 @@
+//! Steps from an accuracy target on the core alone, for kernel work without
+//! the Python build: `cargo run --release -p islider-core --example accuracy
+//! [-- THREADS [REPEAT] [TOL]]`. The canonical designs of
+//! benches/canonical_designs.csv (DC start-up, spring, plastic, t_end = 1 s)
+//! with tol (default 1e-7) against the fixed dt = 1e-4, and fixed-step runs
+//! of 64 to 1,024 steps: the part of a run's cost that does not shrink with
+//! the step (the stage changes, located by the scalar stepper) bounds what
+//! tol's two pilot runs per design can gain (docs/accuracy.md).
+
+use islider_core::batch::{run_batch, Designs};
+use islider_core::metrics::{column_index, N_METRICS};
+use islider_core::params::FIELDS;
+use islider_core::*;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(2);
+    let repeat: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
+    let tol: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1e-7);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../benches/canonical_designs.csv"
+    );
+    let text = std::fs::read_to_string(path).expect("benches/canonical_designs.csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+    for line in lines.filter(|l| !l.trim().is_empty()) {
+        for (j, v) in line.split(',').enumerate() {
+            cols[j].push(v.trim().parse().expect("number"));
+        }
+    }
+    let n = cols[0].len();
+    let columns = header
+        .iter()
+        .zip(&cols)
+        .map(|(h, c)| {
+            let f = FIELDS.iter().position(|f| f == h).expect("a Params field");
+            (f, &c[..])
+        })
+        .collect();
+    let designs = Designs {
+        base: Params::default(),
+        columns,
+        len: n,
+    };
+    let opts = RunOptions {
+        t_end: 1.0,
+        cylinder: Cylinder::Spring,
+        impact: Impact::Plastic,
+        ..Default::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    let mut out = vec![0.0; n * N_METRICS];
+    let mut status = vec![0; n];
+    let cancel = AtomicBool::new(false);
+    let mut time = |opts: RunOptions, out: &mut [f64]| {
+        let spec = RunSpec {
+            drive: Drive::default(),
+            opts,
+        };
+        let mut best = f64::INFINITY;
+        for _ in 0..repeat {
+            let t0 = Instant::now();
+            pool.install(|| run_batch(&designs, &spec, out, &mut status, &cancel));
+            best = best.min(t0.elapsed().as_secs_f64());
+        }
+        assert!(status.iter().all(|&s| s == 0), "every design runs");
+        best
+    };
+    let fixed = time(opts, &mut out);
+    let chosen = time(
+        RunOptions {
+            tol: Some(tol),
+            ..opts
+        },
+        &mut out,
+    );
+    let dt = column_index("dt").expect("dt");
+    let steps: f64 = (0..n).map(|i| 1.0 / out[i * N_METRICS + dt]).sum::<f64>() / n as f64;
+    println!(
+        "kernel {:?} threads {threads}: dt = 1e-4 {fixed:.4} s, tol = {tol:e} {chosen:.4} s \
+         ({:.2}x; mean steps of the chosen run {steps:.0})",
+        lockstep::kernel(),
+        fixed / chosen
+    );
+    let mut line = String::from("fixed-step runs, seconds by steps:");
+    for steps in [64usize, 512, 1024, 10_000] {
+        let s = time(
+            RunOptions {
+                dt: 1.0 / steps as f64,
+                ..opts
+            },
+            &mut out,
+        );
+        line += &format!(" {steps}: {s:.4}");
+    }
+    println!("{line}");
+}
