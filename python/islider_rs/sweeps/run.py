@@ -121,7 +121,8 @@ def sweep(
     drive (default :class:`DcMotor`), threads: as :func:`simulate_batch`.
     The run options: ``options`` (a :class:`RunOptions`) and/or the
     keywords t_end [s] (default 1 s), dt [s], cylinder, impact, mechanism,
-    theta0 [rad], omega0 [rad/s], locate_events (defaults those of
+    theta0 [rad], omega0 [rad/s], locate_events, until, settle_tol, tol
+    (steps from an accuracy target, docs/accuracy.md) (defaults those of
     :class:`RunOptions`; a keyword given wins over ``options``; a misspelt
     one raises UnknownNameError with a did-you-mean).
 

@@ -52,6 +52,7 @@ pub fn simulate_batch<'py>(
         drive: drive_of(drive)?,
         opts: run_options_of(options)?,
     };
+    spec.validate().map_err(to_py)?;
     let invalid = Invalid::parse(invalid).map_err(to_py)?;
     let pool = match threads {
         Some(t) if !t.is_none() => Some(pool(count_of("threads", &t)?)?),
@@ -74,7 +75,11 @@ pub fn simulate_batch<'py>(
     }
     let rec = match record {
         None => None,
-        Some(names) => Some(Record::new(&names, every).map_err(to_py)?),
+        Some(names) => {
+            let r = Record::new(&names, every).map_err(to_py)?;
+            r.check_run(&spec.opts).map_err(to_py)?;
+            Some(r)
+        }
     };
     let n_steps = spec.opts.n_steps();
     let per = match &rec {
