@@ -1,6 +1,17 @@
-"""Every metric, series, event, kinematic value and dwell-map entry equals,
-bit for bit, what the code gave before the restructure (tests/data, written
-by tests/data/make_golden.py at commit e817d99)."""
+"""Every metric, series, event, kinematic value and dwell-map entry equals
+what the code gave before the restructure (tests/data, written by
+tests/data/make_golden.py at commit e817d99): status codes, stages, counts and
+the analytic dwell map bit for bit; the real numbers to 1e-12 relative.
+
+The performance issue moved their last bits on purpose (the RK4 stages'
+sin/cos by angle addition, 1/r and 1/M̂ off the critical path, the terms that
+are exactly zero in a stage left out of its sums): measured, the largest
+change is 1.8e-13 relative (torque_rms), the metrics of a quantity that is
+exactly zero (the impact loss of the continuous law at constant speed,
+~1e-14 J of rounding) moved by 5e-15 J. So each real is checked as
+|new − old| ≤ 1e-12 (|old| + scale), scale being the largest |value| of that
+quantity anywhere in the golden file: a change of the model, the drive or a
+metric's definition moves values by far more than that."""
 
 from __future__ import annotations
 
@@ -12,6 +23,29 @@ import pytest
 import islider_rs as isl
 
 GOLDEN = np.load(pathlib.Path(__file__).parent / "data" / "golden_metrics.npz")
+RTOL = 1e-12
+
+
+def _scale(suffix: str) -> float:
+    """Largest |value| of one quantity (keys ending in ``suffix``) in the file."""
+    vals = [np.abs(GOLDEN[k]) for k in GOLDEN.files if k.endswith(suffix)]
+    finite = [v[np.isfinite(v)] for v in vals]
+    return max((float(v.max()) for v in finite if v.size), default=0.0)
+
+
+def assert_close(new, old, suffix: str, what: str) -> None:
+    """Integers and non-finite entries exactly; reals to RTOL (see module doc)."""
+    new, old = np.asarray(new), np.asarray(old)
+    assert new.shape == old.shape, what
+    if old.dtype.kind in "iub" or suffix.endswith(("status", "stage", "from_stage", "to_stage")):
+        np.testing.assert_array_equal(new, old, err_msg=what)
+        return
+    fin = np.isfinite(old)
+    np.testing.assert_array_equal(np.isfinite(new), fin, err_msg=what)
+    np.testing.assert_array_equal(new[~fin], old[~fin], err_msg=what)
+    tol = RTOL * (np.abs(old[fin]) + _scale(suffix))
+    err = np.abs(new[fin] - old[fin])
+    assert (err <= tol).all(), (what, float(err.max()), float(tol[np.argmax(err - tol)]))
 DRIVES = {
     "constant_speed": isl.ConstantSpeed(omega=25.0),
     "dc": isl.DcMotor(),
@@ -37,7 +71,7 @@ def test_batch_metrics_unchanged(case):
     names = [k.rsplit(".", 1)[1] for k in GOLDEN.files if k.startswith(case + ".")]
     assert len(names) == 27
     for name in names:
-        np.testing.assert_array_equal(m[name], GOLDEN[f"{case}.{name}"], err_msg=name)
+        assert_close(m[name], GOLDEN[f"{case}.{name}"], f".{name}", f"{case} {name}")
 
 
 @pytest.mark.parametrize(
@@ -53,11 +87,14 @@ def test_series_and_events_unchanged(rname, kw):
     chans = [k.split(".")[2] for k in GOLDEN.files if k.startswith(f"series.{rname}.")]
     assert len(chans) == 16
     for ch in chans:
-        np.testing.assert_array_equal(getattr(r, ch), GOLDEN[f"series.{rname}.{ch}"], err_msg=ch)
+        key = f"series.{rname}.{ch}"
+        assert_close(getattr(r, ch), GOLDEN[key], key, key)
     ev = r.events.to_dict()
     for k in [k.split(".")[2] for k in GOLDEN.files if k.startswith(f"events.{rname}.")]:
-        np.testing.assert_array_equal(ev[k], GOLDEN[f"events.{rname}.{k}"], err_msg=k)
-    assert r.closure == GOLDEN[f"closure.{rname}"]
+        key = f"events.{rname}.{k}"
+        assert_close(ev[k], GOLDEN[key], key, key)
+    # the ledger's closure is rounding: it stays at rounding
+    assert r.closure <= 10 * GOLDEN[f"closure.{rname}"] + 1e-12
 
 
 def test_kinematics_and_dwell_map_unchanged():
@@ -66,7 +103,8 @@ def test_kinematics_and_dwell_map_unchanged():
         for mech in ("intermittent", "conventional"):
             kin = isl.kinematics(DESIGNS[i], theta, mechanism=mech)
             for k in [k.split(".")[3] for k in GOLDEN.files if k.startswith(f"kin.{i}.{mech}.")]:
-                np.testing.assert_array_equal(kin[k], GOLDEN[f"kin.{i}.{mech}.{k}"], err_msg=k)
+                key = f"kin.{i}.{mech}.{k}"
+                assert_close(kin[k], GOLDEN[key], key, key)
     dm = isl.dwell_map(
         isl.Params(), {"d": np.linspace(0.1, 0.2, 301), "e": np.linspace(0.03, 0.12, 301)}
     )

@@ -1,12 +1,14 @@
 //! Long work off the GIL, interruptible with Ctrl-C, on cached rayon pools.
-//! The work runs on a scoped thread; this thread, holding no GIL, checks
-//! Python's signals every 20 ms and raises the cancel flag the core polls.
+//! The work runs on a scoped thread; this thread, holding no GIL, waits for
+//! it to finish, checks Python's signals every 20 ms meanwhile and raises
+//! the cancel flag the core polls.
 
 use crate::errors::to_py;
 use islider_core::{Error, Rule};
 use pyo3::prelude::*;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// The rayon pool of `threads` threads (checked by the core; made once,
@@ -53,12 +55,19 @@ where
     py.allow_threads(|| {
         std::thread::scope(|s| {
             let cancel = &cancel;
-            let handle = s.spawn(move || match &pool {
-                Some(p) => p.install(|| work(cancel)),
-                None => work(cancel),
+            // the worker says when it is done (or, panicking, drops the
+            // sender): the wait ends at once, not at the next 20 ms tick
+            let (done, finished) = std::sync::mpsc::channel::<()>();
+            let handle = s.spawn(move || {
+                match &pool {
+                    Some(p) => p.install(|| work(cancel)),
+                    None => work(cancel),
+                }
+                let _ = done.send(());
             });
-            while !handle.is_finished() {
-                std::thread::sleep(std::time::Duration::from_millis(20));
+            while let Err(RecvTimeoutError::Timeout) =
+                finished.recv_timeout(std::time::Duration::from_millis(20))
+            {
                 if let Err(e) = Python::with_gil(|py| py.check_signals()) {
                     cancel.store(true, Ordering::Relaxed);
                     interrupted.get_or_insert(e);
