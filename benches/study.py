@@ -11,10 +11,16 @@ feasible), the outer product in C order (l1 slowest, mu fastest):
     ms = linspace(0.3, 0.7, 10)       cylinder mass [kg]
     mu = linspace(0.05, 0.15, 10)     friction coefficient [-]
 
-The run: the paper's DC motor start-up from rest (isl.DcMotor()),
-cylinder="spring", plastic impacts, t_end = 0.05 s, dt = 1e-4 s (500 RK4
-steps a design), threads = 2. ``--n N`` scales the grid down to
-round(N^(1/6)) values per parameter (same ranges).
+The run: the paper's DC motor (isl.DcMotor()), cylinder="spring", plastic
+impacts, dt = 1e-4 s, threads = 2, with a running start so that a short run
+is a whole revolution: the crank at theta0 = 5 rad (before every design's
+theta4, 5.36 to 5.82 rad) turning at omega0 = 60 rad/s (near the motor's
+running speed), t_end = 0.15 s (1500 RK4 steps a design): every design
+completes one revolution, both impacts included, and every metric is
+finite. (A start-up from rest completes no revolution in 0.1 s: 48 of the
+56 metrics would be NaN, no impact would happen, and the store would hold
+little but NaN.) ``--n N`` scales the grid down to round(N^(1/6)) values
+per parameter (same ranges).
 
 Each case runs in a fresh Python process (so that its peak memory is its
 own), the cases interleaved over ``--repeat`` rounds (a, b, c, a, b, c, ...):
@@ -25,8 +31,11 @@ own), the cases interleaved over ``--repeat`` rounds (a, b, c, a, b, c, ...):
     memory    sweep(grid, threads=2), no store (the results in memory)
     dwell     isl.dwell_map on 4*10^6 random designs (outputs reused, out=)
 
-A case reports its wall time (the one call, after a small warm-up call),
-and its memory from /proc/self/status: VmRSS after the imports, the grid
+A case reports its wall time (the one call, after a small warm-up call);
+its CPU time, user + system of all its threads ("ratio_cpu_batch_store"
+near 1 says that the sweep adds little work, even when other processes
+share the cores and the wall times are noisy; "load_avg_1min" is the load
+average before each case); and its memory, from /proc/self/status: VmRSS after the imports, the grid
 columns and the warm-up ("rss_base"), and VmHWM, the peak resident set of
 the process, read right after the call ("rss_peak"); "rss_added" = peak -
 base is what the call itself needed. After the timing each case hashes the
@@ -43,6 +52,7 @@ import argparse
 import hashlib
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -59,7 +69,7 @@ RANGES = {
     "ms": (0.3, 0.7),
     "mu": (0.05, 0.15),
 }
-RUN = dict(t_end=0.05, dt=1e-4, cylinder="spring", impact="plastic")
+RUN = dict(t_end=0.15, dt=1e-4, theta0=5.0, omega0=60.0, cylinder="spring", impact="plastic")
 THREADS = 2
 DWELL_DESIGNS = 4_000_000
 
@@ -85,6 +95,12 @@ def proc_status(key: str) -> int:
             if line.startswith(key + ":"):
                 return int(line.split()[1]) * 1024
     raise KeyError(key)
+
+
+def cpu_seconds() -> float:
+    """User + system CPU time of this process (all its threads) [s]."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def bits_hash(get) -> str:
@@ -133,6 +149,8 @@ def run_case(case: str, n: int) -> dict:
     tmp = tempfile.TemporaryDirectory(prefix="islider_study_")
     store = os.path.join(tmp.name, "study.zarr")
     out["rss_base"] = proc_status("VmRSS")
+    out["load_before"] = os.getloadavg()[0]
+    c0 = cpu_seconds()
     t0 = time.perf_counter()
     if case == "batch":
         res = isl.simulate_batch(base, cols, drive, threads=THREADS, invalid="nan", **RUN)
@@ -143,6 +161,7 @@ def run_case(case: str, n: int) -> dict:
     else:
         raise SystemExit(f"unknown case {case!r}")
     seconds = time.perf_counter() - t0
+    out["cpu_seconds"] = cpu_seconds() - c0
     out["rss_peak"] = proc_status("VmHWM")
     out["rss_added"] = out["rss_peak"] - out["rss_base"]
     out["designs"] = n
@@ -211,6 +230,9 @@ def main() -> None:
         "ratio_store_batch": s["designs_per_s"] / b["designs_per_s"],
         "batch_seconds": b["seconds"],
         "store_seconds": s["seconds"],
+        "batch_cpu_seconds": b["cpu_seconds"],
+        "store_cpu_seconds": s["cpu_seconds"],
+        "ratio_cpu_batch_store": b["cpu_seconds"] / s["cpu_seconds"],
         "batch_rss_peak_mb": b["rss_peak"] / 2**20,
         "batch_rss_added_mb": b["rss_added"] / 2**20,
         "store_rss_peak_mb": s["rss_peak"] / 2**20,
@@ -224,6 +246,7 @@ def main() -> None:
         out["ratio_memory_batch"] = m["designs_per_s"] / b["designs_per_s"]
         out["memory_rss_peak_mb"] = m["rss_peak"] / 2**20
         out["memory_rss_added_mb"] = m["rss_added"] / 2**20
+    out["load_avg_1min"] = [round(r["load_before"], 2) for r in best.values()]
     out["all_ok"] = all(r["all_ok"] for r in best.values())
     out["same_bits"] = len({r["bits"] for r in best.values()}) == 1
     out["dwell_map_designs"] = dwell["designs"]

@@ -92,11 +92,27 @@ def block_size(block: Block) -> int:
     return math.prod(block_shape(block))
 
 
-def default_chunk_size(n: int, workers: int, distributed: bool) -> int:
-    """Designs per chunk. The core runs designs in lock-step lane groups, so
-    a call costs about the same for 1 design as for a full group (tens of
-    designs): chunks are hundreds of designs, and a sweep has up to about
-    100 of them for the progress bar (and several per Dask worker thread)."""
+# A chunk's size, from its work: the core does about CORE_STEPS_PER_S RK4
+# steps a second on each thread (benches/sweep.py measures 2.5e7), and every
+# chunk costs a fixed ~50 ms besides (the call's return, about 1 ms for each
+# array written to a store, building its columns). A chunk of CHUNK_SECONDS
+# of the core's work keeps that to a few per cent and updates the progress
+# bar every few seconds; MAX_CHUNK bounds the memory of a chunk's results
+# (65536 designs x 57 columns x 8 B = 30 MB).
+CORE_STEPS_PER_S = 2e7
+CHUNK_SECONDS = 2.0
+MAX_CHUNK = 65536
+
+
+def default_chunk_size(n: int, workers: int, distributed: bool, steps: int = 1) -> int:
+    """Designs per chunk, for ``n`` designs of at most ``steps`` RK4 steps
+    each on ``workers`` threads (or Dask worker threads).
+
+    Here: about CHUNK_SECONDS of the core's time on all threads, at least
+    256 designs a thread (the core runs lock-step groups of up to 16
+    designs, spread over its threads), at most MAX_CHUNK. On a cluster:
+    several chunks per worker thread (96 to 2048 designs), for balance."""
     if distributed:
-        return int(min(n, max(96, min(2048, math.ceil(n / (4 * workers))))))
-    return int(min(n, max(256 * workers, min(8192, math.ceil(n / 100)))))
+        return int(min(n, MAX_CHUNK, max(96, min(2048, math.ceil(n / (4 * workers))))))
+    by_work = math.ceil(workers * CORE_STEPS_PER_S * CHUNK_SECONDS / max(1, steps))
+    return int(min(n, max(256 * workers, min(MAX_CHUNK, by_work))))

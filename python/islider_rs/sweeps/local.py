@@ -1,9 +1,11 @@
 """Running a sweep's chunks here, one after the other (each one call of the
-core, which spreads its designs over the threads)."""
+core, which spreads its designs over the threads), each result stored on a
+second thread while the core computes the next chunk."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 
 import numpy as np
 
@@ -17,6 +19,27 @@ def run_local(
     job: chunk.Job,
     on_result: Callable[[Block, dict], None],
 ) -> None:
-    for block in todo:
-        # chunk.run_chunk looked up at call time: tests wrap it
-        on_result(block, chunk.run_chunk(*job.args(block_columns(coords, block))))
+    """Run the blocks of ``todo`` in order, calling ``on_result(block,
+    result)`` for each on one writer thread: storing chunk k overlaps
+    computing chunk k + 1 (the core runs without the GIL), and at most two
+    chunks' results are held at once (the next chunk waits for the write
+    before it). The core's calls stay on this thread, so Ctrl-C stops the
+    running chunk; the chunk finished before it is still stored, and then
+    the KeyboardInterrupt propagates. An error of ``on_result`` is raised
+    here, before the next chunk starts."""
+    pending: Future | None = None
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="islider-sweep-store") as writer:
+        try:
+            for block in todo:
+                # chunk.run_chunk looked up at call time: tests wrap it
+                res = chunk.run_chunk(*job.args(block_columns(coords, block)))
+                if pending is not None:
+                    pending.result()
+                pending = writer.submit(on_result, block, res)
+                del res
+            if pending is not None:
+                pending.result()
+        except BaseException:
+            if pending is not None:
+                wait([pending])  # a finished chunk is stored, whatever stopped the run
+            raise

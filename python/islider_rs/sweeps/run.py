@@ -23,6 +23,7 @@ from .chunk import Job
 from .cluster import run_dask
 from .dataset import empty_results, sweep_attrs, sweep_dataset, sweep_spec
 from .grid import (
+    MAX_CHUNK,
     block_columns,
     block_shape,
     block_size,
@@ -69,31 +70,35 @@ def preflight(
         first = {n: c[:1] for n, c in zip(names, coords, strict=True)}
         _api.simulate_batch(base, first, drive, options=one_step, threads=threads, invalid=invalid)
         return
-    cols = block_columns(coords, tuple(slice(0, n) for n in grid_shape(grid)))
-    status = _api.simulate_batch(
-        base,
-        dict(zip(names, cols, strict=True)),
-        drive,
-        options=one_step,
-        threads=threads,
-        invalid="nan",
-    )["status"]
-    bad = np.flatnonzero(status)
-    if bad.size == 0:
+    # every design one step, MAX_CHUNK at a time (memory), the first bad one kept
+    first, bad, total = None, 0, 0
+    for block in blocks(grid_shape(grid), chunk_shape(grid_shape(grid), MAX_CHUNK)):
+        cols = block_columns(coords, block)
+        status = _api.simulate_batch(
+            base,
+            dict(zip(names, cols, strict=True)),
+            drive,
+            options=one_step,
+            threads=threads,
+            invalid="nan",
+        )["status"]
+        bad_at = np.flatnonzero(status)
+        bad += bad_at.size
+        total += status.size
+        if first is None and bad_at.size:
+            i = int(bad_at[0])
+            first = int(status[i]), {n: float(c[i]) for n, c in zip(names, cols, strict=True)}
+    if first is None:
         return
-    i = int(bad[0])
-    point = {n: float(c[i]) for n, c in zip(names, cols, strict=True)}
+    code, point = first
     where = ", ".join(f"{n}={v:g}" for n, v in point.items())
     # the core says why (its message names the value and the rule)
-    code = int(status[i])
     reason, param = (RULES[code].text if code in RULES else f"status {code}"), names[0]
     try:
         _api.simulate(base.replace(**point), drive, options=one_step)
     except DesignError as exc:
         reason, param = str(exc), exc.param
-    err = DesignError(
-        f"grid point {where} is infeasible ({bad.size} of {status.size} are): {reason}"
-    )
+    err = DesignError(f"grid point {where} is infeasible ({bad} of {total} are): {reason}")
     err.param, err.rule = param, code
     raise err
 
@@ -134,16 +139,24 @@ def sweep(
     and fields, run options, base params and the version.
 
     store: a Zarr directory; every finished chunk is written as it completes
-    (with its ``done`` flags), and a rerun with the same store and the same
-    sweep skips the finished chunks (a different sweep raises ValueError
-    naming the differences; the store's chunk layout wins over
-    ``chunk_size``). ``xarray.open_zarr(store)`` reads it at any time;
-    Ctrl-C leaves every finished chunk in it.
+    (with its ``done`` flags; while the core computes the next chunk), and a
+    rerun with the same store and the same sweep skips the finished chunks
+    (a different sweep raises ValueError naming the differences; the
+    store's chunk layout wins over ``chunk_size``). ``xarray.open_zarr(store)``
+    reads it at any time; Ctrl-C leaves every finished chunk in it. With a
+    store the returned Dataset is opened lazily from it (a variable is read
+    from disk when first used, then kept; ``ds.load()`` reads all), so that
+    the results need not fit in memory: the sweep holds at most two chunks'
+    results at once, plus about 14 bytes a design (status and done flags).
+    Without a store the Dataset is in memory (57 x 8 bytes a design).
 
     client: a ``dask.distributed.Client``: chunks run as tasks on its workers
     (``threads=1`` per task unless given) and are gathered as they finish.
-    chunk_size: designs per chunk (default: from the grid size and the
-    number of threads or workers). progress: a tqdm bar with ETA.
+    chunk_size: designs per chunk (default: about 2 s of the core's work on
+    all threads, from t_end / dt, between 256 a thread and 65536; on a
+    cluster, several chunks per worker thread). progress: a tqdm bar on
+    stderr (designs done / total, rate and ETA); ``progress=False`` turns it
+    off.
     """
     base = params_or_default(base)
     drive = drive_or_default(drive)
@@ -170,7 +183,8 @@ def sweep(
         workers = threads or os.cpu_count() or 1
         task_threads = threads
     if chunk_size is None:
-        chunk_size = default_chunk_size(n, workers, client is not None)
+        steps = math.ceil(opts.t_end / opts.dt)  # at most, a design (the chunks' work)
+        chunk_size = default_chunk_size(n, workers, client is not None, steps)
 
     spec = sweep_spec(grid, base, drive, opts)
     attrs = sweep_attrs(spec, base, drive, invalid)
@@ -215,21 +229,26 @@ def sweep(
             run_dask(client, todo, coords, job, on_result)
     finally:
         bar.close()
-    ds = st.dataset() if st is not None else sweep_dataset(grid, results, attrs)
-    warn_unsettled(ds, opts)
+    if st is not None:
+        ds = st.dataset()  # lazily, from the store: the results need not fit in memory
+        warn_unsettled(st.read("status"), st.read("settled"), st.done, opts)
+    else:
+        ds = sweep_dataset(grid, results, attrs)
+        warn_unsettled(results["status"], results["settled"], None, opts)
     return ds
 
 
-def warn_unsettled(ds: xarray.Dataset, opts: RunOptions) -> None:
-    """Say how many designs that ran had not settled (NotSettledWarning):
-    with until="t_end", their metrics are of a revolution still in the
-    start-up transient; with until="settled", they hit the time limit."""
-    if "settled" not in ds:
-        return
-    ran = (ds["status"] == 0).values
-    if "done" in ds:
-        ran &= ds["done"].values.astype(bool)
-    unsettled = int(np.count_nonzero(ran & (ds["settled"].values != 1.0)))
+def warn_unsettled(
+    status: np.ndarray, settled: np.ndarray, done: np.ndarray | None, opts: RunOptions
+) -> None:
+    """Say how many designs that ran (status 0, and ``done`` if given) had
+    not settled (NotSettledWarning): with until="t_end", their metrics are
+    of a revolution still in the start-up transient; with until="settled",
+    they hit the time limit."""
+    ran = status == 0
+    if done is not None:
+        ran &= done.astype(bool)
+    unsettled = int(np.count_nonzero(ran & (settled != 1.0)))
     if not unsettled:
         return
     total = int(np.count_nonzero(ran))

@@ -77,7 +77,10 @@ class Store:
     """A sweep's Zarr store (format 2, consolidated metadata, so that plain
     ``xarray.open_zarr(path)`` reads it at any time). Metrics are created
     empty (NaN fill, nothing written), ``status`` = -1 and ``done`` = 0; each
-    finished block writes its metrics, status and then its ``done`` flags."""
+    finished block writes its metrics, status and then its ``done`` flags.
+
+    In memory: the ``done`` flags (1 byte a design) and the open arrays;
+    nothing of the results."""
 
     def __init__(self, path: str, grid, attrs, spec, chunk_size: int) -> None:
         import zarr
@@ -93,15 +96,18 @@ class Store:
         else:
             self._create(path, grid, attrs, chunk_shape(grid_shape(grid), chunk_size))
             self.group = zarr.open_group(path, mode="r+")
-        self.cshape = tuple(self.group["done"].chunks)
-        self.done = np.asarray(self.group["done"][...]).astype(bool)
+        # opened once (a lookup in the group costs about as much as a write)
+        self.arrays = {name: self.group[name] for name in (*METRIC_NAMES, "status", "done")}
+        self.cshape = tuple(self.arrays["done"].chunks)
+        self.done = np.asarray(self.arrays["done"][...]).astype(bool)
 
     @staticmethod
     def _create(path, grid, attrs, cshape) -> None:
         import dask.array as da
 
         shape = grid_shape(grid)
-        data: dict[str, Any] = {m: da.full(shape, np.nan, chunks=cshape) for m in METRIC_NAMES}
+        # one dask chunk each: never computed, only the template of the arrays
+        data: dict[str, Any] = {m: da.full(shape, np.nan, chunks=shape) for m in METRIC_NAMES}
         data["status"] = np.full(shape, -1, dtype=np.int32)
         data["done"] = np.zeros(shape, dtype=np.int8)
         ds = sweep_dataset(grid, data, attrs)
@@ -115,13 +121,20 @@ class Store:
     def write(self, block: Block, res: Mapping[str, np.ndarray]) -> None:
         shape = block_shape(block)
         for m in METRIC_NAMES:
-            self.group[m][block] = res[m].reshape(shape)
-        self.group["status"][block] = res["status"].reshape(shape)
-        self.group["done"][block] = np.ones(shape, dtype=np.int8)  # last: the commit
+            self.arrays[m][block] = res[m].reshape(shape)
+        self.arrays["status"][block] = res["status"].reshape(shape)
+        self.arrays["done"][block] = np.ones(shape, dtype=np.int8)  # last: the commit
         self.done[block] = True
 
+    def read(self, name: str) -> np.ndarray:
+        """One whole variable, as stored (no fill-value masking)."""
+        return np.asarray(self.arrays[name][...])
+
     def dataset(self):
+        """The sweep as an xarray Dataset opened lazily from the store: a
+        variable is read when first used (and then kept, xarray's cache);
+        ``.load()`` reads them all."""
         import xarray as xr
 
-        with xr.open_zarr(self.path, chunks=None) as ds:
-            return ds[[*METRIC_NAMES, "status"]].load()  # the order of an in-memory sweep
+        ds = xr.open_zarr(self.path, chunks=None)
+        return ds[[*METRIC_NAMES, "status"]]  # the order of an in-memory sweep
