@@ -4,6 +4,9 @@ chunk by chunk and resumed; Dask equals local; run_config and its errors."""
 import importlib
 import json
 import math
+import re
+import time
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -19,6 +22,9 @@ pytestmark = pytest.mark.filterwarnings("ignore::islider_rs.NotSettledWarning")
 sweep_mod = importlib.import_module("islider_rs.sweeps")
 # the unit of work every runner calls (wrapped below to count and interrupt)
 chunk_mod = importlib.import_module("islider_rs.sweeps.chunk")
+store_mod = importlib.import_module("islider_rs.sweeps.store")
+grid_mod = importlib.import_module("islider_rs.sweeps.grid")
+run_mod = importlib.import_module("islider_rs.sweeps.run")
 
 RUN = dict(t_end=0.3, dt=2e-4)
 # 0.19 > l2 + l3 + ls = 0.18: the slider never reaches the right stop
@@ -118,13 +124,17 @@ def test_sweep_other_drive_and_options():
     assert ds.attrs["cylinder"] == "spring"
 
 
-def test_invalid_raise_names_the_grid_point():
-    with pytest.raises(
-        isl.DesignError, match=r"grid point d=0\.19, e=0\.06, ms=0\.3 is infeasible"
-    ) as ei:
+def test_invalid_raise_names_the_grid_point(monkeypatch):
+    # the d=0.19 row: 1 x 2 x 2 of the 12 points
+    pattern = r"grid point d=0\.19, e=0\.06, ms=0\.3 is infeasible \(4 of 12 are\)"
+    with pytest.raises(isl.DesignError, match=pattern) as ei:
         isl.sweep(GRID, progress=False, invalid="raise", **RUN)
     assert ei.value.param == "d" and ei.value.rule > 0
     assert "never reaches the right stop" in str(ei.value)
+    # checked a few designs at a time (bounded memory): the same point, the same count
+    monkeypatch.setattr(run_mod, "MAX_CHUNK", 5)
+    with pytest.raises(isl.DesignError, match=pattern):
+        isl.sweep(GRID, progress=False, invalid="raise", **RUN)
 
 
 def test_run_options_as_one_object(reference):
@@ -212,6 +222,111 @@ def test_keyboard_interrupt_keeps_finished_chunks(tmp_path, monkeypatch, referen
     ds = isl.sweep(GRID, store=store, chunk_size=2, progress=True, **RUN)
     assert count.calls == 3 and count.designs == 6
     xr.testing.assert_identical(ds, reference)
+
+
+def test_interrupt_waits_for_the_chunk_being_stored(tmp_path, monkeypatch, reference):
+    # a chunk is stored while the next one runs; a Ctrl-C in that next one
+    # still lets the finished chunk's (slow) write complete
+    store = str(tmp_path / "run.zarr")
+    real_write = store_mod.Store.write
+
+    def slow_write(self, block, res):
+        time.sleep(0.3)
+        real_write(self, block, res)
+
+    monkeypatch.setattr(store_mod.Store, "write", slow_write)
+    monkeypatch.setattr(chunk_mod, "run_chunk", Counter(interrupt_at=3))
+    with pytest.raises(KeyboardInterrupt):
+        isl.sweep(GRID, store=store, chunk_size=2, progress=False, **RUN)
+    part = xr.open_zarr(store)
+    assert int(part["done"].sum()) == 4  # both chunks that finished
+    done = part["done"].values.astype(bool)
+    np.testing.assert_array_equal(
+        part["dwell_right"].values[done], reference["dwell_right"].values[done]
+    )
+
+
+def test_a_failing_write_stops_the_sweep(tmp_path, monkeypatch, reference):
+    store = str(tmp_path / "run.zarr")
+    real_write = store_mod.Store.write
+    writes = []
+
+    def failing_write(self, block, res):
+        writes.append(block)
+        if len(writes) == 2:
+            raise OSError("disk full")
+        real_write(self, block, res)
+
+    count = Counter()
+    monkeypatch.setattr(store_mod.Store, "write", failing_write)
+    monkeypatch.setattr(chunk_mod, "run_chunk", count)
+    with pytest.raises(OSError, match="disk full"):
+        isl.sweep(GRID, store=store, chunk_size=2, progress=False, **RUN)
+    assert count.calls <= 3  # the chunk after the failed write, at most, had started
+    assert int(xr.open_zarr(store)["done"].sum()) == 2  # only the first chunk
+    monkeypatch.setattr(store_mod.Store, "write", real_write)
+    xr.testing.assert_identical(
+        isl.sweep(GRID, store=store, chunk_size=2, progress=False, **RUN), reference
+    )
+
+
+def test_store_sweep_does_not_hold_its_results_in_memory(tmp_path):
+    grid = {"d": np.linspace(0.15, 0.17, 8), "e": np.linspace(0.06, 0.08, 32)}
+    grid["ms"] = np.linspace(0.3, 0.7, 32)
+    n = 8 * 32 * 32
+    results_bytes = n * (len(isl.METRIC_NAMES) * 8 + 4)
+    one_step = dict(t_end=2e-4, dt=2e-4)
+    isl.sweep({"d": [0.16]}, store=str(tmp_path / "w.zarr"), progress=False, **one_step)
+    tracemalloc.start()
+    try:
+        ds = isl.sweep(
+            grid, store=str(tmp_path / "s.zarr"), chunk_size=1024, progress=False, **one_step
+        )
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    # two chunks of 1024 designs and a few bytes a design, not all 8192 designs
+    assert peak < results_bytes / 2, (peak, results_bytes)
+    # ... and the Dataset still has them all, read from the store when used
+    mesh = np.meshgrid(*grid.values(), indexing="ij")
+    cols = {k: m.ravel() for k, m in zip(grid, mesh, strict=True)}
+    want = isl.simulate_batch(isl.Params(), cols, isl.DcMotor(), invalid="nan", **one_step)
+    assert ds.sizes == {"d": 8, "e": 32, "ms": 32}
+    for m in [*isl.METRIC_NAMES, "status"]:
+        np.testing.assert_array_equal(ds[m].values.ravel(), want[m], err_msg=m)
+
+
+def test_progress_bar_counts_designs_and_can_be_turned_off(tmp_path, monkeypatch, capsys):
+    isl.sweep(GRID, chunk_size=4, progress=True, **RUN)
+    err = capsys.readouterr().err
+    assert "sweep" in err and "12/12" in err and "design/s" in err
+    assert re.search(r"\d\d:\d\d<\d\d:\d\d", err)  # elapsed<remaining (the ETA)
+    isl.sweep(GRID, chunk_size=4, progress=False, **RUN)
+    assert capsys.readouterr().err == ""
+    # a resumed store: the bar starts at the designs already done
+    store = str(tmp_path / "run.zarr")
+    monkeypatch.setattr(chunk_mod, "run_chunk", Counter(interrupt_at=3))
+    with pytest.raises(KeyboardInterrupt):
+        isl.sweep(GRID, store=store, chunk_size=4, progress=False, **RUN)
+    monkeypatch.setattr(chunk_mod, "run_chunk", Counter())
+    isl.sweep(GRID, store=store, chunk_size=4, progress=True, **RUN)
+    err = capsys.readouterr().err
+    assert "8/12" in err and "12/12" in err and "0/12" not in err
+
+
+def test_default_chunks_are_an_amount_of_work_not_of_designs():
+    size = grid_mod.default_chunk_size
+    for workers in (1, 2, 8):
+        # a run twice as long: chunks of half as many designs, the same work
+        a, b = size(10**8, workers, False, 20000), size(10**8, workers, False, 40000)
+        assert abs(a - 2 * b) <= 2
+        # more threads: bigger chunks (each thread gets as much work)
+        assert workers == 1 or a > size(10**8, 1, False, 20000)
+        # bounded: never more than the sweep, or than MAX_CHUNK designs (memory)
+        assert size(10**8, workers, False, 1) == grid_mod.MAX_CHUNK
+        assert size(100, workers, False, 1) == 100
+        assert 1 <= size(10**8, workers, False, 10**9) <= grid_mod.MAX_CHUNK
+        assert 1 <= size(10**8, workers, True, 2000) <= grid_mod.MAX_CHUNK
 
 
 def test_store_of_another_sweep_is_refused(tmp_path):

@@ -5,7 +5,7 @@ second thread while the core computes the next chunk."""
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor, wait
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
 
@@ -28,18 +28,15 @@ def run_local(
     the KeyboardInterrupt propagates. An error of ``on_result`` is raised
     here, before the next chunk starts."""
     pending: Future | None = None
+    # leaving the block waits for the write under way, whatever stopped the
+    # run (a finished chunk is stored)
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="islider-sweep-store") as writer:
-        try:
-            for block in todo:
-                # chunk.run_chunk looked up at call time: tests wrap it
-                res = chunk.run_chunk(*job.args(block_columns(coords, block)))
-                if pending is not None:
-                    pending.result()
-                pending = writer.submit(on_result, block, res)
-                del res
+        for block in todo:
+            # chunk.run_chunk looked up at call time: tests wrap it
+            res = chunk.run_chunk(*job.args(block_columns(coords, block)))
             if pending is not None:
-                pending.result()
-        except BaseException:
-            if pending is not None:
-                wait([pending])  # a finished chunk is stored, whatever stopped the run
-            raise
+                pending.result()  # its error, if any, raised here
+            pending = writer.submit(on_result, block, res)
+            del res
+        if pending is not None:
+            pending.result()
