@@ -233,19 +233,19 @@ def main() -> None:
         "batch_cpu_seconds": b["cpu_seconds"],
         "store_cpu_seconds": s["cpu_seconds"],
         "ratio_cpu_batch_store": b["cpu_seconds"] / s["cpu_seconds"],
-        "batch_rss_peak_mb": b["rss_peak"] / 2**20,
-        "batch_rss_added_mb": b["rss_added"] / 2**20,
-        "store_rss_peak_mb": s["rss_peak"] / 2**20,
-        "store_rss_added_mb": s["rss_added"] / 2**20,
+        "batch_rss_peak_mib": b["rss_peak"] / 2**20,
+        "batch_rss_added_mib": b["rss_added"] / 2**20,
+        "store_rss_peak_mib": s["rss_peak"] / 2**20,
+        "store_rss_added_mib": s["rss_added"] / 2**20,
         "store_chunk_shape": s["chunk_shape"],
-        "store_mb_on_disk": s["store_bytes"] / 2**20,
+        "store_mib_on_disk": s["store_bytes"] / 2**20,
     }
     if "memory" in best:
         m = best["memory"]
         out["memory_designs_per_s"] = m["designs_per_s"]
         out["ratio_memory_batch"] = m["designs_per_s"] / b["designs_per_s"]
-        out["memory_rss_peak_mb"] = m["rss_peak"] / 2**20
-        out["memory_rss_added_mb"] = m["rss_added"] / 2**20
+        out["memory_rss_peak_mib"] = m["rss_peak"] / 2**20
+        out["memory_rss_added_mib"] = m["rss_added"] / 2**20
     out["load_avg_1min"] = [round(r["load_before"], 2) for r in best.values()]
     out["all_ok"] = all(r["all_ok"] for r in best.values())
     out["same_bits"] = len({r["bits"] for r in best.values()}) == 1
