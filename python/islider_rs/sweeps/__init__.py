@@ -8,7 +8,7 @@ optionally spread over a Dask cluster; and the TOML front end
     dataset.py  the spec, attributes and labelled Dataset of a sweep
     store.py    the resumable Zarr store
     chunk.py    one chunk of designs through the core (the unit of work)
-    local.py    running the chunks here
+    local.py    running the chunks here (one stored while the next runs)
     cluster.py  running the chunks on a Dask cluster
     run.py      sweep(): the above put together
     config.py   a TOML config -> sweep -> a store or NetCDF file

@@ -163,7 +163,8 @@ def run_config(
             client.close()
     if netcdf:
         tmp = out + ".tmp"
-        ds.to_netcdf(tmp)
+        ds.to_netcdf(tmp)  # read from the store variable by variable
+        ds.close()
         os.replace(tmp, out)
         shutil.rmtree(store)
     return out
