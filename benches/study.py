@@ -209,9 +209,11 @@ def main() -> None:
 
     cases = ["batch", "store"] + ([] if args.no_memory else ["memory"])
     best: dict[str, dict] = {}
+    rounds: dict[str, list] = {case: [] for case in cases}
     for _ in range(args.repeat):
         for case in cases:
             r = child(case, args.n)
+            rounds[case].append([round(r["seconds"], 2), round(r["load_before"], 2)])
             if case not in best or r["seconds"] < best[case]["seconds"]:
                 best[case] = r
     dwell = child("dwell", args.n)
@@ -247,6 +249,7 @@ def main() -> None:
         out["memory_rss_peak_mib"] = m["rss_peak"] / 2**20
         out["memory_rss_added_mib"] = m["rss_added"] / 2**20
     out["load_avg_1min"] = [round(r["load_before"], 2) for r in best.values()]
+    out["rounds_seconds_load"] = rounds  # every round: [seconds, load average before]
     out["all_ok"] = all(r["all_ok"] for r in best.values())
     out["same_bits"] = len({r["bits"] for r in best.values()}) == 1
     out["dwell_map_designs"] = dwell["designs"]

@@ -98,7 +98,7 @@ def block_size(block: Block) -> int:
 # array written to a store, building its columns). A chunk of CHUNK_SECONDS
 # of the core's work keeps that to a few per cent and updates the progress
 # bar every few seconds; MAX_CHUNK bounds the memory of a chunk's results
-# (65536 designs x 57 columns x 8 B = 30 MB).
+# (65536 designs x 452 B = 30 MB).
 CORE_STEPS_PER_S = 2e7
 CHUNK_SECONDS = 2.0
 MAX_CHUNK = 65536

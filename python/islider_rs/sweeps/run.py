@@ -148,7 +148,7 @@ def sweep(
     from disk when first used, then kept; ``ds.load()`` reads all), so that
     the results need not fit in memory: the sweep holds at most two chunks'
     results at once, plus about 14 bytes a design (status and done flags).
-    Without a store the Dataset is in memory (57 x 8 bytes a design).
+    Without a store the Dataset is in memory (452 bytes a design).
 
     client: a ``dask.distributed.Client``: chunks run as tasks on its workers
     (``threads=1`` per task unless given) and are gathered as they finish.
