@@ -67,11 +67,12 @@ def preflight(
     coords = list(grid.values())
     one_step = options.replace(t_end=options.dt, until="t_end")
     if invalid != "raise":
-        first = {n: c[:1] for n, c in zip(names, coords, strict=True)}
-        _api.simulate_batch(base, first, drive, options=one_step, threads=threads, invalid=invalid)
+        one = {n: c[:1] for n, c in zip(names, coords, strict=True)}
+        _api.simulate_batch(base, one, drive, options=one_step, threads=threads, invalid=invalid)
         return
     # every design one step, MAX_CHUNK at a time (memory), the first bad one kept
-    first, bad, total = None, 0, 0
+    first: tuple[int, dict[str, float]] | None = None
+    bad = total = 0
     for block in blocks(grid_shape(grid), chunk_shape(grid_shape(grid), MAX_CHUNK)):
         cols = block_columns(coords, block)
         status = _api.simulate_batch(
@@ -232,9 +233,10 @@ def sweep(
     if st is not None:
         ds = st.dataset()  # lazily, from the store: the results need not fit in memory
         warn_unsettled(st.read("status"), st.read("settled"), st.done, opts)
-    else:
-        ds = sweep_dataset(grid, results, attrs)
-        warn_unsettled(results["status"], results["settled"], None, opts)
+        return ds
+    assert results is not None  # no store: the results are here
+    ds = sweep_dataset(grid, results, attrs)
+    warn_unsettled(results["status"], results["settled"], None, opts)
     return ds
 
 

@@ -97,7 +97,7 @@ class Store:
             self._create(path, grid, attrs, chunk_shape(grid_shape(grid), chunk_size))
             self.group = zarr.open_group(path, mode="r+")
         # opened once (a lookup in the group costs about as much as a write)
-        self.arrays = {name: self.group[name] for name in (*METRIC_NAMES, "status", "done")}
+        self.arrays: dict[str, Any] = {n: self.group[n] for n in (*METRIC_NAMES, "status", "done")}
         self.cshape = tuple(self.arrays["done"].chunks)
         self.done = np.asarray(self.arrays["done"][...]).astype(bool)
 
