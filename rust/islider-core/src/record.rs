@@ -61,7 +61,7 @@ impl Record {
         let base = i * self.len(n_steps);
         let slot = self.slot(k, n_steps);
         let hi = if self.channels.contains(&(Ch::xd_dddot as usize)) {
-            Higher::at(stepper, pt)
+            Higher::for_slider(stepper, pt)
         } else {
             Higher::NONE
         };

@@ -34,8 +34,7 @@ impl Higher {
 
     /// θ⃛ and x_D''' at a node of `stepper`'s run.
     ///
-    /// θ⃛ is 0 at constant speed, and not needed while the slider is held
-    /// (the jerk is 0 there). Otherwise θ̈ = f(y) is a function of the
+    /// θ⃛ is 0 at constant speed. Otherwise θ̈ = f(y) is a function of the
     /// state alone (θ, θ̇ and the drive's s; the stage is the node's), so
     /// θ⃛ = ∇f·ẏ is the derivative of g(h) = f(y + h ẏ) at h = 0, with ẏ
     /// the right-hand side at the node. It is taken as the fourth-order
@@ -52,16 +51,31 @@ impl Higher {
     /// ±2h (the servo's current limit switching in, the friction's tanh over
     /// 10⁻³ m/s of slider speed while the slider nearly stands), the
     /// difference is an average over that interval.
+    /// What the slider's jerk channel needs: [`Higher::at`], except that θ⃛
+    /// is not computed (left 0) where the slider is held (x_D' = 0): the
+    /// jerk x_D''' θ̇³ + 3 x_D'' θ̇ θ̈ + x_D' θ⃛ is 0 there whatever θ⃛ is,
+    /// and the difference's four right-hand sides are half a series' cost.
+    #[inline(always)]
+    pub fn for_slider(stepper: &Stepper, pt: &Point) -> Higher {
+        if pt.aux.red.kin.xd_p == 0.0 {
+            let (st, ct) = crate::lanes::sin_cos(pt.y[ix::THETA]);
+            let g = &stepper.model.geom;
+            Higher {
+                alpha_dot: 0.0,
+                xd_ppp: third(g, pt.stage, st, ct, &pt.aux.red.kin).xd_ppp,
+            }
+        } else {
+            Self::at(stepper, pt)
+        }
+    }
+
     #[inline(always)]
     pub fn at(stepper: &Stepper, pt: &Point) -> Higher {
         let g = &stepper.model.geom;
         // the same sin θ, cos θ as the node's kinematics (the rhs's)
         let (st, ct) = crate::lanes::sin_cos(pt.y[ix::THETA]);
         let xd_ppp = third(g, pt.stage, st, ct, &pt.aux.red.kin).xd_ppp;
-        if stepper.drive.is_constant_speed() || pt.aux.red.kin.xd_p == 0.0 {
-            // constant speed: θ⃛ = 0; the slider held (x_D' = 0): its jerk
-            // x_D''' θ̇³ + 3 x_D'' θ̇ θ̈ + x_D' θ⃛ is 0 whatever θ⃛ is, and
-            // nothing else reads θ⃛
+        if stepper.drive.is_constant_speed() {
             return Higher {
                 alpha_dot: 0.0,
                 xd_ppp,
@@ -245,7 +259,7 @@ impl Sink for SeriesSink<'_> {
         let potential = self
             .model()
             .potential(pt.stage, pt.y[ix::THETA].sin(), &pt.aux.red.kin);
-        let hi = Higher::at(self.stepper, pt);
+        let hi = Higher::for_slider(self.stepper, pt);
         let ts = &mut self.ts;
         let w = pt.y[ix::OMEGA];
         ts.channels.push(&channels(pt, &hi));
