@@ -46,6 +46,8 @@ def assert_close(new, old, suffix: str, what: str) -> None:
     tol = RTOL * (np.abs(old[fin]) + _scale(suffix))
     err = np.abs(new[fin] - old[fin])
     assert (err <= tol).all(), (what, float(err.max()), float(tol[np.argmax(err - tol)]))
+
+
 DRIVES = {
     "constant_speed": isl.ConstantSpeed(omega=25.0),
     "dc": isl.DcMotor(),
