@@ -7,45 +7,22 @@
 //! the step (the stage changes, located by the scalar stepper) bounds what
 //! tol's two pilot runs per design can gain (docs/accuracy.md).
 
-use islider_core::batch::{run_batch, Designs};
+use islider_core::batch::run_batch;
 use islider_core::metrics::{column_index, N_METRICS};
-use islider_core::params::FIELDS;
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
+
+mod common;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(2);
     let repeat: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
     let tol: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1e-7);
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../benches/canonical_designs.csv"
-    );
-    let text = std::fs::read_to_string(path).expect("benches/canonical_designs.csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
-    for line in lines.filter(|l| !l.trim().is_empty()) {
-        for (j, v) in line.split(',').enumerate() {
-            cols[j].push(v.trim().parse().expect("number"));
-        }
-    }
-    let n = cols[0].len();
-    let columns = header
-        .iter()
-        .zip(&cols)
-        .map(|(h, c)| {
-            let f = FIELDS.iter().position(|f| f == h).expect("a Params field");
-            (f, &c[..])
-        })
-        .collect();
-    let designs = Designs {
-        base: Params::default(),
-        columns,
-        len: n,
-    };
+    let (fields, cols) = common::canonical_columns();
+    let designs = common::canonical_designs(&fields, &cols);
+    let n = designs.len;
     let opts = RunOptions {
         t_end: 1.0,
         cylinder: Cylinder::Spring,
