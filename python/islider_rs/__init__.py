@@ -39,6 +39,11 @@ _LAZY = {
     "design_for": ("design", "design_for"),
     "charts": ("charts", None),
     "sweeps": ("sweeps", None),
+    # design studies (issue 11)
+    "tolerance": ("studies", "tolerance"),
+    "sensitivity": ("studies", "sensitivity"),
+    "optimize": ("studies", "optimize"),
+    "studies": ("studies", None),
 }
 
 __all__ = [
@@ -83,6 +88,11 @@ __all__ = [
     "simulate",
     "simulate_batch",
     "sweep",
+    # design studies (issue 11)
+    "optimize",
+    "sensitivity",
+    "studies",
+    "tolerance",
 ]
 
 

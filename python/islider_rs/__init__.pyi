@@ -22,6 +22,7 @@ from ._vocab import MOTOR_LIMITS as MOTOR_LIMITS
 from ._vocab import PARAMS as PARAMS
 from ._vocab import RULES as RULES
 from ._vocab import RUN_OPTIONS as RUN_OPTIONS
+from .studies.results import OptimizeResult, SensitivityResult, ToleranceResult
 
 __version__: str
 FIELDS: tuple[str, ...]
@@ -276,3 +277,91 @@ def design_for(
     until: str = ...,
     settle_tol: float = ...,
 ) -> tuple[float, float]: ...
+
+# design studies (issue 11): islider_rs.studies (result types: studies.results)
+
+def tolerance(
+    p: Params,
+    tolerances: Mapping[str, float | str],
+    n: int = ...,
+    dist: str = ...,
+    drive: Drive | None = ...,
+    seed: Any = ...,
+    spec: Mapping[str, tuple[float | None, float | None]] | None = ...,
+    *,
+    method: str = ...,
+    sigmas: float = ...,
+    options: RunOptions | None = ...,
+    threads: int | None = ...,
+    store: str | None = ...,
+    progress: bool = ...,
+    chunk_size: int | None = ...,
+    t_end: float | None = ...,
+    dt: float | None = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    mechanism: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
+    until: str = ...,
+    settle_tol: float = ...,
+    tol: float | None = ...,
+) -> ToleranceResult:
+    """Tolerance analysis: n draws around p through the batch engine."""
+
+def sensitivity(
+    p: Params,
+    names: Sequence[str] | None = ...,
+    drive: Drive | None = ...,
+    rel_step: float = ...,
+    *,
+    steps: Mapping[str, float] | None = ...,
+    options: RunOptions | None = ...,
+    threads: int | None = ...,
+    progress: bool = ...,
+    t_end: float | None = ...,
+    dt: float | None = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    mechanism: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
+    until: str = ...,
+    settle_tol: float = ...,
+    tol: float | None = ...,
+) -> SensitivityResult:
+    """∂metric/∂parameter [metric unit / parameter unit] by central differences."""
+
+def optimize(
+    objectives: Mapping[str, Any],
+    bounds: Mapping[str, tuple[float, float]],
+    constraints: Mapping[str, tuple[str, float]] | None = ...,
+    motor: MotorLimits | None = ...,
+    drive: Drive | None = ...,
+    n: int = ...,
+    seed: Any = ...,
+    base: Params | None = ...,
+    *,
+    weights: Mapping[str, float] | None = ...,
+    epsilon: Mapping[str, float] | None = ...,
+    refine: str = ...,
+    sampler: str = ...,
+    maxiter: int = ...,
+    popsize: int = ...,
+    options: RunOptions | None = ...,
+    threads: int | None = ...,
+    store: str | None = ...,
+    progress: bool = ...,
+    chunk_size: int | None = ...,
+    t_end: float | None = ...,
+    dt: float | None = ...,
+    cylinder: str = ...,
+    impact: str = ...,
+    mechanism: str = ...,
+    theta0: float = ...,
+    omega0: float = ...,
+    until: str = ...,
+    settle_tol: float = ...,
+    tol: float | None = ...,
+) -> OptimizeResult:
+    """Multi-objective design: sample, Pareto front, scipy refinement."""

@@ -13,6 +13,8 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     cam.py             cam_comparison(): the slider's motion beside cam laws
     motor.py           motor_sizing(): torque–speed demand and load inertia
     store.py           open_store(), chart_store(): charts of a store on disk
+    study_charts.py    tolerance_histograms(), variance_share_chart(),
+                       tornado(), pareto_front(): charts of the design studies
 
 Matplotlib's object API only (no pyplot, no global state, no windows).
 Physics stays in the Rust core: the kinematic numbers come from
@@ -25,6 +27,7 @@ from .cam import cam_comparison, cam_peaks
 from .kinematic_map import dwell_map
 from .motor import motor_sizing
 from .store import chart_store, open_store
+from .study_charts import pareto_front, tolerance_histograms, tornado, variance_share_chart
 from .sweep_charts import dynamic_map, line_chart
 
 __all__ = [
@@ -36,4 +39,8 @@ __all__ = [
     "line_chart",
     "motor_sizing",
     "open_store",
+    "pareto_front",
+    "tolerance_histograms",
+    "tornado",
+    "variance_share_chart",
 ]

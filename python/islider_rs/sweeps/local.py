@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Any
 
 import numpy as np
 
@@ -18,6 +19,7 @@ def run_local(
     coords: list[np.ndarray],
     job: chunk.Job,
     on_result: Callable[[Block, dict], None],
+    columns: Callable[[Any], list[np.ndarray]] | None = None,
 ) -> None:
     """Run the blocks of ``todo`` in order, calling ``on_result(block,
     result)`` for each on one writer thread: storing chunk k overlaps
@@ -26,14 +28,22 @@ def run_local(
     before it). The core's calls stay on this thread, so Ctrl-C stops the
     running chunk; the chunk finished before it is still stored, and then
     the KeyboardInterrupt propagates. An error of ``on_result`` is raised
-    here, before the next chunk starts."""
+    here, before the next chunk starts.
+
+    ``columns(block)``: the design columns of a block (default: the grid's
+    outer product, ``block_columns(coords, block)``); the design studies
+    pass their own for flat sample lists."""
+
+    def columns_of(block) -> list[np.ndarray]:
+        return block_columns(coords, block) if columns is None else columns(block)
+
     pending: Future | None = None
     # leaving the block waits for the write under way, whatever stopped the
     # run (a finished chunk is stored)
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="islider-sweep-store") as writer:
         for block in todo:
             # chunk.run_chunk looked up at call time: tests wrap it
-            res = chunk.run_chunk(*job.args(block_columns(coords, block)))
+            res = chunk.run_chunk(*job.args(columns_of(block)))
             if pending is not None:
                 pending.result()  # its error, if any, raised here
             pending = writer.submit(on_result, block, res)

@@ -1,0 +1,33 @@
+"""Design studies on the batch engine: tolerance analysis, sensitivities
+and multi-objective optimisation, each a few to 10⁶ designs through
+:func:`islider_rs.simulate_batch` in chunks (the sweeps' path: sized by
+work, interruptible, a progress bar, an optional resumable Zarr store).
+
+    sampling.py     tolerance draws (numpy Generator, scipy.stats.qmc Sobol)
+                    and space-filling samples of a box of bounds
+    store.py        the Zarr store of a flat list of designs
+    batch.py        a flat list of designs through the sweeps' chunked path
+    results.py      the result types
+    tolerance.py    tolerance(): spread, yield, failures, variance shares
+    sensitivity.py  sensitivity(): central differences at two steps
+    pareto.py       the non-dominated set and its normalisation
+    optimize.py     optimize(): sample, front, choice, scipy refinement
+    config.py       the TOML front end of ``islider tolerance|sensitivity|optimize``
+
+No physics here: every number comes from the Rust core, every rule a
+design breaks is the core's status code.
+"""
+
+from .optimize import optimize
+from .results import OptimizeResult, SensitivityResult, ToleranceResult
+from .sensitivity import sensitivity
+from .tolerance import tolerance
+
+__all__ = [
+    "OptimizeResult",
+    "SensitivityResult",
+    "ToleranceResult",
+    "optimize",
+    "sensitivity",
+    "tolerance",
+]
