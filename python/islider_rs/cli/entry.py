@@ -11,12 +11,14 @@ import sys
 from .commands import cmd_chart, cmd_reproduce, cmd_sweep
 from .parser import PROG, CliError, build_parser
 from .simulate import cmd_simulate
+from .studies import STUDIES, cmd_study
 
 COMMANDS = {
     "reproduce": cmd_reproduce,
     "simulate": cmd_simulate,
     "sweep": cmd_sweep,
     "chart": cmd_chart,
+    **dict.fromkeys(STUDIES, cmd_study),  # tolerance, sensitivity, optimize
 }
 
 

@@ -277,4 +277,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=[],
         help="fix the other swept parameters, e.g. P --sel k=100 ms=0.5 (give P first)",
     )
+    from .studies import add_parsers as add_study_parsers  # the design studies (issue 11)
+
+    add_study_parsers(sub)
     return parser

@@ -1,0 +1,461 @@
+"""The design studies described in TOML (``islider tolerance|sensitivity|
+optimize CONFIG``): read through the one config reader
+(:mod:`islider_rs._config`; one-line errors naming the file, the key and
+its line), run, and written out — a Zarr store, CSV tables and charts —
+and the commented example config of each."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from .._config import Config, make_drive, read_config, read_drive, read_options, read_params
+from .._motor import MotorLimits
+from .._params import Params
+from .._vocab import METRICS, MOTOR_LIMITS, check_name
+from ..sweeps.run import run_options
+from .optimize import check_constraints, check_objectives
+from .sampling import check_bounds, tolerance_widths
+from .tolerance import check_spec
+
+_RUN_EXTRA = {"threads": "integer", "chunk_size": "integer"}
+# where the parameter an error names is looked for, in this order
+_ERROR_TABLES = ("bounds", "tolerances", "study", "options", "base", "drive")
+
+
+def _at(cfg: Config, table: str, key: str, check: Callable[[], Any]) -> Any:
+    """``check()``, its TypeError/ValueError put at ``[table] key``."""
+    try:
+        return check()
+    except (TypeError, ValueError) as exc:
+        raise cfg.error(table, key, exc) from None
+
+
+def _common(cfg: Config, tables: tuple[str, ...]) -> dict[str, Any]:
+    """base, drive, options (RunOptions) and threads, chunk_size."""
+    cfg.check_top((*tables, "base", "drive", "options", "charts"))
+    values = read_params(cfg, "base")
+    try:
+        base = Params(**values)
+    except (TypeError, ValueError) as exc:
+        raise cfg.error_at(exc, ("base",)) from None
+    kind, fields = read_drive(cfg, "drive")
+    try:
+        drive = make_drive(kind, fields)
+    except (TypeError, ValueError) as exc:
+        raise cfg.error_at(exc, ("drive",)) from None
+    run, more = read_options(cfg, "options", _RUN_EXTRA)
+    try:
+        options = run_options(None, **run)
+    except (TypeError, ValueError) as exc:
+        raise cfg.error_at(exc, ("options",)) from None
+    return {"base": base, "drive": drive, "options": options, **more}
+
+
+def _study_keys(cfg: Config, keys: Mapping[str, str]) -> dict[str, Any]:
+    """The [study] table: key -> "integer" | "number" | "string" |
+    "strings" (a list of names) | "table" (of numbers)."""
+    out: dict[str, Any] = {}
+    for key, value in cfg.table("study").items():
+        cfg.check_name("study", key, keys, "key")
+        kind = keys[key]
+        if kind == "integer":
+            out[key] = cfg.integer("study", key, value)
+        elif kind == "number":
+            out[key] = cfg.number("study", key, value)
+        elif kind == "string":
+            out[key] = cfg.string("study", key, value)
+        elif kind == "strings":
+            if not isinstance(value, list):
+                raise cfg.error("study", key, f"must be a list of names, not {value!r}")
+            out[key] = [cfg.string("study", key, v) for v in value]
+        else:
+            if not isinstance(value, dict):
+                raise cfg.error("study", key, f"must be a table, e.g. {{ k = 1.0 }}, not {value!r}")
+            out[key] = {k: cfg.number("study", key, v) for k, v in value.items()}
+    return out
+
+
+def _chart_metrics(cfg: Config) -> list[str] | None:
+    t = cfg.table("charts")
+    for key in t:
+        cfg.check_name("charts", key, ("metrics",), "key")
+    if "metrics" not in t:
+        return None
+    names = t["metrics"]
+    if not isinstance(names, list):
+        raise cfg.error("charts", "metrics", f"must be a list of metric names, not {names!r}")
+    for m in names:
+        _at(cfg, "charts", "metrics", lambda m=m: check_name("metric", m, METRICS, "charts"))
+    return list(names)
+
+
+def _pair(cfg: Config, table: str, key: str, value: Any) -> tuple:
+    if not isinstance(value, list) or len(value) != 2:
+        raise cfg.error(table, key, f"must be a pair [a, b], not {value!r}")
+    return tuple(value)
+
+
+# --------------------------------------------------------------------------
+
+
+def load_tolerance(path: str | os.PathLike) -> dict[str, Any]:
+    """The keyword arguments of :func:`~islider_rs.tolerance` a TOML file
+    describes (plus ``charts``: the metrics to chart, or None)."""
+    cfg = read_config(path)
+    kw = _common(cfg, ("study", "tolerances", "spec"))
+    kw.update(
+        _study_keys(
+            cfg,
+            {"n": "integer", "dist": "string", "method": "string", "seed": "integer", "sigmas": "number"},
+        )
+    )
+    p = kw.pop("base")
+    tol = {}
+    for key, value in cfg.table("tolerances").items():
+        if not isinstance(value, str):
+            value = cfg.number("tolerances", key, value)
+        tol[key] = value
+        _at(cfg, "tolerances", key, lambda k=key, v=value: tolerance_widths(p, {k: v}))
+    if not tol:
+        raise cfg.error("tolerances", None, "must give at least one tolerance, e.g. d = 0.1e-3")
+    spec = {}
+    for key, value in cfg.table("spec").items():
+        lo, hi = _pair(cfg, "spec", key, value)
+        lo = cfg.number("spec", key, lo)
+        hi = cfg.number("spec", key, hi)
+        spec[key] = (lo, hi)
+        _at(cfg, "spec", key, lambda k=key, v=(lo, hi): check_spec({k: v}))
+    return {"p": p, "tolerances": tol, "spec": spec, **kw, "charts": _chart_metrics(cfg), "cfg": cfg}
+
+
+def load_sensitivity(path: str | os.PathLike) -> dict[str, Any]:
+    """The keyword arguments of :func:`~islider_rs.sensitivity` a TOML file
+    describes (plus ``charts``)."""
+    cfg = read_config(path)
+    kw = _common(cfg, ("study",))
+    kw.pop("chunk_size", None)
+    kw.update(_study_keys(cfg, {"names": "strings", "rel_step": "number", "steps": "table"}))
+    p = kw.pop("base")
+    return {"p": p, **kw, "charts": _chart_metrics(cfg), "cfg": cfg}
+
+
+def load_optimize(path: str | os.PathLike) -> dict[str, Any]:
+    """The keyword arguments of :func:`~islider_rs.optimize` a TOML file
+    describes (plus ``charts``)."""
+    cfg = read_config(path)
+    tables = ("study", "objectives", "bounds", "constraints", "motor", "weights", "epsilon")
+    kw = _common(cfg, tables)
+    kw.update(
+        _study_keys(
+            cfg,
+            {
+                "n": "integer",
+                "seed": "integer",
+                "sampler": "string",
+                "refine": "string",
+                "maxiter": "integer",
+                "popsize": "integer",
+            },
+        )
+    )
+    objectives: dict[str, Any] = {}
+    for key, value in cfg.table("objectives").items():
+        if isinstance(value, list):
+            value = tuple(_pair(cfg, "objectives", key, value))
+        objectives[key] = value
+        _at(cfg, "objectives", key, lambda k=key, v=value: check_objectives({k: v}))
+    if not objectives:
+        raise cfg.error("objectives", None, 'must name at least one metric, e.g. dwell_right = "max"')
+    bounds = {}
+    for key, value in cfg.table("bounds").items():
+        lo, hi = _pair(cfg, "bounds", key, value)
+        bounds[key] = (cfg.number("bounds", key, lo), cfg.number("bounds", key, hi))
+        _at(cfg, "bounds", key, lambda k=key: check_bounds({k: bounds[k]}))
+    if not bounds:
+        raise cfg.error("bounds", None, "must give at least one parameter, e.g. d = [0.15, 0.17]")
+    constraints = {}
+    for key, value in cfg.table("constraints").items():
+        op, bound = _pair(cfg, "constraints", key, value)
+        constraints[key] = (op, cfg.number("constraints", key, bound))
+        _at(cfg, "constraints", key, lambda k=key: check_constraints({k: constraints[k]}))
+    motor = None
+    if cfg.table("motor"):
+        fields = {}
+        for key, value in cfg.table("motor").items():
+            cfg.check_name("motor", key, [k for k in MOTOR_LIMITS if k != "envelope"], "motor limit")
+            fields[key] = cfg.number("motor", key, value)
+        try:
+            motor = MotorLimits(**fields)
+        except (TypeError, ValueError) as exc:
+            raise cfg.error_at(exc, ("motor",)) from None
+    extra = {}
+    for table in ("weights", "epsilon"):
+        t = cfg.table(table)
+        for key, value in t.items():
+            cfg.check_name(table, key, objectives, "objective")
+            t[key] = cfg.number(table, key, value)
+        if t:
+            extra[table] = dict(t)
+    return {
+        "objectives": objectives,
+        "bounds": bounds,
+        "constraints": constraints,
+        "motor": motor,
+        **kw,
+        **extra,
+        "charts": _chart_metrics(cfg),
+        "cfg": cfg,
+    }
+
+
+def _run(cfg: Config, fn: Callable[..., Any], kw: Mapping[str, Any]) -> Any:
+    try:
+        return fn(**kw)
+    except (TypeError, ValueError) as exc:
+        if getattr(exc, "param", None) is None:
+            raise
+        raise cfg.error_at(exc, _ERROR_TABLES) from None
+
+
+def _stem(config: str | os.PathLike, out: str | os.PathLike | None, suffix: str) -> Path:
+    if out is None:
+        return Path(config).with_suffix("")
+    p = Path(out)
+    return p.with_suffix("") if p.suffix == suffix else p
+
+
+def run_tolerance(config, out=None, progress: bool = True) -> list[str]:
+    """Run a tolerance study from TOML: the store ``<out>.zarr`` (default
+    the config's name), ``<out>_summary.csv``, ``<out>_variance_share.csv``,
+    ``<out>_histograms.png/.svg`` and ``<out>_variance_share.png/.svg``.
+    Returns the paths written."""
+    from ..charts.study_charts import tolerance_histograms, variance_share_chart
+
+    kw = load_tolerance(config)
+    cfg, charts = kw.pop("cfg"), kw.pop("charts")
+    stem = _stem(config, out, ".zarr")
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    store = str(stem) + ".zarr"
+    res = _run(cfg, _tolerance(), {**kw, "store": store, "progress": progress})
+    files = [store]
+    res.summary.to_csv(f"{stem}_summary.csv")
+    res.variance_share.to_csv(f"{stem}_variance_share.csv")
+    files += [f"{stem}_summary.csv", f"{stem}_variance_share.csv"]
+    files += tolerance_histograms(res, charts, out=f"{stem}_histograms")
+    files += variance_share_chart(res, charts, out=f"{stem}_variance_share")
+    _print_tolerance(res)
+    return files
+
+
+def _tolerance():
+    from .tolerance import tolerance
+
+    return tolerance
+
+
+def _print_tolerance(res) -> None:
+    n = res.samples.sizes["sample"]
+    inside = round(res.yield_fraction * n)
+    print(f"yield {res.yield_fraction:.4%} ({inside} of {n} samples inside spec)")
+    for reason, count in res.failures.items():
+        print(f"  outside: {reason}: {count}")
+    for m in res.spec or []:
+        r = res.summary.loc[m]
+        print(
+            f"  {m} [{METRICS[m].unit}]: mean {r['mean']:.6g}, std {r['std']:.3g}, "
+            f"p1 {r['p1']:.6g}, p99 {r['p99']:.6g}"
+        )
+
+
+def run_sensitivity(config, out=None, progress: bool = True) -> list[str]:
+    """Run a sensitivity study from TOML: ``<out>.zarr`` (derivative,
+    error, elasticity, note, value), ``<out>_sensitivity.csv`` (a row per
+    metric and parameter) and a tornado chart per charted metric. Returns
+    the paths written."""
+    import xarray as xr
+
+    from ..charts.study_charts import tornado
+    from .sensitivity import sensitivity
+
+    kw = load_sensitivity(config)
+    cfg, charts = kw.pop("cfg"), kw.pop("charts")
+    stem = _stem(config, out, ".zarr")
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    sen = _run(cfg, sensitivity, {**kw, "progress": progress})
+    ds = xr.Dataset(
+        {
+            "derivative": sen.derivative,
+            "error": sen.error,
+            "elasticity": sen.elasticity,
+            "note": sen.note,
+            "value": sen.value,
+        },
+        attrs=sen.samples.attrs,
+    )
+    store = str(stem) + ".zarr"
+    ds.to_zarr(store, mode="w", zarr_format=2, consolidated=True)
+    table = ds[["derivative", "error", "elasticity", "note"]].to_dataframe()
+    table.to_csv(f"{stem}_sensitivity.csv")
+    files = [store, f"{stem}_sensitivity.csv"]
+    for m in charts or ["dwell_right", "dwell_left", "current_rms"]:
+        files += tornado(sen, m, out=f"{stem}_tornado_{m}")
+    n_notes = int((sen.note != "").sum())
+    print(f"{sen.derivative.size - n_notes} derivatives, {n_notes} not differentiable (see note)")
+    return files
+
+
+def run_optimize(config, out=None, progress: bool = True) -> list[str]:
+    """Run a design optimisation from TOML: ``<out>.zarr`` (the sample,
+    resumable; then the groups ``front`` and ``evaluations``),
+    ``<out>_front.csv``, ``<out>_best.csv`` and the front's chart. Returns
+    the paths written."""
+    import pandas as pd
+
+    from ..charts.study_charts import pareto_front
+    from .optimize import optimize
+
+    kw = load_optimize(config)
+    cfg, _ = kw.pop("cfg"), kw.pop("charts")
+    stem = _stem(config, out, ".zarr")
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    store = str(stem) + ".zarr"
+    opt = _run(cfg, optimize, {**kw, "store": store, "progress": progress})
+    opt.front.to_zarr(store, group="front", mode="w", zarr_format=2, consolidated=True)
+    opt.evaluations.to_zarr(store, group="evaluations", mode="w", zarr_format=2, consolidated=True)
+    cols = [*opt.bounds, *opt.objectives, *opt.constraints, "stage"]
+    opt.front[cols].to_dataframe().to_csv(f"{stem}_front.csv")
+    pd.Series(opt.best).to_csv(f"{stem}_best.csv", header=["value"])
+    files = [store, f"{stem}_front.csv", f"{stem}_best.csv"]
+    if len(opt.objectives) >= 2:
+        files += pareto_front(opt, out=f"{stem}_front")
+    best = ", ".join(f"{k} = {opt.best[k]:.6g}" for k in (*opt.bounds, *opt.objectives))
+    print(f"{opt.front.sizes['design']} designs on the front; chosen: {best}")
+    return files
+
+
+def _unit(u: str) -> str:
+    return "-" if u == "1" else u
+
+
+def _m(name: str) -> str:
+    return f"{METRICS[name].long_name} [{_unit(METRICS[name].unit)}]"
+
+
+def example(kind: str) -> str:
+    """The commented example config of a study ("tolerance",
+    "sensitivity", "optimize"); it runs as is in seconds."""
+    text = {"tolerance": _TOLERANCE, "sensitivity": _SENSITIVITY, "optimize": _OPTIMIZE}[kind]
+    names = {m: _m(m) for m in METRICS}
+    return text.format(inf=math.inf, **names)
+
+
+_COMMON = """
+[base]
+# Params fields not studied (default: the paper's section 5 values), SI units.
+k = 100.0
+
+[drive]
+kind = "dc"                  # "dc", "pm" or "constant_speed", and that drive's fields
+vt = 60.0                    # armature voltage [V]
+
+[options]
+t_end = 4.0                  # [s]; with until = "settled", the time limit
+dt = 2e-4                    # RK4 step [s] (or tol = 1e-7: steps from an accuracy target)
+cylinder = "spring"          # "pneumatic", "spring" or "hooke"
+until = "settled"            # "t_end" or "settled": the periodic motion's metrics
+# threads = 2                # threads per batch call (default: all cores)
+"""
+
+_TOLERANCE = (
+    """\
+# An islider_rs tolerance study: `islider tolerance tolerance.toml`.
+# Values in SI units. Writes tolerance.zarr, *_summary.csv, *_variance_share.csv and charts.
+
+[study]
+n = 400                      # samples
+dist = "normal"              # "normal" (a tolerance is ±sigmas standard deviations) or "uniform"
+sigmas = 3.0
+method = "mc"                # "mc" (numpy default_rng(seed)) or "sobol" (scrambled, scipy.stats.qmc)
+seed = 1
+
+[tolerances]
+# half-widths in the parameter's unit, or a share of the nominal value as "N%"
+l1 = 0.05e-3
+d = 0.1e-3
+e = 0.1e-3
+k = "5%"
+
+[spec]
+# [lo, hi] in the metric's unit; inf or -inf for an open side
+dwell_right = [0.0200, 0.0205]   # {dwell_right}
+dwell_left = [0.0275, inf]       # {dwell_left}
+"""
+    + _COMMON
+    + """
+[charts]
+metrics = ["dwell_right", "dwell_left", "current_rms", "hit_speed_right"]
+"""
+)
+
+_SENSITIVITY = (
+    """\
+# An islider_rs sensitivity study: `islider sensitivity sensitivity.toml`.
+# Writes sensitivity.zarr, sensitivity_sensitivity.csv and a tornado chart per metric.
+
+[study]
+names = ["l1", "d", "e", "k", "ms", "m4", "mu"]   # Params fields
+rel_step = 1e-4              # each step h = rel_step * |value|; D(h) and D(2h) give the error
+# steps = {{ k = 0.5 }}        # or absolute steps [the parameter's unit]
+"""
+    + _COMMON
+    + """
+[charts]
+metrics = ["dwell_right", "dwell_left", "current_rms"]
+"""
+)
+
+_OPTIMIZE = (
+    """\
+# An islider_rs design optimisation: `islider optimize optimize.toml`.
+# Writes optimize.zarr (the sample; the front and every evaluation), *_front.csv,
+# *_best.csv and the front's chart.
+
+[study]
+n = 256                      # space-filling sample (the first n of a scrambled Sobol sequence)
+seed = 1
+sampler = "sobol"            # or "lhs"
+refine = "local"             # "local" (SLSQP from the chosen design), "global" (first
+                             # differential evolution, each generation one batch) or "none"
+
+[objectives]
+dwell_right = "max"          # {dwell_right}
+current_rms = "min"          # {current_rms}
+hit_speed_right = "min"      # {hit_speed_right}
+
+[bounds]
+d = [0.150, 0.170]
+e = [0.065, 0.080]
+k = [50.0, 200.0]
+ms = [0.3, 0.7]
+l1 = [0.060, 0.070]
+
+[constraints]
+current_peak = ["<=", 60.0]  # {current_peak}
+dwell_left = [">=", 0.025]   # {dwell_left}
+
+[motor]
+# MotorLimits at the motor shaft; every margin must be <= 1
+torque_peak = 45.0
+speed_max = 100.0
+
+# [weights]                  # the weighted choice (default equal), on objectives normalised
+# dwell_right = 2.0          # to the front's range
+# [epsilon]                  # or an epsilon-constraint choice: these objectives at least this
+# current_rms = 40.0         # good, the first other one optimised
+"""
+    + _COMMON
+)
