@@ -126,3 +126,20 @@ def test_errors_pickle():
         except isl.DesignError as exc:
             back = pickle.loads(pickle.dumps(exc))
             assert type(back) is type(exc) and str(back) == str(exc)
+
+
+def test_design_study_names():
+    # API.md, second round: the studies and what their results carry
+    run = dict(drive=isl.ConstantSpeed(), t_end=3.15, progress=False)
+    res = isl.tolerance(isl.Params(), tolerances={"d": 0.1e-3, "k": "5%"}, n=8, seed=1,
+                        spec={"dwell_right": (0.3, 0.4)}, **run)  # fmt: skip
+    assert res.samples.sizes["sample"] == 8 and 0 <= res.yield_fraction <= 1
+    assert list(res.summary.columns[1:]) == ["mean", "std", "p1", "p50", "p99"]
+    sen = isl.sensitivity(isl.Params(), names=["d", "e"], rel_step=1e-4, drive=run["drive"],
+                          t_end=3.15)  # fmt: skip
+    for da in (sen.derivative, sen.elasticity, sen.error):
+        assert da.dims == ("metric", "param")
+    opt = isl.optimize(objectives={"dwell_right": "max", "current_rms": "min"},
+                       bounds={"d": (0.15, 0.17)}, constraints={"current_peak": ("<=", 60.0)},
+                       n=8, seed=1, refine="none", **run)  # fmt: skip
+    assert "design" in opt.front.dims and {"d", "dwell_right"} <= set(opt.best)

@@ -17,8 +17,8 @@ from .._motor import MotorLimits
 from .._params import Params
 from .._vocab import METRICS, MOTOR_LIMITS, check_name
 from ..sweeps.run import run_options
-from .optimize import check_constraints, check_objectives
-from .sampling import check_bounds, tolerance_widths
+from .optimize import REFINE, check_constraints, check_objectives
+from .sampling import DISTS, METHODS, SPACE_FILLING, check_bounds, check_count, tolerance_widths
 from .tolerance import check_spec
 
 _RUN_EXTRA = {"threads": "integer", "chunk_size": "integer"}
@@ -93,6 +93,15 @@ def _chart_metrics(cfg: Config) -> list[str] | None:
     return list(names)
 
 
+def _check_study(cfg: Config, kw: Mapping[str, Any], choices: Mapping[str, tuple]) -> None:
+    """The [study] values the functions would refuse, refused here at their key."""
+    for key, value in kw.items():
+        if key in choices:
+            _at(cfg, "study", key, lambda k=key, v=value: check_name(k, v, choices[k]))
+        elif key in ("n", "maxiter", "popsize"):
+            _at(cfg, "study", key, lambda k=key, v=value: check_count(k, v))
+
+
 def _pair(cfg: Config, table: str, key: str, value: Any) -> tuple:
     if not isinstance(value, list) or len(value) != 2:
         raise cfg.error(table, key, f"must be a pair [a, b], not {value!r}")
@@ -110,9 +119,16 @@ def load_tolerance(path: str | os.PathLike) -> dict[str, Any]:
     kw.update(
         _study_keys(
             cfg,
-            {"n": "integer", "dist": "string", "method": "string", "seed": "integer", "sigmas": "number"},
+            {
+                "n": "integer",
+                "dist": "string",
+                "method": "string",
+                "seed": "integer",
+                "sigmas": "number",
+            },
         )
     )
+    _check_study(cfg, kw, {"dist": DISTS, "method": METHODS})
     p = kw.pop("base")
     tol = {}
     for key, value in cfg.table("tolerances").items():
@@ -129,7 +145,8 @@ def load_tolerance(path: str | os.PathLike) -> dict[str, Any]:
         hi = cfg.number("spec", key, hi)
         spec[key] = (lo, hi)
         _at(cfg, "spec", key, lambda k=key, v=(lo, hi): check_spec({k: v}))
-    return {"p": p, "tolerances": tol, "spec": spec, **kw, "charts": _chart_metrics(cfg), "cfg": cfg}
+    charts = _chart_metrics(cfg)
+    return {"p": p, "tolerances": tol, "spec": spec, **kw, "charts": charts, "cfg": cfg}
 
 
 def load_sensitivity(path: str | os.PathLike) -> dict[str, Any]:
@@ -162,6 +179,7 @@ def load_optimize(path: str | os.PathLike) -> dict[str, Any]:
             },
         )
     )
+    _check_study(cfg, kw, {"sampler": SPACE_FILLING, "refine": REFINE})
     objectives: dict[str, Any] = {}
     for key, value in cfg.table("objectives").items():
         if isinstance(value, list):
@@ -169,7 +187,7 @@ def load_optimize(path: str | os.PathLike) -> dict[str, Any]:
         objectives[key] = value
         _at(cfg, "objectives", key, lambda k=key, v=value: check_objectives({k: v}))
     if not objectives:
-        raise cfg.error("objectives", None, 'must name at least one metric, e.g. dwell_right = "max"')
+        raise cfg.error("objectives", None, 'needs a metric, e.g. dwell_right = "max"')
     bounds = {}
     for key, value in cfg.table("bounds").items():
         lo, hi = _pair(cfg, "bounds", key, value)
@@ -186,7 +204,8 @@ def load_optimize(path: str | os.PathLike) -> dict[str, Any]:
     if cfg.table("motor"):
         fields = {}
         for key, value in cfg.table("motor").items():
-            cfg.check_name("motor", key, [k for k in MOTOR_LIMITS if k != "envelope"], "motor limit")
+            limits = [k for k in MOTOR_LIMITS if k != "envelope"]
+            cfg.check_name("motor", key, limits, "motor limit")
             fields[key] = cfg.number("motor", key, value)
         try:
             motor = MotorLimits(**fields)
@@ -379,7 +398,7 @@ _TOLERANCE = (
 n = 400                      # samples
 dist = "normal"              # "normal" (a tolerance is ±sigmas standard deviations) or "uniform"
 sigmas = 3.0
-method = "mc"                # "mc" (numpy default_rng(seed)) or "sobol" (scrambled, scipy.stats.qmc)
+method = "mc"                # "mc" (numpy default_rng(seed)) or "sobol" (scipy.stats.qmc)
 seed = 1
 
 [tolerances]

@@ -31,6 +31,7 @@ SENSES = ("min", "max", "target")
 OPS = ("<=", ">=")
 REFINE = ("local", "global", "none")
 GRAD_STEP = 1e-6  # central-difference step, as a share of each bound's range
+CONSTRAINT_MARGIN = 1e-9  # SLSQP's constraints, relative to each bound
 _INFEASIBLE = 1e3  # the penalised objective of an infeasible design starts here
 
 
@@ -509,11 +510,16 @@ def _local(runner, log, scalar, box, x0):
         cache[key] = out
         return out
 
+    x0_u = (np.asarray(x0, dtype=float) - lo) / span
     constraints = []
-    m = evaluate(x0_u := (np.asarray(x0) - lo) / span)[2].size
-    if m:
+    if evaluate(x0_u)[2].size:
+        # a hair inside each bound, so that the design SLSQP ends at meets it
         constraints.append(
-            {"type": "ineq", "fun": lambda u: evaluate(u)[2], "jac": lambda u: evaluate(u)[3]}
+            {
+                "type": "ineq",
+                "fun": lambda u: evaluate(u)[2] - CONSTRAINT_MARGIN,
+                "jac": lambda u: evaluate(u)[3],
+            }
         )
     res = minimize(
         lambda u: evaluate(u)[0],
