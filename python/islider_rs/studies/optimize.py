@@ -271,12 +271,11 @@ def optimize(
     chosen = int(np.flatnonzero(front)[np.argmin(scalar.rank(log.f[front], log.feasible[front]))])
 
     # 4. refinement
-    result = None
+    result = result_de = None
     if refine != "none":
         x0 = log.x[chosen]
         if refine == "global":
             x0, result_de = _global(runner, log, scalar, box, maxiter, popsize, seed)
-            del result_de
         result = _local(runner, log, scalar, box, x0)
     front = log.front()
     fmask = front & log.feasible
@@ -294,6 +293,7 @@ def optimize(
         constraints=cons,
         bounds=box,
         refine=result,
+        global_search=result_de,
     )
 
 

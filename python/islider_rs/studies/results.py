@@ -85,7 +85,9 @@ class OptimizeResult:
     ``violation`` (the largest relative constraint violation, 0 feasible)
     and ``reason`` ("" feasible, else the first reason it is not).
     objectives, constraints, bounds: as given (objectives as "min"/"max").
-    refine: what scipy.optimize returned for the refinement (or None).
+    refine: what ``scipy.optimize.minimize`` (SLSQP) returned (None
+    without refinement); global_search: what ``differential_evolution``
+    returned (refine="global"), else None.
     """
 
     front: Any
@@ -95,6 +97,7 @@ class OptimizeResult:
     constraints: dict[str, tuple[str, float]]
     bounds: dict[str, tuple[float, float]]
     refine: Any = None
+    global_search: Any = None
 
     def __repr__(self) -> str:
         return (
