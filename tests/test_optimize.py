@@ -11,7 +11,7 @@ import islider_rs as isl
 from islider_rs.studies.pareto import non_dominated
 
 OMEGA = 4.0
-CONST = dict(drive=isl.ConstantSpeed(omega=OMEGA), t_end=3.15)
+CONST = dict(drive=isl.ConstantSpeed(omega=OMEGA), t_end=3.15, dt=1e-3)
 
 
 def _dominated_brute(f: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ import pytest
 import islider_rs as isl
 
 OMEGA = 4.0
-CONST = dict(drive=isl.ConstantSpeed(omega=OMEGA), t_end=3.15)
+CONST = dict(drive=isl.ConstantSpeed(omega=OMEGA), t_end=3.15, dt=1e-3)
 
 
 def _dwell_derivatives(p: isl.Params) -> dict[tuple[str, str], float]:

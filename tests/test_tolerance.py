@@ -11,7 +11,7 @@ import pytest
 import islider_rs as isl
 
 OMEGA = 4.0
-CONST = dict(drive=isl.ConstantSpeed(omega=OMEGA), t_end=3.15)  # one complete revolution
+CONST = dict(drive=isl.ConstantSpeed(omega=OMEGA), t_end=3.15, dt=1e-3)  # one complete revolution
 DC = dict(drive=isl.DcMotor(), t_end=4.0, dt=2e-4, cylinder="spring", until="settled")
 
 

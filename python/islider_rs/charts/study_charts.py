@@ -28,6 +28,14 @@ def _metrics(res, metrics: Sequence[str] | None) -> list[str]:
     return [check_name("metric", m, METRICS, "chart") for m in metrics]
 
 
+def _interval(lo: float, hi: float) -> str:
+    if math.isinf(lo):
+        return f"≤ {fmt(hi)}"
+    if math.isinf(hi):
+        return f"≥ {fmt(lo)}"
+    return f"[{fmt(lo)}, {fmt(hi)}]"
+
+
 def _grid(n: int) -> tuple[int, int]:
     ncols = min(n, 2 if n <= 4 else 3)
     return math.ceil(n / ncols), ncols
@@ -44,6 +52,8 @@ def tolerance_histograms(
     lines, p1 and p99 dotted, the yield in the title. ``metrics``: default
     the spec's (else dwell times, RMS current, right-stop speed). Writes
     ``out``.png/.svg (default ``tolerance_histograms``); returns the paths."""
+    from matplotlib.ticker import MaxNLocator
+
     names = _metrics(res, metrics)
     ds = res.samples
     ok = np.asarray(ds["status"]) == 0
@@ -55,15 +65,23 @@ def tolerance_histograms(
         text, factor, unit = metric_display(m)
         v = np.asarray(ds[m])[ok]
         v = v[np.isfinite(v)] * factor
-        ax.hist(v, bins=bins, color="tab:blue", alpha=0.75)
         lo, hi = res.spec.get(m, (-math.inf, math.inf))
-        for lim in (lo, hi):
-            if math.isfinite(lim):
-                ax.axvline(lim * factor, color="tab:red", lw=1.6)
+        limits = [x * factor for x in (lo, hi) if math.isfinite(x)]
+        ends = [*limits, *(v[[v.argmin(), v.argmax()]] if v.size else [])]
+        a, b = (min(ends), max(ends)) if ends else (0.0, 1.0)
+        pad = 0.04 * (b - a) if b > a else max(abs(a), 1.0) * 1e-6
+        ax.hist(v, bins=np.linspace(a - pad, b + pad, bins + 1), color="tab:blue", alpha=0.75)
+        for lim in limits:
+            ax.axvline(lim, color="tab:red", lw=1.6)
         if m in res.spec:
             inside = np.mean((v >= lo * factor) & (v <= hi * factor)) if v.size else math.nan
-            text_spec = f"spec [{fmt(lo * factor)}, {fmt(hi * factor)}] {unit}: {inside:.1%} inside"
-            ax.set_title(text_spec, fontsize=8, color="tab:red")
+            spec = _interval(lo * factor, hi * factor)
+            ax.set_title(
+                f"spec {spec} {unit}: {inside:.1%} of the feasible inside",
+                fontsize=8,
+                color="tab:red",
+            )
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         row = res.summary.loc[m]
         for q in ("p1", "p99"):
             if math.isfinite(row[q]):
@@ -105,7 +123,7 @@ def variance_share_chart(
     )
     ax.set_yticks(y, [METRICS[m].long_name for m in names], fontsize=8)
     ax.invert_yaxis()
-    ax.set_xlim(0, 1.02)
+    ax.set_xlim(0, max(1.02, 1.02 * float(np.nanmax([*left, *r2, 0.0]))))
     ax.set_xlabel("share of the metric's variance [-]")
     ax.set_title(
         f"Variance shares, {res.samples.sizes['sample']} samples\n{run_text(res.samples.attrs)}",
