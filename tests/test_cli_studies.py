@@ -48,7 +48,7 @@ def test_example_prints_and_parses(kind, capsys, tmp_path):
 
 def test_tolerance_example_runs_and_equals_the_api(tmp_path, capsys):
     path = tmp_path / "tol.toml"
-    path.write_text(config.example("tolerance").replace("n = 400", "n = 64"))
+    path.write_text(_fast(config.example("tolerance")))
     assert main(["tolerance", str(path), "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "yield" in out

@@ -83,6 +83,8 @@ def test_finds_the_design_stops_answer_for_two_dwell_targets():
         **CONST,
     )
     assert opt.best["stage"] == "local"
+    for k, (lo, hi) in opt.bounds.items():  # the refinement's points too
+        assert (opt.evaluations[k].values >= lo).all() and (opt.evaluations[k].values <= hi).all()
     assert abs(opt.best["d"] / d_star - 1) < 1e-6
     assert abs(opt.best["e"] / e_star - 1) < 1e-6
     assert opt.refine.success

@@ -30,7 +30,10 @@ from .store import SampleStore, design_dataset, study_attrs, study_spec
 SENSES = ("min", "max", "target")
 OPS = ("<=", ">=")
 REFINE = ("local", "global", "none")
-GRAD_STEP = 1e-6  # central-difference step, as a share of each bound's range
+# central-difference step of the refinement, as a share of each bound's
+# range: the metrics of a fixed t_end are smooth to rounding; those of the
+# settled motion carry the settling tolerance (1e-9 by default) as noise
+GRAD_STEP = {"t_end": 1e-6, "settled": 1e-4}
 CONSTRAINT_MARGIN = 1e-9  # SLSQP's constraints, relative to each bound
 _INFEASIBLE = 1e3  # the penalised objective of an infeasible design starts here
 
@@ -212,7 +215,8 @@ def optimize(
        objective among those as good as each bound (an ε-constraint).
     4. ``refine``: "local" — SLSQP (``scipy.optimize.minimize``) from the
        chosen design on that scalarisation, constraints as constraints,
-       each gradient one batch call of central differences; "global" —
+       each gradient one batch call of central differences (step 1e-6 of
+       each range, 1e-4 with until="settled"); "global" —
        first ``differential_evolution(vectorized=True, updating="deferred")``
        on it with infeasible designs penalised, started from the sample's
        best ``popsize`` · k designs, ``maxiter`` generations (each one batch
@@ -476,7 +480,8 @@ def _local(runner, log, scalar, box, x0):
 
     names = list(box)
     lo = np.array([b[0] for b in box.values()])
-    span = np.array([b[1] - b[0] for b in box.values()])
+    hi = np.array([b[1] for b in box.values()])
+    span = hi - lo
     k = len(names)
     cache: dict[bytes, tuple] = {}
 
@@ -485,14 +490,14 @@ def _local(runner, log, scalar, box, x0):
         key = u.tobytes()
         if key in cache:
             return cache[key]
-        h = np.full(k, GRAD_STEP)
+        h = GRAD_STEP[runner.options.until]
         pts = [u]
-        for j in range(k):
+        for j in range(k):  # central, one-sided at a bound: every point in the box
             for s in (1.0, -1.0):
                 q = u.copy()
-                q[j] += s * h[j]
+                q[j] = min(1.0, max(0.0, u[j] + s * h))
                 pts.append(q)
-        x = lo + np.array(pts) * span
+        x = np.clip(lo + np.array(pts) * span, lo, hi)
         cols = {nm: np.ascontiguousarray(x[:, j]) for j, nm in enumerate(names)}
         a = log.add(cols, runner.call(cols), "local")
         val = scalar.value(a["f"])
@@ -504,8 +509,9 @@ def _local(runner, log, scalar, box, x0):
         grad_c = np.zeros((cons.shape[1], k))
         for j in range(k):
             ip, im = 1 + 2 * j, 2 + 2 * j
-            grad_v[j] = (val[ip] - val[im]) / (2 * h[j])
-            grad_c[:, j] = (cons[ip] - cons[im]) / (2 * h[j])
+            du = pts[ip][j] - pts[im][j]
+            grad_v[j] = (val[ip] - val[im]) / du
+            grad_c[:, j] = (cons[ip] - cons[im]) / du
         out = (float(val[0]), grad_v, cons[0], grad_c)
         cache[key] = out
         return out
@@ -532,6 +538,7 @@ def _local(runner, log, scalar, box, x0):
     )
     # the design SLSQP ends at, once more on its own (it joins the log)
     u = np.clip(res.x, 0.0, 1.0)
-    cols = {nm: np.array([lo[j] + u[j] * span[j]]) for j, nm in enumerate(names)}
+    x = np.clip(lo + u * span, lo, hi)
+    cols = {nm: x[j : j + 1] for j, nm in enumerate(names)}
     log.add(cols, runner.call(cols), "local")
     return res
