@@ -10,7 +10,7 @@ import xarray as xr
 
 import islider_rs as isl
 from islider_rs.cli import main
-from islider_rs.studies import config
+from islider_rs.studies import config, examples
 
 KINDS = ("tolerance", "sensitivity", "optimize")
 
@@ -48,7 +48,7 @@ def test_example_prints_and_parses(kind, capsys, tmp_path):
 
 def test_tolerance_example_runs_and_equals_the_api(tmp_path, capsys):
     path = tmp_path / "tol.toml"
-    path.write_text(_fast(config.example("tolerance")))
+    path.write_text(_fast(examples.example("tolerance")))
     assert main(["tolerance", str(path), "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "yield" in out
@@ -65,7 +65,7 @@ def test_tolerance_example_runs_and_equals_the_api(tmp_path, capsys):
 def test_sensitivity_and_optimize_examples_run(tmp_path, capsys):
     for kind in ("sensitivity", "optimize"):
         path = tmp_path / f"{kind}.toml"
-        path.write_text(_fast(config.example(kind)))
+        path.write_text(_fast(examples.example(kind)))
         assert main([kind, str(path), "--no-progress", "--out", str(tmp_path / kind)]) == 0
     out = capsys.readouterr().out
     assert "not differentiable" in out and "on the front" in out

@@ -14,7 +14,7 @@ import pytest
 import islider_rs as isl
 
 PKG = Path(isl.__file__).parent
-PACKAGES = ("sweeps", "charts", "reproduce", "cli")
+PACKAGES = ("sweeps", "charts", "reproduce", "cli", "studies")
 
 PUBLIC = {
     "islider_rs.sweeps": [

@@ -11,7 +11,8 @@ import sys
 from .commands import cmd_chart, cmd_reproduce, cmd_sweep
 from .parser import PROG, CliError, build_parser
 from .simulate import cmd_simulate
-from .studies import STUDIES, cmd_study
+from .studies import cmd_study
+from .study_parsers import STUDIES
 
 COMMANDS = {
     "reproduce": cmd_reproduce,

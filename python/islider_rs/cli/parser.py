@@ -10,6 +10,7 @@ import dataclasses
 from .._config import DEFAULT_DRIVE, DRIVES, all_drive_fields
 from .._vocab import CHANNELS, METRICS, PARAMS, RUN_OPTIONS
 from ..reproduce.paper import OMEGA, VT
+from .study_parsers import add_parsers as add_study_parsers
 
 PROG = "islider"
 #: The channels ``islider simulate --plot`` draws, one panel each.
@@ -277,7 +278,5 @@ def build_parser() -> argparse.ArgumentParser:
         default=[],
         help="fix the other swept parameters, e.g. P --sel k=100 ms=0.5 (give P first)",
     )
-    from .studies import add_parsers as add_study_parsers  # the design studies (issue 11)
-
-    add_study_parsers(sub)
+    add_study_parsers(sub)  # the design studies (issue 11)
     return parser

@@ -10,9 +10,12 @@ work, interruptible, a progress bar, an optional resumable Zarr store).
     results.py      the result types
     tolerance.py    tolerance(): spread, yield, failures, variance shares
     sensitivity.py  sensitivity(): central differences at two steps
-    pareto.py       the non-dominated set and its normalisation
-    optimize.py     optimize(): sample, front, choice, scipy refinement
+    pareto.py       the non-dominated set, its normalisation, the scalarisations
+    problem.py      objectives, constraints, motor limits: each design's verdict
+    refine.py       SLSQP and differential evolution on the batch engine
+    optimize.py     optimize(): sample, front, choice, refinement
     config.py       the TOML front end of ``islider tolerance|sensitivity|optimize``
+    examples.py     their commented example configs
 
 No physics here: every number comes from the Rust core, every rule a
 design breaks is the core's status code.

@@ -7,7 +7,6 @@ batch call of central differences; optionally first
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping
 from typing import Any
@@ -16,159 +15,20 @@ import numpy as np
 
 from .._api import METRIC_NAMES
 from .._drives import drive_or_default
-from .._motor import MotorLimits, check_motor
+from .._motor import MotorLimits
 from .._options import RunOptions
 from .._params import Params, params_or_default
-from .._vocab import METRICS, RULES, check_name
+from .._vocab import check_name
 from ..sweeps.run import run_options
 from .batch import Runner
-from .pareto import non_dominated, normaliser
+from .pareto import Scalarisation, non_dominated, normaliser
+from .problem import Problem, check_constraints, check_objectives
+from .refine import global_search, local_search
 from .results import OptimizeResult
 from .sampling import check_bounds, check_count, space_filling
 from .store import SampleStore, design_dataset, study_attrs, study_spec
 
-SENSES = ("min", "max", "target")
-OPS = ("<=", ">=")
 REFINE = ("local", "global", "none")
-# central-difference step of the refinement, as a share of each bound's
-# range: the metrics of a fixed t_end are smooth to rounding; those of the
-# settled motion carry the settling tolerance (1e-9 by default) as noise
-GRAD_STEP = {"t_end": 1e-6, "settled": 1e-4}
-CONSTRAINT_MARGIN = 1e-9  # SLSQP's constraints, relative to each bound
-_INFEASIBLE = 1e3  # the penalised objective of an infeasible design starts here
-
-
-def check_objectives(objectives: Any) -> dict[str, tuple[str, float]]:
-    """{metric: (sense, target)}: "min", "max", or ("target", value) —
-    the squared distance to value, minimised."""
-    if not isinstance(objectives, Mapping) or not objectives:
-        raise TypeError(
-            "objectives must be a non-empty mapping of metric -> 'min' | 'max' | ('target', value)"
-        )
-    out = {}
-    for name, sense in objectives.items():
-        check_name("metric", name, METRIC_NAMES, "objectives")
-        target = math.nan
-        if isinstance(sense, (tuple, list)) and len(sense) == 2 and sense[0] == "target":
-            target = sense[1]
-            if isinstance(target, bool) or not isinstance(target, (int, float)):
-                raise TypeError(
-                    f"objectives[{name!r}] target must be a number [{METRICS[name].unit}]"
-                )
-            sense, target = "target", float(target)
-        elif not isinstance(sense, str):
-            raise TypeError(
-                f"objectives[{name!r}] must be 'min', 'max' or ('target', value), not {sense!r}"
-            )
-        else:
-            sense = check_name(f"objectives[{name!r}]", sense, ("min", "max"))
-        out[name] = (sense, target)
-    return out
-
-
-def check_constraints(constraints: Any) -> dict[str, tuple[str, float]]:
-    """{metric: (op, bound)} with op "<=" or ">="."""
-    if constraints is None:
-        return {}
-    if not isinstance(constraints, Mapping):
-        raise TypeError(
-            f"constraints must be a mapping of metric -> (op, bound), not {constraints!r}"
-        )
-    out = {}
-    for name, c in constraints.items():
-        check_name("metric", name, METRIC_NAMES, "constraints")
-        try:
-            op, bound = c
-        except (TypeError, ValueError):
-            raise TypeError(
-                f"constraints[{name!r}] must be a pair (op, bound), e.g. ('<=', 60.0)"
-            ) from None
-        op = check_name(f"constraints[{name!r}] operator", op, OPS)
-        if (
-            isinstance(bound, bool)
-            or not isinstance(bound, (int, float))
-            or not math.isfinite(bound)
-        ):
-            raise TypeError(
-                f"constraints[{name!r}] bound must be a finite number [{METRICS[name].unit}]"
-            )
-        out[name] = (op, float(bound))
-    return out
-
-
-class Problem:
-    """The objectives, constraints and motor limits of a study, turned into
-    minimised objective vectors and constraint margins of a batch result."""
-
-    def __init__(self, objectives, constraints, motor, settled_needed, gr_default):
-        self.objectives = objectives
-        self.constraints = constraints
-        self.motor = motor
-        self.settled_needed = settled_needed
-        self.gr_default = gr_default
-
-    def f(self, res: Mapping[str, np.ndarray]) -> np.ndarray:
-        """(n, k) objective values to minimise (max negated, target squared)."""
-        cols = []
-        for m, (sense, target) in self.objectives.items():
-            v = res[m]
-            cols.append(-v if sense == "max" else (v - target) ** 2 if sense == "target" else v)
-        return np.column_stack(cols)
-
-    def margins(self, res: Mapping[str, np.ndarray], columns) -> tuple[np.ndarray, list[str]]:
-        """(n, c) constraint margins (≥ 0 satisfied, relative to the bound)
-        and their names: metric constraints, then the motor's margins."""
-        out, names = [], []
-        for m, (op, bound) in self.constraints.items():
-            scale = max(abs(bound), 1e-300)
-            g = (bound - res[m]) / scale if op == "<=" else (res[m] - bound) / scale
-            out.append(g)
-            names.append(f"{m} {op} {bound:g}")
-        if self.motor is not None:
-            gr = columns.get("gr", self.gr_default)
-            margins = check_motor({m: res[m] for m in METRIC_NAMES}, self.motor, gr=gr)
-            for k, v in margins.items():
-                if k.startswith("margin_"):
-                    out.append(1.0 - np.asarray(v, dtype=float))
-                    names.append(f"motor {k[len('margin_') :]}")
-        n = len(res["status"])
-        return (np.column_stack(out) if out else np.zeros((n, 0))), names
-
-    def assess(self, res, columns) -> dict[str, np.ndarray]:
-        """f, margins, feasible, violation (the largest relative constraint
-        violation; inf for a broken rule or no value) and reason."""
-        f = self.f(res)
-        g, gnames = self.margins(res, columns)
-        status = res["status"]
-        n = status.size
-        reason = np.full(n, "", dtype=object)
-        for code in np.unique(status[status != 0]):
-            reason[status == code] = (
-                RULES[int(code)].name if int(code) in RULES else f"status {code}"
-            )
-        free = reason == ""
-        if self.settled_needed:
-            bad = free & (res["settled"] != 1.0)
-            reason[bad] = "not_settled"
-            free &= ~bad
-        nan_f = free & ~np.all(np.isfinite(f), axis=1)
-        reason[nan_f] = "no value of an objective"
-        free &= ~nan_f
-        g_ok = np.where(np.isnan(g), -np.inf, g)
-        for j, name in enumerate(gnames):
-            bad = free & (g_ok[:, j] < 0)
-            reason[bad] = name
-            free &= ~bad
-        violation = np.where(
-            status != 0, np.inf, np.max(np.maximum(-g_ok, 0.0), axis=1, initial=0.0)
-        )
-        return {
-            "f": f,
-            "g": g,
-            "feasible": free,
-            "violation": violation,
-            "reason": reason.astype(str),
-        }
 
 
 def optimize(
@@ -271,7 +131,7 @@ def optimize(
             "relax the constraints or take more samples"
         )
     ideal, scale = normaliser(log.f[front])
-    scalar = _Scalar(objs, w, eps, ideal, scale)
+    scalar = Scalarisation(objs, w, eps, ideal, scale)
     chosen = int(np.flatnonzero(front)[np.argmin(scalar.rank(log.f[front], log.feasible[front]))])
 
     # 4. refinement
@@ -279,8 +139,8 @@ def optimize(
     if refine != "none":
         x0 = log.x[chosen]
         if refine == "global":
-            x0, result_de = _global(runner, log, scalar, box, maxiter, popsize, seed)
-        result = _local(runner, log, scalar, box, x0)
+            x0, result_de = global_search(runner, log, scalar, box, maxiter, popsize, seed)
+        result = local_search(runner, log, scalar, box, x0)
     front = log.front()
     fmask = front & log.feasible
     scores = scalar.rank(log.f, log.feasible)
@@ -336,37 +196,6 @@ def _epsilon(objs, epsilon) -> dict[int, float]:
     if len(out) == len(names):
         raise ValueError("epsilon bounds every objective: leave one to optimise")
     return out
-
-
-class _Scalar:
-    """One number to minimise per design: the weighted normalised sum, or
-    with ε-bounds the first free objective (normalised), the bounds as
-    constraints."""
-
-    def __init__(self, objs, w, eps, ideal, scale):
-        self.w = w
-        self.eps = eps
-        self.ideal = ideal
-        self.scale = scale
-        self.primary = next((i for i in range(len(objs)) if i not in eps), 0)
-
-    def value(self, f: np.ndarray) -> np.ndarray:
-        g = (f - self.ideal) / self.scale
-        return g[:, self.primary] if self.eps else g @ self.w
-
-    def eps_margins(self, f: np.ndarray) -> np.ndarray:
-        """(n, e) ≥ 0 where each ε-bound holds (normalised)."""
-        cols = [(b - f[:, i]) / self.scale[i] for i, b in self.eps.items()]
-        return np.column_stack(cols) if cols else np.zeros((f.shape[0], 0))
-
-    def rank(self, f: np.ndarray, feasible: np.ndarray) -> np.ndarray:
-        """value, with designs missing an ε-bound after all that meet them
-        (ordered by how far they miss)."""
-        v = self.value(f)
-        if self.eps:
-            miss = np.max(np.maximum(-self.eps_margins(f), 0.0), axis=1)
-            v = np.where(miss > 0, 1e6 + miss, v)
-        return np.where(feasible, v, np.inf)
 
 
 class _Log:
@@ -430,115 +259,3 @@ class _Log:
         ds["reason"] = ("design", res["reason"], {"long_name": "why the design is infeasible"})
         ds["stage"] = ("design", c["stage"].astype(str), {"long_name": "sample, de or local"})
         return ds
-
-
-def _penalised(scalar: _Scalar, a: Mapping[str, np.ndarray]) -> np.ndarray:
-    v = scalar.value(a["f"])
-    miss = np.max(np.maximum(-scalar.eps_margins(a["f"]), 0.0), axis=1, initial=0.0)
-    viol = np.maximum(np.where(np.isfinite(a["violation"]), a["violation"], 1e3), miss)
-    return np.where(a["feasible"] & (miss == 0), v, _INFEASIBLE + np.minimum(viol, 1e3))
-
-
-def _global(runner, log, scalar, box, maxiter, popsize, seed):
-    """differential_evolution on the penalised scalarisation, each
-    generation one batch call; its first population the sample's best."""
-    from scipy.optimize import differential_evolution
-
-    names = list(box)
-    k = len(names)
-    size = max(5, popsize * k)
-    scores = _penalised(scalar, log._cat()["res"])
-    init = log.x[np.argsort(scores, kind="stable")[:size]]
-    if init.shape[0] < 5:
-        init = None
-
-    def func(x: np.ndarray) -> np.ndarray:  # x: (k, S)
-        cols = {nm: np.ascontiguousarray(x[j]) for j, nm in enumerate(names)}
-        a = log.add(cols, runner.call(cols), "de")
-        return _penalised(scalar, a)
-
-    res = differential_evolution(
-        func,
-        list(box.values()),
-        maxiter=maxiter,
-        popsize=popsize,
-        init=init if init is not None else "sobol",
-        rng=np.random.default_rng(seed),
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-        tol=1e-8,
-    )
-    return np.asarray(res.x, dtype=float), res
-
-
-def _local(runner, log, scalar, box, x0):
-    """SLSQP on the scalarisation from x0, in coordinates scaled to the
-    box; the value, the constraints and their gradients from one batch call
-    of the point and its 2k central-difference neighbours."""
-    from scipy.optimize import minimize
-
-    names = list(box)
-    lo = np.array([b[0] for b in box.values()])
-    hi = np.array([b[1] for b in box.values()])
-    span = hi - lo
-    k = len(names)
-    cache: dict[bytes, tuple] = {}
-
-    def evaluate(u: np.ndarray):
-        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-        key = u.tobytes()
-        if key in cache:
-            return cache[key]
-        h = GRAD_STEP[runner.options.until]
-        pts = [u]
-        for j in range(k):  # central, one-sided at a bound: every point in the box
-            for s in (1.0, -1.0):
-                q = u.copy()
-                q[j] = min(1.0, max(0.0, u[j] + s * h))
-                pts.append(q)
-        x = np.clip(lo + np.array(pts) * span, lo, hi)
-        cols = {nm: np.ascontiguousarray(x[:, j]) for j, nm in enumerate(names)}
-        a = log.add(cols, runner.call(cols), "local")
-        val = scalar.value(a["f"])
-        cons = np.column_stack([a["g"], scalar.eps_margins(a["f"])])
-        bad_val = np.isnan(val)
-        val = np.where(bad_val, _INFEASIBLE, val)
-        cons = np.where(np.isnan(cons), -1.0, cons)
-        grad_v = np.zeros(k)
-        grad_c = np.zeros((cons.shape[1], k))
-        for j in range(k):
-            ip, im = 1 + 2 * j, 2 + 2 * j
-            du = pts[ip][j] - pts[im][j]
-            grad_v[j] = (val[ip] - val[im]) / du
-            grad_c[:, j] = (cons[ip] - cons[im]) / du
-        out = (float(val[0]), grad_v, cons[0], grad_c)
-        cache[key] = out
-        return out
-
-    x0_u = (np.asarray(x0, dtype=float) - lo) / span
-    constraints = []
-    if evaluate(x0_u)[2].size:
-        # a hair inside each bound, so that the design SLSQP ends at meets it
-        constraints.append(
-            {
-                "type": "ineq",
-                "fun": lambda u: evaluate(u)[2] - CONSTRAINT_MARGIN,
-                "jac": lambda u: evaluate(u)[3],
-            }
-        )
-    res = minimize(
-        lambda u: evaluate(u)[0],
-        x0_u,
-        jac=lambda u: evaluate(u)[1],
-        method="SLSQP",
-        bounds=[(0.0, 1.0)] * k,
-        constraints=constraints,
-        options={"ftol": 1e-15, "maxiter": 200},
-    )
-    # the design SLSQP ends at, once more on its own (it joins the log)
-    u = np.clip(res.x, 0.0, 1.0)
-    x = np.clip(lo + u * span, lo, hi)
-    cols = {nm: x[j : j + 1] for j, nm in enumerate(names)}
-    log.add(cols, runner.call(cols), "local")
-    return res

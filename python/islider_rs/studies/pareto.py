@@ -40,3 +40,34 @@ def normaliser(front_f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     scale = front_f.max(axis=0) - ideal
     scale[~(scale > 0)] = 1.0
     return ideal, scale
+
+
+class Scalarisation:
+    """One number to minimise per design: the weighted normalised sum, or
+    with ε-bounds the first free objective (normalised), the bounds as
+    constraints."""
+
+    def __init__(self, objs, w, eps, ideal, scale):
+        self.w = w
+        self.eps = eps
+        self.ideal = ideal
+        self.scale = scale
+        self.primary = next((i for i in range(len(objs)) if i not in eps), 0)
+
+    def value(self, f: np.ndarray) -> np.ndarray:
+        g = (f - self.ideal) / self.scale
+        return g[:, self.primary] if self.eps else g @ self.w
+
+    def eps_margins(self, f: np.ndarray) -> np.ndarray:
+        """(n, e) ≥ 0 where each ε-bound holds (normalised)."""
+        cols = [(b - f[:, i]) / self.scale[i] for i, b in self.eps.items()]
+        return np.column_stack(cols) if cols else np.zeros((f.shape[0], 0))
+
+    def rank(self, f: np.ndarray, feasible: np.ndarray) -> np.ndarray:
+        """value, with designs missing an ε-bound after all that meet them
+        (ordered by how far they miss)."""
+        v = self.value(f)
+        if self.eps:
+            miss = np.max(np.maximum(-self.eps_margins(f), 0.0), axis=1)
+            v = np.where(miss > 0, 1e6 + miss, v)
+        return np.where(feasible, v, np.inf)
