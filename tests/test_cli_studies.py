@@ -31,7 +31,7 @@ def _fast(text: str) -> str:
     text = re.sub(r"t_end = 4.0.*\n", "t_end = 3.15\n", text)
     text = re.sub(r'until = "settled".*\n', "", text)
     text = re.sub(r"n = \d+", "n = 32", text)
-    return text
+    return re.sub(r"metrics = \[.*\]", 'metrics = ["dwell_right"]', text)  # one chart
 
 
 @pytest.mark.parametrize("kind", KINDS)
