@@ -7,7 +7,11 @@ and the readers of the tables both commands share: parameters, the drive
 (its table of kinds) and the run options.
 
 Values are converted to the types the API takes (numbers, integers,
-strings); whether they are allowed is for the core to say: its DesignError
+strings); a number may be a quantity with a unit (``l1 = "65 mm"``,
+``omega = "600 rpm"``), converted to the key's SI unit by pint
+(:mod:`islider_rs.units`; a wrong dimension, an unknown unit or a magnitude
+that cannot be right is one line at the key). Whether a value is allowed is
+for the core to say: its DesignError
 names the parameter (``exc.param``), and :meth:`Config.error_at` puts the
 error at that key's line.
 """
@@ -21,7 +25,7 @@ import sys
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from ._drives import ConstantSpeed, DcMotor, PmServo
+from ._drives import FIELD_HELP, ConstantSpeed, DcMotor, PmServo
 from ._vocab import CHOICES, PARAMS, RUN_OPTIONS, UnknownNameError, check_name
 
 #: The drive table: ``kind`` in a [drive] table -> the drive class, keyed by
@@ -194,6 +198,17 @@ class Config:
             )
         return float(value)
 
+    def quantity(self, table: str | None, key: str, value: Any, unit: str) -> float:
+        """A number in SI ``unit``: a TOML number (SI), or a string with a
+        unit ("65 mm") converted to SI; ConfigError at the key otherwise."""
+        from .units import to_si
+
+        try:
+            value = to_si(value, unit, key)
+        except ValueError as exc:  # a UnitError: already names the key
+            raise self.error(table, key, exc) from None
+        return self.number(table, key, value)
+
     def integer(self, table: str | None, key: str, value: Any) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(
@@ -245,7 +260,7 @@ def read_params(cfg: Config, table: str) -> dict[str, float]:
     values = {}
     for key, value in cfg.table(table).items():
         cfg.check_name(table, key, PARAMS, "parameter")
-        values[key] = cfg.number(table, key, value)
+        values[key] = cfg.quantity(table, key, value, PARAMS[key].unit)
     return values
 
 
@@ -276,7 +291,7 @@ def read_drive(cfg: Config, table: str = "drive") -> tuple[str | None, dict[str,
             cfg.check_name(table, key, ("kind", *all_drive_fields()), "drive option")
         else:
             cfg.check_name(table, key, drive_fields(kind), "drive option", f"kind = {kind!r}")
-        fields[key] = cfg.number(table, key, value)
+        fields[key] = cfg.quantity(table, key, value, FIELD_HELP[key][0])
     return kind, fields
 
 
@@ -293,13 +308,17 @@ def read_options(
     choices, flags); ``extra`` maps the other keys allowed to their type,
     "integer" or "string"."""
     extra = dict(extra or {})
-    convert = {"number": cfg.number, "choice": cfg.string, "flag": cfg.flag}
+    convert = {"choice": cfg.string, "flag": cfg.flag}
     run: dict[str, Any] = {}
     more: dict[str, Any] = {}
     for key, value in cfg.table(table).items():
         cfg.check_name(table, key, (*RUN_OPTIONS, *extra), "option")
         if key in RUN_OPTIONS:
-            run[key] = convert[RUN_OPTIONS[key].kind](table, key, value)
+            opt = RUN_OPTIONS[key]
+            if opt.kind == "number":
+                run[key] = cfg.quantity(table, key, value, opt.unit)
+            else:
+                run[key] = convert[opt.kind](table, key, value)
         else:
             more[key] = (cfg.integer if extra[key] == "integer" else cfg.string)(table, key, value)
     return run, more

@@ -6,6 +6,33 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 from . import _core
+from .units import quantities_to_si
+
+#: The drives' fields: name -> (SI unit, what it is). (The core's vocabulary has
+#: no table of drive fields yet; which drives take a field, and its default,
+#: come from the classes.) Used for help texts and for values given with units.
+FIELD_HELP: dict[str, tuple[str, str]] = {
+    "omega": ("rad/s", "crank speed"),
+    "kt": ("N m/A", "torque constant"),
+    "kb": ("V s/rad", "back-emf constant"),
+    "ra": ("ohm", "armature resistance"),
+    "la": ("H", "armature inductance"),
+    "jm": ("kg m^2", "rotor inertia"),
+    "bm": ("N m s/rad", "viscous damping of the motor"),
+    "vt": ("V", "armature voltage"),
+    "iq": ("A", "constant q-axis current"),
+    "speed_ref": ("rad/s", "speed-loop reference"),
+    "kp": ("A s/rad", "speed-loop proportional gain"),
+    "ki": ("A/rad", "speed-loop integral gain"),
+    "iq_max": ("A", "speed-loop current limit"),
+}
+
+
+def _si(drive) -> None:
+    """A drive's pint.Quantity fields converted to SI, in place."""
+    units = {k: v[0] for k, v in FIELD_HELP.items()}
+    for name, value in quantities_to_si(asdict(drive), units).items():
+        object.__setattr__(drive, name, value)
 
 
 @dataclass(frozen=True)
@@ -21,6 +48,7 @@ class ConstantSpeed:
     bm: float = 0.226
 
     def __post_init__(self) -> None:
+        _si(self)
         _core.validate_drive(self._spec())
 
     def _spec(self) -> dict:
@@ -44,6 +72,7 @@ class DcMotor:
     vt: float = 60.0
 
     def __post_init__(self) -> None:
+        _si(self)
         _core.validate_drive(self._spec())
 
     def _spec(self) -> dict:
@@ -71,6 +100,7 @@ class PmServo:
     iq_max: float | None = None
 
     def __post_init__(self) -> None:
+        _si(self)
         _core.validate_drive(self._spec())
 
     def _spec(self) -> dict:

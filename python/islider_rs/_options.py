@@ -10,6 +10,9 @@ from typing import Any
 
 from . import _core
 from ._vocab import RUN_OPTIONS, check_name
+from .units import quantities_to_si
+
+_NUMBER_UNITS = {n: o.unit for n, o in RUN_OPTIONS.items() if o.kind == "number"}
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,9 @@ class RunOptions:
     tol: float | None = None
 
     def __post_init__(self) -> None:
+        given = quantities_to_si(dict(self.__dict__), _NUMBER_UNITS)  # pint.Quantity too
+        for name, value in given.items():
+            object.__setattr__(self, name, value)
         _core.validate_run_options(self.__dict__)
         for name, opt in RUN_OPTIONS.items():
             if opt.kind == "number" and getattr(self, name) is not None:

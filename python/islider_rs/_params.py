@@ -6,6 +6,7 @@ from typing import Any
 
 from . import _core
 from ._vocab import PARAMS
+from .units import quantities_to_si
 
 FIELDS: tuple[str, ...] = tuple(PARAMS)
 UNITS: dict[str, str] = {name: f.unit for name, f in PARAMS.items()}
@@ -28,13 +29,14 @@ class Params:
     Fields: l1, l2, l3 (crank, rod AB, rod CD) [m]; ls (cylinder free length)
     [m]; d, e (right and left stop, x_D = l1 + d, l1 + e) [m]; m1, m2, m3, m4,
     ms (crank, AB, CD, slider, cylinder) [kg]; g [m/s²]; mu (slider friction)
-    [-]; k (spring) [N/m]; gr (gear ratio) [-].
+    [-]; k (spring) [N/m]; gr (gear ratio) [-]. A ``pint.Quantity``
+    (``l1=Q_(65, "mm")``) is converted to SI.
     """
 
     __slots__ = FIELDS
 
     def __init__(self, **kwargs: float) -> None:
-        values = {**_DEFAULTS, **kwargs}
+        values = {**_DEFAULTS, **quantities_to_si(kwargs, UNITS)}  # pint.Quantity too
         _core.validate_params(values)  # unknown names too (UnknownNameError)
         for name, value in values.items():
             object.__setattr__(self, name, float(value))

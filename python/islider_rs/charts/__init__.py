@@ -8,11 +8,18 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     labels.py          the words on the charts, from the vocabulary tables
     regions.py         filled contours and hatched infeasible regions
     kinematic_grid.py  dwell angles and rule codes over a grid (the core)
-    kinematic_map.py   dwell_map(): kinematic maps over two Params fields
-    sweep_charts.py    dynamic_map(), line_chart(): charts of a sweep
+    kinematic_map.py   kinematic_map(): kinematic maps over two Params fields
+                       (dwell_map, its old name, deprecated)
+    sweep_charts.py    sweep_map(), line_chart(): charts of a sweep
+                       (dynamic_map, sweep_map's old name, deprecated)
     cam.py             cam_comparison(): the slider's motion beside cam laws
     motor.py           motor_sizing(): torque–speed demand and load inertia
     store.py           open_store(), chart_store(): charts of a store on disk
+    units.py           display units (mm, ms, deg, rpm; factors from pint)
+    mechanism.py       mechanism(): the linkage drawn to scale at a crank angle
+    drawings.py        conventions(), poses(): figures made of mechanism drawings
+    animate.py         animate(): the linkage moving, from a simulate() run
+    target_map.py      target_map(): target contours, where all targets are met
 
 Matplotlib's object API only (no pyplot, no global state, no windows).
 Physics stays in the Rust core: the kinematic numbers come from
@@ -21,19 +28,38 @@ motion from :func:`islider_rs.kinematics` and the cam laws from
 :func:`islider_rs.cam_law`.
 """
 
+from .animate import animate, frame_samples
 from .cam import cam_comparison, cam_peaks
-from .kinematic_map import dwell_map
+from .drawings import conventions, poses
+from .kinematic_map import dwell_map, kinematic_map
+from .mechanism import LinkageDrawing, LinkagePoints, mechanism, mechanism_points
 from .motor import motor_sizing
 from .store import chart_store, open_store
-from .sweep_charts import dynamic_map, line_chart
+from .sweep_charts import dynamic_map, line_chart, sweep_map
+from .target_map import target_grid, target_intersections, target_map
+from .units import set_display_units
 
 __all__ = [
+    "LinkageDrawing",
+    "LinkagePoints",
+    "animate",
+    "conventions",
+    "frame_samples",
+    "mechanism",
+    "mechanism_points",
+    "poses",
+    "set_display_units",
+    "target_grid",
+    "target_intersections",
+    "target_map",
     "cam_comparison",
     "cam_peaks",
     "chart_store",
     "dwell_map",
     "dynamic_map",
+    "kinematic_map",
     "line_chart",
     "motor_sizing",
     "open_store",
+    "sweep_map",
 ]

@@ -11,27 +11,14 @@ from typing import Any
 
 from .._vocab import METRICS, PARAMS, RULES
 from .._vocab import unit as _unit
+from .units import shown
 
-# how a unit string of the tables is printed, and the units shown scaled
-_UNIT_TEXT = {
-    "1": "-",
-    "m/s^2": "m/s²",
-    "m/s^3": "m/s³",
-    "rad/s^2": "rad/s²",
-    "N m": "N·m",
-    "kg m^2": "kg·m²",
-}
-_DISPLAY = {"s": (1e3, "ms"), "m": (1e3, "mm")}
 _GREEK = {"mu": "μ"}  # how a field's name is written as a symbol
 _NEGATED = {"<": "≥", ">": "≤", "<=": ">", ">=": "<"}
 
 
 def fmt(v: float) -> str:
     return f"{v:.4g}"
-
-
-def unit_text(unit: str) -> str:
-    return _UNIT_TEXT.get(unit, unit)
 
 
 def tex_unit(unit: str) -> str:
@@ -45,23 +32,31 @@ def axis_label(words: str, name: str) -> str:
     return f"{words} ({tex_unit(_unit(name))})"
 
 
-def param_label(name: str) -> str:
-    """'right stop d [m]'."""
+def param_label(name: str, units: Any = "si") -> str:
+    """'right stop d [mm]': in the display ``units`` (charts.units; "si":
+    the field's own unit)."""
     f = PARAMS[name]
-    return f"{f.long_name} {_GREEK.get(name, name)} [{unit_text(f.unit)}]"
+    return f"{f.long_name} {_GREEK.get(name, name)} [{shown(f.unit, units)[1]}]"
 
 
-def param_value(name: str, value: float) -> str:
-    """'ms = 0.3 kg'."""
-    return f"{name} = {fmt(value)} {unit_text(PARAMS[name].unit)}"
+def param_scale(name: str, units: Any = None) -> tuple[float, str]:
+    """(factor, unit) of a Params field in the display ``units``."""
+    return shown(PARAMS[name].unit, units)
 
 
-def metric_display(name: str) -> tuple[str, float, str]:
-    """(description, factor, unit) for showing a metric: dwell times in ms,
-    lengths in mm."""
+def param_value(name: str, value: float, units: Any = None) -> str:
+    """'ms = 0.3 kg', 'd = 160 mm': in the display ``units``."""
+    f, u = shown(PARAMS[name].unit, units)
+    return f"{name} = {fmt(value * f)} {u}"
+
+
+def metric_display(name: str, units: Any = None) -> tuple[str, float, str]:
+    """(description, factor, unit) for showing a metric in the display
+    ``units`` (default the setting of charts.set_display_units: dwell times
+    in ms, lengths in mm, speeds in rpm)."""
     m = METRICS[name]
-    factor, shown = _DISPLAY.get(m.unit, (1.0, m.unit))
-    return m.long_name, factor, unit_text(shown)
+    factor, text = shown(m.unit, units)
+    return m.long_name, factor, text
 
 
 def capitalised(text: str) -> str:

@@ -1,7 +1,8 @@
 """Filled contours on a grid and its infeasible regions: contour levels,
-filled colours that reach half-way to the infeasible points, hatching per
-rule (the same hatch for a rule on every map) with the regions labelled,
-and dots at the designs of a coarse sweep."""
+filled colours that reach half-way to the infeasible points, cells for a
+grid too coarse to contour, contour labels kept inside the axes, hatching
+per rule (the same hatch for a rule on every map) with the regions
+labelled, and light markers at the designs of a sweep."""
 
 from __future__ import annotations
 
@@ -61,13 +62,81 @@ def extend(z: np.ndarray) -> np.ma.MaskedArray:
     return np.ma.masked_invalid(out)
 
 
-def mark_points(ax, xx, yy, z) -> bool:
-    """Small dots at the designs of a coarse sweep (where the numbers are)."""
+#: Points per axis from which a sweep map is contoured (fewer: cells).
+CONTOUR_MIN_POINTS = 8
+#: Designs above which a map does not mark each one (unless asked).
+POINTS_MAX = 200
+
+
+def dense_enough(z: np.ndarray) -> bool:
+    """Whether a grid has enough points per axis to draw contours honestly."""
+    return min(z.shape) >= CONTOUR_MIN_POINTS
+
+
+def mark_points(ax, xx, yy, z, show: bool | None = None) -> bool:
+    """Light open markers at the designs of a sweep (where the numbers are);
+    ``show`` None: only up to :data:`POINTS_MAX` designs."""
     ok = np.isfinite(z)
-    if xx.shape[0] > 30 or xx.shape[1] > 30 or not ok.any():
+    if show is None:
+        show = int(ok.sum()) <= POINTS_MAX
+    if not show or not ok.any():
         return False
-    ax.plot(xx[ok], yy[ok], ls="none", marker=".", ms=4, color="black", alpha=0.45, clip_on=False)
+    ax.plot(
+        xx[ok],
+        yy[ok],
+        ls="none",
+        marker="o",
+        ms=2.5,
+        mfc="none",
+        mec="white",
+        mew=0.6,
+        alpha=0.7,
+    )
     return True
+
+
+def cells(ax, xx, yy, z, levels_: np.ndarray, cmap: str = "viridis", annotate=None):
+    """One cell per design (pcolormesh, centred on the grid points) coloured
+    by the same levels as a contour map; ``annotate(iy, ix)``, if given,
+    returns each cell's text. Returns the mappable (for the colour bar)."""
+    from matplotlib.colors import BoundaryNorm
+
+    norm = BoundaryNorm(levels_, ncolors=256)
+    mesh = ax.pcolormesh(xx, yy, np.ma.masked_invalid(z), shading="nearest", cmap=cmap, norm=norm)
+    if annotate is not None:
+        ny, nx = z.shape
+        for iy in range(ny):
+            for ix in range(nx):
+                if not np.isfinite(z[iy, ix]):
+                    continue
+                rgba = mesh.cmap(mesh.norm(z[iy, ix]))
+                light = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2] > 0.55
+                ax.text(
+                    xx[iy, ix],
+                    yy[iy, ix],
+                    annotate(iy, ix),
+                    ha="center",
+                    va="center",
+                    fontsize=7.5 if nx * ny > 40 else 8.5,
+                    color="black" if light else "white",
+                )
+    return mesh
+
+
+def drop_clipped_labels(fig, ax, texts) -> int:
+    """Remove the contour labels that do not lie wholly inside ``ax`` (after
+    the figure's layout); returns how many were removed."""
+    if not texts:
+        return 0
+    fig.draw_without_rendering()
+    box = ax.get_window_extent()
+    gone = 0
+    for t in list(texts):
+        b = t.get_window_extent()
+        if b.x0 < box.x0 or b.x1 > box.x1 or b.y0 < box.y0 or b.y1 > box.y1:
+            t.remove()
+            gone += 1
+    return gone
 
 
 def _label_region(ax, xx, yy, mask, iy, ix, text: str, rotation: float) -> None:

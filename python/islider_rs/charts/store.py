@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from .sweep_charts import dynamic_map, line_chart
+from .sweep_charts import line_chart, sweep_map
 
 _STORE_SUFFIXES = (".zarr", ".nc", ".nc4", ".netcdf")
 
@@ -42,7 +42,7 @@ def chart_store(
     reduce: str | None = None,
     **sel: Any,
 ) -> list[str]:
-    """Open a sweep store (Zarr or NetCDF) and chart it: :func:`dynamic_map`
+    """Open a sweep store (Zarr or NetCDF) and chart it: :func:`sweep_map`
     of ``metric`` over (x, y), or with ``y=None`` a :func:`line_chart`
     against x (one line per value of the one other swept parameter left
     after ``**sel``). Default output beside the store,
@@ -55,4 +55,4 @@ def chart_store(
         default = f"{stem}_{metric}_{x}"
         return line_chart(ds, x, metric, hue=hue, out=out if out else default, **sel)
     default = f"{stem}_{metric}_{x}_{y}"
-    return dynamic_map(ds, x, y, metric, reduce=reduce, out=out if out else default, **sel)
+    return sweep_map(ds, x, y, metric, reduce=reduce, out=out if out else default, **sel)

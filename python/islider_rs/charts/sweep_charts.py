@@ -1,7 +1,10 @@
 """Charts of a sweep (an :class:`xarray.Dataset` from
-:func:`islider_rs.sweep`): a map of a metric over two swept parameters and
-line charts against one, with the kinematic prediction of the dwell times
-overlaid and the designs without a result hatched by their reason."""
+:func:`islider_rs.sweep`): a map of a metric over two swept parameters
+(:func:`sweep_map`: contours where the grid is dense enough, one cell per
+design where it is not, the number of designs it rests on in its title)
+and line charts against one (a colour bar instead of a legend for many
+lines), with the kinematic prediction of the dwell times overlaid and the
+designs without a result hatched by their reason."""
 
 from __future__ import annotations
 
@@ -17,8 +20,26 @@ from .._params import Params
 from .._vocab import PARAMS, check_name
 from .figure import colours, legend_below, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
-from .labels import capitalised, metric_display, param_label, param_value, run_text
-from .regions import extend, levels, mark_points, shade
+from .labels import (
+    capitalised,
+    metric_display,
+    param_label,
+    param_scale,
+    param_value,
+    run_text,
+)
+from .regions import (
+    cells,
+    dense_enough,
+    drop_clipped_labels,
+    extend,
+    levels,
+    mark_points,
+    shade,
+)
+
+#: Hue values above which a line chart shows a colour bar, not a legend.
+LEGEND_MAX = 8
 
 _DWELLS = ("dwell_right", "dwell_left", "dwell_right_avg", "dwell_left_avg")
 # the designs without a number that are not infeasible
@@ -98,7 +119,17 @@ def _title(ds, text: str, unit: str) -> str:
     return f"{capitalised(text)} [{unit}]{_done_text(ds)}\n{run_text(ds.attrs)}"
 
 
-def dynamic_map(
+def dynamic_map(*args: Any, **kwargs: Any) -> list[str]:
+    """Deprecated name of :func:`sweep_map`; kept for one release."""
+    warnings.warn(
+        "charts.dynamic_map is now charts.sweep_map; the old name goes in the next release.",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return sweep_map(*args, **kwargs)
+
+
+def sweep_map(
     ds,
     x: str = "d",
     y: str = "e",
@@ -106,18 +137,25 @@ def dynamic_map(
     reduce: str | None = None,
     out: str | os.PathLike | None = None,
     kinematic_overlay: bool = True,
+    points: bool | None = None,
+    units: Any = None,
     **sel: Any,
 ) -> list[str]:
-    """Filled contours of a sweep metric over two swept parameters.
+    """A sweep metric over two swept parameters (a figure).
 
+    With at least 8 values on both axes: filled contours; with fewer, one
+    cell per design with its value written in it (no contours between a
+    handful of points). The title says how many designs the map rests on.
     Other swept parameters: fix them with ``**sel`` (nearest value, e.g.
     ``k=100``) or reduce over them with ``reduce`` = "min", "max" or
-    "mean". Dwell metrics are shown in ms, and (``kinematic_overlay``) the
-    kinematic prediction 2 θ1/ω̄ (right) or (θ3 − θ2)/ω̄ (left), ω̄ the
-    sweep's mean speed, is drawn as dashed contour lines on the same levels.
-    Infeasible designs are hatched and labelled by the rule they break.
-    Writes ``out``.png/.svg (default ``map_<metric>_<x>_<y>``); returns the
-    paths.
+    "mean". Values and axes in the display ``units`` (default: dwell
+    times in ms, lengths in mm, speeds in rpm); with ``kinematic_overlay``
+    the kinematic prediction 2 θ1/ω̄ (right) or (θ3 − θ2)/ω̄ (left), ω̄ the
+    sweep's mean speed, is drawn as dashed contours on the same levels
+    (written under each value in cells). ``points``: mark each simulated
+    design (None: only up to 200 of them, on contour maps). Infeasible
+    designs are hatched and labelled by the rule they break. Writes
+    ``out``.png/.svg (default ``map_<metric>_<x>_<y>``); returns the paths.
     """
     _check(ds, (x, y), metric)
     if x == y:
@@ -144,25 +182,41 @@ def dynamic_map(
         if status is not None:
             status = status.max(dim=others)
     z = z.transpose(y, x)
-    text, factor, unit = metric_display(metric)
+    text, factor, unit = metric_display(metric, units)
+    fx, fy = param_scale(x, units)[0], param_scale(y, units)[0]
     xv, yv = sub[x].values, sub[y].values
-    xx, yy = np.meshgrid(xv, yv)
+    xx, yy = np.meshgrid(xv * fx, yv * fy)
     zz = np.asarray(z.values, dtype=float) * factor
+    pz = None
+    if pred is not None:
+        pz = np.asarray(pred.transpose(y, x).values, dtype=float) * factor
+    dense = dense_enough(zz)
 
     fig, ax = new_figure()
     from matplotlib.lines import Line2D
 
     handles = []
+    clabels = []
     lv = None
     if np.isfinite(zz).any():
         lv = levels(zz)
-        cs = ax.contourf(xx, yy, extend(zz), levels=lv, cmap="viridis")
+        if dense:
+            cs = ax.contourf(xx, yy, extend(zz), levels=lv, cmap="viridis")
+        else:
+
+            def value_text(iy: int, ix: int) -> str:
+                v = f"{zz[iy, ix]:.4g}"
+                if pz is not None and np.isfinite(pz[iy, ix]):
+                    v += f"\n({pz[iy, ix]:.4g})"
+                return v
+
+            cs = cells(ax, xx, yy, zz, lv, annotate=value_text)
         fig.colorbar(cs, ax=ax, label=f"{text} [{unit}]")
     else:
         ax.text(0.5, 0.5, "no results", transform=ax.transAxes, ha="center", fontsize=14)
-    if pred is not None and lv is not None:
-        pz = np.asarray(pred.transpose(y, x).values, dtype=float) * factor
-        if np.isfinite(pz).sum() >= 4:
+    if pz is not None and lv is not None:
+        sym = _prediction_symbol(metric)
+        if dense and np.isfinite(pz).sum() >= 4:
             lines = ax.contour(
                 xx,
                 yy,
@@ -172,8 +226,7 @@ def dynamic_map(
                 linestyles="--",
                 linewidths=1.0,
             )
-            ax.clabel(lines, fmt="%.4g", fontsize=8)
-            sym = _prediction_symbol(metric)
+            clabels = ax.clabel(lines, fmt="%.4g", fontsize=8)
             handles.append(
                 Line2D(
                     [],
@@ -181,6 +234,16 @@ def dynamic_map(
                     color="black",
                     ls="--",
                     label=f"kinematic prediction {sym} [{unit}], ω̄ from the sweep",
+                )
+            )
+        elif not dense:
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    ls="none",
+                    label=f"in each cell: simulated [{unit}], below in brackets the kinematic "
+                    f"prediction {sym}, ω̄ from the sweep",
                 )
             )
     # infeasible and unfinished designs
@@ -192,29 +255,54 @@ def dynamic_map(
         codes = np.where((codes == 0) & (st < 0), _NOT_RUN[0], codes)
     codes = np.where((codes == 0) & ~np.isfinite(zz), _NO_RESULT[0], codes)
     handles += shade(ax, xx, yy, codes, dict([_NOT_RUN, _NO_RESULT]))
-    if mark_points(ax, xx, yy, zz):
+    if dense and mark_points(ax, xx, yy, zz, points):
         handles.append(
             Line2D(
-                [], [], ls="none", marker=".", color="black", alpha=0.45, label="simulated designs"
+                [],
+                [],
+                ls="none",
+                marker="o",
+                ms=3,
+                mfc="none",
+                mec="0.4",
+                label="simulated designs",
             )
         )
 
-    ax.set_xlabel(param_label(x))
-    ax.set_ylabel(param_label(y))
-    ax.set_xlim(xv.min(), xv.max())
-    ax.set_ylim(yv.min(), yv.max())
+    ax.set_xlabel(param_label(x, units))
+    ax.set_ylabel(param_label(y, units))
+    if dense:
+        ax.set_xlim(xx.min(), xx.max())
+        ax.set_ylim(yy.min(), yy.max())
+    else:  # the cells' outer edges
+        ax.set_xlim(*_cell_edges(xv * fx))
+        ax.set_ylim(*_cell_edges(yv * fy))
     third = []
     if sel_text:
         third.append(sel_text)
     if others:
         third.append(f"{reduce} over {', '.join(others)}")
-    title = _title(ds, text, unit)
-    if third:
-        title += "\n" + "; ".join(third)
-    ax.set_title(title, fontsize=10)
+    n_designs = int(np.isfinite(zz).sum())
+    how = "contours between them" if dense else "one cell each (too few for contours)"
+    third.append(
+        f"rests on {n_designs} simulated designs ({len(xv)} × {len(yv)}"
+        + (f", of {int(np.prod([sub.sizes[d] for d in sub[metric].dims]))}" if others else "")
+        + f"); {how}"
+    )
+    title = _title(ds, text, unit) + "\n" + "; ".join(third)
+    ax.set_title(title, fontsize=9.5)
     if handles:
         legend_below(fig, handles)
+    drop_clipped_labels(fig, ax, clabels)
     return save(fig, output_stem(out, f"map_{metric}_{x}_{y}"))
+
+
+def _cell_edges(v: np.ndarray) -> tuple[float, float]:
+    """The outer edges of cells centred on sorted values v."""
+    v = np.sort(np.asarray(v, dtype=float))
+    if v.size < 2:
+        return float(v[0]) - 0.5, float(v[0]) + 0.5
+    return float(v[0] - 0.5 * (v[1] - v[0])), float(v[-1] + 0.5 * (v[-1] - v[-2]))
 
 
 def line_chart(
@@ -224,12 +312,15 @@ def line_chart(
     hue: str | None = None,
     out: str | os.PathLike | None = None,
     kinematic_overlay: bool = True,
+    units: Any = None,
     **sel: Any,
 ) -> list[str]:
     """A sweep metric against one swept parameter ``x``, one line per value
     of ``hue`` (another swept parameter); the others fixed by ``**sel``.
-    Dwell metrics in ms, with the kinematic prediction dashed. Writes
-    ``out``.png/.svg (default ``line_<metric>_<x>``); returns the paths."""
+    Up to 8 hue values get a legend, more a colour bar of the hue. Values
+    and axes in the display ``units`` (default: ms, mm, rpm), dwell metrics
+    with the kinematic prediction dashed. Writes ``out``.png/.svg (default
+    ``line_<metric>_<x>``); returns the paths."""
     _check(ds, [x] + ([hue] if hue else []), metric)
     sub, sel_text = _select(ds, sel)
     rest = [d for d in sub[metric].dims if d not in (x, hue)]
@@ -238,7 +329,8 @@ def line_chart(
             f"{metric} also varies over {', '.join(rest)}: fix them "
             f"({', '.join(f'{o}=...' for o in rest)}) or pass hue=..."
         )
-    text, factor, unit = metric_display(metric)
+    text, factor, unit = metric_display(metric, units)
+    fx, _ = param_scale(x, units)
     pred = None
     if kinematic_overlay and metric in _DWELLS:
         pred = _kinematic_prediction(sub, metric)
@@ -246,18 +338,35 @@ def line_chart(
     from matplotlib.lines import Line2D
 
     hue_values = sub[hue].values if hue else [None]
-    cmap = colours(len(hue_values))
+    many = hue is not None and len(hue_values) > LEGEND_MAX
+    if many:
+        from matplotlib import colormaps
+        from matplotlib.colors import Normalize
+
+        fh, uh = param_scale(hue, units)
+        norm = Normalize(float(np.min(hue_values)) * fh, float(np.max(hue_values)) * fh)
+        cmap = [colormaps["viridis"](norm(float(v) * fh)) for v in hue_values]
+    else:
+        cmap = colours(len(hue_values))
     xv = sub[x].values
-    marker = "o" if len(xv) <= 25 else None
+    marker = "o" if len(xv) <= 25 and not many else None
     for i, hv in enumerate(hue_values):
         pick = {hue: i} if hue else {}
         yv = np.asarray(sub[metric].isel(pick).transpose(x).values, dtype=float) * factor
-        label = param_value(hue, hv) if hue else "simulated"
-        ax.plot(xv, yv, marker=marker, ms=4, color=cmap[i], label=label)
+        label = param_value(hue, hv) if hue and not many else ("_" if many else "simulated")
+        ax.plot(xv * fx, yv, marker=marker, ms=4, color=cmap[i], label=label)
         if pred is not None:
             pv = np.asarray(pred.isel(pick).transpose(x).values, dtype=float) * factor
-            ax.plot(xv, pv, ls="--", lw=1.0, color=cmap[i])
-    ax.set_xlabel(param_label(x))
+            ax.plot(xv * fx, pv, ls="--", lw=1.0, color=cmap[i])
+    if many:
+        from matplotlib.cm import ScalarMappable
+
+        fig.colorbar(
+            ScalarMappable(norm=norm, cmap="viridis"),
+            ax=ax,
+            label=f"{param_label(hue, units)}: {len(hue_values)} lines",
+        )
+    ax.set_xlabel(param_label(x, units))
     ax.set_ylabel(f"{text} [{unit}]")
     ax.grid(True, alpha=0.3)
     handles, _ = ax.get_legend_handles_labels()
@@ -268,7 +377,7 @@ def line_chart(
         from matplotlib.patches import Patch
 
         order = np.argsort(xv)
-        xs = xv[order]
+        xs = xv[order] * fx
         mids = np.concatenate([[xs[0]], 0.5 * (xs[1:] + xs[:-1]), [xs[-1]]])
         for k in np.flatnonzero(empty[order]):
             ax.axvspan(mids[k], mids[k + 1], facecolor="0.88", hatch="//", edgecolor="0.5", lw=0)
@@ -285,10 +394,12 @@ def line_chart(
         if hue:
             handles.append(Line2D([], [], color="0.3", label="solid: simulated"))
         handles.append(Line2D([], [], color="0.3", ls="--", label=f"dashed: kinematic {sym}"))
-    if hue or pred is not None or empty.any():
-        ax.legend(
-            handles=handles, fontsize=8, title=param_label(hue) if hue else None, title_fontsize=8
-        )
+    if handles and (hue or pred is not None or empty.any()):
+        title = param_label(hue, units) if hue and not many else None
+        if many:  # below the axes: nothing over the curves
+            legend_below(fig, handles, ncols=min(3, len(handles)))
+        else:
+            ax.legend(handles=handles, fontsize=8, title=title, title_fontsize=8)
     title = _title(ds, text, unit)
     if sel_text:
         title += "\n" + sel_text

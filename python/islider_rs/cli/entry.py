@@ -8,6 +8,7 @@ import difflib
 import os
 import sys
 
+from .animate import cmd_animate
 from .commands import cmd_chart, cmd_reproduce, cmd_sweep
 from .parser import PROG, CliError, build_parser
 from .simulate import cmd_simulate
@@ -17,6 +18,7 @@ COMMANDS = {
     "simulate": cmd_simulate,
     "sweep": cmd_sweep,
     "chart": cmd_chart,
+    "animate": cmd_animate,
 }
 
 

@@ -8,6 +8,7 @@ import argparse
 import dataclasses
 
 from .._config import DEFAULT_DRIVE, DRIVES, all_drive_fields
+from .._drives import FIELD_HELP
 from .._vocab import CHANNELS, METRICS, PARAMS, RUN_OPTIONS
 from ..reproduce.paper import OMEGA, VT
 
@@ -41,24 +42,8 @@ _DRIVE_KINDS_HELP = {
     "constant_speed": "prescribed crank speed",
     "constant": "prescribed crank speed (the old name of constant_speed)",
 }
-# the drives' fields: (unit, what it is) -- the core's vocabulary has no
-# table of drive fields (yet); which drives take a field, and its default,
-# come from the drive classes
-_DRIVE_HELP = {
-    "omega": ("rad/s", "crank speed"),
-    "kt": ("N m/A", "torque constant"),
-    "kb": ("V s/rad", "back-emf constant"),
-    "ra": ("ohm", "armature resistance"),
-    "la": ("H", "armature inductance"),
-    "jm": ("kg m^2", "rotor inertia"),
-    "bm": ("N m s/rad", "viscous damping of the motor"),
-    "vt": ("V", "armature voltage"),
-    "iq": ("A", "constant q-axis current"),
-    "speed_ref": ("rad/s", "speed-loop reference"),
-    "kp": ("A s/rad", "speed-loop proportional gain"),
-    "ki": ("A/rad", "speed-loop integral gain"),
-    "iq_max": ("A", "speed-loop current limit"),
-}
+# the drives' fields: (unit, what it is), beside the drive classes
+_DRIVE_HELP = FIELD_HELP
 # t_end's default depends on the drive
 _T_END_DEFAULT = "1.4 for dc and pm, two revolutions for constant"
 
@@ -101,17 +86,49 @@ def _add_simulate(sub) -> None:
         f"{', '.join(RUN_OPTIONS)}), then the options below. The series file has "
         "the columns " + ", ".join(f"{c.name} [{_unit(c.unit)}]" for c in CHANNELS.values()) + ".",
     )
+    add_run_arguments(sim)
+    _add_simulate_outputs(sim)
+
+
+def quantity(name: str, unit: str):
+    """An argparse ``type``: a number in SI ``unit`` or a quantity with a
+    unit ("65 mm", "600 rpm"), converted to SI (islider_rs.units); an
+    implausible magnitude is an error suggesting the likely unit."""
+
+    def convert(text: str) -> float:
+        from ..units import to_si
+
+        try:
+            value = float(text)
+        except ValueError:
+            value = text
+        try:
+            si = to_si(value, unit, name)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return float(si)
+
+    convert.__name__ = f"quantity in {unit}"
+    return convert
+
+
+def add_run_arguments(sim) -> None:
+    """--config, the mechanism parameters, the drive and the run options
+    (islider simulate and islider animate); numbers take units ("65 mm")."""
     sim.add_argument(
         "--config",
         metavar="FILE.toml",
         help="TOML file with [params], [drive] and [options] tables",
     )
-    g = sim.add_argument_group("mechanism parameters (paper's section 5 defaults)")
+    g = sim.add_argument_group(
+        "mechanism parameters (paper's section 5 defaults; a bare number is SI, "
+        "or give a unit: --l1 '65 mm')"
+    )
     for name, f in PARAMS.items():
         g.add_argument(
             option(name),
             dest=f"p_{name}",
-            type=float,
+            type=quantity(name, f.unit),
             metavar="VALUE",
             help=f"{f.long_name} [{_unit(f.unit)}] (default {f.default:g})",
         )
@@ -128,7 +145,7 @@ def _add_simulate(sub) -> None:
         g.add_argument(
             option(name),
             dest=f"d_{name}",
-            type=float,
+            type=quantity(name, unit),
             metavar="VALUE",
             help=f"{text} [{unit}] ({', '.join(kinds)}; default {default})",
         )
@@ -142,7 +159,7 @@ def _add_simulate(sub) -> None:
             g.add_argument(
                 option(name),
                 dest=f"o_{name}",
-                type=float,
+                type=quantity(name, opt.unit),
                 metavar="VALUE",
                 help=f"{opt.text} [{opt.unit}] (default {default})",
             )
@@ -160,28 +177,77 @@ def _add_simulate(sub) -> None:
                 action=argparse.BooleanOptionalAction,
                 help=f"{opt.text} (default {'yes' if opt.default else 'no'})",
             )
-    g = sim.add_argument_group("output")
+
+
+def _add_simulate_outputs(sim) -> None:
+    g = sim.add_argument_group("output (nothing is written unless asked for)")
+    g.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write the series (DIR/series.csv) and the figure (DIR/simulate.png) into DIR",
+    )
     g.add_argument(
         "--series",
         metavar="PATH",
-        default="islider-series.csv",
-        help="time series file, .csv or .parquet (needs pyarrow) (default: islider-series.csv)",
+        help="time series file, .csv or .parquet (needs pyarrow)",
     )
     g.add_argument(
         "--plot",
         metavar="PATH",
-        default="islider-simulate.png",
-        help="plot of "
+        help="figure of "
         + ", ".join(_channel_text(c) for c in PLOT_CHANNELS)
-        + " (default: islider-simulate.png)",
+        + " with the stages shaded, the stops, the impacts and the dwell times (.png, .svg, .pdf)",
     )
-    g.add_argument("--no-series", action="store_true", help="do not write the series")
-    g.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    g.add_argument(
+        "--units",
+        choices=("design", "si"),
+        default="design",
+        help="units of the figure and the table: design (mm, ms, deg, rpm; default) or si",
+    )
+    g.add_argument("--no-series", action="store_true", help="do not write the series (with --out)")
+    g.add_argument("--no-plot", action="store_true", help="do not write the figure (with --out)")
     g.add_argument(
         "--json",
         action="store_true",
         help="print the metrics as JSON (NaN as null) instead of a table",
     )
+
+
+def _add_animate(sub) -> None:
+    ani = sub.add_parser(
+        "animate",
+        allow_abbrev=False,
+        help="animate one design's run: the linkage moving beside its traces (GIF or MP4)",
+        description="Simulate one design (the options of islider simulate; default: the "
+        "paper's design at DC start-up from rest, t_end 2 s) and write an animation of the "
+        "linkage drawn to scale beside the crank speed, the current and x_D, the stages "
+        "shaded, a cursor, the stops flashing at each impact. Frames are the run's own "
+        "samples. GIF through Pillow; MP4 needs ffmpeg on the PATH.",
+    )
+    add_run_arguments(ani)
+    g = ani.add_argument_group("animation")
+    g.add_argument(
+        "--out",
+        metavar="FILE",
+        default="islider-animate.gif",
+        help="FILE.gif or FILE.mp4 (default: islider-animate.gif)",
+    )
+    g.add_argument(
+        "--fps", type=float, default=30.0, help="frames per second of the animation (default 30)"
+    )
+    g.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        help="run time per animation time: 0.1 plays ten times slower than real (default 1)",
+    )
+    g.add_argument(
+        "--units",
+        choices=("design", "si"),
+        default="design",
+        help="units of the drawing and traces: design (mm, deg, rpm; default) or si",
+    )
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -221,6 +287,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
 
     _add_simulate(sub)
+    _add_animate(sub)
 
     swp = sub.add_parser(
         "sweep",

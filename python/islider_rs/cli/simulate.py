@@ -1,5 +1,7 @@
 """``islider simulate``: one design from the settings, its metrics printed
-(a table or JSON), its time series written (CSV or Parquet) and a plot."""
+(a table in display units, or JSON in SI), and, when asked for (``--out
+DIR``, ``--series``, ``--plot``), its time series (CSV or Parquet) and its
+figure (the traces with the stages, stops, impacts and dwell times)."""
 
 from __future__ import annotations
 
@@ -12,22 +14,27 @@ from pathlib import Path
 
 from .._api import NotSettledWarning
 from .._config import make_drive
-from ..charts.labels import axis_label
-from .parser import PLOT_CHANNELS, CliError
+from .parser import CliError
 from .settings import settings
 
-# the plot's axis words, with their symbols in mathtext (units: the vocabulary)
-_PLOT_WORDS = {
-    "omega": r"crank speed $\dot\theta$",
-    "current": "current $i$",
-    "xd": r"slider position $x_D$",
-}
+
+def _outputs(args) -> tuple[Path | None, Path | None]:
+    """(series path, figure path), None where nothing is to be written:
+    ``--series``/``--plot`` as given, else DIR/series.csv and
+    DIR/simulate.png with ``--out DIR`` (unless --no-series/--no-plot)."""
+    out = Path(args.out) if args.out else None
+    series = Path(args.series) if args.series else None
+    plot = Path(args.plot) if args.plot else None
+    if out is not None:
+        series = series or (None if args.no_series else out / "series.csv")
+        plot = plot or (None if args.no_plot else out / "simulate.png")
+    return series, plot
 
 
-def _check_outputs(args) -> Path | None:
-    """The series path (None: not written); CliError for an output that
-    cannot be written, before anything runs."""
-    series = None if args.no_series else Path(args.series)
+def _check_outputs(args) -> tuple[Path | None, Path | None]:
+    """The outputs (None: not written); CliError for an output that cannot
+    be written, before anything runs."""
+    series, plot = _outputs(args)
     if series is not None:
         if series.suffix.lower() not in (".csv", ".parquet"):
             raise CliError(f"argument --series: {args.series!r} must end in .csv or .parquet")
@@ -36,25 +43,26 @@ def _check_outputs(args) -> Path | None:
                 "argument --series: writing Parquet needs pyarrow "
                 "(pip install pyarrow); or give a .csv path"
             )
-    if not args.no_plot:
+    if plot is not None:
         from matplotlib.backend_bases import FigureCanvasBase
 
-        fmt = Path(args.plot).suffix.lower().lstrip(".")
+        fmt = plot.suffix.lower().lstrip(".")
         if fmt not in FigureCanvasBase.get_supported_filetypes():
             raise CliError(
-                f"argument --plot: {args.plot!r} needs an image extension such as "
+                f"argument --plot: {str(plot)!r} needs an image extension such as "
                 ".png, .svg or .pdf"
             )
-    return series
+    return series, plot
 
 
-def cmd_simulate(args) -> int:
-    from .._api import METRIC_NAMES, simulate
+def run_design(args, motor_t_end: float = 4.0, settle: bool = True):
+    """(result, drive kind): simulate the design of the settings. Without
+    t_end: two revolutions at constant speed; for a motor ``motor_t_end``
+    from start-up, until settled if ``settle``."""
+    from .._api import simulate
     from .._options import RunOptions
     from .._params import Params
-    from .._vocab import METRICS
 
-    series = _check_outputs(args)
     s = settings(args)
     kind = s.drive_kind()
     try:
@@ -65,14 +73,26 @@ def cmd_simulate(args) -> int:
             omega = getattr(drive, "omega", None)
             if omega:
                 given["t_end"] = 4 * math.pi / abs(omega)
-            else:  # a motor: from start-up until the motion has settled
-                given["t_end"] = 4.0
-                given.setdefault("until", "settled")
+            else:  # a motor: from start-up (until the motion has settled)
+                given["t_end"] = motor_t_end
+                if settle:
+                    given.setdefault("until", "settled")
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", NotSettledWarning)  # said below
+            warnings.simplefilter("ignore", NotSettledWarning)  # said by the caller
             r = simulate(p, drive, options=RunOptions.resolve(None, **given))
     except (ValueError, TypeError) as exc:
         raise CliError(s.blame(exc)) from exc
+    return r, kind
+
+
+def cmd_simulate(args) -> int:
+    from .._api import METRIC_NAMES
+    from .._vocab import METRICS
+    from ..charts.units import resolve, shown
+
+    series, plot = _check_outputs(args)
+    r, kind = run_design(args)
+    units = resolve(args.units)
 
     m = r.metrics
     if args.json:
@@ -95,8 +115,9 @@ def cmd_simulate(args) -> int:
         for name in METRIC_NAMES:
             if name.endswith("_avg") or f"{name}_avg" not in m:
                 continue
-            print(f"{name:<18} {m[name]:>13.6g} {m[f'{name}_avg']:>13.6g}  {METRICS[name].unit}")
-        for line in _design_lines(m, r.options["params"].gr):
+            f, u = shown(METRICS[name].unit, units)
+            print(f"{name:<18} {m[name] * f:>13.6g} {m[f'{name}_avg'] * f:>13.6g}  {u}")
+        for line in _design_lines(m, r.options["params"].gr, units):
             print(line)
     out = sys.stderr if args.json else sys.stdout
     if series is not None:
@@ -111,9 +132,8 @@ def cmd_simulate(args) -> int:
             ),
         )
         print(f"wrote {series} ({len(df)} rows)", file=out)
-    if not args.no_plot:
-        plot = Path(args.plot)
-        _write("--plot", plot, lambda: _plot_run(r, kind, plot))
+    if plot is not None:
+        _write("--plot", plot, lambda: _plot_run(r, plot, units))
         print(f"wrote {plot}", file=out)
     return 0
 
@@ -150,30 +170,39 @@ def _settled_line(r) -> str:
     )
 
 
-def _design_lines(m, gr: float) -> list[str]:
-    """The stops' and the motor's figures, as a designer reads them."""
+def _design_lines(m, gr: float, units) -> list[str]:
+    """The stops' and the motor's figures, as a designer reads them (in the
+    display ``units``, each value with its unit)."""
+    from .._vocab import METRICS
+    from ..charts.units import shown
 
     def f(name: str, fmt: str = ".4g") -> str:
         v = m[name]
-        return "n/a" if not math.isfinite(v) else format(v, fmt)
+        if not math.isfinite(v):
+            return "n/a"
+        k, u = shown(METRICS[name].unit, units)
+        return format(v * k, fmt) + ("" if u == "-" else f" {u}")
+
+    def t(name: str) -> str:  # a time of the run, in s
+        return "n/a" if not math.isfinite(m[name]) else f"{m[name]:.4f} s"
 
     lines = ["", "stops (per revolution):"]
     for side in ("right", "left"):
         lines.append(
-            f"  {side:<5} stop: arrives at {f(f'hit_speed_{side}')} m/s, takes "
-            f"{f(f'hit_impulse_{side}')} N s; energy lost arriving {f(f'hit_loss_{side}')} J, "
-            f"leaving {f(f'leave_loss_{side}')} J"
+            f"  {side:<5} stop: arrives at {f(f'hit_speed_{side}')}, takes "
+            f"{f(f'hit_impulse_{side}')}; energy lost arriving {f(f'hit_loss_{side}')}, "
+            f"leaving {f(f'leave_loss_{side}')}"
         )
     lines += [
         "",
         f"motor sizing (crank side; the motor shaft: torque / gr, speed × gr, gr = {gr:g}):",
-        f"  whole run:  peak torque {f('torque_peak_run')} N m at t = "
-        f"{f('t_torque_peak_run', '.4f')} s, peak current {f('current_peak_run')} A at "
-        f"t = {f('t_current_peak_run', '.4f')} s",
-        f"  revolution: RMS torque {f('torque_rms')} N m, peak {f('torque_peak')} N m; "
-        f"RMS current {f('current_rms')} A, peak {f('current_peak')} A; "
-        f"peak speed {f('speed_peak')} rad/s; returned to the drive {f('regen_energy')} J",
-        f"  load inertia at the motor shaft {f('j_load_min')} … {f('j_load_max')} kg m², "
+        f"  whole run:  peak torque {f('torque_peak_run')} at t = "
+        f"{t('t_torque_peak_run')}, peak current {f('current_peak_run')} at "
+        f"t = {t('t_current_peak_run')}",
+        f"  revolution: RMS torque {f('torque_rms')}, peak {f('torque_peak')}; "
+        f"RMS current {f('current_rms')}, peak {f('current_peak')}; "
+        f"peak speed {f('speed_peak')}; returned to the drive {f('regen_energy')}",
+        f"  load inertia at the motor shaft {f('j_load_min')} … {f('j_load_max')}, "
         f"ratio to the rotor {f('inertia_ratio', '.3g')}",
     ]
     return lines
@@ -187,23 +216,7 @@ def _write(option: str, path: Path, write) -> None:
         raise CliError(f"argument {option}: cannot write {path}: {exc.strerror or exc}") from exc
 
 
-def _plot_run(r, kind: str, path: Path) -> None:
-    from matplotlib.figure import Figure
+def _plot_run(r, path: Path, units) -> None:
+    from ..charts.run_chart import run_figure
 
-    fig = Figure(figsize=(9, 7.5), layout="constrained")
-    axes = fig.subplots(len(PLOT_CHANNELS), 1, sharex=True)
-    for ax, name in zip(axes, PLOT_CHANNELS, strict=True):
-        ax.plot(r.t, getattr(r, name), lw=1.0)
-        ax.set_ylabel(axis_label(_PLOT_WORDS[name], name))
-        ax.grid(alpha=0.3, lw=0.5)
-    axes[-1].set_xlabel(axis_label("time t", "t"))
-    axes[-1].set_xlim(r.t[0], r.t[-1])
-    o = r.options
-    fig.suptitle(
-        f"{kind} drive, {o['cylinder']} cylinder, {o['impact']} impacts, "
-        f"{o['mechanism']} (dt = {r.metrics['dt']:.4g} s"
-        + ("" if o.get("tol") is None else f", chosen for tol = {o['tol']:g}")
-        + ")",
-        fontsize=10.5,
-    )
-    fig.savefig(path, dpi=120)
+    run_figure(r, units).savefig(path, dpi=120)

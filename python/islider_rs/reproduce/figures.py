@@ -10,12 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..charts.figure import new_figure_grid, save
+from ..charts.figure import legend_below, new_figure_grid, save
 from ..charts.labels import axis_label
+from ..charts.mechanism import STAGE_COLOURS
 from .paper import OMEGA, PAPER, T_AVG, T_DC, VT
 from .runs import CYLINDERS
 
-_STAGE_COLOR = {1: "#cfe3f7", 2: "#fde2c4", 3: None}
+# the package's stage colours (the drawings, traces and animation), stage 3 unshaded here
+_STAGE_COLOR = {**STAGE_COLOURS, 3: None}
 _STAGE_NAME = {1: "1 compression", 2: "2 extension", 3: "3 free slide"}
 _TIME = axis_label("time t", "t")
 
@@ -82,7 +84,7 @@ def fig5(runs, out: Path) -> list[str]:
 
     handles, _ = axes[0, 0].get_legend_handles_labels()
     handles += [Patch(color=_STAGE_COLOR[s], label=f"stage {_STAGE_NAME[s]}") for s in (1, 2)]
-    axes[0, 1].legend(handles=handles, fontsize=8, loc="lower right")
+    legend_below(fig, handles, ncols=len(handles))  # below the panels: none covered
     fig.suptitle(
         f"Fig. 5 — intermittent vs conventional slider–crank at constant "
         f"$\\dot\\theta$ = {OMEGA:g} rad/s, $\\theta_0$ = 0, two revolutions "

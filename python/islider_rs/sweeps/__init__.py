@@ -10,6 +10,7 @@ optionally spread over a Dask cluster; and the TOML front end
     chunk.py    one chunk of designs through the core (the unit of work)
     local.py    running the chunks here (one stored while the next runs)
     cluster.py  running the chunks on a Dask cluster
+    feasibility.py  how much of a grid is feasible (an error if none, a warning if most not)
     run.py      sweep(): the above put together
     config.py   a TOML config -> sweep -> a store or NetCDF file
 
@@ -18,6 +19,15 @@ No physics here: every number comes from the Rust core.
 
 from .config import example_config, load_config, run_config
 from .dataset import STATUS_DOC, metric_long_name
+from .feasibility import MostlyInfeasibleWarning
 from .run import sweep
 
-__all__ = ["STATUS_DOC", "example_config", "load_config", "metric_long_name", "run_config", "sweep"]
+__all__ = [
+    "STATUS_DOC",
+    "MostlyInfeasibleWarning",
+    "example_config",
+    "load_config",
+    "metric_long_name",
+    "run_config",
+    "sweep",
+]

@@ -55,12 +55,14 @@ def _grid_values(cfg: Config, name: str, spec: Any) -> np.ndarray:
         num = spec["num"]
         if isinstance(num, bool) or not isinstance(num, int) or num < 1:
             raise cfg.error("grid", name, f"num must be an integer >= 1, not {num!r}")
-        start = cfg.number("grid", name, spec["start"])
-        stop = cfg.number("grid", name, spec["stop"])
+        unit = PARAMS[name].unit  # values may carry units: "150 mm"
+        start = cfg.quantity("grid", name, spec["start"], unit)
+        stop = cfg.quantity("grid", name, spec["stop"], unit)
         return np.linspace(start, stop, num)
+    unit = PARAMS[name].unit
     if isinstance(spec, list):
-        return np.array([cfg.number("grid", name, v) for v in spec], dtype=np.float64)
-    return np.array([cfg.number("grid", name, spec)])
+        return np.array([cfg.quantity("grid", name, v, unit) for v in spec], dtype=np.float64)
+    return np.array([cfg.quantity("grid", name, spec, unit)])
 
 
 def _read_grid(cfg: Config) -> dict[str, np.ndarray]:
@@ -70,8 +72,9 @@ def _read_grid(cfg: Config) -> dict[str, np.ndarray]:
     grid = {}
     for name, spec in table.items():
         cfg.check_name("grid", name, PARAMS, "parameter")
+        values = _grid_values(cfg, name, spec)  # its errors are at the key already
         try:  # sweep's own checks of a grid (not empty, finite), here at the key
-            grid.update(normalise_grid({name: _grid_values(cfg, name, spec)}))
+            grid.update(normalise_grid({name: values}))
         except (TypeError, ValueError) as exc:
             raise cfg.error("grid", name, exc) from None
     return grid

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
+from collections import Counter
 from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
@@ -22,6 +23,7 @@ from .._vocab import RULES
 from .chunk import Job
 from .cluster import run_dask
 from .dataset import empty_results, sweep_attrs, sweep_dataset, sweep_spec
+from .feasibility import check_counts, count_status
 from .grid import (
     MAX_CHUNK,
     block_columns,
@@ -69,6 +71,15 @@ def preflight(
     if invalid != "raise":
         one = {n: c[:1] for n, c in zip(names, coords, strict=True)}
         _api.simulate_batch(base, one, drive, options=one_step, threads=threads, invalid=invalid)
+        # every design one step: none feasible is an error, most infeasible a warning
+        counts: Counter = Counter()
+        for block in blocks(grid_shape(grid), chunk_shape(grid_shape(grid), MAX_CHUNK)):
+            cols = dict(zip(names, block_columns(coords, block), strict=True))
+            res = _api.simulate_batch(
+                base, cols, drive, options=one_step, threads=threads, invalid="nan"
+            )
+            count_status(res["status"], counts)
+        check_counts(counts, sum(counts.values()), names)
         return
     # every design one step, MAX_CHUNK at a time (memory), the first bad one kept
     first: tuple[int, dict[str, float]] | None = None

@@ -1,0 +1,193 @@
+"""The linkage moving, from a :func:`islider_rs.simulate` run: the mechanism
+drawing beside the run's traces (crank speed, current, slider position with
+the stops, the stages shaded), a cursor at the frame's time, and each stop
+flashing in the frames where the slider hits it. Frames are samples of the
+run's own time grid (nothing is simulated again).
+
+GIF through Pillow (matplotlib's own dependency): the still parts are drawn
+once and each frame redraws only the moving artists (blitting). MP4 through
+ffmpeg (matplotlib's writer), when ``ffmpeg`` is on the PATH.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from .mechanism import LinkageDrawing, points_from_state
+from .run_chart import TRACES, draw_trace, impacts
+from .units import resolve
+
+_FORMATS = (".gif", ".mp4")
+
+
+def frame_samples(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
+    """The indices into the run's time grid ``t`` [s] of the frames at
+    ``fps`` frames per second played at ``speed`` × real time: frame k shows
+    the last sample at or before t[0] + k·speed/fps."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError("the run must have at least 2 samples to animate")
+    step = speed / fps  # run time per frame [s]
+    n = int(np.floor((t[-1] - t[0]) / step * (1 + 1e-12))) + 1
+    times = t[0] + step * np.arange(n)
+    return np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 1)
+
+
+def _check(result, out, fps, speed) -> tuple[Path, str]:
+    for attr in ("t", "theta", "x", "phi", "xd", "stage", "events", "options"):
+        if not hasattr(result, attr):
+            raise TypeError(
+                f"result must be an islider_rs.Result of simulate(), not {type(result).__name__}"
+            )
+    if isinstance(out, bool) or not isinstance(out, (str, os.PathLike)):
+        raise TypeError(f"out must be a path ending in .gif or .mp4, not {type(out).__name__}")
+    path = Path(os.fspath(out))
+    fmt = path.suffix.lower()
+    if fmt not in _FORMATS:
+        raise ValueError(f"out={os.fspath(out)!r} must end in .gif or .mp4")
+    for name, v, hi in (("fps", fps, 120.0), ("speed", speed, 1e3)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, not {type(v).__name__}")
+        if not (0 < float(v) <= hi):
+            raise ValueError(f"{name}={v!r} must be > 0 and <= {hi:g}")
+    if fmt == ".mp4":
+        from matplotlib import rcParams
+
+        program = rcParams["animation.ffmpeg_path"]
+        if shutil.which(program) is None:
+            raise FileNotFoundError(
+                f"writing {path.name} (MP4) needs the program {program!r}, which is not on "
+                "the PATH: install ffmpeg (e.g. apt-get install ffmpeg or conda install "
+                "ffmpeg), or write a .gif"
+            )
+    return path, fmt
+
+
+def animate(
+    result,
+    out: str | os.PathLike = "run.gif",
+    fps: float = 30,
+    speed: float = 1.0,
+    units: str | Mapping[str, str] | None = None,
+    dpi: float = 90,
+    progress: bool = True,
+) -> str:
+    """Write an animation of a :func:`islider_rs.simulate` run.
+
+    out: ``.gif`` (Pillow) or ``.mp4`` (ffmpeg, when on the PATH; otherwise
+    a FileNotFoundError naming it); fps: frames per second of the
+    animation; speed: run time per animation time (0.1: ten times slower
+    than real time). Frames are the run's own samples at
+    t0 + k·speed/fps (:func:`frame_samples`). The drawing shows the linkage
+    to scale (display ``units``, default mm and degrees), the traces the
+    crank speed [rpm by default], the current [A] and x_D with the stops,
+    the stages shaded; the stop the slider hits flashes red in the frame
+    after each impact. ``progress``: a tqdm bar. Returns the path written.
+    """
+    path, fmt = _check(result, out, fps, speed)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from tqdm.auto import tqdm
+
+    units = resolve(units)
+    p = result.options["params"]
+    idx = frame_samples(result.t, float(fps), float(speed))
+    pts = points_from_state(
+        p, result.theta[idx], result.x[idx], result.phi[idx], result.xd[idx], result.stage[idx]
+    )
+    times = np.asarray(result.t, dtype=float)[idx]
+    hits = impacts(result)
+    window = float(speed) / float(fps)
+
+    fig = Figure(figsize=(12.0, 5.0), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    gs = fig.add_gridspec(3, 2, width_ratios=[1.45, 1.0])
+    ax_m = fig.add_subplot(gs[:, 0])
+    trace_axes = [fig.add_subplot(gs[i, 1]) for i in range(3)]
+    for a in trace_axes[:-1]:
+        a.sharex(trace_axes[-1])
+        a.tick_params(labelbottom=False)
+    drawing = LinkageDrawing(ax_m, p, units=units, dimensions=True, critical=True, fontsize=8.5)
+    clock = ax_m.text(0.01, 0.02, "", transform=ax_m.transAxes, fontsize=9, ha="left")
+    moving_traces = {}
+    for ax, name in zip(trace_axes, TRACES, strict=True):
+        y = draw_trace(ax, result, name, units)
+        cursor = ax.axvline(times[0], color="#d32f2f", lw=1.0)
+        dot = ax.plot([times[0]], [y[idx[0]]], marker="o", ms=4, color="#d32f2f")[0]
+        moving_traces[name] = (cursor, dot, y)
+    trace_axes[-1].set_xlabel("time t [s]", fontsize=8.5)
+    o = result.options
+    fig.suptitle(
+        f"{type(o['drive']).__name__}, {o['cylinder']} cylinder, {o['impact']} impacts: "
+        f"played at {float(speed):g}× real time, {float(fps):g} frames/s; the stop the "
+        "slider hits flashes red",
+        fontsize=10,
+    )
+
+    def update(k: int) -> list:
+        t = times[k]
+        flash = {s: bool(((hits[s] > t - window) & (hits[s] <= t)).any()) for s in hits}
+        changed = drawing.update(pts.at(k), flash)
+        clock.set_text(f"t = {t:.3f} s")
+        for cursor, dot, y in moving_traces.values():
+            cursor.set_xdata([t, t])
+            dot.set_data([t], [y[idx[k]]])
+            changed = [*changed, cursor, dot]
+        return [*changed, clock]
+
+    artists = update(0)
+    bar = tqdm(total=len(idx), desc=f"animate {path.name}", unit="frame", disable=not progress)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        if fmt == ".gif":
+            _write_gif(fig, artists, update, len(idx), path, float(fps), bar)
+        else:
+            _write_mp4(fig, update, len(idx), path, float(fps), dpi, bar)
+    finally:
+        bar.close()
+    return str(path)
+
+
+def _write_gif(fig, artists, update, n: int, path: Path, fps: float, bar) -> None:
+    """Blit: draw the still parts once, then per frame restore them and draw
+    only the moving artists; Pillow writes the frames."""
+    from PIL import Image
+
+    for a in artists:
+        a.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    fig.set_layout_engine("none")  # the layout of the first draw, kept
+    background = canvas.copy_from_bbox(fig.bbox)
+    frames = []
+    for k in range(n):
+        canvas.restore_region(background)
+        for a in update(k):
+            fig.draw_artist(a)
+        frames.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
+        bar.update(1)
+    frames[0].save(
+        path,
+        save_all=True,
+        append_images=frames[1:],
+        duration=round(1000.0 / fps),
+        loop=0,
+        optimize=False,
+    )
+
+
+def _write_mp4(fig, update, n: int, path: Path, fps: float, dpi: float, bar) -> None:
+    """matplotlib's ffmpeg writer, one full draw per frame."""
+    from matplotlib.animation import FFMpegWriter
+
+    writer = FFMpegWriter(fps=fps, metadata={"title": path.stem, "artist": "islider_rs"})
+    with writer.saving(fig, os.fspath(path), dpi):
+        for k in range(n):
+            update(k)
+            writer.grab_frame()
+            bar.update(1)
