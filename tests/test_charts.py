@@ -1,6 +1,8 @@
 """Charts: kinematic dwell maps, sweep maps and line charts are written as
 valid PNG and SVG files; the kinematic grid helper agrees with the core and
-infeasible regions are labelled from the rule table."""
+infeasible regions are labelled from the rule table; coarse sweeps are
+drawn as cells and dense ones as contours, many lines get a colour bar,
+no label leaves the figure, the old names warn, display units convert."""
 
 import importlib
 import math
@@ -75,45 +77,45 @@ def test_dwell_grid_matches_core_and_rules():
     "kw",
     [
         {},
-        {"metric": "dwell_left", "units": "fraction"},
+        {"metric": "dwell_left", "angle": "fraction"},
         {"metric": "stroke"},
         {"x": "l1", "y": "d"},
         {"x_values": np.linspace(0.11, 0.17, 20), "y_values": np.linspace(0.06, 0.1, 15)},
     ],
 )
-def test_dwell_map_files(tmp_path, kw):
+def test_kinematic_map_files(tmp_path, kw):
     stem = str(tmp_path / "map")
-    text = _valid(charts.dwell_map(out=stem + ".png", **kw), stem)
+    text = _valid(charts.kinematic_map(out=stem + ".png", **kw), stem)
     assert "kinematic" in text  # the title, kept in the SVG's metadata
 
 
-def test_dwell_map_marks_design_and_rules(tmp_path):
+def test_kinematic_map_marks_design_and_rules(tmp_path):
     base = isl.Params(l1=0.07, k=50.0)
-    out = charts.dwell_map(base=base, out=tmp_path / "m", resolution=41)
+    out = charts.kinematic_map(base=base, out=tmp_path / "m", resolution=41)
     _valid(out)
     with pytest.raises(ValueError, match="metric"):
-        charts.dwell_map(metric="dwell", out=tmp_path / "x")
+        charts.kinematic_map(metric="dwell", out=tmp_path / "x")
     with pytest.raises(ValueError, match="x='dd' must be a Params field"):
-        charts.dwell_map(x="dd", out=tmp_path / "x")
+        charts.kinematic_map(x="dd", out=tmp_path / "x")
 
 
-def test_dynamic_map_and_line_chart(tmp_path, ds):
-    text = _valid(charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "a", ms=0.3))
+def test_sweep_map_and_line_chart(tmp_path, ds):
+    text = _valid(charts.sweep_map(ds, "d", "e", "dwell_right", out=tmp_path / "a", ms=0.3))
     assert "DC motor, VT = 60 V, pneumatic cylinder, plastic impacts" in text
     assert "ms = 0.3 kg" in text
-    _valid(charts.dynamic_map(ds, "d", "e", "dwell_left_avg", reduce="max", out=tmp_path / "b"))
-    _valid(charts.dynamic_map(ds, "d", "e", "current_peak", reduce="mean", out=tmp_path / "c"))
-    _valid(charts.dynamic_map(ds, "e", "ms", "omega_fluctuation", out=tmp_path / "d", d=0.16))
+    _valid(charts.sweep_map(ds, "d", "e", "dwell_left_avg", reduce="max", out=tmp_path / "b"))
+    _valid(charts.sweep_map(ds, "d", "e", "current_peak", reduce="mean", out=tmp_path / "c"))
+    _valid(charts.sweep_map(ds, "e", "ms", "omega_fluctuation", out=tmp_path / "d", d=0.16))
     _valid(charts.line_chart(ds, "d", "dwell_right", hue="e", ms=0.6, out=tmp_path / "e"))
     _valid(charts.line_chart(ds, "e", "impact_loss", d=0.14, ms=0.3, out=tmp_path / "f"))
     with pytest.raises(
         ValueError, match=r"also varies over ms: fix them \(ms=\.\.\.\) or pass reduce"
     ):
-        charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "g")
+        charts.sweep_map(ds, "d", "e", "dwell_right", out=tmp_path / "g")
     with pytest.raises(isl.UnknownNameError, match="this sweep: unknown metric 'dwell'"):
-        charts.dynamic_map(ds, "d", "e", "dwell", ms=0.3, out=tmp_path / "g")
+        charts.sweep_map(ds, "d", "e", "dwell", ms=0.3, out=tmp_path / "g")
     with pytest.raises(isl.UnknownNameError, match="unknown swept parameter 'k'"):
-        charts.dynamic_map(ds, "d", "k", "dwell_right", out=tmp_path / "g")
+        charts.sweep_map(ds, "d", "k", "dwell_right", out=tmp_path / "g")
     with pytest.raises(ValueError, match="also varies over"):
         charts.line_chart(ds, "d", "dwell_right", out=tmp_path / "g")
 
@@ -197,3 +199,116 @@ def test_cam_comparison_reports_the_peak_ratios(tmp_path):
     assert "constant speed ω = 7 rad/s" in text
     with pytest.raises(isl.UnknownNameError, match="did you mean 'cycloidal'"):
         charts.cam_comparison(p, laws=("cycloid",), out=tmp_path / "bad")
+
+
+def _capture(monkeypatch, module):
+    """The figures a chart function saves (its save() intercepted)."""
+    figs = []
+    real = module.save
+
+    def keep(fig, stem):
+        figs.append(fig)
+        return real(fig, stem)
+
+    monkeypatch.setattr(module, "save", keep)
+    return figs
+
+
+def _dense_sweep(n: int):
+    """A constructed sweep (no simulation): dwell_right = 0.01 + 0.1 d + 0.05 e [s]."""
+    d, e = np.linspace(0.14, 0.18, n), np.linspace(0.05, 0.09, n)
+    dd, ee = np.meshgrid(d, e, indexing="ij")
+    return xr.Dataset(
+        {
+            "dwell_right": (("d", "e"), 0.01 + 0.1 * dd + 0.05 * ee),
+            "omega_mean": (("d", "e"), np.full(dd.shape, 60.0)),
+            "status": (("d", "e"), np.zeros(dd.shape, dtype=np.int32)),
+        },
+        coords={"d": d, "e": e},
+        attrs={"drive": "DcMotor", "drive_vt": 60.0, "cylinder": "pneumatic", "impact": "plastic"},
+    )
+
+
+def _inside(fig) -> None:
+    """Every visible text of the figure lies inside the figure, and every
+    label on a contour inside its axes."""
+    from matplotlib.contour import ContourSet
+
+    fig.draw_without_rendering()
+    box = fig.bbox
+    for t in fig.findobj(lambda a: hasattr(a, "get_text") and a.get_visible()):
+        if not t.get_text().strip():
+            continue
+        b = t.get_window_extent()
+        assert box.x0 - 1 <= b.x0 and b.x1 <= box.x1 + 1, t.get_text()
+        assert box.y0 - 1 <= b.y0 and b.y1 <= box.y1 + 1, t.get_text()
+    for ax in fig.axes:
+        for cs in (c for c in ax.get_children() if isinstance(c, ContourSet)):
+            for t in getattr(cs, "labelTexts", []):
+                b, a = t.get_window_extent(), ax.get_window_extent()
+                assert a.x0 <= b.x0 and b.x1 <= a.x1 and a.y0 <= b.y0 and b.y1 <= a.y1
+
+
+def test_coarse_sweep_is_cells_dense_one_contours(tmp_path, monkeypatch):
+    from matplotlib.collections import QuadMesh
+    from matplotlib.contour import ContourSet
+
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.sweep_map(_dense_sweep(3), "d", "e", "dwell_right", out=tmp_path / "coarse")
+    charts.sweep_map(_dense_sweep(12), "d", "e", "dwell_right", out=tmp_path / "dense")
+    coarse, dense = (f.axes[0] for f in figs)
+    assert any(isinstance(c, QuadMesh) for c in coarse.get_children())
+    assert not any(isinstance(c, ContourSet) for c in coarse.get_children())
+    assert any(isinstance(c, ContourSet) for c in dense.get_children())
+    assert "rests on 9 simulated designs (3 × 3)" in coarse.get_title()
+    assert "rests on 144 simulated designs (12 × 12)" in dense.get_title()
+    # each cell has its value written in it [ms], the axes in mm
+    want = f"{(0.01 + 0.1 * 0.16 + 0.05 * 0.07) * 1e3:.4g}"
+    assert any(t.get_text().split("\n")[0] == want for t in coarse.texts)
+    assert coarse.get_xlabel() == "right stop d [mm]"
+    lo, hi = coarse.get_xlim()
+    assert (lo, hi) == pytest.approx((130.0, 190.0))  # cells of 20 mm centred on 140 … 180
+    for f in figs:
+        _inside(f)
+
+
+def test_kinematic_map_labels_inside(tmp_path, monkeypatch):
+    from islider_rs.charts import kinematic_map as km
+
+    figs = _capture(monkeypatch, km)
+    charts.kinematic_map(out=tmp_path / "k")
+    _inside(figs[0])
+    legend = figs[0].legends[0]
+    assert any(t.get_text().startswith("base design (d = 160 mm") for t in legend.get_texts())
+
+
+def test_many_hues_get_a_colour_bar(tmp_path, monkeypatch):
+    n = 21
+    d, e = np.linspace(0.14, 0.18, 5), np.linspace(0.05, 0.09, n)
+    dd, ee = np.meshgrid(d, e, indexing="ij")
+    ds = xr.Dataset(
+        {"omega_mean": (("d", "e"), 60 + 10 * dd + ee)},
+        coords={"d": d, "e": e},
+        attrs={"drive": "DcMotor", "drive_vt": 60.0, "cylinder": "pneumatic", "impact": "plastic"},
+    )
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.line_chart(ds, "d", "omega_mean", hue="e", out=tmp_path / "many")
+    charts.line_chart(ds.isel(e=slice(0, 3)), "d", "omega_mean", hue="e", out=tmp_path / "few")
+    many, few = figs
+    assert many.axes[0].get_legend() is None and len(many.axes) == 2  # the axes and a colour bar
+    assert "21 lines" in many.axes[1].get_ylabel()
+    assert len(few.axes[0].get_legend().get_texts()) == 3 and len(few.axes) == 1
+    # speeds in rpm: the first line's values converted by 60 / 2π
+    y = many.axes[0].lines[0].get_ydata()
+    np.testing.assert_allclose(y, (60 + 10 * d + e[0]) * 60 / (2 * np.pi), rtol=1e-14)
+    assert many.axes[0].get_ylabel().endswith("[rpm]")
+    # SI on request
+    charts.line_chart(ds, "d", "omega_mean", hue="e", out=tmp_path / "si", units="si")
+    assert figs[-1].axes[0].get_ylabel().endswith("[rad/s]")
+
+
+def test_old_names_warn_and_still_work(tmp_path, ds):
+    with pytest.warns(DeprecationWarning, match="charts.kinematic_map"):
+        _valid(charts.dwell_map(out=tmp_path / "old", units="fraction", resolution=31))
+    with pytest.warns(DeprecationWarning, match="charts.sweep_map"):
+        _valid(charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "old2", ms=0.3))

@@ -2,6 +2,7 @@
 
 import csv
 
+import numpy as np
 import pytest
 from matplotlib.image import imread
 
@@ -152,6 +153,7 @@ def test_config_errors_name_the_key_and_line(text, words, tmp_path, monkeypatch,
         ["simulate", "--help"],
         ["sweep", "--help"],
         ["chart", "--help"],
+        ["animate", "--help"],
     ],
 )
 def test_help(argv, capsys):
@@ -201,3 +203,45 @@ def test_module_entry_point():
         [sys.executable, "-m", "islider_rs.cli", "--help"], capture_output=True, text=True
     )
     assert out.returncode == 0 and "usage: islider" in out.stdout
+
+
+def test_simulate_writes_nothing_unless_asked(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    argv = ["simulate", "--drive", "constant", "--t-end", "0.5", "--dt", "1e-3"]
+    assert main(argv) == 0
+    assert list(tmp_path.iterdir()) == []
+    assert main([*argv, "--out", "res"]) == 0
+    assert sorted(p.name for p in (tmp_path / "res").iterdir()) == ["series.csv", "simulate.png"]
+    from PIL import Image
+
+    with Image.open(tmp_path / "res" / "simulate.png") as im:
+        assert im.size == (1140, 1080)  # 9.5 x 9 in at 120 dpi
+    out = capsys.readouterr().out
+    assert "res/series.csv" in out and "res/simulate.png" in out
+
+
+def test_simulate_table_in_display_units(capsys):
+    argv = ["simulate", "--drive", "constant", "--omega", "4", "--dt", "1e-3"]
+    assert main(argv) == 0
+    design = {ln.split()[0]: ln.split() for ln in capsys.readouterr().out.splitlines() if ln}
+    assert main([*argv, "--units", "si"]) == 0
+    si = {ln.split()[0]: ln.split() for ln in capsys.readouterr().out.splitlines() if ln}
+    # dwell at 4 rad/s: 2θ1/ω exactly (docs/model.md §7), in ms and in s
+    want = isl.dwell_angles(isl.Params())[0] / 4.0
+    assert design["dwell_right"][-1] == "ms" and si["dwell_right"][-1] == "s"
+    assert float(design["dwell_right"][1]) == pytest.approx(want * 1e3, rel=1e-5)
+    assert float(si["dwell_right"][1]) == pytest.approx(want, rel=1e-5)
+    assert design["omega_mean"][-1] == "rpm"
+    assert float(design["omega_mean"][1]) == pytest.approx(4.0 * 60 / (2 * np.pi), rel=1e-5)
+
+
+def test_the_figure_writes_the_dwell_times_of_the_metrics():
+    from islider_rs.charts.run_chart import _reported_revolution, _stays
+
+    r = isl.simulate(isl.Params(), isl.DcMotor(), 1.0, dt=1e-3)
+    t0, t1 = _reported_revolution(r)
+    right = sum(b - a for a, b in _stays(r, 1, t0, t1))
+    left = sum(b - a for a, b in _stays(r, 2, t0, t1))
+    assert right == pytest.approx(r.metrics["dwell_right"], abs=1e-12)
+    assert left == pytest.approx(r.metrics["dwell_left"], abs=1e-12)
+    assert t1 - t0 == pytest.approx(r.metrics["period"], abs=1e-12)

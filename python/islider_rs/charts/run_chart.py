@@ -101,6 +101,26 @@ def _reported_revolution(result) -> tuple[float, float] | None:
     return float(starts[-2]), float(starts[-1])
 
 
+def _stays(result, stage: int, t0: float, t1: float) -> list[tuple[float, float]]:
+    """The intervals [s] of ``stage`` within [t0, t1], from the events that
+    enter and leave it (the stage changes are located exactly)."""
+    ev = result.events
+    et = np.asarray(ev.t, dtype=float)
+    inside = (et >= t0) & (et <= t1)
+    stays, start = [], None
+    for ti, a, b in zip(
+        et[inside], np.asarray(ev.from_stage)[inside], np.asarray(ev.to_stage)[inside], strict=True
+    ):
+        if b == stage and start is None:
+            start = float(ti)
+        elif a == stage and start is not None:
+            stays.append((start, float(ti)))
+            start = None
+    if start is not None and t1 > start:
+        stays.append((start, t1))
+    return stays
+
+
 def _dwell_panel(ax, result, units: Mapping[str, str]) -> None:
     """x_D over the reported revolution, each stay at a stop dimensioned
     with its duration, the impacts marked."""
@@ -127,16 +147,14 @@ def _dwell_panel(ax, result, units: Mapping[str, str]) -> None:
         ax.plot(
             h, np.full(h.shape, c * f), ls="none", marker="v" if s == 1 else "^", ms=6, color=IMPACT
         )
-        # each stay at this stop inside the revolution, as a dimension
-        held = pick & (stage == s)
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], held.astype(int), [0]])))
-        for a, b in zip(edges[::2], edges[1::2], strict=True):
-            ta, tb = t[a], t[min(b, t.size) - 1]
-            if tb <= ta:
-                continue
+        # each stay at this stop inside the revolution (event to event), as a dimension
+        for ta, tb in _stays(result, s, t0, t1):
             y = c * f + (1 if s == 1 else -1) * 0.12 * (p.d - p.e) * f
             ax.annotate(
-                "", (ta, y), (tb, y), arrowprops=dict(arrowstyle="<|-|>", lw=0.9, color="#1a237e")
+                "",
+                (ta, y),
+                (tb, y),
+                arrowprops=dict(arrowstyle="<|-|>", lw=0.9, color="#1a237e"),
             )
             ax.text(
                 0.5 * (ta + tb),
@@ -151,7 +169,7 @@ def _dwell_panel(ax, result, units: Mapping[str, str]) -> None:
     ax.set_title(
         f"the revolution the metrics report (t = {t0:.4g} … {t1:.4g} s): dwell at the right "
         f"stop {m['dwell_right'] * ft:.4g} {ut}, at the left stop {m['dwell_left'] * ft:.4g} {ut}"
-        " (a stay split by the revolution's start is summed)",
+        "",
         fontsize=8.5,
         loc="left",
     )

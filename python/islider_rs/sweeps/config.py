@@ -219,7 +219,8 @@ def example_config() -> str:
 
 _EXAMPLE = """\
 # An islider_rs sweep: `islider sweep sweep.toml` or islider_rs.sweeps.run_config("sweep.toml").
-# Values in SI units, angles in radians. Every key is optional except [grid].
+# Values in SI units, angles in radians, or with a unit: "150 mm", "600 rpm", "0.2 ms".
+# Every key is optional except [grid].
 
 [grid]
 # The outer product of these grids, one dimension per name, in this order.
