@@ -233,10 +233,18 @@ def _inside(fig) -> None:
     """Every visible text of the figure lies inside the figure, and every
     label on a contour inside its axes."""
     from matplotlib.contour import ContourSet
+    from matplotlib.text import Text
 
     fig.draw_without_rendering()
     box = fig.bbox
-    for t in fig.findobj(lambda a: hasattr(a, "get_text") and a.get_visible()):
+    ticks = set()  # tick labels: placed by matplotlib, those outside the view not drawn
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                ticks |= {id(tick.label1), id(tick.label2)}
+    for t in fig.findobj(lambda a: isinstance(a, Text) and a.get_visible()):
+        if id(t) in ticks:
+            continue
         if not t.get_text().strip():
             continue
         b = t.get_window_extent()
@@ -273,8 +281,7 @@ def test_coarse_sweep_is_cells_dense_one_contours(tmp_path, monkeypatch):
 
 
 def test_kinematic_map_labels_inside(tmp_path, monkeypatch):
-    from islider_rs.charts import kinematic_map as km
-
+    km = importlib.import_module("islider_rs.charts.kinematic_map")
     figs = _capture(monkeypatch, km)
     charts.kinematic_map(out=tmp_path / "k")
     _inside(figs[0])

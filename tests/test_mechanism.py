@@ -83,7 +83,12 @@ def test_mechanism_figure_draws_that_pose(tmp_path):
     fig = charts.mechanism(P, theta=theta)
     pts = charts.mechanism_points(P, theta)
     ax = fig.axes[0]
-    crank = [ln for ln in ax.lines if np.allclose(ln.get_xydata(), [[0, 0], pts.A * 1e3])]
+    want = np.array([[0, 0], pts.A * 1e3])
+    crank = [
+        ln
+        for ln in ax.lines
+        if ln.get_xydata().shape == (2, 2) and np.allclose(ln.get_xydata(), want)
+    ]
     assert len(crank) == 1
     assert any(t.get_text().startswith("stage 1") for t in ax.texts)
     png = tmp_path / "m.png"

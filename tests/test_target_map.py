@@ -54,15 +54,15 @@ def _linear_sweep(n: int) -> xr.Dataset:
 
 def test_sweep_crossing_of_constructed_fields(tmp_path):
     ds = _linear_sweep(5)
-    # 0.1 + d − 2e = 0.13 and 0.2 − d + e = 0.09: two lines, one crossing
+    # 0.1 + d − 2e = 0.12 and 0.2 − d + e = 0.11: two lines crossing at (0.16, 0.07)
     a = np.array([[1.0, -2.0], [-1.0, 1.0]])
-    want = np.linalg.solve(a, [0.13 - 0.1, 0.09 - 0.2])
-    g = charts.target_grid(ds, {"dwell_right": 0.13, "dwell_left": 0.09})
+    want = np.linalg.solve(a, [0.12 - 0.1, 0.11 - 0.2])
+    g = charts.target_grid(ds, {"dwell_right": 0.12, "dwell_left": 0.11})
     assert g["kind"] == "sweep" and g["n"] == 25
     (cross,) = charts.target_intersections(g)
     np.testing.assert_allclose(cross, want, atol=1e-12)  # linear fields: exact
     png, _ = charts.target_map(
-        ds, {"dwell_right": 0.13, "dwell_left": 0.09}, design=tuple(want), out=tmp_path / "t"
+        ds, {"dwell_right": 0.12, "dwell_left": 0.11}, design=tuple(want), out=tmp_path / "t"
     )
     with Image.open(png) as im:
         assert im.size == (1170, 990)

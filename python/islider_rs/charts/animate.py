@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .labels import drive_of
 from .mechanism import LinkageDrawing, points_from_state
 from .run_chart import TRACES, draw_trace, impacts
 from .units import resolve
@@ -112,7 +113,9 @@ def animate(
     for a in trace_axes[:-1]:
         a.sharex(trace_axes[-1])
         a.tick_params(labelbottom=False)
-    drawing = LinkageDrawing(ax_m, p, units=units, dimensions=True, critical=True, fontsize=8.5)
+    drawing = LinkageDrawing(
+        ax_m, p, units=units, dimensions=True, critical=True, fontsize=8.5, lean=True
+    )
     clock = ax_m.text(0.01, 0.02, "", transform=ax_m.transAxes, fontsize=9, ha="left")
     moving_traces = {}
     for ax, name in zip(trace_axes, TRACES, strict=True):
@@ -123,7 +126,7 @@ def animate(
     trace_axes[-1].set_xlabel("time t [s]", fontsize=8.5)
     o = result.options
     fig.suptitle(
-        f"{type(o['drive']).__name__}, {o['cylinder']} cylinder, {o['impact']} impacts: "
+        f"{drive_of(o['drive'])}, {o['cylinder']} cylinder, {o['impact']} impacts: "
         f"played at {float(speed):g}× real time, {float(fps):g} frames/s; the stop the "
         "slider hits flashes red",
         fontsize=10,
@@ -165,11 +168,15 @@ def _write_gif(fig, artists, update, n: int, path: Path, fps: float, bar) -> Non
     fig.set_layout_engine("none")  # the layout of the first draw, kept
     background = canvas.copy_from_bbox(fig.bbox)
     frames = []
+    palette = None
     for k in range(n):
         canvas.restore_region(background)
         for a in update(k):
             fig.draw_artist(a)
-        frames.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
+        rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy())
+        if palette is None:  # one palette for every frame (the figure's colours are few)
+            palette = rgb.quantize(colors=255, method=Image.Quantize.FASTOCTREE)
+        frames.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
         bar.update(1)
     frames[0].save(
         path,

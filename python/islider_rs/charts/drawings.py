@@ -13,7 +13,7 @@ import numpy as np
 from .._api import critical_angles
 from .._params import Params, params_or_default
 from .figure import new_figure_grid, output_stem, save
-from .mechanism import STAGE_TEXT, LinkageDrawing, mechanism_points
+from .mechanism import LinkageDrawing, mechanism_points
 from .units import resolve, shown
 
 _CONVENTIONS = (
@@ -43,11 +43,17 @@ def conventions(
     fig, axes = new_figure_grid(2, 2, (12.0, 9.4))
     order = (2, 0, 1)  # the free slide (every convention visible) first
     panels = (axes[0, 0], axes[0, 1], axes[1, 0])
+    words = {1: "held at the right stop", 2: "held at the left stop", 3: "the free slide"}
     for tag, ax, i in zip("abc", panels, order, strict=True):
         pts = mechanism_points(p, float(th[i]))
         d = LinkageDrawing(ax, p, units=units)
         d.update(pts)
-        ax.set_title(f"({tag})  {STAGE_TEXT[int(pts.stage)]}", fontsize=10, loc="left")
+        ax.set_title(
+            f"({tag})  stage {int(pts.stage)}: {words[int(pts.stage)]}",
+            fontsize=10.5,
+            loc="left",
+            fontweight="bold",
+        )
     notes = axes[1, 1]
     notes.set_axis_off()
     t = critical_angles(p)

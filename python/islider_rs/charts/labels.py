@@ -12,9 +12,15 @@ from typing import Any
 from .._vocab import METRICS, PARAMS, RULES
 from .._vocab import unit as _unit
 from .units import shown
+from .units import text as _text
 
 _GREEK = {"mu": "μ"}  # how a field's name is written as a symbol
 _NEGATED = {"<": "≥", ">": "≤", "<=": ">", ">=": "<"}
+
+
+def unit_text(unit: str) -> str:
+    """How a unit of the tables is written on a chart ('m/s^2' -> 'm/s²')."""
+    return _text(unit)
 
 
 def fmt(v: float) -> str:
@@ -95,6 +101,15 @@ def drive_text(attrs: Mapping[str, Any]) -> str:
             return f"PM servo, speed reference {fmt(attrs['drive_speed_ref'])} rad/s"
         return "PM servo"
     return str(kind)
+
+
+def drive_of(drive: Any) -> str:
+    """A drive object (ConstantSpeed, DcMotor, PmServo), for a title."""
+    import dataclasses
+
+    fields = dataclasses.asdict(drive) if dataclasses.is_dataclass(drive) else {}
+    attrs = {"drive": type(drive).__name__, **{f"drive_{k}": v for k, v in fields.items()}}
+    return drive_text({k: v for k, v in attrs.items() if v is not None})
 
 
 def run_text(attrs: Mapping[str, Any]) -> str:

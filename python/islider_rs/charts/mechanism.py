@@ -122,7 +122,10 @@ class LinkageDrawing:
         dimensions: bool = True,
         critical: bool = True,
         fontsize: float = 9.0,
+        lean: bool = False,
     ) -> None:
+        """``lean``: no moving length labels or dimension texts (l1, l2, l3,
+        x, x_D): fewer texts to redraw per frame of an animation."""
         from matplotlib.patches import Arc, FancyArrowPatch, Polygon, Rectangle
 
         self.ax, self.p, self.fs = ax, p, fontsize
@@ -245,21 +248,19 @@ class LinkageDrawing:
         ax.add_patch(self.x_dim)
         self.x_text = ax.text(0, 0, "", color=CYLINDER, fontsize=fs - 0.5, ha="center", zorder=20)
         self.info = ax.text(
-            0.99,
+            0.01,
             0.99,
             "",
             transform=ax.transAxes,
             fontsize=fs - 0.5,
-            ha="right",
+            ha="left",
             va="top",
             family="DejaVu Sans",
             linespacing=1.4,
             zorder=21,
             bbox=dict(boxstyle="round,pad=0.35", fc="white", ec="0.6", lw=0.7),
         )
-        self.stage_text = ax.text(
-            0.01, 0.99, "", transform=ax.transAxes, fontsize=fs, ha="left", va="top", zorder=21
-        )
+        self.stage_text = self.info  # the stage is the info box's first line
         # the dimensions below the guide: x_D from O (moves), l1 and e from O and E, d
         y0 = min(-l1, y_rail - rail_h) - 0.08 * big_l
         self.y_dims = (y0, y0 - 0.11 * big_l, y0 - 0.22 * big_l)
@@ -293,12 +294,15 @@ class LinkageDrawing:
             self.x_dim,
             self.x_text,
             self.info,
-            self.stage_text,
             self.xd_dim,
             self.xd_text,
             self.xd_ext,
             *self.stops.values(),
         ]
+        if lean:
+            for a in (*self.len_names.values(), self.x_text, self.xd_text):
+                a.set_visible(False)
+                self.moving.remove(a)
 
     def _critical_angles(self, l1: float) -> None:
         """Rays at θ1…θ4 on the crank circle, the stages' sectors shaded."""
@@ -320,11 +324,15 @@ class LinkageDrawing:
                     )
                 )
         for i, a in enumerate((t1, t2, t3, t4), 1):
-            r = np.radians(a)
+            # the label beside its ray, inside the free slide (where the crank is not, at θi)
+            r = np.radians(a + (12.0 if i in (1, 3) else -12.0))
             ray = l1 * np.array([np.cos(r), np.sin(r)])
-            self.ax.plot([0, ray[0]], [0, ray[1]], color="0.4", lw=0.6, ls=":", zorder=1)
+            rr = np.radians(a)
+            self.ax.plot(
+                [0, l1 * np.cos(rr)], [0, l1 * np.sin(rr)], color="0.4", lw=0.6, ls=":", zorder=1
+            )
             self.ax.text(
-                *(ray * 1.13),
+                *(ray * 0.8),
                 f"θ{i}",
                 fontsize=self.fs - 1,
                 color="0.25",
@@ -364,7 +372,7 @@ class LinkageDrawing:
             cd,
             y_rail - 0.015 * self.big_l,
             "right\nstop",
-            fontsize=self.fs - 1.5,
+            fontsize=self.fs - 0.5,
             color="0.3",
             ha="left",
             va="top",
@@ -373,7 +381,7 @@ class LinkageDrawing:
             ce,
             y_rail - 0.015 * self.big_l,
             "left\nstop",
-            fontsize=self.fs - 1.5,
+            fontsize=self.fs - 0.5,
             color="0.3",
             ha="right",
             va="top",
@@ -404,19 +412,26 @@ class LinkageDrawing:
         side = up if A[1] >= 0 else -up
         off = 0.055 * big_l
         self.names["A"].set_position(A + off * _unit_vec(A))
-        self.names["B"].set_position(B + off * side - 0.02 * big_l * u)
-        self.names["C"].set_position(C + off * side + 0.02 * big_l * u)
+        # (beyond the ends of the cylinder's dimension, which runs from B to C on this side)
+        self.names["B"].set_position(B + 0.8 * off * side - 0.055 * big_l * u)
+        self.names["C"].set_position(C + 0.8 * off * side + 0.055 * big_l * u)
         self.names["D"].set_position(D + np.array([0.0, self.sh / 2 + 0.04 * big_l]))
         self.e_name.set_y(-0.05 * big_l if A[1] >= 0 else 0.05 * big_l)
         n_a = np.array([-A[1], A[0]]) / max(float(np.hypot(*A)), 1e-300)
+        if float(n_a @ u) > 0:  # the crank's label on the side away from the rod
+            n_a = -n_a
         self.len_names["l1"].set_position(A / 2 + 0.045 * big_l * n_a)
-        self.len_names["l2"].set_position((A + B) / 2 - 0.045 * big_l * side)
-        self.len_names["l3"].set_position((C + D) / 2 - 0.045 * big_l * side)
+        self.len_names["l2"].set_position((A + B) / 2 + 0.04 * big_l * side)
+        self.len_names["l3"].set_position((C + D) / 2 + 0.04 * big_l * side)
         # the cylinder's current length, dimensioned beside it
         q0, q1 = B + self.dim_gap * side, C + self.dim_gap * side
         self.x_dim.set_positions(tuple(q0), tuple(q1))
-        rel = "<" if stage == 1 else ">" if stage == 2 else "="
-        self.x_text.set_text(f"x = {x:.4g} {rel} ls = {self.p.ls * k:.4g} {self.lu}")
+        ls = self.p.ls * k
+        if abs(x - ls) <= 1e-9 * big_l:  # the free slide, or a critical angle
+            self.x_text.set_text(f"x = ls = {ls:.4g} {self.lu}")
+        else:
+            rel = "<" if stage == 1 else ">"
+            self.x_text.set_text(f"x = {x:.4g} {self.lu} {rel} ls = {ls:.4g} {self.lu}")
         mid = 0.5 * (q0 + q1) + 0.035 * big_l * side
         self.x_text.set_position(mid)
         self.x_text.set_rotation(np.degrees(np.arctan2(u[1], u[0])))
@@ -429,14 +444,14 @@ class LinkageDrawing:
         self.xd_text.set_x(0.5 * D[0])
         self.xd_ext.set_data([D[0], D[0]], [-self.sh / 2, y0 - 0.02 * big_l])
         fa, ang = shown("rad", self.units)
+        sep = "" if ang == "°" else " "
         self.info.set_text(
-            f"θ = {theta * fa:.4g}{'' if ang == '°' else ' '}{ang},  "
-            f"φ = {phi * fa:+.3g}{'' if ang == '°' else ' '}{ang}\n"
-            f"x = {x:.4g} {self.lu}\nx_D = {float(pts.xd) * k:.4g} {self.lu}"
+            f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
+            f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  φ = {phi * fa:+.3g}{sep}{ang},  "
+            f"x = {x:.4g} {self.lu},  x_D = {float(pts.xd) * k:.4g} {self.lu}"
         )
-        self.stage_text.set_text(STAGE_TEXT.get(stage, f"stage {stage}"))
-        self.stage_text.set_bbox(
-            dict(boxstyle="round,pad=0.3", fc=STAGE_COLOURS.get(stage, "white"), ec="0.6", lw=0.6)
+        self.info.set_bbox(
+            dict(boxstyle="round,pad=0.35", fc=STAGE_COLOURS.get(stage, "white"), ec="0.6", lw=0.6)
         )
         for s, patch in self.stops.items():
             patch.set_facecolor(STOP_FLASH if flash and flash.get(s) else STOP)

@@ -14,6 +14,7 @@ import numpy as np
 
 from .._vocab import CHANNELS
 from .figure import output_stem, save
+from .labels import drive_of
 from .mechanism import STAGE_COLOURS, STAGE_TEXT
 from .units import resolve, shown
 
@@ -208,7 +209,7 @@ def run_figure(result, units: str | Mapping[str, str] | None = None, title: str 
     if title is None:
         o = result.options
         title = (
-            f"{type(o['drive']).__name__}, {o['cylinder']} cylinder, {o['impact']} impacts, "
+            f"{drive_of(o['drive'])}, {o['cylinder']} cylinder, {o['impact']} impacts, "
             f"{o['mechanism']}: {len(result.t)} samples, {len(result.events)} stage changes"
         )
     fig.suptitle(title, fontsize=10)

@@ -94,6 +94,15 @@ def target_grid(
         yv = _axis_values(y, base, resolution)
         xx, yy = np.meshgrid(xv, yv)
         g = dwell_grid(base, (x, y), (xx, yy))
+        ok = g["rule"] == 0
+        if ok.any():  # zoom to the feasible region (and a margin), at the same resolution
+            iy, ix = np.nonzero(ok)
+            mx = 0.06 * (xv[ix.max()] - xv[ix.min()])
+            my = 0.06 * (yv[iy.max()] - yv[iy.min()])
+            xv = np.linspace(xv[ix.min()] - mx, xv[ix.max()] + mx, resolution)
+            yv = np.linspace(yv[iy.min()] - my, yv[iy.max()] + my, resolution)
+            xx, yy = np.meshgrid(xv, yv)
+            g = dwell_grid(base, (x, y), (xx, yy))
         omega = abs(float(drive.omega))
         z = {m: g["right" if m == "dwell_right" else "left"] / omega for m in tg}
         attrs = {"drive": "ConstantSpeed", "drive_omega": drive.omega}
@@ -260,9 +269,9 @@ def target_map(
         handles.append(Line2D([], [], color=colour, ls=style, lw=2.0, label=label))
     crossings = target_intersections(g)
     for j, (cx, cy) in enumerate(crossings):
-        ax.plot([cx * fx], [cy * fy], marker="o", ms=10, mfc="none", mec="black", mew=2.0)
+        ax.plot([cx * fx], [cy * fy], marker="o", ms=22, mfc="none", mec="black", mew=2.0)
         ax.annotate(
-            f"{x} = {cx * fx:.4g} {ux}\n{y} = {cy * fy:.4g} {uy}",
+            f"{x} = {cx * fx:.5g} {ux}\n{y} = {cy * fy:.5g} {uy}",
             (cx * fx, cy * fy),
             xytext=(12, -12 - 28 * j),
             textcoords="offset points",
@@ -299,7 +308,7 @@ def target_map(
                 color="#ff8f00",
                 mec="black",
                 ls="none",
-                label=f"design_for: {x} = {dx * fx:.4g} {ux}, {y} = {dy * fy:.4g} {uy}",
+                label=f"design given: {x} = {dx * fx:.5g} {ux}, {y} = {dy * fy:.5g} {uy}",
             )
         )
     ax.set_xlabel(param_label(x, table))
@@ -308,9 +317,12 @@ def target_map(
     ax.set_ylim(yy.min(), yy.max())
     ax.grid(alpha=0.25, lw=0.5)
     if g["kind"] == "kinematic":
+        fw, uw = shown("rad/s", table)
+        omega = float(g["attrs"]["drive_omega"])
+        speed = f"{omega * fw:.4g} {uw}" + ("" if uw == "rad/s" else f" ({omega:.4g} rad/s)")
         basis = (
-            f"kinematic, constant speed ω = {g['attrs']['drive_omega']:g} rad/s "
-            f"(dwell = dwell angle / ω); {xv.size} × {yv.size} grid"
+            f"kinematic, constant crank speed ω = {speed}\n"
+            f"(dwell time = dwell angle / ω; {xv.size} × {yv.size} grid)"
         )
     else:
         basis = (
