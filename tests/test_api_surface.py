@@ -126,3 +126,10 @@ def test_errors_pickle():
         except isl.DesignError as exc:
             back = pickle.loads(pickle.dumps(exc))
             assert type(back) is type(exc) and str(back) == str(exc)
+
+
+def test_second_round_picture_names():
+    from islider_rs import charts
+
+    for name in ("mechanism", "animate", "target_map"):
+        assert callable(getattr(charts, name)), name

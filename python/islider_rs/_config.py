@@ -206,6 +206,10 @@ class Config:
         try:
             value = to_si(value, unit, key)
         except ValueError as exc:  # a UnitError: already names the key
+            if getattr(exc, "kind", "") == "unknown":  # not a number, nor a quantity
+                raise self.error(
+                    table, key, f"must be a real number [{unit}] or a quantity with a unit: {exc}"
+                ) from None
             raise self.error(table, key, exc) from None
         return self.number(table, key, value)
 

@@ -47,7 +47,13 @@ _PLAUSIBLE = {
 
 class UnitError(ValueError):
     """A value with a unit that is not one of its key's (wrong dimension,
-    unknown unit, a magnitude that cannot be right): one line naming the key."""
+    unknown unit, a magnitude that cannot be right): one line naming the key.
+    ``kind``: "unknown" (unit or text pint does not know), "dimension" or
+    "implausible"."""
+
+    def __init__(self, message: str, kind: str = "unknown") -> None:
+        super().__init__(message)
+        self.kind = kind
 
 
 @lru_cache(maxsize=1)
@@ -116,7 +122,8 @@ def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: s
     shown = f"{_fmt(magnitude)} {given}" if given else f"{_fmt(magnitude)} (a bare number: {unit})"
     raise UnitError(
         f"{name} = {shown} is {_fmt(si)} {unit}: not a plausible {kind} for this mechanism "
-        f"(expected {_fmt(lo)} to {_fmt(hi)} {unit}){hint}"
+        f"(expected {_fmt(lo)} to {_fmt(hi)} {unit}){hint}",
+        "implausible",
     )
 
 
@@ -166,7 +173,8 @@ def to_si(value: Any, unit: str, name: str, plausible: bool = True) -> Any:
     except pint.DimensionalityError:
         raise UnitError(
             f"{name} = {value!r}: {q.units:~} is not a unit of {unit} "
-            f"({_dimension(q)} given, {_dimension(ureg.Quantity(1.0, target))} needed)"
+            f"({_dimension(q)} given, {_dimension(ureg.Quantity(1.0, target))} needed)",
+            "dimension",
         ) from None
     if plausible:
         given = f"{q.units:~}" if str(q.units) != "dimensionless" else ""

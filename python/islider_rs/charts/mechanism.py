@@ -33,6 +33,7 @@ STAGE_TEXT = {
     3: "stage 3, free slide: cylinder rigid (x = ls)",
 }
 #: The stages' shading, the same on the drawings, the traces and the animation.
+_SHORT = {1: "at the right stop", 2: "at the left stop", 3: "free slide"}
 STAGE_COLOURS = {1: "#cfe3f7", 2: "#fde2c4", 3: "#e6f2df"}
 CRANK, ROD, CYLINDER, SLIDER, STOP = "#1f5fa8", "#404040", "#c0661a", "#2e7d32", "0.6"
 STOP_FLASH = "#e53935"
@@ -128,7 +129,7 @@ class LinkageDrawing:
         x, x_D): fewer texts to redraw per frame of an animation."""
         from matplotlib.patches import Arc, FancyArrowPatch, Polygon, Rectangle
 
-        self.ax, self.p, self.fs = ax, p, fontsize
+        self.ax, self.p, self.fs, self.lean = ax, p, fontsize, lean
         self.units = resolve(units)
         self.k, self.lu = shown("m", self.units)
         k = self.k
@@ -445,11 +446,17 @@ class LinkageDrawing:
         self.xd_ext.set_data([D[0], D[0]], [-self.sh / 2, y0 - 0.02 * big_l])
         fa, ang = shown("rad", self.units)
         sep = "" if ang == "°" else " "
-        self.info.set_text(
-            f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
-            f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  φ = {phi * fa:+.3g}{sep}{ang},  "
-            f"x = {x:.4g} {self.lu},  x_D = {float(pts.xd) * k:.4g} {self.lu}"
-        )
+        if self.lean:  # one short line: fewer glyphs to draw per frame
+            self.info.set_text(
+                f"stage {stage}: {_SHORT.get(stage, '')},  "
+                f"θ = {(theta % (2 * np.pi)) * fa:.0f}{sep}{ang}"
+            )
+        else:
+            self.info.set_text(
+                f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
+                f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  φ = {phi * fa:+.3g}{sep}{ang},  "
+                f"x = {x:.4g} {self.lu},  x_D = {float(pts.xd) * k:.4g} {self.lu}"
+            )
         self.info.set_bbox(
             dict(boxstyle="round,pad=0.35", fc=STAGE_COLOURS.get(stage, "white"), ec="0.6", lw=0.6)
         )
