@@ -247,7 +247,16 @@ class LinkageDrawing:
             (0, 0), (1, 0), arrowstyle="<|-|>", mutation_scale=8, color=CYLINDER, lw=0.9, zorder=8
         )
         ax.add_patch(self.x_dim)
-        self.x_text = ax.text(0, 0, "", color=CYLINDER, fontsize=fs - 0.5, ha="center", zorder=20)
+        self.x_text = ax.text(
+            0,
+            0,
+            "",
+            color=CYLINDER,
+            fontsize=fs - 0.5,
+            ha="center",
+            zorder=20,
+            bbox=dict(fc="white", ec="none", alpha=0.75, pad=0.6),
+        )
         self.info = ax.text(
             0.01,
             0.99,
