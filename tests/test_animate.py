@@ -64,7 +64,8 @@ def test_a_stop_flashes_in_the_frame_after_an_impact(run, tmp_path):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from islider_rs.charts.mechanism import STOP, STOP_FLASH, LinkageDrawing, points_from_state
+    from islider_rs.charts.linkage import points_from_state
+    from islider_rs.charts.mechanism import STOP, STOP_FLASH, LinkageDrawing
 
     fig = Figure()
     FigureCanvasAgg(fig)

@@ -16,6 +16,7 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     motor.py           motor_sizing(): torque–speed demand and load inertia
     store.py           open_store(), chart_store(): charts of a store on disk
     units.py           display units (mm, ms, deg, rpm; factors from pint)
+    linkage.py         mechanism_points(): the linkage's points, from the kinematics
     mechanism.py       mechanism(): the linkage drawn to scale at a crank angle
     drawings.py        conventions(), poses(): figures made of mechanism drawings
     animate.py         animate(): the linkage moving, from a simulate() run
@@ -32,7 +33,8 @@ from .animate import animate, frame_samples
 from .cam import cam_comparison, cam_peaks
 from .drawings import conventions, poses
 from .kinematic_map import dwell_map, kinematic_map
-from .mechanism import LinkageDrawing, LinkagePoints, mechanism, mechanism_points
+from .linkage import LinkagePoints, mechanism_points
+from .mechanism import LinkageDrawing, mechanism
 from .motor import motor_sizing
 from .store import chart_store, open_store
 from .sweep_charts import dynamic_map, line_chart, sweep_map

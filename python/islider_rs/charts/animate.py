@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from .labels import drive_of
-from .mechanism import LinkageDrawing, points_from_state
+from .linkage import points_from_state
+from .mechanism import LinkageDrawing
 from .run_chart import TRACES, draw_trace, impacts
 from .units import resolve
 
