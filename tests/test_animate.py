@@ -138,3 +138,9 @@ def test_cli_animate(tmp_path, capsys):
     assert f"wrote {out}" in capsys.readouterr().out
     with Image.open(out) as im:
         assert im.n_frames == 4  # 0, 0.1, 0.2, 0.3 s
+
+
+def test_cli_bad_output_is_refused_before_the_run(tmp_path, capsys):
+    assert main(["animate", "--out", str(tmp_path / "a.avi")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--out" in err[0] and ".gif or .mp4" in err[0]

@@ -46,17 +46,24 @@ def _check(result, out, fps, speed) -> tuple[Path, str]:
             raise TypeError(
                 f"result must be an islider_rs.Result of simulate(), not {type(result).__name__}"
             )
+    path, fmt = check_output(out)
+    for name, v, hi in (("fps", fps, 120.0), ("speed", speed, 1e3)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, not {type(v).__name__}")
+        if not (0 < float(v) <= hi):
+            raise ValueError(f"{name}={v!r} must be > 0 and <= {hi:g}")
+    return path, fmt
+
+
+def check_output(out) -> tuple[Path, str]:
+    """(path, ".gif" | ".mp4") of an animation's output; ValueError for
+    another suffix, FileNotFoundError naming ffmpeg for an MP4 without it."""
     if isinstance(out, bool) or not isinstance(out, (str, os.PathLike)):
         raise TypeError(f"out must be a path ending in .gif or .mp4, not {type(out).__name__}")
     path = Path(os.fspath(out))
     fmt = path.suffix.lower()
     if fmt not in _FORMATS:
         raise ValueError(f"out={os.fspath(out)!r} must end in .gif or .mp4")
-    for name, v, hi in (("fps", fps, 120.0), ("speed", speed, 1e3)):
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, not {type(v).__name__}")
-        if not (0 < float(v) <= hi):
-            raise ValueError(f"{name}={v!r} must be > 0 and <= {hi:g}")
     if fmt == ".mp4":
         from matplotlib import rcParams
 

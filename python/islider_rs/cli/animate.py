@@ -15,8 +15,14 @@ T_END = 2.0
 
 
 def cmd_animate(args) -> int:
-    from ..charts.animate import animate
+    from ..charts.animate import animate, check_output
 
+    try:  # before the run: a wrong suffix or a missing ffmpeg costs nothing
+        check_output(args.out)
+    except ValueError as exc:
+        raise CliError(f"argument --out: {exc}") from exc
+    except FileNotFoundError as exc:
+        raise CliError(str(exc)) from exc
     r, _ = run_design(args, motor_t_end=T_END, settle=False)
     start = time.perf_counter()
     try:
