@@ -143,3 +143,8 @@ def test_design_study_names():
                        bounds={"d": (0.15, 0.17)}, constraints={"current_peak": ("<=", 60.0)},
                        n=8, seed=1, refine="none", **run)  # fmt: skip
     assert "design" in opt.front.dims and {"d", "dwell_right"} <= set(opt.best)
+def test_second_round_picture_names():
+    from islider_rs import charts
+
+    for name in ("mechanism", "animate", "target_map"):
+        assert callable(getattr(charts, name)), name

@@ -8,6 +8,7 @@ import difflib
 import os
 import sys
 
+from .animate import cmd_animate
 from .commands import cmd_chart, cmd_reproduce, cmd_sweep
 from .parser import PROG, CliError, build_parser
 from .simulate import cmd_simulate
@@ -20,6 +21,7 @@ COMMANDS = {
     "sweep": cmd_sweep,
     "chart": cmd_chart,
     **dict.fromkeys(STUDIES, cmd_study),  # tolerance, sensitivity, optimize
+    "animate": cmd_animate,
 }
 
 
