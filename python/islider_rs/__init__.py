@@ -39,6 +39,8 @@ _LAZY = {
     "design_for": ("design", "design_for"),
     "charts": ("charts", None),
     "sweeps": ("sweeps", None),
+    # the design explorer (needs panel: pip install islider_rs[explore])
+    "explore": ("explorer", "explore"),
 }
 
 __all__ = [
@@ -77,6 +79,7 @@ __all__ = [
     "design_stops",
     "dwell_angles",
     "dwell_map",
+    "explore",
     "kinematics",
     "load_inertia",
     "reduced_dynamics",

@@ -276,3 +276,9 @@ def design_for(
     until: str = ...,
     settle_tol: float = ...,
 ) -> tuple[float, float]: ...
+
+# the design explorer (needs the optional dependency panel)
+def explore(p: Params | None = ...) -> Any:
+    """The interactive design explorer for ``p`` (default: the paper's
+    design) as a Panel layout, for display inline in Jupyter; the same app
+    that ``islider explore`` serves."""

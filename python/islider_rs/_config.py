@@ -33,6 +33,34 @@ DRIVES: dict[str, type] = dict(
 )
 DEFAULT_DRIVE = "dc"
 
+#: What each drive kind is (islider simulate's --drive help, the explorer).
+DRIVE_KIND_HELP: dict[str, str] = {
+    "dc": "separately excited DC motor",
+    "pm": "PM servo with constant iq or a PI speed loop",
+    "constant_speed": "prescribed crank speed",
+    "constant": "prescribed crank speed (the old name of constant_speed)",
+}
+
+#: The drives' fields: name -> (SI unit, what it is). The core's vocabulary
+#: has no table of drive fields (yet); which drives take a field, and its
+#: default, come from the drive classes. (islider simulate's help and the
+#: explorer's drive controls read it.)
+DRIVE_FIELD_HELP: dict[str, tuple[str, str]] = {
+    "omega": ("rad/s", "crank speed"),
+    "kt": ("N m/A", "torque constant"),
+    "kb": ("V s/rad", "back-emf constant"),
+    "ra": ("ohm", "armature resistance"),
+    "la": ("H", "armature inductance"),
+    "jm": ("kg m^2", "rotor inertia"),
+    "bm": ("N m s/rad", "viscous damping of the motor"),
+    "vt": ("V", "armature voltage"),
+    "iq": ("A", "constant q-axis current"),
+    "speed_ref": ("rad/s", "speed-loop reference"),
+    "kp": ("A s/rad", "speed-loop proportional gain"),
+    "ki": ("A/rad", "speed-loop integral gain"),
+    "iq_max": ("A", "speed-loop current limit"),
+}
+
 
 class ConfigError(ValueError):
     """A mistake in a config file, as one line naming the file, the key and

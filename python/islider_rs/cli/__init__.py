@@ -4,6 +4,7 @@
     islider simulate [options | --config F.toml] one design: metrics, series, plot
     islider sweep CONFIG.toml [--out P]          a sweep described in TOML
     islider chart P [--x d --y e --metric M]     charts of a sweep store
+    islider explore [--port N] [--no-browser]    the interactive design explorer
 
 User errors (bad values, bad TOML, missing files) print one line
 ``islider: error: ...`` on stderr and exit with status 2.
@@ -12,6 +13,7 @@ User errors (bad values, bad TOML, missing files) print one line
     settings.py  simulate's values: defaults, config, command line, with origins
     simulate.py  the simulate command
     commands.py  the reproduce, sweep and chart commands
+    explore.py   the explore command (the app: islider_rs.explorer)
     entry.py     main(): run a command, one-line errors
 """
 

@@ -9,6 +9,7 @@ import os
 import sys
 
 from .commands import cmd_chart, cmd_reproduce, cmd_sweep
+from .explore import cmd_explore
 from .parser import PROG, CliError, build_parser
 from .simulate import cmd_simulate
 
@@ -17,6 +18,7 @@ COMMANDS = {
     "simulate": cmd_simulate,
     "sweep": cmd_sweep,
     "chart": cmd_chart,
+    "explore": cmd_explore,
 }
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
-from .._config import DEFAULT_DRIVE, DRIVES, all_drive_fields
+from .._config import DEFAULT_DRIVE, DRIVE_FIELD_HELP, DRIVE_KIND_HELP, DRIVES, all_drive_fields
 from .._vocab import CHANNELS, METRICS, PARAMS, RUN_OPTIONS
 from ..reproduce.paper import OMEGA, VT
 
@@ -34,31 +34,6 @@ def option(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-# what the drive kinds are, for --drive's help
-_DRIVE_KINDS_HELP = {
-    "dc": "separately excited DC motor",
-    "pm": "PM servo with constant iq or a PI speed loop",
-    "constant_speed": "prescribed crank speed",
-    "constant": "prescribed crank speed (the old name of constant_speed)",
-}
-# the drives' fields: (unit, what it is) -- the core's vocabulary has no
-# table of drive fields (yet); which drives take a field, and its default,
-# come from the drive classes
-_DRIVE_HELP = {
-    "omega": ("rad/s", "crank speed"),
-    "kt": ("N m/A", "torque constant"),
-    "kb": ("V s/rad", "back-emf constant"),
-    "ra": ("ohm", "armature resistance"),
-    "la": ("H", "armature inductance"),
-    "jm": ("kg m^2", "rotor inertia"),
-    "bm": ("N m s/rad", "viscous damping of the motor"),
-    "vt": ("V", "armature voltage"),
-    "iq": ("A", "constant q-axis current"),
-    "speed_ref": ("rad/s", "speed-loop reference"),
-    "kp": ("A s/rad", "speed-loop proportional gain"),
-    "ki": ("A/rad", "speed-loop integral gain"),
-    "iq_max": ("A", "speed-loop current limit"),
-}
 # t_end's default depends on the drive
 _T_END_DEFAULT = "1.4 for dc and pm, two revolutions for constant"
 
@@ -119,12 +94,12 @@ def _add_simulate(sub) -> None:
     g.add_argument(
         "--drive",
         choices=tuple(DRIVES),
-        help=", ".join(f"{k}: {_DRIVE_KINDS_HELP[k]}" for k in DRIVES)
+        help=", ".join(f"{k}: {DRIVE_KIND_HELP[k]}" for k in DRIVES)
         + f" (default {DEFAULT_DRIVE})",
     )
     for name in all_drive_fields():
         kinds, default = _drive_defaults(name)
-        unit, text = _DRIVE_HELP[name]
+        unit, text = DRIVE_FIELD_HELP[name]
         g.add_argument(
             option(name),
             dest=f"d_{name}",
@@ -277,4 +252,26 @@ def build_parser() -> argparse.ArgumentParser:
         default=[],
         help="fix the other swept parameters, e.g. P --sel k=100 ms=0.5 (give P first)",
     )
+    _add_explore(sub)
     return parser
+
+
+def _add_explore(sub) -> None:
+    exp = sub.add_parser(
+        "explore",
+        allow_abbrev=False,
+        help="the interactive design explorer in the browser",
+        description="Serve the design explorer (a Panel app on the Rust core): the design's "
+        "parameters in mm, kg, N/m, the drive, the settled metrics, the mechanism drawn to "
+        "scale, the kinematic dwell map and sweeps around the design. Binds to 127.0.0.1 "
+        "only unless --address is given. Needs pip install 'islider_rs[explore]'.",
+    )
+    exp.add_argument(
+        "--port", type=int, default=0, metavar="N", help="TCP port (default: a free one)"
+    )
+    exp.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    exp.add_argument(
+        "--address",
+        default="127.0.0.1",
+        help="address to bind (default 127.0.0.1: this machine only; 0.0.0.0 serves the network)",
+    )

@@ -1,0 +1,17 @@
+"""The interactive design explorer (``islider explore``, ``isl.explore(p)``):
+a Panel app on the Rust core.
+
+    units.py     the units a designer reads and types (mm, ms), pint parsing
+    state.py     the work without a user interface: a setting, one design's
+                 evaluation, the kinematic map, the sweep, its files
+    tasks.py     work off the event loop, the newest request winning
+    controls.py  the widgets: design, drive, run options, motor limits
+    views.py     the Bokeh figures, the metrics table, the drawing
+    app.py       the app put together; explore() and serve()
+
+Needs the optional dependency ``panel`` (``pip install islider_rs[explore]``).
+"""
+
+from .app import Explorer, explore, free_port, serve
+
+__all__ = ["Explorer", "explore", "free_port", "serve"]

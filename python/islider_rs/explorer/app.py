@@ -1,0 +1,555 @@
+"""The explorer app: the controls, the views and the work put together in a
+Panel layout, one :class:`Explorer` per browser session (or notebook
+cell). Every change of a control recomputes the design off the event loop
+(:class:`~islider_rs.explorer.tasks.Latest`: the newest change wins) and
+updates the metrics, the drawing, the dwell map and the time series; the
+crank angle redraws only the drawing; a tap on the dwell map moves the
+design there; "find the stops" runs ``design_for``; "sweep" runs a grid
+around the design with a progress bar and offers it as NetCDF and CSV.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import math
+import socket
+from concurrent.futures import ThreadPoolExecutor
+
+import panel as pn
+from bokeh.events import Tap
+
+from .._params import Params
+from .._vocab import METRICS, PARAMS
+from . import units
+from .controls import DesignControls, DriveControls, LimitControls, OptionalControl, RunControls
+from .state import (
+    Evaluation,
+    Setting,
+    around,
+    default_range,
+    evaluate,
+    find_stops,
+    kinematic_grid,
+    make_setting,
+    problem,
+    sweep_around,
+    sweep_csv,
+    sweep_netcdf,
+)
+from .tasks import Latest
+from .views import (
+    MapView,
+    SeriesView,
+    drawing_png,
+    kinematic_z,
+    metric_text,
+    metrics_html,
+    rules_legend,
+    shown_values,
+)
+
+#: Points per side of the kinematic dwell map.
+MAP_POINTS = 121
+#: The sweep's default size per side and span (± fraction of the design's values).
+SWEEP_POINTS = 40
+SWEEP_SPAN = 0.05
+
+_CSS = """
+.isl-metrics td, .isl-metrics th { padding: 2px 8px; border-bottom: 1px solid #eee; }
+.isl-metrics th.isl-group { text-align: left; background: #f3f3f3; }
+.isl-metrics td.isl-value { text-align: right; font-variant-numeric: tabular-nums; }
+"""
+
+
+class Explorer:
+    """One session of the explorer; ``layout`` is what Panel shows."""
+
+    def __init__(self, p: Params | None = None) -> None:
+        p = Params() if p is None else p
+        if not isinstance(p, Params):
+            raise TypeError(f"p must be islider_rs.Params, not {type(p).__name__}")
+        self.pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="islider-explore")
+        self.design = DesignControls(p)
+        self.drive = DriveControls()
+        self.run = RunControls()
+        self.limits = LimitControls()
+        self.setting: Setting | None = None
+        self.evaluation: Evaluation | None = None
+        self.sweep_ds = None
+        self._sweep_setting: Setting | None = None
+
+        # --- views ---------------------------------------------------------
+        self.message = pn.pane.Alert(
+            "", alert_type="danger", visible=False, width=560, css_classes=["isl-problem"]
+        )
+        self.status = pn.pane.Markdown("", css_classes=["isl-status"], width=560)
+        self.metrics = pn.pane.HTML(
+            "", width=430, css_classes=["isl-metrics-pane"], stylesheets=[_CSS]
+        )
+        self.theta = pn.widgets.Player(
+            name="crank angle θ [deg]",
+            start=0,
+            end=355,
+            step=5,
+            value=0,
+            interval=120,
+            loop_policy="loop",
+            width=520,
+            show_value=True,
+        )
+        self.drawing = pn.pane.PNG(None, width=520, height=300, css_classes=["isl-drawing"])
+        self.drawing_note = pn.pane.Markdown("", width=520)
+        self.map_x = pn.widgets.Select(name="map x", options=list(PARAMS), value="d", width=120)
+        self.map_y = pn.widgets.Select(name="map y", options=list(PARAMS), value="e", width=120)
+        self.map_which = pn.widgets.Select(
+            name="map of",
+            options={"right dwell angle": "dwell_right", "left dwell angle": "dwell_left"},
+            value="dwell_right",
+            width=160,
+        )
+        self.map = MapView("Kinematic dwell map (click to move the design)")
+        self.map.figure.on_event(Tap, self._tapped)
+        self.map_legend = pn.pane.HTML("", width=520)
+        self.series = SeriesView(("omega", "current", "xd"))
+
+        # --- targets and "find the stops" -----------------------------------
+        self.target_right = OptionalControl(
+            "dwell_time_right", "wanted dwell at the right stop", "s", 0.028
+        )
+        self.target_left = OptionalControl(
+            "dwell_time_left", "wanted dwell at the left stop", "s", 0.036
+        )
+        self.find = pn.widgets.Button(
+            name="find the stops (design_for)", button_type="primary", width=290
+        )
+        self.find.on_click(self._find_clicked)
+
+        # --- sweep ------------------------------------------------------------
+        self.sweep_x = pn.widgets.Select(name="sweep x", options=list(PARAMS), value="d", width=110)
+        self.sweep_y = pn.widgets.Select(name="sweep y", options=list(PARAMS), value="e", width=110)
+        self.sweep_span = pn.widgets.FloatInput(
+            name="± span [%]", value=100 * SWEEP_SPAN, start=0.1, end=90, step=0.5, width=100
+        )
+        self.sweep_n = pn.widgets.IntInput(
+            name="points per side", value=SWEEP_POINTS, start=2, end=200, width=110
+        )
+        self.sweep_metric = pn.widgets.Select(
+            name="show",
+            options={metric_text(m): m for m in METRICS if not m.endswith("_avg")},
+            value="dwell_right",
+            width=330,
+        )
+        self.sweep_button = pn.widgets.Button(
+            name="sweep around this design", width=220, button_type="success"
+        )
+        self.sweep_button.on_click(self._sweep_clicked)
+        self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=330, visible=False)
+        self.sweep_status = pn.pane.Markdown("", width=520, css_classes=["isl-sweep-status"])
+        self.sweep_map = MapView("Sweep around the design (simulated)")
+        self.sweep_map.figure.on_event(Tap, self._tapped)
+        self.sweep_legend = pn.pane.HTML("", width=520)
+        self.download_nc = pn.widgets.FileDownload(
+            callback=self._netcdf,
+            filename="sweep.nc",
+            label="download NetCDF",
+            disabled=True,
+            width=160,
+        )
+        self.download_csv = pn.widgets.FileDownload(
+            callback=self._csv, filename="sweep.csv", label="download CSV", disabled=True, width=160
+        )
+        self.sweep_metric.param.watch(lambda e: self._show_sweep(), "value")
+
+        # --- the work, off the event loop -------------------------------------
+        self._design_task = Latest(self.pool, self._compute, self._show, self._failed)
+        self._draw_task = Latest(self.pool, self._draw, self._show_drawing, self._failed)
+
+        for c in (
+            *self.design.fields.values(),
+            *self.drive.controls(),
+            self.run.t_limit,
+            self.run.dt,
+            *self.limits.fields.values(),
+        ):
+            c.on_change(self.changed)
+        for w in (
+            self.drive.kind,
+            self.run.cylinder,
+            self.run.impact,
+            self.map_x,
+            self.map_y,
+            self.map_which,
+        ):
+            w.param.watch(lambda e: self.changed(), "value")
+        self.theta.param.watch(lambda e: self.redraw(), "value")
+        self.layout = self._layout()
+        self.changed()
+
+    # --- layout ----------------------------------------------------------------
+    def _layout(self):
+        sidebar = pn.Column(
+            pn.pane.Markdown("### Design"),
+            self.design.main,
+            self.design.more,
+            pn.Card(self.drive.panel, title="drive", collapsed=False, width=320),
+            pn.Card(self.run.panel, title="cylinder, impacts, run", collapsed=True, width=320),
+            pn.Card(self.limits.panel, title="motor limits", collapsed=True, width=320),
+            pn.Card(
+                self.target_right.text,
+                self.target_left.text,
+                self.find,
+                title="wanted dwell times",
+                collapsed=False,
+                width=320,
+            ),
+            width=330,
+        )
+        design_tab = pn.Column(
+            self.message,
+            self.status,
+            pn.Row(
+                pn.Column(
+                    self.drawing,
+                    self.theta,
+                    self.drawing_note,
+                    pn.Row(self.map_x, self.map_y, self.map_which),
+                    self.map.figure,
+                    self.map_legend,
+                ),
+                pn.Column(
+                    pn.pane.Markdown("#### Settled metrics"),
+                    self.metrics,
+                    pn.pane.Markdown("#### The settled revolution"),
+                    *self.series.figures,
+                ),
+            ),
+        )
+        sweep_tab = pn.Column(
+            pn.Row(self.sweep_x, self.sweep_y, self.sweep_span, self.sweep_n),
+            pn.Row(self.sweep_button, self.sweep_progress),
+            self.sweep_status,
+            self.sweep_metric,
+            self.sweep_map.figure,
+            self.sweep_legend,
+            pn.Row(self.download_nc, self.download_csv),
+        )
+        tabs = pn.Tabs(
+            ("design", design_tab), ("sweep around this design", sweep_tab), dynamic=False
+        )
+        return pn.Row(sidebar, pn.Column(pn.pane.Markdown("## islider explorer"), tabs))
+
+    def servable(self):
+        """The layout (for a notebook cell, or ``pn.serve``)."""
+        return self.layout
+
+    # --- reading the controls ----------------------------------------------------
+    def read(self) -> Setting:
+        """The Setting of the controls; ValueError (what cannot be read)
+        or what the core raises (a DesignError naming the rule)."""
+        errors = (
+            self.design.errors() + self.drive.errors() + self.run.errors() + self.limits.errors()
+        )
+        if errors:
+            raise ValueError("; ".join(errors))
+        kind, fields = self.drive.values()
+        return make_setting(
+            self.design.values(),
+            kind,
+            fields,
+            self.run.cylinder.value,
+            self.run.impact.value,
+            t_limit=self.run.t_limit.value,
+            dt=self.run.dt.value,
+            limits=self.limits.values(),
+        )
+
+    # --- one design ----------------------------------------------------------------
+    def changed(self) -> None:
+        """A control changed: recompute (newest change wins)."""
+        try:
+            setting = self.read()
+        except (ValueError, TypeError) as exc:
+            self._refused(exc)
+            return
+        self._spawn(
+            self._design_task.request(setting, self._theta(), self.map_x.value, self.map_y.value)
+        )
+
+    def redraw(self) -> None:
+        if self.setting is not None and self.evaluation is not None and self.evaluation.ok:
+            self._spawn(self._draw_task.request(self.setting.params, self._theta()))
+
+    def _theta(self) -> float:
+        return math.radians(float(self.theta.value))
+
+    @staticmethod
+    def _spawn(coro) -> None:
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:
+            loop = None
+        if loop is not None:
+            loop.create_task(coro)
+        else:  # no loop yet (the first render): run the first request now
+            asyncio.run(coro)
+
+    def _compute(self, setting: Setting, theta: float, mx: str, my: str):
+        ev = evaluate(setting)
+        grid = None
+        if mx != my:
+            p = setting.params
+            grid = kinematic_grid(
+                p, mx, my, default_range(mx, p, MAP_POINTS), default_range(my, p, MAP_POINTS)
+            )
+        png, note = self._draw(setting.params, theta) if ev.ok else (None, "")
+        return setting, ev, grid, png, note
+
+    def _draw(self, p: Params, theta: float):
+        try:
+            return drawing_png(p, theta), ""
+        except AttributeError:  # charts.mechanism not in this build
+            return None, "*(the mechanism drawing, charts.mechanism, is not in this build)*"
+        except (ValueError, TypeError) as exc:
+            return None, f"*drawing: {problem(exc)[0]}*"
+
+    def _show(self, result) -> None:
+        setting, ev, grid, png, note = result
+        self.setting, self.evaluation = setting, ev
+        if not ev.ok:
+            self._refused_text(ev.problem, ev.rule)
+        else:
+            self.message.visible = False
+            self.message.object = ""
+            drive = type(setting.drive).__name__
+            self.status.object = (
+                f"**{drive}**, {setting.options.cylinder} cylinder, {setting.options.impact} "
+                f"impacts — {'settled' if ev.settled else 'not settled'} "
+                f"(computed in {ev.seconds * 1e3:.0f} ms)"
+            )
+            self.series.update(ev)
+            self._show_drawing((png, note))
+        self.metrics.object = metrics_html(ev)
+        if grid is not None:
+            p = setting.params
+            xv, yv = shown_values(grid.x, grid.xv), shown_values(grid.y, grid.yv)
+            z, title = kinematic_z(grid, self.map_which.value)
+            codes = self.map.update(
+                xv,
+                yv,
+                z,
+                grid.status,
+                grid.x,
+                grid.y,
+                title,
+                (
+                    float(shown_values(grid.x, getattr(p, grid.x))),
+                    float(shown_values(grid.y, getattr(p, grid.y))),
+                ),
+            )
+            self.map_legend.object = rules_legend(codes)
+        self._mark_sweep_design()
+
+    def _show_drawing(self, result) -> None:
+        png, note = result
+        if png is not None:
+            self.drawing.object = png
+        self.drawing_note.object = note
+
+    def _refused(self, exc: BaseException) -> None:
+        text, rule = problem(exc)
+        self._refused_text(text, rule)
+
+    def _refused_text(self, text: str | None, rule) -> None:
+        body = text or "refused"
+        if rule is not None:
+            body += (
+                f"\n\n**rule {rule.code} ({rule.name.replace('_', ' ')})**: requires "
+                f"{rule.condition} — {rule.text}"
+            )
+        self.message.object = body
+        self.message.visible = True
+        self.status.object = "*the views show the last design that could be computed*"
+        self.metrics.object = metrics_html(Evaluation(problem=body))
+
+    def _failed(self, message: str) -> None:
+        self.message.object = message
+        self.message.visible = True
+
+    # --- the map ---------------------------------------------------------------------
+    def _tapped(self, event) -> None:
+        """A tap on a map: move the design to that point (mapped axes)."""
+        fig_map = self.map if event.model is self.map.figure else self.sweep_map
+        x = self.map_x.value if fig_map is self.map else self.sweep_x.value
+        y = self.map_y.value if fig_map is self.map else self.sweep_y.value
+        if event.x is None or event.y is None or x == y:
+            return
+        fx, fy = units.factor(PARAMS[x].unit), units.factor(PARAMS[y].unit)
+        self.design.fields[x].set(float(event.x) / fx)
+        self.design.fields[y].set(float(event.y) / fy)
+
+    # --- find the stops --------------------------------------------------------------
+    async def _find_clicked(self, event) -> None:
+        errs = [c.error for c in (self.target_right, self.target_left) if c.error]
+        tr, tl = self.target_right.value, self.target_left.value
+        if errs or tr is None or tl is None:
+            self._failed("; ".join(errs) or "give both wanted dwell times [ms]")
+            return
+        try:
+            setting = self.read()
+        except (ValueError, TypeError) as exc:
+            self._refused(exc)
+            return
+        self.find.loading = True
+        try:
+            loop = asyncio.get_running_loop()
+            d, e = await loop.run_in_executor(self.pool, find_stops, setting, tr, tl)
+        except (ValueError, TypeError) as exc:
+            self._failed(f"find the stops: {problem(exc)[0]}")
+            return
+        finally:
+            self.find.loading = False
+        self.design.fields["d"].set(d)
+        self.design.fields["e"].set(e)
+
+    # --- sweep -----------------------------------------------------------------------
+    async def _sweep_clicked(self, event) -> None:
+        try:
+            setting = self.read()
+            x, y = self.sweep_x.value, self.sweep_y.value
+            span = float(self.sweep_span.value) / 100.0
+            n = int(self.sweep_n.value)
+            xv = around(getattr(setting.params, x), span, n)
+            yv = around(getattr(setting.params, y), span, n)
+        except (ValueError, TypeError) as exc:
+            self.sweep_status.object = f"**cannot sweep**: {problem(exc)[0]}"
+            return
+        loop = asyncio.get_running_loop()
+        self.sweep_button.disabled = True
+        self.sweep_progress.visible = True
+        self.sweep_progress.value = 0
+        self.sweep_status.object = f"running {n * n} designs ..."
+
+        def progress(done: int, total: int) -> None:  # in the worker thread
+            loop.call_soon_threadsafe(self._sweep_progress, done, total)
+
+        t0 = loop.time()
+        try:
+            ds, unsettled = await loop.run_in_executor(
+                self.pool, sweep_around, setting, x, y, xv, yv, progress
+            )
+        except (ValueError, TypeError) as exc:
+            self.sweep_status.object = f"**cannot sweep**: {problem(exc)[0]}"
+            return
+        finally:
+            self.sweep_button.disabled = False
+        self.sweep_ds, self._sweep_setting = ds, setting
+        bad = int((ds["status"] != 0).sum())
+        self.sweep_status.object = (
+            f"{ds.sizes[x] * ds.sizes[y]} designs in {loop.time() - t0:.2f} s"
+            f" — {bad} infeasible, {unsettled} not settled within the time limit"
+        )
+        self.download_nc.disabled = False
+        self.download_csv.disabled = False
+        self._show_sweep()
+
+    def _sweep_progress(self, done: int, total: int) -> None:
+        self.sweep_progress.value = int(round(100 * done / max(1, total)))
+
+    def _show_sweep(self) -> None:
+        ds = self.sweep_ds
+        if ds is None:
+            return
+        x, y = (str(d) for d in ds["status"].dims)
+        metric = self.sweep_metric.value
+        sub = ds.transpose(y, x)
+        xv, yv = shown_values(x, ds[x].values), shown_values(y, ds[y].values)
+        z = sub[metric].values * units.factor(METRICS[metric].unit)
+        status = sub["status"].values
+        p = self._sweep_setting.params
+        codes = self.sweep_map.update(
+            xv,
+            yv,
+            z,
+            status,
+            x,
+            y,
+            metric_text(metric),
+            (float(shown_values(x, getattr(p, x))), float(shown_values(y, getattr(p, y)))),
+        )
+        tf = units.factor("s")
+        for colour, name, target in (
+            ("white", "dwell_right", self.target_right.value),
+            ("red", "dwell_left", self.target_left.value),
+        ):
+            zz = sub[name].values * tf
+            self.sweep_map.contours(colour, xv, yv, zz, None if target is None else target * tf)
+        self.sweep_legend.object = (
+            "contours: <b style='color:#888'>white</b> the wanted right dwell, "
+            "<b style='color:red'>red</b> the wanted left dwell (simulated); where they cross, "
+            "both hold<br>" + rules_legend(codes)
+        )
+        self._mark_sweep_design()
+
+    def _mark_sweep_design(self) -> None:
+        ds = self.sweep_ds
+        if ds is None or self.setting is None:
+            return
+        x, y = (str(d) for d in ds["status"].dims)
+        p = self.setting.params
+        self.sweep_map.design.data = {
+            "x": [float(shown_values(x, getattr(p, x)))],
+            "y": [float(shown_values(y, getattr(p, y)))],
+        }
+
+    def _netcdf(self):
+        return io.BytesIO(sweep_netcdf(self.sweep_ds)) if self.sweep_ds is not None else None
+
+    def _csv(self):
+        return io.BytesIO(sweep_csv(self.sweep_ds)) if self.sweep_ds is not None else None
+
+
+def explore(p: Params | None = None):
+    """The design explorer for ``p`` (default: the paper's design) as a
+    Panel layout: shown inline in Jupyter (after ``pn.extension()``), or
+    served with ``islider explore``. Every number comes from the Rust
+    core; a change of a control recomputes the design in a worker thread."""
+    pn.extension()
+    return Explorer(p).layout
+
+
+def free_port(address: str = "127.0.0.1") -> int:
+    """A TCP port free on ``address`` now (the OS's choice)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((address, 0))
+        return int(s.getsockname()[1])
+
+
+def serve(
+    port: int = 0,
+    address: str = "127.0.0.1",
+    show: bool = True,
+    p: Params | None = None,
+    threaded: bool = False,
+    allow_origin: list[str] | None = None,
+):
+    """Serve the explorer on ``address``:``port`` (localhost unless told
+    otherwise; port 0: a free one). ``threaded``: in a background thread
+    (returns the thread: ``.stop()``), else blocks until interrupted."""
+    if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
+        raise ValueError(f"port={port!r} must be an integer from 0 to 65535")
+    port = port or free_port(address)
+    origin = allow_origin or [f"localhost:{port}", f"127.0.0.1:{port}", f"{address}:{port}"]
+    return pn.serve(
+        {"/": lambda: Explorer(p).layout},
+        port=port,
+        address=address,
+        websocket_origin=origin,
+        show=show,
+        title="islider explorer",
+        threaded=threaded,
+        verbose=False,
+    )
+
+
+__all__ = ["Explorer", "explore", "free_port", "serve"]

@@ -1,0 +1,384 @@
+"""The design explorer: its state logic without a browser (units, one
+design's evaluation against simulate, the kinematic map against
+dwell_angles, the sweep against simulate_batch, the newest-request-wins
+worker, the files), the command line, and the app served on a free local
+port and driven in a real headless Chromium (Playwright)."""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import logging
+import math
+import shutil
+import threading
+import urllib.request
+import warnings
+
+import numpy as np
+import pytest
+
+import islider_rs as isl
+
+pn = pytest.importorskip("panel")
+pytest.importorskip("pint")
+
+from islider_rs.explorer import state, units  # noqa: E402
+from islider_rs.explorer.tasks import Latest  # noqa: E402
+
+RUN = dict(t_end=4.0, dt=1e-4, cylinder="pneumatic", impact="plastic", until="settled")
+
+
+# --- units ------------------------------------------------------------------------
+
+
+def test_typed_values_are_read_in_the_shown_unit_or_their_own():
+    assert units.parse("150", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse("0.15 m", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse("15 cm", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse("2 kg", "ms", "kg") == 2.0
+    assert units.parse("0.05 N/mm", "k", "N/m") == pytest.approx(50.0, rel=1e-12)
+    assert units.parse("28", "t", "s") == pytest.approx(0.028, rel=1e-15)
+    assert units.to_shown(0.15, "m") == pytest.approx(150.0, rel=1e-15)
+    assert units.show(0.0347915, "s", 6) == "34.7915 ms"
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("abc", "d='abc' is not a number"),
+        ("5 kg", "wrong unit"),
+        ("", "no value"),
+        ("nan", "finite"),
+        ("1 +", "not a number"),
+    ],
+)
+def test_a_value_that_cannot_be_read_names_the_field(text, words):
+    with pytest.raises(ValueError, match="d") as exc:
+        units.parse(text, "d", "m")
+    assert words in str(exc.value)
+
+
+# --- one design ---------------------------------------------------------------------
+
+
+def _setting(p=None, **drive):
+    kind = drive.pop("kind", "dc")
+    return state.make_setting(
+        (p or isl.Params()).to_dict(),
+        kind,
+        drive,
+        "pneumatic",
+        "plastic",
+        limits={"torque_cont": 15.0, "speed_max": 100.0},
+    )
+
+
+def test_evaluation_is_simulate_of_the_same_design_and_its_settled_revolution():
+    p = isl.Params(d=0.152, k=80.0)
+    ev = state.evaluate(_setting(p))
+    assert ev.ok and ev.settled
+    r = isl.simulate(p, isl.DcMotor(), **RUN)
+    for name in ("dwell_right", "dwell_left", "current_rms", "hit_speed_right"):
+        assert ev.metrics[name] == r.metrics[name]  # bit for bit: the same core call
+    lim = isl.MotorLimits(torque_cont=15.0, speed_max=100.0)
+    assert ev.margins == isl.check_motor(r, lim)
+    # the series are one revolution: the crank turns 2π and it lasts one period
+    s = ev.series
+    assert s["theta"][-1] - s["theta"][0] == pytest.approx(2 * math.pi, abs=s["omega"].max() * 1e-4)
+    assert s["t"][-1] - s["t"][0] == pytest.approx(r.metrics["period"], abs=1e-4)
+    assert set(np.unique(s["stage"])) == {1, 2, 3}
+
+
+def test_an_infeasible_design_gives_the_rule_the_batch_reports():
+    p = isl.Params(d=0.3)  # beyond l2 + l3 + ls: the slider never reaches the right stop
+    ev = state.evaluate(_setting(p))
+    code = isl.simulate_batch(p, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][0]
+    assert not ev.ok and code != 0
+    assert ev.rule == isl.RULES[int(code)]
+    assert "d=0.3" in ev.problem
+
+
+def test_make_setting_refuses_bad_values_with_the_core_message():
+    with pytest.raises(isl.DesignError, match="l1"):
+        state.make_setting({"l1": -0.01}, "dc", {}, "pneumatic", "plastic")
+    with pytest.raises(ValueError, match="drive"):
+        state.make_setting({}, "steam", {}, "pneumatic", "plastic")
+    with pytest.raises(isl.DesignError, match="vt"):
+        state.make_setting({}, "dc", {"vt": float("nan")}, "pneumatic", "plastic")
+
+
+def test_the_kinematic_map_is_dwell_angles_point_by_point():
+    p = isl.Params()
+    xv, yv = np.linspace(0.13, 0.18, 7), np.linspace(0.05, 0.09, 5)
+    g = state.kinematic_grid(p, "d", "e", xv, yv)
+    assert g.right.shape == (5, 7)
+    for j, e in enumerate(yv):
+        for i, d in enumerate(xv):
+            q = p.replace(d=float(d), e=float(e))
+            try:
+                q.check()
+            except isl.DesignError as exc:
+                assert g.status[j, i] == exc.rule
+                continue
+            right, left = isl.dwell_angles(q)
+            assert (g.status[j, i], g.right[j, i], g.left[j, i]) == (0, right, left)
+    assert (g.status != 0).any() and (g.status == 0).any()  # the range shows both
+
+
+def test_around_spans_the_design():
+    v = state.around(0.15, 0.1, 5)
+    assert v[0] == pytest.approx(0.135) and v[-1] == pytest.approx(0.165) and v[2] == 0.15
+    with pytest.raises(ValueError, match="span"):
+        state.around(0.15, 0.0, 5)
+    with pytest.raises(ValueError, match="n="):
+        state.around(0.15, 0.1, 1)
+
+
+def test_the_sweep_in_parts_is_the_batch_of_its_points_and_reports_progress():
+    s = _setting()
+    xv, yv = np.linspace(0.145, 0.16, 4), np.linspace(0.06, 0.075, 5)
+    seen = []
+    ds, unsettled = state.sweep_around(
+        s, "d", "e", xv, yv, lambda a, b: seen.append((a, b)), parts=3
+    )
+    assert seen[0] == (0, 20) and seen[-1] == (20, 20)
+    assert [a for a, _ in seen] == sorted(a for a, _ in seen) and len(seen) == 4
+    np.testing.assert_array_equal(ds["e"].values, yv)
+    dd, ee = np.meshgrid(xv, yv, indexing="ij")
+    m = isl.simulate_batch(
+        s.params, {"d": dd.ravel(), "e": ee.ravel()}, s.drive, options=s.options, invalid="nan"
+    )
+    got = ds.transpose("d", "e")
+    np.testing.assert_array_equal(got["dwell_right"].values.ravel(), m["dwell_right"])
+    np.testing.assert_array_equal(got["status"].values.ravel(), m["status"])
+    assert unsettled == int(((m["status"] == 0) & (m["settled"] != 1.0)).sum())
+    # the files: NetCDF reads back the same numbers; CSV has a row per design
+    import xarray as xr
+
+    back = xr.open_dataset(io.BytesIO(state.sweep_netcdf(ds)), engine="scipy")
+    np.testing.assert_array_equal(back["dwell_left"].values, ds["dwell_left"].values)
+    lines = state.sweep_csv(ds).decode().splitlines()
+    assert len(lines) == 1 + 20 and lines[0].startswith("e,d,") or lines[0].startswith("d,e,")
+
+
+def test_find_stops_gives_stops_whose_settled_dwells_are_the_wanted_ones():
+    s = _setting()
+    d, e = state.find_stops(s, 0.028, 0.036)
+    r = isl.simulate(s.params.replace(d=d, e=e), s.drive, **RUN)
+    assert r.metrics["dwell_right"] == pytest.approx(0.028, abs=2e-6)
+    assert r.metrics["dwell_left"] == pytest.approx(0.036, abs=2e-6)
+
+
+# --- work off the loop ------------------------------------------------------------
+
+
+def test_latest_runs_the_first_and_the_newest_request_only():
+    release = threading.Event()
+    started = threading.Event()
+    shown, ran = [], []
+
+    def work(x):
+        ran.append(x)
+        started.set()
+        release.wait(timeout=10)
+        return x * 10
+
+    async def main():
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(1) as pool:
+            task = Latest(pool, work, shown.append, lambda m: shown.append(m))
+            first = asyncio.ensure_future(task.request(1))
+            await asyncio.get_running_loop().run_in_executor(None, started.wait, 10)
+            for x in (2, 3, 4):  # while 1 runs: only 4 is kept
+                await task.request(x)
+            assert task.busy
+            release.set()
+            await first
+            assert not task.busy
+
+    asyncio.run(main())
+    assert ran == [1, 4] and shown == [10, 40]
+
+
+def test_latest_reports_a_failure_and_keeps_going():
+    msgs = []
+
+    def work(x):
+        if x == 1:
+            raise RuntimeError("boom")
+        return x
+
+    async def main():
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(1) as pool:
+            task = Latest(pool, work, msgs.append, msgs.append)
+            await task.request(1)
+            await task.request(2)
+
+    logging.getLogger("islider_rs.explorer").disabled = True
+    try:
+        asyncio.run(main())
+    finally:
+        logging.getLogger("islider_rs.explorer").disabled = False
+    assert msgs[0].startswith("internal error (RuntimeError: boom") and msgs[1] == 2
+
+
+# --- the app without a browser --------------------------------------------------------
+
+
+def test_the_app_reads_its_controls_and_a_tap_moves_the_design():
+    from bokeh.events import Tap
+
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer(isl.Params(k=80.0))
+    s = app.read()
+    assert s.params == isl.Params(k=80.0) and isinstance(s.drive, isl.DcMotor)
+    app.design.fields["d"].text.value = "abc"
+    with pytest.raises(ValueError, match="d='abc'"):
+        app.read()
+    app.design.fields["d"].text.value = "15.5 cm"
+    assert app.read().params.d == pytest.approx(0.155, rel=1e-15)
+    assert app.design.fields["d"].slider.value == pytest.approx(155.0)
+    app._tapped(Tap(app.map.figure, x=150.0, y=70.0))
+    assert (app.read().params.d, app.read().params.e) == pytest.approx((0.150, 0.070))
+    app.drive.kind.value = "constant_speed"
+    assert isinstance(app.read().drive, isl.ConstantSpeed)
+    app.pool.shutdown()
+
+
+def test_explore_is_in_the_package():
+    layout = isl.explore(isl.Params())
+    assert isinstance(layout, pn.layout.Panel)
+
+
+# --- the command line -------------------------------------------------------------------
+
+
+def test_cli_explore_rejects_a_bad_port_in_one_line(capsys):
+    from islider_rs.cli import main
+
+    assert main(["explore", "--port", "70000", "--no-browser"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("islider: error: argument --port") and err.count("\n") == 1
+    assert main(["explore", "--port", "abc"]) == 2
+    assert "invalid int value" in capsys.readouterr().err
+
+
+# --- in a real browser --------------------------------------------------------------------
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+class _Records(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.records = []
+
+    def emit(self, record):
+        self.records.append(record)
+
+
+@pytest.fixture
+def served():
+    """The explorer on a free local port in a background thread; stopped after."""
+    from islider_rs.explorer import free_port, serve
+
+    records = _Records()
+    root = logging.getLogger()
+    root.addHandler(records)
+    port = free_port()
+    server = serve(port=port, show=False, threaded=True)
+    url = f"http://127.0.0.1:{port}/"
+    try:
+        deadline = threading.Event()
+        for _ in range(200):  # until the server answers (at most 20 s)
+            try:
+                with urllib.request.urlopen(url, timeout=1) as resp:
+                    if resp.status == 200:
+                        break
+            except OSError:
+                deadline.wait(0.1)
+        else:
+            pytest.fail(f"the explorer did not answer on {url} within 20 s")
+        yield url, records
+    finally:
+        server.stop()
+        server.join(timeout=10)
+        root.removeHandler(records)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
+    from playwright.sync_api import expect, sync_playwright
+
+    url, records = served
+    errors: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url)
+            right = page.locator("#m-dwell_right")
+            p0 = isl.Params()
+            r0 = isl.simulate(p0, isl.DcMotor(), **RUN)
+            expect(right).to_have_text(
+                units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000
+            )
+
+            # move the d slider by the keyboard: five steps to the right
+            handle = page.locator(".isl-slider-d .noUi-handle")
+            handle.focus()
+            for _ in range(5):
+                handle.press("ArrowRight")
+            d_box = page.locator(".isl-text-d input")
+            expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
+            d = units.parse(d_box.input_value(), "d", "m")
+            assert d > p0.d
+            r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
+            expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
+            assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
+
+            # an infeasible stop: the rule's text, from the core's table
+            code = int(
+                isl.simulate_batch(p0, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][
+                    0
+                ]
+            )
+            d_box.fill("300")
+            d_box.press("Enter")
+            problem = page.locator(".isl-problem")
+            expect(problem).to_contain_text(isl.RULES[code].text, timeout=10_000)
+            expect(page.locator("#m-dwell_right")).to_have_count(0, timeout=10_000)
+
+            # typed nonsense: a message in the page, nothing in the server's log
+            d_box.fill("abc")
+            d_box.press("Enter")
+            expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
+            k_box = page.locator(".isl-text-k input")
+            k_box.fill("-5")
+            k_box.press("Enter")
+            expect(problem).to_contain_text("k", timeout=10_000)
+
+            # back to a good design: the metrics return
+            d_box.fill("151")
+            d_box.press("Enter")
+            k_box.fill("50")
+            k_box.press("Enter")
+            r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
+            expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
+            shot = tmp_path / "explorer.png"
+            page.screenshot(path=str(shot), full_page=True)
+            assert shot.stat().st_size > 20_000
+        finally:
+            browser.close()
+    assert errors == []
+    bad = [r for r in records.records if r.levelno >= logging.ERROR or r.exc_info]
+    assert bad == [], [r.getMessage() for r in bad]
