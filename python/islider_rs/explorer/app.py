@@ -11,6 +11,7 @@ around the design with a progress bar and offers it as NetCDF and CSV.
 from __future__ import annotations
 
 import asyncio
+import functools
 import io
 import math
 import socket
@@ -162,8 +163,11 @@ class Explorer:
         self.sweep_metric.param.watch(lambda e: self._show_sweep(), "value")
 
         # --- the work, off the event loop -------------------------------------
-        self._design_task = Latest(self.pool, self._compute, self._show, self._failed)
-        self._draw_task = Latest(self.pool, self._draw, self._show_drawing, self._failed)
+        # results reach the page through the session's document (its lock held)
+        self._doc = pn.state.curdoc
+        failed = self._later(self._failed)
+        self._design_task = Latest(self.pool, self._compute, self._later(self._show), failed)
+        self._draw_task = Latest(self.pool, self._draw, self._later(self._show_drawing), failed)
 
         for c in (
             *self.design.fields.values(),
@@ -238,6 +242,20 @@ class Explorer:
             ("design", design_tab), ("sweep around this design", sweep_tab), dynamic=False
         )
         return pn.Row(sidebar, pn.Column(pn.pane.Markdown("## islider explorer"), tabs))
+
+    def _later(self, fn):
+        """``fn`` as a callback that runs on the session's document with its
+        lock held (Bokeh models may only change so); called at once when
+        there is no server session (a notebook, a test)."""
+        doc = self._doc
+
+        def run(*args):
+            if doc is not None and doc.session_context is not None:
+                doc.add_next_tick_callback(functools.partial(fn, *args))
+            else:
+                fn(*args)
+
+        return run
 
     def servable(self):
         """The layout (for a notebook cell, or ``pn.serve``)."""
@@ -389,7 +407,7 @@ class Explorer:
         self.design.fields[y].set(float(event.y) / fy)
 
     # --- find the stops --------------------------------------------------------------
-    async def _find_clicked(self, event) -> None:
+    def _find_clicked(self, event) -> None:
         errs = [c.error for c in (self.target_right, self.target_left) if c.error]
         tr, tl = self.target_right.value, self.target_left.value
         if errs or tr is None or tl is None:
@@ -401,19 +419,27 @@ class Explorer:
             self._refused(exc)
             return
         self.find.loading = True
+        self._spawn(self._find(setting, tr, tl))
+
+    async def _find(self, setting: Setting, tr: float, tl: float) -> None:
+        loop = asyncio.get_running_loop()
         try:
-            loop = asyncio.get_running_loop()
             d, e = await loop.run_in_executor(self.pool, find_stops, setting, tr, tl)
         except (ValueError, TypeError) as exc:
-            self._failed(f"find the stops: {problem(exc)[0]}")
+            self._later(self._found)(None, f"find the stops: {problem(exc)[0]}")
+        else:
+            self._later(self._found)((d, e), None)
+
+    def _found(self, stops, message) -> None:
+        self.find.loading = False
+        if stops is None:
+            self._failed(message)
             return
-        finally:
-            self.find.loading = False
-        self.design.fields["d"].set(d)
-        self.design.fields["e"].set(e)
+        self.design.fields["d"].set(stops[0])
+        self.design.fields["e"].set(stops[1])
 
     # --- sweep -----------------------------------------------------------------------
-    async def _sweep_clicked(self, event) -> None:
+    def _sweep_clicked(self, event) -> None:
         try:
             setting = self.read()
             x, y = self.sweep_x.value, self.sweep_y.value
@@ -424,31 +450,36 @@ class Explorer:
         except (ValueError, TypeError) as exc:
             self.sweep_status.object = f"**cannot sweep**: {problem(exc)[0]}"
             return
-        loop = asyncio.get_running_loop()
         self.sweep_button.disabled = True
         self.sweep_progress.visible = True
         self.sweep_progress.value = 0
         self.sweep_status.object = f"running {n * n} designs ..."
+        self._spawn(self._sweep(setting, x, y, xv, yv))
 
-        def progress(done: int, total: int) -> None:  # in the worker thread
-            loop.call_soon_threadsafe(self._sweep_progress, done, total)
-
+    async def _sweep(self, setting: Setting, x: str, y: str, xv, yv) -> None:
+        loop = asyncio.get_running_loop()
+        progress = self._later(self._sweep_progress)  # called in the worker thread
         t0 = loop.time()
         try:
             ds, unsettled = await loop.run_in_executor(
                 self.pool, sweep_around, setting, x, y, xv, yv, progress
             )
         except (ValueError, TypeError) as exc:
-            self.sweep_status.object = f"**cannot sweep**: {problem(exc)[0]}"
+            self._later(self._swept)(None, f"**cannot sweep**: {problem(exc)[0]}")
             return
-        finally:
-            self.sweep_button.disabled = False
-        self.sweep_ds, self._sweep_setting = ds, setting
         bad = int((ds["status"] != 0).sum())
-        self.sweep_status.object = (
+        text = (
             f"{ds.sizes[x] * ds.sizes[y]} designs in {loop.time() - t0:.2f} s"
             f" — {bad} infeasible, {unsettled} not settled within the time limit"
         )
+        self._later(self._swept)((ds, setting), text)
+
+    def _swept(self, result, text: str) -> None:
+        self.sweep_button.disabled = False
+        self.sweep_status.object = text
+        if result is None:
+            return
+        self.sweep_ds, self._sweep_setting = result
         self.download_nc.disabled = False
         self.download_csv.disabled = False
         self._show_sweep()
