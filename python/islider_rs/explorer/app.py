@@ -79,6 +79,7 @@ class Explorer:
         self.evaluation: Evaluation | None = None
         self.sweep_ds = None
         self._sweep_setting: Setting | None = None
+        self._tasks: set[asyncio.Task] = set()
 
         # --- views ---------------------------------------------------------
         self.message = pn.pane.Alert(
@@ -301,16 +302,17 @@ class Explorer:
     def _theta(self) -> float:
         return math.radians(float(self.theta.value))
 
-    @staticmethod
-    def _spawn(coro) -> None:
+    def _spawn(self, coro) -> None:
+        """Run ``coro`` on the running loop (kept referenced until done);
+        without one (constructed outside a server or notebook), now."""
         try:
             loop = asyncio.get_running_loop()
         except RuntimeError:
-            loop = None
-        if loop is not None:
-            loop.create_task(coro)
-        else:  # no loop yet (the first render): run the first request now
             asyncio.run(coro)
+            return
+        task = loop.create_task(coro)
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)
 
     def _compute(self, setting: Setting, theta: float, mx: str, my: str):
         ev = evaluate(setting)
