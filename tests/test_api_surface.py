@@ -126,3 +126,11 @@ def test_errors_pickle():
         except isl.DesignError as exc:
             back = pickle.loads(pickle.dumps(exc))
             assert type(back) is type(exc) and str(back) == str(exc)
+
+
+def test_explore_is_listed_and_lazy():
+    # the design explorer (docs/explorer.md): imported on first use, it needs panel
+    assert "explore" in dir(isl) and "explore" in isl.__all__
+    import sys
+
+    assert "islider_rs.explorer" not in sys.modules or "panel" in sys.modules
