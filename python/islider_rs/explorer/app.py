@@ -80,6 +80,8 @@ class Explorer:
         self.sweep_ds = None
         self._sweep_setting: Setting | None = None
         self._tasks: set[asyncio.Task] = set()
+        self._gen = 0  # changes made
+        self._refused_gen = -1  # the last change that could not be read
 
         # --- views ---------------------------------------------------------
         self.message = pn.pane.Alert(
@@ -286,13 +288,17 @@ class Explorer:
     # --- one design ----------------------------------------------------------------
     def changed(self) -> None:
         """A control changed: recompute (newest change wins)."""
+        self._gen += 1
         try:
             setting = self.read()
         except (ValueError, TypeError) as exc:
+            self._refused_gen = self._gen  # results of earlier changes must not hide it
             self._refused(exc)
             return
         self._spawn(
-            self._design_task.request(setting, self._theta(), self.map_x.value, self.map_y.value)
+            self._design_task.request(
+                setting, self._theta(), self.map_x.value, self.map_y.value, self._gen
+            )
         )
 
     def redraw(self) -> None:
@@ -314,7 +320,7 @@ class Explorer:
         self._tasks.add(task)
         task.add_done_callback(self._tasks.discard)
 
-    def _compute(self, setting: Setting, theta: float, mx: str, my: str):
+    def _compute(self, setting: Setting, theta: float, mx: str, my: str, gen: int = 0):
         ev = evaluate(setting)
         grid = None
         if mx != my:
@@ -323,7 +329,7 @@ class Explorer:
                 p, mx, my, default_range(mx, p, MAP_POINTS), default_range(my, p, MAP_POINTS)
             )
         png, note = self._draw(setting.params, theta) if ev.ok else (None, "")
-        return setting, ev, grid, png, note
+        return setting, ev, grid, png, note, gen
 
     def _draw(self, p: Params, theta: float):
         try:
@@ -334,7 +340,9 @@ class Explorer:
             return None, f"*drawing: {problem(exc)[0]}*"
 
     def _show(self, result) -> None:
-        setting, ev, grid, png, note = result
+        setting, ev, grid, png, note, gen = result
+        if gen < self._refused_gen:  # a later change was refused: its message stays
+            return
         self.setting, self.evaluation = setting, ev
         if not ev.ok:
             self._refused_text(ev.problem, ev.rule)

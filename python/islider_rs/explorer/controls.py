@@ -158,13 +158,16 @@ class OptionalControl:
     """A box for a value that may be left empty (None): a drive's optional
     field, a motor limit."""
 
-    def __init__(self, name: str, label: str, si_unit: str, value: float | None) -> None:
+    def __init__(
+        self, name: str, label: str, si_unit: str, value: float | None, shown: str | None = None
+    ) -> None:
         self.name = name
         self.si_unit = si_unit
-        shown = units.unit_text(units.shown_unit(si_unit))
+        self.shown = shown
+        text = units.unit_text(units.shown_unit(si_unit, shown))
         self.text = pn.widgets.TextInput(
-            name=f"{label} [{shown}]",
-            value="" if value is None else f"{units.to_shown(value, si_unit):.6g}",
+            name=f"{label} [{text}]",
+            value="" if value is None else f"{units.to_shown(value, si_unit, shown):.6g}",
             placeholder="none",
             width=290,
             css_classes=[f"isl-text-{name}"],
@@ -181,7 +184,9 @@ class OptionalControl:
         raw = str(event.new).strip()
         try:
             self.value = (
-                None if raw.lower() in ("", "none") else units.parse(raw, self.name, self.si_unit)
+                None
+                if raw.lower() in ("", "none")
+                else units.parse(raw, self.name, self.si_unit, self.shown)
             )
             self.error = None
         except ValueError as exc:
@@ -281,7 +286,11 @@ class RunControls:
             width=300,
         )
         self.t_limit = OptionalControl(
-            "t_end", "time limit (the run stops once settled) t_end", opt["t_end"].unit, T_LIMIT
+            "t_end",
+            "time limit (the run stops once settled) t_end",
+            opt["t_end"].unit,
+            T_LIMIT,
+            shown="s",
         )
         self.dt = OptionalControl("dt", f"{opt['dt'].text} dt", opt["dt"].unit, opt["dt"].default)
         self.panel = pn.Column(

@@ -29,9 +29,10 @@ def _pint_unit(unit: str) -> str:
     return "dimensionless" if unit in ("1", "", "-") else unit
 
 
-def shown_unit(si_unit: str) -> str:
-    """The unit a quantity of SI unit ``si_unit`` is shown and typed in."""
-    return SHOWN.get(si_unit, si_unit)
+def shown_unit(si_unit: str, shown: str | None = None) -> str:
+    """The unit a quantity of SI unit ``si_unit`` is shown and typed in
+    (``shown`` if given: a time limit is in s, not ms)."""
+    return shown or SHOWN.get(si_unit, si_unit)
 
 
 def unit_text(unit: str) -> str:
@@ -42,33 +43,33 @@ def unit_text(unit: str) -> str:
 
 
 @functools.cache
-def factor(si_unit: str) -> float:
+def factor(si_unit: str, shown: str | None = None) -> float:
     """The shown value per SI value (1000 for m -> mm)."""
-    shown = shown_unit(si_unit)
+    shown = shown_unit(si_unit, shown)
     if shown == si_unit:
         return 1.0
     ureg = _registry()
     return float(ureg.Quantity(1.0, _pint_unit(si_unit)).to(_pint_unit(shown)).magnitude)
 
 
-def to_shown(value: float, si_unit: str) -> float:
+def to_shown(value: float, si_unit: str, shown: str | None = None) -> float:
     """An SI value in the unit it is shown in."""
-    return value * factor(si_unit)
+    return value * factor(si_unit, shown)
 
 
-def to_si(value: float, si_unit: str) -> float:
+def to_si(value: float, si_unit: str, shown: str | None = None) -> float:
     """A value in the shown unit back in SI."""
-    return value / factor(si_unit)
+    return value / factor(si_unit, shown)
 
 
-def parse(text: str, name: str, si_unit: str) -> float:
+def parse(text: str, name: str, si_unit: str, shown: str | None = None) -> float:
     """The SI value of a typed value of ``name`` (SI unit ``si_unit``).
 
     A bare number is in the shown unit ("150" for d is 150 mm); a number
     with a unit is converted by pint ("0.15 m", "15 cm"). Anything else
     raises ValueError naming ``name``, what was typed and the unit expected.
     """
-    shown = shown_unit(si_unit)
+    shown = shown_unit(si_unit, shown)
     raw = str(text).strip()
     example = f"e.g. 150 or 150 {unit_text(shown)}" if shown != "1" else "e.g. 0.2"
     if not raw:
@@ -78,7 +79,7 @@ def parse(text: str, name: str, si_unit: str) -> float:
     except ValueError:
         number = None
     if number is not None:
-        value = to_si(number, si_unit)
+        value = to_si(number, si_unit, shown)
     else:
         ureg = _registry()
         try:
@@ -88,7 +89,7 @@ def parse(text: str, name: str, si_unit: str) -> float:
                 f"{name}={raw!r} is not a number or a quantity in {unit_text(shown)} ({example})"
             ) from None
         if not isinstance(q, pint.Quantity):  # a bare number pint read, e.g. "1e3"
-            value = to_si(float(q), si_unit)
+            value = to_si(float(q), si_unit, shown)
         else:
             try:
                 value = float(q.to(_pint_unit(si_unit)).magnitude)

@@ -14,6 +14,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from bokeh.core.properties import field
 from bokeh.models import ColorBar, ColumnDataSource, LinearColorMapper, Range1d
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
@@ -234,6 +235,7 @@ class SeriesView:
                 width=width,
                 height=height + (30 if i == len(self.names) - 1 else 0),
                 x_range=x_range,
+                y_range=Range1d(0, 1),
                 tools="xpan,xwheel_zoom,reset",
                 toolbar_location=None,
             )
@@ -243,14 +245,13 @@ class SeriesView:
                 bottom=-1e9,
                 top=1e9,
                 source=self.stages,
-                fill_color="colour",
+                fill_color=field("colour"),
                 line_alpha=0,
                 fill_alpha=0.8,
                 legend_field="label" if i == 0 else None,
             )
             fig.line("t", n, source=self.source, line_width=1.5, color="#1f4e79")
             fig.yaxis.axis_label = f"{c.long_name} [{unit}]"
-            fig.y_range.only_visible = True
             if i < len(self.names) - 1:
                 fig.xaxis.major_label_text_font_size = "0pt"
             else:
@@ -278,18 +279,13 @@ class SeriesView:
         cut = np.flatnonzero(np.diff(stage)) + 1
         starts = np.concatenate(([0], cut))
         ends = np.concatenate((cut, [stage.size - 1]))
-        seen: set[int] = set()
         cols: dict[str, list] = {"left": [], "right": [], "colour": [], "label": []}
         for a, b in zip(starts, ends, strict=True):
             st = int(stage[a])
             cols["left"].append(float(t[a]))
             cols["right"].append(float(t[b]))
             cols["colour"].append(_STAGE_COLOURS.get(st, "#ffffff"))
-            # one legend entry per stage: the first of its intervals carries the label
-            cols["label"].append(
-                _STAGE_TEXT.get(st, f"stage {st}") + ("" if st not in seen else " ")
-            )
-            seen.add(st)
+            cols["label"].append(_STAGE_TEXT.get(st, f"stage {st}"))  # one legend entry each
         self.stages.data = cols
         self.x_range.update(start=float(t[0]), end=float(t[-1]))
         for fig, n in zip(self.figures, self.names, strict=True):
