@@ -190,6 +190,10 @@ class Explorer:
         ):
             w.param.watch(lambda e: self.changed(), "value")
         self.theta.param.watch(lambda e: self.redraw(), "value")
+        for c in (self.target_right, self.target_left):
+            c.on_change(self._show_sweep)
+        if self._doc is not None and self._doc.session_context is not None:
+            self._doc.on_session_destroyed(lambda ctx: self.pool.shutdown(wait=False))
         self.layout = self._layout()
         self.changed()
 
