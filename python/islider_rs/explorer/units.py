@@ -12,8 +12,12 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 
 import pint
+
+# a power of a number ("10**9", "2^64"): refused, pint would compute it exactly
+_NUMBER_POWER = re.compile(r"[\d.)]\s*(\*\*|\^)")
 
 #: SI units shown in a designer's unit (everything else is shown in SI).
 SHOWN = {"m": "mm", "s": "ms"}
@@ -80,11 +84,15 @@ def parse(text: str, name: str, si_unit: str, shown: str | None = None) -> float
         number = None
     if number is not None:
         value = to_si(number, si_unit, shown)
+    elif len(raw) > 60 or _NUMBER_POWER.search(raw):  # no 10**10**10 for pint to work out
+        raise ValueError(
+            f"{name}={raw!r} is not a number or a quantity in {unit_text(shown)} ({example})"
+        )
     else:
         ureg = _registry()
         try:
             q = ureg.Quantity(raw)
-        except (pint.errors.PintError, ValueError, TypeError, SyntaxError, AttributeError):
+        except Exception:  # pint's parser raises many kinds (even AssertionError) on nonsense
             raise ValueError(
                 f"{name}={raw!r} is not a number or a quantity in {unit_text(shown)} ({example})"
             ) from None
