@@ -12,7 +12,6 @@ import logging
 import math
 import shutil
 import threading
-import urllib.request
 import warnings
 
 import numpy as np
@@ -83,10 +82,15 @@ def test_evaluation_is_simulate_of_the_same_design_and_its_settled_revolution():
         assert ev.metrics[name] == r.metrics[name]  # bit for bit: the same core call
     lim = isl.MotorLimits(torque_cont=15.0, speed_max=100.0)
     assert ev.margins == isl.check_motor(r, lim)
-    # the series are one revolution: the crank turns 2π and it lasts one period
+    # the series are one revolution: the crank turns 2π and it lasts one period, to the
+    # samples (on the grid t = k dt) nearest inside the revolution's ends: a step at each end
     s = ev.series
-    assert s["theta"][-1] - s["theta"][0] == pytest.approx(2 * math.pi, abs=s["omega"].max() * 1e-4)
-    assert s["t"][-1] - s["t"][0] == pytest.approx(r.metrics["period"], abs=1e-4)
+    dt = RUN["dt"]
+    assert s["theta"][-1] - s["theta"][0] == pytest.approx(
+        2 * math.pi, abs=2 * s["omega"].max() * dt
+    )
+    assert s["theta"][-1] - s["theta"][0] <= 2 * math.pi
+    assert s["t"][-1] - s["t"][0] == pytest.approx(r.metrics["period"], abs=2 * dt)
     assert set(np.unique(s["stage"])) == {1, 2, 3}
 
 
@@ -284,6 +288,22 @@ class _Records(logging.Handler):
         self.records.append(record)
 
 
+def _wait_for_port(port: int, seconds: float) -> None:
+    """Until the server accepts connections on ``port`` (fails after ``seconds``)."""
+    import socket
+    import time
+
+    end = time.monotonic() + seconds
+    while True:
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=1):
+                return
+        except OSError:
+            if time.monotonic() > end:
+                pytest.fail(f"the explorer did not listen on port {port} within {seconds:g} s")
+            threading.Event().wait(0.05)
+
+
 @pytest.fixture
 def served():
     """The explorer on a free local port in a background thread; stopped after."""
@@ -296,16 +316,7 @@ def served():
     server = serve(port=port, show=False, threaded=True)
     url = f"http://127.0.0.1:{port}/"
     try:
-        deadline = threading.Event()
-        for _ in range(200):  # until the server answers (at most 20 s)
-            try:
-                with urllib.request.urlopen(url, timeout=1) as resp:
-                    if resp.status == 200:
-                        break
-            except OSError:
-                deadline.wait(0.1)
-        else:
-            pytest.fail(f"the explorer did not answer on {url} within 20 s")
+        _wait_for_port(port, 30.0)
         yield url, records
     finally:
         server.stop()
@@ -333,11 +344,11 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
                 units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000
             )
 
-            # move the d slider by the keyboard: five steps to the right
+            # move the d slider by the keyboard: one step to the right (one change
+            # reaches the server, so the box shows the value the page computed for)
             handle = page.locator(".isl-slider-d .noUi-handle")
             handle.focus()
-            for _ in range(5):
-                handle.press("ArrowRight")
+            handle.press("ArrowRight")
             d_box = page.locator(".isl-text-d input")
             expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
             d = units.parse(d_box.input_value(), "d", "m")
@@ -362,15 +373,18 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             d_box.fill("abc")
             d_box.press("Enter")
             expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
+            d_box.fill("151")
+            d_box.press("Enter")
+            # a negative spring: the core's message for it
+            with pytest.raises(isl.DesignError) as refused:
+                isl.Params(k=-5.0)
             k_box = page.locator(".isl-text-k input")
             k_box.fill("-5")
             k_box.press("Enter")
-            expect(problem).to_contain_text("k", timeout=10_000)
+            expect(problem).to_contain_text(" ".join(str(refused.value).split()), timeout=10_000)
 
             # back to a good design: the metrics return
-            d_box.fill("151")
-            d_box.press("Enter")
-            k_box.fill("50")
+            k_box.fill(f"{p0.k:g}")
             k_box.press("Enter")
             r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
             expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)

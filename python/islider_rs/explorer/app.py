@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import asyncio
 import functools
+import html
 import io
 import math
 import socket
@@ -84,15 +85,25 @@ class Explorer:
         self._refused_gen = -1  # the last change that could not be read
 
         # --- views ---------------------------------------------------------
-        self.message = pn.pane.Alert(
-            "", alert_type="danger", visible=False, width=560, css_classes=["isl-problem"]
+        self.message = pn.pane.HTML(
+            "",
+            visible=False,
+            width=560,
+            css_classes=["isl-problem"],
+            styles={
+                "background": "#fdecea",
+                "border": "1px solid #f5c2c7",
+                "color": "#842029",
+                "padding": "4px 12px",
+                "border-radius": "4px",
+            },
         )
         self.status = pn.pane.Markdown("", css_classes=["isl-status"], width=560)
         self.metrics = pn.pane.HTML(
             "", width=430, css_classes=["isl-metrics-pane"], stylesheets=[_CSS]
         )
         self.theta = pn.widgets.Player(
-            name="crank angle θ [deg]",
+            label="crank angle θ [deg]",
             start=0,
             end=355,
             step=5,
@@ -104,10 +115,10 @@ class Explorer:
         )
         self.drawing = pn.pane.PNG(None, width=520, height=300, css_classes=["isl-drawing"])
         self.drawing_note = pn.pane.Markdown("", width=520)
-        self.map_x = pn.widgets.Select(name="map x", options=list(PARAMS), value="d", width=120)
-        self.map_y = pn.widgets.Select(name="map y", options=list(PARAMS), value="e", width=120)
+        self.map_x = pn.widgets.Select(label="map x", options=list(PARAMS), value="d", width=120)
+        self.map_y = pn.widgets.Select(label="map y", options=list(PARAMS), value="e", width=120)
         self.map_which = pn.widgets.Select(
-            name="map of",
+            label="map of",
             options={"right dwell angle": "dwell_right", "left dwell angle": "dwell_left"},
             value="dwell_right",
             width=160,
@@ -125,27 +136,31 @@ class Explorer:
             "dwell_time_left", "wanted dwell at the left stop", "s", 0.036
         )
         self.find = pn.widgets.Button(
-            name="find the stops (design_for)", button_type="primary", width=290
+            label="find the stops (design_for)", color="primary", width=290
         )
         self.find.on_click(self._find_clicked)
 
         # --- sweep ------------------------------------------------------------
-        self.sweep_x = pn.widgets.Select(name="sweep x", options=list(PARAMS), value="d", width=110)
-        self.sweep_y = pn.widgets.Select(name="sweep y", options=list(PARAMS), value="e", width=110)
+        self.sweep_x = pn.widgets.Select(
+            label="sweep x", options=list(PARAMS), value="d", width=110
+        )
+        self.sweep_y = pn.widgets.Select(
+            label="sweep y", options=list(PARAMS), value="e", width=110
+        )
         self.sweep_span = pn.widgets.FloatInput(
-            name="± span [%]", value=100 * SWEEP_SPAN, start=0.1, end=90, step=0.5, width=100
+            label="± span [%]", value=100 * SWEEP_SPAN, start=0.1, end=90, step=0.5, width=100
         )
         self.sweep_n = pn.widgets.IntInput(
-            name="points per side", value=SWEEP_POINTS, start=2, end=200, width=110
+            label="points per side", value=SWEEP_POINTS, start=2, end=200, width=110
         )
         self.sweep_metric = pn.widgets.Select(
-            name="show",
+            label="show",
             options={metric_text(m): m for m in METRICS if not m.endswith("_avg")},
             value="dwell_right",
             width=330,
         )
         self.sweep_button = pn.widgets.Button(
-            name="sweep around this design", width=220, button_type="success"
+            label="sweep around this design", width=220, color="success"
         )
         self.sweep_button.on_click(self._sweep_clicked)
         self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=330, visible=False)
@@ -393,19 +408,19 @@ class Explorer:
         self._refused_text(text, rule)
 
     def _refused_text(self, text: str | None, rule) -> None:
-        body = text or "refused"
+        body = html.escape(text or "refused")
         if rule is not None:
             body += (
-                f"\n\n**rule {rule.code} ({rule.name.replace('_', ' ')})**: requires "
-                f"{rule.condition} — {rule.text}"
+                f"<br><b>rule {rule.code} ({html.escape(rule.name.replace('_', ' '))})</b>: "
+                f"requires {html.escape(rule.condition)} — {html.escape(rule.text)}"
             )
-        self.message.object = body
+        self.message.object = f"<p>{body}</p>"
         self.message.visible = True
         self.status.object = "*the views show the last design that could be computed*"
         self.metrics.object = metrics_html(Evaluation(problem=body))
 
     def _failed(self, message: str) -> None:
-        self.message.object = message
+        self.message.object = f"<p>{html.escape(message)}</p>"
         self.message.visible = True
 
     # --- the map ---------------------------------------------------------------------

@@ -65,7 +65,7 @@ class ValueControl:
         shown = units.unit_text(units.shown_unit(si_unit))
         self.label = f"{label} [{shown}]"
         self.text = pn.widgets.TextInput(
-            name=self.label if not slider else "",
+            label=self.label if not slider else "",
             value=self._fmt(self.value),
             width=110 if slider else width - 10,
             css_classes=[f"isl-text-{name}"],
@@ -80,7 +80,7 @@ class ValueControl:
             lo, hi = math.floor(lo / step) * step, math.ceil(hi / step) * step
             v = units.to_shown(value, si_unit)
             self.slider = pn.widgets.FloatSlider(
-                name=self.label,
+                label=self.label,
                 start=float(lo),
                 end=float(hi),
                 step=float(step),
@@ -166,7 +166,7 @@ class OptionalControl:
         self.shown = shown
         text = units.unit_text(units.shown_unit(si_unit, shown))
         self.text = pn.widgets.TextInput(
-            name=f"{label} [{text}]",
+            label=f"{label} [{text}]",
             value="" if value is None else f"{units.to_shown(value, si_unit, shown):.6g}",
             placeholder="none",
             width=290,
@@ -231,7 +231,7 @@ class DriveControls:
 
     def __init__(self) -> None:
         self.kind = pn.widgets.Select(
-            name="drive",
+            label="drive",
             options={f"{k}: {DRIVE_KIND_HELP[k]}": k for k in DRIVE_KINDS},
             value="dc",
             width=300,
@@ -274,13 +274,13 @@ class RunControls:
     def __init__(self) -> None:
         opt = RUN_OPTIONS
         self.cylinder = pn.widgets.Select(
-            name=f"cylinder model ({opt['cylinder'].text})",
+            label=f"cylinder model ({opt['cylinder'].text})",
             options=list(opt["cylinder"].choices),
             value=opt["cylinder"].default,
             width=300,
         )
         self.impact = pn.widgets.Select(
-            name=f"impact law ({opt['impact'].text})",
+            label=f"impact law ({opt['impact'].text})",
             options=list(opt["impact"].choices),
             value=opt["impact"].default,
             width=300,

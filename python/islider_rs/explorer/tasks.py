@@ -7,12 +7,19 @@ newest one waiting, so the page never queues stale work and never blocks.
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures.thread as _futures_thread
 import logging
 from collections.abc import Callable
 from concurrent.futures import Executor
 from typing import Any
 
 _LOG = logging.getLogger("islider_rs.explorer")
+
+
+def _shut_down(pool: Executor) -> bool:
+    """Whether ``pool`` takes no more work (its session ended, or the
+    interpreter is exiting)."""
+    return bool(getattr(pool, "_shutdown", False) or getattr(_futures_thread, "_shutdown", False))
 
 
 class Latest:
@@ -58,6 +65,8 @@ class Latest:
                 try:
                     result = await loop.run_in_executor(self._pool, self._work, *todo)
                 except Exception as exc:  # a bug, not bad input: say it, keep serving
+                    if isinstance(exc, RuntimeError) and _shut_down(self._pool):
+                        return  # the session has ended: nothing to show
                     _LOG.exception("explorer: %s failed", getattr(self._work, "__name__", "work"))
                     self._failed(f"internal error ({type(exc).__name__}: {exc})")
                 else:

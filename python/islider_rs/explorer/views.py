@@ -239,7 +239,7 @@ class SeriesView:
                 tools="xpan,xwheel_zoom,reset",
                 toolbar_location=None,
             )
-            fig.quad(
+            shade = dict(
                 left="left",
                 right="right",
                 bottom=-1e9,
@@ -248,8 +248,10 @@ class SeriesView:
                 fill_color=field("colour"),
                 line_alpha=0,
                 fill_alpha=0.8,
-                legend_field="label" if i == 0 else None,
             )
+            if i == 0:
+                shade["legend_field"] = "label"
+            fig.quad(**shade)
             fig.line("t", n, source=self.source, line_width=1.5, color="#1f4e79")
             fig.yaxis.axis_label = f"{c.long_name} [{unit}]"
             if i < len(self.names) - 1:
