@@ -7,9 +7,11 @@ Three measurements, on the paper's design under the paper's DC motor
 dt = 1e-4 s: the explorer's defaults):
 
     server   the work one change triggers, in the server process, without a
-             browser: Explorer._compute (simulate to the settled motion,
-             check_motor, the 121 x 121 kinematic dwell map, the mechanism
-             drawn to scale and rendered to PNG) for --repeat values of d
+             browser, for --repeat values of d: "metrics" is
+             Explorer._compute (simulate to the settled motion, check_motor,
+             the 121 x 121 kinematic dwell map), "drawing" Explorer._draw
+             (charts.mechanism rendered to PNG; the app runs it as a second
+             task once the metrics are shown), "server" both
     browser  the whole round trip in headless Chromium (Playwright): a new
              value of d typed into its box and Enter pressed, until the
              page shows the new right dwell (a requestAnimationFrame poller
@@ -55,7 +57,7 @@ def _stats(name: str, ms: list[float]) -> None:
 def bench_server(repeat: int) -> None:
     app = Explorer()
     ds = np.linspace(0.150, 0.160, repeat)
-    ms = []
+    metrics, drawing, both = [], [], []
     for d in ds:
         setting = app.read()
         setting = state.Setting(
@@ -63,8 +65,15 @@ def bench_server(repeat: int) -> None:
         )
         t0 = time.perf_counter()
         app._compute(setting, 0.7, "d", "e")
-        ms.append(1e3 * (time.perf_counter() - t0))
-    _stats("server", ms)
+        t1 = time.perf_counter()
+        app._draw(setting.params, 0.7)
+        t2 = time.perf_counter()
+        metrics.append(1e3 * (t1 - t0))
+        drawing.append(1e3 * (t2 - t1))
+        both.append(1e3 * (t2 - t0))
+    _stats("metrics", metrics)
+    _stats("drawing", drawing)
+    _stats("server", both)
     app.pool.shutdown()
 
 

@@ -347,8 +347,7 @@ class Explorer:
             grid = kinematic_grid(
                 p, mx, my, default_range(mx, p, MAP_POINTS), default_range(my, p, MAP_POINTS)
             )
-        png, note = self._draw(setting.params, theta) if ev.ok else (None, "")
-        return setting, ev, grid, png, note, gen
+        return setting, ev, grid, gen
 
     def _draw(self, p: Params, theta: float):
         try:
@@ -359,7 +358,7 @@ class Explorer:
             return None, f"*drawing: {problem(exc)[0]}*"
 
     def _show(self, result) -> None:
-        setting, ev, grid, png, note, gen = result
+        setting, ev, grid, gen = result
         if gen < self._refused_gen:  # a later change was refused: its message stays
             return
         self.setting, self.evaluation = setting, ev
@@ -375,7 +374,7 @@ class Explorer:
                 f"(computed in {ev.seconds * 1e3:.0f} ms)"
             )
             self.series.update(ev)
-            self._show_drawing((png, note))
+            self.redraw()  # the drawing follows in its own task: the numbers need not wait
         self.metrics.object = metrics_html(ev)
         if grid is not None:
             p = setting.params

@@ -17,7 +17,8 @@ from collections.abc import Callable
 import numpy as np
 import panel as pn
 
-from .._config import DRIVE_FIELD_HELP, DRIVE_KIND_HELP, DRIVES
+from .._config import DRIVE_KIND_HELP, DRIVES
+from .._drives import FIELD_HELP
 from .._params import Params
 from .._vocab import CHOICES, MOTOR_LIMITS, PARAMS, RUN_OPTIONS
 from . import units
@@ -86,6 +87,7 @@ class ValueControl:
                 step=float(step),
                 value=float(np.clip(round(v / step) * step, lo, hi)) if v != 0 else 0.0,
                 width=width - 130,
+                show_value=False,  # the box beside it shows (and takes) the value
                 css_classes=[f"isl-slider-{name}"],
             )
             self.slider.param.watch(self._slid, "value")
@@ -242,7 +244,7 @@ class DriveControls:
         for kind in DRIVE_KINDS:
             ctl = {}
             for f in dataclasses.fields(DRIVES[kind]):
-                unit, text = DRIVE_FIELD_HELP[f.name]
+                unit, text = FIELD_HELP[f.name]
                 ctl[f.name] = OptionalControl(
                     f"{kind}.{f.name}", f"{text} {f.name}", unit, f.default
                 )

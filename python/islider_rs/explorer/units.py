@@ -16,16 +16,13 @@ import re
 
 import pint
 
+from ..units import registry as _registry  # the package's one UnitRegistry
+
 # a power of a number ("10**9", "2^64"): refused, pint would compute it exactly
 _NUMBER_POWER = re.compile(r"[\d.)]\s*(\*\*|\^)")
 
 #: SI units shown in a designer's unit (everything else is shown in SI).
 SHOWN = {"m": "mm", "s": "ms"}
-
-
-@functools.cache
-def _registry() -> pint.UnitRegistry:
-    return pint.UnitRegistry()
 
 
 def _pint_unit(unit: str) -> str:

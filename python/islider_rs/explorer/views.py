@@ -260,10 +260,11 @@ class SeriesView:
                 fig.xaxis.axis_label = "time in the settled revolution [ms]"
             self.figures.append(fig)
         leg = self.figures[0].legend[0]
-        leg.location = "top_right"
         leg.orientation = "horizontal"
         leg.label_text_font_size = "8pt"
-        leg.background_fill_alpha = 0.7
+        leg.border_line_alpha = 0
+        leg.padding = 2
+        self.figures[0].add_layout(leg, "above")  # above the plot: it hides no curve
         self.x_range = x_range
 
     def update(self, ev: Evaluation) -> None:
@@ -363,9 +364,9 @@ def drawing_png(p: Params, theta: float, width_in: float = 5.2, height_in: float
 
     from .. import charts
 
-    fig = Figure(figsize=(width_in, height_in), layout="constrained")
-    ax = fig.subplots()
+    fig = Figure(figsize=(width_in, height_in))  # a fixed layout: no layout solve per frame
+    ax = fig.add_axes((0.01, 0.01, 0.98, 0.98))
     charts.mechanism(p, theta=theta, ax=ax)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
+    fig.savefig(buf, format="png", dpi=96)
     return buf.getvalue()
