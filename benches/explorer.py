@@ -35,10 +35,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import shutil
+import socket
 import statistics
 import time
-import urllib.request
 
 import numpy as np
 
@@ -123,9 +124,9 @@ def bench_browser(repeat: int, screenshot: str | None) -> None:
     port = free_port()
     server = serve(port=port, show=False, threaded=True)
     url = f"http://127.0.0.1:{port}/"
-    for _ in range(200):
+    for _ in range(300):  # until it listens (a GET would start a session each time)
         try:
-            with urllib.request.urlopen(url, timeout=1):
+            with socket.create_connection(("127.0.0.1", port), timeout=1):
                 break
         except OSError:
             time.sleep(0.1)
@@ -133,9 +134,9 @@ def bench_browser(repeat: int, screenshot: str | None) -> None:
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
             page = browser.new_page(viewport={"width": 1500, "height": 1250})
-            page.goto(url)
+            page.goto(url, timeout=120_000)
             right = page.locator("#m-dwell_right")
-            expect(right).to_have_text(__import__("re").compile(r"\d+(\.\d+)? ms"), timeout=30_000)
+            expect(right).to_have_text(re.compile(r"\d+(\.\d+)? ms"), timeout=30_000)
             box = page.locator(".isl-text-d input")
             ms = []
             for i in range(repeat):
@@ -152,15 +153,17 @@ def bench_browser(repeat: int, screenshot: str | None) -> None:
                 box.fill("160")
                 box.press("Enter")
                 page.get_by_text("sweep around this design", exact=True).first.click()
-                page.get_by_role("button", name="sweep around this design").click()
+                page.get_by_role("button", name="run the sweep").click()
                 expect(page.locator(".isl-sweep-status")).to_contain_text(
-                    "designs in", timeout=60_000
+                    "designs in", timeout=120_000
                 )
+                page.wait_for_timeout(1000)  # let the canvases paint
+                sweep_shot = screenshot.replace(".png", "-sweep.png")
+                page.screenshot(path=sweep_shot, full_page=True)
+                print(f"wrote {sweep_shot}")
                 page.get_by_text("design", exact=True).first.click()
-                expect(right).to_have_text(
-                    __import__("re").compile(r"\d+(\.\d+)? ms"), timeout=30_000
-                )
-                page.wait_for_timeout(500)  # let the PNG and canvases paint
+                expect(right).to_have_text(re.compile(r"\d+(\.\d+)? ms"), timeout=30_000)
+                page.wait_for_timeout(1500)  # the drawing's PNG and the canvases
                 page.screenshot(path=screenshot, full_page=True)
                 print(f"wrote {screenshot}")
             browser.close()

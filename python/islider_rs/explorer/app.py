@@ -159,9 +159,7 @@ class Explorer:
             value="dwell_right",
             width=330,
         )
-        self.sweep_button = pn.widgets.Button(
-            label="sweep around this design", width=220, color="success"
-        )
+        self.sweep_button = pn.widgets.Button(label="run the sweep", width=220, color="success")
         self.sweep_button.on_click(self._sweep_clicked)
         self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=330, visible=False)
         self.sweep_status = pn.pane.Markdown("", width=520, css_classes=["isl-sweep-status"])
