@@ -168,10 +168,10 @@ def test_the_sweep_in_parts_is_the_batch_of_its_points_and_reports_progress():
 
 def test_find_stops_gives_stops_whose_settled_dwells_are_the_wanted_ones():
     s = _setting()
-    d, e = state.find_stops(s, 0.028, 0.036)
+    d, e = state.find_stops(s, 0.021, 0.0285)
     r = isl.simulate(s.params.replace(d=d, e=e), s.drive, **RUN)
-    assert r.metrics["dwell_right"] == pytest.approx(0.028, abs=2e-6)
-    assert r.metrics["dwell_left"] == pytest.approx(0.036, abs=2e-6)
+    assert r.metrics["dwell_right"] == pytest.approx(0.021, abs=2e-6)
+    assert r.metrics["dwell_left"] == pytest.approx(0.0285, abs=2e-6)
 
 
 # --- work off the loop ------------------------------------------------------------

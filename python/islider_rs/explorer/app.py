@@ -130,10 +130,10 @@ class Explorer:
 
         # --- targets and "find the stops" -----------------------------------
         self.target_right = OptionalControl(
-            "dwell_time_right", "wanted dwell at the right stop", "s", 0.028
+            "dwell_time_right", "wanted dwell at the right stop", "s", 0.021
         )
         self.target_left = OptionalControl(
-            "dwell_time_left", "wanted dwell at the left stop", "s", 0.036
+            "dwell_time_left", "wanted dwell at the left stop", "s", 0.0285
         )
         self.find = pn.widgets.Button(
             label="find the stops (design_for)", color="primary", width=290

@@ -238,6 +238,7 @@ class SeriesView:
                 y_range=Range1d(0, 1),
                 tools="xpan,xwheel_zoom,reset",
                 toolbar_location=None,
+                min_border_left=80,  # the three plots' axes aligned, no label clipped
             )
             shade = dict(
                 left="left",
