@@ -64,7 +64,8 @@ def test_a_stop_flashes_in_the_frame_after_an_impact(run, tmp_path):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from islider_rs.charts.mechanism import STOP, STOP_FLASH, LinkageDrawing, points_from_state
+    from islider_rs.charts.linkage import points_from_state
+    from islider_rs.charts.mechanism import STOP, STOP_FLASH, LinkageDrawing
 
     fig = Figure()
     FigureCanvasAgg(fig)
@@ -137,3 +138,9 @@ def test_cli_animate(tmp_path, capsys):
     assert f"wrote {out}" in capsys.readouterr().out
     with Image.open(out) as im:
         assert im.n_frames == 4  # 0, 0.1, 0.2, 0.3 s
+
+
+def test_cli_bad_output_is_refused_before_the_run(tmp_path, capsys):
+    assert main(["animate", "--out", str(tmp_path / "a.avi")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--out" in err[0] and ".gif or .mp4" in err[0]

@@ -10,20 +10,19 @@ C = A + (l2 + x) u, D = (x_D, 0) (docs/model.md §1). Nothing here computes
 a motion; :func:`mechanism_points` returns the coordinates the drawing uses.
 
     mechanism(p, theta=0.0, ax=None)   the linkage at one crank angle (a Figure)
-    mechanism_points(p, theta)         the points it draws [m]
+    mechanism_points(p, theta)         the points it draws [m] (linkage.py)
     LinkageDrawing                     the artists, updated in place (the animation)
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from .._api import critical_angles, kinematics
 from .._params import Params, params_or_default
+from .linkage import LinkagePoints, mechanism_points
 from .units import resolve, shown
 
 #: The stages' names and what the slider does in each (docs/model.md §2).
@@ -33,74 +32,10 @@ STAGE_TEXT = {
     3: "stage 3, free slide: cylinder rigid (x = ls)",
 }
 #: The stages' shading, the same on the drawings, the traces and the animation.
+_SHORT = {1: "at the right stop", 2: "at the left stop", 3: "free slide"}
 STAGE_COLOURS = {1: "#cfe3f7", 2: "#fde2c4", 3: "#e6f2df"}
 CRANK, ROD, CYLINDER, SLIDER, STOP = "#1f5fa8", "#404040", "#c0661a", "#2e7d32", "0.6"
 STOP_FLASH = "#e53935"
-
-
-@dataclass(frozen=True)
-class LinkagePoints:
-    """The points of the linkage [m], arrays of theta's shape (the 2-D
-    points with a last axis of 2), and the values they come from."""
-
-    theta: np.ndarray  # crank angle [rad]
-    stage: np.ndarray  # 1, 2, 3
-    x: np.ndarray  # cylinder length [m]
-    phi: np.ndarray  # rod angle [rad]
-    xd: np.ndarray  # slider position, from O [m]
-    O: np.ndarray  # noqa: E741 - the frame pivot's name
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    E: np.ndarray  # the point x = l1 on the slide line, where d and e are measured from
-    right_stop: np.ndarray  # D at the right stop, (l1 + d, 0)
-    left_stop: np.ndarray  # D at the left stop, (l1 + e, 0)
-
-    def at(self, i: Any) -> LinkagePoints:
-        """The points of one sample (an index into the arrays)."""
-        pick = {f: np.asarray(getattr(self, f))[i] for f in ("theta", "stage", "x", "phi", "xd")}
-        pts = {f: np.asarray(getattr(self, f))[i] for f in ("A", "B", "C", "D")}
-        return LinkagePoints(
-            **pick, **pts, O=self.O, E=self.E, right_stop=self.right_stop, left_stop=self.left_stop
-        )
-
-
-def points_from_state(
-    p: Params, theta: Any, x: Any, phi: Any, xd: Any, stage: Any
-) -> LinkagePoints:
-    """The linkage's points from (θ, x, φ, x_D, stage) as the core reports
-    them (kinematics or a run's series); arrays broadcast together."""
-    th, xx, ph, xdd, st = np.broadcast_arrays(
-        *(np.asarray(v, dtype=float) for v in (theta, x, phi, xd, stage))
-    )
-    a = p.l1 * np.stack([np.cos(th), np.sin(th)], axis=-1)
-    u = np.stack([np.cos(ph), -np.sin(ph)], axis=-1)
-    return LinkagePoints(
-        theta=th,
-        stage=st.astype(int),
-        x=xx,
-        phi=ph,
-        xd=xdd,
-        O=np.zeros(2),
-        A=a,
-        B=a + p.l2 * u,
-        C=a + (p.l2 + xx)[..., None] * u,
-        D=np.stack([xdd, np.zeros_like(xdd)], axis=-1),
-        E=np.array([p.l1, 0.0]),
-        right_stop=np.array([p.l1 + p.d, 0.0]),
-        left_stop=np.array([p.l1 + p.e, 0.0]),
-    )
-
-
-def mechanism_points(p: Params | None, theta: Any = 0.0) -> LinkagePoints:
-    """The points :func:`mechanism` draws at crank angle(s) ``theta`` [rad],
-    in metres, from :func:`islider_rs.kinematics` (DesignError for an
-    infeasible design)."""
-    p = params_or_default(p, "p")
-    th = np.asarray(theta, dtype=float)
-    k = kinematics(p, th)
-    return points_from_state(p, th, k["x"], k["phi"], k["xd"], k["stage"])
 
 
 def _unit_vec(v: np.ndarray) -> np.ndarray:
@@ -128,7 +63,7 @@ class LinkageDrawing:
         x, x_D): fewer texts to redraw per frame of an animation."""
         from matplotlib.patches import Arc, FancyArrowPatch, Polygon, Rectangle
 
-        self.ax, self.p, self.fs = ax, p, fontsize
+        self.ax, self.p, self.fs, self.lean = ax, p, fontsize, lean
         self.units = resolve(units)
         self.k, self.lu = shown("m", self.units)
         k = self.k
@@ -246,7 +181,16 @@ class LinkageDrawing:
             (0, 0), (1, 0), arrowstyle="<|-|>", mutation_scale=8, color=CYLINDER, lw=0.9, zorder=8
         )
         ax.add_patch(self.x_dim)
-        self.x_text = ax.text(0, 0, "", color=CYLINDER, fontsize=fs - 0.5, ha="center", zorder=20)
+        self.x_text = ax.text(
+            0,
+            0,
+            "",
+            color=CYLINDER,
+            fontsize=fs - 0.5,
+            ha="center",
+            zorder=20,
+            bbox=dict(fc="white", ec="none", alpha=0.75, pad=0.6),
+        )
         self.info = ax.text(
             0.01,
             0.99,
@@ -445,11 +389,17 @@ class LinkageDrawing:
         self.xd_ext.set_data([D[0], D[0]], [-self.sh / 2, y0 - 0.02 * big_l])
         fa, ang = shown("rad", self.units)
         sep = "" if ang == "°" else " "
-        self.info.set_text(
-            f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
-            f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  φ = {phi * fa:+.3g}{sep}{ang},  "
-            f"x = {x:.4g} {self.lu},  x_D = {float(pts.xd) * k:.4g} {self.lu}"
-        )
+        if self.lean:  # one short line: fewer glyphs to draw per frame
+            self.info.set_text(
+                f"stage {stage}: {_SHORT.get(stage, '')},  "
+                f"θ = {(theta % (2 * np.pi)) * fa:.0f}{sep}{ang}"
+            )
+        else:
+            self.info.set_text(
+                f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
+                f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  φ = {phi * fa:+.3g}{sep}{ang},  "
+                f"x = {x:.4g} {self.lu},  x_D = {float(pts.xd) * k:.4g} {self.lu}"
+            )
         self.info.set_bbox(
             dict(boxstyle="round,pad=0.35", fc=STAGE_COLOURS.get(stage, "white"), ec="0.6", lw=0.6)
         )
