@@ -143,6 +143,16 @@ def test_design_study_names():
                        bounds={"d": (0.15, 0.17)}, constraints={"current_peak": ("<=", 60.0)},
                        n=8, seed=1, refine="none", **run)  # fmt: skip
     assert "design" in opt.front.dims and {"d", "dwell_right"} <= set(opt.best)
+
+
+def test_explore_is_listed_and_lazy():
+    # the design explorer (docs/explorer.md): imported on first use, it needs panel
+    assert "explore" in dir(isl) and "explore" in isl.__all__
+    import sys
+
+    assert "islider_rs.explorer" not in sys.modules or "panel" in sys.modules
+
+
 def test_second_round_picture_names():
     from islider_rs import charts
 

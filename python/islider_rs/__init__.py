@@ -44,6 +44,8 @@ _LAZY = {
     "sensitivity": ("studies", "sensitivity"),
     "optimize": ("studies", "optimize"),
     "studies": ("studies", None),
+    # the design explorer (needs panel: pip install islider_rs[explore])
+    "explore": ("explorer", "explore"),
 }
 
 __all__ = [
@@ -82,6 +84,7 @@ __all__ = [
     "design_stops",
     "dwell_angles",
     "dwell_map",
+    "explore",
     "kinematics",
     "load_inertia",
     "reduced_dynamics",

@@ -365,3 +365,8 @@ def optimize(
     tol: float | None = ...,
 ) -> OptimizeResult:
     """Multi-objective design: sample, Pareto front, scipy refinement."""
+# the design explorer (needs the optional dependency panel)
+def explore(p: Params | None = ...) -> Any:
+    """The interactive design explorer for ``p`` (default: the paper's
+    design) as a Panel layout, for display inline in Jupyter; the same app
+    that ``islider explore`` serves."""

@@ -37,6 +37,14 @@ DRIVES: dict[str, type] = dict(
 )
 DEFAULT_DRIVE = "dc"
 
+#: What each drive kind is (islider simulate's --drive help, the explorer's drive menu).
+DRIVE_KIND_HELP: dict[str, str] = {
+    "dc": "separately excited DC motor",
+    "pm": "PM servo with constant iq or a PI speed loop",
+    "constant_speed": "prescribed crank speed",
+    "constant": "prescribed crank speed (the old name of constant_speed)",
+}
+
 
 class ConfigError(ValueError):
     """A mistake in a config file, as one line naming the file, the key and

@@ -5,6 +5,7 @@
     islider sweep CONFIG.toml [--out P]          a sweep described in TOML
     islider chart P [--x d --y e --metric M]     charts of a sweep store
     islider animate [options] [--out F.gif|.mp4] the linkage moving, from one run
+    islider explore [--port N] [--no-browser]    the interactive design explorer
 
 User errors (bad values, bad TOML, missing files) print one line
 ``islider: error: ...`` on stderr and exit with status 2.
@@ -14,6 +15,7 @@ User errors (bad values, bad TOML, missing files) print one line
     simulate.py  the simulate command
     commands.py  the reproduce, sweep and chart commands
     animate.py   the animate command
+    explore.py   the explore command (the app: islider_rs.explorer)
     entry.py     main(): run a command, one-line errors
 """
 

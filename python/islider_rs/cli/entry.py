@@ -10,6 +10,7 @@ import sys
 
 from .animate import cmd_animate
 from .commands import cmd_chart, cmd_reproduce, cmd_sweep
+from .explore import cmd_explore
 from .parser import PROG, CliError, build_parser
 from .simulate import cmd_simulate
 from .studies import cmd_study
@@ -22,6 +23,7 @@ COMMANDS = {
     "chart": cmd_chart,
     **dict.fromkeys(STUDIES, cmd_study),  # tolerance, sensitivity, optimize
     "animate": cmd_animate,
+    "explore": cmd_explore,
 }
 
 
