@@ -40,7 +40,6 @@ from .mechanism import LinkageDrawing, mechanism
 from .motor import motor_sizing
 from .store import chart_store, open_store
 from .study_charts import pareto_front, tolerance_histograms, tornado, variance_share_chart
-from .sweep_charts import dynamic_map, line_chart
 from .sweep_charts import dynamic_map, line_chart, sweep_map
 from .target_map import target_grid, target_intersections, target_map
 from .units import set_display_units
