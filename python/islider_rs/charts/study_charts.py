@@ -16,6 +16,7 @@ import numpy as np
 from .._vocab import METRICS, check_name
 from .figure import colours, legend_below, new_figure, new_figure_grid, output_stem, save
 from .labels import capitalised, fmt, metric_display, param_label, run_text, unit_text
+from .units import shown
 
 _DEFAULT_METRICS = ("dwell_right", "dwell_left", "current_rms", "hit_speed_right")
 
@@ -26,6 +27,12 @@ def _metrics(res, metrics: Sequence[str] | None) -> list[str]:
     if isinstance(metrics, str):
         metrics = [metrics]
     return [check_name("metric", m, METRICS, "chart") for m in metrics]
+
+
+def _shown_value(name: str, value: float, si_unit: str) -> str:
+    """'d = 170 mm': a value in the charts' display units (charts.units)."""
+    f, unit = shown(si_unit)
+    return f"{name} = {fmt(value * f)} {unit}"
 
 
 def _interval(lo: float, hi: float) -> str:
@@ -228,9 +235,7 @@ def pareto_front(opt, out: str | os.PathLike | None = None) -> list[str]:
         ax.set_xlabel(xa, fontsize=8)
         ax.set_ylabel(yb, fontsize=8)
         ax.tick_params(labelsize=8)
-    best = ", ".join(
-        f"{k} = {fmt(opt.best[k])} {unit_text(ev[k].attrs.get('units', ''))}" for k in opt.bounds
-    )
+    best = ", ".join(_shown_value(k, opt.best[k], ev[k].attrs.get("units", "")) for k in opt.bounds)
     fig.suptitle(
         f"Pareto front: {opt.front.sizes['design']} non-dominated of {int(feas.sum())} feasible, "
         f"{ev.sizes['design']} designs evaluated\nchosen: {best}\n{run_text(ev.attrs)}",
