@@ -25,6 +25,7 @@ from .._params import Params
 from .._vocab import CHANNELS, CHOICES, check_name
 from .figure import colours, legend_below, new_figure_grid, output_stem, save
 from .labels import fmt, others_text, unit_text
+from .units import shown
 
 LAWS = ("cycloidal", "modified_sine", "poly345")
 _LAW_TEXT = {
@@ -116,6 +117,12 @@ def cam_peaks(
         pk["jerk_ratio"] = out["mechanism"]["jerk"] / pk["jerk"]
         out[law] = pk
     return out
+
+
+def _speed_text(omega: float) -> str:
+    """'600 rpm (62.83 rad/s)': a crank speed in the display units and SI."""
+    f, unit = shown("rad/s")
+    return f"{fmt(omega)} rad/s" if f == 1.0 else f"{fmt(omega * f)} {unit} ({fmt(omega)} rad/s)"
 
 
 def _unit(channel: str) -> str:
@@ -227,7 +234,7 @@ def cam_comparison(
     beta = (t[1] - t[0]) * deg
     fig.suptitle(
         f"Slider motion against cam laws with the same dwells and stroke\n"
-        f"constant speed ω = {fmt(omega)} rad/s; stroke d − e = {fmt((p.d - p.e) * 1e3)} mm; "
+        f"constant speed ω = {_speed_text(omega)}; stroke d − e = {fmt((p.d - p.e) * 1e3)} mm; "
         f"rise θ1 → θ2 and return θ3 → θ4 over {fmt(beta)}°\n{others_text(p.to_dict(), [])}",
         fontsize=10,
     )

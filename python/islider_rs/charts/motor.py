@@ -15,6 +15,7 @@ import numpy as np
 from .._api import critical_angles
 from .._motor import MotorLimits, check_motor, load_inertia
 from .figure import legend_below, new_figure_grid, output_stem, save
+from .units import shown
 
 
 def _key(label: str, **style: Any):
@@ -32,7 +33,10 @@ def _revolution(r: Any) -> tuple[float, float]:
 
 
 def motor_sizing(
-    r: Any, limits: MotorLimits | None = None, out: str | os.PathLike | None = None
+    r: Any,
+    limits: MotorLimits | None = None,
+    out: str | os.PathLike | None = None,
+    units: Any = None,
 ) -> list[str]:
     """Two panels from a :func:`simulate` result ``r`` (best run with
     ``until="settled"``):
@@ -48,15 +52,18 @@ def motor_sizing(
       drive's jm; J_load alone at constant speed), with the largest
       allowed ratio if ``limits.inertia_ratio_max`` is given.
 
+    Speeds are shown in the display units (``units``, default the charts'
+    setting: rpm; :func:`charts.set_display_units`), the data staying SI.
     Writes ``out``.png/.svg (default ``motor_sizing``); returns the paths.
     """
+    f_speed, speed_unit = shown("rad/s", units)
     p = r.options["params"]
     drive = r.options["drive"]
     gr = p.gr
     t0, t1 = _revolution(r)
     rev = (r.t >= t0) & (r.t <= t1)
     early = r.t < t0
-    speed, torque = gr * r.omega, r.torque / gr
+    speed, torque = f_speed * gr * r.omega, r.torque / gr
     m = r.metrics
     fig, axes = new_figure_grid(2, 1, (8.0, 9.4))
     ax, ax_j = axes[0, 0], axes[1, 0]
@@ -67,7 +74,7 @@ def motor_sizing(
     what = "settled revolution" if settled else "last complete revolution"
     ax.plot(speed[rev], torque[rev], color="tab:blue", lw=1.6)
     handles.append(_key(what, color="tab:blue", lw=1.6))
-    mean_speed = gr * m["omega_mean"]
+    mean_speed = f_speed * gr * m["omega_mean"]
     ax.plot([mean_speed], [m["torque_rms"] / gr], marker="o", ms=7, color="tab:blue", ls="none")
     handles.append(_key(f"RMS torque {m['torque_rms'] / gr:.3g} N m at mean speed",
                         marker="o", ms=7, color="tab:blue", ls="none"))  # fmt: skip
@@ -80,9 +87,10 @@ def motor_sizing(
     x_hi = max(float(np.max(np.abs(speed))) * 1.15, 1e-9)
     if limits is not None:
         margins = check_motor(r, limits)
-        x_hi = max(x_hi, 1.05 * (limits.speed_max or 0.0))
+        x_hi = max(x_hi, 1.05 * f_speed * (limits.speed_max or 0.0))
         if limits.envelope:
             es, et = np.array(limits.envelope).T
+            es = f_speed * es
             ax.plot(es, et, color="tab:red", lw=1.4)
             ax.plot(es, -et, color="tab:red", lw=1.4)
             x_hi = max(x_hi, 1.05 * es[-1])
@@ -99,7 +107,7 @@ def motor_sizing(
             text = f"continuous torque (RMS margin {margins['margin_torque_cont']:.2f})"
             handles.append(_key(text, color="tab:orange", lw=1.2, ls="--"))
         if limits.speed_max:
-            ax.axvline(limits.speed_max, color="tab:purple", lw=1.2, ls="-.")
+            ax.axvline(f_speed * limits.speed_max, color="tab:purple", lw=1.2, ls="-.")
             text = f"maximum speed (margin {margins['margin_speed_max']:.2f})"
             handles.append(_key(text, color="tab:purple", lw=1.2, ls="-."))
         verdict = "within every limit" if margins["ok"] else "OVER a limit"
@@ -113,7 +121,7 @@ def motor_sizing(
     top = 1.1 * max([float(np.max(torque))] + caps)
     bottom = min(-0.08 * top, 1.2 * float(np.min(torque)))
     ax.set_ylim(bottom, top)
-    ax.set_xlabel("motor speed gr·θ̇ [rad/s]")
+    ax.set_xlabel(f"motor speed gr·θ̇ [{speed_unit}]")
     ax.set_ylabel("motor torque τa/gr [N m]")
     ax.set_title(f"torque–speed demand at the motor shaft: {verdict}", fontsize=10)
     ax.grid(True, lw=0.3, alpha=0.5)
