@@ -5,8 +5,8 @@ flashing in the frames where the slider hits it. Frames are samples of the
 run's own time grid (nothing is simulated again).
 
 GIF through Pillow (matplotlib's own dependency): the still parts are drawn
-once and each frame redraws only the moving artists (blitting). MP4 through
-ffmpeg (matplotlib's writer), when ``ffmpeg`` is on the PATH.
+once and each frame redraws only the moving artists (blitting). MP4: the
+same frames piped into ffmpeg, when ``ffmpeg`` is on the PATH.
 """
 
 from __future__ import annotations
@@ -158,34 +158,40 @@ def animate(
         if fmt == ".gif":
             _write_gif(fig, artists, update, len(idx), path, float(fps), bar)
         else:
-            _write_mp4(fig, update, len(idx), path, float(fps), dpi, bar)
+            _write_mp4(fig, artists, update, len(idx), path, float(fps), bar)
     finally:
         bar.close()
     return str(path)
 
 
-def _write_gif(fig, artists, update, n: int, path: Path, fps: float, bar) -> None:
+def _frames(fig, artists, update, n: int, bar):
     """Blit: draw the still parts once, then per frame restore them and draw
-    only the moving artists; Pillow writes the frames."""
-    from PIL import Image
-
+    only the moving artists; yields each frame as an (h, w, 3) uint8 array."""
     for a in artists:
         a.set_animated(True)
     canvas = fig.canvas
     canvas.draw()
     fig.set_layout_engine("none")  # the layout of the first draw, kept
     background = canvas.copy_from_bbox(fig.bbox)
-    frames = []
-    palette = None
     for k in range(n):
         canvas.restore_region(background)
         for a in update(k):
             fig.draw_artist(a)
-        rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy())
-        if palette is None:  # one palette for every frame (the figure's colours are few)
-            palette = rgb.quantize(colors=255, method=Image.Quantize.FASTOCTREE)
-        frames.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
+        yield np.asarray(canvas.buffer_rgba())[..., :3]
         bar.update(1)
+
+
+def _write_gif(fig, artists, update, n: int, path: Path, fps: float, bar) -> None:
+    """The blitted frames, quantised to one palette; Pillow writes them."""
+    from PIL import Image
+
+    frames = []
+    palette = None
+    for rgb in _frames(fig, artists, update, n, bar):
+        img = Image.fromarray(rgb.copy())
+        if palette is None:  # one palette for every frame (the figure's colours are few)
+            palette = img.quantize(colors=255, method=Image.Quantize.FASTOCTREE)
+        frames.append(img.quantize(palette=palette, dither=Image.Dither.NONE))
     frames[0].save(
         path,
         save_all=True,
@@ -196,13 +202,34 @@ def _write_gif(fig, artists, update, n: int, path: Path, fps: float, bar) -> Non
     )
 
 
-def _write_mp4(fig, update, n: int, path: Path, fps: float, dpi: float, bar) -> None:
-    """matplotlib's ffmpeg writer, one full draw per frame."""
-    from matplotlib.animation import FFMpegWriter
+def _write_mp4(fig, artists, update, n: int, path: Path, fps: float, bar) -> None:
+    """The blitted frames as raw RGB into ffmpeg (H.264, yuv420p: plays
+    everywhere; odd sizes padded to even)."""
+    import subprocess
 
-    writer = FFMpegWriter(fps=fps, metadata={"title": path.stem, "artist": "islider_rs"})
-    with writer.saving(fig, os.fspath(path), dpi):
-        for k in range(n):
-            update(k)
-            writer.grab_frame()
-            bar.update(1)
+    from matplotlib import rcParams
+
+    w, h = fig.canvas.get_width_height(physical=True)
+    cmd = [
+        rcParams["animation.ffmpeg_path"], "-y", "-loglevel", "error",
+        "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", f"{fps:g}", "-i", "-",
+        "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-vcodec", "libx264", "-pix_fmt", "yuv420p",
+        "-metadata", f"title={path.stem}", "-metadata", "artist=islider_rs", os.fspath(path),
+    ]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdin is not None and proc.stderr is not None
+    try:
+        for rgb in _frames(fig, artists, update, n, bar):
+            proc.stdin.write(np.ascontiguousarray(rgb).tobytes())
+    except BrokenPipeError:  # ffmpeg stopped: its message below
+        pass
+    finally:
+        try:
+            proc.stdin.close()  # ffmpeg ends (also when Ctrl-C stopped the frames)
+        except BrokenPipeError:
+            pass
+        err = proc.stderr.read().decode(errors="replace").strip()
+        proc.stderr.close()
+        code = proc.wait()
+    if code != 0:
+        raise RuntimeError(f"ffmpeg failed writing {path} (exit {code}): {err.splitlines()[-1:]}")
