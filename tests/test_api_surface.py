@@ -145,6 +145,13 @@ def test_design_study_names():
     assert "design" in opt.front.dims and {"d", "dwell_right"} <= set(opt.best)
 
 
+def test_second_round_picture_names():
+    from islider_rs import charts
+
+    for name in ("mechanism", "animate", "target_map"):
+        assert callable(getattr(charts, name)), name
+
+
 def test_explore_is_listed_and_lazy():
     # the design explorer (docs/explorer.md): imported on first use, it needs panel
     assert "explore" in dir(isl) and "explore" in isl.__all__

@@ -365,6 +365,7 @@ def optimize(
     tol: float | None = ...,
 ) -> OptimizeResult:
     """Multi-objective design: sample, Pareto front, scipy refinement."""
+
 # the design explorer (needs the optional dependency panel)
 def explore(p: Params | None = ...) -> Any:
     """The interactive design explorer for ``p`` (default: the paper's
