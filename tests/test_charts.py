@@ -196,7 +196,8 @@ def test_cam_comparison_reports_the_peak_ratios(tmp_path):
             f"{peaks[law]['accel_ratio']:.3f}" in text and f"{peaks[law]['jerk_ratio']:.3f}" in text
         )
     assert "impact" in text and "impulse" in text
-    assert "constant speed ω = 7 rad/s" in text
+    # the crank speed in the display unit (rpm: 7 rad/s · 60/2π) and in SI
+    assert "constant speed ω = 66.85 rpm (7 rad/s)" in text
     with pytest.raises(isl.UnknownNameError, match="did you mean 'cycloidal'"):
         charts.cam_comparison(p, laws=("cycloid",), out=tmp_path / "bad")
 
