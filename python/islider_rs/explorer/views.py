@@ -22,12 +22,12 @@ from bokeh.plotting import figure
 from .._params import Params
 from .._vocab import CHANNELS, METRICS, MOTOR_LIMITS, PARAMS
 from ..charts.labels import rule_labels
+from ..charts.mechanism import STAGE_COLOURS  # one palette: the drawing, the traces, here
 from . import units
 from .state import Evaluation, Grid
 
 # the infeasible regions, one colour per rule present (grey to brown)
 _RULE_COLOURS = ("#9e9e9e", "#bcaaa4", "#757575", "#d7ccc8", "#616161", "#a1887f")
-_STAGE_COLOURS = {1: "#fde0c5", 2: "#c6dbef", 3: "#ffffff"}
 _STAGE_TEXT = {1: "stage 1: at the right stop", 2: "stage 2: at the left stop", 3: "stage 3: free"}
 
 #: The metrics in the table, in groups.
@@ -288,7 +288,7 @@ class SeriesView:
             st = int(stage[a])
             cols["left"].append(float(t[a]))
             cols["right"].append(float(t[b]))
-            cols["colour"].append(_STAGE_COLOURS.get(st, "#ffffff"))
+            cols["colour"].append(STAGE_COLOURS.get(st, "#ffffff"))
             cols["label"].append(_STAGE_TEXT.get(st, f"stage {st}"))  # one legend entry each
         self.stages.data = cols
         self.x_range.update(start=float(t[0]), end=float(t[-1]))
