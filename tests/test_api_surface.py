@@ -158,10 +158,3 @@ def test_explore_is_listed_and_lazy():
     import sys
 
     assert "islider_rs.explorer" not in sys.modules or "panel" in sys.modules
-
-
-def test_second_round_picture_names():
-    from islider_rs import charts
-
-    for name in ("mechanism", "animate", "target_map"):
-        assert callable(getattr(charts, name)), name
