@@ -26,6 +26,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from ._drives import FIELD_HELP, ConstantSpeed, DcMotor, PmServo
+from ._params import Params
 from ._vocab import CHOICES, PARAMS, RUN_OPTIONS, UnknownNameError, check_name
 
 #: The drive table: ``kind`` in a [drive] table -> the drive class, keyed by
@@ -310,6 +311,22 @@ def read_drive(cfg: Config, table: str = "drive") -> tuple[str | None, dict[str,
 def make_drive(kind: str | None, fields: Mapping[str, float]):
     """The drive of that kind (default DcMotor) with those fields."""
     return DRIVES[kind or DEFAULT_DRIVE](**fields)
+
+
+def read_design(cfg: Config) -> tuple[Params, Any]:
+    """(base Params, drive) from ``[base]`` and ``[drive]``, each error put
+    at its table."""
+    values = read_params(cfg, "base")
+    try:
+        base = Params(**values)
+    except (TypeError, ValueError) as exc:
+        raise cfg.error_at(exc, ("base",)) from None
+    kind, fields = read_drive(cfg, "drive")
+    try:
+        drive = make_drive(kind, fields)
+    except (TypeError, ValueError) as exc:
+        raise cfg.error_at(exc, ("drive",)) from None
+    return base, drive
 
 
 def read_options(

@@ -9,6 +9,20 @@ from typing import Any
 from .parser import CliError
 
 
+def print_or_write_example(text: str, config: str | None) -> int:
+    """``--example``: print the example config, or write it to ``config``
+    (never over an existing file)."""
+    if config is None:
+        print(text, end="" if text.endswith("\n") else "\n")
+        return 0
+    path = Path(config)
+    if path.exists():
+        raise CliError(f"{path}: exists; not overwriting it with the example")
+    path.write_text(text, encoding="utf-8")
+    print(f"wrote the example config to {path}")
+    return 0
+
+
 def cmd_reproduce(args) -> int:
     from ..reproduce import reproduce
 
@@ -21,16 +35,7 @@ def cmd_sweep(args) -> int:
     from ..sweeps import example_config, run_config
 
     if args.example:
-        text = example_config()
-        if args.config is None:
-            print(text, end="" if text.endswith("\n") else "\n")
-            return 0
-        path = Path(args.config)
-        if path.exists():
-            raise CliError(f"{path}: exists; not overwriting it with the example")
-        path.write_text(text, encoding="utf-8")
-        print(f"wrote the example config to {path}")
-        return 0
+        return print_or_write_example(example_config(), args.config)
     if args.config is None:
         raise CliError("sweep needs CONFIG.toml (or --example to print one)")
     out = run_config(args.config, args.out, progress=not args.no_progress)

@@ -4,8 +4,7 @@ studies' commands, thin front ends of :mod:`islider_rs.studies.config`
 
 from __future__ import annotations
 
-from pathlib import Path
-
+from .commands import print_or_write_example
 from .parser import CliError
 
 
@@ -14,16 +13,7 @@ def cmd_study(args) -> int:
 
     kind = args.command
     if args.example:
-        text = examples.example(kind)
-        if args.config is None:
-            print(text, end="" if text.endswith("\n") else "\n")
-            return 0
-        path = Path(args.config)
-        if path.exists():
-            raise CliError(f"{path}: exists; not overwriting it with the example")
-        path.write_text(text, encoding="utf-8")
-        print(f"wrote the example config to {path}")
-        return 0
+        return print_or_write_example(examples.example(kind), args.config)
     if args.config is None:
         raise CliError(f"{kind} needs CONFIG.toml (or --example to print one)")
     run = {

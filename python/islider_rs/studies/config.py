@@ -11,9 +11,13 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from .._config import Config, make_drive, read_config, read_drive, read_options, read_params
+from .._config import (
+    Config,
+    read_config,
+    read_design,
+    read_options,
+)
 from .._motor import MotorLimits
-from .._params import Params
 from .._vocab import METRICS, MOTOR_LIMITS, check_name
 from ..sweeps.run import run_options
 from .optimize import REFINE
@@ -37,16 +41,7 @@ def _at(cfg: Config, table: str, key: str, check: Callable[[], Any]) -> Any:
 def _common(cfg: Config, tables: tuple[str, ...]) -> dict[str, Any]:
     """base, drive, options (RunOptions) and threads, chunk_size."""
     cfg.check_top((*tables, "base", "drive", "options", "charts"))
-    values = read_params(cfg, "base")
-    try:
-        base = Params(**values)
-    except (TypeError, ValueError) as exc:
-        raise cfg.error_at(exc, ("base",)) from None
-    kind, fields = read_drive(cfg, "drive")
-    try:
-        drive = make_drive(kind, fields)
-    except (TypeError, ValueError) as exc:
-        raise cfg.error_at(exc, ("drive",)) from None
+    base, drive = read_design(cfg)
     run, more = read_options(cfg, "options", _RUN_EXTRA)
     try:
         options = run_options(None, **run)

@@ -16,13 +16,10 @@ from .._config import (
     DRIVES,
     Config,
     drive_fields,
-    make_drive,
     read_config,
-    read_drive,
+    read_design,
     read_options,
-    read_params,
 )
-from .._params import Params
 from .._vocab import CHOICES, PARAMS, RUN_OPTIONS
 from .dataset import SPEC_ATTR, sweep_spec
 from .grid import normalise_grid
@@ -84,16 +81,7 @@ def _load(config_path: str | os.PathLike) -> tuple[Config, dict[str, Any]]:
     cfg = read_config(config_path)
     cfg.check_top(_TABLES, _TOP_KEYS)
     grid = _read_grid(cfg)
-    values = read_params(cfg, "base")
-    try:
-        base = Params(**values)
-    except (TypeError, ValueError) as exc:
-        raise cfg.error_at(exc, ("base",)) from None
-    kind, fields = read_drive(cfg, "drive")
-    try:
-        drive = make_drive(kind, fields)
-    except (TypeError, ValueError) as exc:
-        raise cfg.error_at(exc, ("drive",)) from None
+    base, drive = read_design(cfg)
     run, more = read_options(cfg, "options", _SWEEP_OPTIONS)
     if "scheduler" in cfg.doc:
         more.setdefault("scheduler", cfg.string(None, "scheduler", cfg.doc["scheduler"]))
