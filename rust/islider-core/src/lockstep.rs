@@ -22,19 +22,20 @@ use crate::dynamics::{class, class_of, Consts, Model};
 use crate::error::Error;
 use crate::lanes::{sin_cos, Real, F};
 use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
+use crate::options::RunOptions;
 use crate::record::Record;
 use crate::rhs::{rhs_in, rk4_in, Shared};
 use crate::run::RunSpec;
 use crate::stepper::{diverged, Lane, Stepper};
-use crate::stepping::{ix, power_back, AuxT, Point, Sink, NY};
+use crate::stepping::{ix, power_back, Point, Sink, NY};
 
 /// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
 const MB: usize = ix::METRIC_STATE;
 
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
-/// model.
+/// model. `K` holds the kernel's out-of-line parts (see [`Kernel`]).
 #[inline(always)]
-pub fn run_lockstep<const N: usize>(
+fn run_lockstep<const N: usize, K: Kernel<N>>(
     models: &[Model],
     spec: &RunSpec,
     mut rec: Option<(&Record, &mut [f64])>,
@@ -101,12 +102,13 @@ pub fn run_lockstep<const N: usize>(
         let t_next = opts.grid_time(k + 1, n_steps);
         let h = t_next - t;
         // one step of every lane, in the formulas of the lanes' stage class
-        let (y1, c1, sc1, k1_full, aux) = match class_of(stage) {
-            class::FREE => step::<N, { class::FREE }>(&c, &sh, stage, &y, sc, &comp, &k1, h),
-            class::HELD => step::<N, { class::HELD }>(&c, &sh, stage, &y, sc, &comp, &k1, h),
-            _ => step::<N, { class::ANY }>(&c, &sh, stage, &y, sc, &comp, &k1, h),
-        };
-        let k1n: [F<N>; MB] = std::array::from_fn(|j| k1_full[j]);
+        let StepOut {
+            y: y1,
+            comp: c1,
+            sc: sc1,
+            k1: k1n,
+            node,
+        } = K::step(class_of(stage), &c, &sh, stage, &y, sc, &comp, &k1, h);
         // lanes that need the scalar path: a crossing of a segment bound
         // (as [`crate::events::crossing`]), a non-finite state, or dead
         let th0 = y[ix::THETA];
@@ -122,12 +124,10 @@ pub fn run_lockstep<const N: usize>(
         let crossed = F::or(up, down);
         let special = F::or(F::or(crossed, F::not(finite)), F::not(alive));
         let any_special = F::any(special);
-        let kin = &aux.red.kin;
-        let accel = kin.xd_p * aux.alpha + kin.xd_pp * (w1 * w1);
-        acc.update(special, w1, aux.torque, aux.current, accel, kin.x);
+        acc.update(special, w1, node.torque, node.current, node.accel, node.x);
         {
-            let tq = aux.torque.abs();
-            let cu = aux.current.abs();
+            let tq = node.torque.abs();
+            let cu = node.current.abs();
             let tn = F::splat(t_next);
             let up_tq = F::and(F::not(special), run_tq.lt(tq));
             let up_cu = F::and(F::not(special), run_cu.lt(cu));
@@ -135,7 +135,7 @@ pub fn run_lockstep<const N: usize>(
             run_tq_t = F::select(up_tq, tn, run_tq_t);
             run_cu = F::select(up_cu, cu, run_cu);
             run_cu_t = F::select(up_cu, tn, run_cu_t);
-            let p_new = power_back(aux.torque, w1);
+            let p_new = power_back(node.torque, w1);
             let total = rg_total + F::splat(0.5) * (rg_p + p_new) * F::splat(h);
             rg_total = F::select(special, rg_total, total);
             rg_p = F::select(special, rg_p, p_new);
@@ -207,7 +207,7 @@ pub fn run_lockstep<const N: usize>(
                 p: rg_p.0[i],
                 started: true,
             });
-            match steppers[i].advance(lane, t_next, opts, &mut sinks[i]) {
+            match K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i]) {
                 Ok(()) => {
                     sinks[i].sample(&lane.point());
                     let r = sinks[i].regen();
@@ -268,10 +268,33 @@ pub fn run_lockstep<const N: usize>(
         .collect()
 }
 
+/// What one grid step of every lane returns: only what the lockstep loop
+/// reads, so that the step computes nothing else.
+struct StepOut<const N: usize> {
+    /// The state at the new node and its rounding compensation.
+    y: [F<N>; MB],
+    comp: [F<N>; MB],
+    /// sin θ, cos θ at the new node.
+    sc: (F<N>, F<N>),
+    /// The right-hand side there (the next step's k1).
+    k1: [F<N>; MB],
+    /// The node's samples for the metrics.
+    node: NodeSample<N>,
+}
+
+/// A node's values that the metrics sample: motor torque (N·m), current
+/// (A), slider acceleration (m/s²) and slider position x_D (m).
+struct NodeSample<const N: usize> {
+    torque: F<N>,
+    current: F<N>,
+    accel: F<N>,
+    x: F<N>,
+}
+
 /// One grid step of every lane in the formulas of class `C`: the RK4 step,
 /// then sin θ, cos θ and the right-hand side at the new node (the next
 /// step's k1 and the node's torque, current, kinematics).
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step<const N: usize, const C: u8>(
     c: &Consts<F<N>>,
@@ -282,12 +305,155 @@ fn step<const N: usize, const C: u8>(
     comp: &[F<N>; MB],
     k1: &[F<N>; MB],
     h: f64,
-) -> ([F<N>; MB], [F<N>; MB], (F<N>, F<N>), [F<N>; NY], AuxT<F<N>>) {
+) -> StepOut<N> {
     let (y1, c1) = rk4_in::<F<N>, MB, C>(c, sh, stage, y, sc, comp, k1, h);
     let sc1 = sin_cos(y1[ix::THETA]);
     let (k1_full, aux) = rhs_in::<F<N>, MB, C>(c, sh, stage, &y1, sc1);
-    (y1, c1, sc1, k1_full, aux)
+    let kin = &aux.red.kin;
+    let w1 = y1[ix::OMEGA];
+    StepOut {
+        y: y1,
+        comp: c1,
+        sc: sc1,
+        k1: std::array::from_fn(|j| k1_full[j]),
+        node: NodeSample {
+            torque: aux.torque,
+            current: aux.current,
+            accel: kin.xd_p * aux.alpha + kin.xd_pp * (w1 * w1),
+            x: kin.x,
+        },
+    }
 }
+
+/// The parts of a kernel compiled out of line, each for the kernel's
+/// instruction set: the grid step of each stage class and the scalar
+/// advance of a lane that crossed. Inlined into one function, the three
+/// classes' RK4 steps and the scalar path made a function so large that
+/// LLVM spent most of half an hour compiling it; apart, each compiles in
+/// seconds, and a call per grid step of N lanes costs nothing measurable.
+trait Kernel<const N: usize> {
+    /// [`step`] in the formulas of `class` (see [`class_of`]).
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        class: u8,
+        c: &Consts<F<N>>,
+        sh: &Shared,
+        stage: F<N>,
+        y: &[F<N>; MB],
+        sc: (F<N>, F<N>),
+        comp: &[F<N>; MB],
+        k1: &[F<N>; MB],
+        h: f64,
+    ) -> StepOut<N>;
+
+    /// [`Stepper::advance`] into a metrics sink.
+    fn advance(
+        stepper: &Stepper,
+        lane: &mut Lane,
+        t_next: f64,
+        opts: &RunOptions,
+        sink: &mut MetricsSink,
+    ) -> Result<(), Error>;
+}
+
+/// A kernel of `$n` lanes: its out-of-line parts compiled with the target
+/// features `$feat` (none for the portable one), and its entry point.
+macro_rules! kernel {
+    ($kernel:ident, $entry:ident, $n:literal $(, $feat:literal)?) => {
+        struct $kernel;
+
+        impl $kernel {
+            #[allow(clippy::too_many_arguments)]
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            unsafe fn step_in<const C: u8>(
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                y: &[F<$n>; MB],
+                sc: (F<$n>, F<$n>),
+                comp: &[F<$n>; MB],
+                k1: &[F<$n>; MB],
+                h: f64,
+            ) -> StepOut<$n> {
+                step::<$n, C>(c, sh, stage, y, sc, comp, k1, h)
+            }
+
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            unsafe fn advance_in(
+                stepper: &Stepper,
+                lane: &mut Lane,
+                t_next: f64,
+                opts: &RunOptions,
+                sink: &mut MetricsSink,
+            ) -> Result<(), Error> {
+                stepper.advance(lane, t_next, opts, sink)
+            }
+        }
+
+        impl Kernel<$n> for $kernel {
+            #[inline(always)]
+            fn step(
+                class: u8,
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                y: &[F<$n>; MB],
+                sc: (F<$n>, F<$n>),
+                comp: &[F<$n>; MB],
+                k1: &[F<$n>; MB],
+                h: f64,
+            ) -> StepOut<$n> {
+                // SAFETY: this kernel runs only where `choose_kernel` found
+                // its CPU features.
+                unsafe {
+                    match class {
+                        class::FREE => {
+                            Self::step_in::<{ class::FREE }>(c, sh, stage, y, sc, comp, k1, h)
+                        }
+                        class::HELD => {
+                            Self::step_in::<{ class::HELD }>(c, sh, stage, y, sc, comp, k1, h)
+                        }
+                        _ => Self::step_in::<{ class::ANY }>(c, sh, stage, y, sc, comp, k1, h),
+                    }
+                }
+            }
+
+            #[inline(always)]
+            fn advance(
+                stepper: &Stepper,
+                lane: &mut Lane,
+                t_next: f64,
+                opts: &RunOptions,
+                sink: &mut MetricsSink,
+            ) -> Result<(), Error> {
+                // SAFETY: as above.
+                unsafe { Self::advance_in(stepper, lane, t_next, opts, sink) }
+            }
+        }
+
+        $(#[target_feature(enable = $feat)])?
+        unsafe fn $entry(
+            models: &[Model],
+            spec: &RunSpec,
+            rec: Rec,
+        ) -> Vec<Result<Metrics, Error>> {
+            run_lockstep::<$n, $kernel>(models, spec, rec)
+        }
+    };
+}
+
+#[cfg(target_arch = "x86_64")]
+kernel!(
+    Avx512,
+    run_avx512,
+    16,
+    "avx512f,avx512dq,avx512vl,avx2,avx,fma"
+);
+#[cfg(target_arch = "x86_64")]
+kernel!(Avx2, run_avx2, 8, "avx2,avx,fma");
+kernel!(Portable, run_portable, 4);
 
 /// Per-lane running extremes of the metrics' samples (see [`MetricsSink`]).
 struct Extremes<const N: usize> {
@@ -352,22 +518,6 @@ impl<const N: usize> Extremes<N> {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
-unsafe fn run_avx512(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<16>(models, spec, rec)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,avx,fma")]
-unsafe fn run_avx2(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<8>(models, spec, rec)
-}
-
-fn run_portable(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
-    run_lockstep::<4>(models, spec, rec)
-}
-
 type Rec<'a> = Option<(&'a Record, &'a mut [f64])>;
 
 /// The kernel this machine runs: "avx512" (16 lanes), "avx2" (8) or
@@ -430,6 +580,7 @@ pub fn run_group(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metri
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above.
         "avx2" => unsafe { run_avx2(models, spec, rec) },
-        _ => run_portable(models, spec, rec),
+        // SAFETY: the portable kernel needs no CPU feature.
+        _ => unsafe { run_portable(models, spec, rec) },
     }
 }
