@@ -72,12 +72,18 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
         let rows: [[f64; NY]; N] = std::array::from_fn(|i| f(&lanes[i]));
         std::array::from_fn(|j| F(std::array::from_fn(|i| rows[i][j])))
     };
-    let mut y = gather(&lanes, &|l| l.y);
-    let mut k1 = gather(&lanes, &|l| l.k1);
-    let mut comp = gather(&lanes, &|l| l.comp);
+    let y0 = gather(&lanes, &|l| l.y);
+    let start = Node {
+        y: y0,
+        comp: gather(&lanes, &|l| l.comp),
+        sc: sin_cos(y0[ix::THETA]),
+        k1: gather(&lanes, &|l| l.k1),
+    };
+    // the vector state at the current node and the next: a step reads one
+    // and writes the other, and they swap roles (no copies)
+    let mut nodes = [start, start];
+    let mut cur = 0;
     let mut stage = F(std::array::from_fn(|i| lanes[i].stage as f64));
-    // sin θ, cos θ at each lane's node (the rhs's, carried into the next step)
-    let mut sc = sin_cos(y[ix::THETA]);
     let mut bounds: [(f64, f64); N] = std::array::from_fn(|i| steppers[i].bounds(&lanes[i]));
 
     let mut lo: F<N> = F(std::array::from_fn(|i| bounds[i].0));
@@ -101,19 +107,19 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
         let t = opts.grid_time(k, n_steps);
         let t_next = opts.grid_time(k + 1, n_steps);
         let h = t_next - t;
+        let (a, b) = nodes.split_at_mut(1);
+        let (now, next) = if cur == 0 {
+            (&mut a[0], &mut b[0])
+        } else {
+            (&mut b[0], &mut a[0])
+        };
         // one step of every lane, in the formulas of the lanes' stage class
-        let StepOut {
-            y: y1,
-            comp: c1,
-            sc: sc1,
-            k1: k1n,
-            node,
-        } = K::step(class_of(stage), &c, &sh, stage, &y, sc, &comp, &k1, h);
+        let node = K::step(class_of(stage), &c, &sh, stage, now, h, next);
         // lanes that need the scalar path: a crossing of a segment bound
         // (as [`crate::events::crossing`]), a non-finite state, or dead
-        let th0 = y[ix::THETA];
-        let th1 = y1[ix::THETA];
-        let w1 = y1[ix::OMEGA];
+        let th0 = now.y[ix::THETA];
+        let th1 = next.y[ix::THETA];
+        let w1 = next.y[ix::OMEGA];
         let up = F::or(hi.lt(th1), F::and(th1.eq(hi), th0.lt(hi)));
         let down = F::and(
             F::not(up),
@@ -159,7 +165,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
                 for i in 0..n_live {
                     if alive[i] && !crossed[i] {
                         let yi: [f64; NY] =
-                            std::array::from_fn(|j| if j < MB { y1[j].0[i] } else { 0.0 });
+                            std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 });
                         let st = stage.0[i] as u8;
                         let (_, aux) = steppers[i].rhs(st, &yi);
                         let pt = Point {
@@ -173,22 +179,12 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
                 }
             }
         }
+        cur = 1 - cur;
         if !any_event {
-            y = y1;
-            k1 = k1n;
-            comp = c1;
-            sc = sc1;
             continue;
         }
-        // lanes that crossed: rebuild their scalar state, advance with the
-        // scalar code, and put them back
-        let y_old = y;
-        let k1_old = k1;
-        let comp_old = comp;
-        y = y1;
-        k1 = k1n;
-        comp = c1;
-        sc = sc1;
+        // lanes that crossed: rebuild their scalar state from the old node,
+        // advance with the scalar code, and put them into the new one
         for i in 0..N {
             if !alive[i] || !crossed[i] {
                 continue;
@@ -197,9 +193,9 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
             let lane = &mut lanes[i];
             lane.t = t;
             // the ledger components (W) are not carried: zero, unused by metrics
-            lane.y = std::array::from_fn(|j| if j < MB { y_old[j].0[i] } else { 0.0 });
-            lane.k1 = std::array::from_fn(|j| if j < MB { k1_old[j].0[i] } else { 0.0 });
-            lane.comp = std::array::from_fn(|j| if j < MB { comp_old[j].0[i] } else { 0.0 });
+            lane.y = std::array::from_fn(|j| if j < MB { now.y[j].0[i] } else { 0.0 });
+            lane.k1 = std::array::from_fn(|j| if j < MB { now.k1[j].0[i] } else { 0.0 });
+            lane.comp = std::array::from_fn(|j| if j < MB { now.comp[j].0[i] } else { 0.0 });
             lane.stage = stage.0[i] as u8;
             sinks[i].set_regen(Regen {
                 total: rg_total.0[i],
@@ -219,14 +215,14 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
                         }
                     }
                     for j in 0..MB {
-                        y[j].0[i] = lane.y[j];
-                        k1[j].0[i] = lane.k1[j];
-                        comp[j].0[i] = lane.comp[j];
+                        next.y[j].0[i] = lane.y[j];
+                        next.k1[j].0[i] = lane.k1[j];
+                        next.comp[j].0[i] = lane.comp[j];
                     }
                     stage.0[i] = lane.stage as f64;
                     let (s_i, c_i) = sin_cos(lane.y[ix::THETA]);
-                    sc.0 .0[i] = s_i;
-                    sc.1 .0[i] = c_i;
+                    next.sc.0 .0[i] = s_i;
+                    next.sc.1 .0[i] = c_i;
                     bounds[i] = steppers[i].bounds(lane);
                     lo.0[i] = bounds[i].0;
                     hi.0[i] = bounds[i].1;
@@ -268,18 +264,16 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
         .collect()
 }
 
-/// What one grid step of every lane returns: only what the lockstep loop
-/// reads, so that the step computes nothing else.
-struct StepOut<const N: usize> {
-    /// The state at the new node and its rounding compensation.
+/// The lanes' vector state at a grid node.
+#[derive(Clone, Copy)]
+struct Node<const N: usize> {
+    /// The state and its rounding compensation (see [`crate::rhs::rk4`]).
     y: [F<N>; MB],
     comp: [F<N>; MB],
-    /// sin θ, cos θ at the new node.
+    /// sin θ, cos θ.
     sc: (F<N>, F<N>),
     /// The right-hand side there (the next step's k1).
     k1: [F<N>; MB],
-    /// The node's samples for the metrics.
-    node: NodeSample<N>,
 }
 
 /// A node's values that the metrics sample: motor torque (N·m), current
@@ -291,37 +285,33 @@ struct NodeSample<const N: usize> {
     x: F<N>,
 }
 
-/// One grid step of every lane in the formulas of class `C`: the RK4 step,
-/// then sin θ, cos θ and the right-hand side at the new node (the next
-/// step's k1 and the node's torque, current, kinematics).
-#[allow(clippy::too_many_arguments)]
+/// One grid step of every lane in the formulas of class `C`, from node
+/// `from` to node `to`: the RK4 step, then sin θ, cos θ and the right-hand
+/// side at the new node; returns the new node's samples (computing only
+/// what the lockstep loop reads).
 #[inline(always)]
 fn step<const N: usize, const C: u8>(
     c: &Consts<F<N>>,
     sh: &Shared,
     stage: F<N>,
-    y: &[F<N>; MB],
-    sc: (F<N>, F<N>),
-    comp: &[F<N>; MB],
-    k1: &[F<N>; MB],
+    from: &Node<N>,
     h: f64,
-) -> StepOut<N> {
-    let (y1, c1) = rk4_in::<F<N>, MB, C>(c, sh, stage, y, sc, comp, k1, h);
+    to: &mut Node<N>,
+) -> NodeSample<N> {
+    let (y1, c1) = rk4_in::<F<N>, MB, C>(c, sh, stage, &from.y, from.sc, &from.comp, &from.k1, h);
     let sc1 = sin_cos(y1[ix::THETA]);
     let (k1_full, aux) = rhs_in::<F<N>, MB, C>(c, sh, stage, &y1, sc1);
     let kin = &aux.red.kin;
     let w1 = y1[ix::OMEGA];
-    StepOut {
-        y: y1,
-        comp: c1,
-        sc: sc1,
-        k1: std::array::from_fn(|j| k1_full[j]),
-        node: NodeSample {
-            torque: aux.torque,
-            current: aux.current,
-            accel: kin.xd_p * aux.alpha + kin.xd_pp * (w1 * w1),
-            x: kin.x,
-        },
+    to.y = y1;
+    to.comp = c1;
+    to.sc = sc1;
+    to.k1 = std::array::from_fn(|j| k1_full[j]);
+    NodeSample {
+        torque: aux.torque,
+        current: aux.current,
+        accel: kin.xd_p * aux.alpha + kin.xd_pp * (w1 * w1),
+        x: kin.x,
     }
 }
 
@@ -333,18 +323,15 @@ fn step<const N: usize, const C: u8>(
 /// seconds, and a call per grid step of N lanes costs nothing measurable.
 trait Kernel<const N: usize> {
     /// [`step`] in the formulas of `class` (see [`class_of`]).
-    #[allow(clippy::too_many_arguments)]
     fn step(
         class: u8,
         c: &Consts<F<N>>,
         sh: &Shared,
         stage: F<N>,
-        y: &[F<N>; MB],
-        sc: (F<N>, F<N>),
-        comp: &[F<N>; MB],
-        k1: &[F<N>; MB],
+        from: &Node<N>,
         h: f64,
-    ) -> StepOut<N>;
+        to: &mut Node<N>,
+    ) -> NodeSample<N>;
 
     /// [`Stepper::advance`] into a metrics sink.
     fn advance(
@@ -363,20 +350,17 @@ macro_rules! kernel {
         struct $kernel;
 
         impl $kernel {
-            #[allow(clippy::too_many_arguments)]
             $(#[target_feature(enable = $feat)])?
             #[inline(never)]
             unsafe fn step_in<const C: u8>(
                 c: &Consts<F<$n>>,
                 sh: &Shared,
                 stage: F<$n>,
-                y: &[F<$n>; MB],
-                sc: (F<$n>, F<$n>),
-                comp: &[F<$n>; MB],
-                k1: &[F<$n>; MB],
+                from: &Node<$n>,
                 h: f64,
-            ) -> StepOut<$n> {
-                step::<$n, C>(c, sh, stage, y, sc, comp, k1, h)
+                to: &mut Node<$n>,
+            ) -> NodeSample<$n> {
+                step::<$n, C>(c, sh, stage, from, h, to)
             }
 
             $(#[target_feature(enable = $feat)])?
@@ -399,23 +383,21 @@ macro_rules! kernel {
                 c: &Consts<F<$n>>,
                 sh: &Shared,
                 stage: F<$n>,
-                y: &[F<$n>; MB],
-                sc: (F<$n>, F<$n>),
-                comp: &[F<$n>; MB],
-                k1: &[F<$n>; MB],
+                from: &Node<$n>,
                 h: f64,
-            ) -> StepOut<$n> {
+                to: &mut Node<$n>,
+            ) -> NodeSample<$n> {
                 // SAFETY: this kernel runs only where `choose_kernel` found
                 // its CPU features.
                 unsafe {
                     match class {
                         class::FREE => {
-                            Self::step_in::<{ class::FREE }>(c, sh, stage, y, sc, comp, k1, h)
+                            Self::step_in::<{ class::FREE }>(c, sh, stage, from, h, to)
                         }
                         class::HELD => {
-                            Self::step_in::<{ class::HELD }>(c, sh, stage, y, sc, comp, k1, h)
+                            Self::step_in::<{ class::HELD }>(c, sh, stage, from, h, to)
                         }
-                        _ => Self::step_in::<{ class::ANY }>(c, sh, stage, y, sc, comp, k1, h),
+                        _ => Self::step_in::<{ class::ANY }>(c, sh, stage, from, h, to),
                     }
                 }
             }
