@@ -20,7 +20,13 @@ optimize   isl.optimize of dwell_right (max), current_rms (min),
 
 Each study's "raw" twin is simulate_batch(Params(), the same design
 columns, threads=2) in one call: for the tolerance study its samples, for
-the optimisation every design it evaluated, in the same order. Reported
+the optimisation every design it evaluated, in the same order. The
+optimisation also gets a "raw_same_batches" twin: simulate_batch on the
+very batches the study made (the sample's chunks, each generation of
+differential evolution, each SLSQP point with its neighbours), one call
+each, in order; its ratio is the Python layer's share alone, while the
+one-call ratio also carries the cost of small batches (a batch of 11
+designs fills one 16-lane group: one of the two cores). Reported
 per case: wall time [s], designs/s, CPU time (user + system, all threads)
 and the ratio study/raw of designs/s; the cases alternate raw, study (best
 of ``--repeat`` rounds). One JSON line at the end; the load average before
@@ -78,6 +84,37 @@ def _raw(columns):
         )
 
 
+class _BatchSizes:
+    """Records the size of every simulate_batch call the studies make."""
+
+    def __init__(self):
+        # the chunk runner as the studies call it: by name (studies.batch) and
+        # looked up at call time (sweeps.local, the stored sample's chunks)
+        import islider_rs.studies.batch as sb
+        import islider_rs.sweeps.chunk as sc
+
+        self.modules, self.sizes, inner = (sb, sc), [], sc.run_chunk
+        self.inner = inner
+
+        def recording(params, names, columns, *a, **kw):
+            self.sizes.append(len(columns[0]))
+            return inner(params, names, columns, *a, **kw)
+
+        for m in self.modules:
+            m.run_chunk = recording
+
+    def close(self):
+        for m in self.modules:
+            m.run_chunk = self.inner
+
+
+def _raw_batches(columns, sizes):
+    at = 0
+    for n in sizes:
+        _raw({k: v[at : at + n] for k, v in columns.items()})
+        at += n
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100_000, help="tolerance samples")
@@ -87,7 +124,11 @@ def main() -> None:
     args = ap.parse_args()
     warnings.simplefilter("ignore", isl.NotSettledWarning)
     tmp = tempfile.mkdtemp(prefix="islider-exploration-")
-    # warm-up: the pool, the imports (xarray, zarr, scipy)
+    # warm-up: the pool, the imports (xarray, zarr, scipy.stats and
+    # scipy.optimize: about 2 s the first study of a process pays once)
+    import scipy.optimize
+    import scipy.stats  # noqa: F401
+
     isl.tolerance(isl.Params(), {"d": 1e-4}, n=32, progress=False, drive=isl.DcMotor(), **RUN)
 
     best: dict[str, tuple] = {}
@@ -111,6 +152,7 @@ def main() -> None:
         keep("tolerance_study", args.n, wall, cpu, load)
         yield_fraction = res.yield_fraction
 
+        rec = _BatchSizes()
         opt, wall, cpu, load = _timed(
             lambda r=r: isl.optimize(
                 OBJECTIVES, BOUNDS, CONSTRAINTS, motor=MOTOR, drive=isl.DcMotor(),
@@ -118,11 +160,18 @@ def main() -> None:
                 threads=THREADS, store=os.path.join(tmp, f"opt{r}.zarr"), **RUN,
             )
         )  # fmt: skip
+        rec.close()
         ev = opt.evaluations
         n_ev = ev.sizes["design"]
         columns = {k: ev[k].values for k in BOUNDS}
         _, w_raw, c_raw, l_raw = _timed(lambda columns=columns: _raw(columns))
         keep("optimize_raw", n_ev, w_raw, c_raw, l_raw)
+        assert sum(rec.sizes) == n_ev, (sum(rec.sizes), n_ev)
+        _, w_raw, c_raw, l_raw = _timed(
+            lambda columns=columns, sizes=rec.sizes: _raw_batches(columns, sizes)
+        )
+        keep("optimize_raw_same_batches", n_ev, w_raw, c_raw, l_raw)
+        n_batches = len(rec.sizes)
         keep("optimize_study", n_ev, wall, cpu, load)
         stages = {s: int((ev["stage"].values == s).sum()) for s in ("sample", "de", "local")}
         front = opt.front.sizes["design"]
@@ -134,10 +183,15 @@ def main() -> None:
         out[f"{name}_designs_per_s"] = round(n / wall, 1)
         out[f"{name}_cpu_s"] = round(cpu, 2)
         out[f"{name}_load_avg_1min"] = round(load, 2)
-    for study in ("tolerance", "optimize"):
-        raw, st = best[f"{study}_raw"], best[f"{study}_study"]
+    for study, raw_name in (
+        ("tolerance", "tolerance_raw"),
+        ("optimize", "optimize_raw"),
+        ("optimize_same_batches", "optimize_raw_same_batches"),
+    ):
+        raw, st = best[raw_name], best[study.replace("_same_batches", "") + "_study"]
         out[f"{study}_ratio"] = round(raw[1] / st[1], 3)  # designs/s study / raw
         out[f"{study}_ratio_cpu"] = round(raw[2] / st[2], 3)
+    out["optimize_batches"] = n_batches
     out["tolerance_yield"] = yield_fraction
     out["optimize_evaluations"] = stages
     out["optimize_front"] = front
