@@ -256,6 +256,100 @@ def test_the_app_reads_its_controls_and_a_tap_moves_the_design():
     app.pool.shutdown()
 
 
+def _points_of_the_model(p, theta):
+    """O, A, B, C, D [mm] from isl.kinematics and the closed form of
+    docs/model.md §1 (A = l1 (cos θ, sin θ), u = (cos φ, −sin φ),
+    B = A + l2 u, C = A + (l2 + x) u, D = (x_D, 0)), and the state."""
+    k = isl.kinematics(p, theta)
+    x, phi, xd, stage = float(k["x"]), float(k["phi"]), float(k["xd"]), int(k["stage"])
+    a = p.l1 * np.array([math.cos(theta), math.sin(theta)])
+    u = np.array([math.cos(phi), -math.sin(phi)])
+    pts = {"O": np.zeros(2), "A": a, "B": a + p.l2 * u, "C": a + (p.l2 + x) * u}
+    pts["D"] = np.array([xd, 0.0])
+    return {n: 1e3 * v for n, v in pts.items()}, x, xd, stage
+
+
+def test_the_drawing_glyphs_sit_on_the_cores_points_for_the_design_and_angle_shown():
+    from islider_rs.charts.mechanism import STAGE_COLOURS
+    from islider_rs.explorer import Explorer, drawing
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    src = app.drawing.sources
+    app.theta.value = 40  # first the angle, then a new design: drawn at that angle
+    app.design.fields["d"].set(0.155)
+    app.design.fields["l1"].set(0.060)
+    p = isl.Params(d=0.155, l1=0.060)
+    assert app.read().params == p and app.setting.params == p
+    for deg in (40, 0, 95, 180, 200, 300, 355):
+        app.theta.value = deg  # a scrub: only the drawing moves
+        th = math.radians(deg)
+        want, x, xd, stage = _points_of_the_model(p, th)
+        j = src["joints"].data
+        got = {n: np.array([a, b]) for n, a, b in zip(j["name"], j["x"], j["y"], strict=True)}
+        for n in "OABCD":
+            np.testing.assert_allclose(got[n], want[n], rtol=0, atol=1e-9, err_msg=n)
+        np.testing.assert_allclose(got["E"], [1e3 * p.l1, 0.0], rtol=0, atol=1e-12)
+        # the links join those points (crank OA, rods AB and CD, the cylinder's rod ends at C)
+        links = {
+            n: np.array([xs, ys]).T
+            for n, xs, ys in zip(*(src["links"].data[c] for c in ("name", "xs", "ys")), strict=True)
+        }
+        for name, (m, n) in {"OA": ("O", "A"), "AB": ("A", "B"), "CD": ("C", "D")}.items():
+            np.testing.assert_allclose(links[name], [want[m], want[n]], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(links["piston rod"][1], want["C"], rtol=0, atol=1e-9)
+        # the drawn lengths are the design's (the drawing is in mm, not scaled per axis)
+        for (m, n), length in {("O", "A"): p.l1, ("A", "B"): p.l2, ("C", "D"): p.l3}.items():
+            assert math.dist(got[m], got[n]) == pytest.approx(1e3 * length, rel=1e-9)
+        assert math.dist(got["B"], got["C"]) == pytest.approx(1e3 * x, rel=1e-9)
+        # the slider box is centred on D; the stops' faces touch it at l1 + d and l1 + e
+        sl, st = src["slider"].data, src["stops"].data
+        assert (sl["x"][0], sl["y"][0]) == pytest.approx((1e3 * xd, 0.0), abs=1e-9)
+        w = sl["w"][0]
+        faces = {"right": st["left"][0] - w / 2, "left": st["right"][1] + w / 2}
+        assert faces == pytest.approx({"right": 1e3 * (p.l1 + p.d), "left": 1e3 * (p.l1 + p.e)})
+        if stage in (1, 2):  # held at a stop: the box touches it
+            assert sl["x"][0] == pytest.approx(faces["right" if stage == 1 else "left"], abs=1e-9)
+        # the stage written and coloured as charts.mechanism colours it; x written
+        info = app.drawing.info
+        assert info.text.startswith(f"stage {stage},") and f"θ = {deg:.4g}°" in info.text
+        assert info.background_fill_color == STAGE_COLOURS[stage]
+        assert f"x = {1e3 * x:.4g} mm" in src["x_text"].data["text"][0] or (
+            abs(x - p.ls) < 1e-12
+            and src["x_text"].data["text"][0] == f"x = ls = {1e3 * p.ls:.4g} mm"
+        )
+    # to scale: a mm is as many pixels across as up
+    xr, yr, fig = app.drawing.figure.x_range, app.drawing.figure.y_range, app.drawing.figure
+    assert (xr.end - xr.start) / fig.frame_width == pytest.approx(
+        (yr.end - yr.start) / fig.frame_height
+    )
+    assert xr.start < -1e3 * p.l1 and xr.end > 1e3 * (p.l1 + p.d) + w
+    # a refused design leaves the last drawing; the next good one replaces it
+    app.design.fields["d"].set(0.3)
+    assert not app.evaluation.ok
+    np.testing.assert_allclose(src["joints"].data["x"][4], want["D"][0], atol=1e-9)
+    app.design.fields["d"].set(0.16)
+    p2 = isl.Params(l1=0.060)
+    want2 = _points_of_the_model(p2, math.radians(355))[0]
+    np.testing.assert_allclose(
+        src["joints"].data["x"][1:5], [want2[n][0] for n in "ABCD"], atol=1e-9
+    )
+    assert isinstance(app.drawing, drawing.MechanismView)
+    app.pool.shutdown()
+
+
+def test_the_drawing_download_is_the_matplotlib_drawing_of_the_design_shown():
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    png = app._drawing_png().getvalue()
+    assert png.startswith(b"\x89PNG") and len(png) > 20_000
+    app.pool.shutdown()
+
+
 def test_explore_is_in_the_package():
     layout = isl.explore(isl.Params())
     assert isinstance(layout, pn.layout.Panel)
@@ -356,6 +450,19 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
             expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
             assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
+            # ... and the page's drawing moved with it: its right stop's face at l1 + d and
+            # the slider's D where isl.kinematics puts it at the angle shown (θ = 60°)
+            want = _points_of_the_model(p0.replace(d=d), math.radians(60))[0]
+            page.wait_for_function(
+                """([face, xd]) => {
+                  const get = (n) => Bokeh.documents[0].get_model_by_name('isl-mech-' + n).data;
+                  const w = get('slider').w[0];
+                  return Math.abs(get('stops').left[0] - w / 2 - face) < 1e-9
+                    && Math.abs(get('joints').x[4] - xd) < 1e-9;
+                }""",
+                arg=[1e3 * (p0.l1 + d), float(want["D"][0])],
+                timeout=10_000,
+            )
 
             # an infeasible stop: the rule's text, from the core's table
             code = int(

@@ -6,7 +6,8 @@ a Panel app on the Rust core.
                  evaluation, the kinematic map, the sweep, its files
     tasks.py     work off the event loop, the newest request winning
     controls.py  the widgets: design, drive, run options, motor limits
-    views.py     the Bokeh figures, the metrics table, the drawing
+    views.py     the Bokeh figures, the metrics table, the drawing's PNG
+    drawing.py   the mechanism drawn with Bokeh glyphs, to scale in mm
     app.py       the app put together; explore() and serve()
 
 Needs the optional dependency ``panel`` (``pip install islider_rs[explore]``).

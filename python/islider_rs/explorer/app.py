@@ -2,10 +2,13 @@
 Panel layout, one :class:`Explorer` per browser session (or notebook
 cell). Every change of a control recomputes the design off the event loop
 (:class:`~islider_rs.explorer.tasks.Latest`: the newest change wins) and
-updates the metrics, the drawing, the dwell map and the time series; the
-crank angle redraws only the drawing; a tap on the dwell map moves the
-design there; "find the stops" runs ``design_for``; "sweep" runs a grid
-around the design with a progress bar and offers it as NetCDF and CSV.
+updates the metrics, the drawing, the dwell map and the time series (the
+drawing's glyph data computed with the metrics, shown with them); the
+crank angle moves only the drawing's moving glyphs (on the event loop:
+one ``kinematics`` call and new data for a few sources); a tap on the
+dwell map moves the design there; "find the stops" runs ``design_for``;
+"sweep" runs a grid around the design with a progress bar and offers it
+as NetCDF and CSV.
 """
 
 from __future__ import annotations
@@ -23,7 +26,8 @@ from bokeh.events import Tap
 
 from .._params import Params
 from .._vocab import METRICS, PARAMS
-from . import units
+from ..charts.linkage import mechanism_points
+from . import drawing, units
 from .controls import DesignControls, DriveControls, LimitControls, OptionalControl, RunControls
 from .state import (
     Evaluation,
@@ -107,14 +111,21 @@ class Explorer:
             start=0,
             end=355,
             step=5,
-            value=0,
+            value=60,  # a general pose (at 0 the linkage lies on the slide line)
             interval=120,
             loop_policy="loop",
             width=520,
             show_value=True,
         )
-        self.drawing = pn.pane.PNG(None, width=520, height=300, css_classes=["isl-drawing"])
+        self.drawing = drawing.MechanismView()
+        self.drawing_pane = pn.pane.Bokeh(self.drawing.figure)
         self.drawing_note = pn.pane.Markdown("", width=520)
+        self.drawing_png = pn.widgets.FileDownload(
+            callback=self._drawing_png,
+            filename="mechanism.png",
+            label="download the drawing (PNG, dimensioned)",
+            width=300,
+        )
         self.map_x = pn.widgets.Select(label="map x", options=list(PARAMS), value="d", width=120)
         self.map_y = pn.widgets.Select(label="map y", options=list(PARAMS), value="e", width=120)
         self.map_which = pn.widgets.Select(
@@ -183,7 +194,6 @@ class Explorer:
         self._doc = pn.state.curdoc
         failed = self._later(self._failed)
         self._design_task = Latest(self.pool, self._compute, self._later(self._show), failed)
-        self._draw_task = Latest(self.pool, self._draw, self._later(self._show_drawing), failed)
 
         for c in (
             *self.design.fields.values(),
@@ -202,7 +212,7 @@ class Explorer:
             self.map_which,
         ):
             w.param.watch(lambda e: self.changed(), "value")
-        self.theta.param.watch(lambda e: self.redraw(), "value")
+        self.theta.param.watch(lambda e: self._held(self.redraw), "value")
         for c in (self.target_right, self.target_left):
             c.on_change(self._show_sweep)
         if self._doc is not None and self._doc.session_context is not None:
@@ -234,9 +244,10 @@ class Explorer:
             self.status,
             pn.Row(
                 pn.Column(
-                    self.drawing,
+                    pn.Row(self.drawing_pane),  # its own row: its frame not aligned to the map's
                     self.theta,
                     self.drawing_note,
+                    self.drawing_png,
                     pn.Row(self.map_x, self.map_y, self.map_which),
                     self.map.figure,
                     self.map_legend,
@@ -265,17 +276,31 @@ class Explorer:
 
     def _later(self, fn):
         """``fn`` as a callback that runs on the session's document with its
-        lock held (Bokeh models may only change so); called at once when
-        there is no server session (a notebook, a test)."""
+        lock held (Bokeh models may only change so), its changes sent to
+        the page in one message (``pn.io.hold``: the page applies them and
+        paints once, not once per model); called at once when there is no
+        server session (a notebook, a test)."""
         doc = self._doc
+
+        def held(*args):
+            with pn.io.hold(doc):
+                fn(*args)
 
         def run(*args):
             if doc is not None and doc.session_context is not None:
-                doc.add_next_tick_callback(functools.partial(fn, *args))
+                doc.add_next_tick_callback(functools.partial(held, *args))
             else:
                 fn(*args)
 
         return run
+
+    def _held(self, fn) -> None:
+        """``fn()`` with the session's changes sent in one message."""
+        if self._doc is not None and self._doc.session_context is not None:
+            with pn.io.hold(self._doc):
+                fn()
+        else:
+            fn()
 
     def servable(self):
         """The layout (for a notebook cell, or ``pn.serve``)."""
@@ -319,8 +344,18 @@ class Explorer:
         )
 
     def redraw(self) -> None:
-        if self.setting is not None and self.evaluation is not None and self.evaluation.ok:
-            self._spawn(self._draw_task.request(self.setting.params, self._theta()))
+        """The crank angle changed: move the drawing's moving glyphs (one
+        ``kinematics`` call and the glyphs' columns, on the event loop: about
+        2 ms)."""
+        frame = self.drawing.frame
+        if frame is None or self.evaluation is None or not self.evaluation.ok:
+            return
+        try:
+            pic = drawing.pose(frame, mechanism_points(frame.p, self._theta()))
+        except (ValueError, TypeError) as exc:
+            self.drawing_note.object = f"*drawing: {problem(exc)[0]}*"
+            return
+        self.drawing.show(pic)
 
     def _theta(self) -> float:
         return math.radians(float(self.theta.value))
@@ -345,18 +380,26 @@ class Explorer:
             grid = kinematic_grid(
                 p, mx, my, default_range(mx, p, MAP_POINTS), default_range(my, p, MAP_POINTS)
             )
-        return setting, ev, grid, gen
+        pic = self._draw(setting.params, theta) if ev.ok else (None, "")
+        return setting, ev, grid, pic, gen
 
     def _draw(self, p: Params, theta: float):
+        """(the drawing's :class:`~.drawing.Picture`, a note) for ``p`` at
+        ``theta``: the glyphs' data, computed with the metrics."""
         try:
-            return drawing_png(p, theta), ""
-        except AttributeError:  # charts.mechanism not in this build
-            return None, "*(the mechanism drawing, charts.mechanism, is not in this build)*"
+            return drawing.picture(p, theta), ""
         except (ValueError, TypeError) as exc:
             return None, f"*drawing: {problem(exc)[0]}*"
 
+    def _drawing_png(self):
+        """The download: ``charts.mechanism`` (matplotlib, all dimensions)
+        rendered on demand for the design and crank angle shown."""
+        if self.setting is None or self.evaluation is None or not self.evaluation.ok:
+            return None
+        return io.BytesIO(drawing_png(self.setting.params, self._theta(), 8.6, 5.0))
+
     def _show(self, result) -> None:
-        setting, ev, grid, gen = result
+        setting, ev, grid, (pic, note), gen = result
         if gen < self._refused_gen:  # a later change was refused: its message stays
             return
         self.setting, self.evaluation = setting, ev
@@ -372,7 +415,11 @@ class Explorer:
                 f"(computed in {ev.seconds * 1e3:.0f} ms)"
             )
             self.series.update(ev)
-            self.redraw()  # the drawing follows in its own task: the numbers need not wait
+            if pic is not None:
+                self.drawing.show(pic)
+                if pic.theta != self._theta():  # the angle moved while it was computed
+                    self.redraw()
+            self.drawing_note.object = note
         self.metrics.object = metrics_html(ev)
         if grid is not None:
             p = setting.params
@@ -393,12 +440,6 @@ class Explorer:
             )
             self.map_legend.object = rules_legend(codes)
         self._mark_sweep_design()
-
-    def _show_drawing(self, result) -> None:
-        png, note = result
-        if png is not None:
-            self.drawing.object = png
-        self.drawing_note.object = note
 
     def _refused(self, exc: BaseException) -> None:
         text, rule = problem(exc)

@@ -1,8 +1,8 @@
 """The explorer's views: Bokeh figures that are built once and updated in
 place (the kinematic dwell map, the settled revolution's time series, the
 sweep map with the target contours), the metrics table (HTML), and the
-mechanism drawing as a PNG (``charts.mechanism``, rendered off the event
-loop). Words and units come from the core's tables through
+mechanism drawing as a PNG (``charts.mechanism``: the download; the page
+draws it with Bokeh glyphs, drawing.py). Words and units come from the core's tables through
 :mod:`islider_rs.charts.labels` and :mod:`islider_rs.explorer.units`.
 """
 
