@@ -7,17 +7,24 @@ Three measurements, on the paper's design under the paper's DC motor
 dt = 1e-4 s: the explorer's defaults):
 
     server   the work one change triggers, in the server process, without a
-             browser, for --repeat values of d: "metrics" is
+             browser, for --repeat values of d: "server" is
              Explorer._compute (simulate to the settled motion, check_motor,
-             the 121 x 121 kinematic dwell map), "drawing" Explorer._draw
-             (charts.mechanism rendered to PNG; the app runs it as a second
-             task once the metrics are shown), "server" both
+             the 121 x 121 kinematic dwell map, the drawing's glyph data)
+             and Explorer._show (every view's Bokeh models updated);
+             "drawing" the drawing's part of it (Explorer._draw: the
+             points from isl.kinematics and the glyphs' columns, and
+             MechanismView.show: the sources' data replaced); "metrics"
+             server minus drawing; "scrub" one crank-angle step (the
+             player's: Explorer.redraw, the moving glyphs only)
     browser  the whole round trip in headless Chromium (Playwright): a new
              value of d typed into its box and Enter pressed, until the
-             page shows the new right dwell (a requestAnimationFrame poller
-             in the page timestamps the change; performance.now() at the
-             key press and at the change, so the figure includes the
-             websocket both ways, the work and the page's rendering)
+             page shows the new right dwell AND the drawing's right stop
+             has moved to l1 + d (the Bokeh source's data in the page),
+             plus one animation frame for the canvas to paint (a
+             requestAnimationFrame poller in the page timestamps it;
+             performance.now() at the key press and then, so the figure
+             includes the websocket both ways, the work and the page's
+             rendering)
     sweep    state.sweep_around over 40 x 40 (d, e) at ±5 % of the design
              (isl.sweep in 8 parts, so the page can show progress), as the
              "sweep around this design" button runs it
@@ -44,7 +51,7 @@ import time
 import numpy as np
 
 import islider_rs as isl
-from islider_rs.explorer import Explorer, free_port, serve, state
+from islider_rs.explorer import Explorer, drawing, free_port, serve, state
 
 
 def _stats(name: str, ms: list[float]) -> None:
@@ -58,23 +65,30 @@ def _stats(name: str, ms: list[float]) -> None:
 def bench_server(repeat: int) -> None:
     app = Explorer()
     ds = np.linspace(0.150, 0.160, repeat)
-    metrics, drawing, both = [], [], []
-    for d in ds:
+    metrics, drawing, both, scrub = [], [], [], []
+    for i, d in enumerate(ds):
         setting = app.read()
         setting = state.Setting(
             setting.params.replace(d=float(d)), setting.drive, setting.options, setting.limits
         )
+        theta = 0.7 + 0.01 * i
         t0 = time.perf_counter()
-        app._compute(setting, 0.7, "d", "e")
+        app._show(app._compute(setting, theta, "d", "e"))
         t1 = time.perf_counter()
-        app._draw(setting.params, 0.7)
+        pic, note = app._draw(setting.params, theta + 0.005)
+        app.drawing.show(pic)
         t2 = time.perf_counter()
-        metrics.append(1e3 * (t1 - t0))
+        assert note == "" and pic is not None
+        app.theta.value = (5 * i) % 360  # the player's step: the moving glyphs only
+        t3 = time.perf_counter()
+        both.append(1e3 * (t1 - t0))
         drawing.append(1e3 * (t2 - t1))
-        both.append(1e3 * (t2 - t0))
+        metrics.append(both[-1] - drawing[-1])
+        scrub.append(1e3 * (t3 - t2))
     _stats("metrics", metrics)
     _stats("drawing", drawing)
     _stats("server", both)
+    _stats("scrub", scrub)
     app.pool.shutdown()
 
 
@@ -94,8 +108,12 @@ _DEEP_TEXT = """
 """
 
 _WATCH = """
-([sel, old]) => {
+([sel, old, face]) => {
   window.__changed = null;
+  window.__text = null;
+  window.__moved = null;
+  const stops = Bokeh.documents[0].get_model_by_name('isl-mech-stops');
+  const moved = () => Math.abs(stops.data.left[0] - face) < 1e-6;
   const find = (root) => {
     const hit = root.querySelector(sel);
     if (hit) return hit;
@@ -106,7 +124,12 @@ _WATCH = """
   };
   const poll = () => {
     const el = find(document);
-    if (el && el.textContent !== old) { window.__changed = performance.now(); return; }
+    if (window.__text === null && el && el.textContent !== old) window.__text = performance.now();
+    if (window.__moved === null && moved()) window.__moved = performance.now();
+    if (window.__text !== null && window.__moved !== null) {
+      requestAnimationFrame(() => { window.__changed = performance.now(); });  // painted
+      return;
+    }
     requestAnimationFrame(poll);
   };
   requestAnimationFrame(poll);
@@ -138,16 +161,22 @@ def bench_browser(repeat: int, screenshot: str | None) -> None:
             right = page.locator("#m-dwell_right")
             expect(right).to_have_text(re.compile(r"\d+(\.\d+)? ms"), timeout=30_000)
             box = page.locator(".isl-text-d input")
-            ms = []
+            ms, text_ms, moved_ms = [], [], []
             for i in range(repeat):
-                d = 150.0 + 10.0 * (i + 1) / repeat
+                d = float(f"{150.0 + 10.0 * (i + 1) / repeat:.6g}")  # as typed
                 old = page.evaluate(_DEEP_TEXT, "#m-dwell_right")
                 box.fill(f"{d:.6g}")
-                page.evaluate(_WATCH, ["#m-dwell_right", old])
+                # where the drawing's right stop face will be: l1 + d, plus half the box
+                face = drawing.frame(isl.Params(d=d / 1e3)).static["stops"]["left"][0]
+                page.evaluate(_WATCH, ["#m-dwell_right", old, face])
                 t_press = page.evaluate("performance.now()")
                 box.press("Enter")
                 page.wait_for_function("window.__changed !== null", timeout=10_000)
                 ms.append(page.evaluate("window.__changed") - t_press)
+                text_ms.append(page.evaluate("window.__text") - t_press)
+                moved_ms.append(page.evaluate("window.__moved") - t_press)
+            _stats("text", text_ms)
+            _stats("moved", moved_ms)
             _stats("browser", ms)
             if screenshot:
                 box.fill("160")
@@ -163,7 +192,7 @@ def bench_browser(repeat: int, screenshot: str | None) -> None:
                 print(f"wrote {sweep_shot}")
                 page.get_by_text("design", exact=True).first.click()
                 expect(right).to_have_text(re.compile(r"\d+(\.\d+)? ms"), timeout=30_000)
-                page.wait_for_timeout(1500)  # the drawing's PNG and the canvases
+                page.wait_for_timeout(1500)  # the canvases
                 page.screenshot(path=screenshot, full_page=True)
                 print(f"wrote {screenshot}")
             browser.close()
