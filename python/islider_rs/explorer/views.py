@@ -255,6 +255,8 @@ class SeriesView:
             fig.quad(**shade)
             fig.line("t", n, source=self.source, line_width=1.5, color="#1f4e79")
             fig.yaxis.axis_label = f"{c.long_name} [{unit}]"
+            # small enough that the longest label fits the plot's height
+            fig.yaxis.axis_label_text_font_size = "8pt"
             if i < len(self.names) - 1:
                 fig.xaxis.major_label_text_font_size = "0pt"
             else:
