@@ -1,8 +1,8 @@
 """The explorer's views: Bokeh figures that are built once and updated in
 place (the kinematic dwell map, the settled revolution's time series, the
 sweep map with the target contours), the metrics table (HTML), and the
-mechanism drawing as a PNG (``charts.mechanism``, rendered off the event
-loop). Words and units come from the core's tables through
+mechanism drawing as a PNG (``charts.mechanism``: the download; the page
+draws it with Bokeh glyphs, drawing.py). Words and units come from the core's tables through
 :mod:`islider_rs.charts.labels` and :mod:`islider_rs.explorer.units`.
 """
 
@@ -255,6 +255,8 @@ class SeriesView:
             fig.quad(**shade)
             fig.line("t", n, source=self.source, line_width=1.5, color="#1f4e79")
             fig.yaxis.axis_label = f"{c.long_name} [{unit}]"
+            # small enough that the longest label fits the plot's height
+            fig.yaxis.axis_label_text_font_size = "8pt"
             if i < len(self.names) - 1:
                 fig.xaxis.major_label_text_font_size = "0pt"
             else:
