@@ -148,13 +148,14 @@ class Config:
 
     def locate(self, param: str | None, tables: Sequence[str]) -> tuple[str | None, str | None]:
         """(table, key) of the first of ``tables`` that sets ``param``;
-        (tables[0], None) if none does."""
+        (None, None) if none does (the file itself: a default value, or a
+        name no table sets, is blamed on no table)."""
         for t in tables:
             if param is not None and isinstance(self.doc.get(t), dict) and param in self.doc[t]:
                 return t, param
         if param is not None and param in self.doc and not isinstance(self.doc[param], dict):
             return None, param
-        return (tables[0] if tables else None), None
+        return None, None
 
     def error_at(self, exc: BaseException, tables: Sequence[str]) -> ConfigError:
         """The error ``exc`` (e.g. a DesignError of the core) at the key its

@@ -28,11 +28,20 @@ def new_figure_grid(nrows: int, ncols: int, size: tuple[float, float]):
 
 
 def output_stem(out: str | os.PathLike | None, default: str) -> Path:
-    """The path without extension that ``out`` (a stem, or a .png/.svg
-    path; None: ``default``) names; its directory is created."""
+    """The path without extension that ``out`` (a stem, a .png/.svg path,
+    or an existing directory to write ``default``'s name into; None:
+    ``default``) names; its directory is created. Another file suffix
+    (``c.xyz``) is a ValueError: the charts are .png and .svg."""
     stem = Path(default if out is None else os.fspath(out))
-    if stem.suffix.lower() in (".png", ".svg"):
+    if out is not None and stem.is_dir():
+        stem = stem / Path(default).name
+    elif stem.suffix.lower() in (".png", ".svg"):
         stem = stem.with_suffix("")
+    elif out is not None and stem.suffix[1:].isalpha():
+        raise ValueError(
+            f"out={os.fspath(out)!r}: a chart is written as .png and .svg; give a path "
+            "without a suffix, or ending in .png or .svg"
+        )
     stem.parent.mkdir(parents=True, exist_ok=True)
     return stem
 

@@ -6,7 +6,8 @@ optionally spread over a Dask cluster; and the TOML front end
 
     grid.py     the grid and its chunks
     dataset.py  the spec, attributes and labelled Dataset of a sweep
-    store.py    the resumable Zarr store
+    lock.py     the writer's lock of a store (a second writer is refused)
+    store.py    the resumable, checksummed Zarr store
     chunk.py    one chunk of designs through the core (the unit of work)
     local.py    running the chunks here (one stored while the next runs)
     cluster.py  running the chunks on a Dask cluster
@@ -20,11 +21,15 @@ No physics here: every number comes from the Rust core.
 from .config import example_config, load_config, run_config
 from .dataset import STATUS_DOC, metric_long_name
 from .feasibility import MostlyInfeasibleWarning
+from .lock import StoreInUseError
 from .run import sweep
+from .store import StoreRepairWarning
 
 __all__ = [
     "STATUS_DOC",
     "MostlyInfeasibleWarning",
+    "StoreInUseError",
+    "StoreRepairWarning",
     "example_config",
     "load_config",
     "metric_long_name",

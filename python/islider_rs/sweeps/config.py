@@ -22,7 +22,7 @@ from .._config import (
 )
 from .._vocab import CHOICES, PARAMS, RUN_OPTIONS
 from .dataset import SPEC_ATTR, sweep_spec
-from .grid import normalise_grid
+from .grid import MAX_DESIGNS, normalise_grid
 from .run import run_options, sweep
 from .store import check_spec, is_netcdf, netcdf_stem
 
@@ -52,6 +52,10 @@ def _grid_values(cfg: Config, name: str, spec: Any) -> np.ndarray:
         num = spec["num"]
         if isinstance(num, bool) or not isinstance(num, int) or num < 1:
             raise cfg.error("grid", name, f"num must be an integer >= 1, not {num!r}")
+        if num > MAX_DESIGNS:  # before linspace allocates it
+            raise cfg.error(
+                "grid", name, f"num={num} is more designs than one sweep takes ({MAX_DESIGNS:.0e})"
+            )
         unit = PARAMS[name].unit  # values may carry units: "150 mm"
         start = cfg.quantity("grid", name, spec["start"], unit)
         stop = cfg.quantity("grid", name, spec["stop"], unit)
@@ -129,8 +133,14 @@ def run_config(
     if netcdf and os.path.exists(out):
         import xarray as xr
 
-        with xr.open_dataset(out) as old:
-            stored = old.attrs.get(SPEC_ATTR)
+        try:
+            with xr.open_dataset(out) as old:
+                stored = old.attrs.get(SPEC_ATTR)
+        except Exception as exc:  # not NetCDF, truncated, ...: say which file
+            raise ValueError(
+                f"{out} exists but cannot be read as NetCDF ({type(exc).__name__}: {exc}); "
+                "delete it or give another --out"
+            ) from None
         check_spec(out, stored, sweep_spec(kw["grid"], kw["base"], kw["drive"], kw["options"]))
         return out
 

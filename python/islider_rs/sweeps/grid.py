@@ -15,6 +15,11 @@ from .._vocab import PARAMS, check_name
 
 Block = tuple[slice, ...]
 
+# Most designs in one sweep: its status and done flags (5 bytes a design)
+# and each axis's coordinates are held in memory; checked before anything
+# is allocated.
+MAX_DESIGNS = 10**9
+
 
 def normalise_grid(grid: Any) -> dict[str, np.ndarray]:
     """The grid as {Params field: 1-D float64 array}, in the order given.
@@ -47,6 +52,12 @@ def normalise_grid(grid: Any) -> dict[str, np.ndarray]:
             # a coordinate, not only a design: NaN cannot label a dataset axis
             raise ValueError(f"grid[{name!r}] must be finite (got {arr[~np.isfinite(arr)][0]})")
         out[name] = arr
+    n = math.prod(a.size for a in out.values())
+    if n > MAX_DESIGNS:
+        raise ValueError(
+            f"the grid has {n:.3g} designs ({' x '.join(str(a.size) for a in out.values())}): "
+            f"at most {MAX_DESIGNS:.0e} in one sweep; split it into several sweeps"
+        )
     return out
 
 

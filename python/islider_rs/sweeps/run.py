@@ -36,7 +36,7 @@ from .grid import (
     normalise_grid,
 )
 from .local import run_local
-from .store import Store
+from .store import Store, is_netcdf
 
 if TYPE_CHECKING:
     import xarray
@@ -203,6 +203,12 @@ def sweep(
     attrs = sweep_attrs(spec, base, drive, invalid)
 
     if store is not None:
+        if is_netcdf(os.fspath(store)):
+            raise ValueError(
+                f"store={os.fspath(store)!r} names a NetCDF file, but a sweep's store is a Zarr "
+                "directory: give a path such as 'sweep.zarr' (then ds.to_netcdf(...), or "
+                "islider sweep --out FILE.nc, which does both)"
+            )
         st = Store(os.fspath(store), grid, attrs, spec, chunk_size)
         todo = [b for b in blocks(shape, st.cshape) if not st.done[b].all()]
         write: Callable = st.write
@@ -242,6 +248,8 @@ def sweep(
             run_dask(client, todo, coords, job, on_result)
     finally:
         bar.close()
+        if st is not None:
+            st.close()  # the writer's lock
     if st is not None:
         ds = st.dataset()  # lazily, from the store: the results need not fit in memory
         warn_unsettled(st.read("status"), st.read("settled"), st.done, opts)

@@ -96,8 +96,9 @@ pub fn run_batch_recording(
     let width = crate::lockstep::kernel().1;
     let n_steps = spec.opts.n_steps();
     let (record, rec_buf) = match rec {
-        Some((r, b)) => (Some(r), b),
-        None => (None, &mut [][..]),
+        // no channels: nothing to record (and no buffer to split into groups)
+        Some((r, b)) if r.len(n_steps) > 0 => (Some(r), b),
+        _ => (None, &mut [][..]),
     };
     let per = record.map_or(0, |r| r.len(n_steps));
     assert_eq!(rec_buf.len(), designs.len * per);
@@ -121,7 +122,8 @@ pub fn run_batch_recording(
         .enumerate()
         .with_max_len(1)
         .for_each(|(g, ((rows, st), rbuf))| {
-            let nan = Metrics::NAN.to_array();
+            // an invalid design has no metric at all (not even 0 revolutions)
+            let nan = [f64::NAN; N_METRICS];
             if record.is_some() {
                 rbuf.fill(f64::NAN);
             }
@@ -157,13 +159,13 @@ pub fn run_batch_recording(
                     0
                 }
             ];
-            let results = match record {
+            let results = crate::cancel::scoped(cancel, || match record {
                 None => run_models(&models, spec),
                 Some(r) => stamped(
                     crate::lockstep::run_group(&models, spec, Some((r, &mut live_rec[..]))),
                     spec,
                 ),
-            };
+            });
             if record.is_some() {
                 for (m, &j) in slots.iter().enumerate() {
                     rbuf[j * per..(j + 1) * per].copy_from_slice(&live_rec[m * per..(m + 1) * per]);
@@ -204,9 +206,9 @@ fn stamped(results: Vec<Result<Metrics>>, spec: &RunSpec) -> Vec<Result<Metrics>
     results
         .into_iter()
         .map(|r| {
-            r.map(|mut m| {
+            r.and_then(|mut m| {
                 stamp(&mut m, &spec.opts);
-                m
+                crate::limits::check_result(m)
             })
         })
         .collect()
@@ -223,7 +225,7 @@ fn run_batch_tol(
     cancel: &AtomicBool,
 ) {
     let width = crate::lockstep::kernel().1;
-    let nan = Metrics::NAN.to_array();
+    let nan = [f64::NAN; N_METRICS];
     let call = spec.validate();
     let mut plans: Vec<Option<Plan>> = (0..designs.len)
         .map(|i| {
@@ -272,7 +274,7 @@ fn run_batch_tol(
                     .iter()
                     .map(|&i| spec.model(&designs.get(i)).expect("checked above"))
                     .collect();
-                Some(run_models(&models, &run))
+                Some(crate::cancel::scoped(cancel, || run_models(&models, &run)))
             })
             .collect();
         for (&(_, group), r) in tasks.iter().zip(results) {

@@ -80,6 +80,10 @@ rule_table! {
     WrongType = 16, "wrong_type", ("value", "is", "of the right type"), "a value has the wrong type";
     /// With tol: no step could be chosen (the pilot runs disagree at every refinement, or tol needs too many steps).
     AccuracyNotReached = 17, "accuracy_not_reached", ("error_estimate", "<=", "tol"), "no step reaches the accuracy target tol: the runs at h and 2h disagree at every pilot step, or tol needs too many steps";
+    /// A value's magnitude is outside what the model represents in f64 (docs/reliability.md).
+    OutOfRange = 18, "out_of_range", ("|value|", "in", "{0} or [1e-12, 1e12]"), "a value's magnitude is outside the range the model represents (0, or 1e-12 to 1e12 in SI units)";
+    /// The fixed step is too long for the fastest motion the design can reach.
+    StepTooLong = 19, "step_too_long", ("dt", "<=", "step limit"), "the step is too long for the fastest motion the design can reach (the crank turns more than 0.5 rad a step, or the armature's time constant la/ra is below dt/2.5)";
 }
 
 impl Rule {
@@ -176,7 +180,34 @@ pub fn check_nonnegative(name: &str, v: f64) -> Result<()> {
     Ok(())
 }
 
-/// Validate a finite scalar of any sign (omega, theta0, vt, ...).
+/// Smallest magnitude (other than 0) of a value the model accepts, SI units.
+pub const MAG_MIN: f64 = 1e-12;
+/// Largest magnitude of a value the model accepts, SI units: products of a
+/// few such values (m l² θ̇², kt i, ...) stay far inside f64's range.
+pub const MAG_MAX: f64 = 1e12;
+
+/// Whether `v` is 0 or of a magnitude in [`MAG_MIN`, `MAG_MAX`].
+#[inline(always)]
+pub fn representable(v: f64) -> bool {
+    let a = v.abs();
+    a == 0.0 || (MAG_MIN..=MAG_MAX).contains(&a)
+}
+
+/// The error of a value outside [`representable`].
+pub fn out_of_range(name: &str, v: f64) -> Error {
+    Error::new(
+        name,
+        Rule::OutOfRange,
+        format!(
+            "{name}={} is outside the range the model represents: |{name}| must be 0 or in \
+             [{MAG_MIN:e}, {MAG_MAX:e}] (SI units)",
+            val(v)
+        ),
+    )
+}
+
+/// Validate a finite scalar of any sign (omega, theta0, vt, ...), of a
+/// magnitude the model represents ([`representable`]).
 pub fn check_finite(name: &str, v: f64) -> Result<()> {
     if !v.is_finite() {
         return Err(Error::new(
@@ -184,6 +215,9 @@ pub fn check_finite(name: &str, v: f64) -> Result<()> {
             Rule::NotFinite,
             format!("{name}={} must be finite", val(v)),
         ));
+    }
+    if !representable(v) {
+        return Err(out_of_range(name, v));
     }
     Ok(())
 }

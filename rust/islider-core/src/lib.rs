@@ -5,6 +5,7 @@
 //! The modules, bottom-up (each uses only those above it):
 //!
 //! - [`error`]: the error type and the table of rules (status codes);
+//! - [`cancel`]: the cancel request (Ctrl-C) a long run polls;
 //! - [`vocab`]: the shape of the name tables and the one name lookup;
 //! - [`lanes`]: lane arithmetic, f64 or N SIMD lanes, polynomial sin/cos/tanh;
 //! - [`params`]: the design parameters (their table) and feasibility rules;
@@ -23,6 +24,7 @@
 //! - [`metrics`]: per-revolution metrics (their table), streamed;
 //! - [`series`]: the full time series (the channels' table) and the ledger;
 //! - [`record`]: which channels a batch keeps, and how often;
+//! - [`limits`]: the step limits of a trusted run, the finite-result check;
 //! - [`accuracy`]: steps from an accuracy target (`tol`): the step choice;
 //! - [`run`]: the run specification and `simulate` of one design;
 //! - [`motor`]: motor limits and the margins of a design against them;
@@ -32,6 +34,7 @@
 pub mod accuracy;
 pub mod batch;
 pub mod cam;
+pub mod cancel;
 pub mod design;
 pub mod drives;
 pub mod dynamics;
@@ -40,6 +43,7 @@ pub mod events;
 pub mod inertia;
 pub mod kinematics;
 pub mod lanes;
+pub mod limits;
 pub mod lockstep;
 pub mod metrics;
 pub mod motor;

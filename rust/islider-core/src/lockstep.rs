@@ -105,6 +105,14 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
 
     for k in 0..n_steps {
         let t = opts.grid_time(k, n_steps);
+        if crate::cancel::poll(k) {
+            for i in 0..n_live {
+                if alive[i] {
+                    errors[i] = Some(crate::cancel::interrupted(t));
+                }
+            }
+            break;
+        }
         let t_next = opts.grid_time(k + 1, n_steps);
         let h = t_next - t;
         let (a, b) = nodes.split_at_mut(1);
@@ -564,5 +572,22 @@ pub fn run_group(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metri
         "avx2" => unsafe { run_avx2(models, spec, rec) },
         // SAFETY: the portable kernel needs no CPU feature.
         _ => unsafe { run_portable(models, spec, rec) },
+    }
+}
+
+/// Why `ISLIDER_KERNEL` cannot be honoured, if it is set to a kernel this
+/// machine does not run (an unknown name, or avx2 without the CPU for it):
+/// the binding refuses it at import rather than run another kernel silently.
+pub fn kernel_request_error() -> Option<String> {
+    let v = std::env::var("ISLIDER_KERNEL").ok()?;
+    match v.as_str() {
+        "portable" | "default" | "" => None,
+        "avx2" if detect_avx2() => None,
+        "avx512" if detect_avx512() => None,
+        "avx2" | "avx512" => Some(format!("ISLIDER_KERNEL={v}: this CPU cannot run that kernel")),
+        _ => Some(format!(
+            "ISLIDER_KERNEL={v:?} is not a kernel: give portable, avx2, avx512 or default (the \
+             best this machine runs)"
+        )),
     }
 }

@@ -138,6 +138,9 @@ pub struct RunOptions {
     pub tol: Option<f64>,
 }
 
+/// Largest |theta0| [rad]: the unwrapped angle keeps ~1e-12 rad of
+/// precision up to there (docs/reliability.md).
+pub const THETA0_MAX: f64 = 1e4;
 /// Default of [`RunOptions::dt`] [s].
 pub const DT: f64 = 1e-4;
 /// Smallest accuracy target `tol` (rounding: the metrics carry ~1e-14).
@@ -309,6 +312,17 @@ impl RunOptions {
     /// The options that do not depend on how the step is chosen.
     fn validate_common(&self) -> Result<()> {
         check_finite("theta0", self.theta0)?;
+        if self.theta0.abs() > THETA0_MAX {
+            return Err(Error::new(
+                "theta0",
+                Rule::OutOfRange,
+                format!(
+                    "theta0={} must be within ±{THETA0_MAX:e} rad: an angle that large loses its \
+                     precision in f64 (give it modulo 2π)",
+                    val(self.theta0)
+                ),
+            ));
+        }
         check_finite("omega0", self.omega0)?;
         if !(self.settle_tol >= SETTLE_NOISE && self.settle_tol < 1.0) {
             return Err(Error::new(

@@ -3,7 +3,7 @@
 //! one table of the parameters: the struct, the names, units, long names,
 //! defaults and the conversions to and from arrays all come from it.
 
-use crate::error::{num, val, Error, Result, Rule};
+use crate::error::{num, out_of_range, representable, val, Error, Result, Rule};
 use crate::vocab::Entry;
 
 macro_rules! params_table {
@@ -154,6 +154,7 @@ impl Params {
         let a = self.to_array();
         // NaN or ±inf anywhere makes the sum NaN
         let finite = a.iter().fold(0.0, |s, v| s + v * 0.0) == 0.0;
+        let in_range = a.iter().fold(true, |ok, v| ok & representable(*v));
         let positive = (self.l1 > 0.0)
             & (self.l2 > 0.0)
             & (self.l3 > 0.0)
@@ -179,7 +180,7 @@ impl Params {
         } else {
             big_l > self.l1
         };
-        finite & positive & nonneg & geometry
+        finite & in_range & positive & nonneg & geometry
     }
 
     #[inline(always)]
@@ -193,6 +194,12 @@ impl Params {
                 return fail(name, Rule::NotFinite, &|| {
                     format!("{name}={} must be finite", val(*v))
                 });
+            }
+        }
+        for (name, v) in FIELDS.iter().zip(a.iter()) {
+            if !representable(*v) {
+                let e = out_of_range(name, *v);
+                return fail(name, e.rule, &|| e.message.clone());
             }
         }
         for (name, v) in [
@@ -305,7 +312,7 @@ mod tests {
             state ^= state << 17;
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
-        let specials = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0, -1e-3];
+        let specials = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0, -1e-3, 1e300, 1e-30];
         let (mut accepted, mut refused) = (0, 0);
         for i in 0..400_000 {
             let mut p = Params::default();

@@ -32,7 +32,9 @@ impl RunSpec {
     /// The model of one design under this spec (validates the design for
     /// the spec's mechanism; `Err` names the parameter and rule).
     pub fn model(&self, p: &Params) -> Result<Model> {
-        Model::new(p, self.drive.jm(), self.opts.cylinder, self.opts.mechanism)
+        let m = Model::new(p, self.drive.jm(), self.opts.cylinder, self.opts.mechanism)?;
+        crate::limits::check_step(&m, &self.drive, &self.opts)?;
+        Ok(m)
     }
 
     /// Run one design to its metrics: (status, metrics); status 0 = ok,
@@ -100,6 +102,10 @@ fn simulate_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Sim
     let mut metrics = sink.1.finish();
     with_inertia(&mut metrics, model, drive);
     stamp(&mut metrics, opts);
+    let metrics = crate::limits::check_result(metrics)?;
+    if !sink.0.ts.closure().is_finite() {
+        return Err(crate::stepper::diverged(opts.t_end, opts.dt));
+    }
     Ok(SimResult {
         series: sink.0.ts,
         metrics,
@@ -132,7 +138,7 @@ fn metrics_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metr
     let mut metrics = sink.finish();
     with_inertia(&mut metrics, model, drive);
     stamp(&mut metrics, opts);
-    Ok(metrics)
+    crate::limits::check_result(metrics)
 }
 
 /// The step metrics of a fixed-step run: dt the run's, no error estimate

@@ -268,11 +268,12 @@ impl<'a> Stepper<'a> {
             }
             let (y1, c1) = self.rk4(lane.stage, &lane.y, &lane.comp, &lane.k1, h);
             let (lo, hi) = self.segs.bounds(lane.seg, lane.rev);
+            // a non-finite state fails the run, a step with a crossing too
+            if !y1[ix::THETA].is_finite() || !y1[ix::OMEGA].is_finite() {
+                return Err(diverged(lane.t, opts.dt));
+            }
             let (up, down) = crossing(lane.y[ix::THETA], y1[ix::THETA], lo, hi);
             if !up && !down {
-                if !y1[ix::THETA].is_finite() || !y1[ix::OMEGA].is_finite() {
-                    return Err(diverged(lane.t, opts.dt));
-                }
                 lane.y = y1;
                 lane.comp = c1;
                 lane.t = t_next;
@@ -325,11 +326,17 @@ impl<'a> Stepper<'a> {
         sink.sample(&lane.point());
         let n_steps = opts.n_steps();
         for k in 0..n_steps {
+            if crate::cancel::poll(k) {
+                return Err(crate::cancel::interrupted(lane.t));
+            }
             self.advance(&mut lane, opts.grid_time(k + 1, n_steps), opts, sink)?;
             sink.sample(&lane.point());
             if sink.done() {
                 break;
             }
+        }
+        if lane.y.iter().any(|v| !v.is_finite()) {
+            return Err(diverged(lane.t, opts.dt));
         }
         Ok(())
     }
@@ -370,7 +377,12 @@ pub fn diverged(t: f64, dt: f64) -> Error {
     Error::new(
         "dt",
         Rule::IntegrationFailed,
-        format!("the integration diverged at t={t}: reduce dt={dt}"),
+        format!(
+            "the integration diverged at t={}: the state became infinite or NaN (reduce \
+             dt={}, or check the design's and the drive's magnitudes)",
+            crate::error::num(t),
+            crate::error::val(dt)
+        ),
     )
 }
 
@@ -380,8 +392,11 @@ fn zeno(t: f64, dt: f64) -> Error {
         "dt",
         Rule::IntegrationFailed,
         format!(
-            "more than {MAX_EVENTS_PER_STEP} stage changes in one step at t={t}: \
-             the slider chatters at a stop (Zeno); reduce dt={dt} or change the design"
+            "more than {MAX_EVENTS_PER_STEP} stage changes in one step at t={}: \
+             the slider chatters at a stop (Zeno), or the crank turns too far in a step; \
+             reduce dt={} or change the design",
+            crate::error::num(t),
+            crate::error::val(dt)
         ),
     )
 }

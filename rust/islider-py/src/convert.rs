@@ -159,13 +159,30 @@ pub fn drive_of(d: &Bound<'_, PyDict>) -> PyResult<Drive> {
         _ => {
             let iq = get(d, "iq")?;
             let speed_ref = get(d, "speed_ref")?;
+            // the speed loop's fields, read (type-checked) whichever mode is used
+            let (kp, ki, iq_max) = (get(d, "kp")?, get(d, "ki")?, get(d, "iq_max")?);
+            if iq.is_some() {
+                if let Some((name, v)) = [("kp", kp), ("ki", ki), ("iq_max", iq_max)]
+                    .into_iter()
+                    .find_map(|(n, v)| v.map(|v| (n, v)))
+                {
+                    return Err(bad(
+                        name,
+                        &format!(
+                            "PmServo(iq=...) runs at constant current: {name}={} belongs to the \
+                             speed loop (give speed_ref instead of iq)",
+                            islider_core::error::val(v)
+                        ),
+                    ));
+                }
+            }
             let control = match (iq, speed_ref) {
                 (Some(iq), None) => PmControl::Current { iq },
                 (None, Some(speed_ref)) => PmControl::Speed {
                     speed_ref,
                     kp: req(d, "kp", "PmServo with speed_ref")?,
-                    ki: get(d, "ki")?.unwrap_or(0.0),
-                    iq_max: get(d, "iq_max")?.unwrap_or(f64::INFINITY),
+                    ki: ki.unwrap_or(0.0),
+                    iq_max: iq_max.unwrap_or(f64::INFINITY),
                 },
                 (Some(_), Some(_)) => {
                     return Err(bad(

@@ -23,6 +23,9 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    if let Some(msg) = islider_core::lockstep::kernel_request_error() {
+        return Err(pyo3::exceptions::PyValueError::new_err(msg));
+    }
     m.add("KERNEL", islider_core::lockstep::kernel().0)?;
     m.add("LANES", islider_core::lockstep::kernel().1)?;
     m.add("MAX_THREADS", islider_core::batch::max_threads())?;

@@ -33,8 +33,11 @@ pub fn simulate<'py>(
     spec.validate().map_err(to_py)?;
     let model = spec.model(&p).map_err(to_py)?;
     let mut result = None;
-    run_interruptible(py, None, |_cancel| {
-        result = Some(run::simulate(&model, &spec.drive, &spec.opts));
+    run_interruptible(py, None, |cancel| {
+        // the run polls `cancel` every few thousand steps: Ctrl-C stops it
+        result = Some(islider_core::cancel::scoped(cancel, || {
+            run::simulate(&model, &spec.drive, &spec.opts)
+        }));
     })?;
     let r = match result {
         Some(r) => r.map_err(to_py)?,

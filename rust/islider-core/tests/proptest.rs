@@ -1,0 +1,138 @@
+//! Property tests over raw parameter vectors (docs/reliability.md): any
+//! mix of ordinary, extreme and non-finite values for the design, the
+//! drive and the step goes through the batch and the one-design path
+//! without a panic, and a design reported ok (status 0) has no infinite
+//! metric and a finite revolution count. Fixed seed: deterministic in CI;
+//! `ISLIDER_PROPTEST_CASES=1000000` for a long run.
+
+use islider_core::batch::{run_batch, Designs};
+use islider_core::error::RULES;
+use islider_core::metrics::N_METRICS;
+use islider_core::params::{Params, N_FIELDS};
+use islider_core::{Drive, PmControl, RunOptions, RunSpec};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed};
+use std::sync::atomic::AtomicBool;
+
+fn config(default_cases: u32) -> Config {
+    let cases = std::env::var("ISLIDER_PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default_cases);
+    Config {
+        cases,
+        rng_seed: RngSeed::Fixed(13),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+/// A value: the default scaled by a factor near 1 (mostly), or an extreme.
+fn value(base: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![
+        6 => (0.3f64..1.7).prop_map(move |f| base * f),
+        1 => prop::sample::select(vec![
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            0.0,
+            -0.0,
+            -base,
+            1e300,
+            1e-300,
+            5e-324,
+            1e12,
+            1e-12,
+            1e30,
+        ]),
+    ]
+}
+
+fn params() -> impl Strategy<Value = [f64; N_FIELDS]> {
+    let d = Params::default().to_array();
+    let strategies: Vec<_> = d.iter().map(|&b| value(b)).collect();
+    strategies.prop_map(|v| {
+        let mut a = [0.0; N_FIELDS];
+        a.copy_from_slice(&v);
+        a
+    })
+}
+
+fn drive() -> impl Strategy<Value = Drive> {
+    prop_oneof![
+        (value(4.0), value(0.678), value(0.226))
+            .prop_map(|(omega, kt, bm)| Drive::ConstantSpeed { omega, kt, bm }),
+        (value(0.678), value(0.4), value(0.05), value(60.0), value(0.226)).prop_map(
+            |(kt, ra, la, vt, bm)| Drive::DcMotor {
+                kt,
+                kb: 0.678,
+                ra,
+                la,
+                jm: 0.0565,
+                bm,
+                vt,
+            }
+        ),
+        (value(20.0), value(0.226)).prop_map(|(iq, bm)| Drive::PmServo {
+            kt: 0.678,
+            bm,
+            jm: 0.0565,
+            control: PmControl::Current { iq },
+        }),
+    ]
+}
+
+fn step() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => (-5.0f64..-2.0).prop_map(|e| 10f64.powf(e)),
+        1 => prop::sample::select(vec![0.3, 0.7, 1.0, 5e-324, f64::NAN, -1e-4]),
+    ]
+}
+
+fn known_status(s: i32) -> bool {
+    s == 0 || RULES.iter().any(|r| r.code() == s)
+}
+
+proptest! {
+    #![proptest_config(config(96))]
+
+    /// A batch of four designs: no panic, every status a known code, and
+    /// every design reported ok has only finite-or-NaN metrics.
+    #[test]
+    fn a_batch_reports_nothing_non_finite_as_ok(
+        rows in prop::collection::vec(params(), 4),
+        drive in drive(),
+        dt in step(),
+        theta0 in value(1.0),
+    ) {
+        let opts = RunOptions { t_end: 0.03, dt, theta0, ..RunOptions::default() };
+        let spec = RunSpec { drive, opts };
+        if spec.validate().is_err() {
+            return Ok(()); // refused up front, with a named error
+        }
+        let cols: Vec<Vec<f64>> = (0..N_FIELDS).map(|f| rows.iter().map(|r| r[f]).collect()).collect();
+        let designs = Designs {
+            base: Params::default(),
+            columns: cols.iter().enumerate().map(|(i, c)| (i, c.as_slice())).collect(),
+            len: rows.len(),
+        };
+        let mut out = vec![0.0; rows.len() * N_METRICS];
+        let mut status = vec![-7; rows.len()];
+        run_batch(&designs, &spec, &mut out, &mut status, &AtomicBool::new(false));
+        for (i, s) in status.iter().enumerate() {
+            prop_assert!(known_status(*s), "design {i}: status {s}");
+            let row = &out[i * N_METRICS..(i + 1) * N_METRICS];
+            if *s == 0 {
+                prop_assert!(row.iter().all(|v| !v.is_infinite()), "design {i}: {row:?}");
+                let (one_status, one) = spec.run_design(&designs.get(i));
+                prop_assert_eq!(one_status, 0);
+                // the one-design path gives the same bits
+                let bits: Vec<u64> = one.to_array().iter().map(|v| v.to_bits()).collect();
+                let batch_bits: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
+                prop_assert_eq!(bits, batch_bits);
+            } else {
+                prop_assert!(row.iter().all(|v| v.is_nan()), "design {i}: status {s}, {row:?}");
+            }
+        }
+    }
+}
