@@ -210,7 +210,7 @@ def test_the_cli_reports_a_store_in_use_in_one_line(tmp_path):
     wait_for_line(proc, "BLOCKED")
     cfg = tmp_path / "c.toml"
     cfg.write_text(
-        '[grid]\nk = { start = 50.0, stop = 150.0, num = 6 }\nmu = [0.05, 0.1]\n'
+        "[grid]\nk = { start = 50.0, stop = 150.0, num = 6 }\nmu = [0.05, 0.1]\n"
         "[options]\nt_end = 0.05\ndt = 2e-4\nchunk_size = 2\n"
     )
     out = subprocess.run(

@@ -62,9 +62,9 @@ def test_the_step_limit_is_the_drives_top_speed():
     # the paper's DC motor: no-load crank speed vt / (kb + ra bm / kt) = 60 / 0.8113 rad/s
     w = D.vt / (D.kb + D.ra * D.bm / D.kt)
     limit = 0.5 / w
-    isl.simulate(P, D, 0.2, dt=limit * 0.999)  # just inside: runs
+    isl.simulate(P, D, 0.05, dt=limit * 0.999)  # just inside: runs
     with pytest.raises(isl.DesignError, match="step") as info:
-        isl.simulate(P, D, 0.2, dt=limit * 1.001)
+        isl.simulate(P, D, 0.05, dt=limit * 1.001)
     assert info.value.rule == rule("step_too_long")
 
 

@@ -51,7 +51,10 @@ pub fn interrupted(t: f64) -> Error {
     Error::new(
         "run",
         Rule::Interrupted,
-        format!("the run was interrupted (Ctrl-C) at t={}", crate::error::num(t)),
+        format!(
+            "the run was interrupted (Ctrl-C) at t={}",
+            crate::error::num(t)
+        ),
     )
 }
 

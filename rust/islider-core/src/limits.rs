@@ -28,14 +28,21 @@ pub fn top_speed(drive: &Drive, gr: f64) -> f64 {
             kt, kb, ra, bm, vt, ..
         } => {
             // steady state of eq. (45) with no load: vt = (kb gr + ra gr bm/kt) ω
-            let resist = (kb * gr).abs() + if kt != 0.0 { ra * gr * bm / kt.abs() } else { 0.0 };
+            let resist = (kb * gr).abs()
+                + if kt != 0.0 {
+                    ra * gr * bm / kt.abs()
+                } else {
+                    0.0
+                };
             if resist > 0.0 {
                 vt.abs() / resist
             } else {
                 f64::INFINITY
             }
         }
-        Drive::PmServo { kt, bm, control, .. } => match control {
+        Drive::PmServo {
+            kt, bm, control, ..
+        } => match control {
             PmControl::Current { iq } => {
                 if bm > 0.0 {
                     (kt * iq).abs() / (gr * bm)

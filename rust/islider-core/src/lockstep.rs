@@ -584,7 +584,9 @@ pub fn kernel_request_error() -> Option<String> {
         "portable" | "default" | "" => None,
         "avx2" if detect_avx2() => None,
         "avx512" if detect_avx512() => None,
-        "avx2" | "avx512" => Some(format!("ISLIDER_KERNEL={v}: this CPU cannot run that kernel")),
+        "avx2" | "avx512" => Some(format!(
+            "ISLIDER_KERNEL={v}: this CPU cannot run that kernel"
+        )),
         _ => Some(format!(
             "ISLIDER_KERNEL={v:?} is not a kernel: give portable, avx2, avx512 or default (the \
              best this machine runs)"

@@ -312,7 +312,16 @@ mod tests {
             state ^= state << 17;
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
-        let specials = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0, -1e-3, 1e300, 1e-30];
+        let specials = [
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            0.0,
+            -0.0,
+            -1e-3,
+            1e300,
+            1e-30,
+        ];
         let (mut accepted, mut refused) = (0, 0);
         for i in 0..400_000 {
             let mut p = Params::default();

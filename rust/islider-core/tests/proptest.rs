@@ -60,10 +60,19 @@ fn params() -> impl Strategy<Value = [f64; N_FIELDS]> {
 
 fn drive() -> impl Strategy<Value = Drive> {
     prop_oneof![
-        (value(4.0), value(0.678), value(0.226))
-            .prop_map(|(omega, kt, bm)| Drive::ConstantSpeed { omega, kt, bm }),
-        (value(0.678), value(0.4), value(0.05), value(60.0), value(0.226)).prop_map(
-            |(kt, ra, la, vt, bm)| Drive::DcMotor {
+        (value(4.0), value(0.678), value(0.226)).prop_map(|(omega, kt, bm)| Drive::ConstantSpeed {
+            omega,
+            kt,
+            bm
+        }),
+        (
+            value(0.678),
+            value(0.4),
+            value(0.05),
+            value(60.0),
+            value(0.226)
+        )
+            .prop_map(|(kt, ra, la, vt, bm)| Drive::DcMotor {
                 kt,
                 kb: 0.678,
                 ra,
@@ -71,8 +80,7 @@ fn drive() -> impl Strategy<Value = Drive> {
                 jm: 0.0565,
                 bm,
                 vt,
-            }
-        ),
+            }),
         (value(20.0), value(0.226)).prop_map(|(iq, bm)| Drive::PmServo {
             kt: 0.678,
             bm,
