@@ -124,11 +124,13 @@ def test_errors_of_the_core_land_on_their_key(tmp_path):
         isl.RunOptions(**run)
     err = cfg.error_at(ei.value, ("options",))
     assert str(err).endswith("[options] t_end (line 4): t_end=-1 must be > 0")
-    # a parameter no table sets: the first table's header
+    # a parameter no table sets (a default): blamed on the file, not on a
+    # table that does not hold it (issue 13: "[grid] dt" for a default dt)
     cfg = _cfg(tmp_path, "[options]\ndt = 1e-3\n")
     exc = isl.DesignError("x")
     exc.param = "d"
-    assert ": [options] (line 1): x" in str(cfg.error_at(exc, ("options",)))
+    msg = str(cfg.error_at(exc, ("options",)))
+    assert msg.endswith("run.toml: x") and "[options]" not in msg
 
 
 def test_the_drive_table_is_read_once(tmp_path):

@@ -23,10 +23,14 @@ from islider_rs.sweeps import chunk as chunk_mod
 from islider_rs.sweeps.lock import StoreInUseError
 from islider_rs.sweeps.store import CHECKS_DIR, StoreRepairWarning
 
-pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and flock")
+pytestmark = [
+    pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and flock"),
+    # 2 s runs at 4 rad/s (one revolution: finite metrics): the faults are the point, not the settled motion
+    pytest.mark.filterwarnings("ignore::islider_rs.NotSettledWarning"),
+]
 
 GRID = {"k": np.linspace(50.0, 150.0, 6), "mu": np.array([0.05, 0.1])}
-RUN = dict(t_end=0.05, dt=2e-4, chunk_size=2, progress=False)  # 6 chunks of 2 designs
+RUN = dict(t_end=2.0, dt=2e-4, chunk_size=2, progress=False)  # 6 chunks of 2 designs
 N_CHUNKS = 6
 TIMEOUT = 60.0  # s, for any one wait (a shared machine): a failure, never a hang
 
@@ -35,7 +39,7 @@ import sys, numpy as np, islider_rs as isl
 from islider_rs.sweeps import chunk, store
 GRID = {{"k": np.linspace(50.0, 150.0, 6), "mu": np.array([0.05, 0.1])}}
 {patch}
-isl.sweep(GRID, store=sys.argv[1], t_end=0.05, dt=2e-4, chunk_size=2, progress=False)
+isl.sweep(GRID, store=sys.argv[1], t_end=2.0, dt=2e-4, chunk_size=2, progress=False)
 print("FINISHED", flush=True)
 """
 
@@ -172,9 +176,11 @@ def test_damaged_and_missing_chunks_are_found_and_recomputed(tmp_path, reference
     with open(truncated, "r+b") as f:
         f.truncate(os.path.getsize(truncated) // 2)
     flipped = _chunk_file(path, "dwell_right", "3.0")
-    data = bytearray(open(flipped, "rb").read())
+    with open(flipped, "rb") as f:
+        data = bytearray(f.read())
     data[len(data) // 2] ^= 0xFF
-    open(flipped, "wb").write(bytes(data))
+    with open(flipped, "wb") as f:
+        f.write(bytes(data))
     os.unlink(_chunk_file(path, "revolutions", "4.0"))
     calls = count_chunks(monkeypatch)
     with pytest.warns(StoreRepairWarning) as rec:
@@ -188,7 +194,7 @@ def test_damaged_and_missing_chunks_are_found_and_recomputed(tmp_path, reference
     # and the repaired store resumes clean
     calls.clear()
     with warnings.catch_warnings():
-        warnings.simplefilter("error")
+        warnings.simplefilter("error", StoreRepairWarning)
         same(isl.sweep(GRID, store=path, **RUN), reference)
     assert calls == []
 

@@ -216,14 +216,16 @@ def test_batch_statuses_agree_with_simulate(cols, drive_args, rkw, threads):
 @fuzz(600)
 @given(st.one_of(values(4.0), st.integers(-(2**70), 2**70)), st.sampled_from(["threads"]))
 def test_counts_are_bounded_ints(value, name):
-    """threads: an int in 1..MAX_THREADS, anything else a named error (never
-    OverflowError, never a hang)."""
+    """threads: None (the default) or an int in 1..MAX_THREADS, anything
+    else a named error (never OverflowError, never a hang)."""
     try:
         isl.simulate_batch(isl.Params(), {"k": [100.0, 110.0]}, isl.DcMotor(), 0.002, threads=value)
     except (ValueError, TypeError) as exc:
         assert "threads" in str(exc)
         return
-    assert isinstance(value, (int, np.integer)) and 1 <= value <= isl.MAX_THREADS
+    assert value is None or (
+        isinstance(value, (int, np.integer)) and 1 <= value <= isl.MAX_THREADS
+    )
 
 
 @pytest.mark.parametrize(

@@ -151,8 +151,9 @@ def test_a_config_error_on_a_default_names_no_wrong_table(tmp_path):
     from islider_rs.sweeps import run_config
 
     cfg = tmp_path / "c.toml"
-    # the default dt is too long for this drive's top speed: not "[grid] dt"
-    cfg.write_text('[grid]\nk = [100.0]\n[drive]\nkind = "constant"\nomega = 1e4\n')
+    # the default dt is too long for this armature's time constant la/ra:
+    # the error is not blamed on "[grid] dt" (no table sets dt)
+    cfg.write_text('[grid]\nk = [100.0]\n[drive]\nkind = "dc"\nla = 1e-6\n')
     with pytest.raises(ValueError) as info:
         run_config(cfg, tmp_path / "o.zarr", progress=False)
     assert "[grid]" not in str(info.value) and "dt" in str(info.value)

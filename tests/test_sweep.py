@@ -14,6 +14,7 @@ import xarray as xr
 import zarr
 
 import islider_rs as isl
+from islider_rs.sweeps.store import StoreRepairWarning
 
 # these sweeps are short start-ups on purpose (fast); the warning that their
 # designs are still settling is tested in test_settled.py
@@ -191,14 +192,16 @@ def test_store_written_and_resumed(tmp_path, monkeypatch, reference):
     xr.testing.assert_identical(isl.sweep(GRID, store=store, progress=False, **RUN), reference)
     assert count.calls == 0
 
-    # forget two chunks: only they run again (and the chunk_size asked for is the store's)
+    # forget two chunks: only they run again (and the chunk_size asked for is
+    # the store's); their data no longer match their checksums, which is said
     g = zarr.open_group(store, mode="r+")
     done = g["done"][...]
     done[1, 1, :] = 0
     done[2, 0, :] = 0
     g["done"][...] = done
     g["dwell_right"][1, 1, :] = np.nan
-    ds = isl.sweep(GRID, store=store, chunk_size=100, progress=False, **RUN)
+    with pytest.warns(StoreRepairWarning, match="2 finished chunk"):
+        ds = isl.sweep(GRID, store=store, chunk_size=100, progress=False, **RUN)
     assert count.calls == 2 and count.designs == 4
     xr.testing.assert_identical(ds, reference)
 

@@ -174,11 +174,14 @@ class Store:
 
     @staticmethod
     def _digest(res: Mapping[str, np.ndarray]) -> str:
-        """SHA-256 of a block's stored values (metrics, status, done)."""
-        h = hashlib.sha256()
+        """The block's checksum file: a SHA-256 of each variable's stored
+        values (metrics, status, done), one ``name digest`` line each, so
+        that a mismatch names the variable whose chunk changed."""
+        lines = []
         for name in (*METRIC_NAMES, "status", "done"):
-            h.update(np.ascontiguousarray(res[name]).tobytes())
-        return h.hexdigest()
+            h = hashlib.sha256(np.ascontiguousarray(res[name]).tobytes()).hexdigest()
+            lines.append(f"{name} {h}")
+        return "\n".join(lines)
 
     def _verify(self) -> list[str]:
         """Mark the blocks whose checksum file matches their data as done;
@@ -203,8 +206,11 @@ class Store:
                     bad = f"{self._file(name, block)} unreadable ({type(exc).__name__}: {exc})"
                     break
             if bad is None and self._digest(stored) != want:
-                bad = "data differ from their checksum (a chunk file of one of its variables "
-                bad += f"changed or is missing, e.g. {self._file('status', block)})"
+                have = dict(line.split(" ", 1) for line in self._digest(stored).splitlines())
+                old = dict(ln.split(" ", 1) for ln in want.splitlines() if " " in ln)
+                changed = [self._file(n, block) for n in have if old.get(n) != have[n]]
+                bad = "data differ from their checksum (changed or missing: "
+                bad += ", ".join(changed) + ")"
             if bad is None:
                 self.done[block] = True
             else:

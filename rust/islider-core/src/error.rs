@@ -206,9 +206,9 @@ pub fn out_of_range(name: &str, v: f64) -> Error {
     )
 }
 
-/// Validate a finite scalar of any sign (omega, theta0, vt, ...), of a
-/// magnitude the model represents ([`representable`]).
-pub fn check_finite(name: &str, v: f64) -> Result<()> {
+/// Validate a finite scalar (NaN and ±inf refused), whatever its
+/// magnitude: for values with a range of their own (tol).
+pub fn check_not_nan_or_inf(name: &str, v: f64) -> Result<()> {
     if !v.is_finite() {
         return Err(Error::new(
             name,
@@ -216,6 +216,13 @@ pub fn check_finite(name: &str, v: f64) -> Result<()> {
             format!("{name}={} must be finite", val(v)),
         ));
     }
+    Ok(())
+}
+
+/// Validate a finite scalar of any sign (omega, theta0, vt, ...), of a
+/// magnitude the model represents ([`representable`]).
+pub fn check_finite(name: &str, v: f64) -> Result<()> {
+    check_not_nan_or_inf(name, v)?;
     if !representable(v) {
         return Err(out_of_range(name, v));
     }

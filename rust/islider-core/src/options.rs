@@ -3,7 +3,7 @@
 //! the option choices (cylinder model, impact law, mechanism, what a batch
 //! does with invalid designs), each an enum with its table of names.
 
-use crate::error::{check_finite, check_positive, val, Error, Result, Rule};
+use crate::error::{check_finite, check_not_nan_or_inf, check_positive, val, Error, Result, Rule};
 use crate::vocab::lookup;
 
 macro_rules! choice {
@@ -368,7 +368,15 @@ impl RunOptions {
     /// The accuracy target and what it needs (docs/accuracy.md). The step
     /// is then chosen per design, so dt is not checked against t_end.
     fn validate_tol(&self, tol: f64) -> Result<()> {
-        check_positive("tol", tol)?;
+        // its own range below, not the model's magnitudes
+        check_not_nan_or_inf("tol", tol)?;
+        if tol <= 0.0 {
+            return Err(Error::new(
+                "tol",
+                Rule::NotPositive,
+                format!("tol={} must be > 0", val(tol)),
+            ));
+        }
         let bad = |message: String| Err(Error::new("tol", Rule::BadOption, message));
         if !(TOL_MIN..=TOL_MAX).contains(&tol) {
             return bad(format!(
