@@ -25,7 +25,8 @@ from islider_rs.sweeps.store import CHECKS_DIR, StoreRepairWarning
 
 pytestmark = [
     pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and flock"),
-    # 2 s runs at 4 rad/s (one revolution: finite metrics): the faults are the point, not the settled motion
+    # 2 s runs at 4 rad/s (one revolution: finite metrics); the faults are
+    # the point, not the settled motion
     pytest.mark.filterwarnings("ignore::islider_rs.NotSettledWarning"),
 ]
 

@@ -223,9 +223,7 @@ def test_counts_are_bounded_ints(value, name):
     except (ValueError, TypeError) as exc:
         assert "threads" in str(exc)
         return
-    assert value is None or (
-        isinstance(value, (int, np.integer)) and 1 <= value <= isl.MAX_THREADS
-    )
+    assert value is None or (isinstance(value, (int, np.integer)) and 1 <= value <= isl.MAX_THREADS)
 
 
 @pytest.mark.parametrize(
