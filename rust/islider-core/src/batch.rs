@@ -123,7 +123,7 @@ pub fn run_batch_recording(
         .with_max_len(1)
         .for_each(|(g, ((rows, st), rbuf))| {
             // an invalid design has no metric at all (not even 0 revolutions)
-            let nan = [f64::NAN; N_METRICS];
+            let nan = Metrics::INVALID.to_array();
             if record.is_some() {
                 rbuf.fill(f64::NAN);
             }
@@ -225,7 +225,7 @@ fn run_batch_tol(
     cancel: &AtomicBool,
 ) {
     let width = crate::lockstep::kernel().1;
-    let nan = [f64::NAN; N_METRICS];
+    let nan = Metrics::INVALID.to_array();
     let call = spec.validate();
     let mut plans: Vec<Option<Plan>> = (0..designs.len)
         .map(|i| {

@@ -260,6 +260,14 @@ impl Metrics {
         },
     };
 
+    /// The metrics of a design that broke a rule: none at all, NaN
+    /// everywhere (revolutions included: it did not run 0 of them).
+    pub const INVALID: Metrics = Metrics {
+        last: RevStats::NAN,
+        avg: RevStats::NAN,
+        run: RunStats::NAN,
+    };
+
     /// Number of complete revolutions.
     pub fn revolutions(&self) -> usize {
         self.run.revolutions as usize

@@ -45,7 +45,7 @@ impl RunSpec {
             .and_then(|m| simulate_metrics(&m, &self.drive, &self.opts))
         {
             Ok(m) => (0, m),
-            Err(e) => (e.rule.code(), Metrics::NAN),
+            Err(e) => (e.rule.code(), Metrics::INVALID),
         }
     }
 }

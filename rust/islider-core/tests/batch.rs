@@ -107,7 +107,6 @@ fn batch_equals_single_runs_bit_for_bit_in_any_order() {
                 assert_eq!(status[i], e.rule.code(), "design {i}: {e:?}");
                 assert_ne!(status[i], 0);
                 assert!(nan_row(row), "{row:?}");
-                assert_eq!(row[revs()], 0.0, "no revolutions");
             }
         }
     }
@@ -290,8 +289,10 @@ fn invalid_designs_get_their_rule_and_nan() {
 }
 
 #[test]
-fn integration_failure_is_a_status() {
-    // 60 rad per step, ~38 crossings: more than MAX_EVENTS_PER_STEP stage changes in one step
+fn a_step_the_integrator_cannot_survive_is_a_status() {
+    // 60 rad per step (~38 crossings, more than MAX_EVENTS_PER_STEP stage
+    // changes in one step): refused before it runs, by the step limit of
+    // 0.5 rad per step at the drive's top speed (limits.rs)
     let s = RunSpec {
         drive: Drive::ConstantSpeed {
             omega: 3000.0,
@@ -316,10 +317,7 @@ fn integration_failure_is_a_status() {
     );
     assert_eq!(
         status,
-        vec![
-            Rule::IntegrationFailed.code(),
-            Rule::LeftStopAlwaysHeld.code()
-        ]
+        vec![Rule::StepTooLong.code(), Rule::LeftStopAlwaysHeld.code()]
     );
     assert!(out.chunks(N_METRICS).all(nan_row));
     // and a healthy step for the same speed runs
@@ -514,8 +512,7 @@ fn revs() -> usize {
 }
 
 /// Every metric NaN but the revolution count (0): a design that did not run.
+/// An invalid design's row: no metric at all, revolutions included.
 fn nan_row(row: &[f64]) -> bool {
-    row.iter()
-        .enumerate()
-        .all(|(j, v)| if j == revs() { *v == 0.0 } else { v.is_nan() })
+    row.iter().all(|v| v.is_nan())
 }
