@@ -205,8 +205,9 @@ class Store:
                 except Exception as exc:  # a damaged chunk: blosc, truncation, ...
                     bad = f"{self._file(name, block)} unreadable ({type(exc).__name__}: {exc})"
                     break
-            if bad is None and self._digest(stored) != want:
-                have = dict(line.split(" ", 1) for line in self._digest(stored).splitlines())
+            got = self._digest(stored) if bad is None else None
+            if got is not None and got != want:
+                have = dict(line.split(" ", 1) for line in got.splitlines())
                 old = dict(ln.split(" ", 1) for ln in want.splitlines() if " " in ln)
                 changed = [self._file(n, block) for n in have if old.get(n) != have[n]]
                 bad = "data differ from their checksum (changed or missing: "
