@@ -153,8 +153,12 @@ def test_sigkill_mid_sweep_then_resume_equals_a_clean_run(tmp_path, reference, m
     proc = start(path, BLOCK_AFTER_CHUNKS.format(n=3))
     wait_for_line(proc, "BLOCKED")  # 3 chunks computed, the 4th under way
     checks = os.path.join(path, CHECKS_DIR)
+
+    def committed() -> int:  # checksums renamed into place (not "<key>.tmp-<pid>")
+        return sum(".tmp-" not in f for f in os.listdir(checks))
+
     deadline = time.monotonic() + TIMEOUT
-    while len(os.listdir(checks)) < 3:  # the writer thread commits the third
+    while committed() < 3:  # the writer thread commits the third
         assert time.monotonic() < deadline, "the child did not commit 3 chunks"
         time.sleep(0.01)
     kill(proc)

@@ -136,6 +136,9 @@ class Store:
                 ) from None
             self.cshape = tuple(self.arrays["done"].chunks)
             self.done = np.zeros(self.arrays["done"].shape, dtype=bool)
+            # a checksum a killed writer had not yet renamed into place
+            for tmp in glob.glob(os.path.join(glob.escape(path), CHECKS_DIR, "*.tmp-*")):
+                os.unlink(tmp)
             self.repaired: list[str] = self._verify()
         except BaseException:
             self.lock.release()

@@ -8,10 +8,15 @@ use crate::kinematics::Stage;
 use crate::options::{Impact, Mechanism};
 use std::f64::consts::TAU;
 
-/// The segments of one revolution on the unwrapped angle: seg 0 = stage 1
-/// on [θ4 − 2π, θ1], seg 1 = stage 3 on (θ1, θ2), seg 2 = stage 2 on
-/// [θ2, θ3], seg 3 = stage 3 on (θ3, θ4); revolution n shifts by 2πn.
-/// The conventional mechanism has one segment [θ4 − 2π, θ4].
+/// 2π − TAU: the part of 2π that TAU's rounding drops [rad].
+const TAU_LO: f64 = 2.449_293_598_294_706_4e-16;
+
+/// The segments of one revolution: seg 0 = stage 1 on [θ4 − 2π, θ1],
+/// seg 1 = stage 3 on (θ1, θ2), seg 2 = stage 2 on [θ2, θ3], seg 3 =
+/// stage 3 on (θ3, θ4). The crank angle is carried as revolutions + angle
+/// (the angle on these bounds; revolution n is θ + 2πn unwrapped), so the
+/// bounds never shift. The conventional mechanism has one segment
+/// [θ4 − 2π, θ4].
 #[derive(Clone, Copy, Debug)]
 pub struct Segments {
     pub b: [f64; 5],
@@ -36,10 +41,21 @@ impl Segments {
         }
     }
 
-    /// Segment and revolution holding θ (closed bounds go to the stops).
-    pub fn locate(&self, theta: f64) -> (usize, i64) {
-        let rev = ((theta - self.b[0]) / TAU).floor();
-        let local = theta - rev * TAU;
+    /// Segment, revolution and angle within the revolution of the unwrapped
+    /// angle θ (closed bounds go to the stops).
+    pub fn locate(&self, theta: f64) -> (usize, i64, f64) {
+        let mut rev = ((theta - self.b[0]) / TAU).floor();
+        // θ − 2π rev with 2π in two parts (Cody–Waite): the product of the
+        // first is exact in the fma, the second carries 2π's rounding
+        let mut local = (-rev).mul_add(TAU_LO, (-rev).mul_add(TAU, theta));
+        // the division's rounding can leave the angle a hair outside
+        if local < self.b[0] {
+            rev -= 1.0;
+            local = (-rev).mul_add(TAU_LO, (-rev).mul_add(TAU, theta));
+        } else if local > self.b[self.n] {
+            rev += 1.0;
+            local = (-rev).mul_add(TAU_LO, (-rev).mul_add(TAU, theta));
+        }
         let seg = if self.n == 1 || local <= self.b[1] {
             0
         } else if local < self.b[2] {
@@ -49,13 +65,25 @@ impl Segments {
         } else {
             3
         };
-        (seg, rev as i64)
+        (seg, rev as i64, local)
     }
 
+    /// Bounds (lo, hi) of segment `seg` on the angle within a revolution.
     #[inline]
-    pub fn bounds(&self, seg: usize, rev: i64) -> (f64, f64) {
-        let shift = rev as f64 * TAU;
-        (self.b[seg] + shift, self.b[seg + 1] + shift)
+    pub fn bounds(&self, seg: usize) -> (f64, f64) {
+        (self.b[seg], self.b[seg + 1])
+    }
+
+    /// Where a crossing of the revolution's end continues: the next
+    /// revolution's start (`up`, a crossing of θ4) or the previous one's
+    /// end (a crossing of θ4 − 2π backwards).
+    #[inline]
+    pub fn wrap(&self, up: bool) -> f64 {
+        if up {
+            self.b[0]
+        } else {
+            self.b[self.n]
+        }
     }
 }
 

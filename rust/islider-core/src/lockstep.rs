@@ -179,6 +179,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
                         let pt = Point {
                             t: t_next,
                             y: yi,
+                            rev: lanes[i].rev,
                             stage: st,
                             aux,
                         };

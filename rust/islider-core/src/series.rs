@@ -160,7 +160,7 @@ macro_rules! channel_table {
 channel_table! {
     |pt, k, d, hi|
     t: "s", "time" = pt.t;
-    theta: "rad", "crank angle θ" = pt.y[ix::THETA];
+    theta: "rad", "crank angle θ (unwrapped)" = pt.theta();
     omega: "rad/s", "crank speed θ̇" = pt.y[ix::OMEGA];
     alpha: "rad/s^2", "crank acceleration θ̈" = pt.aux.alpha;
     stage: "1", "stage (1 right stop, 2 left stop, 3 free slide)" = pt.stage as f64;

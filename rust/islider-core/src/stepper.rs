@@ -81,13 +81,13 @@ impl<'a> Stepper<'a> {
 
     /// The state at t = 0 of options already validated.
     pub fn initial(&self, opts: &RunOptions) -> Lane {
+        let (seg, rev, angle) = self.segs.locate(opts.theta0);
         let mut y: State = [0.0; NY];
-        y[ix::THETA] = opts.theta0;
+        y[ix::THETA] = angle;
         y[ix::OMEGA] = match self.drive {
             Drive::ConstantSpeed { omega, .. } => omega,
             _ => opts.omega0,
         };
-        let (seg, rev) = self.segs.locate(opts.theta0);
         let stage = self.segs.stage[seg];
         let (k1, aux) = self.rhs(stage, &y);
         Lane {
@@ -103,10 +103,11 @@ impl<'a> Stepper<'a> {
         }
     }
 
-    /// Bounds (lo, hi) of the lane's current segment on the unwrapped angle.
+    /// Bounds (lo, hi) of the lane's current segment on the angle within
+    /// its revolution.
     #[inline(always)]
     pub fn bounds(&self, lane: &Lane) -> (f64, f64) {
-        self.segs.bounds(lane.seg, lane.rev)
+        self.segs.bounds(lane.seg)
     }
 
     /// Locate the crossing of θb inside the step of length h from `lane`
@@ -170,20 +171,26 @@ impl<'a> Stepper<'a> {
         let before = Point {
             t: t_ev,
             y: ys,
+            rev: lane.rev,
             stage: lane.stage,
             aux: aux_before,
         };
         let from_stage = lane.stage;
         let from_seg = lane.seg;
+        let theta_ev = crate::stepping::unwrap(lane.rev, thb);
         let n = self.segs.n;
         if up {
             lane.seg = (lane.seg + 1) % n;
             if lane.seg == 0 {
                 lane.rev += 1;
+                // the same crank position, in the next revolution's angle
+                // (exactly its start for a located crossing, where θ = θb)
+                ys[ix::THETA] = self.segs.wrap(true) + (ys[ix::THETA] - thb);
             }
         } else {
             if lane.seg == 0 {
                 lane.rev -= 1;
+                ys[ix::THETA] = self.segs.wrap(false) + (ys[ix::THETA] - thb);
             }
             lane.seg = (lane.seg + n - 1) % n;
         }
@@ -210,6 +217,7 @@ impl<'a> Stepper<'a> {
         let after = Point {
             t: t_ev,
             y: ys,
+            rev: lane.rev,
             stage: lane.stage,
             aux: auxn,
         };
@@ -222,7 +230,7 @@ impl<'a> Stepper<'a> {
         }
         let ev = Event {
             t: t_ev,
-            theta: thb,
+            theta: theta_ev,
             from_stage,
             to_stage: lane.stage,
             omega_before: w_before,
@@ -267,7 +275,7 @@ impl<'a> Stepper<'a> {
                 return Ok(());
             }
             let (y1, c1) = self.rk4(lane.stage, &lane.y, &lane.comp, &lane.k1, h);
-            let (lo, hi) = self.segs.bounds(lane.seg, lane.rev);
+            let (lo, hi) = self.segs.bounds(lane.seg);
             // a non-finite state fails the run, a step with a crossing too
             if !y1[ix::THETA].is_finite() || !y1[ix::OMEGA].is_finite() {
                 return Err(diverged(lane.t, opts.dt));
@@ -349,7 +357,8 @@ pub struct Lane {
     pub y: State,
     /// Rounding compensation of y (see [`rk4`]).
     pub comp: State,
-    /// Segment of the revolution and revolution number (see `Segments`).
+    /// Segment of the revolution and revolution number (see `Segments`);
+    /// `y[ix::THETA]` is the angle within revolution `rev`.
     pub seg: usize,
     pub rev: i64,
     /// The highest revolution entered so far (revolution starts need a new one).
@@ -366,6 +375,7 @@ impl Lane {
         Point {
             t: self.t,
             y: self.y,
+            rev: self.rev,
             stage: self.stage,
             aux: self.aux,
         }

@@ -47,12 +47,33 @@ pub struct AuxT<R> {
 pub type Aux = AuxT<f64>;
 
 /// One node of the solution: a grid time, or one side of a stage change.
+///
+/// The crank angle is carried as revolutions + angle: `y[ix::THETA]` is the
+/// angle within revolution `rev` (on that revolution's segments, about
+/// −1…2π rad), so that its sine, cosine and increments keep full precision
+/// however long the run; [`Point::theta`] is the unwrapped angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Point {
     pub t: f64,
     pub y: State,
+    /// Revolution number (see `events::Segments`).
+    pub rev: i64,
     pub stage: Stage,
     pub aux: Aux,
+}
+
+impl Point {
+    /// The unwrapped crank angle θ = 2π rev + y[θ] [rad].
+    #[inline]
+    pub fn theta(&self) -> f64 {
+        unwrap(self.rev, self.y[ix::THETA])
+    }
+}
+
+/// The unwrapped crank angle 2π rev + angle [rad].
+#[inline]
+pub fn unwrap(rev: i64, angle: f64) -> f64 {
+    angle + rev as f64 * std::f64::consts::TAU
 }
 
 /// One crossing of a critical angle.

@@ -12,6 +12,7 @@ use common::*;
 use islider_core::stepping::ix;
 use islider_core::{simulate, Event, Impact, Point, RunOptions, Stepper};
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};
+use std::f64::consts::TAU;
 
 const CYLINDERS: [Cylinder; 3] = [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke];
 const IMPACTS: [Impact; 2] = [Impact::Plastic, Impact::Continuous];
@@ -155,8 +156,10 @@ fn free_coast_conserves_energy_between_events() {
                         assert_close("jump", eb - ea, ev.energy_lost, 1e-12, scale);
                         assert_eq!(b.stage, ev.from_stage);
                         assert_eq!(a.stage, ev.to_stage);
-                        assert_eq!(b.y[ix::THETA], ev.theta);
-                        assert_eq!(a.y[ix::THETA], ev.theta);
+                        // the same crank position on both sides (the angle
+                        // after a crossing of θ4 is that of the next revolution)
+                        assert_eq!(b.theta(), ev.theta);
+                        assert_close("θ after", a.theta(), ev.theta, 1e-15, ev.theta.abs());
                         assert_eq!((b.t, a.t), (ev.t, ev.t));
                         assert_eq!(b.y[ix::OMEGA], ev.omega_before);
                         assert_eq!(a.y[ix::OMEGA], ev.omega_after);
@@ -642,13 +645,7 @@ fn rocking_across_theta4_is_not_a_revolution() {
             .map(|e| e.theta)
             .collect();
         for w in starts.windows(2) {
-            assert_close(
-                "revolution span",
-                w[1] - w[0],
-                std::f64::consts::TAU,
-                1e-12,
-                1.0,
-            );
+            assert_close("revolution span", w[1] - w[0], TAU, 1e-12, 1.0);
         }
         assert_eq!(r.metrics.revolutions(), 0, "iq {iq}: {:?}", r.metrics.last);
         assert!(r.metrics.last.period.is_nan());
@@ -678,13 +675,7 @@ fn revolution_starts_are_2pi_apart() {
         .collect();
     assert!(starts.len() >= 10);
     for w in starts.windows(2) {
-        assert_close(
-            "span",
-            w[1].theta - w[0].theta,
-            std::f64::consts::TAU,
-            1e-12,
-            1.0,
-        );
+        assert_close("span", w[1].theta - w[0].theta, TAU, 1e-12, 1.0);
         assert!(w[0].forward && w[0].from_stage == 3 && w[0].to_stage == 1);
     }
     assert_eq!(r.metrics.revolutions(), starts.len() - 1);
@@ -795,7 +786,6 @@ fn pm_speed_loop_law_and_anti_windup() {
 #[test]
 fn metrics_from_the_nodes() {
     use islider_core::run::simulate_metrics;
-    use std::f64::consts::TAU;
     let p = Params::default();
     let drives = [
         Drive::default(),
@@ -935,5 +925,53 @@ fn metrics_from_the_nodes() {
         if !drive.is_constant_speed() {
             assert!(mt.last.omega_fluctuation > 0.01);
         }
+    }
+}
+
+/// The crank angle is carried as revolutions + angle (docs/model.md §6):
+/// every node's angle stays within its revolution's bounds [θ4 − 2π, θ4]
+/// and `theta()` unwraps it by 2π per revolution; a run started 1000
+/// revolutions further on (theta0 + 2000π) is the same run, 1000
+/// revolutions on, to the rounding of the start angle's reduction.
+#[test]
+fn crank_angle_is_carried_as_revolutions_plus_angle() {
+    let p = Params::default();
+    let drive = Drive::default();
+    let m = model(&p, &drive, Cylinder::Spring);
+    let [_, _, _, t4] = crit(&p);
+    let (lo, hi) = (t4 - TAU, t4);
+    let opts = |theta0: f64| RunOptions {
+        t_end: 1.5,
+        theta0,
+        ..Default::default()
+    };
+    let samples = |nodes: &[Node]| -> Vec<Point> {
+        nodes
+            .iter()
+            .filter_map(|n| match n {
+                Node::Sample(pt) => Some(*pt),
+                _ => None,
+            })
+            .collect()
+    };
+    let theta_a = 0.3;
+    let near = samples(&record(&m, drive, &opts(theta_a)));
+    let far = samples(&record(&m, drive, &opts(theta_a + 1000.0 * TAU)));
+    assert_eq!(near.len(), far.len());
+    let slack = 1e-12;
+    for pt in near.iter().chain(far.iter()) {
+        let a = pt.y[ix::THETA];
+        assert!(
+            a >= lo - slack && a <= hi + slack,
+            "angle {a} outside [{lo}, {hi}]"
+        );
+        assert_eq!(pt.theta(), a + pt.rev as f64 * TAU);
+    }
+    let last = near.last().unwrap();
+    assert!(last.rev >= 10, "{} revolutions", last.rev);
+    for (a, b) in near.iter().zip(&far) {
+        assert_eq!(b.rev, a.rev + 1000);
+        assert!((a.y[ix::THETA] - b.y[ix::THETA]).abs() <= 1e-11);
+        assert!((a.y[ix::OMEGA] - b.y[ix::OMEGA]).abs() <= 1e-9 * a.y[ix::OMEGA].abs().max(1.0));
     }
 }

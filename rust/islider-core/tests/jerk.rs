@@ -78,10 +78,19 @@ fn crank_jerk_is_the_time_derivative_of_alpha() {
         y[ix::DRIVE] = s.drive_state[i];
         let stage = s.stage[i] as u8;
         let (_, aux) = stepper.rhs(stage, &y);
-        assert_eq!(aux.alpha, s.alpha[i]);
+        // the series' θ is unwrapped; the run carried the angle within its
+        // revolution, whose sine and cosine may differ in the last bits
+        let tol = 1e-9 * (1.0 + s.alpha[i].abs());
+        assert!(
+            (aux.alpha - s.alpha[i]).abs() <= tol,
+            "{} vs {}",
+            aux.alpha,
+            s.alpha[i]
+        );
         let pt = Point {
             t: s.t[i],
             y,
+            rev: 0,
             stage,
             aux,
         };
