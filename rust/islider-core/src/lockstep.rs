@@ -27,7 +27,7 @@ use crate::record::Record;
 use crate::rhs::{rhs_in, rk4_in, Shared};
 use crate::run::RunSpec;
 use crate::stepper::{diverged, Lane, Stepper};
-use crate::stepping::{ix, power_back, Point, Sink, NY};
+use crate::stepping::{ix, power_back, Point, Sink, State, NY};
 
 /// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
 const MB: usize = ix::METRIC_STATE;
@@ -212,7 +212,13 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
                 p: rg_p.0[i],
                 started: true,
             });
-            match K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i]) {
+            // the lane's full step, as the vector computed it (the scalar
+            // step gives the same bits): not integrated a second time
+            let full = (
+                std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 }),
+                std::array::from_fn(|j| if j < MB { next.comp[j].0[i] } else { 0.0 }),
+            );
+            match K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i], full) {
                 Ok(()) => {
                     sinks[i].sample(&lane.point());
                     let r = sinks[i].regen();
@@ -342,13 +348,15 @@ trait Kernel<const N: usize> {
         to: &mut Node<N>,
     ) -> NodeSample<N>;
 
-    /// [`Stepper::advance`] into a metrics sink.
+    /// [`Stepper::advance_from`] into a metrics sink, from the full step
+    /// the vector computed.
     fn advance(
         stepper: &Stepper,
         lane: &mut Lane,
         t_next: f64,
         opts: &RunOptions,
         sink: &mut MetricsSink,
+        full_step: (State, State),
     ) -> Result<(), Error>;
 }
 
@@ -380,8 +388,9 @@ macro_rules! kernel {
                 t_next: f64,
                 opts: &RunOptions,
                 sink: &mut MetricsSink,
+                full_step: (State, State),
             ) -> Result<(), Error> {
-                stepper.advance(lane, t_next, opts, sink)
+                stepper.advance_from(lane, t_next, opts, sink, Some(full_step))
             }
         }
 
@@ -418,9 +427,10 @@ macro_rules! kernel {
                 t_next: f64,
                 opts: &RunOptions,
                 sink: &mut MetricsSink,
+                full_step: (State, State),
             ) -> Result<(), Error> {
                 // SAFETY: as above.
-                unsafe { Self::advance_in(stepper, lane, t_next, opts, sink) }
+                unsafe { Self::advance_in(stepper, lane, t_next, opts, sink, full_step) }
             }
         }
 

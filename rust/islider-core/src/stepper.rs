@@ -268,13 +268,31 @@ impl<'a> Stepper<'a> {
         opts: &RunOptions,
         sink: &mut S,
     ) -> Result<()> {
+        self.advance_from(lane, t_next, opts, sink, None)
+    }
+
+    /// [`Stepper::advance`], given the full step's RK4 result (y, comp)
+    /// where the caller has it already: the lockstep kernel's lane computed
+    /// the same bits, so the step is not integrated twice.
+    #[inline(always)]
+    pub fn advance_from<S: Sink>(
+        &self,
+        lane: &mut Lane,
+        t_next: f64,
+        opts: &RunOptions,
+        sink: &mut S,
+        mut full_step: Option<(State, State)>,
+    ) -> Result<()> {
         let mut n_events = 0;
         loop {
             let h = t_next - lane.t;
             if h <= 0.0 {
                 return Ok(());
             }
-            let (y1, c1) = self.rk4(lane.stage, &lane.y, &lane.comp, &lane.k1, h);
+            let (y1, c1) = match full_step.take() {
+                Some(step) => step,
+                None => self.rk4(lane.stage, &lane.y, &lane.comp, &lane.k1, h),
+            };
             let (lo, hi) = self.segs.bounds(lane.seg);
             // a non-finite state fails the run, a step with a crossing too
             if !y1[ix::THETA].is_finite() || !y1[ix::OMEGA].is_finite() {
