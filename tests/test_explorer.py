@@ -230,6 +230,29 @@ def test_latest_reports_a_failure_and_keeps_going():
     assert msgs[0].startswith("internal error (RuntimeError: boom") and msgs[1] == 2
 
 
+def test_latest_submit_starts_the_work_before_the_loop_turns():
+    started = threading.Event()
+    shown = []
+
+    def work(x):
+        started.set()
+        return x
+
+    async def main():
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(1) as pool:
+            task = Latest(pool, work, shown.append, shown.append)
+            idle = task.submit(7)
+            # the loop is held here: the work runs all the same (it went to the pool at once)
+            assert started.wait(timeout=10)
+            await idle
+            assert not task.busy
+
+    asyncio.run(main())
+    assert shown == [7]
+
+
 # --- the app without a browser --------------------------------------------------------
 
 
@@ -253,6 +276,80 @@ def test_the_app_reads_its_controls_and_a_tap_moves_the_design():
     assert (app.read().params.d, app.read().params.e) == pytest.approx((0.150, 0.070))
     app.drive.kind.value = "constant_speed"
     assert isinstance(app.read().drive, isl.ConstantSpeed)
+    app.pool.shutdown()
+
+
+def test_the_dwell_map_is_computed_again_only_when_its_inputs_change():
+    from islider_rs.explorer import Explorer
+    from islider_rs.explorer.app import MAP_POINTS
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+
+    def fresh(p, x, y):
+        r = (state.default_range(x, p, MAP_POINTS), state.default_range(y, p, MAP_POINTS))
+        return state.kinematic_grid(p, x, y, *r)
+
+    def same(a, b):
+        for name in ("xv", "yv", "right", "left", "status"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+    # a change of d moves the star only; one of l1 draws a new map
+    p = app.read().params
+    z = app.map.source.data["z"][0]
+    app.design.fields["d"].set(0.156)
+    assert app.setting.params.d == 0.156
+    assert app.map.source.data["z"][0] is z
+    assert (app.map.marker.x, app.map.marker.y) == pytest.approx((156.0, 1e3 * p.e))
+    app.design.fields["l1"].set(0.060)
+    g3 = fresh(app.setting.params, "d", "e")
+    z = app.map.source.data["z"][0]
+    np.testing.assert_array_equal(z, np.where(g3.status == 0, np.degrees(g3.right), np.nan))
+    app.map_which.value = "dwell_left"  # the same grid, the other angle shown
+    np.testing.assert_array_equal(
+        app.map.source.data["z"][0], np.where(g3.status == 0, np.degrees(g3.left), np.nan)
+    )
+    # the map's grid: the one computed last while its inputs are the same
+    p = isl.Params()
+    g = app._kinematic_grid(p, "d", "e")
+    same(g, fresh(p, "d", "e"))
+    # the map sets d and e itself, over ranges from l1, l2, l3 and ls: the same map
+    q = p.replace(d=0.155, e=0.072)
+    assert app._kinematic_grid(q, "d", "e") is g
+    same(g, fresh(q, "d", "e"))
+    q = p.replace(l1=0.060)  # a new range for both stops
+    g2 = app._kinematic_grid(q, "d", "e")
+    assert g2 is not g
+    same(g2, fresh(q, "d", "e"))
+    # another field's range follows its value: a new k is a new k × e map
+    gk = app._kinematic_grid(p, "k", "e")
+    gk2 = app._kinematic_grid(p.replace(k=80.0), "k", "e")
+    assert gk2 is not gk
+    same(gk2, fresh(p.replace(k=80.0), "k", "e"))
+
+    # a typed value or a slider's step is handled as it arrives (no 50 ms hold)
+    assert app.design.fields["d"].text._debounce == 0 == app.design.fields["d"].slider._debounce
+    app.pool.shutdown()
+
+
+def test_the_drawing_sends_only_the_sources_that_changed():
+    from islider_rs.explorer import Explorer, drawing
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    src = app.drawing.sources
+    before = {n: s.data for n, s in src.items()}
+    app.design.fields["d"].set(0.156)  # a new right stop: l1's circle and the pivot stay
+    pic = drawing.picture(app.setting.params, app._theta())
+    want = {**pic.frame.static, **pic.moving}
+    for n, s in src.items():
+        assert dict(s.data) == want[n], n
+    for n in ("circle", "pivot", "ground"):
+        assert src[n].data is before[n], n  # not sent again
+    for n in ("stops", "dims", "slide"):
+        assert src[n].data is not before[n], n
     app.pool.shutdown()
 
 

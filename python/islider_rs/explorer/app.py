@@ -87,6 +87,8 @@ class Explorer:
         self._tasks: set[asyncio.Task] = set()
         self._gen = 0  # changes made
         self._refused_gen = -1  # the last change that could not be read
+        self._grid: tuple | None = None  # (its inputs, the last kinematic Grid computed)
+        self._map_shown: tuple | None = None  # (the Grid, the angle) the dwell map shows
 
         # --- views ---------------------------------------------------------
         self.message = pn.pane.HTML(
@@ -337,11 +339,13 @@ class Explorer:
             self._refused_gen = self._gen  # results of earlier changes must not hide it
             self._refused(exc)
             return
-        self._spawn(
-            self._design_task.request(
-                setting, self._theta(), self.map_x.value, self.map_y.value, self._gen
-            )
-        )
+        args = (setting, self._theta(), self.map_x.value, self.map_y.value, self._gen)
+        try:
+            asyncio.get_running_loop()
+        except RuntimeError:  # no loop (a script, a test): the work done now
+            asyncio.run(self._design_task.request(*args))
+        else:  # on the loop (a server, a notebook): the work starts in the pool now
+            self._design_task.submit(*args)
 
     def redraw(self) -> None:
         """The crank angle changed: move the drawing's moving glyphs (one
@@ -374,14 +378,26 @@ class Explorer:
 
     def _compute(self, setting: Setting, theta: float, mx: str, my: str, gen: int = 0):
         ev = evaluate(setting)
-        grid = None
-        if mx != my:
-            p = setting.params
-            grid = kinematic_grid(
-                p, mx, my, default_range(mx, p, MAP_POINTS), default_range(my, p, MAP_POINTS)
-            )
+        grid = self._kinematic_grid(setting.params, mx, my) if mx != my else None
         pic = self._draw(setting.params, theta) if ev.ok else (None, "")
         return setting, ev, grid, pic, gen
+
+    def _kinematic_grid(self, p: Params, mx: str, my: str):
+        """The kinematic dwell map over ``mx`` × ``my`` around ``p``: the
+        last one computed (the same object) when its inputs are the same.
+        The map sets ``mx`` and ``my`` itself, so it depends on ``p`` only
+        through the other fields and the two ranges (a stop's range comes
+        from l1, l2, l3, ls; another field's from its value): a change of d
+        on the d × e map moves only the design's marker on it."""
+        xv, yv = default_range(mx, p, MAP_POINTS), default_range(my, p, MAP_POINTS)
+        rest = tuple((k, v) for k, v in p.to_dict().items() if k not in (mx, my))
+        key = (mx, my, xv.tobytes(), yv.tobytes(), rest)
+        last = self._grid  # one _compute at a time (Latest): no race
+        if last is not None and last[0] == key:
+            return last[1]
+        grid = kinematic_grid(p, mx, my, xv, yv)
+        self._grid = (key, grid)
+        return grid
 
     def _draw(self, p: Params, theta: float):
         """(the drawing's :class:`~.drawing.Picture`, a note) for ``p`` at
@@ -409,10 +425,11 @@ class Explorer:
             self.message.visible = False
             self.message.object = ""
             drive = type(setting.drive).__name__
+            # (the time it took is under the metrics: this line changes only with
+            # what it names, and a change of d sends nothing for it)
             self.status.object = (
                 f"**{drive}**, {setting.options.cylinder} cylinder, {setting.options.impact} "
-                f"impacts — {'settled' if ev.settled else 'not settled'} "
-                f"(computed in {ev.seconds * 1e3:.0f} ms)"
+                f"impacts — {'settled' if ev.settled else 'not settled'}"
             )
             self.series.update(ev)
             if pic is not None:
@@ -423,22 +440,20 @@ class Explorer:
         self.metrics.object = metrics_html(ev)
         if grid is not None:
             p = setting.params
-            xv, yv = shown_values(grid.x, grid.xv), shown_values(grid.y, grid.yv)
-            z, title = kinematic_z(grid, self.map_which.value)
-            codes = self.map.update(
-                xv,
-                yv,
-                z,
-                grid.status,
-                grid.x,
-                grid.y,
-                title,
-                (
-                    float(shown_values(grid.x, getattr(p, grid.x))),
-                    float(shown_values(grid.y, getattr(p, grid.y))),
-                ),
+            design = (
+                float(shown_values(grid.x, getattr(p, grid.x))),
+                float(shown_values(grid.y, getattr(p, grid.y))),
             )
-            self.map_legend.object = rules_legend(codes)
+            which = self.map_which.value
+            shown = self._map_shown
+            if shown is not None and shown[0] is grid and shown[1] == which:
+                self.map.mark(design)  # the same map: only the design moves on it
+            else:
+                xv, yv = shown_values(grid.x, grid.xv), shown_values(grid.y, grid.yv)
+                z, title = kinematic_z(grid, which)
+                codes = self.map.update(xv, yv, z, grid.status, grid.x, grid.y, title, design)
+                self.map_legend.object = rules_legend(codes)
+                self._map_shown = (grid, which)
         self._mark_sweep_design()
 
     def _refused(self, exc: BaseException) -> None:
@@ -595,10 +610,9 @@ class Explorer:
             return
         x, y = (str(d) for d in ds["status"].dims)
         p = self.setting.params
-        self.sweep_map.design.data = {
-            "x": [float(shown_values(x, getattr(p, x)))],
-            "y": [float(shown_values(y, getattr(p, y)))],
-        }
+        self.sweep_map.mark(
+            (float(shown_values(x, getattr(p, x))), float(shown_values(y, getattr(p, y))))
+        )
 
     def _netcdf(self):
         return io.BytesIO(sweep_netcdf(self.sweep_ds)) if self.sweep_ds is not None else None

@@ -32,6 +32,18 @@ DRIVE_KINDS = tuple(CHOICES["drive"])
 EXAMPLE_LIMITS = {"torque_cont": 15.0, "torque_peak": 45.0, "speed_max": 100.0}
 
 
+def _prompt(widget):
+    """``widget`` with its changes from the page handled as they arrive.
+    Panel holds a change from the browser for 50 ms (``_debounce``) to
+    gather the changes that follow it; a typed value (sent on Enter) or a
+    slider's step then waited up to 50 ms before the work began. Here the
+    work already runs the newest request only (:class:`~.tasks.Latest`),
+    so there is nothing to gather: the change is handled on the next turn
+    of the event loop."""
+    widget._debounce = 0
+    return widget
+
+
 def _nice(x: float) -> float:
     """The 1-2-5 number at or below x (> 0)."""
     e = math.floor(math.log10(x))
@@ -65,11 +77,13 @@ class ValueControl:
         self._quiet = False
         shown = units.unit_text(units.shown_unit(si_unit))
         self.label = f"{label} [{shown}]"
-        self.text = pn.widgets.TextInput(
-            label=self.label if not slider else "",
-            value=self._fmt(self.value),
-            width=110 if slider else width - 10,
-            css_classes=[f"isl-text-{name}"],
+        self.text = _prompt(
+            pn.widgets.TextInput(
+                label=self.label if not slider else "",
+                value=self._fmt(self.value),
+                width=110 if slider else width - 10,
+                css_classes=[f"isl-text-{name}"],
+            )
         )
         self.slider = None
         if slider:
@@ -80,15 +94,17 @@ class ValueControl:
             step = _nice((hi - lo) / 200)
             lo, hi = math.floor(lo / step) * step, math.ceil(hi / step) * step
             v = units.to_shown(value, si_unit)
-            self.slider = pn.widgets.FloatSlider(
-                label=self.label,
-                start=float(lo),
-                end=float(hi),
-                step=float(step),
-                value=float(np.clip(round(v / step) * step, lo, hi)) if v != 0 else 0.0,
-                width=width - 130,
-                show_value=False,  # the box beside it shows (and takes) the value
-                css_classes=[f"isl-slider-{name}"],
+            self.slider = _prompt(
+                pn.widgets.FloatSlider(
+                    label=self.label,
+                    start=float(lo),
+                    end=float(hi),
+                    step=float(step),
+                    value=float(np.clip(round(v / step) * step, lo, hi)) if v != 0 else 0.0,
+                    width=width - 130,
+                    show_value=False,  # the box beside it shows (and takes) the value
+                    css_classes=[f"isl-slider-{name}"],
+                )
             )
             self.slider.param.watch(self._slid, "value")
         self.text.param.watch(self._typed, "value")
@@ -167,12 +183,14 @@ class OptionalControl:
         self.si_unit = si_unit
         self.shown = shown
         text = units.unit_text(units.shown_unit(si_unit, shown))
-        self.text = pn.widgets.TextInput(
-            label=f"{label} [{text}]",
-            value="" if value is None else f"{units.to_shown(value, si_unit, shown):.6g}",
-            placeholder="none",
-            width=290,
-            css_classes=[f"isl-text-{name}"],
+        self.text = _prompt(
+            pn.widgets.TextInput(
+                label=f"{label} [{text}]",
+                value="" if value is None else f"{units.to_shown(value, si_unit, shown):.6g}",
+                placeholder="none",
+                width=290,
+                css_classes=[f"isl-text-{name}"],
+            )
         )
         self.value: float | None = value
         self.error: str | None = None

@@ -301,6 +301,17 @@ def picture(p: Params, theta: float) -> Picture:
     return pose(frame(p), mechanism_points(p, float(theta)))
 
 
+def _same(a: dict | None, b: dict) -> bool:
+    """Whether two sources' columns (lists of numbers or strings, maybe
+    nested) hold the same values."""
+    if a is None or a.keys() != b.keys():
+        return False
+    try:
+        return all(bool(a[k] == b[k]) for k in b)
+    except ValueError:  # an array among them: compare element by element
+        return all(np.array_equal(np.asarray(a[k]), np.asarray(b[k])) for k in b)
+
+
 class MechanismView:
     """The drawing's Bokeh figure (``figure``), built once; :meth:`show`
     replaces the data of its sources (a new design: all of them; a new
@@ -315,6 +326,7 @@ class MechanismView:
             for n in STATIC + MOVING
         }
         self.frame: Frame | None = None
+        self._shown: dict[str, dict] = {}  # the data each source was last given
         fig = figure(
             frame_width=FRAME_WIDTH,
             frame_height=FRAME_HEIGHT,
@@ -553,11 +565,19 @@ class MechanismView:
         new :class:`Frame`) the static glyphs' and the ranges too."""
         if pic.frame is not self.frame:
             for name, data in pic.frame.static.items():
-                self.sources[name].data = data
+                self._set(name, data)
             (x0, x1), (y0, y1) = pic.frame.x_range, pic.frame.y_range
             self.figure.x_range.update(start=x0, end=x1, reset_start=x0, reset_end=x1)
             self.figure.y_range.update(start=y0, end=y1, reset_start=y0, reset_end=y1)
             self.frame = pic.frame
         for name, data in pic.moving.items():
-            self.sources[name].data = data
+            self._set(name, data)
         self.info.update(text=pic.info, background_fill_color=pic.colour)
+
+    def _set(self, name: str, data: dict) -> None:
+        """Replace a source's data, unless it already holds the same (a
+        change of e leaves the crank circle, the pivot and the ground as
+        they were: nothing sent for them, nothing for the page to redo)."""
+        if not _same(self._shown.get(name), data):
+            self.sources[name].data = data
+            self._shown[name] = data

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from bokeh.core.properties import field
-from bokeh.models import ColorBar, ColumnDataSource, LinearColorMapper, Range1d
+from bokeh.models import ColorBar, ColumnDataSource, Label, LinearColorMapper, Range1d
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
@@ -124,7 +124,6 @@ class MapView:
         self.rule_mapper = LinearColorMapper(
             palette=list(_RULE_COLOURS[:1]), low=-0.5, high=0.5, nan_color="rgba(0,0,0,0)"
         )
-        self.design = ColumnDataSource({"x": [0.0], "y": [0.0]})
         self.lines = {colour: ColumnDataSource({"xs": [], "ys": []}) for colour in ("white", "red")}
         fig = figure(
             width=width,
@@ -155,19 +154,26 @@ class MapView:
         )
         for colour, src in self.lines.items():
             fig.multi_line(xs="xs", ys="ys", source=src, line_color=colour, line_width=2)
-        fig.scatter(
-            "x",
-            "y",
-            source=self.design,
-            marker="star",
-            size=20,
-            fill_color="red",
-            line_color="white",
-            line_width=1.5,
+        # the design: a star drawn as text in a Label on the overlay level, which
+        # the page repaints alone when only the design moves (a glyph there would
+        # not be clipped to the frame; an annotation is)
+        self.marker = Label(
+            x=0.0,
+            y=0.0,
+            text="★",
+            text_color="red",
+            text_font_size="26px",
+            text_align="center",
+            text_baseline="middle",
+            text_outline_color="white",
+            text_outline_width=1.5,
+            level="overlay",
         )
+        fig.add_layout(self.marker)
         self.colorbar = ColorBar(color_mapper=self.mapper, title="", width=12)
         fig.add_layout(self.colorbar, "right")
         fig.title.text_font_size = "11pt"
+        fig.grid.visible = False  # the images cover the whole frame: nothing to paint
         self.figure = fig
 
     def update(self, xv, yv, z, status, x_name, y_name, z_title, design) -> list[int]:
@@ -191,8 +197,12 @@ class MapView:
         self.figure.y_range.update(start=data["y0"][0], end=data["y0"][0] + data["dh"][0])
         self.figure.xaxis.axis_label = axis_text(x_name)
         self.figure.yaxis.axis_label = axis_text(y_name)
-        self.design.data = {"x": [design[0]], "y": [design[1]]}
+        self.mark(design)
         return codes
+
+    def mark(self, design) -> None:
+        """Mark the design (x, y in shown units) on the map."""
+        self.marker.update(x=float(design[0]), y=float(design[1]))
 
     def contours(self, colour: str, xv, yv, z, level: float | None) -> None:
         """The contour of z = level (NaN where no value) as lines."""
