@@ -9,8 +9,10 @@ dt = 1e-4 s: the explorer's defaults):
     server   the work one change triggers, in the server process, without a
              browser, for --repeat values of d: "server" is
              Explorer._compute (simulate to the settled motion, check_motor,
-             the 121 x 121 kinematic dwell map, the drawing's glyph data)
-             and Explorer._show (every view's Bokeh models updated);
+             the 121 x 121 kinematic dwell map -- reused, as in the app,
+             since over d x e a new d moves only the design on it -- the
+             drawing's glyph data) and Explorer._show (the views' Bokeh
+             models updated: those whose data changed);
              "drawing" the drawing's part of it (Explorer._draw: the
              points from isl.kinematics and the glyphs' columns, and
              MechanismView.show: the sources' data replaced); "metrics"

@@ -3,12 +3,13 @@ Panel layout, one :class:`Explorer` per browser session (or notebook
 cell). Every change of a control recomputes the design off the event loop
 (:class:`~islider_rs.explorer.tasks.Latest`: the newest change wins) and
 updates the metrics, the drawing, the dwell map and the time series (the
-drawing's glyph data computed with the metrics, shown with them); the
-crank angle moves only the drawing's moving glyphs (on the event loop:
-one ``kinematics`` call and new data for a few sources); a tap on the
-dwell map moves the design there; "find the stops" runs ``design_for``;
-"sweep" runs a grid around the design with a progress bar and offers it
-as NetCDF and CSV.
+drawing's glyph data computed with the metrics, shown with them, in one
+message to the page; the dwell map computed and sent again only when its
+inputs change, else only its star moves); the crank angle moves only the
+drawing's moving glyphs (on the event loop: one ``kinematics`` call and
+new data for a few sources); a tap on the dwell map moves the design
+there; "find the stops" runs ``design_for``; "sweep" runs a grid around
+the design with a progress bar and offers it as NetCDF and CSV.
 """
 
 from __future__ import annotations

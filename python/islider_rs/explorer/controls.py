@@ -141,9 +141,10 @@ class ValueControl:
             self.error = None
         except ValueError as exc:
             self.error = str(exc)
+            self._notify()
         else:
+            self._notify()  # the work first (it starts in the pool), then the slider
             self._move_slider(self.value)
-        self._notify()
 
     def _move_slider(self, si: float) -> None:
         if self.slider is None:
