@@ -3,7 +3,7 @@
 //! [-- THREADS [REPEAT] [TOL]]`. The canonical designs of
 //! benches/canonical_designs.csv (DC start-up, spring, plastic, t_end = 1 s)
 //! with tol (default 1e-7) against the fixed dt = 1e-4, and fixed-step runs
-//! of 64 to 1,024 steps: the part of a run's cost that does not shrink with
+//! of 256 to 1,024 steps (64, dt = 1/64 s, breaks rule 19 now): the part of a run's cost that does not shrink with
 //! the step (the stage changes, located by the scalar stepper) bounds what
 //! tol's two pilot runs per design can gain (docs/accuracy.md).
 
@@ -67,7 +67,9 @@ fn main() {
         fixed / chosen
     );
     let mut line = String::from("fixed-step runs, seconds by steps:");
-    for steps in [64usize, 512, 1024, 10_000] {
+    // (64 steps, 0.016 s a step, turn the crank too far a step at the DC
+    // motor's top speed: rule 19 refuses them)
+    for steps in [256usize, 512, 1024, 10_000] {
         let s = time(
             RunOptions {
                 dt: 1.0 / steps as f64,
