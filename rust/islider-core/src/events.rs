@@ -44,18 +44,17 @@ impl Segments {
     /// Segment, revolution and angle within the revolution of the unwrapped
     /// angle θ (closed bounds go to the stops).
     pub fn locate(&self, theta: f64) -> (usize, i64, f64) {
-        let mut rev = ((theta - self.b[0]) / TAU).floor();
         // θ − 2π rev with 2π in two parts (Cody–Waite): the product of the
         // first is exact in the fma, the second carries 2π's rounding
-        let mut local = (-rev).mul_add(TAU_LO, (-rev).mul_add(TAU, theta));
+        let reduce = |rev: f64| (-rev).mul_add(TAU_LO, (-rev).mul_add(TAU, theta));
+        let mut rev = ((theta - self.b[0]) / TAU).floor();
         // the division's rounding can leave the angle a hair outside
-        if local < self.b[0] {
+        if reduce(rev) < self.b[0] {
             rev -= 1.0;
-            local = (-rev).mul_add(TAU_LO, (-rev).mul_add(TAU, theta));
-        } else if local > self.b[self.n] {
+        } else if reduce(rev) > self.b[self.n] {
             rev += 1.0;
-            local = (-rev).mul_add(TAU_LO, (-rev).mul_add(TAU, theta));
         }
+        let local = reduce(rev);
         let seg = if self.n == 1 || local <= self.b[1] {
             0
         } else if local < self.b[2] {
