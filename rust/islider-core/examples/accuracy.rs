@@ -1,6 +1,6 @@
 //! Steps from an accuracy target on the core alone, for kernel work without
 //! the Python build: `cargo run --release -p islider-core --example accuracy
-//! [-- THREADS [REPEAT] [TOL]]`. The canonical designs of
+//! [-- THREADS [REPEAT [TOL [DESIGNS]]]]`. The canonical designs of
 //! benches/canonical_designs.csv (DC start-up, spring, plastic, t_end = 1 s)
 //! with tol (default 1e-7) against the fixed dt = 1e-4, and fixed-step runs
 //! of 256 to 1,024 steps (64, dt = 1/64 s, breaks rule 19 now): the part of a run's cost that does not shrink with
@@ -21,7 +21,11 @@ fn main() {
     let repeat: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
     let tol: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1e-7);
     let (fields, cols) = common::canonical_columns();
-    let designs = common::canonical_designs(&fields, &cols);
+    let n_designs: usize = args
+        .get(4)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(usize::MAX);
+    let designs = common::first_designs(&fields, &cols, n_designs);
     let n = designs.len;
     let opts = RunOptions {
         t_end: 1.0,

@@ -1,8 +1,8 @@
 //! The canonical sweep on the core alone, for kernel work without the
 //! Python build: `cargo run --release -p islider-core --example canonical
-//! [-- THREADS [REPEAT]]`. Reads benches/canonical_designs.csv, runs the
-//! benchmark of benches/sweep.py (DC start-up, spring, plastic, t_end = 1 s,
-//! dt = 1e-4) and prints the RK4 steps/s and a hash of every metric's bits
+//! [-- THREADS [REPEAT [DESIGNS [DT]]]]`. Reads benches/canonical_designs.csv,
+//! runs the benchmark of benches/sweep.py (DC start-up, spring, plastic,
+//! t_end = 1 s, dt = 1e-4 unless DT is given) and prints the RK4 steps/s and a hash of every metric's bits
 //! (equal hashes: bit-identical results).
 
 use islider_core::batch::run_batch;
@@ -18,13 +18,18 @@ fn main() {
     let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
     let repeat: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
     let (fields, cols) = common::canonical_columns();
-    let designs = common::canonical_designs(&fields, &cols);
+    let n_designs: usize = args
+        .get(3)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(usize::MAX);
+    let designs = common::first_designs(&fields, &cols, n_designs);
+    let dt: f64 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1e-4);
     let n = designs.len;
     let spec = RunSpec {
         drive: Drive::default(),
         opts: RunOptions {
             t_end: 1.0,
-            dt: 1e-4,
+            dt,
             cylinder: Cylinder::Spring,
             impact: Impact::Plastic,
             ..Default::default()

@@ -26,15 +26,17 @@ pub fn canonical_columns() -> (Vec<usize>, Vec<Vec<f64>>) {
     (fields, cols)
 }
 
-/// The canonical designs over the paper's defaults.
-pub fn canonical_designs<'a>(fields: &[usize], cols: &'a [Vec<f64>]) -> Designs<'a> {
+/// The first `n` canonical designs (all if fewer; a part of the sweep for
+/// profiling runs under callgrind) over the paper's defaults.
+pub fn first_designs<'a>(fields: &[usize], cols: &'a [Vec<f64>], n: usize) -> Designs<'a> {
+    let len = n.min(cols[0].len());
     Designs {
         base: Params::default(),
         columns: fields
             .iter()
             .copied()
-            .zip(cols.iter().map(|c| &c[..]))
+            .zip(cols.iter().map(|c| &c[..len]))
             .collect(),
-        len: cols[0].len(),
+        len,
     }
 }
