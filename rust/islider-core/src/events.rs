@@ -172,7 +172,9 @@ pub struct Impact1 {
 /// cylinder length x for its free length (J_x = (Jh − J3)/x', x' of the
 /// held stage): Λ = J_cᵀ 𝕄 (J_b θ̇⁺ − J_a θ̇⁻). The drive acts on θ alone and
 /// the loop-closure constraints do no work, so Λ is what the stop (or the
-/// cylinder's end of stroke) takes.
+/// cylinder's end of stroke) takes. Inlined into the event path (compiled
+/// with its instruction set).
+#[inline(always)]
 pub fn impact_map(
     model: &Model,
     impact: Impact,

@@ -36,7 +36,9 @@ fn reduced_mass<R: Real>(c: &Consts<R>, stage: R, theta: R) -> R {
     mass_product(c, &v, &v)
 }
 
-/// J_load at (stage, θ) of one design [kg m²].
+/// J_load at (stage, θ) of one design [kg m²] (inlined: compiled with the
+/// caller's instruction set, FMA in the lockstep kernel).
+#[inline(always)]
 pub fn j_load(model: &Model, jm: f64, stage: u8, theta: f64) -> f64 {
     let gr2 = model.c.gr * model.c.gr;
     reduced_mass(&model.c, stage as f64, theta) / gr2 - jm

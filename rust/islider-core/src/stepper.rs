@@ -61,6 +61,7 @@ impl<'a> Stepper<'a> {
     }
 
     /// The velocity map at a crossing (see [`crate::events::impact_map`]).
+    #[inline(always)]
     pub fn transition(&self, from: Stage, to: Stage, thb: f64, w: f64) -> Impact1 {
         crate::events::impact_map(
             self.model,
@@ -153,6 +154,9 @@ impl<'a> Stepper<'a> {
     /// Cross into the neighbouring segment at the end of `landing`: the
     /// segment and revolution bookkeeping, the impact map and its share of
     /// the ledger, the event to the sink; the lane continues from there.
+    /// Inlined, so that it is compiled with the caller's instruction set
+    /// (the lockstep kernel's FMA: `mul_add` an instruction, not a call).
+    #[inline(always)]
     fn cross<S: Sink>(
         &self,
         lane: &mut Lane,
