@@ -138,6 +138,55 @@ def test_invalid_raise_names_the_grid_point(monkeypatch):
         isl.sweep(GRID, progress=False, invalid="raise", **RUN)
 
 
+def test_preflight_statuses_are_the_runs_without_integrating(monkeypatch):
+    """The feasibility a sweep counts before it runs comes from the core's
+    design check (nothing integrated): per design the status simulate_batch
+    gives it, for a feasible design, geometry rules, a step too long for the
+    design (rule 19: a fast gear) and, with tol, a design the step choice
+    refuses (the conventional mechanism with friction)."""
+    from islider_rs._api import design_status
+
+    designs = {
+        "d": np.array([0.16, 0.19, 0.1, 0.16, 0.16, 0.165]),
+        "e": np.array([0.06, 0.06, 0.06, 0.2, 0.06, 0.165]),
+        "gr": np.array([1.0, 1.0, 1.0, 1.0, 1e-3, 1.0]),
+    }
+    expected = [
+        None,
+        "right_stop_unreached",
+        "cylinder_collapses",
+        "left_stop_always_held",
+        "step_too_long",
+        "stops_not_ordered",
+    ]
+    tol = isl.RunOptions(t_end=0.3, tol=1e-6, mechanism="conventional")
+    for opts, cols, names in [
+        (isl.RunOptions(**RUN), designs, expected),
+        (tol, {"mu": np.array([0.0, 0.1])}, [None, "accuracy_not_reached"]),
+    ]:
+        ran = isl.simulate_batch(isl.Params(), cols, isl.DcMotor(), options=opts, invalid="nan")
+        checked = design_status(isl.Params(), cols, isl.DcMotor(), opts)
+        assert checked.dtype == np.int32
+        np.testing.assert_array_equal(checked, ran["status"])
+        assert [isl.RULES[c].name if c else None for c in checked.tolist()] == names
+    # a bad call is one error naming its parameter
+    with pytest.raises(ValueError, match="threads=0") as ei:
+        design_status(isl.Params(), designs, isl.DcMotor(), isl.RunOptions(**RUN), threads=0)
+    assert ei.value.param == "threads"
+    # the sweep counts these statuses and integrates no design before it runs:
+    # simulate_batch sees the one-design probe of the call, then the chunks
+    calls = []
+    real = isl._core.simulate_batch
+
+    def counting(params, names, columns, *a, **k):
+        calls.append(len(columns[0]))
+        return real(params, names, columns, *a, **k)
+
+    monkeypatch.setattr(isl._core, "simulate_batch", counting)
+    isl.sweep(GRID, progress=False, chunk_size=12, **RUN)
+    assert calls == [1, 12]
+
+
 def test_run_options_as_one_object(reference):
     opts = isl.RunOptions(**RUN)
     xr.testing.assert_identical(isl.sweep(GRID, progress=False, options=opts), reference)

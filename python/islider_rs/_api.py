@@ -334,6 +334,25 @@ def dwell_map(
     return {"right": right, "left": left, "status": status}
 
 
+def design_status(
+    p: Params,
+    designs: Mapping[str, Any],
+    drive: Any,
+    options: RunOptions,
+    threads: int | None = None,
+) -> np.ndarray:
+    """The status (N,) int32 each design of ``designs`` would start
+    :func:`simulate_batch` with, nothing integrated: 0, or the code of the
+    first design-level rule it breaks (``isl.RULES[code]``; a feasible design
+    can still fail while it runs). Raises as :func:`simulate_batch` does for
+    a bad call (the options, the drive, threads). Ctrl-C raises
+    KeyboardInterrupt."""
+    names, columns = _design_columns(designs)
+    return _core.check_batch(
+        _params(p), names, columns, drive_spec(drive), options.to_dict(), threads
+    )
+
+
 def simulate_batch(
     p: Params,
     designs: Mapping[str, Any],

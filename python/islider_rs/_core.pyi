@@ -91,6 +91,14 @@ def simulate_batch(
     record: list[str] | None = None,
     record_every: Any = None,
 ) -> tuple[_F64, npt.NDArray[np.int32], _F64 | None]: ...
+def check_batch(
+    params: dict[str, Any],
+    names: list[str],
+    columns: list[_F64],
+    drive: dict[str, Any],
+    options: dict[str, Any],
+    threads: Any = None,
+) -> npt.NDArray[np.int32]: ...
 def dwell_map(
     params: dict[str, Any],
     names: list[str],

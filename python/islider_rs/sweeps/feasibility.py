@@ -1,6 +1,6 @@
-"""How much of a sweep's grid is feasible, before it runs: every design one
-step through the core (the rules of the run itself), counted by the rule
-each breaks. A grid with no feasible design is an error naming the rule
+"""How much of a sweep's grid is feasible, before it runs: every design's
+design-level rules checked by the core (nothing integrated), counted by the
+rule each breaks. A grid with no feasible design is an error naming the rule
 most of them break; one that is mostly infeasible is said once
 (:class:`MostlyInfeasibleWarning`)."""
 

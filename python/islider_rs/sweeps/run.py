@@ -61,45 +61,44 @@ def preflight(
     threads: int | None,
     invalid: str,
 ) -> None:
-    """One step of the designs through the core before anything is stored
-    or run, so that a bad argument (threads, invalid, an option the core
-    refuses) raises at once. With invalid="raise", every design takes that
-    step and the first infeasible grid point raises a DesignError naming it."""
+    """The designs' design-level rules through the core before anything is
+    stored or run (nothing is integrated: a check costs a few microseconds a
+    design), so that a bad argument (threads, invalid, an option the core
+    refuses) raises at once. With invalid="raise" the first infeasible grid
+    point raises a DesignError naming it; otherwise a grid with no feasible
+    design is an error and a mostly infeasible one a warning."""
     names = list(grid)
     coords = list(grid.values())
+    # the whole call once on one design (one step): what only simulate_batch
+    # checks (invalid, the run's own options) raises here
+    one = {n: c[:1] for n, c in zip(names, coords, strict=True)}
     one_step = options.replace(t_end=options.dt, until="t_end")
-    if invalid != "raise":
-        one = {n: c[:1] for n, c in zip(names, coords, strict=True)}
-        _api.simulate_batch(base, one, drive, options=one_step, threads=threads, invalid=invalid)
-        # every design one step: none feasible is an error, most infeasible a warning
-        counts: Counter = Counter()
-        for block in blocks(grid_shape(grid), chunk_shape(grid_shape(grid), MAX_CHUNK)):
-            cols = dict(zip(names, block_columns(coords, block), strict=True))
-            res = _api.simulate_batch(
-                base, cols, drive, options=one_step, threads=threads, invalid="nan"
-            )
-            count_status(res["status"], counts)
-        check_counts(counts, sum(counts.values()), names)
-        return
-    # every design one step, MAX_CHUNK at a time (memory), the first bad one kept
+    _api.simulate_batch(
+        base,
+        one,
+        drive,
+        options=one_step,
+        threads=threads,
+        invalid="nan" if invalid == "raise" else invalid,
+    )
+    counts: Counter = Counter()
     first: tuple[int, dict[str, float]] | None = None
-    bad = total = 0
+    # MAX_CHUNK designs at a time (the columns' memory)
     for block in blocks(grid_shape(grid), chunk_shape(grid_shape(grid), MAX_CHUNK)):
         cols = block_columns(coords, block)
-        status = _api.simulate_batch(
-            base,
-            dict(zip(names, cols, strict=True)),
-            drive,
-            options=one_step,
-            threads=threads,
-            invalid="nan",
-        )["status"]
-        bad_at = np.flatnonzero(status)
-        bad += bad_at.size
-        total += status.size
-        if first is None and bad_at.size:
-            i = int(bad_at[0])
-            first = int(status[i]), {n: float(c[i]) for n, c in zip(names, cols, strict=True)}
+        status = _api.design_status(
+            base, dict(zip(names, cols, strict=True)), drive, options, threads
+        )
+        count_status(status, counts)
+        if first is None and invalid == "raise":
+            bad_at = np.flatnonzero(status)
+            if bad_at.size:
+                i = int(bad_at[0])
+                first = int(status[i]), {n: float(c[i]) for n, c in zip(names, cols, strict=True)}
+    total = sum(counts.values())
+    if invalid != "raise":
+        check_counts(counts, total, names)
+        return
     if first is None:
         return
     code, point = first
@@ -110,6 +109,7 @@ def preflight(
         _api.simulate(base.replace(**point), drive, options=one_step)
     except DesignError as exc:
         reason, param = str(exc), exc.param
+    bad = total - counts.get(0, 0)
     err = DesignError(f"grid point {where} is infeasible ({bad} of {total} are): {reason}")
     err.param, err.rule = param, code
     raise err

@@ -42,22 +42,60 @@ impl Designs<'_> {
 }
 
 /// First invalid design, if any: (index, error, number of invalid designs);
-/// with tol, a design the step choice cannot serve counts too.
+/// with tol, a design the step choice cannot serve counts too. Parallel over
+/// the designs on the current rayon pool.
 pub fn first_invalid(designs: &Designs, spec: &RunSpec) -> Option<(usize, Error, usize)> {
-    let mut first = None;
-    let mut count = 0;
-    for i in 0..designs.len {
-        let checked = spec
-            .model(&designs.get(i))
-            .and_then(|m| accuracy::check_design(&m, &spec.opts));
-        if let Err(e) = checked {
-            count += 1;
-            if first.is_none() {
-                first = Some((i, e));
+    let bad: Vec<usize> = (0..designs.len)
+        .into_par_iter()
+        .with_min_len(CHECK_CHUNK)
+        .filter(|&i| check_design(designs, spec, i).is_err())
+        .collect();
+    let &i = bad.first()?;
+    let e = check_design(designs, spec, i).err()?;
+    Some((i, e, bad.len()))
+}
+
+/// The design-level rules of design `i` under `spec`: its model (every
+/// parameter and geometry rule, the step against the design's own limits)
+/// and, with tol, whether the step choice can serve it.
+fn check_design(designs: &Designs, spec: &RunSpec, i: usize) -> Result<()> {
+    spec.model(&designs.get(i))
+        .and_then(|m| accuracy::check_design(&m, &spec.opts))
+}
+
+/// Designs a task of [`check_batch`] checks.
+const CHECK_CHUNK: usize = 4096;
+
+/// The status each design would start a [`run_batch`] with, without
+/// integrating anything: 0, or the code of the first design-level rule it
+/// breaks (as [`first_invalid`] and `run_batch`'s status; a feasible design
+/// can still fail while running, e.g. diverge). Checks the call first
+/// (`spec.validate`: the options and the drive, an error for all designs);
+/// parallel over the designs on the current rayon pool; designs not yet
+/// checked when `cancel` is raised get [`Rule::Interrupted`]'s code.
+pub fn check_batch(
+    designs: &Designs,
+    spec: &RunSpec,
+    status: &mut [i32],
+    cancel: &AtomicBool,
+) -> Result<()> {
+    assert_eq!(status.len(), designs.len);
+    spec.validate()?;
+    status
+        .par_chunks_mut(CHECK_CHUNK)
+        .enumerate()
+        .for_each(|(c, st)| {
+            let interrupted = cancel.load(Ordering::Relaxed);
+            for (j, s) in st.iter_mut().enumerate() {
+                *s = if interrupted {
+                    Rule::Interrupted.code()
+                } else {
+                    check_design(designs, spec, c * CHECK_CHUNK + j)
+                        .map_or_else(|e| e.rule.code(), |()| 0)
+                };
             }
-        }
-    }
-    first.map(|(i, e)| (i, e, count))
+        });
+    Ok(())
 }
 
 /// Run a batch into `out` (len × N_METRICS, row-major) and `status` (len).

@@ -6,7 +6,9 @@
 mod common;
 
 use common::*;
-use islider_core::batch::{check_lengths, dwell_batch, first_invalid, run_batch, Designs};
+use islider_core::batch::{
+    check_batch, check_lengths, dwell_batch, first_invalid, run_batch, Designs,
+};
 use islider_core::metrics::N_METRICS;
 use islider_core::params::FIELDS;
 use islider_core::run::simulate_metrics;
@@ -351,6 +353,73 @@ fn cancelled_batch_is_interrupted() {
     run_batch(&d, &s, &mut out, &mut status, &AtomicBool::new(true));
     assert!(status.iter().all(|&x| x == Rule::Interrupted.code()));
     assert!(out.chunks(N_METRICS).all(nan_row));
+}
+
+/// check_batch (nothing integrated) gives every design the status its run
+/// gets, in order, for the feasible designs and each infeasible kind; a
+/// step too long for some designs (rule 19) and, with tol, a design the step
+/// choice refuses are design-level too. A bad call is one error; a
+/// cancelled check marks the designs interrupted.
+#[test]
+fn check_batch_gives_the_status_a_run_starts_with() {
+    let mut ps = mixed_designs(91, 60);
+    // a gear so fast that dt = 2e-4 s turns the crank too far (rule 19)
+    ps.push(Params {
+        gr: 1e-3,
+        ..Params::default()
+    });
+    let cols = columns(&ps);
+    let d = Designs {
+        base: Params::default(),
+        columns: cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i, c.as_slice()))
+            .collect(),
+        len: ps.len(),
+    };
+    let no = AtomicBool::new(false);
+    let s = spec();
+    let (_, ran) = run(&ps, &s);
+    let mut checked = vec![-1; ps.len()];
+    check_batch(&d, &s, &mut checked, &no).unwrap();
+    assert_eq!(checked, ran);
+    assert!(ran.contains(&0));
+    for rule in [
+        Rule::StepTooLong,
+        Rule::LeftStopAlwaysHeld,
+        Rule::CylinderCollapses,
+        Rule::NotFinite,
+        Rule::NotPositive,
+    ] {
+        assert!(ran.contains(&rule.code()), "{rule:?} in {ran:?}");
+    }
+    // with tol: the conventional mechanism with friction is refused per design
+    let tol = RunSpec {
+        opts: RunOptions {
+            mechanism: Mechanism::Conventional,
+            tol: Some(1e-6),
+            cylinder: Cylinder::Spring,
+            t_end: 0.6,
+            ..Default::default()
+        },
+        ..s
+    };
+    let (_, ran_tol) = run(&ps, &tol);
+    check_batch(&d, &tol, &mut checked, &no).unwrap();
+    assert_eq!(checked, ran_tol);
+    assert!(ran_tol.contains(&Rule::AccuracyNotReached.code()));
+    // a call the core refuses is one error, not a status per design
+    let bad = RunSpec {
+        opts: RunOptions {
+            t_end: -1.0,
+            ..s.opts
+        },
+        ..s
+    };
+    assert!(check_batch(&d, &bad, &mut checked, &no).is_err());
+    check_batch(&d, &s, &mut checked, &AtomicBool::new(true)).unwrap();
+    assert!(checked.iter().all(|&x| x == Rule::Interrupted.code()));
 }
 
 #[test]

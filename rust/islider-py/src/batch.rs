@@ -65,7 +65,11 @@ pub fn simulate_batch<'py>(
     let designs = designs_of(base, &names, &columns)?;
     let n = designs.len;
     if invalid == Invalid::Raise {
-        if let Some((i, e, count)) = py.allow_threads(|| batch::first_invalid(&designs, &spec)) {
+        let first = py.allow_threads(|| match &pool {
+            Some(p) => p.install(|| batch::first_invalid(&designs, &spec)),
+            None => batch::first_invalid(&designs, &spec),
+        });
+        if let Some((i, e, count)) = first {
             return Err(to_py(Error::new(
                 &e.param,
                 e.rule,
@@ -110,6 +114,40 @@ pub fn simulate_batch<'py>(
         ),
     };
     Ok((metrics.into_pyarray(py), status.into_pyarray(py), recorded))
+}
+
+/// The status each design would start `simulate_batch` with, without
+/// integrating: (N,) int32, 0 or the code of the first design-level rule it
+/// breaks. Raises for a bad call (options, drive, threads). Releases the
+/// GIL; Ctrl-C raises KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(signature = (params, names, columns, drive, options, threads = None))]
+pub fn check_batch<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    names: Vec<String>,
+    columns: Vec<PyReadonlyArray1<'py, f64>>,
+    drive: &Bound<'py, PyDict>,
+    options: &Bound<'py, PyDict>,
+    threads: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArray1<i32>>> {
+    let base = params_of(params)?;
+    let spec = RunSpec {
+        drive: drive_of(drive)?,
+        opts: run_options_of(options)?,
+    };
+    let pool = match threads {
+        Some(t) if !t.is_none() => Some(pool(count_of("threads", &t)?)?),
+        _ => None,
+    };
+    let designs = designs_of(base, &names, &columns)?;
+    let mut status = vec![0i32; designs.len];
+    let mut checked = Ok(());
+    run_interruptible(py, pool, |cancel| {
+        checked = batch::check_batch(&designs, &spec, &mut status, cancel);
+    })?;
+    checked.map_err(to_py)?;
+    Ok(status.into_pyarray(py))
 }
 
 /// Kinematic dwell angles of many designs: (right, left, status) arrays,
