@@ -18,6 +18,7 @@ __all__ = [
     "UnknownNameError",
     "__version__",
     "cam_law",
+    "check_batch",
     "check_motor",
     "critical_angles",
     "design_stops",
