@@ -3,7 +3,7 @@
 //! one table of the parameters: the struct, the names, units, long names,
 //! defaults and the conversions to and from arrays all come from it.
 
-use crate::error::{num, out_of_range, representable, val, Error, Result, Rule};
+use crate::error::{num, out_of_range, representable, val, Error, Result, Rule, MAG_MAX, MAG_MIN};
 use crate::vocab::Entry;
 
 macro_rules! params_table {
@@ -152,9 +152,14 @@ impl Params {
     #[inline(always)]
     fn plainly_feasible(&self, intermittent: bool) -> bool {
         let a = self.to_array();
-        // NaN or ±inf anywhere makes the sum NaN
-        let finite = a.iter().fold(0.0, |s, v| s + v * 0.0) == 0.0;
-        let in_range = a.iter().fold(true, |ok, v| ok & representable(*v));
+        // 0 or a magnitude in [MAG_MIN, MAG_MAX] (rule 18), as [`representable`]
+        // but without its short circuit, so that the fields' tests compile
+        // to one branch-free (vectorisable) chain; NaN and ±inf fail it too,
+        // so it also stands for the finiteness rule
+        let in_range = a.iter().fold(true, |ok, v| {
+            let m = v.abs();
+            ok & ((m == 0.0) | ((m >= MAG_MIN) & (m <= MAG_MAX)))
+        });
         let positive = (self.l1 > 0.0)
             & (self.l2 > 0.0)
             & (self.l3 > 0.0)
@@ -180,7 +185,7 @@ impl Params {
         } else {
             big_l > self.l1
         };
-        finite & in_range & positive & nonneg & geometry
+        in_range & positive & nonneg & geometry
     }
 
     #[inline(always)]
