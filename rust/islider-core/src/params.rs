@@ -156,6 +156,7 @@ impl Params {
         // but without its short circuit, so that the fields' tests compile
         // to one branch-free (vectorisable) chain; NaN and ±inf fail it too,
         // so it also stands for the finiteness rule
+        #[allow(clippy::manual_range_contains)] // `contains` short-circuits
         let in_range = a.iter().fold(true, |ok, v| {
             let m = v.abs();
             ok & ((m == 0.0) | ((m >= MAG_MIN) & (m <= MAG_MAX)))
