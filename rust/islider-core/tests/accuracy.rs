@@ -7,9 +7,8 @@
 mod common;
 
 use common::*;
-use islider_core::batch::{run_batch, Designs};
+use islider_core::batch::run_batch;
 use islider_core::metrics::{column_index, N_METRICS};
-use islider_core::params::FIELDS;
 use islider_core::run::simulate_metrics;
 use islider_core::{
     Cylinder, Drive, Mechanism, Model, Params, PmControl, Rule, RunOptions, RunSpec,
@@ -30,18 +29,8 @@ fn spec(tol: f64) -> RunSpec {
 }
 
 fn run(designs: &[Params], spec: &RunSpec, cancel: bool) -> (Vec<f64>, Vec<i32>) {
-    let cols: Vec<Vec<f64>> = (0..FIELDS.len())
-        .map(|f| designs.iter().map(|p| p.to_array()[f]).collect())
-        .collect();
-    let d = Designs {
-        base: Params::default(),
-        columns: cols
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (i, c.as_slice()))
-            .collect(),
-        len: designs.len(),
-    };
+    let cols = columns(designs);
+    let d = designs_over(&cols);
     let mut out = vec![0.0; designs.len() * N_METRICS];
     let mut status = vec![-1; designs.len()];
     run_batch(&d, spec, &mut out, &mut status, &AtomicBool::new(cancel));

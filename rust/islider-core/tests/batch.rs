@@ -10,7 +10,6 @@ use islider_core::batch::{
     check_batch, check_lengths, dwell_batch, first_invalid, run_batch, Designs,
 };
 use islider_core::metrics::N_METRICS;
-use islider_core::params::FIELDS;
 use islider_core::run::simulate_metrics;
 use islider_core::RunOptions;
 use islider_core::RunSpec;
@@ -31,24 +30,9 @@ fn spec() -> RunSpec {
     }
 }
 
-/// Columns of every field for a list of designs.
-fn columns(designs: &[Params]) -> Vec<Vec<f64>> {
-    (0..FIELDS.len())
-        .map(|f| designs.iter().map(|p| p.to_array()[f]).collect())
-        .collect()
-}
-
 fn run(designs: &[Params], spec: &RunSpec) -> (Vec<f64>, Vec<i32>) {
     let cols = columns(designs);
-    let d = Designs {
-        base: Params::default(),
-        columns: cols
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (i, c.as_slice()))
-            .collect(),
-        len: designs.len(),
-    };
+    let d = designs_over(&cols);
     let mut out = vec![0.0; designs.len() * N_METRICS];
     let mut status = vec![-1; designs.len()];
     run_batch(&d, spec, &mut out, &mut status, &AtomicBool::new(false));
@@ -242,15 +226,7 @@ fn invalid_designs_get_their_rule_and_nan() {
     }
     // first_invalid reports the first one and counts them all
     let cols = columns(&ps);
-    let d = Designs {
-        base: Params::default(),
-        columns: cols
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (i, c.as_slice()))
-            .collect(),
-        len: ps.len(),
-    };
+    let d = designs_over(&cols);
     let (i, e, n) = first_invalid(&d, &s).unwrap();
     assert_eq!(
         (i, e.rule, n),
@@ -339,15 +315,7 @@ fn cancelled_batch_is_interrupted() {
     let s = spec();
     let ps = mixed_designs(64, 6);
     let cols = columns(&ps);
-    let d = Designs {
-        base: Params::default(),
-        columns: cols
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (i, c.as_slice()))
-            .collect(),
-        len: ps.len(),
-    };
+    let d = designs_over(&cols);
     let mut out = vec![0.0; ps.len() * N_METRICS];
     let mut status = vec![0; ps.len()];
     run_batch(&d, &s, &mut out, &mut status, &AtomicBool::new(true));
@@ -369,15 +337,7 @@ fn check_batch_gives_the_status_a_run_starts_with() {
         ..Params::default()
     });
     let cols = columns(&ps);
-    let d = Designs {
-        base: Params::default(),
-        columns: cols
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (i, c.as_slice()))
-            .collect(),
-        len: ps.len(),
-    };
+    let d = designs_over(&cols);
     let no = AtomicBool::new(false);
     let s = spec();
     let (_, ran) = run(&ps, &s);
@@ -459,15 +419,7 @@ fn dwell_batch_is_the_analytic_dwell() {
     let mut ps = mixed_designs(65, 40);
     ps.push(Params::default());
     let cols = columns(&ps);
-    let d = Designs {
-        base: Params::default(),
-        columns: cols
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (i, c.as_slice()))
-            .collect(),
-        len: ps.len(),
-    };
+    let d = designs_over(&cols);
     let (mut r, mut l, mut st) = (vec![0.0; ps.len()], vec![0.0; ps.len()], vec![0; ps.len()]);
     dwell_batch(&d, &mut r, &mut l, &mut st);
     for (i, p) in ps.iter().enumerate() {

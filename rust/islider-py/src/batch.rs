@@ -7,11 +7,12 @@ use crate::interrupt::{pool, run_interruptible};
 use islider_core::batch;
 use islider_core::metrics::N_METRICS;
 use islider_core::record::Record;
-use islider_core::{Error, Invalid, Rule, RunOptions, RunSpec};
+use islider_core::{Error, Invalid, Params, Rule, RunOptions, RunSpec};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Arc;
 
 type BatchOut<'py> = (
     Bound<'py, PyArray2<f64>>,
@@ -26,6 +27,30 @@ type DwellOut<'py> = (
 
 fn shape_error(e: impl std::fmt::Display) -> PyErr {
     to_py(Error::new("designs", Rule::BadOption, e.to_string()))
+}
+
+/// The base params and the run of a batch call, converted (not yet
+/// validated as a whole: `RunSpec::validate`).
+fn call_of(
+    params: &Bound<'_, PyDict>,
+    drive: &Bound<'_, PyDict>,
+    options: &Bound<'_, PyDict>,
+) -> PyResult<(Params, RunSpec)> {
+    Ok((
+        params_of(params)?,
+        RunSpec {
+            drive: drive_of(drive)?,
+            opts: run_options_of(options)?,
+        },
+    ))
+}
+
+/// The cached pool of `threads` threads, or None (all cores) for None.
+fn pool_of(threads: Option<Bound<'_, PyAny>>) -> PyResult<Option<Arc<rayon::ThreadPool>>> {
+    match threads {
+        Some(t) if !t.is_none() => Ok(Some(pool(count_of("threads", &t)?)?)),
+        _ => Ok(None),
+    }
 }
 
 /// Many designs: columns of overrides by field name; returns (metrics
@@ -47,17 +72,10 @@ pub fn simulate_batch<'py>(
     record: Option<Vec<String>>,
     record_every: Option<Bound<'py, PyAny>>,
 ) -> PyResult<BatchOut<'py>> {
-    let base = params_of(params)?;
-    let spec = RunSpec {
-        drive: drive_of(drive)?,
-        opts: run_options_of(options)?,
-    };
+    let (base, spec) = call_of(params, drive, options)?;
     spec.validate().map_err(to_py)?;
     let invalid = Invalid::parse(invalid).map_err(to_py)?;
-    let pool = match threads {
-        Some(t) if !t.is_none() => Some(pool(count_of("threads", &t)?)?),
-        _ => None,
-    };
+    let pool = pool_of(threads)?;
     let every = match record_every {
         Some(v) if !v.is_none() => count_of("record_every", &v)?,
         _ => 1,
@@ -131,15 +149,8 @@ pub fn check_batch<'py>(
     options: &Bound<'py, PyDict>,
     threads: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<i32>>> {
-    let base = params_of(params)?;
-    let spec = RunSpec {
-        drive: drive_of(drive)?,
-        opts: run_options_of(options)?,
-    };
-    let pool = match threads {
-        Some(t) if !t.is_none() => Some(pool(count_of("threads", &t)?)?),
-        _ => None,
-    };
+    let (base, spec) = call_of(params, drive, options)?;
+    let pool = pool_of(threads)?;
     let designs = designs_of(base, &names, &columns)?;
     let mut status = vec![0i32; designs.len];
     let mut checked = Ok(());

@@ -5,6 +5,8 @@
 //! used here: only `Params`, its `validate`, and a recording `Sink`).
 #![allow(dead_code)]
 
+use islider_core::batch::Designs;
+use islider_core::params::FIELDS;
 use islider_core::{Drive, Model, Params};
 use islider_core::{Event, Point, RunOptions, Sink, Stepper};
 use rand::rngs::StdRng;
@@ -342,4 +344,25 @@ pub fn events(nodes: &[Node]) -> Vec<(Point, Event, Point)> {
             _ => None,
         })
         .collect()
+}
+
+/// Columns of every field (in the order of FIELDS) for a list of designs.
+pub fn columns(designs: &[Params]) -> Vec<Vec<f64>> {
+    (0..FIELDS.len())
+        .map(|f| designs.iter().map(|p| p.to_array()[f]).collect())
+        .collect()
+}
+
+/// A batch over the default params whose every field comes from `cols`
+/// (as [`columns`] gives them).
+pub fn designs_over(cols: &[Vec<f64>]) -> Designs<'_> {
+    Designs {
+        base: Params::default(),
+        columns: cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i, c.as_slice()))
+            .collect(),
+        len: cols[0].len(),
+    }
 }
