@@ -116,6 +116,37 @@ impl Real for f64 {
     }
 }
 
+/// A mask over N lanes, each lane all ones (set) or all zeros (clear): the
+/// form a vector compare gives, so that mask logic and selects stay in
+/// vector registers (a `[bool; N]` is packed to bytes and widened back).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(64))]
+pub struct Mask<const N: usize>(pub [u64; N]);
+
+impl<const N: usize> Mask<N> {
+    /// Lane i set where `f(i)`.
+    #[inline(always)]
+    pub fn from_fn(f: impl Fn(usize) -> bool) -> Self {
+        Mask(std::array::from_fn(|i| lane_mask(f(i))))
+    }
+    /// Whether lane i is set.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> bool {
+        self.0[i] != 0
+    }
+    /// Set or clear lane i.
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, v: bool) {
+        self.0[i] = lane_mask(v);
+    }
+}
+
+/// All ones for true, all zeros for false.
+#[inline(always)]
+fn lane_mask(b: bool) -> u64 {
+    (b as u64).wrapping_neg()
+}
+
 /// N f64 lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(align(64))]
@@ -165,7 +196,7 @@ impl<const N: usize> F<N> {
 }
 
 impl<const N: usize> Real for F<N> {
-    type Mask = [bool; N];
+    type Mask = Mask<N>;
     #[inline(always)]
     fn splat(v: f64) -> Self {
         F([v; N])
@@ -183,44 +214,44 @@ impl<const N: usize> Real for F<N> {
         self.map(f64::abs)
     }
     #[inline(always)]
-    fn select(m: [bool; N], a: Self, b: Self) -> Self {
+    fn select(m: Mask<N>, a: Self, b: Self) -> Self {
         let mut r = [0.0; N];
         for i in 0..N {
-            r[i] = if m[i] { a.0[i] } else { b.0[i] };
+            r[i] = if m.0[i] != 0 { a.0[i] } else { b.0[i] };
         }
         F(r)
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> [bool; N] {
-        let mut r = [false; N];
+    fn lt(self, o: Self) -> Mask<N> {
+        let mut r = [0; N];
         for i in 0..N {
-            r[i] = self.0[i] < o.0[i];
+            r[i] = lane_mask(self.0[i] < o.0[i]);
         }
-        r
+        Mask(r)
     }
     #[inline(always)]
-    fn eq(self, o: Self) -> [bool; N] {
-        let mut r = [false; N];
+    fn eq(self, o: Self) -> Mask<N> {
+        let mut r = [0; N];
         for i in 0..N {
-            r[i] = self.0[i] == o.0[i];
+            r[i] = lane_mask(self.0[i] == o.0[i]);
         }
-        r
+        Mask(r)
     }
     #[inline(always)]
-    fn and(a: [bool; N], b: [bool; N]) -> [bool; N] {
-        let mut r = [false; N];
+    fn and(a: Mask<N>, b: Mask<N>) -> Mask<N> {
+        let mut r = [0; N];
         for i in 0..N {
-            r[i] = a[i] & b[i];
+            r[i] = a.0[i] & b.0[i];
         }
-        r
+        Mask(r)
     }
     #[inline(always)]
-    fn or(a: [bool; N], b: [bool; N]) -> [bool; N] {
-        let mut r = [false; N];
+    fn or(a: Mask<N>, b: Mask<N>) -> Mask<N> {
+        let mut r = [0; N];
         for i in 0..N {
-            r[i] = a[i] | b[i];
+            r[i] = a.0[i] | b.0[i];
         }
-        r
+        Mask(r)
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
@@ -255,20 +286,20 @@ impl<const N: usize> Real for F<N> {
         F(r)
     }
     #[inline(always)]
-    fn not(m: [bool; N]) -> [bool; N] {
-        let mut r = [false; N];
+    fn not(m: Mask<N>) -> Mask<N> {
+        let mut r = [0; N];
         for i in 0..N {
-            r[i] = !m[i];
+            r[i] = !m.0[i];
         }
-        r
+        Mask(r)
     }
     #[inline(always)]
-    fn all(m: [bool; N]) -> bool {
-        m.iter().all(|&b| b)
+    fn all(m: Mask<N>) -> bool {
+        m.0.iter().fold(!0, |a, &b| a & b) != 0
     }
     #[inline(always)]
-    fn any(m: [bool; N]) -> bool {
-        m.iter().any(|&b| b)
+    fn any(m: Mask<N>) -> bool {
+        m.0.iter().fold(0, |a, &b| a | b) != 0
     }
 }
 

@@ -20,7 +20,7 @@
 
 use crate::dynamics::{class, class_of, Consts, Model};
 use crate::error::Error;
-use crate::lanes::{sin_cos, Real, F};
+use crate::lanes::{sin_cos, Mask, Real, F};
 use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
 use crate::options::RunOptions;
 use crate::record::Record;
@@ -55,7 +55,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
     let mut sinks: [MetricsSink; N] = std::array::from_fn(|_| MetricsSink::new(rule));
     let mut errors: [Option<Error>; N] = std::array::from_fn(|_| None);
     // lanes still running (a mask: lanes past n_live never are)
-    let mut alive: [bool; N] = std::array::from_fn(|i| i < n_live);
+    let mut alive: Mask<N> = Mask::from_fn(|i| i < n_live);
 
     // per-lane scalar bookkeeping; the state itself lives in the vectors
     let mut lanes: [Lane; N] = std::array::from_fn(|i| steppers[i].initial(opts));
@@ -107,7 +107,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
         let t = opts.grid_time(k, n_steps);
         if crate::cancel::poll(k) {
             for i in 0..n_live {
-                if alive[i] {
+                if alive.get(i) {
                     errors[i] = Some(crate::cancel::interrupted(t));
                 }
             }
@@ -157,21 +157,21 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
         let mut any_event = false;
         if any_special {
             for i in 0..N {
-                if !special[i] || !alive[i] {
+                if !special.get(i) || !alive.get(i) {
                     continue;
                 }
-                if crossed[i] {
+                if crossed.get(i) {
                     any_event = true;
                 } else {
                     errors[i] = Some(diverged(t, opts.dt));
-                    alive[i] = false;
+                    alive.set(i, false);
                 }
             }
         }
         if let Some((r, buf)) = rec.as_mut() {
             if r.wants(k + 1, n_steps) {
                 for i in 0..n_live {
-                    if alive[i] && !crossed[i] {
+                    if alive.get(i) && !crossed.get(i) {
                         let yi: [f64; NY] =
                             std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 });
                         let st = stage.0[i] as u8;
@@ -195,7 +195,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
         // lanes that crossed: rebuild their scalar state from the old node,
         // advance with the scalar code, and put them into the new one
         for i in 0..N {
-            if !alive[i] || !crossed[i] {
+            if !alive.get(i) || !crossed.get(i) {
                 continue;
             }
             acc.flush(i, &mut sinks[i]);
@@ -243,16 +243,16 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
                     hi.0[i] = bounds[i].1;
                     if sinks[i].done() {
                         // settled: this lane is finished
-                        alive[i] = false;
+                        alive.set(i, false);
                     }
                 }
                 Err(e) => {
                     errors[i] = Some(e);
-                    alive[i] = false;
+                    alive.set(i, false);
                 }
             }
         }
-        if !alive[..n_live].iter().any(|&a| a) {
+        if !(0..n_live).any(|i| alive.get(i)) {
             break;
         }
     }
@@ -485,7 +485,7 @@ impl<const N: usize> Extremes<N> {
     #[inline(always)]
     fn update(
         &mut self,
-        skip: [bool; N],
+        skip: Mask<N>,
         w: F<N>,
         torque: F<N>,
         current: F<N>,
