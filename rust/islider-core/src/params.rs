@@ -105,6 +105,94 @@ pub const UNITS: [&str; N_FIELDS] = {
     u
 };
 
+/// The sign rule of a field (docs/model.md §3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Sign {
+    /// Lengths and the gear ratio: > 0.
+    Positive,
+    /// Masses, friction and stiffness: ≥ 0.
+    NonNegative,
+    /// No sign rule.
+    Any,
+}
+
+/// Fields with a sign rule (as `check_common` tests them).
+const POSITIVE: [&str; 7] = ["l1", "l2", "l3", "ls", "d", "e", "gr"];
+const NON_NEGATIVE: [&str; 7] = ["m1", "m2", "m3", "m4", "ms", "mu", "k"];
+
+const fn same(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+const fn index_of(name: &str) -> usize {
+    let mut i = 0;
+    while i < N_FIELDS {
+        if same(name, FIELDS[i]) {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("not a field")
+}
+
+const fn indices<const K: usize>(names: [&str; K]) -> [usize; K] {
+    let mut ix = [0; K];
+    let mut i = 0;
+    while i < K {
+        ix[i] = index_of(names[i]);
+        i += 1;
+    }
+    ix
+}
+
+/// The fields of [`POSITIVE`] and [`NON_NEGATIVE`] as indices into [`FIELDS`].
+const POSITIVE_IX: [usize; 7] = indices(POSITIVE);
+const NON_NEGATIVE_IX: [usize; 7] = indices(NON_NEGATIVE);
+
+/// The sign rule of each field, in the order of [`FIELDS`].
+const SIGNS: [Sign; N_FIELDS] = {
+    let mut s = [Sign::Any; N_FIELDS];
+    let mut k = 0;
+    while k < POSITIVE_IX.len() {
+        s[POSITIVE_IX[k]] = Sign::Positive;
+        k += 1;
+    }
+    let mut k = 0;
+    while k < NON_NEGATIVE_IX.len() {
+        s[NON_NEGATIVE_IX[k]] = Sign::NonNegative;
+        k += 1;
+    }
+    s
+};
+
+/// The rules of `check` on field number `i` alone, branch-free: finite, 0
+/// or a magnitude in [MAG_MIN, MAG_MAX] (rule 18; NaN and ±inf fail it, so
+/// it stands for the finiteness rule too) and its sign rule. A batch whose
+/// designs share most fields tests those once (`batch::dwell_batch`).
+#[inline(always)]
+pub fn field_plainly_ok(i: usize, v: f64) -> bool {
+    let m = v.abs();
+    #[allow(clippy::manual_range_contains)] // `contains` short-circuits
+    let in_range = (m == 0.0) | ((m >= MAG_MIN) & (m <= MAG_MAX));
+    let sign = match SIGNS[i] {
+        Sign::Positive => v > 0.0,
+        Sign::NonNegative => v >= 0.0,
+        Sign::Any => true,
+    };
+    in_range & sign
+}
+
 impl Params {
     /// Index of a field name in [`FIELDS`].
     pub fn field_index(name: &str) -> Option<usize> {
@@ -145,38 +233,22 @@ impl Params {
             .map(|(_, rule, _)| rule)
     }
 
-    /// A branch-free test that implies `check` passes (the same rules, all
+    /// A branch-free test equal to `check` passing (the same rules, all
     /// evaluated at once); a design it does not accept goes through `check`,
-    /// which finds the rule. Only a fast path, tested to never accept what
-    /// `check` refuses.
+    /// which finds the rule. Only a fast path, tested equal to `check`.
     #[inline(always)]
     fn plainly_feasible(&self, intermittent: bool) -> bool {
         let a = self.to_array();
-        // 0 or a magnitude in [MAG_MIN, MAG_MAX] (rule 18), as [`representable`]
-        // but without its short circuit, so that the fields' tests compile
-        // to one branch-free (vectorisable) chain; NaN and ±inf fail it too,
-        // so it also stands for the finiteness rule
-        #[allow(clippy::manual_range_contains)] // `contains` short-circuits
-        let in_range = a.iter().fold(true, |ok, v| {
-            let m = v.abs();
-            ok & ((m == 0.0) | ((m >= MAG_MIN) & (m <= MAG_MAX)))
-        });
-        let positive = (self.l1 > 0.0)
-            & (self.l2 > 0.0)
-            & (self.l3 > 0.0)
-            & (self.ls > 0.0)
-            & (self.d > 0.0)
-            & (self.e > 0.0)
-            & (self.gr > 0.0);
-        let nonneg = (self.m1 >= 0.0)
-            & (self.m2 >= 0.0)
-            & (self.m3 >= 0.0)
-            & (self.m4 >= 0.0)
-            & (self.ms >= 0.0)
-            & (self.mu >= 0.0)
-            & (self.k >= 0.0);
+        let fields = (0..N_FIELDS).fold(true, |ok, i| ok & field_plainly_ok(i, a[i]));
+        fields & self.geometry_plainly_ok(intermittent)
+    }
+
+    /// The rules of `check` between fields (the mechanism's geometry), for a
+    /// design whose every field passes [`field_plainly_ok`]; branch-free.
+    #[inline(always)]
+    pub fn geometry_plainly_ok(&self, intermittent: bool) -> bool {
         let big_l = self.big_l();
-        let geometry = if intermittent {
+        if intermittent {
             (self.d < big_l)
                 & (big_l < 2.0 * self.l1 + self.d)
                 & (self.e < big_l)
@@ -185,8 +257,7 @@ impl Params {
                 & (self.d > self.l2 + self.l3)
         } else {
             big_l > self.l1
-        };
-        in_range & positive & nonneg & geometry
+        }
     }
 
     #[inline(always)]
@@ -208,15 +279,8 @@ impl Params {
                 return fail(name, e.rule, &|| e.message.clone());
             }
         }
-        for (name, v) in [
-            ("l1", self.l1),
-            ("l2", self.l2),
-            ("l3", self.l3),
-            ("ls", self.ls),
-            ("d", self.d),
-            ("e", self.e),
-            ("gr", self.gr),
-        ] {
+        for (name, i) in POSITIVE.into_iter().zip(POSITIVE_IX) {
+            let v = a[i];
             if v <= 0.0 {
                 let what = if name == "gr" {
                     "the gear ratio"
@@ -228,15 +292,8 @@ impl Params {
                 });
             }
         }
-        for (name, v) in [
-            ("m1", self.m1),
-            ("m2", self.m2),
-            ("m3", self.m3),
-            ("m4", self.m4),
-            ("ms", self.ms),
-            ("mu", self.mu),
-            ("k", self.k),
-        ] {
+        for (name, i) in NON_NEGATIVE.into_iter().zip(NON_NEGATIVE_IX) {
+            let v = a[i];
             if v < 0.0 {
                 return fail(name, Rule::Negative, &|| {
                     format!("{name}={} must be >= 0", val(v))
