@@ -10,11 +10,12 @@
 //! the results go back to the plans, until every plan has chosen.
 
 use crate::accuracy::{self, Plan};
+use crate::dwell_map;
 use crate::dynamics::Model;
 use crate::error::{Error, Result, Rule};
 use crate::metrics::{Metrics, N_METRICS};
 use crate::options::MAX_STEPS;
-use crate::params::{field_plainly_ok, Params, FIELDS, N_FIELDS};
+use crate::params::{Params, FIELDS};
 use crate::record::Record;
 use crate::run::{simulate_metrics, stamp, RunSpec};
 use rayon::prelude::*;
@@ -38,32 +39,6 @@ impl Designs<'_> {
             p.set_index(*field, v);
         }
         p
-    }
-
-    /// Whether the fields no column sets pass [`field_plainly_ok`] (tested
-    /// once for the whole batch).
-    pub fn shared_plainly_ok(&self) -> bool {
-        let a = self.base.to_array();
-        (0..N_FIELDS)
-            .filter(|f| !self.columns.iter().any(|(c, _)| c == f))
-            .all(|f| field_plainly_ok(f, a[f]))
-    }
-
-    /// Design number i, and whether it passes the fast feasibility test
-    /// (`Params::violation(intermittent)` is `None`) given `shared_ok` of
-    /// [`Designs::shared_plainly_ok`]: only its columns' fields and the
-    /// geometry are tested. When false, `violation` decides.
-    #[inline(always)]
-    pub fn get_plain(&self, i: usize, shared_ok: bool, intermittent: bool) -> (Params, bool) {
-        let mut p = self.base;
-        let mut ok = shared_ok;
-        for (field, col) in &self.columns {
-            let v = if col.len() == 1 { col[0] } else { col[i] };
-            p.set_index(*field, v);
-            ok &= field_plainly_ok(*field, v);
-        }
-        let ok = ok && p.geometry_plainly_ok(intermittent);
-        (p, ok)
     }
 }
 
@@ -91,6 +66,9 @@ fn check_design(designs: &Designs, spec: &RunSpec, i: usize) -> Result<()> {
 
 /// Designs a task of [`check_batch`] checks.
 const CHECK_CHUNK: usize = 4096;
+
+/// Designs per task of the dwell map (a multiple of `dwell_map::LANES`).
+const DWELL_CHUNK: usize = 4096;
 
 /// The status each design would start a [`run_batch`] with, without
 /// integrating anything: 0, or the code of the first design-level rule it
@@ -429,102 +407,11 @@ pub fn check_lengths(columns: &[(usize, &[f64])]) -> Result<usize> {
 /// right = 2 θ1, left = θ3 − θ2 [rad]; status as in [`run_batch`].
 pub fn dwell_batch(designs: &Designs, right: &mut [f64], left: &mut [f64], status: &mut [i32]) {
     assert!(right.len() == designs.len && left.len() == designs.len && status.len() == designs.len);
-    let shared_ok = designs.shared_plainly_ok();
+    let batch = dwell_map::Batch::new(&designs.base, &designs.columns);
     right
-        .par_iter_mut()
-        .zip(left.par_iter_mut())
-        .zip(status.par_iter_mut())
+        .par_chunks_mut(DWELL_CHUNK)
+        .zip(left.par_chunks_mut(DWELL_CHUNK))
+        .zip(status.par_chunks_mut(DWELL_CHUNK))
         .enumerate()
-        .with_min_len(4096)
-        .for_each(|(i, ((r, l), s))| {
-            let (p, plain) = designs.get_plain(i, shared_ok, true);
-            match if plain { None } else { p.violation(true) } {
-                None => {
-                    let t = crate::kinematics::critical_angles_unchecked(&p);
-                    *r = 2.0 * t[0];
-                    *l = t[2] - t[1];
-                    *s = 0;
-                }
-                Some(rule) => {
-                    *r = f64::NAN;
-                    *l = f64::NAN;
-                    *s = rule.code();
-                }
-            }
-        });
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The batch's fast test (shared fields once, then each design's columns
-    /// and geometry) accepts exactly the designs `violation` accepts, with
-    /// non-finite, zero, negative and out-of-range values in the columns and
-    /// in the shared fields.
-    #[test]
-    fn get_plain_accepts_what_violation_accepts() {
-        let mut s = 88172645463325252u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let specials = [f64::NAN, f64::INFINITY, 0.0, -0.0, -1e-3, 1e300, 1e-30];
-        let n = 5_000;
-        let (mut tested, mut accepted) = (0, 0);
-        for round in 0..40 {
-            // three columns (a length, a mass, the friction) and a base with,
-            // in some rounds, one shared field broken
-            let cols_ix = [0usize, 4 + round % 3, FIELDS.len() - 1 - round % 5];
-            let mut base = Params::default();
-            if round % 4 == 3 {
-                let f = (round * 7) % FIELDS.len();
-                if !cols_ix.contains(&f) {
-                    base.set_index(f, specials[round % specials.len()]);
-                }
-            }
-            let cols: Vec<Vec<f64>> = cols_ix
-                .iter()
-                .map(|&f| {
-                    let b = Params::default().to_array()[f];
-                    (0..n)
-                        .map(|i| {
-                            if i % 61 == round {
-                                specials[i % specials.len()]
-                            } else {
-                                b * (0.5 + rnd())
-                            }
-                        })
-                        .collect()
-                })
-                .collect();
-            let designs = Designs {
-                base,
-                columns: cols_ix
-                    .iter()
-                    .zip(&cols)
-                    .map(|(&f, c)| (f, &c[..]))
-                    .collect(),
-                len: n,
-            };
-            let shared = designs.shared_plainly_ok();
-            for i in 0..n {
-                for intermittent in [true, false] {
-                    let (p, plain) = designs.get_plain(i, shared, intermittent);
-                    let bits = |p: &Params| p.to_array().map(f64::to_bits);
-                    assert_eq!(bits(&p), bits(&designs.get(i)));
-                    let feasible = p.violation(intermittent).is_none();
-                    assert_eq!(plain, feasible, "{p:?} intermittent={intermittent}");
-                    tested += 1;
-                    accepted += feasible as usize;
-                }
-            }
-        }
-        assert!(
-            accepted > tested / 10 && accepted < tested,
-            "{accepted} of {tested}"
-        );
-    }
+        .for_each(|(c, ((r, l), s))| batch.dwell_range(c * DWELL_CHUNK, r, l, s));
 }

@@ -75,9 +75,10 @@ pub struct Geometry {
 
 /// Critical angle of a stop at x_D = c (eqs. 1, 5): the crank angle at
 /// which the cylinder, at its free length, just touches the stop.
+/// On one design or on lanes of them (the same bits per lane).
 #[inline(always)]
-pub fn stop_angle(l1: f64, c: f64, big_l: f64) -> f64 {
-    crate::lanes::acos((l1 * l1 + c * c - big_l * big_l) / (2.0 * l1 * c))
+pub fn stop_angle<R: Real>(l1: R, c: R, big_l: R) -> R {
+    ((l1 * l1 + c * c - big_l * big_l) / (R::splat(2.0) * l1 * c)).acos()
 }
 
 /// θ1..θ4 of eqs. (1) and (5) (no validation).

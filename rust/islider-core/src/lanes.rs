@@ -38,6 +38,8 @@ pub trait Real:
     /// Every lane of the mask set / any lane set.
     fn all(m: Self::Mask) -> bool;
     fn any(m: Self::Mask) -> bool;
+    /// arccos, fdlibm's rational approximation (~1 ulp; see [`acos`]).
+    fn acos(self) -> Self;
 }
 
 impl Real for f64 {
@@ -113,6 +115,10 @@ impl Real for f64 {
     #[inline(always)]
     fn any(m: bool) -> bool {
         m
+    }
+    #[inline(always)]
+    fn acos(self) -> f64 {
+        acos(self)
     }
 }
 
@@ -300,6 +306,10 @@ impl<const N: usize> Real for F<N> {
     #[inline(always)]
     fn any(m: Mask<N>) -> bool {
         m.0.iter().fold(0, |a, &b| a | b) != 0
+    }
+    #[inline(always)]
+    fn acos(self) -> Self {
+        acos_lanes(self)
     }
 }
 
@@ -507,63 +517,101 @@ mod tests {
     }
 }
 
+const ACOS_PI: f64 = std::f64::consts::PI;
+const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
+const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+const ACOS_P: [f64; 6] = [
+    3.479_331_075_960_212e-5,
+    7.915_349_942_898_145e-4,
+    -4.005_553_450_067_941e-2,
+    2.012_125_321_348_629_3e-1,
+    -3.255_658_186_224_009e-1,
+    1.666_666_666_666_666_6e-1,
+];
+const ACOS_Q: [f64; 5] = [
+    7.703_815_055_590_194e-2,
+    -6.882_839_716_054_533e-1,
+    2.020_945_760_233_505_7,
+    -2.403_394_911_734_414,
+    1.0,
+];
+
+/// fdlibm's rational part of acos, z P(z) / Q(z), in plain multiply and
+/// add (the scalar acos runs on the baseline target, without FMA).
+#[inline(always)]
+fn acos_r<R: Real>(z: R) -> R {
+    let poly = |c: &[f64]| {
+        c[1..]
+            .iter()
+            .fold(R::splat(c[0]), |acc, &ci| acc * z + R::splat(ci))
+    };
+    z * poly(&ACOS_P) / poly(&ACOS_Q)
+}
+
 /// acos x for x in [−1, 1] (fdlibm's rational approximation, about 1 ulp),
 /// several times faster than libm's; NaN outside [−1, 1].
 #[inline(always)]
 pub fn acos(x: f64) -> f64 {
-    const PI: f64 = std::f64::consts::PI;
-    const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
-    const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
-    const P: [f64; 6] = [
-        3.479_331_075_960_212e-5,
-        7.915_349_942_898_145e-4,
-        -4.005_553_450_067_941e-2,
-        2.012_125_321_348_629_3e-1,
-        -3.255_658_186_224_009e-1,
-        1.666_666_666_666_666_6e-1,
-    ];
-    const Q: [f64; 5] = [
-        7.703_815_055_590_194e-2,
-        -6.882_839_716_054_533e-1,
-        2.020_945_760_233_505_7,
-        -2.403_394_911_734_414,
-        1.0,
-    ];
-    #[inline(always)]
-    fn poly(z: f64, c: &[f64]) -> f64 {
-        // plain multiply and add: this runs on the baseline target
-        c[1..].iter().fold(c[0], |acc, &ci| acc * z + ci)
-    }
-    #[inline(always)]
-    fn r(z: f64) -> f64 {
-        z * poly(z, &P) / poly(z, &Q)
-    }
     let ax = x.abs();
     if ax >= 1.0 {
         return if x == 1.0 {
             0.0
         } else if x == -1.0 {
-            PI
+            ACOS_PI
         } else {
             f64::NAN
         };
     }
     if ax < 0.5 {
-        PIO2_HI - (x - (PIO2_LO - x * r(x * x)))
+        PIO2_HI - (x - (PIO2_LO - x * acos_r(x * x)))
     } else if x < 0.0 {
         let z = (1.0 + x) * 0.5;
         let s = z.sqrt();
-        let w = r(z) * s - PIO2_LO;
-        PI - 2.0 * (s + w)
+        let w = acos_r(z) * s - PIO2_LO;
+        ACOS_PI - 2.0 * (s + w)
     } else {
         let z = (1.0 - x) * 0.5;
         let s = z.sqrt();
         // split s = df + (s − df) with df exact in half the bits (fdlibm)
         let df = f64::from_bits(s.to_bits() & 0xffff_ffff_0000_0000);
         let c = (z - df * df) / (s + df);
-        let w = r(z) * s + c;
+        let w = acos_r(z) * s + c;
         2.0 * (df + w)
     }
+}
+
+/// [`acos`] of N lanes without branches: each lane computes every branch
+/// with the scalar function's operations and keeps its own, so each lane
+/// has the scalar result's bits. For 0.5 ≤ |x| < 1 both branches use
+/// z = (1 − |x|)/2, which for x < 0 is the scalar's (1 + x)/2 exactly.
+#[inline(always)]
+pub fn acos_lanes<const N: usize>(x: F<N>) -> F<N> {
+    let s = F::<N>::splat;
+    let ax = x.abs();
+    // |x| < 0.5
+    let small = s(PIO2_HI) - (x - (s(PIO2_LO) - x * acos_r(x * x)));
+    // 0.5 ≤ |x| < 1
+    let z = (s(1.0) - ax) * s(0.5);
+    let sq = z.sqrt();
+    let rz = acos_r(z);
+    let negative = s(ACOS_PI) - s(2.0) * (sq + (rz * sq - s(PIO2_LO)));
+    let df =
+        F(sq.0.map(|v| f64::from_bits(v.to_bits() & 0xffff_ffff_0000_0000)));
+    let c = (z - df * df) / (sq + df);
+    let positive = s(2.0) * (df + (rz * sq + c));
+    // |x| ≥ 1 (NaN is none of these, as in the scalar's tests)
+    let edge = F::select(
+        x.eq(s(1.0)),
+        s(0.0),
+        F::select(x.eq(s(-1.0)), s(ACOS_PI), s(f64::NAN)),
+    );
+    let at_least_one = F::or(s(1.0).lt(ax), ax.eq(s(1.0)));
+    let inside = F::select(
+        ax.lt(s(0.5)),
+        small,
+        F::select(x.lt(s(0.0)), negative, positive),
+    );
+    F::select(at_least_one, edge, inside)
 }
 
 #[cfg(test)]
@@ -579,5 +627,49 @@ mod acos_tests {
         assert!(worst < 5e-16, "{worst}");
         assert!(super::acos(1.5).is_nan() && super::acos(f64::NAN).is_nan());
         assert_eq!(super::acos(1.0), 0.0);
+    }
+
+    /// The branch-free lanes give the scalar acos's bits on every branch,
+    /// at the branch boundaries and on the special values, in any lane.
+    #[test]
+    fn acos_lanes_match_the_scalar_bits() {
+        use super::F;
+        let mut xs: Vec<f64> = (0..=200_000)
+            .map(|i| -1.0 + 2.0 * i as f64 / 200_000.0)
+            .collect();
+        for b in [0.5f64, 1.0] {
+            for x in [b, -b] {
+                xs.extend([
+                    x,
+                    f64::from_bits(x.to_bits() - 1),
+                    f64::from_bits(x.to_bits() + 1),
+                ]);
+            }
+        }
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            1.5,
+            -1.5,
+            f64::INFINITY,
+            -f64::INFINITY,
+            f64::NAN,
+        ]);
+        let bits = |v: f64| if v.is_nan() { u64::MAX } else { v.to_bits() };
+        for (k, chunk) in xs.chunks(8).enumerate() {
+            // rotate the values across the lanes
+            let lanes: [f64; 8] = std::array::from_fn(|i| chunk[(i + k) % chunk.len()]);
+            let got = super::acos_lanes(F(lanes));
+            for i in 0..8 {
+                assert_eq!(
+                    bits(got.0[i]),
+                    bits(super::acos(lanes[i])),
+                    "x = {:e}",
+                    lanes[i]
+                );
+            }
+        }
     }
 }

@@ -29,6 +29,7 @@
 //! - [`run`]: the run specification and `simulate` of one design;
 //! - [`motor`]: motor limits and the margins of a design against them;
 //! - [`lockstep`]: N designs per SIMD register, run-time kernel choice;
+//! - [`dwell_map`]: the analytic dwell map of many designs, in SIMD lanes;
 //! - [`batch`]: many designs on a rayon pool, the analytic dwell map.
 
 pub mod accuracy;
@@ -37,6 +38,7 @@ pub mod cam;
 pub mod cancel;
 pub mod design;
 pub mod drives;
+pub mod dwell_map;
 pub mod dynamics;
 pub mod error;
 pub mod events;

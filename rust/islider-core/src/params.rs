@@ -4,6 +4,7 @@
 //! defaults and the conversions to and from arrays all come from it.
 
 use crate::error::{num, out_of_range, representable, val, Error, Result, Rule, MAG_MAX, MAG_MIN};
+use crate::lanes::Real;
 use crate::vocab::Entry;
 
 macro_rules! params_table {
@@ -181,17 +182,39 @@ const SIGNS: [Sign; N_FIELDS] = {
 /// it stands for the finiteness rule too) and its sign rule. A batch whose
 /// designs share most fields tests those once (`batch::dwell_batch`).
 #[inline(always)]
-pub fn field_plainly_ok(i: usize, v: f64) -> bool {
-    let m = v.abs();
-    #[allow(clippy::manual_range_contains)] // `contains` short-circuits
-    let in_range = (m == 0.0) | ((m >= MAG_MIN) & (m <= MAG_MAX));
-    let sign = match SIGNS[i] {
-        Sign::Positive => v > 0.0,
-        Sign::NonNegative => v >= 0.0,
-        Sign::Any => true,
-    };
-    in_range & sign
+pub fn field_plainly_ok<R: Real>(i: usize, v: R) -> R::Mask {
+    let (zero, m) = (R::splat(0.0), v.abs());
+    let at_least = |a: R, b: f64| R::or(R::splat(b).lt(a), a.eq(R::splat(b)));
+    let at_most = |a: R, b: f64| R::or(a.lt(R::splat(b)), a.eq(R::splat(b)));
+    let in_range = R::or(
+        m.eq(zero),
+        R::and(at_least(m, MAG_MIN), at_most(m, MAG_MAX)),
+    );
+    match SIGNS[i] {
+        Sign::Positive => R::and(in_range, zero.lt(v)),
+        Sign::NonNegative => R::and(in_range, at_least(v, 0.0)),
+        Sign::Any => in_range,
+    }
 }
+
+/// The rules of `check` between fields (the mechanism's geometry), for a
+/// design whose every field passes [`field_plainly_ok`]; branch-free, on
+/// one design or on lanes of them.
+#[inline(always)]
+pub fn geometry_plainly_ok<R: Real>([l1, l2, l3, ls, d, e]: [R; 6], intermittent: bool) -> R::Mask {
+    let big_l = l2 + l3 + ls;
+    if intermittent {
+        let two = R::splat(2.0);
+        let a = R::and(d.lt(big_l), big_l.lt(two * l1 + d));
+        let b = R::and(e.lt(big_l), big_l.lt(two * l1 + e));
+        R::and(R::and(a, b), R::and(e.lt(d), (l2 + l3).lt(d)))
+    } else {
+        l1.lt(big_l)
+    }
+}
+
+/// The fields [`geometry_plainly_ok`] reads, in its order: l1, l2, l3, ls, d, e.
+pub const GEOMETRY_IX: [usize; 6] = indices(["l1", "l2", "l3", "ls", "d", "e"]);
 
 impl Params {
     /// Index of a field name in [`FIELDS`].
@@ -243,21 +266,11 @@ impl Params {
         fields & self.geometry_plainly_ok(intermittent)
     }
 
-    /// The rules of `check` between fields (the mechanism's geometry), for a
-    /// design whose every field passes [`field_plainly_ok`]; branch-free.
+    /// [`geometry_plainly_ok`] of this design.
     #[inline(always)]
     pub fn geometry_plainly_ok(&self, intermittent: bool) -> bool {
-        let big_l = self.big_l();
-        if intermittent {
-            (self.d < big_l)
-                & (big_l < 2.0 * self.l1 + self.d)
-                & (self.e < big_l)
-                & (big_l < 2.0 * self.l1 + self.e)
-                & (self.e < self.d)
-                & (self.d > self.l2 + self.l3)
-        } else {
-            big_l > self.l1
-        }
+        let a = self.to_array();
+        geometry_plainly_ok(GEOMETRY_IX.map(|i| a[i]), intermittent)
     }
 
     #[inline(always)]
