@@ -75,7 +75,33 @@ impl<'a> Batch<'a> {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above.
             "avx2" => unsafe { self.range_avx2(start, right, left, status) },
-            _ => self.range_in(start, right, left, status),
+            // the portable build has no wide registers: the branch-free acos
+            // computes both of its branches for nothing there
+            _ => self.range_scalar(start, right, left, status),
+        }
+    }
+
+    /// [`Batch::dwell_range`] one design at a time (the same bits).
+    fn range_scalar(&self, start: usize, right: &mut [f64], left: &mut [f64], status: &mut [i32]) {
+        for (k, ((r, l), s)) in right.iter_mut().zip(left).zip(status).enumerate() {
+            let i = start + k;
+            let mut ok = self.shared_ok;
+            for (field, col) in self.columns {
+                ok &= field_plainly_ok(*field, if col.len() == 1 { col[0] } else { col[i] });
+            }
+            let p = self.design(i);
+            let violation = if ok && p.geometry_plainly_ok(true) {
+                None
+            } else {
+                p.violation(true)
+            };
+            (*r, *l, *s) = match violation {
+                None => {
+                    let t = critical_angles_unchecked(&p);
+                    (2.0 * t[0], t[2] - t[1], 0)
+                }
+                Some(rule) => (f64::NAN, f64::NAN, rule.code()),
+            };
         }
     }
 
@@ -135,7 +161,8 @@ impl<'a> Batch<'a> {
             let p = self.design(first + k);
             match p.violation(true) {
                 None => {
-                    // (the fast test equals the rule check; kept for safety)
+                    // the fast test equals the rule check, but a field given
+                    // twice as a column is tested with both values
                     let t = critical_angles_unchecked(&p);
                     right[k] = 2.0 * t[0];
                     left[k] = t[2] - t[1];
@@ -157,9 +184,11 @@ mod tests {
     use crate::params::FIELDS;
 
     /// Every design gets the bits of `kinematics::dwell_angles` and the
-    /// status of `Params::violation`, alone: special values (NaN, ±inf, 0,
-    /// −0, negative, out of range) in the columns and in the shared fields,
-    /// broadcast columns, and lengths that leave short blocks.
+    /// status of `Params::violation`, alone, in the lanes and in the scalar
+    /// path: special values (NaN, ±inf, 0, −0, negative, out of range) in
+    /// the columns and each of them in a shared field, broadcast columns
+    /// (geometry fields among them), a field given twice, lengths that
+    /// leave short blocks, and ranges that start inside the batch.
     #[test]
     fn designs_get_their_own_bits_and_status() {
         let mut s = 88172645463325252u64;
@@ -174,22 +203,28 @@ mod tests {
         let (mut tested, mut feasible) = (0, 0);
         for round in 0..40 {
             let n = 2_000 + round;
-            let mut cols_ix = vec![0usize, 4, 5, FIELDS.len() - 1 - round % 5];
-            cols_ix.dedup();
+            // a length, the two stops, a field cycling through the rest, and
+            // in some rounds a field given twice (the last value counts)
+            let mut cols_ix = vec![round % 4, 4, 5, 6 + round % (FIELDS.len() - 6)];
+            if round % 5 == 1 {
+                cols_ix.push(4);
+            }
             let mut base = Params::default();
             if round % 4 == 3 {
-                let f = (round * 7) % FIELDS.len();
-                if !cols_ix.contains(&f) {
-                    base.set_index(f, specials[round % specials.len()]);
-                }
+                // a shared field broken, every special value in turn
+                let free: Vec<usize> = (0..FIELDS.len()).filter(|f| !cols_ix.contains(f)).collect();
+                base.set_index(
+                    free[round % free.len()],
+                    specials[(round / 4) % specials.len()],
+                );
             }
             let cols: Vec<Vec<f64>> = cols_ix
                 .iter()
                 .enumerate()
                 .map(|(c, &f)| {
                     let b = Params::default().to_array()[f];
-                    if c == 3 && round % 3 == 0 {
-                        return vec![b * (0.5 + rnd())]; // broadcast
+                    if c == (round / 3) % 4 && round % 3 == 0 {
+                        return vec![b * (0.9 + 0.2 * rnd())]; // broadcast
                     }
                     (0..n)
                         .map(|i| {
@@ -210,6 +245,8 @@ mod tests {
             let batch = Batch::new(&base, &columns);
             let (mut r, mut l, mut st) = (vec![0.0; n], vec![0.0; n], vec![-1; n]);
             batch.dwell_range(0, &mut r, &mut l, &mut st);
+            let (mut r1, mut l1, mut s1) = (vec![0.0; n], vec![0.0; n], vec![-1; n]);
+            batch.range_scalar(0, &mut r1, &mut l1, &mut s1);
             for i in 0..n {
                 let p = batch.design(i);
                 let (want_r, want_l, want_s) = match crate::kinematics::dwell_angles(&p) {
@@ -220,12 +257,14 @@ mod tests {
                         p.violation(true).map_or(0, |r| r.code()),
                     ),
                 };
-                assert_eq!(st[i], want_s, "status of {p:?}");
-                assert_eq!(
-                    (bits(r[i]), bits(l[i])),
-                    (bits(want_r), bits(want_l)),
-                    "{p:?}"
-                );
+                for (got_r, got_l, got_s) in [(r[i], l[i], st[i]), (r1[i], l1[i], s1[i])] {
+                    assert_eq!(got_s, want_s, "status of {p:?}");
+                    assert_eq!(
+                        (bits(got_r), bits(got_l)),
+                        (bits(want_r), bits(want_l)),
+                        "{p:?}"
+                    );
+                }
                 tested += 1;
                 feasible += (want_s == 0) as usize;
             }
@@ -233,10 +272,9 @@ mod tests {
             let k = n / 3;
             let (mut r2, mut l2, mut s2) = (vec![0.0; n - k], vec![0.0; n - k], vec![-1; n - k]);
             batch.dwell_range(k, &mut r2, &mut l2, &mut s2);
-            assert_eq!(
-                r2.iter().map(|&v| bits(v)).collect::<Vec<_>>(),
-                r[k..].iter().map(|&v| bits(v)).collect::<Vec<_>>()
-            );
+            let all_bits = |v: &[f64]| v.iter().map(|&x| bits(x)).collect::<Vec<_>>();
+            assert_eq!(all_bits(&r2), all_bits(&r[k..]));
+            assert_eq!(all_bits(&l2), all_bits(&l[k..]));
             assert_eq!(s2, st[k..]);
         }
         assert!(

@@ -127,7 +127,7 @@ impl Real for f64 {
 /// vector registers (a `[bool; N]` is packed to bytes and widened back).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(align(64))]
-pub struct Mask<const N: usize>(pub [u64; N]);
+pub struct Mask<const N: usize>([u64; N]);
 
 impl<const N: usize> Mask<N> {
     /// Lane i set where `f(i)`.
@@ -582,16 +582,16 @@ pub fn acos(x: f64) -> f64 {
 
 /// [`acos`] of N lanes without branches: each lane computes every branch
 /// with the scalar function's operations and keeps its own, so each lane
-/// has the scalar result's bits. For 0.5 ≤ |x| < 1 both branches use
-/// z = (1 − |x|)/2, which for x < 0 is the scalar's (1 + x)/2 exactly.
+/// has the scalar result's bits for every x but NaN (NaN for NaN; which
+/// NaN may differ).
 #[inline(always)]
 pub fn acos_lanes<const N: usize>(x: F<N>) -> F<N> {
     let s = F::<N>::splat;
     let ax = x.abs();
     // |x| < 0.5
     let small = s(PIO2_HI) - (x - (s(PIO2_LO) - x * acos_r(x * x)));
-    // 0.5 ≤ |x| < 1
-    let z = (s(1.0) - ax) * s(0.5);
+    // 0.5 ≤ |x| < 1 (z as the scalar's two branches form it)
+    let z = F::select(x.lt(s(0.0)), (s(1.0) + x) * s(0.5), (s(1.0) - x) * s(0.5));
     let sq = z.sqrt();
     let rz = acos_r(z);
     let negative = s(ACOS_PI) - s(2.0) * (sq + (rz * sq - s(PIO2_LO)));
@@ -630,7 +630,8 @@ mod acos_tests {
     }
 
     /// The branch-free lanes give the scalar acos's bits on every branch,
-    /// at the branch boundaries and on the special values, in any lane.
+    /// at the branch boundaries and on the special values, in any lane
+    /// (NaN for NaN).
     #[test]
     fn acos_lanes_match_the_scalar_bits() {
         use super::F;
