@@ -380,7 +380,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn fast_path_never_accepts_an_infeasible_design() {
+    fn fast_path_equals_the_full_check() {
         let mut state = 7u64;
         let mut rnd = || {
             state ^= state << 13;
@@ -401,7 +401,7 @@ mod tests {
         let (mut accepted, mut refused) = (0, 0);
         for i in 0..400_000 {
             let mut p = Params::default();
-            for f in 0..15 {
+            for f in 0..N_FIELDS {
                 let base = Params::default().to_array()[f];
                 let v = if i % 97 == f {
                     specials[i % specials.len()]
