@@ -190,10 +190,11 @@ pub fn field_plainly_ok<R: Real>(i: usize, v: R) -> R::Mask {
         m.eq(zero),
         R::and(at_least(m, MAG_MIN), at_most(m, MAG_MAX)),
     );
-    match SIGNS[i] {
-        Sign::Positive => R::and(in_range, zero.lt(v)),
-        Sign::NonNegative => R::and(in_range, at_least(v, 0.0)),
-        Sign::Any => in_range,
+    // (an index past the fields has no sign rule: `set_index` ignores it)
+    match SIGNS.get(i) {
+        Some(Sign::Positive) => R::and(in_range, zero.lt(v)),
+        Some(Sign::NonNegative) => R::and(in_range, at_least(v, 0.0)),
+        _ => in_range,
     }
 }
 
