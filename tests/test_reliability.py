@@ -7,6 +7,7 @@ batch path: simulate() of the same design, or a closed form."""
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 
@@ -199,21 +200,26 @@ def test_thread_counts_out_of_range_are_refused(threads):
 
 
 def test_thread_pools_are_reused():
+    # a second round over every thread count starts no thread that outlives
+    # its call: every thread alive after it was alive after the first round
+    # (threads of earlier tests may end meanwhile; that is not counted)
     import threading
 
     cols = {"k": [100.0, 110.0]}
     for t in range(1, isl.MAX_THREADS + 1):
         isl.simulate_batch(P, cols, D, 0.001, threads=t)
-    after_first = threading.active_count(), _os_threads()
+    first = {t.ident for t in threading.enumerate()}, _os_threads()
     for t in range(1, isl.MAX_THREADS + 1):
         isl.simulate_batch(P, cols, D, 0.001, threads=t)
-    assert (threading.active_count(), _os_threads()) == after_first
-    assert after_first[1] <= 64 + isl.MAX_THREADS * (isl.MAX_THREADS + 1) // 2
+    second = {t.ident for t in threading.enumerate()}, _os_threads()
+    assert second[0] <= first[0]
+    assert second[1] <= first[1]
+    assert len(first[1]) <= 64 + isl.MAX_THREADS * (isl.MAX_THREADS + 1) // 2
 
 
-def _os_threads() -> int:
+def _os_threads() -> set[int]:
+    """The process's OS thread ids (empty where /proc is not there)."""
     try:
-        with open("/proc/self/status") as f:
-            return next(int(line.split()[1]) for line in f if line.startswith("Threads:"))
+        return {int(tid) for tid in os.listdir("/proc/self/task")}
     except OSError:
-        return 0
+        return set()
