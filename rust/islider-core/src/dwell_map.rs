@@ -95,13 +95,7 @@ impl<'a> Batch<'a> {
             } else {
                 p.violation(true)
             };
-            (*r, *l, *s) = match violation {
-                None => {
-                    let t = critical_angles_unchecked(&p);
-                    (2.0 * t[0], t[2] - t[1], 0)
-                }
-                Some(rule) => (f64::NAN, f64::NAN, rule.code()),
-            };
+            (*r, *l, *s) = one_design(&p, violation);
         }
     }
 
@@ -158,23 +152,23 @@ impl<'a> Batch<'a> {
                 status[k] = 0;
                 continue;
             }
+            // the fast test equals the rule check, but a field given twice
+            // as a column is tested with both values: the rules decide
             let p = self.design(first + k);
-            match p.violation(true) {
-                None => {
-                    // the fast test equals the rule check, but a field given
-                    // twice as a column is tested with both values
-                    let t = critical_angles_unchecked(&p);
-                    right[k] = 2.0 * t[0];
-                    left[k] = t[2] - t[1];
-                    status[k] = 0;
-                }
-                Some(rule) => {
-                    right[k] = f64::NAN;
-                    left[k] = f64::NAN;
-                    status[k] = rule.code();
-                }
-            }
+            (right[k], left[k], status[k]) = one_design(&p, p.violation(true));
         }
+    }
+}
+
+/// (right, left, status) of one design from the rule it breaks, if any.
+#[inline(always)]
+fn one_design(p: &Params, violation: Option<crate::error::Rule>) -> (f64, f64, i32) {
+    match violation {
+        None => {
+            let t = critical_angles_unchecked(p);
+            (2.0 * t[0], t[2] - t[1], 0)
+        }
+        Some(rule) => (f64::NAN, f64::NAN, rule.code()),
     }
 }
 
