@@ -118,6 +118,17 @@ impl<const N: usize> Consts<F<N>> {
         }
         consts_fields!(build)
     }
+
+    /// The constants of one design in every lane.
+    #[inline(always)]
+    pub fn splat(one: &Consts<f64>) -> Self {
+        macro_rules! build {
+            ($($f:ident),*) => {
+                Consts { $($f: F([one.$f; N]),)* }
+            };
+        }
+        consts_fields!(build)
+    }
 }
 
 /// Which stages the lanes of one evaluation are in. The stage never changes

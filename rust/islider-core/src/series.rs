@@ -6,8 +6,9 @@
 
 use crate::dynamics::Model;
 use crate::kinematics::third;
+use crate::lanes::{Real, F};
 use crate::stepper::Stepper;
-use crate::stepping::{ix, time_derivatives, Event, Point, Sink, State};
+use crate::stepping::{ix, time_derivatives, Event, Point, Sink, NY};
 use crate::vocab::Entry;
 use std::ops::Deref;
 
@@ -90,17 +91,15 @@ impl Higher {
             .ds;
         let dy = [w, alpha, ds];
         let h = JERK_STEP / w.abs().max(alpha.abs().sqrt()).max(1.0);
-        // θ̈ at y + j h ẏ (only θ, θ̇ and s enter the right-hand side)
-        #[inline(always)]
-        fn g_at(stepper: &Stepper, pt: &Point, dy: [f64; 3], hj: f64) -> f64 {
-            let mut y: State = pt.y;
-            for (i, d) in [ix::THETA, ix::OMEGA, ix::DRIVE].into_iter().zip(dy) {
-                y[i] = pt.y[i] + hj * d;
-            }
-            stepper.rhs(pt.stage, &y).1.alpha
+        // θ̈ at y + j h ẏ for j = −2, −1, 1, 2 (only θ, θ̇ and s enter the
+        // right-hand side): four independent evaluations, taken as the four
+        // lanes of one, with the scalar's bits (a quarter of the instructions)
+        const J: [f64; 4] = [-2.0, -1.0, 1.0, 2.0];
+        let mut y: [F<4>; NY] = std::array::from_fn(|i| F::splat(pt.y[i]));
+        for (i, d) in [ix::THETA, ix::OMEGA, ix::DRIVE].into_iter().zip(dy) {
+            y[i] = F(std::array::from_fn(|l| pt.y[i] + (J[l] * h) * d));
         }
-        let (m2, m1) = (g_at(stepper, pt, dy, -2.0 * h), g_at(stepper, pt, dy, -h));
-        let (p1, p2) = (g_at(stepper, pt, dy, h), g_at(stepper, pt, dy, 2.0 * h));
+        let F([m2, m1, p1, p2]) = stepper.alpha_lanes(pt.stage, &y);
         let alpha_dot = (m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * h);
         Higher { alpha_dot, xd_ppp }
     }

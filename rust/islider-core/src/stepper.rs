@@ -10,11 +10,12 @@
 //! and the rest of the step is integrated in the new stage.
 
 use crate::drives::Drive;
-use crate::dynamics::Model;
+use crate::dynamics::{Consts, Model};
 use crate::error::{Error, Result, Rule};
 use crate::events::{crossing, locate_on_hermite, Impact1, Segments};
 use crate::kinematics::Constraint;
 use crate::kinematics::Stage;
+use crate::lanes::{Real, F};
 use crate::options::{Impact, RunOptions, MAX_EVENTS_PER_STEP};
 use crate::rhs::{rhs, rk4, Shared};
 use crate::stepping::{ix, Aux, Event, Point, Sink, State, NY};
@@ -53,6 +54,15 @@ impl<'a> Stepper<'a> {
     #[inline(always)]
     pub fn rhs(&self, stage: Stage, y: &State) -> (State, Aux) {
         rhs(&self.model.c, &self.sh, stage as f64, y)
+    }
+
+    /// θ̈ at N states of this design in `stage`, evaluated as the N lanes
+    /// of one right-hand side: each lane's bits are what [`Stepper::rhs`]
+    /// gives for its state (the lanes share the stage, so its class).
+    #[inline(always)]
+    pub fn alpha_lanes<const N: usize>(&self, stage: Stage, y: &[F<N>; NY]) -> F<N> {
+        let c = Consts::splat(&self.model.c);
+        rhs(&c, &self.sh, F::splat(stage as f64), y).1.alpha
     }
 
     #[inline(always)]

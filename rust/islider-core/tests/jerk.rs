@@ -2,16 +2,20 @@
 //! slider's jerk at constant speed is x_D''' ω³ exactly, and the crank's
 //! jerk θ⃛ of `Higher::at` is the time derivative of the θ̈ series under a
 //! DC motor (Richardson central differences of the series, away from stage
-//! changes).
+//! changes); the difference's four right-hand sides, taken as the lanes of
+//! one, are the scalar's bit for bit.
 
 mod common;
 
 use common::*;
 use islider_core::kinematics::third;
+use islider_core::lanes::F;
 use islider_core::series::Higher;
 use islider_core::stepping::ix;
+use islider_core::PmControl;
 use islider_core::{simulate, Cylinder, Drive, Impact, Mechanism, Model, Params, RunOptions};
 use islider_core::{Point, Stepper};
+use rand::Rng;
 
 #[test]
 fn constant_speed_jerk_is_xd_ppp_omega_cubed() {
@@ -110,4 +114,71 @@ fn crank_jerk_is_the_time_derivative_of_alpha() {
     // measured: 5e-12 of max |θ⃛|, mostly the reference's rounding
     // (ε |θ̈| / dt ≈ 1e-7 rad/s³)
     assert_close("alpha_dot", worst, 0.0, 1e-10, scale);
+}
+
+#[test]
+fn alpha_in_lanes_is_the_scalar_rhs_bit_for_bit() {
+    // the jerk's difference evaluates θ̈ at four states as the lanes of one
+    // right-hand side (Stepper::alpha_lanes): each lane must be what the
+    // scalar right-hand side gives for its state, for every stage, drive
+    // and cylinder, and for states where the friction's tanh saturates in
+    // some lanes only
+    let drives = [
+        Drive::default(),
+        Drive::PmServo {
+            kt: 0.678,
+            bm: 0.226,
+            jm: 0.0565,
+            control: PmControl::Speed {
+                speed_ref: 40.0,
+                kp: 2.0,
+                ki: 20.0,
+                iq_max: 30.0,
+            },
+        },
+        Drive::ConstantSpeed {
+            omega: 9.0,
+            kt: 0.678,
+            bm: 0.226,
+        },
+    ];
+    let mut r = rng(47);
+    let mut designs = vec![Params::default()];
+    designs.extend(random_feasible(&mut r, 12));
+    let mut checked = 0;
+    for p in &designs {
+        for cyl in [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke] {
+            for drive in drives {
+                let m = Model::new(p, drive.jm(), cyl, Mechanism::Intermittent).unwrap();
+                let stepper = Stepper::new(&m, drive, Impact::Plastic);
+                for stage in 1..=3u8 {
+                    for _ in 0..20 {
+                        let y: [[f64; islider_core::stepping::NY]; 4] = std::array::from_fn(|_| {
+                            let mut y = [0.0; islider_core::stepping::NY];
+                            y[ix::THETA] = r.gen_range(-20.0..20.0);
+                            // slow and fast: the tanh saturates in some lanes
+                            y[ix::OMEGA] =
+                                r.gen_range(-1.0..1.0) * 10f64.powf(r.gen_range(-4.0..2.5));
+                            y[ix::DRIVE] = r.gen_range(-60.0..60.0);
+                            y
+                        });
+                        let lanes: [F<4>; islider_core::stepping::NY] =
+                            std::array::from_fn(|i| F(std::array::from_fn(|l| y[l][i])));
+                        let got = stepper.alpha_lanes(stage, &lanes);
+                        for (l, yl) in y.iter().enumerate() {
+                            let want = stepper.rhs(stage, yl).1.alpha;
+                            assert_eq!(
+                                got.0[l].to_bits(),
+                                want.to_bits(),
+                                "stage {stage}, {cyl:?}, {drive:?}: lane {l} {} vs {want}",
+                                got.0[l]
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(checked, designs.len() * 3 * 3 * 3 * 20 * 4);
 }
