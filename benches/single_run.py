@@ -37,7 +37,7 @@ def main() -> None:
             t0 = time.perf_counter()
             run()
             times[name].append(time.perf_counter() - t0)
-    out: dict[str, object] = {"t_end": 1.5, "kernel": isl._core.KERNEL}
+    out: dict[str, object] = {"t_end": 1.5}
     for name, ts in times.items():
         out[f"ms_{name}"] = round(1e3 * min(ts), 3)
         out[f"ms_{name}_median"] = round(1e3 * statistics.median(ts), 3)

@@ -8,9 +8,10 @@
 mod common;
 
 use common::*;
+use islider_core::dynamics::V_EPS;
 use islider_core::kinematics::third;
 use islider_core::lanes::F;
-use islider_core::series::Higher;
+use islider_core::series::{Higher, JERK_STEP};
 use islider_core::stepping::ix;
 use islider_core::PmControl;
 use islider_core::{simulate, Cylinder, Drive, Impact, Mechanism, Model, Params, RunOptions};
@@ -136,16 +137,17 @@ fn alpha_in_lanes_is_the_scalar_rhs_bit_for_bit() {
                 iq_max: 30.0,
             },
         },
-        Drive::ConstantSpeed {
-            omega: 9.0,
+        Drive::PmServo {
             kt: 0.678,
             bm: 0.226,
+            jm: 0.0565,
+            control: PmControl::Current { iq: 12.0 },
         },
     ];
     let mut r = rng(47);
     let mut designs = vec![Params::default()];
     designs.extend(random_feasible(&mut r, 12));
-    let mut checked = 0;
+    let (mut checked, mut mixed) = (0, 0);
     for p in &designs {
         for cyl in [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke] {
             for drive in drives {
@@ -165,6 +167,19 @@ fn alpha_in_lanes_is_the_scalar_rhs_bit_for_bit() {
                         let lanes: [F<4>; islider_core::stepping::NY] =
                             std::array::from_fn(|i| F(std::array::from_fn(|l| y[l][i])));
                         let got = stepper.alpha_lanes(stage, &lanes);
+                        // lanes where the friction's tanh is needed beside
+                        // lanes where it saturates (the lanes then compute
+                        // it for all)
+                        let needs: Vec<bool> = y
+                            .iter()
+                            .map(|yl| {
+                                let xd_p = stepper.rhs(stage, yl).1.red.kin.xd_p;
+                                xd_p != 0.0 && (xd_p * yl[ix::OMEGA] / V_EPS).abs() < 20.0
+                            })
+                            .collect();
+                        if needs.contains(&true) && needs.contains(&false) {
+                            mixed += 1;
+                        }
                         for (l, yl) in y.iter().enumerate() {
                             let want = stepper.rhs(stage, yl).1.alpha;
                             assert_eq!(
@@ -181,4 +196,90 @@ fn alpha_in_lanes_is_the_scalar_rhs_bit_for_bit() {
         }
     }
     assert_eq!(checked, designs.len() * 3 * 3 * 3 * 20 * 4);
+    assert!(
+        mixed > 100,
+        "{mixed} groups with tanh needed in some lanes only"
+    );
+}
+
+/// θ⃛ as `Higher::at` computed it with four scalar right-hand sides (its
+/// code before they became the lanes of one), for the test below.
+fn alpha_dot_scalar(stepper: &Stepper, pt: &Point) -> f64 {
+    let w = pt.y[ix::OMEGA];
+    let alpha = pt.aux.alpha;
+    let ds = stepper
+        .drive
+        .eval(stepper.model.c.gr, w, pt.y[ix::DRIVE])
+        .ds;
+    let dy = [w, alpha, ds];
+    let h = JERK_STEP / w.abs().max(alpha.abs().sqrt()).max(1.0);
+    let g = |hj: f64| {
+        let mut y = pt.y;
+        for (i, d) in [ix::THETA, ix::OMEGA, ix::DRIVE].into_iter().zip(dy) {
+            y[i] = pt.y[i] + hj * d;
+        }
+        stepper.rhs(pt.stage, &y).1.alpha
+    };
+    let (m2, m1, p1, p2) = (g(-2.0 * h), g(-h), g(h), g(2.0 * h));
+    (m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * h)
+}
+
+#[test]
+fn crank_jerk_in_lanes_is_the_scalar_difference_bit_for_bit() {
+    // at every node of real runs (DC motor and servo, three cylinders, the
+    // paper's design and random ones, both impact laws), Higher::at gives
+    // the bits of the same difference taken with four scalar evaluations
+    let drives = [
+        Drive::default(),
+        Drive::PmServo {
+            kt: 0.678,
+            bm: 0.226,
+            jm: 0.0565,
+            control: PmControl::Current { iq: 12.0 },
+        },
+    ];
+    let mut designs = vec![Params::default()];
+    designs.extend(random_feasible(&mut rng(53), 4));
+    let mut checked = 0;
+    for p in &designs {
+        for cyl in [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke] {
+            for drive in drives {
+                for impact in [Impact::Plastic, Impact::Continuous] {
+                    let m = Model::new(p, drive.jm(), cyl, Mechanism::Intermittent).unwrap();
+                    let opts = RunOptions {
+                        t_end: 0.4,
+                        dt: 2e-4,
+                        cylinder: cyl,
+                        impact,
+                        ..Default::default()
+                    };
+                    let Ok(r) = simulate(&m, &drive, &opts) else {
+                        continue;
+                    };
+                    let s = &r.series;
+                    let stepper = Stepper::new(&m, drive, impact);
+                    for i in 0..s.t.len() {
+                        let mut y = [0.0; islider_core::stepping::NY];
+                        y[ix::THETA] = s.theta[i];
+                        y[ix::OMEGA] = s.omega[i];
+                        y[ix::DRIVE] = s.drive_state[i];
+                        let stage = s.stage[i] as u8;
+                        let (_, aux) = stepper.rhs(stage, &y);
+                        let pt = Point {
+                            t: s.t[i],
+                            y,
+                            rev: 0,
+                            stage,
+                            aux,
+                        };
+                        let got = Higher::at(&stepper, &pt).alpha_dot;
+                        let want = alpha_dot_scalar(&stepper, &pt);
+                        assert_eq!(got.to_bits(), want.to_bits(), "node {i}: {got} vs {want}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 100_000, "{checked} nodes");
 }
