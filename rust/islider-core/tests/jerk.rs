@@ -15,8 +15,36 @@ use islider_core::series::{Higher, JERK_STEP};
 use islider_core::stepping::ix;
 use islider_core::PmControl;
 use islider_core::{simulate, Cylinder, Drive, Impact, Mechanism, Model, Params, RunOptions};
-use islider_core::{Point, Stepper};
+use islider_core::{Point, Stepper, TimeSeries};
 use rand::Rng;
+
+/// The paper's servo motor with the given control.
+fn servo(control: PmControl) -> Drive {
+    Drive::PmServo {
+        kt: 0.678,
+        bm: 0.226,
+        jm: 0.0565,
+        control,
+    }
+}
+
+/// Node i of a run's series rebuilt as a point of `stepper` (θ as the
+/// series has it, unwrapped; the aux of the right-hand side there).
+fn node(stepper: &Stepper, s: &TimeSeries, i: usize) -> Point {
+    let mut y = [0.0; islider_core::stepping::NY];
+    y[ix::THETA] = s.theta[i];
+    y[ix::OMEGA] = s.omega[i];
+    y[ix::DRIVE] = s.drive_state[i];
+    let stage = s.stage[i] as u8;
+    let (_, aux) = stepper.rhs(stage, &y);
+    Point {
+        t: s.t[i],
+        y,
+        rev: 0,
+        stage,
+        aux,
+    }
+}
 
 #[test]
 fn constant_speed_jerk_is_xd_ppp_omega_cubed() {
@@ -77,28 +105,16 @@ fn crank_jerk_is_the_time_derivative_of_alpha() {
             continue;
         }
         // the node, rebuilt from the series' state
-        let mut y = [0.0; islider_core::stepping::NY];
-        y[ix::THETA] = s.theta[i];
-        y[ix::OMEGA] = s.omega[i];
-        y[ix::DRIVE] = s.drive_state[i];
-        let stage = s.stage[i] as u8;
-        let (_, aux) = stepper.rhs(stage, &y);
+        let pt = node(&stepper, s, i);
         // the series' θ is unwrapped; the run carried the angle within its
         // revolution, whose sine and cosine may differ in the last bits
         let tol = 1e-9 * (1.0 + s.alpha[i].abs());
         assert!(
-            (aux.alpha - s.alpha[i]).abs() <= tol,
+            (pt.aux.alpha - s.alpha[i]).abs() <= tol,
             "{} vs {}",
-            aux.alpha,
+            pt.aux.alpha,
             s.alpha[i]
         );
-        let pt = Point {
-            t: s.t[i],
-            y,
-            rev: 0,
-            stage,
-            aux,
-        };
         let got = Higher::at(&stepper, &pt).alpha_dot;
         // Richardson: O(dt⁴) truncation; the series' own RK4 error is a
         // smooth O(dt⁴) too
@@ -126,23 +142,13 @@ fn alpha_in_lanes_is_the_scalar_rhs_bit_for_bit() {
     // some lanes only
     let drives = [
         Drive::default(),
-        Drive::PmServo {
-            kt: 0.678,
-            bm: 0.226,
-            jm: 0.0565,
-            control: PmControl::Speed {
-                speed_ref: 40.0,
-                kp: 2.0,
-                ki: 20.0,
-                iq_max: 30.0,
-            },
-        },
-        Drive::PmServo {
-            kt: 0.678,
-            bm: 0.226,
-            jm: 0.0565,
-            control: PmControl::Current { iq: 12.0 },
-        },
+        servo(PmControl::Speed {
+            speed_ref: 40.0,
+            kp: 2.0,
+            ki: 20.0,
+            iq_max: 30.0,
+        }),
+        servo(PmControl::Current { iq: 12.0 }),
     ];
     let mut r = rng(47);
     let mut designs = vec![Params::default()];
@@ -229,15 +235,7 @@ fn crank_jerk_in_lanes_is_the_scalar_difference_bit_for_bit() {
     // at every node of real runs (DC motor and servo, three cylinders, the
     // paper's design and random ones, both impact laws), Higher::at gives
     // the bits of the same difference taken with four scalar evaluations
-    let drives = [
-        Drive::default(),
-        Drive::PmServo {
-            kt: 0.678,
-            bm: 0.226,
-            jm: 0.0565,
-            control: PmControl::Current { iq: 12.0 },
-        },
-    ];
+    let drives = [Drive::default(), servo(PmControl::Current { iq: 12.0 })];
     let mut designs = vec![Params::default()];
     designs.extend(random_feasible(&mut rng(53), 4));
     let mut checked = 0;
@@ -259,19 +257,7 @@ fn crank_jerk_in_lanes_is_the_scalar_difference_bit_for_bit() {
                     let s = &r.series;
                     let stepper = Stepper::new(&m, drive, impact);
                     for i in 0..s.t.len() {
-                        let mut y = [0.0; islider_core::stepping::NY];
-                        y[ix::THETA] = s.theta[i];
-                        y[ix::OMEGA] = s.omega[i];
-                        y[ix::DRIVE] = s.drive_state[i];
-                        let stage = s.stage[i] as u8;
-                        let (_, aux) = stepper.rhs(stage, &y);
-                        let pt = Point {
-                            t: s.t[i],
-                            y,
-                            rev: 0,
-                            stage,
-                            aux,
-                        };
+                        let pt = node(&stepper, s, i);
                         let got = Higher::at(&stepper, &pt).alpha_dot;
                         let want = alpha_dot_scalar(&stepper, &pt);
                         assert_eq!(got.to_bits(), want.to_bits(), "node {i}: {got} vs {want}");
