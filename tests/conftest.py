@@ -1,3 +1,5 @@
+import signal
+
 import numpy as np
 import pytest
 
@@ -35,3 +37,90 @@ def random_designs(n: int, seed: int = 0) -> list[isl.Params]:
 @pytest.fixture(scope="session")
 def designs() -> list[isl.Params]:
     return random_designs(200)
+
+
+@pytest.fixture
+def sigint_raises():
+    """SIGINT raises KeyboardInterrupt in this test, whatever the process
+    inherited: a process started from a background shell has SIGINT
+    ignored, and a Ctrl-C test would then fail for a reason that is not
+    the package's. The previous handler is restored afterwards."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+# The slow tier: `pytest -m "not slow"` (make fast-py) leaves these out;
+# the README's test command and .ci/run run everything. One place, each with
+# its reason: a file name marks the whole file, "file::test" one test (all
+# its parameters). Measured with `pytest --durations=0` on the 2-core
+# machine: what is here takes over ~2 s a test or starts processes,
+# browsers, clusters or the full-length reference runs.
+SLOW = {
+    # categories named by the foundations issue
+    "test_faults.py": "subprocesses killed mid-write, damaged stores",
+    "test_kernels.py": "one subprocess per SIMD kernel",
+    "test_golden.py": "every drive x cylinder x impact x mechanism against stored bits",
+    "test_reference_selfcheck.py": "the SciPy reference model's own checks (solve_ivp at 1e-12)",
+    "test_animate.py": "GIF/MP4 frames",
+    "test_reproduce.py": "the paper's whole reproduction",
+    "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
+    # long runs (each well over 2 s)
+    "test_sweep.py::test_dask_cluster_equals_local": "starts a Dask cluster",
+    "test_sweep.py::test_store_sweep_does_not_hold_its_results_in_memory": "a large store sweep",
+    "test_sweep.py::test_store_written_and_resumed": "store sweep, resumed",
+    "test_sweep.py::test_a_failing_write_stops_the_sweep": "store sweep",
+    "test_sweep.py::test_keyboard_interrupt_keeps_finished_chunks": "store sweep, interrupted",
+    "test_sweep.py::test_interrupt_waits_for_the_chunk_being_stored": "store sweep, interrupted",
+    "test_sweep.py::test_progress_bar_counts_designs_and_can_be_turned_off": "two sweeps",
+    "test_sweep.py::test_config_to_netcdf_equals_sweep": "CLI sweep to NetCDF",
+    "test_sweep.py::test_example_config_runs": "the example config's sweep",
+    "test_sweep.py::test_store_of_another_sweep_is_refused": "store sweeps",
+    "test_cli_studies.py::test_sensitivity_and_optimize_examples_run": "two example studies",
+    "test_cli_studies.py::test_tolerance_example_runs_and_equals_the_api": "example study",
+    "test_cli_simulate.py::test_reproduce": "the paper's whole reproduction",
+    "test_cli_simulate.py::test_simulate_writes_csv_and_png": "settled run and charts",
+    "test_cli_simulate.py::test_simulate_writes_nothing_unless_asked": "settled run",
+    "test_mechanism.py::test_conventions_and_poses_figures": "the documentation figures",
+    "test_charts.py::test_sweep_map_and_line_chart": "sweep and charts",
+    "test_charts.py::test_chart_store_zarr_netcdf_and_partial": "store sweeps and charts",
+    "test_charts.py::test_coarse_sweep_is_cells_dense_one_contours": "sweep and charts",
+    "test_charts.py::test_many_hues_get_a_colour_bar": "sweep and charts",
+    "test_charts.py::test_old_names_warn_and_still_work": "sweep and charts",
+    "test_dynamics.py::test_dc_startup_against_scipy": "SciPy reference runs",
+    "test_dynamics.py::test_regen_converges_at_second_order": "a convergence series",
+    "test_accuracy.py::test_tol_reaches_the_accuracy_it_promises": "fine reference runs",
+    "test_settled.py::test_sampled_metrics_converge_to_the_orbit_with_the_step": "convergence",
+    "test_kinematics.py::test_against_reference_model": "SciPy reference model",
+    "test_motor.py::test_motor_sizing_chart": "settled start-up and chart",
+    "test_tolerance.py::test_store_resumes_and_refuses_another_study": "store studies",
+    "test_explorer.py::test_the_sweep_in_parts_is_the_batch_of_its_points_and_reports_progress": "explorer sweep",
+    "test_explorer.py::test_the_app_reads_its_controls_and_a_tap_moves_the_design": "Panel app",
+    "test_explorer.py::test_explore_is_in_the_package": "imports Panel in a subprocess",
+}
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "slow: the slow tier (left out by -m 'not slow'; run by the full command)"
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark the tests of SLOW; where the whole tests folder was collected,
+    every entry of SLOW must name a collected test (a renamed test would
+    otherwise drop into the fast tier unnoticed)."""
+    used = set()
+    for item in items:
+        file = item.path.name
+        name = item.originalname if hasattr(item, "originalname") else item.name
+        for key in (file, f"{file}::{name}"):
+            if key in SLOW:
+                item.add_marker(pytest.mark.slow)
+                used.add(key)
+    files = {item.path.name for item in items}
+    stale = [k for k in SLOW if k not in used and k.split("::")[0] in files]
+    if stale and not config.option.keyword and not config.option.markexpr:
+        raise pytest.UsageError(f"tests/conftest.py SLOW names no collected test: {stale}")

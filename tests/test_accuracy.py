@@ -268,7 +268,7 @@ def test_sweep_passes_tol_through():
     assert "tol" not in isl.sweep(grid, t_end=0.3, progress=False).attrs
 
 
-def test_ctrl_c_interrupts_a_tol_batch():
+def test_ctrl_c_interrupts_a_tol_batch(sigint_raises):
     # as tests/test_batch.py: SIGINT once the batch runs, which must stop
     # within 1.5 s of it
     d = np.full(40_000, 0.16)

@@ -82,7 +82,7 @@ def test_bad_batch_input():
         isl.simulate_batch(base, {"d": []}, dr, 0.1)
 
 
-def test_ctrl_c_interrupts_a_long_batch():
+def test_ctrl_c_interrupts_a_long_batch(sigint_raises):
     # 40,000 designs take ~8 s on 2 cores (far longer on one): the SIGINT is
     # sent only once the batch is known to be running — the process has
     # burnt 0.3 s of CPU since the call began (the caller's thread is
