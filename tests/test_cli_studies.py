@@ -10,7 +10,8 @@ import xarray as xr
 
 import islider_rs as isl
 from islider_rs.cli import main
-from islider_rs.studies import config, examples
+from islider_rs.cli import study_config as config
+from islider_rs.cli import study_examples as examples
 
 KINDS = ("tolerance", "sensitivity", "optimize")
 

@@ -27,7 +27,7 @@ def _params(p: Any) -> dict[str, float]:
     return p.to_dict()
 
 
-def _renamed(func: str, old: Mapping[str, Any], new: Mapping[str, str]) -> None:
+def refuse_renamed(func: str, old: Mapping[str, Any], new: Mapping[str, str]) -> None:
     """TypeError for arguments that were renamed to say their unit."""
     for name in old:
         if name in new:
@@ -64,7 +64,7 @@ def design_stops(
     DesignError (a ValueError) when no feasible design has those dwell
     angles. (The arguments were called dwell_right, dwell_left before.)
     """
-    _renamed(
+    refuse_renamed(
         "design_stops",
         renamed,
         {"dwell_right": "dwell_angle_right", "dwell_left": "dwell_angle_left"},

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ._api import NotSettledWarning, _renamed, design_stops, simulate_batch
+from ._api import NotSettledWarning, design_stops, refuse_renamed, simulate_batch
 from ._api import dwell_angles as _core_dwell
 from ._core import DesignError
 from ._drives import ConstantSpeed, drive_or_default, drive_spec
@@ -80,7 +80,7 @@ def design_for(
     feasible stop gives at the speed the motor reaches).
     """
     renamed = {"dwell_right": "dwell_time_right", "dwell_left": "dwell_time_left"}
-    _renamed("design_for", run, renamed)
+    refuse_renamed("design_for", run, renamed)
     if dwell_time_right is None or dwell_time_left is None:
         raise TypeError("design_for() needs dwell_time_right and dwell_time_left [s]")
     if options is None:

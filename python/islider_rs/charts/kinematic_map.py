@@ -22,7 +22,7 @@ from .labels import capitalised, others_text, param_label, param_scale, rule_lab
 from .regions import drop_clipped_labels, extend, levels, shade
 
 
-def _default_values(name: str, base: Params, n: int) -> np.ndarray:
+def default_values(name: str, base: Params, n: int) -> np.ndarray:
     """A range of ``name`` that shows the feasibility boundaries (the stops:
     from below the shortest to beyond the longest reachable position)."""
     b = base.to_dict()
@@ -88,8 +88,8 @@ def kinematic_map(
         raise ValueError(f"metric={metric!r} must be 'dwell_right', 'dwell_left' or 'stroke'")
     if units not in ("deg", "fraction"):
         raise ValueError(f"angle={units!r} must be 'deg' or 'fraction'")
-    xv = _default_values(x, base, resolution) if x_values is None else np.asarray(x_values, float)
-    yv = _default_values(y, base, resolution) if y_values is None else np.asarray(y_values, float)
+    xv = default_values(x, base, resolution) if x_values is None else np.asarray(x_values, float)
+    yv = default_values(y, base, resolution) if y_values is None else np.asarray(y_values, float)
     for axis, v in (("x_values", xv), ("y_values", yv)):
         if v.ndim != 1 or v.size < 2 or not np.isfinite(v).all():
             raise ValueError(f"{axis} must be at least 2 finite values in 1-D")

@@ -61,7 +61,7 @@ def _check(ds, names: Sequence[str], metric: str) -> None:
     check_name("metric", metric, known, "this sweep")
 
 
-def _select(ds, sel: Mapping[str, Any]):
+def select_nearest(ds, sel: Mapping[str, Any]):
     """ds.sel with nearest matching; returns (sub, description)."""
     parts = []
     for k, v in sel.items():
@@ -160,7 +160,7 @@ def sweep_map(
     _check(ds, (x, y), metric)
     if x == y:
         raise ValueError(f"x and y must differ (both {x!r})")
-    sub, sel_text = _select(ds, sel)
+    sub, sel_text = select_nearest(ds, sel)
     others = [d for d in sub[metric].dims if d not in (x, y)]
     if others and reduce is None:
         raise ValueError(
@@ -322,7 +322,7 @@ def line_chart(
     with the kinematic prediction dashed. Writes ``out``.png/.svg (default
     ``line_<metric>_<x>``); returns the paths."""
     _check(ds, [x] + ([hue] if hue else []), metric)
-    sub, sel_text = _select(ds, sel)
+    sub, sel_text = select_nearest(ds, sel)
     rest = [d for d in sub[metric].dims if d not in (x, hue)]
     if rest:
         raise ValueError(

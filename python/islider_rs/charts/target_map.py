@@ -52,9 +52,9 @@ def _targets(targets: Any) -> dict[str, float]:
 
 
 def _axis_values(name: str, base: Params, n: int) -> np.ndarray:
-    from .kinematic_map import _default_values
+    from .kinematic_map import default_values
 
-    return _default_values(name, base, n)
+    return default_values(name, base, n)
 
 
 def target_grid(
@@ -118,9 +118,9 @@ def target_grid(
             base=base,
         )
     # a sweep
-    from .sweep_charts import _select
+    from .sweep_charts import select_nearest
 
-    ds, _ = _select(source, sel)
+    ds, _ = select_nearest(source, sel)
     for name in (x, y):
         check_name("swept parameter", name, [str(d) for d in ds.dims], "this sweep")
     z = {}

@@ -4,6 +4,7 @@
     islider simulate [options | --config F.toml] one design: metrics, series, plot
     islider sweep CONFIG.toml [--out P]          a sweep described in TOML
     islider chart P [--x d --y e --metric M]     charts of a sweep store
+    islider tolerance|sensitivity|optimize CONFIG.toml [--out STEM]  a design study
     islider animate [options] [--out F.gif|.mp4] the linkage moving, from one run
     islider explore [--port N] [--no-browser]    the interactive design explorer
 
@@ -14,6 +15,10 @@ User errors (bad values, bad TOML, missing files) print one line
     settings.py  simulate's values: defaults, config, command line, with origins
     simulate.py  the simulate command
     commands.py  the reproduce, sweep and chart commands
+    study_parsers.py  the design studies' subcommands on the parser
+    study_config.py   a study's TOML: read, run, outputs and charts written
+    study_examples.py the commented example config of each study
+    studies.py   the tolerance, sensitivity and optimize commands
     animate.py   the animate command
     explore.py   the explore command (the app: islider_rs.explorer)
     entry.py     main(): run a command, one-line errors

@@ -148,9 +148,9 @@ def default_range(name: str, p: Params, n: int) -> np.ndarray:
     """Values of ``name`` for the kinematic map: the stops over the range
     that shows the feasibility boundaries, other fields 0.5 to 1.5 times
     the design's value (the kinematic map's ranges)."""
-    from ..charts.kinematic_map import _default_values
+    from ..charts.kinematic_map import default_values
 
-    return _default_values(name, p, n)
+    return default_values(name, p, n)
 
 
 def around(value: float, span: float, n: int) -> np.ndarray:

@@ -14,11 +14,11 @@ work, interruptible, a progress bar, an optional resumable Zarr store).
     problem.py      objectives, constraints, motor limits: each design's verdict
     refine.py       SLSQP and differential evolution on the batch engine
     optimize.py     optimize(): sample, front, choice, refinement
-    config.py       the TOML front end of ``islider tolerance|sensitivity|optimize``
-    examples.py     their commented example configs
 
-No physics here: every number comes from the Rust core, every rule a
-design breaks is the core's status code.
+Their TOML front end (``islider tolerance|sensitivity|optimize``, which
+also draws the charts) is in the command line's layer:
+:mod:`islider_rs.cli.study_config`. No physics here: every number comes
+from the Rust core, every rule a design breaks is the core's status code.
 """
 
 from .optimize import optimize

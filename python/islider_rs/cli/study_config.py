@@ -1,8 +1,9 @@
 """The design studies described in TOML (``islider tolerance|sensitivity|
 optimize CONFIG``): read through the one config reader
 (:mod:`islider_rs._config`; one-line errors naming the file, the key and
-its line), run, and written out — a Zarr store, CSV tables and charts —
-and the commented example config of each."""
+its line), run, and written out — a Zarr store, CSV tables and charts (so
+it sits above :mod:`islider_rs.studies` and :mod:`islider_rs.charts`, in
+the command line's layer; the example configs: :mod:`.study_examples`)."""
 
 from __future__ import annotations
 
@@ -19,11 +20,18 @@ from .._config import (
 )
 from .._motor import MotorLimits
 from .._vocab import METRICS, MOTOR_LIMITS, check_name
+from ..studies.optimize import REFINE
+from ..studies.problem import check_constraints, check_objectives
+from ..studies.sampling import (
+    DISTS,
+    METHODS,
+    SPACE_FILLING,
+    check_bounds,
+    check_count,
+    tolerance_widths,
+)
+from ..studies.tolerance import check_spec
 from ..sweeps.run import run_options
-from .optimize import REFINE
-from .problem import check_constraints, check_objectives
-from .sampling import DISTS, METHODS, SPACE_FILLING, check_bounds, check_count, tolerance_widths
-from .tolerance import check_spec
 
 _RUN_EXTRA = {"threads": "integer", "chunk_size": "integer"}
 # where the parameter an error names is looked for, in this order
@@ -266,7 +274,7 @@ def run_tolerance(config, out=None, progress: bool = True) -> list[str]:
 
 
 def _tolerance():
-    from .tolerance import tolerance
+    from ..studies.tolerance import tolerance
 
     return tolerance
 
@@ -293,7 +301,7 @@ def run_sensitivity(config, out=None, progress: bool = True) -> list[str]:
     import xarray as xr
 
     from ..charts.study_charts import tornado
-    from .sensitivity import sensitivity
+    from ..studies.sensitivity import sensitivity
 
     kw = load_sensitivity(config)
     cfg, charts = kw.pop("cfg"), kw.pop("charts")
@@ -330,7 +338,7 @@ def run_optimize(config, out=None, progress: bool = True) -> list[str]:
     import pandas as pd
 
     from ..charts.study_charts import pareto_front
-    from .optimize import optimize
+    from ..studies.optimize import optimize
 
     kw = load_optimize(config)
     cfg, _ = kw.pop("cfg"), kw.pop("charts")
