@@ -14,7 +14,7 @@ import xarray as xr
 import zarr
 
 import islider_rs as isl
-from islider_rs.sweeps.store import StoreRepairWarning
+from islider_rs.store import StoreRepairWarning
 
 # these sweeps are short start-ups on purpose (fast); the warning that their
 # designs are still settling is tested in test_settled.py
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::islider_rs.NotSettledWarning")
 sweep_mod = importlib.import_module("islider_rs.sweeps")
 # the unit of work every runner calls (wrapped below to count and interrupt)
 chunk_mod = importlib.import_module("islider_rs.sweeps.chunk")
-store_mod = importlib.import_module("islider_rs.sweeps.store")
+store_mod = importlib.import_module("islider_rs.store.zarr_store")
 grid_mod = importlib.import_module("islider_rs.sweeps.grid")
 run_mod = importlib.import_module("islider_rs.sweeps.run")
 

@@ -5,8 +5,9 @@ work, interruptible, a progress bar, an optional resumable Zarr store).
 
     sampling.py     tolerance draws (numpy Generator, scipy.stats.qmc Sobol)
                     and space-filling samples of a box of bounds
-    store.py        the Zarr store of a flat list of designs
-    batch.py        a flat list of designs through the sweeps' chunked path
+    spec.py         a study's spec (compared when its store resumes) and attributes
+    batch.py        a flat list of designs through the sweeps' chunked path,
+                    optionally into a store (the flat layout of islider_rs.store)
     results.py      the result types
     tolerance.py    tolerance(): spread, yield, failures, variance shares
     sensitivity.py  sensitivity(): central differences at two steps

@@ -4,7 +4,7 @@ machinery — cut into chunks sized by work (``sweeps.grid``), each chunk one
 the other with each result stored on a second thread while the next runs
 (``sweeps.local``: Ctrl-C stops the running chunk, the finished ones are
 kept), a tqdm progress bar with the rate and ETA, and optionally a
-resumable Zarr store (:mod:`.store`)."""
+resumable Zarr store (the flat layout of :mod:`islider_rs.store`)."""
 
 from __future__ import annotations
 
@@ -19,10 +19,12 @@ import numpy as np
 from .._api import METRIC_NAMES
 from .._options import RunOptions
 from .._params import Params
+from ..store.chunks import Block, block_size, blocks
+from ..store.layouts import FlatLayout
+from ..store.zarr_store import Store
 from ..sweeps.chunk import Job, run_chunk
 from ..sweeps.grid import MAX_CHUNK, default_chunk_size
 from ..sweeps.local import run_local
-from .store import SampleStore
 
 
 @dataclass(frozen=True)
@@ -54,38 +56,67 @@ class Runner:
             *job.args([np.ascontiguousarray(c, dtype=np.float64) for c in columns.values()])
         )
 
+    def open_store(
+        self,
+        path: str | os.PathLike,
+        dim: str,
+        columns: Mapping[str, np.ndarray],
+        attrs: Mapping[str, Any],
+        spec: Mapping[str, Any],
+    ) -> Store:
+        """The study's store at ``path``: the flat layout of ``columns``
+        along ``dim``, in chunks of :meth:`chunk_for` designs when it is
+        created (a resumed store keeps its own); locked until :meth:`run`
+        ends, damaged chunks named in a StoreRepairWarning at the study's
+        caller."""
+        layout = FlatLayout(dim, columns)
+        return Store(
+            os.fspath(path), layout, attrs, spec, self.chunk_for(layout.shape[0]), stacklevel=3
+        )
+
     def run(
         self,
         columns: Mapping[str, np.ndarray],
         *,
         desc: str,
-        store: SampleStore | None = None,
+        store: Store | None = None,
     ) -> dict[str, np.ndarray]:
         """Every design of ``columns`` (name -> (n,) arrays): the metrics
-        and status, (n,) each, in memory; with a store, each finished chunk
+        and status, (n,) each, in memory; with a store (from
+        :meth:`open_store`; closed when the run ends), each finished chunk
         is also written there and the chunks a previous run finished are
         read back instead of run."""
         names = tuple(columns)
         cols = [np.ascontiguousarray(c, dtype=np.float64) for c in columns.values()]
         n = len(cols[0])
-        chunk = store.chunk if store is not None else self.chunk_for(n)
         out = {m: np.full(n, np.nan) for m in METRIC_NAMES}
         out["status"] = np.full(n, -1, dtype=np.int32)
-        todo = []
-        for a in range(0, n, chunk):
-            block = slice(a, min(a + chunk, n))
-            if store is not None and store.done[block].all():
-                for k, v in store.read(block).items():
-                    out[k][block] = v
+        try:
+            if store is None:
+                todo = blocks((n,), (self.chunk_for(n),))
             else:
-                todo.append(block)
+                todo = []
+                for block in store.blocks():
+                    if store.done[block].all():
+                        for k, v in store.read_block(block).items():
+                            out[k][block] = v
+                    else:
+                        todo.append(block)
+            self._run_chunks(names, cols, todo, out, desc, store)
+        finally:
+            if store is not None:
+                store.close()  # the writer's lock
+        return out
 
+    def _run_chunks(self, names, cols, todo: list[Block], out, desc, store) -> None:
+        """Run the chunks of ``todo`` into ``out`` (and the store), with a
+        progress bar over all of ``out``'s designs."""
         from tqdm.auto import tqdm
 
-        remaining = sum(b.stop - b.start for b in todo)
+        n = len(cols[0])
         bar = tqdm(
             total=n,
-            initial=n - remaining,
+            initial=n - sum(block_size(b) for b in todo),
             unit="design",
             desc=desc,
             disable=not self.progress,
@@ -93,16 +124,15 @@ class Runner:
             dynamic_ncols=True,
         )
 
-        def on_result(block: slice, res: dict[str, np.ndarray]) -> None:
+        def on_result(block: Block, res: dict[str, np.ndarray]) -> None:
             for k, arr in out.items():
                 arr[block] = res[k]
             if store is not None:
                 store.write(block, res)
-            bar.update(block.stop - block.start)
+            bar.update(block_size(block))
 
         job = Job(self.base.to_dict(), names, self.drive, self.options, self.threads, "nan")
         try:
             run_local(todo, [], job, on_result, columns=lambda b: [c[b] for c in cols])
         finally:
             bar.close()
-        return out

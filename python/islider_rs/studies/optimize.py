@@ -19,6 +19,7 @@ from .._motor import MotorLimits
 from .._options import RunOptions
 from .._params import Params, params_or_default
 from .._vocab import check_name
+from ..store.layouts import FlatLayout
 from ..sweeps.run import run_options
 from .batch import Runner
 from .pareto import Scalarisation, non_dominated, normaliser
@@ -26,7 +27,7 @@ from .problem import Problem, check_constraints, check_objectives
 from .refine import global_search, local_search
 from .results import OptimizeResult
 from .sampling import check_bounds, check_count, space_filling
-from .store import SampleStore, design_dataset, study_attrs, study_spec
+from .spec import study_attrs, study_spec
 
 REFINE = ("local", "global", "none")
 
@@ -119,7 +120,7 @@ def optimize(
     )
     if store is not None:
         spec = study_spec("optimize", base, drive, opts, sample)
-        st = SampleStore(os.fspath(store), "design", sample, attrs, spec, runner.chunk_for(n))
+        st = runner.open_store(store, "design", sample, attrs, spec)
     log = _Log(box, problem)
     log.add(sample, runner.run(sample, desc="optimize", store=st), "sample")
 
@@ -249,7 +250,7 @@ class _Log:
     def dataset(self):
         c = self._cat()
         res = c["res"]
-        ds = design_dataset("design", c["cols"], res)
+        ds = FlatLayout("design", c["cols"]).dataset(res)
         ds["feasible"] = ("design", res["feasible"], {"long_name": "feasible"})
         ds["violation"] = (
             "design",

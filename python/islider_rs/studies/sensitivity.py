@@ -17,10 +17,11 @@ from .._drives import drive_or_default
 from .._options import RunOptions
 from .._params import FIELDS, Params
 from .._vocab import METRICS, PARAMS, RULES, check_name
+from ..store.layouts import FlatLayout
 from ..sweeps.run import run_options
 from .batch import Runner
 from .results import SensitivityResult
-from .store import design_dataset, study_attrs
+from .spec import study_attrs
 
 OFFSETS = (-2, -1, 1, 2)  # in steps h, beside the design itself (0)
 KINK = 0.1  # one-sided slopes differing by more than this share: a kink
@@ -163,7 +164,7 @@ def sensitivity(
     attrs = study_attrs(
         "islider_rs sensitivities to " + ", ".join(names), p, drive, opts, study="sensitivity"
     )
-    samples = design_dataset("design", columns, res, attrs)
+    samples = FlatLayout("design", columns).dataset(res, attrs)
     samples["param"] = ("design", np.array(which, dtype=str))
     samples["offset"] = ("design", np.array(offset), {"long_name": "offset in steps h"})
 

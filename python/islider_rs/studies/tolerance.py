@@ -17,11 +17,12 @@ from .._drives import drive_or_default
 from .._options import RunOptions
 from .._params import Params
 from .._vocab import METRICS, RULES, check_name
+from ..store.layouts import FlatLayout
 from ..sweeps.run import run_options
 from .batch import Runner
 from .results import ToleranceResult
 from .sampling import tolerance_draws, tolerance_widths
-from .store import SampleStore, design_dataset, study_attrs, study_spec
+from .spec import study_attrs, study_spec
 
 PERCENTILES = (1.0, 50.0, 99.0)
 
@@ -190,7 +191,6 @@ def tolerance(
     limits = check_spec(spec)
     columns = tolerance_draws(p, widths, n, dist, seed, method, sigmas)
     runner = Runner(p, drive, opts, threads, chunk_size, progress)
-    st = None
     attrs = study_attrs(
         "islider_rs tolerance study of " + ", ".join(widths),
         p,
@@ -202,13 +202,14 @@ def tolerance(
         sigmas=float(sigmas),
         **{f"tolerance_{k}": w for k, w in widths.items()},
     )
+    st = None
     if store is not None:
         spec_ = study_spec("tolerance", p, drive, opts, columns)
-        st = SampleStore(os.fspath(store), "sample", columns, attrs, spec_, runner.chunk_for(n))
+        st = runner.open_store(store, "sample", columns, attrs, spec_)
     metrics = runner.run(columns, desc="tolerance", store=st)
     in_spec, failure = judge(metrics, limits, opts.until == "settled")
     feasible = metrics["status"] == 0
-    ds = design_dataset("sample", columns, metrics, attrs)
+    ds = FlatLayout("sample", columns).dataset(metrics, attrs)
     ds["in_spec"] = ("sample", in_spec, {"long_name": "inside the spec (and feasible)"})
     ds["failure"] = ("sample", failure, {"long_name": "why the sample fails the yield"})
     reasons, counts = np.unique(failure[failure != ""], return_counts=True)

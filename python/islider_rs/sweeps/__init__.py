@@ -4,10 +4,9 @@ optionally written chunk by chunk to a Zarr store (a rerun resumes) and
 optionally spread over a Dask cluster; and the TOML front end
 :func:`run_config` used by ``islider sweep``.
 
-    grid.py     the grid and its chunks
-    dataset.py  the spec, attributes and labelled Dataset of a sweep
-    lock.py     the writer's lock of a store (a second writer is refused)
-    store.py    the resumable, checksummed Zarr store
+    grid.py     the grid, the design columns of a block, the chunk size
+    dataset.py  the spec and attributes of a sweep
+    netcdf.py   which output paths name a NetCDF file
     chunk.py    one chunk of designs through the core (the unit of work)
     local.py    running the chunks here (one stored while the next runs)
     cluster.py  running the chunks on a Dask cluster
@@ -15,15 +14,16 @@ optionally spread over a Dask cluster; and the TOML front end
     run.py      sweep(): the above put together
     config.py   a TOML config -> sweep -> a store or NetCDF file
 
-No physics here: every number comes from the Rust core.
+The store (lock, checksums, verified resume) and the labelled Dataset are
+the grid layout of :mod:`islider_rs.store`, shared with the studies. No
+physics here: every number comes from the Rust core.
 """
 
+from ..store import StoreInUseError, StoreRepairWarning
 from .config import example_config, load_config, run_config
 from .dataset import STATUS_DOC, metric_long_name
 from .feasibility import MostlyInfeasibleWarning
-from .lock import StoreInUseError
 from .run import sweep
-from .store import StoreRepairWarning
 
 __all__ = [
     "STATUS_DOC",

@@ -21,10 +21,11 @@ from .._config import (
     read_options,
 )
 from .._vocab import CHOICES, PARAMS, RUN_OPTIONS
-from .dataset import SPEC_ATTR, sweep_spec
+from ..store.spec import SPEC_ATTR, check_spec
+from .dataset import sweep_spec
 from .grid import MAX_DESIGNS, normalise_grid
+from .netcdf import is_netcdf, netcdf_stem
 from .run import run_options, sweep
-from .store import check_spec, is_netcdf, netcdf_stem
 
 _TABLES = ("grid", "base", "drive", "options")
 _TOP_KEYS = ("scheduler",)

@@ -1,6 +1,6 @@
-"""The labelled result of a sweep: its spec (what determines the numbers,
-compared when a store is resumed), its attributes and the xarray Dataset
-with units and long names from the vocabulary."""
+"""What labels a sweep's result: its spec (what determines the numbers,
+compared when a store is resumed), its attributes and its empty results
+(the Dataset itself: the grid layout, :mod:`islider_rs.store.layouts`)."""
 
 from __future__ import annotations
 
@@ -13,12 +13,9 @@ import numpy as np
 
 from .._api import METRIC_NAMES
 from .._core import __version__
-from .._vocab import METRICS, PARAMS
-
-STATUS_DOC = (
-    "0 = ok; > 0 = the design breaks the rule with that code (DesignError.rule); -1 = not run yet"
-)
-SPEC_ATTR = "islider_rs_spec"
+from .._vocab import METRICS
+from ..store.layouts import STATUS_DOC
+from ..store.spec import SPEC_ATTR
 
 
 def metric_long_name(name: str) -> str:
@@ -70,27 +67,3 @@ def empty_results(shape: tuple[int, ...]) -> dict[str, np.ndarray]:
     out = {m: np.full(shape, np.nan) for m in METRIC_NAMES}
     out["status"] = np.full(shape, -1, dtype=np.int32)
     return out
-
-
-def sweep_dataset(grid: Mapping[str, np.ndarray], data: Mapping[str, Any], attrs: dict[str, Any]):
-    """The xarray Dataset: one dim per grid name, one variable per metric,
-    ``status`` (and ``done`` when given), units and long names attached."""
-    import xarray as xr
-
-    dims = tuple(grid)
-    coords = {
-        k: (k, v, {"units": PARAMS[k].unit, "long_name": PARAMS[k].long_name})
-        for k, v in grid.items()
-    }
-    variables = {}
-    for m in METRIC_NAMES:
-        meta = {"units": METRICS[m].unit, "long_name": metric_long_name(m)}
-        variables[m] = (dims, data[m], meta)
-    variables["status"] = (
-        dims,
-        data["status"],
-        {"long_name": "design status", "description": STATUS_DOC},
-    )
-    if "done" in data:
-        variables["done"] = (dims, data["done"], {"long_name": "1 = this design has been run"})
-    return xr.Dataset(variables, coords=coords, attrs=attrs)

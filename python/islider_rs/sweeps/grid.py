@@ -1,10 +1,9 @@
 """The grid of a sweep: named 1-D coordinates whose outer product is the set
-of designs, and its division into chunks (hyper-rectangles aligned with the
-store's chunks) that are run one call at a time."""
+of designs, the design columns of one of its blocks (the blocks:
+:mod:`islider_rs.store.chunks`) and the chunk size from the work."""
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -12,8 +11,7 @@ from typing import Any
 import numpy as np
 
 from .._vocab import PARAMS, check_name
-
-Block = tuple[slice, ...]
+from ..store.chunks import Block
 
 # Most designs in one sweep: its status and done flags (5 bytes a design)
 # and each axis's coordinates are held in memory; checked before anything
@@ -61,46 +59,10 @@ def normalise_grid(grid: Any) -> dict[str, np.ndarray]:
     return out
 
 
-def grid_shape(grid: Mapping[str, np.ndarray]) -> tuple[int, ...]:
-    return tuple(len(v) for v in grid.values())
-
-
-def chunk_shape(shape: tuple[int, ...], chunk_size: int) -> tuple[int, ...]:
-    """A block shape of at most ``chunk_size`` designs (at least 1): the
-    trailing dims whole, one dim split, the leading ones 1."""
-    out = [1] * len(shape)
-    inner = 1
-    for k in reversed(range(len(shape))):
-        if inner * shape[k] <= chunk_size:
-            out[k] = shape[k]
-            inner *= shape[k]
-        else:
-            out[k] = max(1, chunk_size // inner)
-            break
-    return tuple(out)
-
-
-def blocks(shape: tuple[int, ...], cshape: tuple[int, ...]) -> list[Block]:
-    """The grid cut into blocks of ``cshape`` (smaller at the far edges)."""
-    ranges = [range(0, n, c) for n, c in zip(shape, cshape, strict=True)]
-    return [
-        tuple(slice(i, min(i + c, n)) for i, c, n in zip(start, cshape, shape, strict=True))
-        for start in itertools.product(*ranges)
-    ]
-
-
 def block_columns(coords: list[np.ndarray], block: Block) -> list[np.ndarray]:
     """One flat column per grid name: the designs of ``block``, C order."""
     mesh = np.meshgrid(*[c[s] for c, s in zip(coords, block, strict=True)], indexing="ij")
     return [np.ascontiguousarray(m.ravel()) for m in mesh]
-
-
-def block_shape(block: Block) -> tuple[int, ...]:
-    return tuple(s.stop - s.start for s in block)
-
-
-def block_size(block: Block) -> int:
-    return math.prod(block_shape(block))
 
 
 # A chunk's size, from its work: the core does about CORE_STEPS_PER_S RK4

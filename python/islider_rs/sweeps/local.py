@@ -10,8 +10,9 @@ from typing import Any
 
 import numpy as np
 
+from ..store.chunks import Block
 from . import chunk
-from .grid import Block, block_columns
+from .grid import block_columns
 
 
 def run_local(

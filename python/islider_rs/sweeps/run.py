@@ -20,23 +20,16 @@ from .._drives import drive_or_default
 from .._options import RunOptions
 from .._params import Params, params_or_default
 from .._vocab import RULES
+from ..store.chunks import block_shape, block_size, blocks, chunk_shape
+from ..store.layouts import GridLayout
+from ..store.zarr_store import Store
 from .chunk import Job
 from .cluster import run_dask
-from .dataset import empty_results, sweep_attrs, sweep_dataset, sweep_spec
+from .dataset import empty_results, sweep_attrs, sweep_spec
 from .feasibility import check_counts, count_status
-from .grid import (
-    MAX_CHUNK,
-    block_columns,
-    block_shape,
-    block_size,
-    blocks,
-    chunk_shape,
-    default_chunk_size,
-    grid_shape,
-    normalise_grid,
-)
+from .grid import MAX_CHUNK, block_columns, default_chunk_size, normalise_grid
 from .local import run_local
-from .store import Store, is_netcdf
+from .netcdf import is_netcdf
 
 if TYPE_CHECKING:
     import xarray
@@ -84,7 +77,8 @@ def preflight(
     counts: Counter = Counter()
     first: tuple[int, dict[str, float]] | None = None
     # MAX_CHUNK designs at a time (the columns' memory)
-    for block in blocks(grid_shape(grid), chunk_shape(grid_shape(grid), MAX_CHUNK)):
+    shape = GridLayout(grid).shape
+    for block in blocks(shape, chunk_shape(shape, MAX_CHUNK)):
         cols = block_columns(coords, block)
         status = _api.design_status(
             base, dict(zip(names, cols, strict=True)), drive, options, threads
@@ -184,7 +178,8 @@ def sweep(
     grid = normalise_grid(grid)
     names = list(grid)
     coords = list(grid.values())
-    shape = grid_shape(grid)
+    layout = GridLayout(grid)
+    shape = layout.shape
     n = math.prod(shape)
     # threads, invalid, the options and the drive: checked by the core here
     preflight(base, grid, drive, opts, threads, invalid)
@@ -209,13 +204,13 @@ def sweep(
                 "directory: give a path such as 'sweep.zarr' (then ds.to_netcdf(...), or "
                 "islider sweep --out FILE.nc, which does both)"
             )
-        st = Store(os.fspath(store), grid, attrs, spec, chunk_size)
-        todo = [b for b in blocks(shape, st.cshape) if not st.done[b].all()]
+        st = Store(os.fspath(store), layout, attrs, spec, chunk_size)
+        todo = [b for b in st.blocks() if not st.done[b].all()]
         write: Callable = st.write
         results = None
     else:
         st = None
-        todo = blocks(shape, chunk_shape(shape, chunk_size))
+        todo = blocks(shape, layout.chunks(chunk_size))
         results = empty_results(shape)
 
         def write(block, res):
@@ -255,7 +250,7 @@ def sweep(
         warn_unsettled(st.read("status"), st.read("settled"), st.done, opts)
         return ds
     assert results is not None  # no store: the results are here
-    ds = sweep_dataset(grid, results, attrs)
+    ds = layout.dataset(results, attrs)
     warn_unsettled(results["status"], results["settled"], None, opts)
     return ds
 

@@ -1,8 +1,8 @@
-"""The writer's lock of a sweep store: ``<store>.lock`` beside it, held with
-an exclusive ``flock`` for as long as a sweep writes the store (the kernel
-releases it when the process dies, even by SIGKILL, so a lock is never
-stale), and holding the writer's PID so that a second writer is told who
-has it."""
+"""The writer's lock of a store (a sweep's or a study's): ``<store>.lock``
+beside it, held with an exclusive ``flock`` for as long as a run writes the
+store (the kernel releases it when the process dies, even by SIGKILL, so a
+lock is never stale), and holding the writer's PID so that a second writer
+is told who has it."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import os
 
 
 class StoreInUseError(ValueError):
-    """Another process is writing this sweep store (a ValueError)."""
+    """Another process is writing this store (a ValueError)."""
 
 
 class StoreLock:
@@ -33,8 +33,8 @@ class StoreLock:
                 os.close(fd)
                 who = f"PID {holder}" if holder else "another process"
                 raise StoreInUseError(
-                    f"{path} is in use by {who} (lock {self.lock_path}): another sweep is "
-                    "writing it; wait for it to finish, stop it, or use another store"
+                    f"{path} is in use by {who} (lock {self.lock_path}): another sweep or "
+                    "study is writing it; wait for it to finish, stop it, or use another store"
                 ) from None
             # the file may have been removed (and another made) by the
             # holder that released it meanwhile: lock the one at the path
