@@ -1,9 +1,12 @@
 """Fault tests (docs/reliability.md), each fault made in a subprocess or on
 the store's files, each wait on a condition with a timeout that fails
-loudly: SIGKILL while the store is created and mid-sweep, then a resume
-equals a clean run; truncated, bit-flipped and deleted chunks are found and
-recomputed; a second writer is refused naming the first's PID; Ctrl-C
-stops one long design within 0.5 s, in simulate and in simulate_batch."""
+loudly, each store fault for both layouts of the one store (a sweep's grid
+and a tolerance study's flat list of samples): SIGKILL while the store is
+created and mid-run, then a resume equals a clean run; truncated,
+bit-flipped and deleted chunks are found and recomputed; a second writer is
+refused naming the first's PID (and the command line says so in one line);
+a store of another run is refused naming the differences. And Ctrl-C stops
+one long design within 0.5 s, in simulate and in simulate_batch."""
 
 from __future__ import annotations
 
@@ -19,32 +22,56 @@ import numpy as np
 import pytest
 
 import islider_rs as isl
+from islider_rs.store import StoreInUseError, StoreRepairWarning
+from islider_rs.store.checksums import CHECKS_DIR
 from islider_rs.sweeps import chunk as chunk_mod
-from islider_rs.sweeps.lock import StoreInUseError
-from islider_rs.sweeps.store import CHECKS_DIR, StoreRepairWarning
 
 pytestmark = [
     pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and flock"),
-    # 2 s runs at 4 rad/s (one revolution: finite metrics); the faults are
-    # the point, not the settled motion
+    # 2 s runs (one revolution: finite metrics); the faults are the point,
+    # not the settled motion
     pytest.mark.filterwarnings("ignore::islider_rs.NotSettledWarning"),
 ]
 
+# the two runs, one per layout, each 12 designs in 6 chunks of 2
 GRID = {"k": np.linspace(50.0, 150.0, 6), "mu": np.array([0.05, 0.1])}
-RUN = dict(t_end=2.0, dt=2e-4, chunk_size=2, progress=False)  # 6 chunks of 2 designs
+TOLERANCES = {"k": "20%", "mu": "20%"}
+RUN = dict(t_end=2.0, dt=2e-4, chunk_size=2, progress=False)
 N_CHUNKS = 6
 TIMEOUT = 60.0  # s, for any one wait (a shared machine): a failure, never a hang
 
-SWEEP = """
-import sys, numpy as np, islider_rs as isl
-from islider_rs.sweeps import chunk, store
-GRID = {{"k": np.linspace(50.0, 150.0, 6), "mu": np.array([0.05, 0.1])}}
+
+def run_grid(store: str | None = None, **kw):
+    """The sweep (grid layout): its Dataset."""
+    return isl.sweep(GRID, store=store, **{**RUN, **kw})
+
+
+def run_flat(store: str | None = None, **kw):
+    """The tolerance study (flat layout, dim "sample"): its samples."""
+    return isl.tolerance(
+        isl.Params(), TOLERANCES, n=12, dist="uniform", store=store, **{**RUN, **kw}
+    ).samples
+
+
+RUNS = {"grid": run_grid, "flat": run_flat}
+LAYOUTS = sorted(RUNS)
+# the zarr key of chunk i: the grid is 6 x 2 in chunks of 1 x 2, the flat list 12 in chunks of 2
+KEY = {"grid": "{}.0", "flat": "{}"}
+WHAT = {"grid": "sweep", "flat": "study"}
+
+# the child runs this file's run of one layout into the store argv[2] (the
+# patch first); it blocks (reading its stdin, which never comes) at the fault
+CHILD = """
+import importlib.util, sys
+from islider_rs.store import zarr_store as store
+from islider_rs.sweeps import chunk
+spec = importlib.util.spec_from_file_location("faults", {path!r})
+faults = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(faults)
 {patch}
-isl.sweep(GRID, store=sys.argv[1], t_end=2.0, dt=2e-4, chunk_size=2, progress=False)
+faults.RUNS[sys.argv[1]](sys.argv[2])
 print("FINISHED", flush=True)
 """
-
-# the child blocks (reading its stdin, which never comes) at the fault point
 BLOCK_IN_CREATE = """
 orig = store.Store._create
 def create(path, *a):
@@ -65,14 +92,23 @@ chunk.run_chunk = run_chunk
 """
 
 
-def clean() -> dict[str, np.ndarray]:
-    ds = isl.sweep(GRID, **RUN)
+def results(ds) -> dict[str, np.ndarray]:
     return {v: ds[v].values for v in (*isl.METRIC_NAMES, "status")}
 
 
 @pytest.fixture(scope="module")
-def reference():
-    return clean()
+def references():
+    return {layout: results(run()) for layout, run in RUNS.items()}
+
+
+@pytest.fixture(params=LAYOUTS)
+def layout(request) -> str:
+    return request.param
+
+
+@pytest.fixture
+def reference(references, layout):
+    return references[layout]
 
 
 def same(ds, ref) -> None:
@@ -81,9 +117,10 @@ def same(ds, ref) -> None:
         assert got.tobytes() == want.tobytes(), v
 
 
-def start(store: str, patch: str) -> subprocess.Popen:
+def start(layout: str, store: str, patch: str) -> subprocess.Popen:
+    script = CHILD.format(path=os.path.abspath(__file__), patch=textwrap.dedent(patch))
     return subprocess.Popen(
-        [sys.executable, "-c", SWEEP.format(patch=textwrap.dedent(patch)), store],
+        [sys.executable, "-c", script, layout, store],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -134,23 +171,23 @@ def count_chunks(monkeypatch) -> list[int]:
 
 
 def test_sigkill_while_the_store_is_created_leaves_nothing_to_trip_on(
-    tmp_path, reference, monkeypatch
+    tmp_path, layout, reference, monkeypatch
 ):
     path = str(tmp_path / "s.zarr")
-    proc = start(path, BLOCK_IN_CREATE)
+    proc = start(layout, path, BLOCK_IN_CREATE)
     wait_for_line(proc, "CREATED")  # the store is whole beside its path, not renamed
     kill(proc)
     assert not os.path.exists(path)  # created beside, renamed only when whole
     assert any(p.name.startswith("s.zarr.creating-") for p in tmp_path.iterdir())
     calls = count_chunks(monkeypatch)
-    same(isl.sweep(GRID, store=path, **RUN), reference)
+    same(RUNS[layout](path), reference)
     assert len(calls) == N_CHUNKS
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.zarr"]  # leftovers removed
 
 
-def test_sigkill_mid_sweep_then_resume_equals_a_clean_run(tmp_path, reference, monkeypatch):
+def test_sigkill_mid_run_then_resume_equals_a_clean_run(tmp_path, layout, reference, monkeypatch):
     path = str(tmp_path / "s.zarr")
-    proc = start(path, BLOCK_AFTER_CHUNKS.format(n=3))
+    proc = start(layout, path, BLOCK_AFTER_CHUNKS.format(n=3))
     wait_for_line(proc, "BLOCKED")  # 3 chunks computed, the 4th under way
     checks = os.path.join(path, CHECKS_DIR)
 
@@ -163,7 +200,7 @@ def test_sigkill_mid_sweep_then_resume_equals_a_clean_run(tmp_path, reference, m
         time.sleep(0.01)
     kill(proc)
     calls = count_chunks(monkeypatch)
-    same(isl.sweep(GRID, store=path, **RUN), reference)
+    same(RUNS[layout](path), reference)
     assert len(calls) == N_CHUNKS - 3  # only the unfinished chunks are recomputed
 
 
@@ -173,59 +210,79 @@ def _chunk_file(path: str, var: str, key: str) -> str:
     return f
 
 
-def test_damaged_and_missing_chunks_are_found_and_recomputed(tmp_path, reference, monkeypatch):
+def test_damaged_and_missing_chunks_are_found_and_recomputed(
+    tmp_path, layout, reference, monkeypatch
+):
     path = str(tmp_path / "s.zarr")
-    isl.sweep(GRID, store=path, **RUN)
-    # chunk keys: the grid is 6 x 2, chunks are 1 x 2 -> keys "i.0"
-    truncated = _chunk_file(path, "omega_mean", "1.0")
+    RUNS[layout](path)
+    key = KEY[layout].format
+    truncated = _chunk_file(path, "omega_mean", key(1))
     with open(truncated, "r+b") as f:
         f.truncate(os.path.getsize(truncated) // 2)
-    flipped = _chunk_file(path, "dwell_right", "3.0")
+    flipped = _chunk_file(path, "dwell_right", key(3))
     with open(flipped, "rb") as f:
         data = bytearray(f.read())
     data[len(data) // 2] ^= 0xFF
     with open(flipped, "wb") as f:
         f.write(bytes(data))
-    os.unlink(_chunk_file(path, "revolutions", "4.0"))
+    os.unlink(_chunk_file(path, "revolutions", key(4)))
     calls = count_chunks(monkeypatch)
     with pytest.warns(StoreRepairWarning) as rec:
-        ds = isl.sweep(GRID, store=path, **RUN)
+        ds = RUNS[layout](path)
     same(ds, reference)
     assert len(calls) == 3  # the three damaged chunks, no other
     msg = str(rec[0].message)
-    for key in ("chunk 1.0", "chunk 3.0", "chunk 4.0"):
-        assert key in msg, msg
+    for i in (1, 3, 4):
+        assert f"chunk {key(i)}:" in msg, msg
     assert truncated in msg  # the unreadable file is named
     # and the repaired store resumes clean
     calls.clear()
     with warnings.catch_warnings():
         warnings.simplefilter("error", StoreRepairWarning)
-        same(isl.sweep(GRID, store=path, **RUN), reference)
+        same(RUNS[layout](path), reference)
     assert calls == []
 
 
-def test_a_second_writer_is_refused_naming_the_first(tmp_path, reference, monkeypatch):
+def test_a_second_writer_is_refused_naming_the_first(tmp_path, layout, reference):
     path = str(tmp_path / "s.zarr")
-    proc = start(path, BLOCK_AFTER_CHUNKS.format(n=1))
+    proc = start(layout, path, BLOCK_AFTER_CHUNKS.format(n=1))
     wait_for_line(proc, "BLOCKED")  # the first writer holds the store
     with pytest.raises(StoreInUseError, match=f"in use by PID {proc.pid}") as info:
-        isl.sweep(GRID, store=path, **RUN)
+        RUNS[layout](path)
     assert path in str(info.value)
     kill(proc)  # the lock goes with the process: no stale lock
-    same(isl.sweep(GRID, store=path, **RUN), reference)
+    same(RUNS[layout](path), reference)
 
 
-def test_the_cli_reports_a_store_in_use_in_one_line(tmp_path):
+def test_a_store_of_another_run_is_refused_naming_the_differences(tmp_path, layout):
     path = str(tmp_path / "s.zarr")
-    proc = start(path, BLOCK_AFTER_CHUNKS.format(n=1))
+    RUNS[layout](path)
+    with pytest.raises(ValueError, match=f"holds a different {WHAT[layout]}") as info:
+        RUNS[layout](path, t_end=2.5)
+    assert "options.t_end: 2.0 in the store, 2.5 now" in str(info.value)
+
+
+# the command line of each layout, writing the store STORE
+CLI_CONFIG = {
+    "grid": "[grid]\nk = { start = 50.0, stop = 150.0, num = 6 }\nmu = [0.05, 0.1]\n",
+    "flat": '[tolerances]\nk = "20%"\nmu = "20%"\n[study]\nn = 12\ndist = "uniform"\n',
+}
+
+
+def _cli(layout: str, config: str, store: str) -> list[str]:
+    if layout == "grid":
+        return ["sweep", config, "--out", store]
+    return ["tolerance", config, "--out", store.removesuffix(".zarr")]  # STEM.zarr
+
+
+def test_the_cli_reports_a_store_in_use_in_one_line(tmp_path, layout):
+    path = str(tmp_path / "s.zarr")
+    proc = start(layout, path, BLOCK_AFTER_CHUNKS.format(n=1))
     wait_for_line(proc, "BLOCKED")
     cfg = tmp_path / "c.toml"
-    cfg.write_text(
-        "[grid]\nk = { start = 50.0, stop = 150.0, num = 6 }\nmu = [0.05, 0.1]\n"
-        "[options]\nt_end = 0.05\ndt = 2e-4\nchunk_size = 2\n"
-    )
+    cfg.write_text(CLI_CONFIG[layout] + "[options]\nt_end = 0.05\ndt = 2e-4\nchunk_size = 2\n")
     out = subprocess.run(
-        [sys.executable, "-m", "islider_rs.cli", "sweep", str(cfg), "--out", path, "--no-progress"],
+        [sys.executable, "-m", "islider_rs.cli", *_cli(layout, str(cfg), path), "--no-progress"],
         capture_output=True,
         text=True,
         timeout=TIMEOUT,
@@ -239,6 +296,9 @@ def test_the_cli_reports_a_store_in_use_in_one_line(tmp_path):
 
 INTERRUPT = """
 import os, signal, sys, threading, time, islider_rs as isl
+# Ctrl-C raises KeyboardInterrupt here even if this process was started
+# with SIGINT ignored (from a background shell); restored at the end
+previous = signal.signal(signal.SIGINT, signal.default_int_handler)
 main = threading.main_thread().ident
 def interrupt():
     # wait until the main thread is inside the call and the process has
@@ -260,6 +320,8 @@ try:
     print("NOT INTERRUPTED")
 except KeyboardInterrupt:
     print("LATENCY", time.perf_counter() - t0)
+finally:
+    signal.signal(signal.SIGINT, previous)
 """
 
 

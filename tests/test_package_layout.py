@@ -1,7 +1,9 @@
-"""The sweeps, charts, reproduce and cli packages: every public name is
-importable where it was when they were single modules, they import cleanly
-on their own, their modules import each other without cycles, and none of
-them parses message text with regular expressions."""
+"""The package's layout: the sweeps, charts, reproduce and cli packages
+keep every public name where it was when they were single modules; the
+packages import cleanly on their own; every module belongs to one layer of
+the stated bottom-up order (docs/architecture.md) and imports nothing from
+a layer above it, no private name of another module, and no cycle; none
+of them parses message text with regular expressions."""
 
 import ast
 import importlib
@@ -14,7 +16,26 @@ import pytest
 import islider_rs as isl
 
 PKG = Path(isl.__file__).parent
-PACKAGES = ("sweeps", "charts", "reproduce", "cli", "studies")
+PACKAGES = ("sweeps", "charts", "reproduce", "cli", "studies", "store")
+
+# The layers, bottom-up (docs/architecture.md): a module may import from its
+# own layer and those below it, never from one above. Each entry names the
+# package's top-level modules and subpackages ("" is islider_rs/__init__.py,
+# the facade: it imports the core's wrappers and loads the rest lazily, by
+# name).
+LAYERS = (
+    ("units", ("units",)),  # pint quantities to SI; nothing of the package
+    ("vocabulary", ("_vocab",)),  # the core's tables
+    ("inputs", ("_params", "_options", "_drives")),
+    ("core calls", ("_api", "_motor", "")),
+    ("on the core", ("design", "_config")),  # design_for; the one TOML reader
+    ("store", ("store",)),  # the one Zarr store, grid and flat layouts
+    ("sweeps", ("sweeps",)),
+    ("studies", ("studies",)),
+    ("charts", ("charts",)),
+    ("applications", ("reproduce", "explorer")),
+    ("command line", ("cli",)),
+)
 
 PUBLIC = {
     "islider_rs.sweeps": [
@@ -71,6 +92,15 @@ def _modules() -> dict[str, Path]:
     return out
 
 
+def _all_modules() -> dict[str, Path]:
+    """Every module of the package (subpackages' __init__ included)."""
+    out = {}
+    for f in PKG.rglob("*.py"):
+        parts = f.relative_to(PKG.parent).with_suffix("").parts
+        out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
+    return out
+
+
 def _imports(name: str, path: Path, known: set[str]) -> set[str]:
     """The modules of ``known`` that module ``name`` imports (relative
     imports resolved; a package's own __init__ is not an edge of its
@@ -103,7 +133,10 @@ def _imports(name: str, path: Path, known: set[str]) -> set[str]:
 
 
 def test_no_import_cycles():
-    mods = _modules()
+    _assert_no_cycles(_modules())
+
+
+def _assert_no_cycles(mods: dict[str, Path]) -> None:
     graph = {n: _imports(n, p, set(mods)) for n, p in mods.items()}
     # a submodule that imports its own package's __init__ would close a loop
     for n, deps in graph.items():
@@ -123,6 +156,73 @@ def test_no_import_cycles():
     for n in graph:
         if n not in state:
             visit(n, [])
+
+
+def _layer(module: str) -> int:
+    """The index in LAYERS of a module of the package."""
+    top = module.split(".")[1] if "." in module else ""
+    for i, (_, members) in enumerate(LAYERS):
+        if top in members:
+            return i
+    raise AssertionError(f"{module} belongs to no layer of LAYERS: add it where it sits")
+
+
+def test_every_module_belongs_to_one_layer():
+    named = [m for _, members in LAYERS for m in members]
+    assert len(named) == len(set(named)), "a name in two layers"
+    for name in _all_modules():
+        _layer(name)
+    tops = {n.split(".")[1] for n in _all_modules() if "." in n}
+    assert tops | {""} == set(named), set(named) ^ (tops | {""})  # no layer names a ghost
+
+
+def test_no_module_imports_from_a_layer_above_it():
+    mods = _all_modules()
+    upward = []
+    for name, path in mods.items():
+        for dep in _imports(name, path, set(mods)):
+            if _layer(dep) > _layer(name):
+                upward.append(
+                    f"{name} ({LAYERS[_layer(name)][0]}) imports {dep} ({LAYERS[_layer(dep)][0]})"
+                )
+    assert not upward, upward
+
+
+def test_no_import_cycles_in_the_whole_package():
+    _assert_no_cycles(_all_modules())
+
+
+def _is_module(dotted: str, mods: dict[str, Path]) -> bool:
+    """A module of the package: Python source, or the compiled core (its stub)."""
+    stub = PKG.parent.joinpath(*dotted.split(".")).with_suffix(".pyi")
+    return dotted in mods or stub.exists()
+
+
+def test_no_module_imports_a_private_name_of_another():
+    """``from .x import _name`` only for modules (the core's wrappers are
+    private modules of the package), never a private function, class or
+    constant of another module: what two modules share is public API of
+    the one it lives in."""
+    mods = _all_modules()
+    private = []
+    for name, path in mods.items():
+        package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.ImportFrom) or not (node.level or node.module):
+                continue
+            base = node.module or ""
+            if node.level:
+                parts = package.split(".")
+                parts = parts[: len(parts) - node.level + 1]
+                base = ".".join(parts + ([node.module] if node.module else []))
+            if not base.startswith("islider_rs"):
+                continue
+            for a in node.names:
+                dunder = a.name.startswith("__") and a.name.endswith("__")
+                if a.name.startswith("_") and not dunder:
+                    if not _is_module(f"{base}.{a.name}", mods) and base != name:
+                        private.append(f"{name}: from {base} import {a.name}")
+    assert not private, private
 
 
 def test_no_regular_expressions_on_messages():
