@@ -338,6 +338,7 @@ def run_optimize(config, out=None, progress: bool = True) -> list[str]:
     import pandas as pd
 
     from ..charts.study_charts import pareto_front
+    from ..store.zarr_store import add_group
     from ..studies.optimize import optimize
 
     kw = load_optimize(config)
@@ -346,8 +347,8 @@ def run_optimize(config, out=None, progress: bool = True) -> list[str]:
     stem.parent.mkdir(parents=True, exist_ok=True)
     store = str(stem) + ".zarr"
     opt = _run(cfg, optimize, {**kw, "store": store, "progress": progress})
-    opt.front.to_zarr(store, group="front", mode="w", zarr_format=2, consolidated=True)
-    opt.evaluations.to_zarr(store, group="evaluations", mode="w", zarr_format=2, consolidated=True)
+    add_group(store, "front", opt.front)
+    add_group(store, "evaluations", opt.evaluations)
     cols = [*opt.bounds, *opt.objectives, *opt.constraints, "stage"]
     opt.front[cols].to_dataframe().to_csv(f"{stem}_front.csv")
     pd.Series(opt.best).to_csv(f"{stem}_best.csv", header=["value"])

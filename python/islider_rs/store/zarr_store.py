@@ -220,3 +220,18 @@ class Store:
 
         ds = xr.open_zarr(self.path, chunks=None)
         return ds[[*METRIC_NAMES, "status"]]  # the order of an in-memory result
+
+
+def add_group(path: str, name: str, ds) -> None:
+    """Write a finished Dataset as group ``name`` of the store at ``path``
+    (e.g. an optimisation's front beside its sample) and consolidate the
+    store's metadata again. The checksums' directory is no part of the Zarr
+    hierarchy, so zarr's warning that it is not a component of one is
+    expected there (and only that warning is silenced)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings(
+            "ignore",
+            message=f"Object at {checksums.CHECKS_DIR} is not recognized",
+            category=UserWarning,
+        )
+        ds.to_zarr(path, group=name, mode="w", zarr_format=2, consolidated=True)
