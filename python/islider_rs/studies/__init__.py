@@ -5,8 +5,9 @@ work, interruptible, a progress bar, an optional resumable Zarr store).
 
     sampling.py     tolerance draws (numpy Generator, scipy.stats.qmc Sobol)
                     and space-filling samples of a box of bounds
-    store.py        the Zarr store of a flat list of designs
-    batch.py        a flat list of designs through the sweeps' chunked path
+    spec.py         a study's spec (compared when its store resumes) and attributes
+    batch.py        a flat list of designs through the sweeps' chunked path,
+                    optionally into a store (the flat layout of islider_rs.store)
     results.py      the result types
     tolerance.py    tolerance(): spread, yield, failures, variance shares
     sensitivity.py  sensitivity(): central differences at two steps
@@ -14,11 +15,11 @@ work, interruptible, a progress bar, an optional resumable Zarr store).
     problem.py      objectives, constraints, motor limits: each design's verdict
     refine.py       SLSQP and differential evolution on the batch engine
     optimize.py     optimize(): sample, front, choice, refinement
-    config.py       the TOML front end of ``islider tolerance|sensitivity|optimize``
-    examples.py     their commented example configs
 
-No physics here: every number comes from the Rust core, every rule a
-design breaks is the core's status code.
+Their TOML front end (``islider tolerance|sensitivity|optimize``, which
+also draws the charts) is in the command line's layer:
+:mod:`islider_rs.cli.study_config`. No physics here: every number comes
+from the Rust core, every rule a design breaks is the core's status code.
 """
 
 from .optimize import optimize
