@@ -1,3 +1,4 @@
+import os
 import signal
 
 import numpy as np
@@ -89,6 +90,13 @@ SLOW = {
     "test_charts.py::test_coarse_sweep_is_cells_dense_one_contours": "sweep and charts",
     "test_charts.py::test_many_hues_get_a_colour_bar": "sweep and charts",
     "test_charts.py::test_old_names_warn_and_still_work": "sweep and charts",
+    "test_charts.py::test_kinematic_map_files": "five chart files",
+    "test_charts.py::test_kinematic_map_labels_inside": "chart rendering",
+    "test_charts.py::test_kinematic_map_marks_design_and_rules": "chart rendering",
+    "test_charts.py::test_cam_comparison_reports_the_peak_ratios": "settled run and chart",
+    "test_target_map.py::test_target_map_image": "chart rendering",
+    "test_sweep.py::test_config_locate_events_reaches_the_core": "CLI sweep",
+    "test_sweep.py::test_config_infeasible_grid_point": "CLI sweep",
     "test_dynamics.py::test_dc_startup_against_scipy": "SciPy reference runs",
     "test_dynamics.py::test_regen_converges_at_second_order": "a convergence series",
     "test_accuracy.py::test_tol_reaches_the_accuracy_it_promises": "fine reference runs",
@@ -102,10 +110,17 @@ SLOW = {
 }
 
 
+# examples per fuzz property in the fast tier (tests/test_fuzz.py: the
+# full command runs each property's full count)
+FAST_FUZZ_EXAMPLES = "25"
+
+
 def pytest_configure(config):
     config.addinivalue_line(
         "markers", "slow: the slow tier (left out by -m 'not slow'; run by the full command)"
     )
+    if "not slow" in (config.option.markexpr or ""):
+        os.environ.setdefault("ISLIDER_FUZZ_EXAMPLES", FAST_FUZZ_EXAMPLES)
 
 
 def pytest_collection_modifyitems(config, items):
