@@ -104,7 +104,9 @@ SLOW = {
     "test_kinematics.py::test_against_reference_model": "SciPy reference model",
     "test_motor.py::test_motor_sizing_chart": "settled start-up and chart",
     "test_tolerance.py::test_store_resumes_and_refuses_another_study": "store studies",
-    "test_explorer.py::test_the_sweep_in_parts_is_the_batch_of_its_points_and_reports_progress": "explorer sweep",
+    "test_explorer.py::test_the_sweep_in_parts_is_the_batch_of_its_points_and_reports_progress": (
+        "explorer sweep"
+    ),
     "test_explorer.py::test_the_app_reads_its_controls_and_a_tap_moves_the_design": "Panel app",
     "test_explorer.py::test_explore_is_in_the_package": "imports Panel in a subprocess",
 }
