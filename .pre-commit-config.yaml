@@ -11,7 +11,7 @@ repos:
         pass_filenames: false
       - id: cargo-clippy
         name: cargo clippy
-        entry: cargo clippy --release --workspace --all-targets -- -D warnings
+        entry: cargo clippy --profile fast --workspace --all-targets -- -D warnings
         language: system
         types: [rust]
         pass_filenames: false
