@@ -109,17 +109,10 @@ CHANNELS: dict[str, Channel] = {r[0]: Channel(*r) for r in _V["channels"]}
 CHOICES: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in _V["choices"].items()}
 #: The rules by status code.
 RULES: dict[int, Rule] = {r[0]: Rule(*r) for r in _V["rules"]}
-#: The run options in order.
+#: The run options in order (their defaults are the core's: RunOptions' come from here).
 RUN_OPTIONS: dict[str, RunOption] = {
-    name: RunOption(
-        name,
-        kind,
-        extra if kind == "number" else "",
-        tuple(extra) if kind == "choice" else (),
-        text,
-        _V["run_option_defaults"][name],
-    )
-    for name, kind, extra, text in _V["run_options"]
+    name: RunOption(name, kind, unit, tuple(choices), text, default)
+    for name, kind, unit, choices, text, default in _V["run_options"]
 }
 
 

@@ -1,7 +1,9 @@
-//! The run options: one struct, [`RunOptions`], for `simulate`,
-//! `simulate_batch`, sweeps and inverse design, validated in one place; and
-//! the option choices (cylinder model, impact law, mechanism, what a batch
-//! does with invalid designs), each an enum with its table of names.
+//! The run options: one table (`options_table!` below) that makes the
+//! struct [`RunOptions`] for `simulate`, `simulate_batch`, sweeps and
+//! inverse design, its defaults, the exported list [`RUN_OPTIONS`] and the
+//! by-name setter; the options validated in one place; and the option
+//! choices (cylinder model, impact law, mechanism, what a batch does with
+//! invalid designs, when a run stops), each an enum with its table of names.
 
 use crate::error::{check_finite, check_not_nan_or_inf, check_positive, val, Error, Result, Rule};
 use crate::vocab::lookup;
@@ -29,6 +31,19 @@ macro_rules! choice {
             /// The choice's name.
             pub fn name(self) -> &'static str {
                 match self { $( $enum::$variant => $name, )* }
+            }
+        }
+
+        impl crate::options::OptionType for $enum {
+            const KIND: crate::options::OptionKind = crate::options::OptionKind::Choice(Self::NAMES);
+            fn from_value(v: crate::options::OptionValue<'_>) -> Option<Result<Self>> {
+                match v {
+                    crate::options::OptionValue::Name(s) => Some(Self::parse(s)),
+                    _ => None,
+                }
+            }
+            fn to_value(self) -> crate::options::OptionValue<'static> {
+                crate::options::OptionValue::Name(self.name())
             }
         }
     };
@@ -107,41 +122,11 @@ pub const MAX_STEPS: f64 = 2.0e9;
 /// Most grid steps of a run that keeps its full time series (~4 GB).
 pub const MAX_SERIES: usize = 20_000_000;
 
-/// How to run a design: the time grid, the model options and the initial
-/// state. The drive is given beside it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunOptions {
-    /// End time [s].
-    pub t_end: f64,
-    /// Fixed RK4 step [s].
-    pub dt: f64,
-    pub cylinder: Cylinder,
-    pub impact: Impact,
-    pub mechanism: Mechanism,
-    /// Initial crank angle [rad].
-    pub theta0: f64,
-    /// Initial crank speed [rad/s] (ignored at constant speed).
-    pub omega0: f64,
-    /// Locate each stage change (true, the default). false switches the
-    /// stage at the end of the step that crossed it, without landing on θb:
-    /// only for showing what that costs (RK4 falls to first order).
-    pub locate_events: bool,
-    /// Stop at t_end, or as soon as the motion has settled.
-    pub until: Until,
-    /// Relative tolerance of "settled": the estimated distance of a
-    /// revolution's start state (θ̇ and the drive's state) from the periodic
-    /// orbit [1].
-    pub settle_tol: f64,
-    /// Relative accuracy target [1]: `Some(tol)` chooses each design's step
-    /// for it ([`crate::accuracy`], docs/accuracy.md) and `dt` is not used;
-    /// `None` (the default) runs the fixed step `dt`.
-    pub tol: Option<f64>,
-}
-
 /// Largest |theta0| [rad]: the unwrapped angle keeps ~1e-12 rad of
 /// precision up to there (docs/reliability.md).
 pub const THETA0_MAX: f64 = 1e4;
-/// Default of [`RunOptions::dt`] [s].
+/// Default of [`RunOptions::dt`] [s] (the table below uses it; `validate`
+/// compares with it).
 pub const DT: f64 = 1e-4;
 /// Smallest accuracy target `tol` (rounding: the metrics carry ~1e-14).
 pub const TOL_MIN: f64 = 1e-12;
@@ -149,7 +134,7 @@ pub const TOL_MIN: f64 = 1e-12;
 /// the h⁴ regime the step choice relies on).
 pub const TOL_MAX: f64 = 1e-2;
 
-/// Default of [`RunOptions::settle_tol`].
+/// Default of [`RunOptions::settle_tol`] (the table below uses it).
 pub const SETTLE_TOL: f64 = 1e-9;
 /// Rounding floor of the change of a revolution's start state: the state
 /// at the crossing carries ~1e-14 of rounding, so successive starts of a
@@ -159,24 +144,6 @@ pub const SETTLE_NOISE: f64 = 4e-13;
 /// Band of the settling time: the one-revolution mean crank speed stays
 /// within ±2 % of its final value from `t_settle` on.
 pub const SETTLE_BAND: f64 = 0.02;
-
-impl Default for RunOptions {
-    fn default() -> Self {
-        RunOptions {
-            t_end: 1.0,
-            dt: DT,
-            cylinder: Cylinder::Pneumatic,
-            impact: Impact::Plastic,
-            mechanism: Mechanism::Intermittent,
-            theta0: 0.0,
-            omega0: 0.0,
-            locate_events: true,
-            until: Until::TEnd,
-            settle_tol: SETTLE_TOL,
-            tol: None,
-        }
-    }
-}
 
 /// What kind of value an option takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -189,105 +156,222 @@ pub enum OptionKind {
     Flag,
 }
 
-/// The run options: (name, kind, what it is).
-pub const RUN_OPTIONS: &[(&str, OptionKind, &str)] = &[
-    ("t_end", OptionKind::Number("s"), "end time of the run"),
-    ("dt", OptionKind::Number("s"), "fixed RK4 step"),
-    (
-        "cylinder",
-        OptionKind::Choice(Cylinder::NAMES),
-        "cylinder model",
-    ),
-    (
-        "impact",
-        OptionKind::Choice(Impact::NAMES),
-        "velocity map at a stage change",
-    ),
-    (
-        "mechanism",
-        OptionKind::Choice(Mechanism::NAMES),
-        "intermittent or conventional slider-crank",
-    ),
-    ("theta0", OptionKind::Number("rad"), "initial crank angle"),
-    (
-        "omega0",
-        OptionKind::Number("rad/s"),
-        "initial crank speed, ignored at constant speed",
-    ),
-    (
-        "locate_events",
-        OptionKind::Flag,
-        "land each step on every stage change (false: step across, 1st order)",
-    ),
-    (
-        "until",
-        OptionKind::Choice(Until::NAMES),
-        "stop at t_end, or once the motion has settled (t_end is then a time limit)",
-    ),
-    (
-        "settle_tol",
-        OptionKind::Number("1"),
-        "relative distance from the periodic orbit that counts as settled",
-    ),
-    (
-        "tol",
-        OptionKind::Number("1"),
-        "relative accuracy target: each design's step is chosen for it (dt unused; off by default)",
-    ),
-];
+/// A value given to a run option by name (the binding turns Python values
+/// into these), or read back from [`RunOptions::values`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OptionValue<'a> {
+    /// A number option's value.
+    Number(f64),
+    /// A choice option's name.
+    Name(&'a str),
+    /// A flag's value.
+    Flag(bool),
+    /// Off (`tol=None`): only an option that may be off takes it.
+    Off,
+}
+
+impl OptionValue<'_> {
+    /// What the value is, for "x does not take ...".
+    fn what(&self) -> &'static str {
+        match self {
+            OptionValue::Number(_) => "a number",
+            OptionValue::Name(_) => "a name",
+            OptionValue::Flag(_) => "true or false",
+            OptionValue::Off => "None",
+        }
+    }
+}
+
+/// A type a run option can have: its kind, and how it is set from and
+/// read as an [`OptionValue`]. `f64` (a number), `Option<f64>` (a number
+/// that may be off), `bool` (a flag) and every `choice!` enum.
+pub trait OptionType: Copy {
+    /// The kind of value (a number's unit comes from the table).
+    const KIND: OptionKind;
+    /// The option's value from `v`; None if `v` is of another kind.
+    fn from_value(v: OptionValue<'_>) -> Option<Result<Self>>;
+    /// The value as an [`OptionValue`].
+    fn to_value(self) -> OptionValue<'static>;
+}
+
+impl OptionType for f64 {
+    const KIND: OptionKind = OptionKind::Number("");
+    fn from_value(v: OptionValue<'_>) -> Option<Result<Self>> {
+        match v {
+            OptionValue::Number(x) => Some(Ok(x)),
+            _ => None,
+        }
+    }
+    fn to_value(self) -> OptionValue<'static> {
+        OptionValue::Number(self)
+    }
+}
+
+impl OptionType for Option<f64> {
+    const KIND: OptionKind = OptionKind::Number("");
+    fn from_value(v: OptionValue<'_>) -> Option<Result<Self>> {
+        match v {
+            OptionValue::Number(x) => Some(Ok(Some(x))),
+            OptionValue::Off => Some(Ok(None)),
+            _ => None,
+        }
+    }
+    fn to_value(self) -> OptionValue<'static> {
+        self.map_or(OptionValue::Off, OptionValue::Number)
+    }
+}
+
+impl OptionType for bool {
+    const KIND: OptionKind = OptionKind::Flag;
+    fn from_value(v: OptionValue<'_>) -> Option<Result<Self>> {
+        match v {
+            OptionValue::Flag(b) => Some(Ok(b)),
+            _ => None,
+        }
+    }
+    fn to_value(self) -> OptionValue<'static> {
+        OptionValue::Flag(self)
+    }
+}
+
+/// One line of [`RUN_OPTIONS`]: the option's name, the kind of value it
+/// takes (a number with its unit) and what it is, in a few words.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OptionEntry {
+    pub name: &'static str,
+    pub kind: OptionKind,
+    pub text: &'static str,
+}
+
+impl OptionEntry {
+    /// The entry of a table line; a number must give its unit, nothing
+    /// else may (checked when the table is compiled).
+    const fn new(
+        name: &'static str,
+        kind: OptionKind,
+        unit: &'static str,
+        text: &'static str,
+    ) -> Self {
+        let kind = match kind {
+            OptionKind::Number(_) => {
+                assert!(
+                    !unit.is_empty(),
+                    "a number run option needs its unit: name [\"unit\"]"
+                );
+                OptionKind::Number(unit)
+            }
+            other => {
+                assert!(unit.is_empty(), "only a number run option has a unit");
+                other
+            }
+        };
+        OptionEntry { name, kind, text }
+    }
+}
+
+/// The one table of the run options: each line gives the field's doc, its
+/// name, a number's unit in brackets, its Rust type (the kind follows from
+/// it: [`OptionType`]), its default and what it is in a few words (the
+/// text Python and the command line show). The struct [`RunOptions`], its
+/// `Default`, [`RUN_OPTIONS`], [`RunOptions::set`] and
+/// [`RunOptions::values`] all come from it; `validate` (the rules) is
+/// written out below.
+macro_rules! options_table {
+    ($( $(#[$doc:meta])* $field:ident $([$unit:literal])? : $ty:ty = $default:expr, $text:literal; )*) => {
+        /// How to run a design: the time grid, the model options and the
+        /// initial state. The drive is given beside it.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct RunOptions {
+            $( $(#[$doc])* pub $field: $ty, )*
+        }
+
+        impl Default for RunOptions {
+            fn default() -> Self {
+                RunOptions { $( $field: $default, )* }
+            }
+        }
+
+        /// Number of run options.
+        pub const N_OPTIONS: usize = [$( stringify!($field), )*].len();
+
+        /// The run options, in field order: name, kind (a number with its
+        /// unit), what it is.
+        pub const RUN_OPTIONS: &[OptionEntry] = &[
+            $( OptionEntry::new(
+                stringify!($field),
+                <$ty as OptionType>::KIND,
+                concat!("" $(, $unit)?),
+                $text,
+            ), )*
+        ];
+
+        impl RunOptions {
+            /// Set the option `name` to `v`: an unknown name is an
+            /// `UnknownName` error with a did-you-mean, a value of the
+            /// wrong kind a `WrongType` error ("dt does not take None"), a
+            /// choice that does not exist an `UnknownName` error naming
+            /// the option. The values are checked by [`RunOptions::validate`].
+            pub fn set(&mut self, name: &str, v: OptionValue<'_>) -> Result<()> {
+                match name {
+                    $( stringify!($field) => match <$ty as OptionType>::from_value(v) {
+                        Some(x) => self.$field = x?,
+                        None => return Err(Self::kind_error(name, v.what())),
+                    }, )*
+                    _ => return Err(Self::kind_error(name, v.what())),
+                }
+                Ok(())
+            }
+
+            /// Every option's name and value, in the order of [`RUN_OPTIONS`].
+            pub fn values(&self) -> [(&'static str, OptionValue<'static>); N_OPTIONS] {
+                [$( (stringify!($field), self.$field.to_value()), )*]
+            }
+        }
+    };
+}
+
+options_table! {
+    /// End time [s].
+    t_end ["s"]: f64 = 1.0, "end time of the run";
+    /// Fixed RK4 step [s].
+    dt ["s"]: f64 = DT, "fixed RK4 step";
+    /// The cylinder model (docs/model.md §4).
+    cylinder: Cylinder = Cylinder::Pneumatic, "cylinder model";
+    /// The velocity map at a stage change (docs/model.md §6).
+    impact: Impact = Impact::Plastic, "velocity map at a stage change";
+    /// The intermittent mechanism, or the plain slider–crank.
+    mechanism: Mechanism = Mechanism::Intermittent, "intermittent or conventional slider-crank";
+    /// Initial crank angle [rad].
+    theta0 ["rad"]: f64 = 0.0, "initial crank angle";
+    /// Initial crank speed [rad/s] (ignored at constant speed).
+    omega0 ["rad/s"]: f64 = 0.0, "initial crank speed, ignored at constant speed";
+    /// Locate each stage change (true, the default). false switches the
+    /// stage at the end of the step that crossed it, without landing on θb:
+    /// only for showing what that costs (RK4 falls to first order).
+    locate_events: bool = true,
+        "land each step on every stage change (false: step across, 1st order)";
+    /// Stop at t_end, or as soon as the motion has settled.
+    until: Until = Until::TEnd,
+        "stop at t_end, or once the motion has settled (t_end is then a time limit)";
+    /// Relative tolerance of "settled": the estimated distance of a
+    /// revolution's start state (θ̇ and the drive's state) from the periodic
+    /// orbit [1].
+    settle_tol ["1"]: f64 = SETTLE_TOL,
+        "relative distance from the periodic orbit that counts as settled";
+    /// Relative accuracy target [1]: `Some(tol)` chooses each design's step
+    /// for it ([`crate::accuracy`], docs/accuracy.md) and `dt` is not used;
+    /// `None` (the default) runs the fixed step `dt`.
+    tol ["1"]: Option<f64> = None,
+        "relative accuracy target: each design's step is chosen for it (dt unused; off by default)";
+}
 
 impl RunOptions {
     /// The names of the run options, in the order of [`RUN_OPTIONS`].
     pub fn names() -> Vec<&'static str> {
-        RUN_OPTIONS.iter().map(|o| o.0).collect()
+        RUN_OPTIONS.iter().map(|o| o.name).collect()
     }
 
-    /// Set a numeric option by name.
-    pub fn set_number(&mut self, name: &str, v: f64) -> Result<()> {
-        match name {
-            "t_end" => self.t_end = v,
-            "dt" => self.dt = v,
-            "theta0" => self.theta0 = v,
-            "omega0" => self.omega0 = v,
-            "settle_tol" => self.settle_tol = v,
-            "tol" => self.tol = Some(v),
-            _ => return Err(self.kind_error(name, "a number")),
-        }
-        Ok(())
-    }
-
-    /// Switch an option that may be off back to off (`tol=None`); the
-    /// other options always have a value.
-    pub fn clear(&mut self, name: &str) -> Result<()> {
-        match name {
-            "tol" => self.tol = None,
-            _ => return Err(self.kind_error(name, "None")),
-        }
-        Ok(())
-    }
-
-    /// Set a choice option by name.
-    pub fn set_choice(&mut self, name: &str, s: &str) -> Result<()> {
-        match name {
-            "cylinder" => self.cylinder = Cylinder::parse(s)?,
-            "impact" => self.impact = Impact::parse(s)?,
-            "mechanism" => self.mechanism = Mechanism::parse(s)?,
-            "until" => self.until = Until::parse(s)?,
-            _ => return Err(self.kind_error(name, "a name")),
-        }
-        Ok(())
-    }
-
-    /// Set a flag option by name.
-    pub fn set_flag(&mut self, name: &str, b: bool) -> Result<()> {
-        match name {
-            "locate_events" => self.locate_events = b,
-            _ => return Err(self.kind_error(name, "true or false")),
-        }
-        Ok(())
-    }
-
-    fn kind_error(&self, name: &str, what: &str) -> Error {
+    fn kind_error(name: &str, what: &str) -> Error {
         match lookup("run option", "", name, &Self::names()) {
             Err(e) => e,
             Ok(_) => Error::new(
@@ -455,21 +539,100 @@ mod tests {
 
     #[test]
     fn options_set_by_name() {
+        use OptionValue::{Flag, Name, Number, Off};
         let mut o = RunOptions::default();
-        o.set_number("dt", 2e-4).unwrap();
-        o.set_choice("impact", "continuous").unwrap();
+        o.set("dt", Number(2e-4)).unwrap();
+        o.set("impact", Name("continuous")).unwrap();
         assert_eq!((o.dt, o.impact), (2e-4, Impact::Continuous));
+        o.set("tol", Number(1e-7)).unwrap();
+        assert_eq!(o.tol, Some(1e-7));
+        o.set("tol", Off).unwrap();
+        assert_eq!(o.tol, None);
+        o.set("locate_events", Flag(false)).unwrap();
+        assert!(!o.locate_events);
         assert_eq!(
-            o.set_number("dtt", 1.0).unwrap_err().rule,
+            o.set("dtt", Number(1.0)).unwrap_err().rule,
             Rule::UnknownName
         );
+        let e = o.set("cylinder", Number(1.0)).unwrap_err();
+        assert_eq!((e.param.as_str(), e.rule), ("cylinder", Rule::WrongType));
+        assert_eq!(e.message, "cylinder does not take a number");
         assert_eq!(
-            o.set_number("cylinder", 1.0).unwrap_err().rule,
-            Rule::WrongType
+            o.set("dt", Off).unwrap_err().message,
+            "dt does not take None"
         );
+        assert_eq!(
+            o.set("until", Flag(true)).unwrap_err().message,
+            "until does not take true or false"
+        );
+        assert_eq!(
+            o.set("locate_events", Name("yes")).unwrap_err().message,
+            "locate_events does not take a name"
+        );
+        let e = o.set("until", Name("setled")).unwrap_err();
+        assert_eq!((e.param.as_str(), e.rule), ("until", Rule::UnknownName));
         assert_eq!(
             RunOptions { dt: 0.0, ..o }.validate().unwrap_err().param,
             "dt"
         );
+    }
+
+    #[test]
+    fn the_table_makes_the_struct_its_defaults_and_the_list() {
+        let d = RunOptions::default();
+        assert_eq!(RUN_OPTIONS.len(), N_OPTIONS);
+        let names: Vec<_> = d.values().iter().map(|(n, _)| *n).collect();
+        assert_eq!(names, RunOptions::names());
+        assert_eq!(
+            names,
+            [
+                "t_end",
+                "dt",
+                "cylinder",
+                "impact",
+                "mechanism",
+                "theta0",
+                "omega0",
+                "locate_events",
+                "until",
+                "settle_tol",
+                "tol"
+            ]
+        );
+        assert_eq!((d.dt, d.settle_tol, d.tol), (DT, SETTLE_TOL, None));
+        assert_eq!((d.cylinder, d.until), (Cylinder::Pneumatic, Until::TEnd));
+        assert!(d.locate_events);
+        d.validate().unwrap();
+        // each default set back by name gives the default again, and its
+        // value is of the entry's kind
+        for ((name, v), e) in d.values().into_iter().zip(RUN_OPTIONS) {
+            assert_eq!(name, e.name);
+            let mut o = RunOptions {
+                t_end: 7.0,
+                dt: 1e-3,
+                cylinder: Cylinder::Hooke,
+                impact: Impact::Continuous,
+                mechanism: Mechanism::Conventional,
+                theta0: 1.0,
+                omega0: 2.0,
+                locate_events: false,
+                until: Until::Settled,
+                settle_tol: 1e-6,
+                tol: Some(1e-5),
+            };
+            o.set(name, v).unwrap();
+            assert_eq!(o.values().iter().find(|(n, _)| *n == name).unwrap().1, v);
+            match (e.kind, v) {
+                (OptionKind::Number(unit), OptionValue::Number(_) | OptionValue::Off) => {
+                    assert!(!unit.is_empty(), "{name}")
+                }
+                (OptionKind::Choice(c), OptionValue::Name(s)) => assert!(c.contains(&s), "{name}"),
+                (OptionKind::Flag, OptionValue::Flag(_)) => {}
+                _ => panic!("{name}: {:?} is not a {:?}", v, e.kind),
+            }
+        }
+        let unit = |n: &str| RUN_OPTIONS.iter().find(|e| e.name == n).unwrap().kind;
+        assert_eq!(unit("omega0"), OptionKind::Number("rad/s"));
+        assert_eq!(unit("until"), OptionKind::Choice(Until::NAMES));
     }
 }

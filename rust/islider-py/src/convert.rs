@@ -1,17 +1,17 @@
 //! Conversions from Python values to core types, with errors that name the
-//! parameter (all through `errors::to_py`). No physics, no rules: the core
-//! checks every value.
+//! parameter (all through `errors::to_py`), and of the run options back
+//! (`options_dict`). No physics, no rules: the core checks every value.
 
 use crate::errors::{to_py, wrong_type};
 use islider_core::batch::Designs;
 use islider_core::drives::DRIVE_KINDS;
-use islider_core::options::{OptionKind, RUN_OPTIONS};
+use islider_core::options::{OptionKind, OptionValue, RUN_OPTIONS};
 use islider_core::params::FIELDS;
 use islider_core::vocab::lookup;
 use islider_core::{Drive, Error, Params, PmControl, Rule, RunOptions};
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict};
+use pyo3::types::{PyBool, PyDict, PyNone};
 
 fn type_name(v: &Bound<'_, PyAny>) -> String {
     v.get_type()
@@ -84,7 +84,9 @@ pub fn params_of(d: &Bound<'_, PyDict>) -> PyResult<Params> {
     Ok(p)
 }
 
-/// Run options from a dict of option -> value (missing ones take the defaults).
+/// Run options from a dict of option -> value (missing ones take the
+/// defaults): a number is a real number, a choice a str, a flag a bool, and
+/// None switches an option that may be off (tol) off.
 pub fn run_options_of(d: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
     let mut o = RunOptions::default();
     let names = RunOptions::names();
@@ -92,23 +94,47 @@ pub fn run_options_of(d: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
         let key = str_of("option name", &k)?;
         let i = lookup("run option", "", &key, &names).map_err(to_py)?;
         // None: an option that may be off (tol) is off; the others say what they take
-        if v.is_none() && o.clear(&key).is_ok() {
+        if v.is_none() && o.set(&key, OptionValue::Off).is_ok() {
             continue;
         }
-        match RUN_OPTIONS[i].1 {
-            OptionKind::Number(_) => o.set_number(&key, float_of(&key, &v)?),
-            OptionKind::Choice(_) => o.set_choice(&key, &str_of(&key, &v)?),
-            OptionKind::Flag => {
-                let b = v.downcast::<PyBool>().map_err(|_| {
-                    wrong_type(&key, format!("{key} must be a bool, not {}", type_name(&v)))
-                })?;
-                o.set_flag(&key, b.is_true())
+        let name;
+        let value = match RUN_OPTIONS[i].kind {
+            OptionKind::Number(_) => OptionValue::Number(float_of(&key, &v)?),
+            OptionKind::Choice(_) => {
+                name = str_of(&key, &v)?;
+                OptionValue::Name(&name)
             }
-        }
-        .map_err(to_py)?;
+            OptionKind::Flag => OptionValue::Flag(
+                v.downcast::<PyBool>()
+                    .map_err(|_| {
+                        wrong_type(&key, format!("{key} must be a bool, not {}", type_name(&v)))
+                    })?
+                    .is_true(),
+            ),
+        };
+        o.set(&key, value).map_err(to_py)?;
     }
     o.validate().map_err(to_py)?;
     Ok(o)
+}
+
+/// An option's value as Python has it: a float, a str, a bool or None (off).
+pub fn option_value<'py>(py: Python<'py>, v: OptionValue<'_>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        OptionValue::Number(x) => x.into_pyobject(py)?.into_any(),
+        OptionValue::Name(s) => s.into_pyobject(py)?.into_any(),
+        OptionValue::Flag(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        OptionValue::Off => PyNone::get(py).to_owned().into_any(),
+    })
+}
+
+/// Every run option of `o` as a dict name -> value, in the table's order.
+pub fn options_dict<'py>(py: Python<'py>, o: &RunOptions) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, v) in o.values() {
+        d.set_item(name, option_value(py, v)?)?;
+    }
+    Ok(d)
 }
 
 fn get(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<f64>> {

@@ -1,7 +1,7 @@
 //! Validation of designs, drives and run options, and the functions of a
 //! design alone (critical angles, dwell angles, inverse design).
 
-use crate::convert::{drive_of, params_of, run_options_of};
+use crate::convert::{drive_of, options_dict, params_of, run_options_of};
 use crate::errors::to_py;
 use islider_core::{kinematics, Mechanism};
 use numpy::{IntoPyArray, PyArray1};
@@ -56,8 +56,14 @@ pub fn design_stops(
     islider_core::design::design_stops(dwell_angle_right, dwell_angle_left, &p).map_err(to_py)
 }
 
-/// Validate a run-options dict (every option checked by the core).
+/// Validate a run-options dict (every option checked by the core) and
+/// return every option as the core read it (floats, names, bools, None for
+/// off; the defaults for those not given): the one conversion of the
+/// options' values, which `RunOptions` keeps.
 #[pyfunction]
-pub fn validate_run_options(options: &Bound<'_, PyDict>) -> PyResult<()> {
-    run_options_of(options).map(|_| ())
+pub fn validate_run_options<'py>(
+    py: Python<'py>,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    options_dict(py, &run_options_of(options)?)
 }

@@ -1,6 +1,7 @@
 //! The core's tables, exported: `_core.vocabulary()` is where Python reads
 //! every name, unit, long name, definition, choice and rule text.
 
+use crate::convert::option_value;
 use islider_core::cam::CamLaw;
 use islider_core::error::RULES;
 use islider_core::kinematics::CONSTRAINTS;
@@ -17,7 +18,8 @@ use pyo3::types::{PyDict, PyList};
 /// [(class, what it means)], "channels": [(name,
 /// unit, long_name)], "choices": {option or "cam_law": [names]}, "rules":
 /// [(code, name, condition, text, lhs, op, rhs)], "run_options": [(name,
-/// kind, unit or choices, text)], "run_option_defaults": {name: default}}.
+/// kind, unit, choices, text, default)]} (a number's unit, a choice's
+/// names; the default as Python has it, None for off).
 #[pyfunction]
 pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
@@ -58,36 +60,17 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     }
     d.set_item("rules", rules)?;
     let opts = PyList::empty(py);
-    for (name, kind, text) in RUN_OPTIONS {
-        let item = match kind {
-            OptionKind::Number(unit) => {
-                (*name, "number", unit.into_pyobject(py)?.into_any(), *text)
-            }
-            OptionKind::Choice(c) => (
-                *name,
-                "choice",
-                c.to_vec().into_pyobject(py)?.into_any(),
-                *text,
-            ),
-            OptionKind::Flag => (*name, "flag", "".into_pyobject(py)?.into_any(), *text),
+    let defaults = islider_core::RunOptions::default().values();
+    for (e, (_, default)) in RUN_OPTIONS.iter().zip(defaults) {
+        let (kind, unit, choices): (_, _, &[&str]) = match e.kind {
+            OptionKind::Number(unit) => ("number", unit, &[]),
+            OptionKind::Choice(c) => ("choice", "", c),
+            OptionKind::Flag => ("flag", "", &[]),
         };
-        opts.append(item)?;
+        let default = option_value(py, default)?;
+        opts.append((e.name, kind, unit, choices.to_vec(), e.text, default))?;
     }
     d.set_item("run_options", opts)?;
-    let defaults = islider_core::RunOptions::default();
-    let od = PyDict::new(py);
-    od.set_item("t_end", defaults.t_end)?;
-    od.set_item("dt", defaults.dt)?;
-    od.set_item("cylinder", defaults.cylinder.name())?;
-    od.set_item("impact", defaults.impact.name())?;
-    od.set_item("mechanism", defaults.mechanism.name())?;
-    od.set_item("theta0", defaults.theta0)?;
-    od.set_item("omega0", defaults.omega0)?;
-    od.set_item("locate_events", defaults.locate_events)?;
-    od.set_item("until", defaults.until.name())?;
-    od.set_item("settle_tol", defaults.settle_tol)?;
-    od.set_item("tol", defaults.tol)?;
-    d.set_item("run_option_defaults", od)?;
     let limits = PyList::empty(py);
     for e in islider_core::motor::LIMITS {
         limits.append((e.name, e.unit, e.metric, e.definition))?;
