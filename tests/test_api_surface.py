@@ -1,6 +1,6 @@
-"""The public names of docs/api.md and of the type stubs exist at run time."""
+"""The public names of docs/api.md exist at run time, typed inline as the core's tables say."""
 
-import ast
+import inspect
 from pathlib import Path
 
 import numpy as np
@@ -40,19 +40,15 @@ def test_api_md_names():
     assert set(METRICS) <= set(b) and "status" in b and "revolutions_avg" not in b
 
 
-def test_stub_names_exist():
-    stub = Path(isl.__file__).with_name("__init__.pyi")
-    tree = ast.parse(stub.read_text())
-    names = set()
-    for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
-            names.add(node.name)
-        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
-            names.add(node.target.id)
-    names -= {"Array"}
-    missing = sorted(n for n in names if not hasattr(isl, n))
+def test_public_names_exist_and_are_typed_inline():
+    # the package's types are its inline annotations (py.typed, no __init__.pyi
+    # to drift from the code); mypy checks them (pyproject.toml, .ci/run)
+    missing = sorted(n for n in isl.__all__ if not hasattr(isl, n))
     assert not missing, missing
-    assert Path(isl.__file__).with_name("py.typed").exists()
+    package = Path(isl.__file__).parent
+    assert (package / "py.typed").exists()
+    assert not (package / "__init__.pyi").exists()
+    assert (package / "_core.pyi").exists()  # the compiled module's stubs (stubtest)
 
 
 def test_lazy_modules_are_listed_and_reachable():
@@ -62,15 +58,23 @@ def test_lazy_modules_are_listed_and_reachable():
     assert callable(isl.charts.dwell_map) and callable(isl.sweep) and callable(isl.design_for)
 
 
-def test_stub_params_fields_are_the_core_table():
-    stub = Path(isl.__file__).with_name("__init__.pyi")
-    tree = ast.parse(stub.read_text())
-    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Params")
-    fields = [n.target.id for n in cls.body if isinstance(n, ast.AnnAssign)]
+def test_typed_params_and_series_are_the_core_tables():
+    import typing
+
+    from islider_rs._params import ParamsKw
+
+    fields = [n for n, t in isl.Params.__annotations__.items() if t == "float"]
     assert tuple(fields) == isl.FIELDS == tuple(isl.PARAMS)
-    opts = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "simulate")
-    kw = {a.arg for a in opts.args.kwonlyargs} | {a.arg for a in opts.args.args}
-    assert set(isl.RUN_OPTIONS) <= kw
+    assert typing.get_type_hints(ParamsKw) == dict.fromkeys(isl.FIELDS, float)
+    series = [n for n, t in isl.Result.__annotations__.items() if t == "Array"]
+    assert tuple(series) == isl.SERIES
+    assert tuple(isl.Events.__annotations__) == isl.Event._fields
+    # every run option is a keyword of simulate (the argument or **run's type)
+    from islider_rs._options import SimulateKw
+
+    sig = inspect.signature(isl.simulate)
+    assert sig.parameters["run"].annotation == "Unpack[SimulateKw]"
+    assert set(isl.RUN_OPTIONS) <= set(sig.parameters) | set(SimulateKw.__annotations__)
 
 
 def test_every_error_carries_param_and_rule():

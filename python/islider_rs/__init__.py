@@ -7,6 +7,8 @@ All quantities are SI; angles in radians. The model is docs/model.md, the
 API docs/api.md, the metrics docs/metrics.md (in the repository).
 """
 
+from typing import TYPE_CHECKING, Any
+
 from ._api import (
     METRIC_NAMES,
     METRIC_UNITS,
@@ -32,6 +34,16 @@ from ._motor import MotorLimits, check_motor, load_inertia
 from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
 from ._vocab import CHANNELS, CHOICES, METRICS, MOTOR_LIMITS, PARAMS, RULES, RUN_OPTIONS
+
+if TYPE_CHECKING:  # the names loaded on first use (below), for type checkers
+    from . import charts, studies
+    from . import sweeps as sweeps
+    from .design import design_for
+    from .explorer import explore
+    from .studies.optimize import optimize
+    from .studies.sensitivity import sensitivity
+    from .studies.tolerance import tolerance
+    from .sweeps.run import sweep
 
 # loaded on first use (xarray, matplotlib): name -> (module, attribute or None)
 _LAZY = {
@@ -99,7 +111,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 

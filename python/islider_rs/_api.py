@@ -4,13 +4,14 @@ convert arguments, check types and shape the results. No physics here."""
 from __future__ import annotations
 
 import warnings
-from collections.abc import Mapping, Sequence
-from typing import Any, NamedTuple
+from collections.abc import Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, NamedTuple, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
-from ._drives import drive_spec
+from ._drives import Drive, drive_spec
 from ._options import RunOptions
 from ._params import Params
 from ._vocab import CHANNELS, METRICS, check_name
@@ -19,6 +20,14 @@ METRIC_NAMES: tuple[str, ...] = tuple(METRICS)
 METRIC_UNITS: dict[str, str] = {name: m.unit for name, m in METRICS.items()}
 SERIES: tuple[str, ...] = tuple(CHANNELS)
 SERIES_UNITS: dict[str, str] = {name: c.unit for name, c in CHANNELS.items()}
+
+#: A float64 array (the series, the events' times and values).
+Array = npt.NDArray[np.float64]
+
+if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
+    from typing_extensions import Unpack
+
+    from ._options import SimulateKw
 
 
 def _params(p: Any) -> dict[str, float]:
@@ -168,6 +177,19 @@ class Events:
     iterating or indexing gives :class:`Event` tuples."""
 
     __slots__ = Event._fields
+    t: Array
+    theta: Array
+    from_stage: npt.NDArray[np.uint8]
+    to_stage: npt.NDArray[np.uint8]
+    omega_before: Array
+    omega_after: Array
+    energy_lost: Array
+    impulse: Array
+    constraint: npt.NDArray[np.str_]
+    revolution_start: npt.NDArray[np.bool_]
+    slider_speed_before: Array
+    slider_speed_after: Array
+    constraint_impulse: Array
 
     def __init__(self, d: Mapping[str, np.ndarray]) -> None:
         for k in Event._fields:
@@ -176,12 +198,16 @@ class Events:
     def __len__(self) -> int:
         return len(self.t)
 
-    def __getitem__(self, i):
+    @overload
+    def __getitem__(self, i: int) -> Event: ...
+    @overload
+    def __getitem__(self, i: slice) -> Events: ...
+    def __getitem__(self, i: int | slice) -> Event | Events:
         if isinstance(i, slice):
             return Events({k: getattr(self, k)[i] for k in Event._fields})
         return Event(*(getattr(self, k)[i].item() for k in Event._fields))
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Event]:
         return (self[i] for i in range(len(self)))
 
     def __repr__(self) -> str:
@@ -197,14 +223,33 @@ class Result:
     Time series on the grid t_k = k dt (arrays): t [s], theta [rad],
     omega [rad/s], alpha [rad/s²], stage, x [m], x_dot [m/s], x_ddot [m/s²],
     phi [rad], phi_dot [rad/s], phi_ddot [rad/s²], xd [m], xd_dot [m/s],
-    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A].
+    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A], xd_dddot [m/s³].
     ``events``: the stage changes; ``energy``: the ledger arrays kinetic,
     potential, w_motor, w_damping, w_friction, impact_loss [J] and
     ``closure`` [J]; ``metrics``: docs/model.md §7, last complete
     revolution, plus ``_avg`` over all of them and ``revolutions``.
     """
 
-    def __init__(self, raw: dict, options: dict) -> None:
+    # the series: the core's channels (isl.SERIES; tests/test_api_surface.py checks)
+    t: Array
+    theta: Array
+    omega: Array
+    alpha: Array
+    stage: Array
+    x: Array
+    x_dot: Array
+    x_ddot: Array
+    phi: Array
+    phi_dot: Array
+    phi_ddot: Array
+    xd: Array
+    xd_dot: Array
+    xd_ddot: Array
+    torque: Array
+    current: Array
+    xd_dddot: Array
+
+    def __init__(self, raw: dict[str, Any], options: dict[str, Any]) -> None:
         self._series: dict[str, np.ndarray] = raw["series"]
         for k, v in self._series.items():
             setattr(self, k, v)
@@ -226,7 +271,7 @@ class Result:
         """The time series as a dict of arrays."""
         return dict(self._series)
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> Any:
         """The time series as a pandas DataFrame."""
         import pandas as pd
 
@@ -243,12 +288,12 @@ class Result:
 
 def simulate(
     p: Params,
-    drive: Any,
+    drive: Drive,
     t_end: float | None = None,
     dt: float | None = None,
     *,
     options: RunOptions | None = None,
-    **run: Any,
+    **run: Unpack[SimulateKw],
 ) -> Result:
     """Simulate one design from t = 0 to ``t_end`` [s] with fixed RK4 steps
     ``dt`` [s] (default 1e-4), locating every stage change (docs/model.md
@@ -356,7 +401,7 @@ def design_status(
 def simulate_batch(
     p: Params,
     designs: Mapping[str, Any],
-    drive: Any,
+    drive: Drive,
     t_end: float | None = None,
     dt: float | None = None,
     *,
@@ -365,7 +410,7 @@ def simulate_batch(
     invalid: str = "raise",
     record: Sequence[str] | None = None,
     record_every: int = 1,
-    **run: Any,
+    **run: Unpack[SimulateKw],
 ) -> dict[str, Any]:
     """Simulate many designs at once on a rayon pool (the GIL released).
 
@@ -404,6 +449,7 @@ def simulate_batch(
     out: dict[str, Any] = {name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)}
     out["status"] = status
     if rec is not None:
+        assert recorded is not None  # the core records the channels rec names
         out["record"] = {ch: recorded[:, j, :] for j, ch in enumerate(rec)}
         out["record_t"] = _core.record_times(o, record_every)
     if opts.until == "settled":

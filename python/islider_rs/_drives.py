@@ -28,7 +28,7 @@ FIELD_HELP: dict[str, tuple[str, str]] = {
 }
 
 
-def _si(drive) -> None:
+def _si(drive: ConstantSpeed | DcMotor | PmServo) -> None:
     """A drive's pint.Quantity fields converted to SI, in place."""
     units = {k: v[0] for k, v in FIELD_HELP.items()}
     for name, value in quantities_to_si(asdict(drive), units).items():

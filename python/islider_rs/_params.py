@@ -1,16 +1,46 @@
-"""Mechanism parameters (docs/model.md §1), checked by the Rust core."""
+"""Mechanism parameters (docs/model.md §1), checked by the Rust core.
+
+The fields are the core's table (``params_table!`` in
+rust/islider-core/src/params.rs: names, units, defaults); their types are
+written here for type checkers, as the class's annotations and as
+:class:`ParamsKw`, and tests/test_params.py checks both against the table.
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypedDict
 
 from . import _core
 from ._vocab import PARAMS
 from .units import quantities_to_si
 
+if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
+    from typing_extensions import Unpack
+
 FIELDS: tuple[str, ...] = tuple(PARAMS)
 UNITS: dict[str, str] = {name: f.unit for name, f in PARAMS.items()}
 _DEFAULTS: dict[str, float] = {name: f.default for name, f in PARAMS.items()}
+
+
+class ParamsKw(TypedDict, total=False):
+    """The fields as keywords of ``Params(...)`` and ``p.replace(...)``
+    [m, kg, m/s², 1, N/m]."""
+
+    l1: float
+    l2: float
+    l3: float
+    ls: float
+    d: float
+    e: float
+    m1: float
+    m2: float
+    m3: float
+    m4: float
+    ms: float
+    g: float
+    mu: float
+    k: float
+    gr: float
 
 
 class Params:
@@ -34,9 +64,24 @@ class Params:
     """
 
     __slots__ = FIELDS
+    l1: float
+    l2: float
+    l3: float
+    ls: float
+    d: float
+    e: float
+    m1: float
+    m2: float
+    m3: float
+    m4: float
+    ms: float
+    g: float
+    mu: float
+    k: float
+    gr: float
 
-    def __init__(self, **kwargs: float) -> None:
-        values = {**_DEFAULTS, **quantities_to_si(kwargs, UNITS)}  # pint.Quantity too
+    def __init__(self, **kwargs: Unpack[ParamsKw]) -> None:
+        values = {**_DEFAULTS, **quantities_to_si(dict(kwargs), UNITS)}  # pint.Quantity too
         _core.validate_params(values)  # unknown names too (UnknownNameError)
         for name, value in values.items():
             object.__setattr__(self, name, float(value))
@@ -50,9 +95,10 @@ class Params:
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("Params is immutable: use p.replace(name=value)")
 
-    def replace(self, **kwargs: float) -> Params:
+    def replace(self, **kwargs: Unpack[ParamsKw]) -> Params:
         """A new Params with some fields changed."""
-        return Params(**{**self.to_dict(), **kwargs})
+        values: dict[str, Any] = {**self.to_dict(), **kwargs}
+        return Params(**values)
 
     def to_dict(self) -> dict[str, float]:
         """The fields as a dict (``Params(**p.to_dict())`` round-trips)."""
@@ -68,7 +114,7 @@ class Params:
         inner = ", ".join(f"{k}={v!r}" for k, v in self.to_dict().items())
         return f"Params({inner})"
 
-    def __reduce__(self):  # picklable for Dask
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, float]]]:  # picklable for Dask
         return (_params_from_dict, (self.to_dict(),))
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 from . import _core
 from ._core import DesignError, UnknownNameError
@@ -85,14 +86,15 @@ class Rule:
 @dataclass(frozen=True)
 class RunOption:
     """A run option: name, kind ("number", "choice", "flag"), unit (numbers)
-    or choices, what it is, and its default."""
+    or choices, what it is, and its default (a float, a str, a bool, or
+    None for an option that is off)."""
 
     name: str
     kind: str
     unit: str
     choices: tuple[str, ...]
     text: str
-    default: object
+    default: Any
 
 
 _V = _core.vocabulary()

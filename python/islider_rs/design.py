@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,6 +25,12 @@ from ._core import DesignError
 from ._drives import ConstantSpeed, drive_or_default, drive_spec
 from ._options import RunOptions
 from ._params import Params, params_or_default
+
+if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
+    from typing_extensions import Unpack
+
+    from ._drives import Drive
+    from ._options import DesignForKw
 
 __all__ = ["design_for"]
 
@@ -50,7 +56,7 @@ def _drive_text(drive: Any) -> str:
 def design_for(
     dwell_time_right: float | None = None,
     dwell_time_left: float | None = None,
-    drive: Any = None,
+    drive: Drive | None = None,
     base: Params | None = None,
     t_end: float | None = None,
     dt: float | None = None,
@@ -58,7 +64,7 @@ def design_for(
     tol: float = 1e-6,
     options: RunOptions | None = None,
     threads: int | None = None,
-    **run: Any,
+    **run: Unpack[DesignForKw],
 ) -> tuple[float, float]:
     """The stops (d, e) [m] whose dwell times [s] at the right and left stop
     are ``dwell_time_right`` and ``dwell_time_left``; the other fields from
@@ -135,7 +141,9 @@ def _last_feasible(a: np.ndarray, b: np.ndarray, base: Params) -> np.ndarray:
     return a + lo * (b - a)
 
 
-def _batch(base, designs, drive, opts):
+def _batch(
+    base: Params, designs: dict[str, Any], drive: Drive, opts: dict[str, Any]
+) -> dict[str, Any]:
     """simulate_batch, its NotSettledWarning left out: _newton checks the
     design it steps from and says so in its error."""
     with warnings.catch_warnings():
@@ -143,7 +151,14 @@ def _batch(base, designs, drive, opts):
         return simulate_batch(base, designs, drive, **opts)
 
 
-def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
+def _newton(
+    base: Params,
+    drive: Drive,
+    opts: dict[str, Any],
+    wanted: np.ndarray,
+    tol: float,
+    what: str,
+) -> tuple[float, float]:
     """Damped Newton on the dwell angles a = (2 θ1, θ3 − θ2) for the
     simulated dwell times T(a) = wanted; the stops follow from
     design_stops(a). Each step: one batch of the point and its forward and
@@ -164,7 +179,8 @@ def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
     if _infeasible(a, base) is not None:
         a = _last_feasible(a_base, a, base)
 
-    h, best, edge = _STEP, None, 0
+    h, edge = _STEP, 0
+    best: tuple[float, float, np.ndarray] | None = None  # (d, e, residual) of the best step
     for _ in range(_MAX_ITER):
         trial = [a, a + (h, 0), a - (h, 0), a + (0, h), a - (0, h)]
         pts = [t for t in trial if _infeasible(t, base) is None]
@@ -227,6 +243,7 @@ def _newton(base, drive, opts, wanted, tol, what) -> tuple[float, float]:
                 )
             cand = _last_feasible(a, cand, base)
         a = cand
+    assert best is not None  # set by the first step
     bd, be, br = best
     raise ValueError(
         f"no design found for {what} within tol={tol:g} s after {_MAX_ITER} steps: the best, "

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,6 +28,12 @@ from .results import OptimizeResult
 from .sampling import check_bounds, check_count, space_filling
 from .store import SampleStore, design_dataset, study_attrs, study_spec
 
+if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
+    from typing_extensions import Unpack
+
+    from .._drives import Drive
+    from .._options import RunOptionsKw
+
 REFINE = ("local", "global", "none")
 
 
@@ -36,7 +42,7 @@ def optimize(
     bounds: Mapping[str, tuple[float, float]],
     constraints: Mapping[str, tuple[str, float]] | None = None,
     motor: MotorLimits | None = None,
-    drive: Any = None,
+    drive: Drive | None = None,
     n: int = 1024,
     seed: Any = 0,
     base: Params | None = None,
@@ -52,7 +58,7 @@ def optimize(
     store: str | os.PathLike | None = None,
     progress: bool = True,
     chunk_size: int | None = None,
-    **run: Any,
+    **run: Unpack[RunOptionsKw],
 ) -> OptimizeResult:
     """Multi-objective design over the box ``bounds``.
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,6 +21,12 @@ from ..sweeps.run import run_options
 from .batch import Runner
 from .results import SensitivityResult
 from .store import design_dataset, study_attrs
+
+if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
+    from typing_extensions import Unpack
+
+    from .._drives import Drive
+    from .._options import RunOptionsKw
 
 OFFSETS = (-2, -1, 1, 2)  # in steps h, beside the design itself (0)
 KINK = 0.1  # one-sided slopes differing by more than this share: a kink
@@ -96,14 +102,14 @@ def _note(
 def sensitivity(
     p: Params,
     names: Sequence[str] | None = None,
-    drive: Any = None,
+    drive: Drive | None = None,
     rel_step: float = 1e-4,
     *,
     steps: Mapping[str, float] | None = None,
     options: RunOptions | None = None,
     threads: int | None = None,
     progress: bool = False,
-    **run: Any,
+    **run: Unpack[RunOptionsKw],
 ) -> SensitivityResult:
     """Derivatives of every metric with respect to ``names`` at design ``p``.
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,6 +22,12 @@ from .batch import Runner
 from .results import ToleranceResult
 from .sampling import tolerance_draws, tolerance_widths
 from .store import SampleStore, design_dataset, study_attrs, study_spec
+
+if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
+    from typing_extensions import Unpack
+
+    from .._drives import Drive
+    from .._options import RunOptionsKw
 
 PERCENTILES = (1.0, 50.0, 99.0)
 
@@ -139,7 +145,7 @@ def tolerance(
     tolerances: Mapping[str, Any],
     n: int = 1000,
     dist: str = "normal",
-    drive: Any = None,
+    drive: Drive | None = None,
     seed: Any = 0,
     spec: Mapping[str, Any] | None = None,
     *,
@@ -150,7 +156,7 @@ def tolerance(
     store: str | os.PathLike | None = None,
     progress: bool = True,
     chunk_size: int | None = None,
-    **run: Any,
+    **run: Unpack[RunOptionsKw],
 ) -> ToleranceResult:
     """Tolerance analysis of design ``p``: ``n`` designs drawn around it,
     run through the batch engine, summarised.

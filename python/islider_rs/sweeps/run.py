@@ -38,13 +38,17 @@ from .grid import (
 from .local import run_local
 from .store import Store, is_netcdf
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
     import xarray
+    from typing_extensions import Unpack
+
+    from .._drives import Drive
+    from .._options import RunOptionsKw, SimulateKw
 
 SWEEP_T_END = 1.0  # s, when neither t_end nor options is given
 
 
-def run_options(options: RunOptions | None = None, **given: Any) -> RunOptions:
+def run_options(options: RunOptions | None = None, **given: Unpack[RunOptionsKw]) -> RunOptions:
     """One :class:`RunOptions` from ``options`` and/or the run keywords
     (those not None win over ``options``); a sweep runs 1 s unless told
     otherwise."""
@@ -118,7 +122,7 @@ def preflight(
 def sweep(
     grid: Mapping[str, Any],
     base: Params | None = None,
-    drive: Any = None,
+    drive: Drive | None = None,
     t_end: float | None = None,
     dt: float | None = None,
     *,
@@ -129,7 +133,7 @@ def sweep(
     progress: bool = True,
     chunk_size: int | None = None,
     invalid: str = "nan",
-    **run: Any,
+    **run: Unpack[SimulateKw],
 ) -> xarray.Dataset:
     """Simulate the outer product of ``grid`` and label it.
 
@@ -189,6 +193,7 @@ def sweep(
     # threads, invalid, the options and the drive: checked by the core here
     preflight(base, grid, drive, opts, threads, invalid)
 
+    task_threads: int | None
     if client is not None:
         workers = max(1, sum(client.nthreads().values()))
         task_threads = 1 if threads is None else threads
