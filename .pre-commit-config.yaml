@@ -25,6 +25,12 @@ repos:
         entry: python3 -m ruff format --check
         language: system
         types: [python]
+      - id: mypy
+        name: mypy (the package and tests/typing)
+        entry: python3 -m mypy
+        language: system
+        types: [python]
+        pass_filenames: false
       - id: stubtest
         name: stubs match the compiled core
         entry: bash -c 'cd "$(mktemp -d)" && python3 -m mypy.stubtest islider_rs._core'

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -45,7 +46,8 @@ def dwell_map(*args: Any, units: str = "deg", **kwargs: Any) -> list[str]:
         DeprecationWarning,
         stacklevel=2,
     )
-    return kinematic_map(*args, angle=units, **kwargs)
+    new: Callable[..., list[str]] = kinematic_map  # its arguments, whatever the old call gave
+    return new(*args, angle=units, **kwargs)
 
 
 def kinematic_map(

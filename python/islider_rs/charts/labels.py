@@ -107,7 +107,9 @@ def drive_of(drive: Any) -> str:
     """A drive object (ConstantSpeed, DcMotor, PmServo), for a title."""
     import dataclasses
 
-    fields = dataclasses.asdict(drive) if dataclasses.is_dataclass(drive) else {}
+    fields: dict[str, Any] = {}
+    if dataclasses.is_dataclass(drive) and not isinstance(drive, type):  # an instance
+        fields = dataclasses.asdict(drive)
     attrs = {"drive": type(drive).__name__, **{f"drive_{k}": v for k, v in fields.items()}}
     return drive_text({k: v for k, v in attrs.items() if v is not None})
 

@@ -38,7 +38,7 @@ def levels(z: np.ndarray, n: int = 12) -> np.ndarray:
     if hi - lo <= 1e-12 * max(1.0, abs(hi)):
         pad = max(abs(hi) * 1e-3, 1e-9)
         return np.array([lo - pad, hi + pad])
-    return MaxNLocator(nbins=n).tick_values(lo, hi)
+    return np.asarray(MaxNLocator(nbins=n).tick_values(lo, hi))
 
 
 def extend(z: np.ndarray) -> np.ma.MaskedArray:

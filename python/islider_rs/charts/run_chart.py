@@ -188,6 +188,7 @@ def run_figure(result, units: str | Mapping[str, str] | None = None, title: str 
     """The figure of a run (a matplotlib Figure): the traces of
     :data:`TRACES` over the whole run, stages shaded, stops and impacts on
     x_D, and the reported revolution with its dwell times."""
+    from matplotlib.artist import Artist
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
@@ -203,7 +204,7 @@ def run_figure(result, units: str | Mapping[str, str] | None = None, title: str 
         draw_trace(ax, result, name, table)
     axes[-1].set_xlabel("time t [s]", fontsize=8.5)
     _dwell_panel(fig.add_subplot(gs[-1, 0]), result, table)
-    handles = [Patch(color=STAGE_COLOURS[s], label=STAGE_TEXT[s]) for s in (1, 3, 2)]
+    handles: list[Artist] = [Patch(color=STAGE_COLOURS[s], label=STAGE_TEXT[s]) for s in (1, 3, 2)]
     handles.append(Line2D([], [], ls="none", marker="v", color=IMPACT, label="slider hits a stop"))
     fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=8, frameon=False)
     if title is None:

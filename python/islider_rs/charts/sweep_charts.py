@@ -92,8 +92,7 @@ def _kinematic_prediction(sub, metric: str):
     omega_name = "omega_mean_avg" if metric.endswith("_avg") else "omega_mean"
     da = sub[metric]
     dims = list(da.dims)
-    coords = xr.broadcast(*[sub[d] for d in dims])
-    coords = [c.transpose(*dims).values for c in coords]
+    coords = [c.transpose(*dims).values for c in xr.broadcast(*[sub[d] for d in dims])]
     g = dwell_grid(_base_from_attrs(sub.attrs), dims, coords)
     ang = g["right"] if metric.startswith("dwell_right") else g["left"]
     omega = sub[omega_name].transpose(*dims).values
@@ -176,6 +175,7 @@ def sweep_map(
     if kinematic_overlay and metric in _DWELLS:
         pred = _kinematic_prediction(sub, metric)
     if others:
+        assert reduce is not None  # checked above
         z = _reduce(z, others, reduce)
         if pred is not None:
             pred = _reduce(pred, others, reduce)
@@ -337,9 +337,9 @@ def line_chart(
     fig, ax = new_figure(7.6, 5.4)
     from matplotlib.lines import Line2D
 
-    hue_values = sub[hue].values if hue else [None]
+    hue_values: Any = sub[hue].values if hue else [None]
     many = hue is not None and len(hue_values) > LEGEND_MAX
-    if many:
+    if hue is not None and many:
         from matplotlib import colormaps
         from matplotlib.colors import Normalize
 
@@ -358,7 +358,7 @@ def line_chart(
         if pred is not None:
             pv = np.asarray(pred.isel(pick).transpose(x).values, dtype=float) * factor
             ax.plot(xv * fx, pv, ls="--", lw=1.0, color=cmap[i])
-    if many:
+    if hue is not None and many:
         from matplotlib.cm import ScalarMappable
 
         fig.colorbar(

@@ -90,6 +90,7 @@ def quantity(name: str, unit: str):
     def convert(text: str) -> float:
         from ..units import to_si
 
+        value: float | str
         try:
             value = float(text)
         except ValueError:

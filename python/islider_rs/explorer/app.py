@@ -319,14 +319,16 @@ class Explorer:
         if errors:
             raise ValueError("; ".join(errors))
         kind, fields = self.drive.values()
+        t_limit, dt = self.run.t_limit.value, self.run.dt.value
+        assert t_limit is not None and dt is not None  # else an error of run.errors()
         return make_setting(
             self.design.values(),
             kind,
             fields,
             self.run.cylinder.value,
             self.run.impact.value,
-            t_limit=self.run.t_limit.value,
-            dt=self.run.dt.value,
+            t_limit=t_limit,
+            dt=dt,
             limits=self.limits.values(),
         )
 
@@ -526,8 +528,9 @@ class Explorer:
         try:
             setting = self.read()
             x, y = self.sweep_x.value, self.sweep_y.value
-            span = float(self.sweep_span.value) / 100.0
-            n = int(self.sweep_n.value)
+            # (panel types the inputs' values as optional; these have values)
+            span = float(self.sweep_span.value) / 100.0  # type: ignore[arg-type]
+            n = int(self.sweep_n.value)  # type: ignore[arg-type]
             xv = around(getattr(setting.params, x), span, n)
             yv = around(getattr(setting.params, y), span, n)
         except (ValueError, TypeError) as exc:

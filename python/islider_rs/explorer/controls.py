@@ -264,9 +264,8 @@ class DriveControls:
             ctl = {}
             for f in dataclasses.fields(DRIVES[kind]):
                 unit, text = FIELD_HELP[f.name]
-                ctl[f.name] = OptionalControl(
-                    f"{kind}.{f.name}", f"{text} {f.name}", unit, f.default
-                )
+                default = None if f.default is dataclasses.MISSING else f.default
+                ctl[f.name] = OptionalControl(f"{kind}.{f.name}", f"{text} {f.name}", unit, default)
             self.fields[kind] = ctl
             self.boxes[kind] = pn.Column(
                 *(c.text for c in ctl.values()), visible=kind == "dc", margin=0

@@ -22,9 +22,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from bokeh.models import Arrow, ColumnDataSource, HoverTool, Label, Range1d, VeeHead
+from bokeh.models import ColumnDataSource, HoverTool, Range1d
+from bokeh.models.annotations.arrows import Arrow, VeeHead
+from bokeh.models.annotations.labels import Label
 from bokeh.plotting import figure
 
 from .._api import critical_angles, kinematics
@@ -143,7 +146,7 @@ def frame(p: Params) -> Frame:
     y_dims = (y0, y0 - 0.11 * big_l, y0 - 0.22 * big_l)
     _, y1, y2 = y_dims
     hatch = np.linspace(-1.6 * tri, 1.4 * tri, 6)
-    static = {
+    static: dict[str, dict] = {
         "slide": {
             "x": [-l1 - 0.1 * big_l, cd + sw / 2 + stop_w + 0.1 * big_l],
             "y": [0.0, 0.0],
@@ -245,7 +248,7 @@ def pose(fr: Frame, pts: LinkagePoints) -> Picture:
     mid = 0.5 * (q0 + q1) + 0.035 * big_l * side
     y0 = fr.y_dims[0]
     xd = float(pts.xd) * MM
-    moving = {
+    moving: dict[str, dict] = {
         "links": {
             "xs": [[0.0, A[0]], [A[0], B[0]], [C[0], D[0]], [piston[0], C[0]]],
             "ys": [[0.0, A[1]], [A[1], B[1]], [C[1], D[1]], [piston[1], C[1]]],
@@ -330,8 +333,8 @@ class MechanismView:
         fig = figure(
             frame_width=FRAME_WIDTH,
             frame_height=FRAME_HEIGHT,
-            x_range=Range1d(0, 1),
-            y_range=Range1d(0, 1),
+            x_range=Range1d(start=0, end=1),
+            y_range=Range1d(start=0, end=1),
             tools="pan,wheel_zoom,reset,save",
             toolbar_location="above",
             min_border_left=4,  # (explicitly: Panel's theme sets wider ones)
@@ -358,8 +361,8 @@ class MechanismView:
             background_fill_color="#ffffff",
             background_fill_alpha=0.95,
             border_line_color="#999999",
-            padding=4,
-            border_radius=4,
+            padding=4,  # type: ignore[arg-type]  # bokeh types it as the Property
+            border_radius=4,  # type: ignore[arg-type]  # bokeh types it as the Property
             name="isl-mech-info",
         )
         fig.add_layout(self.info)
@@ -439,7 +442,7 @@ class MechanismView:
                 source=s["dims"],
                 start=VeeHead(size=7, fill_color="black"),
                 end=VeeHead(size=7, fill_color="black"),
-                line_width=1,
+                line_width=1,  # type: ignore[call-arg]  # bokeh's stub lacks Arrow's line_*
             )
         )
         fig.text(
@@ -506,7 +509,7 @@ class MechanismView:
             line_width=1.3,
         )
         for name, colour in (("x_dim", CYLINDER), ("xd_dim", SLIDER)):
-            head = dict(size=7, fill_color=colour, line_color=colour)
+            head: dict[str, Any] = dict(size=7, fill_color=colour, line_color=colour)
             fig.add_layout(
                 Arrow(
                     x_start="x0",
@@ -516,7 +519,8 @@ class MechanismView:
                     source=s[name],
                     start=VeeHead(**head),
                     end=VeeHead(**head),
-                    line_color=colour,
+                    # (bokeh's stub lacks Arrow's line_* properties)
+                    line_color=colour,  # type: ignore[call-arg]
                     line_width=1,
                 )
             )

@@ -69,7 +69,8 @@ def make_setting(
     p = Params(**dict(params))
     drive = DRIVES[drive_kind](**{k: v for k, v in drive_fields.items()})
     opts = RunOptions(t_end=t_limit, dt=dt, cylinder=cylinder, impact=impact, until="settled")
-    lim = MotorLimits(**{k: v for k, v in (limits or {}).items() if v is not None})
+    given: dict[str, Any] = {k: v for k, v in (limits or {}).items() if v is not None}
+    lim = MotorLimits(**given)
     return Setting(p, drive, opts, lim)
 
 

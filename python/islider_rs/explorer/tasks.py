@@ -79,6 +79,7 @@ class Latest:
     def _next(self, loop: asyncio.AbstractEventLoop) -> None:
         """Start the request waiting."""
         todo, self._waiting = self._waiting, None
+        assert todo is not None  # called with a request waiting
         try:
             fut = loop.run_in_executor(self._pool, self._work, *todo)
         except RuntimeError:

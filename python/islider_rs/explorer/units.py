@@ -13,7 +13,9 @@ from __future__ import annotations
 import functools
 import math
 import re
+from typing import TypeVar
 
+import numpy as np
 import pint
 
 from ..units import registry as _registry  # the package's one UnitRegistry
@@ -53,8 +55,12 @@ def factor(si_unit: str, shown: str | None = None) -> float:
     return float(ureg.Quantity(1.0, _pint_unit(si_unit)).to(_pint_unit(shown)).magnitude)
 
 
-def to_shown(value: float, si_unit: str, shown: str | None = None) -> float:
-    """An SI value in the unit it is shown in."""
+#: A value or an array of them.
+_V = TypeVar("_V", float, np.ndarray)
+
+
+def to_shown(value: _V, si_unit: str, shown: str | None = None) -> _V:
+    """An SI value (or array) in the unit it is shown in."""
     return value * factor(si_unit, shown)
 
 

@@ -12,10 +12,13 @@ import html
 import io
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from bokeh.core.properties import field
-from bokeh.models import ColorBar, ColumnDataSource, Label, LinearColorMapper, Range1d
+from bokeh.models import ColumnDataSource, LinearColorMapper, Range1d
+from bokeh.models.annotations.labels import Label
+from bokeh.models.annotations.legends import ColorBar
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
@@ -131,8 +134,8 @@ class MapView:
             title=title,
             tools="tap,pan,wheel_zoom,box_zoom,reset,save",
             toolbar_location="above",
-            x_range=Range1d(0, 1),
-            y_range=Range1d(0, 1),
+            x_range=Range1d(start=0, end=1),
+            y_range=Range1d(start=0, end=1),
         )
         fig.image(
             image="z",
@@ -172,7 +175,8 @@ class MapView:
         fig.add_layout(self.marker)
         self.colorbar = ColorBar(color_mapper=self.mapper, title="", width=12)
         fig.add_layout(self.colorbar, "right")
-        fig.title.text_font_size = "11pt"
+        # (bokeh types figure.title as Title | str | None; a figure has a Title)
+        fig.title.text_font_size = "11pt"  # type: ignore[union-attr]
         fig.grid.visible = False  # the images cover the whole frame: nothing to paint
         self.figure = fig
 
@@ -211,9 +215,10 @@ class MapView:
             import contourpy
 
             gen = contourpy.contour_generator(xv, yv, np.ma.masked_invalid(z))
-            for line in gen.lines(level):
-                xs.append(line[:, 0].tolist())
-                ys.append(line[:, 1].tolist())
+            for line in gen.lines(level):  # (N, 2) points each (line type Separate)
+                pts = np.asarray(line)
+                xs.append(pts[:, 0].tolist())
+                ys.append(pts[:, 1].tolist())
         self.lines[colour].data = {"xs": xs, "ys": ys}
 
 
@@ -237,7 +242,7 @@ class SeriesView:
         self.source = ColumnDataSource({"t": [], **{n: [] for n in self.names}})
         self.stages = ColumnDataSource({"left": [], "right": [], "colour": [], "label": []})
         self.figures = []
-        x_range = Range1d(0, 1)
+        x_range = Range1d(start=0, end=1)
         for i, n in enumerate(self.names):
             c = CHANNELS[n]
             unit = units.unit_text(units.shown_unit(c.unit))
@@ -245,12 +250,12 @@ class SeriesView:
                 width=width,
                 height=height + (30 if i == len(self.names) - 1 else 0),
                 x_range=x_range,
-                y_range=Range1d(0, 1),
+                y_range=Range1d(start=0, end=1),
                 tools="xpan,xwheel_zoom,reset",
                 toolbar_location=None,
                 min_border_left=80,  # the three plots' axes aligned, no label clipped
             )
-            shade = dict(
+            shade: dict[str, Any] = dict(
                 left="left",
                 right="right",
                 bottom=-1e9,
@@ -276,7 +281,7 @@ class SeriesView:
         leg.orientation = "horizontal"
         leg.label_text_font_size = "8pt"
         leg.border_line_alpha = 0
-        leg.padding = 2
+        leg.padding = 2  # type: ignore[assignment]  # (bokeh types it as the Property)
         self.figures[0].add_layout(leg, "above")  # above the plot: it hides no curve
         self.x_range = x_range
 

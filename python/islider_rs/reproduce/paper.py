@@ -3,8 +3,25 @@ conditions of its section 5 that the reproduction uses."""
 
 from __future__ import annotations
 
+from typing import TypedDict
+
+
+class Paper(TypedDict):
+    """What the paper states: its critical angles [deg] and numbers [SI]."""
+
+    theta_deg: tuple[float, float, float, float]
+    dwell_right: float
+    dwell_left: float
+    x_min: float
+    x_max: float
+    omega_mean: float
+    t_mean: float
+    current_peak: float
+    current_axis: float
+
+
 # What the paper states (section 5). The peak current is read from Fig. 6b only.
-PAPER = {
+PAPER: Paper = {
     "theta_deg": (39.9, 124.5, 235.5, 320.1),  # rounded to 0.1 deg
     "dwell_right": 0.346,  # s, at 4 rad/s
     "dwell_left": 0.482,  # s

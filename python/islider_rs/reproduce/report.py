@@ -288,7 +288,11 @@ def report_fields(
         abs(by["dwell_right"]["ours"] - by["dwell_right_exact"]["ours"]),
         abs(by["dwell_left"]["ours"] - by["dwell_left_exact"]["ours"]),
     )
-    overshoot = tuple(s["omega_max"] > (1 + SETTLE_BAND) * s["omega_avg_late"] for s in (pp, pc))
+    band = 1 + SETTLE_BAND
+    overshoot = (
+        pp["omega_max"] > band * pp["omega_avg_late"],
+        pc["omega_max"] > band * pc["omega_avg_late"],
+    )
     settle, settle_vs_paper = _settle(pp, pc)
     w = pp["omega_avg_late"]
     return {

@@ -30,10 +30,10 @@ _RUN_EXTRA = {"threads": "integer", "chunk_size": "integer"}
 _ERROR_TABLES = ("bounds", "tolerances", "study", "options", "base", "drive")
 
 
-def _at(cfg: Config, table: str, key: str, check: Callable[[], Any]) -> Any:
-    """``check()``, its TypeError/ValueError put at ``[table] key``."""
+def _at(cfg: Config, table: str, key: str, check: Callable[..., Any], *args: Any) -> Any:
+    """``check(*args)``, its TypeError/ValueError put at ``[table] key``."""
     try:
-        return check()
+        return check(*args)
     except (TypeError, ValueError) as exc:
         raise cfg.error(table, key, exc) from None
 
@@ -84,7 +84,7 @@ def _chart_metrics(cfg: Config) -> list[str] | None:
     if not isinstance(names, list):
         raise cfg.error("charts", "metrics", f"must be a list of metric names, not {names!r}")
     for m in names:
-        _at(cfg, "charts", "metrics", lambda m=m: check_name("metric", m, METRICS, "charts"))
+        _at(cfg, "charts", "metrics", check_name, "metric", m, METRICS, "charts")
     return list(names)
 
 
@@ -92,9 +92,9 @@ def _check_study(cfg: Config, kw: Mapping[str, Any], choices: Mapping[str, tuple
     """The [study] values the functions would refuse, refused here at their key."""
     for key, value in kw.items():
         if key in choices:
-            _at(cfg, "study", key, lambda k=key, v=value: check_name(k, v, choices[k]))
+            _at(cfg, "study", key, check_name, key, value, choices[key])
         elif key in ("n", "maxiter", "popsize"):
-            _at(cfg, "study", key, lambda k=key, v=value: check_count(k, v))
+            _at(cfg, "study", key, check_count, key, value)
 
 
 def _pair(cfg: Config, table: str, key: str, value: Any) -> tuple:
@@ -130,7 +130,7 @@ def load_tolerance(path: str | os.PathLike) -> dict[str, Any]:
         if not isinstance(value, str):
             value = cfg.number("tolerances", key, value)
         tol[key] = value
-        _at(cfg, "tolerances", key, lambda k=key, v=value: tolerance_widths(p, {k: v}))
+        _at(cfg, "tolerances", key, tolerance_widths, p, {key: value})
     if not tol:
         raise cfg.error("tolerances", None, "must give at least one tolerance, e.g. d = 0.1e-3")
     spec = {}
@@ -139,7 +139,7 @@ def load_tolerance(path: str | os.PathLike) -> dict[str, Any]:
         lo = cfg.number("spec", key, lo)
         hi = cfg.number("spec", key, hi)
         spec[key] = (lo, hi)
-        _at(cfg, "spec", key, lambda k=key, v=(lo, hi): check_spec({k: v}))
+        _at(cfg, "spec", key, check_spec, {key: (lo, hi)})
     charts = _chart_metrics(cfg)
     return {"p": p, "tolerances": tol, "spec": spec, **kw, "charts": charts, "cfg": cfg}
 
@@ -180,24 +180,24 @@ def load_optimize(path: str | os.PathLike) -> dict[str, Any]:
         if isinstance(value, list):
             value = tuple(_pair(cfg, "objectives", key, value))
         objectives[key] = value
-        _at(cfg, "objectives", key, lambda k=key, v=value: check_objectives({k: v}))
+        _at(cfg, "objectives", key, check_objectives, {key: value})
     if not objectives:
         raise cfg.error("objectives", None, 'needs a metric, e.g. dwell_right = "max"')
     bounds = {}
     for key, value in cfg.table("bounds").items():
         lo, hi = _pair(cfg, "bounds", key, value)
         bounds[key] = (cfg.number("bounds", key, lo), cfg.number("bounds", key, hi))
-        _at(cfg, "bounds", key, lambda k=key: check_bounds({k: bounds[k]}))
+        _at(cfg, "bounds", key, check_bounds, {key: bounds[key]})
     if not bounds:
         raise cfg.error("bounds", None, "must give at least one parameter, e.g. d = [0.15, 0.17]")
     constraints = {}
     for key, value in cfg.table("constraints").items():
         op, bound = _pair(cfg, "constraints", key, value)
         constraints[key] = (op, cfg.number("constraints", key, bound))
-        _at(cfg, "constraints", key, lambda k=key: check_constraints({k: constraints[k]}))
+        _at(cfg, "constraints", key, check_constraints, {key: constraints[key]})
     motor = None
     if cfg.table("motor"):
-        fields = {}
+        fields: dict[str, Any] = {}
         for key, value in cfg.table("motor").items():
             limits = [k for k in MOTOR_LIMITS if k != "envelope"]
             cfg.check_name("motor", key, limits, "motor limit")

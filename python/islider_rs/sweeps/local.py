@@ -11,14 +11,14 @@ from typing import Any
 import numpy as np
 
 from . import chunk
-from .grid import Block, block_columns
+from .grid import block_columns
 
 
 def run_local(
-    todo: Sequence[Block],
+    todo: Sequence[Any],
     coords: list[np.ndarray],
     job: chunk.Job,
-    on_result: Callable[[Block, dict], None],
+    on_result: Callable[[Any, dict], None],
     columns: Callable[[Any], list[np.ndarray]] | None = None,
 ) -> None:
     """Run the blocks of ``todo`` in order, calling ``on_result(block,
@@ -31,10 +31,11 @@ def run_local(
     here, before the next chunk starts.
 
     ``columns(block)``: the design columns of a block (default: the grid's
-    outer product, ``block_columns(coords, block)``); the design studies
-    pass their own for flat sample lists."""
+    outer product, ``block_columns(coords, block)`` of a grid
+    :data:`~.grid.Block`); the design studies pass their own for flat
+    sample lists, their blocks slices."""
 
-    def columns_of(block) -> list[np.ndarray]:
+    def columns_of(block: Any) -> list[np.ndarray]:
         return block_columns(coords, block) if columns is None else columns(block)
 
     pending: Future | None = None

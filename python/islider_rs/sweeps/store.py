@@ -77,8 +77,9 @@ def spec_differences(stored: dict[str, Any], wanted: dict[str, Any]) -> list[str
     return diffs
 
 
-def check_spec(path: str, stored_json: str | None, spec: dict[str, Any]) -> None:
-    """ValueError unless the stored spec is the wanted one."""
+def check_spec(path: str, stored_json: Any, spec: dict[str, Any]) -> None:
+    """ValueError unless the stored spec (the store's attribute as zarr
+    reads it: a JSON string, or None) is the wanted one."""
     if stored_json is None:
         raise ValueError(f"{path} exists but is not an islider_rs sweep store (no {SPEC_ATTR})")
     stored = json.loads(stored_json)
