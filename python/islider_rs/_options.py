@@ -4,13 +4,14 @@ through, checked once, by the Rust core; and their types as keywords.
 
 The options are the core's table (``options_table!`` in
 rust/islider-core/src/options.rs: names, kinds, units, defaults, texts,
-exported as :data:`islider_rs.RUN_OPTIONS`). Python adds what a type checker
-needs and cannot read from the compiled core, written once here: each
-option's type, as a field of :class:`RunOptions` (whose default is the
-core's, ``= CORE``) and as a key of the keyword types below (one class of
-the chain each). tests/test_options.py checks that both are the core's
-table, with the types of its kinds (number: float, or float | None if it
-may be off; choice: str; flag: bool).
+exported as :data:`islider_rs.RUN_OPTIONS`). Python adds only what a type
+checker needs and cannot read from the compiled core, each option's type,
+in this file: as a field of :class:`RunOptions` (the attributes; its
+default is the core's, ``= CORE``) and as a key of one of the keyword
+types below (the functions' keywords; a type checker derives neither from
+the other). tests/test_options.py checks both against the core's table,
+the types against its kinds (number: float, or float | None if it may be
+off; choice: str; flag: bool).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from .units import quantities_to_si
 if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
     from typing_extensions import Unpack
 
-__all__ = ["CORE", "DesignForKw", "RunOptions", "RunOptionsKw", "SimulateKw"]
+__all__ = ["DesignForKw", "RunOptions", "RunOptionsKw", "SimulateKw"]
 
 _NUMBER_UNITS = {n: o.unit for n, o in RUN_OPTIONS.items() if o.kind == "number"}
 
