@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 from . import _core
 from ._core import DesignError, UnknownNameError
@@ -85,14 +86,15 @@ class Rule:
 @dataclass(frozen=True)
 class RunOption:
     """A run option: name, kind ("number", "choice", "flag"), unit (numbers)
-    or choices, what it is, and its default."""
+    or choices, what it is, and its default (a float, a str, a bool, or
+    None for an option that is off)."""
 
     name: str
     kind: str
     unit: str
     choices: tuple[str, ...]
     text: str
-    default: object
+    default: Any
 
 
 _V = _core.vocabulary()
@@ -109,17 +111,10 @@ CHANNELS: dict[str, Channel] = {r[0]: Channel(*r) for r in _V["channels"]}
 CHOICES: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in _V["choices"].items()}
 #: The rules by status code.
 RULES: dict[int, Rule] = {r[0]: Rule(*r) for r in _V["rules"]}
-#: The run options in order.
+#: The run options in order (their defaults are the core's: RunOptions' come from here).
 RUN_OPTIONS: dict[str, RunOption] = {
-    name: RunOption(
-        name,
-        kind,
-        extra if kind == "number" else "",
-        tuple(extra) if kind == "choice" else (),
-        text,
-        _V["run_option_defaults"][name],
-    )
-    for name, kind, extra, text in _V["run_options"]
+    name: RunOption(name, kind, unit, tuple(choices), text, default)
+    for name, kind, unit, choices, text, default in _V["run_options"]
 }
 
 
