@@ -49,9 +49,10 @@ def spec_differences(
 
 
 def check_spec(
-    path: str, stored_json: str | None, spec: Mapping[str, Any], kind: str = "sweep"
+    path: str, stored_json: Any, spec: Mapping[str, Any], kind: str = "sweep"
 ) -> None:
-    """ValueError unless the stored spec is the wanted one."""
+    """ValueError unless the stored spec (the store's attribute as zarr
+    reads it: a JSON string, or None) is the wanted one."""
     if stored_json is None:
         raise ValueError(f"{path} exists but is not an islider_rs {kind} store (no {SPEC_ATTR})")
     stored = json.loads(stored_json)
