@@ -13,7 +13,7 @@
 
 PYTHON ?= python3
 PROFILE ?= fast
-CARGO_TEST = cargo test --profile $(PROFILE) --lib --tests
+CARGO_TEST = cargo test --profile $(PROFILE) --workspace --tests
 
 .PHONY: dev fast fast-rust fast-py test test-rust test-py lint
 
