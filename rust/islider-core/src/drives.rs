@@ -4,7 +4,7 @@
 
 use crate::error::{check_finite, check_nonnegative, check_positive};
 use crate::error::{Error, Result, Rule};
-use crate::lanes::Real;
+use crate::simd::lanes::Real;
 
 /// The drives' kinds, as the binding and configs name them.
 pub const DRIVE_KINDS: &[&str] = &["constant_speed", "dc", "pm"];

@@ -8,12 +8,12 @@
 //! fields and the geometry are tested, in lanes. A design that fails that
 //! test gets its rule from `Params::violation`, one at a time. Each lane
 //! computes the scalar `kinematics::dwell_angles`'s operations (acos
-//! branch-free, [`crate::lanes::acos_lanes`]), so every design gets the same
+//! branch-free, [`crate::simd::maths::acos_lanes`]), so every design gets the same
 //! bits and the same status as alone.
 
 use crate::kinematics::{critical_angles_unchecked, stop_angle};
-use crate::lanes::{Mask, Real, F};
 use crate::params::{field_plainly_ok, geometry_plainly_ok, Params, GEOMETRY_IX, N_FIELDS};
+use crate::simd::lanes::{Mask, Real, F};
 use std::f64::consts::TAU;
 
 /// Designs per block: one AVX-512 register of f64.

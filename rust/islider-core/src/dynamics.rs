@@ -20,10 +20,11 @@
 use crate::error::check_nonnegative;
 use crate::error::{Error, Result, Rule};
 use crate::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
-use crate::lanes::{tanh, Real, F};
 pub use crate::options::Cylinder;
 use crate::options::Mechanism;
 use crate::params::Params;
+use crate::simd::lanes::{Real, F};
+use crate::simd::maths::tanh;
 
 /// Smoothing speed of the Coulomb friction, v_ε [m/s] (docs/model.md §4).
 pub const V_EPS: f64 = 1e-3;

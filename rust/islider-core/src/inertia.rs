@@ -9,8 +9,9 @@
 //! is lane-generic so a batch computes the same bits as one design.
 
 use crate::dynamics::{kin_staged, mass_product, velmap, Consts, Model};
-use crate::lanes::{sin_cos, Real};
 use crate::options::Mechanism;
+use crate::simd::lanes::Real;
+use crate::simd::maths::sin_cos;
 use std::f64::consts::TAU;
 
 /// Intervals per stage segment.

@@ -6,9 +6,10 @@
 //! and cos φ suffice.
 
 use crate::error::Result;
-use crate::lanes::Real;
 pub use crate::options::Mechanism;
 use crate::params::Params;
+use crate::simd::lanes::Real;
+use crate::simd::maths::Acos;
 use std::f64::consts::TAU;
 
 /// Stage numbers as in the paper: 1 compression (right stop), 2 extension
@@ -77,7 +78,7 @@ pub struct Geometry {
 /// which the cylinder, at its free length, just touches the stop.
 /// On one design or on lanes of them (the same bits per lane).
 #[inline(always)]
-pub fn stop_angle<R: Real>(l1: R, c: R, big_l: R) -> R {
+pub fn stop_angle<R: Acos>(l1: R, c: R, big_l: R) -> R {
     ((l1 * l1 + c * c - big_l * big_l) / (R::splat(2.0) * l1 * c)).acos()
 }
 

@@ -20,12 +20,13 @@
 
 use crate::dynamics::{class, class_of, Consts, Model};
 use crate::error::Error;
-use crate::lanes::{sin_cos, Mask, Real, F};
 use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
 use crate::options::RunOptions;
 use crate::record::Record;
 use crate::rhs::{rhs_in, rk4_in, Shared};
 use crate::run::RunSpec;
+use crate::simd::lanes::{Mask, Real, F};
+use crate::simd::maths::sin_cos;
 use crate::stepper::{diverged, Lane, Stepper};
 use crate::stepping::{ix, power_back, Point, Sink, State, NY};
 

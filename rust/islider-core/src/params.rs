@@ -4,7 +4,7 @@
 //! defaults and the conversions to and from arrays all come from it.
 
 use crate::error::{num, out_of_range, representable, val, Error, Result, Rule, MAG_MAX, MAG_MIN};
-use crate::lanes::Real;
+use crate::simd::lanes::Real;
 use crate::vocab::Entry;
 
 macro_rules! params_table {

@@ -4,8 +4,9 @@
 
 use crate::drives::Drive;
 use crate::dynamics::{class, class_of, friction_in, kin_in, reduced_in, Consts};
-use crate::lanes::{sin_cos, sin_cos_shift, Real};
 use crate::options::Cylinder;
+use crate::simd::lanes::Real;
+use crate::simd::maths::{sin_cos, sin_cos_shift};
 use crate::stepping::{ix, AuxT, NY};
 
 /// What the right-hand side needs besides the per-design constants: the

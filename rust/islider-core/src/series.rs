@@ -6,7 +6,7 @@
 
 use crate::dynamics::Model;
 use crate::kinematics::third;
-use crate::lanes::{Real, F};
+use crate::simd::lanes::{Real, F};
 use crate::stepper::Stepper;
 use crate::stepping::{ix, time_derivatives, Event, Point, Sink, NY};
 use crate::vocab::Entry;
@@ -59,7 +59,7 @@ impl Higher {
     #[inline(always)]
     pub fn for_slider(stepper: &Stepper, pt: &Point) -> Higher {
         if pt.aux.red.kin.xd_p == 0.0 {
-            let (st, ct) = crate::lanes::sin_cos(pt.y[ix::THETA]);
+            let (st, ct) = crate::simd::maths::sin_cos(pt.y[ix::THETA]);
             let g = &stepper.model.geom;
             Higher {
                 alpha_dot: 0.0,
@@ -74,7 +74,7 @@ impl Higher {
     pub fn at(stepper: &Stepper, pt: &Point) -> Higher {
         let g = &stepper.model.geom;
         // the same sin θ, cos θ as the node's kinematics (the rhs's)
-        let (st, ct) = crate::lanes::sin_cos(pt.y[ix::THETA]);
+        let (st, ct) = crate::simd::maths::sin_cos(pt.y[ix::THETA]);
         let xd_ppp = third(g, pt.stage, st, ct, &pt.aux.red.kin).xd_ppp;
         if stepper.drive.is_constant_speed() {
             return Higher {

@@ -15,9 +15,9 @@ use crate::error::{Error, Result, Rule};
 use crate::events::{crossing, locate_on_hermite, Impact1, Segments};
 use crate::kinematics::Constraint;
 use crate::kinematics::Stage;
-use crate::lanes::{Real, F};
 use crate::options::{Impact, RunOptions, MAX_EVENTS_PER_STEP};
 use crate::rhs::{rhs, rk4, Shared};
+use crate::simd::lanes::{Real, F};
 use crate::stepping::{ix, Aux, Event, Point, Sink, State, NY};
 
 /// The integrator for one design and drive.

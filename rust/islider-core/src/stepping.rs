@@ -157,6 +157,6 @@ pub fn time_derivatives(pt: &Point) -> [f64; 6] {
 /// The power the crank returns to the drive, max(0, −τa θ̇) [W] (the
 /// integrand of the regen metric; one expression for every path).
 #[inline(always)]
-pub fn power_back<R: crate::lanes::Real>(torque: R, omega: R) -> R {
+pub fn power_back<R: crate::simd::lanes::Real>(torque: R, omega: R) -> R {
     R::splat(0.0).max(-(torque * omega))
 }
