@@ -3,7 +3,7 @@
 //! Each measuring loop is one class's formulas, as the kernel compiles them
 //! (one function holding every class's inlined RK4 takes LLVM many minutes).
 
-use islider_core::dynamics::{class, Consts};
+use islider_core::model::dynamics::{class, Consts};
 use islider_core::rhs::{rhs_in, rk4_in, Shared};
 use islider_core::simd::lanes::{Real, F};
 use islider_core::simd::maths::sin_cos;

@@ -28,11 +28,11 @@
 //! both reach the same choice and the same bits.
 
 use crate::drives::{Drive, PmControl};
-use crate::dynamics::Model;
 use crate::error::{num, val, Error, Result, Rule};
 use crate::metrics::{
     Accuracy, Metrics, N_REV, N_RUN, REV_ACCURACY, REV_METRICS, RUN_ACCURACY, RUN_METRICS,
 };
+use crate::model::dynamics::Model;
 use crate::options::{Mechanism, RunOptions, Until, MAX_STEPS};
 
 /// Reference step of the h⁴ law [s].

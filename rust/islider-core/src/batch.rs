@@ -11,11 +11,11 @@
 
 use crate::accuracy::{self, Plan};
 use crate::dwell_map;
-use crate::dynamics::Model;
 use crate::error::{Error, Result, Rule};
 use crate::metrics::{Metrics, N_METRICS};
+use crate::model::dynamics::Model;
+use crate::model::params::{Params, FIELDS};
 use crate::options::MAX_STEPS;
-use crate::params::{Params, FIELDS};
 use crate::record::Record;
 use crate::run::{simulate_metrics, stamp, RunSpec};
 use rayon::prelude::*;

@@ -11,8 +11,8 @@
 //! branch-free, [`crate::simd::maths::acos_lanes`]), so every design gets the same
 //! bits and the same status as alone.
 
-use crate::kinematics::{critical_angles_unchecked, stop_angle};
-use crate::params::{field_plainly_ok, geometry_plainly_ok, Params, GEOMETRY_IX, N_FIELDS};
+use crate::model::kinematics::{critical_angles_unchecked, stop_angle};
+use crate::model::params::{field_plainly_ok, geometry_plainly_ok, Params, GEOMETRY_IX, N_FIELDS};
 use crate::simd::lanes::{Mask, Real, F};
 use std::f64::consts::TAU;
 
@@ -175,7 +175,7 @@ fn one_design(p: &Params, violation: Option<crate::error::Rule>) -> (f64, f64, i
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::FIELDS;
+    use crate::model::params::FIELDS;
 
     /// Every design gets the bits of `kinematics::dwell_angles` and the
     /// status of `Params::violation`, alone, in the lanes and in the scalar
@@ -243,7 +243,7 @@ mod tests {
             batch.range_scalar(0, &mut r1, &mut l1, &mut s1);
             for i in 0..n {
                 let p = batch.design(i);
-                let (want_r, want_l, want_s) = match crate::kinematics::dwell_angles(&p) {
+                let (want_r, want_l, want_s) = match crate::model::kinematics::dwell_angles(&p) {
                     Ok((a, b)) => (a, b, 0),
                     Err(_) => (
                         f64::NAN,

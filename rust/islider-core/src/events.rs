@@ -3,8 +3,8 @@
 //! on the step's cubic Hermite interpolant, and the impact map applied
 //! there (docs/model.md §6).
 
-use crate::dynamics::Model;
-use crate::kinematics::Stage;
+use crate::model::dynamics::Model;
+use crate::model::kinematics::Stage;
 use crate::options::{Impact, Mechanism};
 use std::f64::consts::TAU;
 

@@ -7,9 +7,9 @@
 //! longer than RK4's stability bound on the armature's time constant la/ra.
 
 use crate::drives::{Drive, PmControl};
-use crate::dynamics::Model;
 use crate::error::{num, val, Error, Result, Rule};
 use crate::metrics::Metrics;
+use crate::model::dynamics::Model;
 use crate::options::RunOptions;
 
 /// Most crank angle [rad] one grid step may cover at the drive's top speed.

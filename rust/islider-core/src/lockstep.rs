@@ -18,9 +18,9 @@
 
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
-use crate::dynamics::{class, class_of, Consts, Model};
 use crate::error::Error;
 use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
+use crate::model::dynamics::{class, class_of, Consts, Model};
 use crate::options::RunOptions;
 use crate::record::Record;
 use crate::rhs::{rhs_in, rk4_in, Shared};
@@ -267,7 +267,8 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
     }
     let refs: Vec<&Model> = models.iter().collect();
     let jm = spec.drive.jm();
-    let ranges = crate::inertia::j_load_range::<F<N>, N>(&refs, &c, jm, |m, i| m.0[i], |th| F(*th));
+    let ranges =
+        crate::model::inertia::j_load_range::<F<N>, N>(&refs, &c, jm, |m, i| m.0[i], |th| F(*th));
     (0..n_live)
         .map(|i| match errors[i].take() {
             Some(e) => Err(e),

@@ -3,7 +3,7 @@
 //! for N designs in lockstep (docs/model.md §4–6).
 
 use crate::drives::Drive;
-use crate::dynamics::{class, class_of, friction_in, kin_in, reduced_in, Consts};
+use crate::model::dynamics::{class, class_of, friction_in, kin_in, reduced_in, Consts};
 use crate::options::Cylinder;
 use crate::simd::lanes::Real;
 use crate::simd::maths::{sin_cos, sin_cos_shift};

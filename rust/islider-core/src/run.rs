@@ -5,11 +5,11 @@
 
 use crate::accuracy;
 use crate::drives::Drive;
-use crate::dynamics::Model;
 use crate::error::{val, Error, Result, Rule};
 use crate::metrics::{Metrics, MetricsSink, SettleRule};
+use crate::model::dynamics::Model;
+use crate::model::params::Params;
 use crate::options::{RunOptions, MAX_SERIES, MAX_STEPS};
-use crate::params::Params;
 use crate::series::{SeriesSink, TimeSeries};
 use crate::stepper::Stepper;
 
@@ -150,7 +150,7 @@ pub fn stamp(m: &mut Metrics, opts: &RunOptions) {
 
 /// Fill in the load-inertia metrics of one design.
 fn with_inertia(m: &mut Metrics, model: &Model, drive: &Drive) {
-    let (lo, hi) = crate::inertia::j_load_range_one(model, drive.jm());
+    let (lo, hi) = crate::model::inertia::j_load_range_one(model, drive.jm());
     set_inertia(m, lo, hi, drive.jm());
 }
 

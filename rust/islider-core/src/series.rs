@@ -4,8 +4,8 @@
 //! sink that keeps them with the energy ledger and the events
 //! (docs/metrics.md; docs/model.md §7).
 
-use crate::dynamics::Model;
-use crate::kinematics::third;
+use crate::model::dynamics::Model;
+use crate::model::kinematics::third;
 use crate::simd::lanes::{Real, F};
 use crate::stepper::Stepper;
 use crate::stepping::{ix, time_derivatives, Event, Point, Sink, NY};

@@ -10,11 +10,11 @@
 //! and the rest of the step is integrated in the new stage.
 
 use crate::drives::Drive;
-use crate::dynamics::{Consts, Model};
 use crate::error::{Error, Result, Rule};
 use crate::events::{crossing, locate_on_hermite, Impact1, Segments};
-use crate::kinematics::Constraint;
-use crate::kinematics::Stage;
+use crate::model::dynamics::{Consts, Model};
+use crate::model::kinematics::Constraint;
+use crate::model::kinematics::Stage;
 use crate::options::{Impact, RunOptions, MAX_EVENTS_PER_STEP};
 use crate::rhs::{rhs, rk4, Shared};
 use crate::simd::lanes::{Real, F};

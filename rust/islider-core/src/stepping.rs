@@ -7,8 +7,8 @@
 //! integral of the servo's speed loop). The energy ledger and the RMS
 //! integrals ride in the same RK4 as the motion, so they are as accurate.
 
-use crate::dynamics::ReducedT;
-use crate::kinematics::{Constraint, Stage};
+use crate::model::dynamics::ReducedT;
+use crate::model::kinematics::{Constraint, Stage};
 
 /// Length of the integrated state.
 pub const NY: usize = 8;

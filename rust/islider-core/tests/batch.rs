@@ -10,10 +10,11 @@ use islider_core::batch::{
     check_batch, check_lengths, dwell_batch, first_invalid, run_batch, Designs,
 };
 use islider_core::metrics::N_METRICS;
+use islider_core::model::kinematics;
 use islider_core::run::simulate_metrics;
 use islider_core::RunOptions;
 use islider_core::RunSpec;
-use islider_core::{kinematics, Cylinder, Drive, Mechanism, Model, Params, Rule};
+use islider_core::{Cylinder, Drive, Mechanism, Model, Params, Rule};
 use rand::seq::SliceRandom;
 use std::sync::atomic::AtomicBool;
 

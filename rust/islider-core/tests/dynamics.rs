@@ -7,8 +7,8 @@
 mod common;
 
 use common::*;
-use islider_core::dynamics::V_EPS;
-use islider_core::partition::reduced_mass_partitioned;
+use islider_core::model::dynamics::V_EPS;
+use islider_core::model::partition::reduced_mass_partitioned;
 use islider_core::{Cylinder, Mechanism, Model, Params};
 use rand::Rng;
 use std::f64::consts::TAU;

@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use islider_core::params::FIELDS;
+use islider_core::model::params::FIELDS;
 use islider_core::{Cylinder, Error, Mechanism, Model, Params, Rule};
 
 #[track_caller]

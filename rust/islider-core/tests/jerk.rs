@@ -8,8 +8,8 @@
 mod common;
 
 use common::*;
-use islider_core::dynamics::V_EPS;
-use islider_core::kinematics::third;
+use islider_core::model::dynamics::V_EPS;
+use islider_core::model::kinematics::third;
 use islider_core::series::{Higher, JERK_STEP};
 use islider_core::simd::lanes::F;
 use islider_core::stepping::ix;

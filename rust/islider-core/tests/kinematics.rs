@@ -7,8 +7,8 @@
 mod common;
 
 use common::*;
-use islider_core::design::stop_for_angle;
-use islider_core::kinematics::{
+use islider_core::design::inverse::stop_for_angle;
+use islider_core::model::kinematics::{
     critical_angles, dwell_angles, kinematics_at, kinematics_table, third, Geometry, Kin, Mechanism,
 };
 use islider_core::Params;
@@ -464,7 +464,7 @@ fn stop_for_angle_inverts_the_critical_angles() {
 /// eqs. 1 and 5) and names the offending input when there are none.
 #[test]
 fn design_stops_inverts_the_dwell_angles() {
-    use islider_core::design::design_stops;
+    use islider_core::design::inverse::design_stops;
     use islider_core::Rule;
     let mut designs = vec![Params::default()];
     designs.extend(
@@ -513,7 +513,7 @@ fn design_stops_inverts_the_dwell_angles() {
 /// are well defined with l1 sin θc < L) also have their stops designed.
 #[test]
 fn design_stops_for_a_crank_longer_than_the_rod() {
-    use islider_core::design::design_stops;
+    use islider_core::design::inverse::design_stops;
     let designs: Vec<Params> = random_feasible(&mut rng(20), 400)
         .into_iter()
         .filter(|p| p.l1 > big_l(p))

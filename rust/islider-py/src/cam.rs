@@ -19,7 +19,7 @@ pub fn cam_law<'py>(
     };
     let u = u.as_slice()?;
     let t = py
-        .allow_threads(|| islider_core::cam::rise_table(&name, u))
+        .allow_threads(|| islider_core::design::cam::rise_table(&name, u))
         .map_err(to_py)?;
     let d = PyDict::new(py);
     for (key, col) in [("s", t.s), ("v", t.v), ("a", t.a), ("j", t.j)] {

@@ -5,8 +5,8 @@
 use crate::errors::{to_py, wrong_type};
 use islider_core::batch::Designs;
 use islider_core::drives::DRIVE_KINDS;
+use islider_core::model::params::FIELDS;
 use islider_core::options::{OptionKind, RUN_OPTIONS};
-use islider_core::params::FIELDS;
 use islider_core::vocab::lookup;
 use islider_core::{Drive, Error, Params, PmControl, Rule, RunOptions};
 use numpy::PyReadonlyArray1;

@@ -2,7 +2,7 @@
 
 use crate::convert::{float_of, params_of};
 use crate::errors::{to_py, wrong_type};
-use islider_core::kinematics::{self, check_angles, check_stage, Geometry};
+use islider_core::model::kinematics::{self, check_angles, check_stage, Geometry};
 use islider_core::{Cylinder, Mechanism, Model};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;

@@ -3,8 +3,8 @@
 
 use crate::convert::{float_of, params_of, str_of};
 use crate::errors::{to_py, wrong_type};
-use islider_core::kinematics::{check_angles, kinematics_at};
-use islider_core::motor::{to_shaft, MotorLimits, ENVELOPE, LIMITS};
+use islider_core::design::motor::{to_shaft, MotorLimits, ENVELOPE, LIMITS};
+use islider_core::model::kinematics::{check_angles, kinematics_at};
 use islider_core::vocab::lookup;
 use islider_core::{Cylinder, Error, Mechanism, Model, Rule};
 use numpy::{IntoPyArray, PyReadonlyArray1};
@@ -152,7 +152,7 @@ pub fn load_inertia<'py>(
         .iter()
         .map(|&t| {
             let (stage, _) = kinematics_at(&model.geom, t);
-            islider_core::inertia::j_load(&model, jm, stage, t)
+            islider_core::model::inertia::j_load(&model, jm, stage, t)
         })
         .collect();
     Ok(out.into_pyarray(py))

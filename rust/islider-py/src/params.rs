@@ -3,7 +3,8 @@
 
 use crate::convert::{drive_of, params_of, run_options_of};
 use crate::errors::to_py;
-use islider_core::{kinematics, Mechanism};
+use islider_core::model::kinematics;
+use islider_core::Mechanism;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -53,7 +54,8 @@ pub fn design_stops(
     params: &Bound<'_, PyDict>,
 ) -> PyResult<(f64, f64)> {
     let p = params_of(params)?;
-    islider_core::design::design_stops(dwell_angle_right, dwell_angle_left, &p).map_err(to_py)
+    islider_core::design::inverse::design_stops(dwell_angle_right, dwell_angle_left, &p)
+        .map_err(to_py)
 }
 
 /// Validate a run-options dict (every option checked by the core).

@@ -1,12 +1,12 @@
 //! The core's tables, exported: `_core.vocabulary()` is where Python reads
 //! every name, unit, long name, definition, choice and rule text.
 
-use islider_core::cam::CamLaw;
+use islider_core::design::cam::CamLaw;
 use islider_core::error::RULES;
-use islider_core::kinematics::CONSTRAINTS;
 use islider_core::metrics::Accuracy;
+use islider_core::model::kinematics::CONSTRAINTS;
+use islider_core::model::params::PARAMS;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
-use islider_core::params::PARAMS;
 use islider_core::series::CHANNELS;
 use islider_core::Params;
 use pyo3::prelude::*;
@@ -89,7 +89,7 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     od.set_item("tol", defaults.tol)?;
     d.set_item("run_option_defaults", od)?;
     let limits = PyList::empty(py);
-    for e in islider_core::motor::LIMITS {
+    for e in islider_core::design::motor::LIMITS {
         limits.append((e.name, e.unit, e.metric, e.definition))?;
     }
     d.set_item("motor_limits", limits)?;

@@ -1,7 +1,7 @@
 //! What the examples share: the canonical designs of benches/canonical_designs.csv.
 
 use islider_core::batch::Designs;
-use islider_core::params::FIELDS;
+use islider_core::model::params::FIELDS;
 use islider_core::Params;
 
 /// The CSV's columns (a header of Params field names, then one design a row).

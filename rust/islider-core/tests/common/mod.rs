@@ -6,7 +6,7 @@
 #![allow(dead_code)]
 
 use islider_core::batch::Designs;
-use islider_core::params::FIELDS;
+use islider_core::model::params::FIELDS;
 use islider_core::{Drive, Model, Params};
 use islider_core::{Event, Point, RunOptions, Sink, Stepper};
 use rand::rngs::StdRng;

@@ -6,8 +6,8 @@
 //! and cos φ suffice.
 
 use crate::error::Result;
+use crate::model::params::Params;
 pub use crate::options::Mechanism;
-use crate::params::Params;
 use crate::simd::lanes::Real;
 use crate::simd::maths::Acos;
 use std::f64::consts::TAU;

@@ -2,7 +2,7 @@
 //! closed-form inverse of eqs. (1) and (5) (docs/model.md §2).
 
 use crate::error::{check_finite, num, val, Error, Result, Rule};
-use crate::params::Params;
+use crate::model::params::Params;
 use std::f64::consts::PI;
 
 /// The stop distance (d or e) giving a wanted critical angle: the inverse

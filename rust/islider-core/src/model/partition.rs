@@ -7,12 +7,12 @@
 //! Stages 1–2: Q = [φ, x, θ], Φ = [l1 sin θ − r sin φ; l1 cos θ + r cos φ − c],
 //! r = l2 + l3 + x. Stage 3: Q = [φ, θ], Φ = l1 sin θ − L sin φ.
 //! Bodies are written as functions of Q alone (the slider as A + r u), so
-//! this route shares no formula with [`crate::dynamics`] beyond the body
+//! this route shares no formula with [`crate::model::dynamics`] beyond the body
 //! table. It is the reference the fast closed form is tested against, not
 //! the hot path.
 
-use crate::dynamics::Model;
-use crate::kinematics::Stage;
+use crate::model::dynamics::Model;
+use crate::model::kinematics::Stage;
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, RowVector3, Vector2, Vector3};
 
 /// M̂ by coordinate partitioning at (stage, θ).

@@ -8,7 +8,7 @@
 //! the vertex of the parabola through it and its neighbours. The sampling
 //! is lane-generic so a batch computes the same bits as one design.
 
-use crate::dynamics::{kin_staged, mass_product, velmap, Consts, Model};
+use crate::model::dynamics::{kin_staged, mass_product, velmap, Consts, Model};
 use crate::options::Mechanism;
 use crate::simd::lanes::Real;
 use crate::simd::maths::sin_cos;

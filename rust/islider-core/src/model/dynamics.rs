@@ -8,7 +8,7 @@
 //!
 //! and M̂' = 2 Σ m G'·G'' + 2 I φ'φ'' + I_s' φ'² + 2 m4 x_D' x_D''.
 //! The coordinate-partitioning route of the paper (eqs. 40–43, nalgebra) is
-//! in [`crate::partition`]; the tests check one against the other, and both
+//! in [`crate::model::partition`]; the tests check one against the other, and both
 //! against the energy 2T/θ̇² and finite differences.
 //!
 //! Two of the paper's printed energies are wrong and are *not* followed:
@@ -19,10 +19,10 @@
 
 use crate::error::check_nonnegative;
 use crate::error::{Error, Result, Rule};
-use crate::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
+use crate::model::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
+use crate::model::params::Params;
 pub use crate::options::Cylinder;
 use crate::options::Mechanism;
-use crate::params::Params;
 use crate::simd::lanes::{Real, F};
 use crate::simd::maths::tanh;
 
