@@ -4,9 +4,9 @@
 //! (one function holding every class's inlined RK4 takes LLVM many minutes).
 
 use islider_core::model::dynamics::{class, Consts};
-use islider_core::rhs::{rhs_in, rk4_in, Shared};
 use islider_core::simd::lanes::{Real, F};
 use islider_core::simd::maths::sin_cos;
+use islider_core::solver::rhs::{rhs_in, rk4_in, Shared};
 use islider_core::*;
 use std::time::Instant;
 

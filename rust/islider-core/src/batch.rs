@@ -250,7 +250,7 @@ fn stamped(results: Vec<Result<Metrics>>, spec: &RunSpec) -> Vec<Result<Metrics>
         .map(|r| {
             r.and_then(|mut m| {
                 stamp(&mut m, &spec.opts);
-                crate::limits::check_result(m)
+                crate::run::check_result(m)
             })
         })
         .collect()

@@ -1,6 +1,6 @@
 //! N designs integrated in lockstep, one per SIMD lane.
 //!
-//! Every lane runs the kernel of [`crate::rhs::rhs`] on its own
+//! Every lane runs the kernel of [`crate::solver::rhs::rhs`] on its own
 //! numbers (lanes never mix), so a lane computes exactly what the scalar
 //! run of the same design computes. All lanes share the grid t_k; a lane
 //! whose step crosses a critical angle leaves the vector for that one grid
@@ -23,12 +23,12 @@ use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
 use crate::model::dynamics::{class, class_of, Consts, Model};
 use crate::options::RunOptions;
 use crate::record::Record;
-use crate::rhs::{rhs_in, rk4_in, Shared};
 use crate::run::RunSpec;
 use crate::simd::lanes::{Mask, Real, F};
 use crate::simd::maths::sin_cos;
-use crate::stepper::{diverged, Lane, Stepper};
-use crate::stepping::{ix, power_back, Point, Sink, State, NY};
+use crate::solver::rhs::{rhs_in, rk4_in, Shared};
+use crate::solver::state::{ix, power_back, Point, Sink, State, NY};
+use crate::solver::stepper::{diverged, Lane, Stepper};
 
 /// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
 const MB: usize = ix::METRIC_STATE;
@@ -125,7 +125,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
         // one step of every lane, in the formulas of the lanes' stage class
         let node = K::step(class_of(stage), &c, &sh, stage, now, h, next);
         // lanes that need the scalar path: a crossing of a segment bound
-        // (as [`crate::events::crossing`]), a non-finite state, or dead
+        // (as [`crate::solver::events::crossing`]), a non-finite state, or dead
         let th0 = now.y[ix::THETA];
         let th1 = next.y[ix::THETA];
         let w1 = next.y[ix::OMEGA];
@@ -284,7 +284,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
 /// The lanes' vector state at a grid node.
 #[derive(Clone, Copy)]
 struct Node<const N: usize> {
-    /// The state and its rounding compensation (see [`crate::rhs::rk4`]).
+    /// The state and its rounding compensation (see [`crate::solver::rhs::rk4`]).
     y: [F<N>; MB],
     comp: [F<N>; MB],
     /// sin θ, cos θ.

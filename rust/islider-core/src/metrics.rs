@@ -12,7 +12,7 @@ use crate::drives::{Drive, PmControl};
 use crate::error::{Error, Result, Rule};
 use crate::model::kinematics::Constraint;
 use crate::options::{RunOptions, Until, SETTLE_BAND, SETTLE_NOISE};
-use crate::stepping::{ix, power_back, time_derivatives, Event, Point, Sink};
+use crate::solver::state::{ix, power_back, time_derivatives, Event, Point, Sink};
 use crate::vocab::{lookup, Entry};
 use std::f64::consts::TAU;
 

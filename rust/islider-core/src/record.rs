@@ -4,8 +4,8 @@
 use crate::error::{Error, Result, Rule};
 use crate::options::RunOptions;
 use crate::series::{channels, Ch, Higher, CHANNELS};
-use crate::stepper::Stepper;
-use crate::stepping::Point;
+use crate::solver::state::Point;
+use crate::solver::stepper::Stepper;
 use crate::vocab::{lookup, names};
 
 /// Channels of the time series to keep, every `every` grid steps

@@ -1,7 +1,9 @@
 //! A run of one design: the run specification (the drive and the run
-//! options, shared by every design of a batch) and `simulate` (full time
-//! series) / `simulate_metrics` (metrics only). With `tol` both choose the
-//! step by the plan of [`crate::accuracy`], fed with fixed-step runs.
+//! options, shared by every design of a batch), `simulate` (full time
+//! series) / `simulate_metrics` (metrics only), and the check that a
+//! finished run's metrics are all finite (docs/reliability.md). With `tol`
+//! both choose the step by the plan of [`crate::accuracy`], fed with
+//! fixed-step runs.
 
 use crate::accuracy;
 use crate::drives::Drive;
@@ -11,7 +13,7 @@ use crate::model::dynamics::Model;
 use crate::model::params::Params;
 use crate::options::{RunOptions, MAX_SERIES, MAX_STEPS};
 use crate::series::{SeriesSink, TimeSeries};
-use crate::stepper::Stepper;
+use crate::solver::stepper::Stepper;
 
 /// How to run a design: the drive and the run options.
 #[derive(Clone, Copy, Debug)]
@@ -33,7 +35,7 @@ impl RunSpec {
     /// the spec's mechanism; `Err` names the parameter and rule).
     pub fn model(&self, p: &Params) -> Result<Model> {
         let m = Model::new(p, self.drive.jm(), self.opts.cylinder, self.opts.mechanism)?;
-        crate::limits::check_step(&m, &self.drive, &self.opts)?;
+        crate::solver::step_limits::check_step(&m, &self.drive, &self.opts)?;
         Ok(m)
     }
 
@@ -102,9 +104,9 @@ fn simulate_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Sim
     let mut metrics = sink.1.finish();
     with_inertia(&mut metrics, model, drive);
     stamp(&mut metrics, opts);
-    let metrics = crate::limits::check_result(metrics)?;
+    let metrics = check_result(metrics)?;
     if !sink.0.ts.closure().is_finite() {
-        return Err(crate::stepper::diverged(opts.t_end, opts.dt));
+        return Err(crate::solver::stepper::diverged(opts.t_end, opts.dt));
     }
     Ok(SimResult {
         series: sink.0.ts,
@@ -138,7 +140,7 @@ fn metrics_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metr
     let mut metrics = sink.finish();
     with_inertia(&mut metrics, model, drive);
     stamp(&mut metrics, opts);
-    crate::limits::check_result(metrics)
+    check_result(metrics)
 }
 
 /// The step metrics of a fixed-step run: dt the run's, no error estimate
@@ -159,4 +161,28 @@ pub fn set_inertia(m: &mut Metrics, lo: f64, hi: f64, jm: f64) {
     m.run.j_load_min = lo;
     m.run.j_load_max = hi;
     m.run.inertia_ratio = if jm > 0.0 { hi / jm } else { f64::NAN };
+}
+
+/// A finished run's metrics, or an error if any of them is infinite (a
+/// metric may be NaN where it is undefined, e.g. no complete revolution;
+/// an infinite one means the numbers overflowed).
+pub fn check_result(m: Metrics) -> Result<Metrics> {
+    let a = m.to_array();
+    match a.iter().position(|v| v.is_infinite()) {
+        None => Ok(m),
+        Some(i) => {
+            let name = crate::metrics::columns()
+                .get(i)
+                .map_or_else(|| format!("metric {i}"), |c| c.name.clone());
+            Err(Error::new(
+                "design",
+                Rule::IntegrationFailed,
+                format!(
+                    "the run overflowed: the metric {name} is {}; the design's values are too \
+                     far apart in magnitude for f64 (docs/reliability.md)",
+                    a[i]
+                ),
+            ))
+        }
+    }
 }

@@ -7,8 +7,8 @@
 use crate::model::dynamics::Model;
 use crate::model::kinematics::third;
 use crate::simd::lanes::{Real, F};
-use crate::stepper::Stepper;
-use crate::stepping::{ix, time_derivatives, Event, Point, Sink, NY};
+use crate::solver::state::{ix, time_derivatives, Event, Point, Sink, NY};
+use crate::solver::stepper::Stepper;
 use crate::vocab::Entry;
 use std::ops::Deref;
 

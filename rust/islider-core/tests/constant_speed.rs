@@ -9,7 +9,7 @@ mod common;
 
 use common::*;
 use islider_core::metrics::RevStats;
-use islider_core::stepping::ix;
+use islider_core::solver::state::ix;
 use islider_core::{simulate, Event, Impact, RunOptions, Stepper};
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};
 use std::f64::consts::{PI, TAU};

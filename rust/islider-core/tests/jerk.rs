@@ -12,7 +12,7 @@ use islider_core::model::dynamics::V_EPS;
 use islider_core::model::kinematics::third;
 use islider_core::series::{Higher, JERK_STEP};
 use islider_core::simd::lanes::F;
-use islider_core::stepping::ix;
+use islider_core::solver::state::ix;
 use islider_core::PmControl;
 use islider_core::{simulate, Cylinder, Drive, Impact, Mechanism, Model, Params, RunOptions};
 use islider_core::{Point, Stepper, TimeSeries};
@@ -31,7 +31,7 @@ fn servo(control: PmControl) -> Drive {
 /// Node i of a run's series rebuilt as a point of `stepper` (θ as the
 /// series has it, unwrapped; the aux of the right-hand side there).
 fn node(stepper: &Stepper, s: &TimeSeries, i: usize) -> Point {
-    let mut y = [0.0; islider_core::stepping::NY];
+    let mut y = [0.0; islider_core::solver::state::NY];
     y[ix::THETA] = s.theta[i];
     y[ix::OMEGA] = s.omega[i];
     y[ix::DRIVE] = s.drive_state[i];
@@ -161,16 +161,17 @@ fn alpha_in_lanes_is_the_scalar_rhs_bit_for_bit() {
                 let stepper = Stepper::new(&m, drive, Impact::Plastic);
                 for stage in 1..=3u8 {
                     for _ in 0..20 {
-                        let y: [[f64; islider_core::stepping::NY]; 4] = std::array::from_fn(|_| {
-                            let mut y = [0.0; islider_core::stepping::NY];
-                            y[ix::THETA] = r.gen_range(-20.0..20.0);
-                            // slow and fast: the tanh saturates in some lanes
-                            y[ix::OMEGA] =
-                                r.gen_range(-1.0..1.0) * 10f64.powf(r.gen_range(-4.0..2.5));
-                            y[ix::DRIVE] = r.gen_range(-60.0..60.0);
-                            y
-                        });
-                        let lanes: [F<4>; islider_core::stepping::NY] =
+                        let y: [[f64; islider_core::solver::state::NY]; 4] =
+                            std::array::from_fn(|_| {
+                                let mut y = [0.0; islider_core::solver::state::NY];
+                                y[ix::THETA] = r.gen_range(-20.0..20.0);
+                                // slow and fast: the tanh saturates in some lanes
+                                y[ix::OMEGA] =
+                                    r.gen_range(-1.0..1.0) * 10f64.powf(r.gen_range(-4.0..2.5));
+                                y[ix::DRIVE] = r.gen_range(-60.0..60.0);
+                                y
+                            });
+                        let lanes: [F<4>; islider_core::solver::state::NY] =
                             std::array::from_fn(|i| F(std::array::from_fn(|l| y[l][i])));
                         let got = stepper.alpha_lanes(stage, &lanes);
                         // lanes where the friction's tanh is needed beside

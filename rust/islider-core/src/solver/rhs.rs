@@ -7,7 +7,7 @@ use crate::model::dynamics::{class, class_of, friction_in, kin_in, reduced_in, C
 use crate::options::Cylinder;
 use crate::simd::lanes::Real;
 use crate::simd::maths::{sin_cos, sin_cos_shift};
-use crate::stepping::{ix, AuxT, NY};
+use crate::solver::state::{ix, AuxT, NY};
 
 /// What the right-hand side needs besides the per-design constants: the
 /// drive and the cylinder model, shared by every lane.

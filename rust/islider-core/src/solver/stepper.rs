@@ -11,14 +11,14 @@
 
 use crate::drives::Drive;
 use crate::error::{Error, Result, Rule};
-use crate::events::{crossing, locate_on_hermite, Impact1, Segments};
 use crate::model::dynamics::{Consts, Model};
 use crate::model::kinematics::Constraint;
 use crate::model::kinematics::Stage;
 use crate::options::{Impact, RunOptions, MAX_EVENTS_PER_STEP};
-use crate::rhs::{rhs, rk4, Shared};
 use crate::simd::lanes::{Real, F};
-use crate::stepping::{ix, Aux, Event, Point, Sink, State, NY};
+use crate::solver::events::{crossing, locate_on_hermite, Impact1, Segments};
+use crate::solver::rhs::{rhs, rk4, Shared};
+use crate::solver::state::{ix, Aux, Event, Point, Sink, State, NY};
 
 /// The integrator for one design and drive.
 pub struct Stepper<'a> {
@@ -70,10 +70,10 @@ impl<'a> Stepper<'a> {
         rk4(&self.model.c, &self.sh, stage as f64, y, comp, k1, h)
     }
 
-    /// The velocity map at a crossing (see [`crate::events::impact_map`]).
+    /// The velocity map at a crossing (see [`crate::solver::events::impact_map`]).
     #[inline(always)]
     pub fn transition(&self, from: Stage, to: Stage, thb: f64, w: f64) -> Impact1 {
-        crate::events::impact_map(
+        crate::solver::events::impact_map(
             self.model,
             self.impact,
             self.constant_speed,
@@ -191,7 +191,7 @@ impl<'a> Stepper<'a> {
         };
         let from_stage = lane.stage;
         let from_seg = lane.seg;
-        let theta_ev = crate::stepping::unwrap(lane.rev, thb);
+        let theta_ev = crate::solver::state::unwrap(lane.rev, thb);
         let n = self.segs.n;
         if up {
             lane.seg = (lane.seg + 1) % n;

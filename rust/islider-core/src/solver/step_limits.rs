@@ -1,5 +1,5 @@
-//! The limits a fixed-step run must respect to be trusted, and the check
-//! that a finished run's results are all finite (docs/reliability.md).
+//! The limits a fixed step must respect for the run to be trusted
+//! (docs/reliability.md).
 //!
 //! A step is refused when the crank could turn more than [`MAX_STEP_ANGLE`]
 //! in it at the fastest speed the design's drive can reach (its no-load
@@ -8,7 +8,6 @@
 
 use crate::drives::{Drive, PmControl};
 use crate::error::{num, val, Error, Result, Rule};
-use crate::metrics::Metrics;
 use crate::model::dynamics::Model;
 use crate::options::RunOptions;
 
@@ -101,28 +100,4 @@ pub fn check_step(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<()>
         }
     }
     Ok(())
-}
-
-/// A finished run's metrics, or an error if any of them is infinite (a
-/// metric may be NaN where it is undefined, e.g. no complete revolution;
-/// an infinite one means the numbers overflowed).
-pub fn check_result(m: Metrics) -> Result<Metrics> {
-    let a = m.to_array();
-    match a.iter().position(|v| v.is_infinite()) {
-        None => Ok(m),
-        Some(i) => {
-            let name = crate::metrics::columns()
-                .get(i)
-                .map_or_else(|| format!("metric {i}"), |c| c.name.clone());
-            Err(Error::new(
-                "design",
-                Rule::IntegrationFailed,
-                format!(
-                    "the run overflowed: the metric {name} is {}; the design's values are too \
-                     far apart in magnitude for f64 (docs/reliability.md)",
-                    a[i]
-                ),
-            ))
-        }
-    }
 }
