@@ -4,7 +4,7 @@
 //! - one lockstep grid step of a full SIMD group (reported per design).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use islider_core::metrics::MetricsSink;
+use islider_core::metrics::sink::MetricsSink;
 use islider_core::RunSpec;
 use islider_core::*;
 use islider_core::{RunOptions, Stepper};

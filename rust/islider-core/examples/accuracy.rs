@@ -8,7 +8,7 @@
 //! tol's two pilot runs per design can gain (docs/accuracy.md).
 
 use islider_core::batch::run_batch;
-use islider_core::metrics::{column_index, N_METRICS};
+use islider_core::metrics::table::{column_index, N_METRICS};
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;

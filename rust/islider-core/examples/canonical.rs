@@ -6,7 +6,7 @@
 //! (equal hashes: bit-identical results).
 
 use islider_core::batch::run_batch;
-use islider_core::metrics::N_METRICS;
+use islider_core::metrics::table::N_METRICS;
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;

@@ -26,7 +26,7 @@ fn main() {
             .num_threads(threads)
             .build()
             .unwrap();
-        let mut out = vec![0.0; n * metrics::N_METRICS];
+        let mut out = vec![0.0; n * metrics::table::N_METRICS];
         let mut st = vec![0; n];
         let t0 = Instant::now();
         pool.install(|| {

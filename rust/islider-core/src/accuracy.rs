@@ -29,7 +29,7 @@
 
 use crate::drives::{Drive, PmControl};
 use crate::error::{num, val, Error, Result, Rule};
-use crate::metrics::{
+use crate::metrics::table::{
     Accuracy, Metrics, N_REV, N_RUN, REV_ACCURACY, REV_METRICS, RUN_ACCURACY, RUN_METRICS,
 };
 use crate::model::dynamics::Model;
@@ -525,7 +525,7 @@ pub fn choose<T>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::column_index;
+    use crate::metrics::table::column_index;
 
     #[test]
     fn the_ladder_has_four_even_rungs_per_doubling() {

@@ -12,7 +12,7 @@
 use crate::accuracy::{self, Plan};
 use crate::dwell_map;
 use crate::error::{Error, Result, Rule};
-use crate::metrics::{Metrics, N_METRICS};
+use crate::metrics::table::{Metrics, N_METRICS};
 use crate::model::dynamics::Model;
 use crate::model::params::{Params, FIELDS};
 use crate::options::MAX_STEPS;

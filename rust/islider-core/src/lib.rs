@@ -52,7 +52,7 @@ pub mod vocab;
 
 pub use drives::{Drive, PmControl};
 pub use error::{Error, Result, Rule};
-pub use metrics::{Metrics, RevStats, METRIC_NAMES};
+pub use metrics::table::{Metrics, RevStats, METRIC_NAMES};
 pub use model::dynamics::Model;
 pub use model::kinematics::{Geometry, Kin, Stage};
 pub use model::params::Params;

@@ -19,7 +19,10 @@
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
 use crate::error::Error;
-use crate::metrics::{Metrics, MetricsSink, Regen, RunPeak, SettleRule};
+use crate::metrics::run_level::{Regen, RunPeak};
+use crate::metrics::settle::SettleRule;
+use crate::metrics::sink::MetricsSink;
+use crate::metrics::table::Metrics;
 use crate::model::dynamics::{class, class_of, Consts, Model};
 use crate::options::RunOptions;
 use crate::record::Record;

@@ -8,7 +8,9 @@
 use crate::accuracy;
 use crate::drives::Drive;
 use crate::error::{val, Error, Result, Rule};
-use crate::metrics::{Metrics, MetricsSink, SettleRule};
+use crate::metrics::settle::SettleRule;
+use crate::metrics::sink::MetricsSink;
+use crate::metrics::table::Metrics;
 use crate::model::dynamics::Model;
 use crate::model::params::Params;
 use crate::options::{RunOptions, MAX_SERIES, MAX_STEPS};
@@ -171,7 +173,7 @@ pub fn check_result(m: Metrics) -> Result<Metrics> {
     match a.iter().position(|v| v.is_infinite()) {
         None => Ok(m),
         Some(i) => {
-            let name = crate::metrics::columns()
+            let name = crate::metrics::table::columns()
                 .get(i)
                 .map_or_else(|| format!("metric {i}"), |c| c.name.clone());
             Err(Error::new(

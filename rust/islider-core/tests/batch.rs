@@ -9,7 +9,7 @@ use common::*;
 use islider_core::batch::{
     check_batch, check_lengths, dwell_batch, first_invalid, run_batch, Designs,
 };
-use islider_core::metrics::N_METRICS;
+use islider_core::metrics::table::N_METRICS;
 use islider_core::model::kinematics;
 use islider_core::run::simulate_metrics;
 use islider_core::RunOptions;
@@ -215,7 +215,7 @@ fn invalid_designs_get_their_rule_and_nan() {
         if i == designs.len() - 1 {
             assert_eq!(status[i], 0);
             // every metric but the error estimate, which needs tol
-            let est = islider_core::metrics::column_index("error_estimate").unwrap();
+            let est = islider_core::metrics::table::column_index("error_estimate").unwrap();
             assert!(row
                 .iter()
                 .enumerate()
@@ -530,7 +530,7 @@ fn every_spec_and_batch_size_matches_single_runs() {
 
 /// Column of the revolution count.
 fn revs() -> usize {
-    islider_core::metrics::column_index("revolutions").expect("revolutions column")
+    islider_core::metrics::table::column_index("revolutions").expect("revolutions column")
 }
 
 /// Every metric NaN but the revolution count (0): a design that did not run.

@@ -8,7 +8,7 @@
 mod common;
 
 use common::*;
-use islider_core::metrics::RevStats;
+use islider_core::metrics::table::RevStats;
 use islider_core::solver::state::ix;
 use islider_core::{simulate, Event, Impact, RunOptions, Stepper};
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};

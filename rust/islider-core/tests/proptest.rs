@@ -7,7 +7,7 @@
 
 use islider_core::batch::{run_batch, Designs};
 use islider_core::error::RULES;
-use islider_core::metrics::N_METRICS;
+use islider_core::metrics::table::N_METRICS;
 use islider_core::model::params::{Params, N_FIELDS};
 use islider_core::{Drive, PmControl, RunOptions, RunSpec};
 use proptest::prelude::*;

@@ -5,7 +5,7 @@ use crate::convert::{count_of, designs_of, drive_of, params_of, run_options_of};
 use crate::errors::to_py;
 use crate::interrupt::{pool, run_interruptible};
 use islider_core::batch;
-use islider_core::metrics::N_METRICS;
+use islider_core::metrics::table::N_METRICS;
 use islider_core::record::Record;
 use islider_core::{Error, Invalid, Params, Rule, RunOptions, RunSpec};
 use numpy::ndarray::{Array2, Array3};

@@ -11,7 +11,10 @@ use pyo3::types::PyDict;
 /// Metrics as a dict {column name: value}, in the core's column order.
 pub fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (c, v) in islider_core::metrics::columns().iter().zip(m.to_array()) {
+    for (c, v) in islider_core::metrics::table::columns()
+        .iter()
+        .zip(m.to_array())
+    {
         d.set_item(c.name.as_str(), v)?;
     }
     Ok(d)

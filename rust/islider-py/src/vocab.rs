@@ -3,7 +3,7 @@
 
 use islider_core::design::cam::CamLaw;
 use islider_core::error::RULES;
-use islider_core::metrics::Accuracy;
+use islider_core::metrics::table::Accuracy;
 use islider_core::model::kinematics::CONSTRAINTS;
 use islider_core::model::params::PARAMS;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
@@ -28,7 +28,7 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     }
     d.set_item("params", params)?;
     let metrics = PyList::empty(py);
-    for c in islider_core::metrics::columns() {
+    for c in islider_core::metrics::table::columns() {
         metrics.append((c.name, c.unit, c.long_name, c.definition, c.accuracy.name()))?;
     }
     d.set_item("metrics", metrics)?;

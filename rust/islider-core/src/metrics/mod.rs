@@ -1,0 +1,14 @@
+//! The summary metrics of a run (docs/metrics.md), computed while the run
+//! streams past. Bottom-up:
+//!
+//! - [`table`]: the metric tables (per revolution, per run), their accuracy classes and columns;
+//! - [`revolution`]: the revolution being accumulated, closed into its metrics;
+//! - [`settle`]: when a run counts as settled, and its settling time;
+//! - [`run_level`]: the run's peaks with the time of each, and the regen sum;
+//! - [`sink`]: the sink that streams a run into its metrics.
+
+pub mod revolution;
+pub mod run_level;
+pub mod settle;
+pub mod sink;
+pub mod table;
