@@ -5,7 +5,7 @@
 //! its series, for the same run with its metrics only (what the series
 //! adds), and for tol = 1e-7 with its series.
 
-use islider_core::run::simulate_metrics;
+use islider_core::run::simulate::simulate_metrics;
 use islider_core::*;
 use std::time::Instant;
 

@@ -3,21 +3,21 @@
 //! results written into preallocated columns. A design's numbers do not
 //! depend on the thread count or its position in the batch.
 //!
-//! With `tol` ([`crate::accuracy`]) the batch runs in rounds: every
+//! With `tol` ([`crate::run::step_choice`]) the batch runs in rounds: every
 //! design's step plan asks for its next fixed-step run, the runs are
 //! bucketed by their step count (the pilots of all designs share one grid,
 //! the finer runs a ladder of them) and each bucket runs in lockstep groups;
 //! the results go back to the plans, until every plan has chosen.
 
-use crate::accuracy::{self, Plan};
 use crate::dwell_map;
 use crate::error::{Error, Result, Rule};
 use crate::metrics::table::{Metrics, N_METRICS};
 use crate::model::dynamics::Model;
 use crate::model::params::{Params, FIELDS};
 use crate::options::MAX_STEPS;
-use crate::record::Record;
-use crate::run::{simulate_metrics, stamp, RunSpec};
+use crate::run::simulate::{simulate_metrics, stamp, RunSpec};
+use crate::run::step_choice::{self, Plan};
+use crate::series::record::Record;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -61,7 +61,7 @@ pub fn first_invalid(designs: &Designs, spec: &RunSpec) -> Option<(usize, Error,
 /// and, with tol, whether the step choice can serve it.
 fn check_design(designs: &Designs, spec: &RunSpec, i: usize) -> Result<()> {
     spec.model(&designs.get(i))
-        .and_then(|m| accuracy::check_design(&m, &spec.opts))
+        .and_then(|m| step_choice::check_design(&m, &spec.opts))
 }
 
 /// Designs a task of [`check_batch`] checks.
@@ -250,7 +250,7 @@ fn stamped(results: Vec<Result<Metrics>>, spec: &RunSpec) -> Vec<Result<Metrics>
         .map(|r| {
             r.and_then(|mut m| {
                 stamp(&mut m, &spec.opts);
-                crate::run::check_result(m)
+                crate::run::simulate::check_result(m)
             })
         })
         .collect()
@@ -274,7 +274,7 @@ fn run_batch_tol(
             match call
                 .clone()
                 .and_then(|()| spec.model(&designs.get(i)))
-                .and_then(|m| accuracy::check_design(&m, &spec.opts))
+                .and_then(|m| step_choice::check_design(&m, &spec.opts))
             {
                 Ok(()) => Some(Plan::new(tol, &spec.opts, MAX_STEPS as usize)),
                 Err(e) => {
@@ -310,7 +310,7 @@ fn run_batch_tol(
                 }
                 let run = RunSpec {
                     drive: spec.drive,
-                    opts: accuracy::fixed(&spec.opts, n),
+                    opts: step_choice::fixed(&spec.opts, n),
                 };
                 let models: Vec<Model> = group
                     .iter()

@@ -32,7 +32,6 @@
 //! - [`dwell_map`]: the analytic dwell map of many designs, in SIMD lanes;
 //! - [`batch`]: many designs on a rayon pool, the analytic dwell map.
 
-pub mod accuracy;
 pub mod batch;
 pub mod cancel;
 pub mod design;
@@ -43,7 +42,6 @@ pub mod lockstep;
 pub mod metrics;
 pub mod model;
 pub mod options;
-pub mod record;
 pub mod run;
 pub mod series;
 pub mod simd;
@@ -57,7 +55,7 @@ pub use model::dynamics::Model;
 pub use model::kinematics::{Geometry, Kin, Stage};
 pub use model::params::Params;
 pub use options::{Cylinder, Impact, Invalid, Mechanism, RunOptions};
-pub use run::{simulate, RunSpec, SimResult};
-pub use series::TimeSeries;
+pub use run::simulate::{simulate, RunSpec, SimResult};
+pub use series::time_series::TimeSeries;
 pub use solver::state::{Event, Point, Sink};
 pub use solver::stepper::Stepper;

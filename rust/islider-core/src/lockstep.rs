@@ -25,8 +25,8 @@ use crate::metrics::sink::MetricsSink;
 use crate::metrics::table::Metrics;
 use crate::model::dynamics::{class, class_of, Consts, Model};
 use crate::options::RunOptions;
-use crate::record::Record;
-use crate::run::RunSpec;
+use crate::run::simulate::RunSpec;
+use crate::series::record::Record;
 use crate::simd::lanes::{Mask, Real, F};
 use crate::simd::maths::sin_cos;
 use crate::solver::rhs::{rhs_in, rk4_in, Shared};
@@ -277,7 +277,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
             Some(e) => Err(e),
             None => {
                 let mut m = sinks[i].finish();
-                crate::run::set_inertia(&mut m, ranges[i].0, ranges[i].1, jm);
+                crate::run::simulate::set_inertia(&mut m, ranges[i].0, ranges[i].1, jm);
                 Ok(m)
             }
         })

@@ -11,7 +11,7 @@ use islider_core::batch::{
 };
 use islider_core::metrics::table::N_METRICS;
 use islider_core::model::kinematics;
-use islider_core::run::simulate_metrics;
+use islider_core::run::simulate::simulate_metrics;
 use islider_core::RunOptions;
 use islider_core::RunSpec;
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, Rule};

@@ -785,7 +785,7 @@ fn pm_speed_loop_law_and_anti_windup() {
 /// each complete revolution, against `simulate_metrics`.
 #[test]
 fn metrics_from_the_nodes() {
-    use islider_core::run::simulate_metrics;
+    use islider_core::run::simulate::simulate_metrics;
     let p = Params::default();
     let drives = [
         Drive::default(),

@@ -10,7 +10,7 @@ mod common;
 use common::*;
 use islider_core::model::dynamics::V_EPS;
 use islider_core::model::kinematics::third;
-use islider_core::series::{Higher, JERK_STEP};
+use islider_core::series::time_series::{Higher, JERK_STEP};
 use islider_core::simd::lanes::F;
 use islider_core::solver::state::ix;
 use islider_core::PmControl;

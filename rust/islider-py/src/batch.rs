@@ -6,7 +6,7 @@ use crate::errors::to_py;
 use crate::interrupt::{pool, run_interruptible};
 use islider_core::batch;
 use islider_core::metrics::table::N_METRICS;
-use islider_core::record::Record;
+use islider_core::series::record::Record;
 use islider_core::{Error, Invalid, Params, Rule, RunOptions, RunSpec};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};

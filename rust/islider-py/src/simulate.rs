@@ -3,7 +3,7 @@
 use crate::convert::{drive_of, params_of, run_options_of};
 use crate::errors::to_py;
 use crate::interrupt::run_interruptible;
-use islider_core::{run, Metrics, RunSpec};
+use islider_core::{Metrics, RunSpec};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -39,7 +39,7 @@ pub fn simulate<'py>(
     run_interruptible(py, None, |cancel| {
         // the run polls `cancel` every few thousand steps: Ctrl-C stops it
         result = Some(islider_core::cancel::scoped(cancel, || {
-            run::simulate(&model, &spec.drive, &spec.opts)
+            islider_core::run::simulate::simulate(&model, &spec.drive, &spec.opts)
         }));
     })?;
     let r = match result {

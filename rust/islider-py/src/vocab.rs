@@ -7,7 +7,7 @@ use islider_core::metrics::table::Accuracy;
 use islider_core::model::kinematics::CONSTRAINTS;
 use islider_core::model::params::PARAMS;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
-use islider_core::series::CHANNELS;
+use islider_core::series::time_series::CHANNELS;
 use islider_core::Params;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};

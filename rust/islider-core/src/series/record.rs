@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result, Rule};
 use crate::options::RunOptions;
-use crate::series::{channels, Ch, Higher, CHANNELS};
+use crate::series::time_series::{channels, Ch, Higher, CHANNELS};
 use crate::solver::state::Point;
 use crate::solver::stepper::Stepper;
 use crate::vocab::{lookup, names};
@@ -12,7 +12,7 @@ use crate::vocab::{lookup, names};
 /// (k = 0, every, 2 every, …, and the last step).
 #[derive(Clone, Debug)]
 pub struct Record {
-    /// Indices into [`crate::series::CHANNELS`].
+    /// Indices into [`crate::series::time_series::CHANNELS`].
     pub channels: Vec<usize>,
     pub every: usize,
 }

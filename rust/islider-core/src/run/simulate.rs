@@ -2,10 +2,9 @@
 //! options, shared by every design of a batch), `simulate` (full time
 //! series) / `simulate_metrics` (metrics only), and the check that a
 //! finished run's metrics are all finite (docs/reliability.md). With `tol`
-//! both choose the step by the plan of [`crate::accuracy`], fed with
+//! both choose the step by the plan of [`crate::run::step_choice`], fed with
 //! fixed-step runs.
 
-use crate::accuracy;
 use crate::drives::Drive;
 use crate::error::{val, Error, Result, Rule};
 use crate::metrics::settle::SettleRule;
@@ -14,7 +13,8 @@ use crate::metrics::table::Metrics;
 use crate::model::dynamics::Model;
 use crate::model::params::Params;
 use crate::options::{RunOptions, MAX_SERIES, MAX_STEPS};
-use crate::series::{SeriesSink, TimeSeries};
+use crate::run::step_choice;
+use crate::series::time_series::{SeriesSink, TimeSeries};
 use crate::solver::stepper::Stepper;
 
 /// How to run a design: the drive and the run options.
@@ -30,7 +30,7 @@ impl RunSpec {
     pub fn validate(&self) -> Result<()> {
         self.drive.validate()?;
         self.opts.validate()?;
-        accuracy::check(&self.drive, &self.opts)
+        step_choice::check(&self.drive, &self.opts)
     }
 
     /// The model of one design under this spec (validates the design for
@@ -69,9 +69,9 @@ pub fn simulate(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<SimRe
     match opts.tol {
         None => simulate_fixed(model, drive, opts),
         Some(tol) => {
-            accuracy::check(drive, opts)?;
-            accuracy::check_design(model, opts)?;
-            let (metrics, r) = accuracy::choose(tol, opts, MAX_SERIES, |o| {
+            step_choice::check(drive, opts)?;
+            step_choice::check_design(model, opts)?;
+            let (metrics, r) = step_choice::choose(tol, opts, MAX_SERIES, |o| {
                 simulate_fixed(model, drive, o).map(|r| (r.metrics, r))
             })?;
             Ok(SimResult {
@@ -124,9 +124,9 @@ pub fn simulate_metrics(model: &Model, drive: &Drive, opts: &RunOptions) -> Resu
         None => metrics_fixed(model, drive, opts),
         Some(tol) => {
             opts.validate()?;
-            accuracy::check(drive, opts)?;
-            accuracy::check_design(model, opts)?;
-            accuracy::choose(tol, opts, MAX_STEPS as usize, |o| {
+            step_choice::check(drive, opts)?;
+            step_choice::check_design(model, opts)?;
+            step_choice::choose(tol, opts, MAX_STEPS as usize, |o| {
                 metrics_fixed(model, drive, o).map(|m| (m, ()))
             })
             .map(|(m, ())| m)
