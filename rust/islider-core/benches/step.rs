@@ -4,6 +4,8 @@
 //! - one lockstep grid step of a full SIMD group (reported per design).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use islider_core::batch::isa::Isa;
+use islider_core::batch::kernels;
 use islider_core::metrics::sink::MetricsSink;
 use islider_core::RunSpec;
 use islider_core::*;
@@ -50,7 +52,8 @@ fn bench(c: &mut Criterion) {
             sink.finish()
         })
     });
-    let (name, width) = lockstep::kernel();
+    let isa = Isa::current();
+    let (name, width) = (isa.name(), isa.lanes());
     let models: Vec<Model> = (0..width)
         .map(|i| {
             let p = Params {
@@ -70,7 +73,7 @@ fn bench(c: &mut Criterion) {
     };
     g.throughput(Throughput::Elements(steps * width as u64));
     g.bench_function(format!("lockstep_{name}_x{width}"), |b| {
-        b.iter(|| lockstep::run_group(black_box(&models), &spec, None))
+        b.iter(|| kernels::run_group(black_box(&models), &spec, None))
     });
     g.finish();
 }

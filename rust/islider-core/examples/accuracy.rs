@@ -7,7 +7,8 @@
 //! the step (the stage changes, located by the scalar stepper) bounds what
 //! tol's two pilot runs per design can gain (docs/accuracy.md).
 
-use islider_core::batch::run_batch;
+use islider_core::batch::isa::Isa;
+use islider_core::batch::parallel::run_batch;
 use islider_core::metrics::table::{column_index, N_METRICS};
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
@@ -67,7 +68,7 @@ fn main() {
     println!(
         "kernel {:?} threads {threads}: dt = 1e-4 {fixed:.4} s, tol = {tol:e} {chosen:.4} s \
          ({:.2}x; mean steps of the chosen run {steps:.0})",
-        lockstep::kernel(),
+        (Isa::current().name(), Isa::current().lanes()),
         fixed / chosen
     );
     let mut line = String::from("fixed-step runs, seconds by steps:");

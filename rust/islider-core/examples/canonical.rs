@@ -5,7 +5,8 @@
 //! t_end = 1 s, dt = 1e-4 unless DT is given) and prints the RK4 steps/s and a hash of every metric's bits
 //! (equal hashes: bit-identical results).
 
-use islider_core::batch::run_batch;
+use islider_core::batch::isa::Isa;
+use islider_core::batch::parallel::run_batch;
 use islider_core::metrics::table::N_METRICS;
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
@@ -56,7 +57,7 @@ fn main() {
     let bad = status.iter().filter(|&&s| s != 0).count();
     println!(
         "kernel {:?} threads {threads}: {best:.4} s, {:.2} M RK4 steps/s, {:.1} ns/step/core, hash {hash:016x}, {bad} failed",
-        lockstep::kernel(),
+        (Isa::current().name(), Isa::current().lanes()),
         steps / best / 1e6,
         best * threads as f64 / steps * 1e9,
     );

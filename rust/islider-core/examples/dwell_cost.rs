@@ -1,4 +1,4 @@
-use islider_core::batch::{dwell_batch, Designs};
+use islider_core::batch::parallel::{dwell_batch, Designs};
 use islider_core::Params;
 use std::time::Instant;
 

@@ -1,4 +1,5 @@
-use islider_core::batch::Designs;
+use islider_core::batch::isa::Isa;
+use islider_core::batch::parallel::{self, Designs};
 use islider_core::RunSpec;
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
@@ -30,14 +31,14 @@ fn main() {
         let mut st = vec![0; n];
         let t0 = Instant::now();
         pool.install(|| {
-            batch::run_batch(&designs, &spec, &mut out, &mut st, &AtomicBool::new(false))
+            parallel::run_batch(&designs, &spec, &mut out, &mut st, &AtomicBool::new(false))
         });
         let s = t0.elapsed().as_secs_f64();
         println!(
             "{threads} threads: {:.3} s, {:.1} M steps/s ({:?})",
             s,
             n as f64 * 1e4 / s / 1e6,
-            lockstep::kernel()
+            (Isa::current().name(), Isa::current().lanes())
         );
     }
     // raw: two OS threads each doing the same scalar work

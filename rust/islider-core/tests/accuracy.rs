@@ -7,7 +7,7 @@
 mod common;
 
 use common::*;
-use islider_core::batch::run_batch;
+use islider_core::batch::parallel::run_batch;
 use islider_core::metrics::table::{column_index, N_METRICS};
 use islider_core::run::simulate::simulate_metrics;
 use islider_core::{

@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use islider_core::batch::{
+use islider_core::batch::parallel::{
     check_batch, check_lengths, dwell_batch, first_invalid, run_batch, Designs,
 };
 use islider_core::metrics::table::N_METRICS;

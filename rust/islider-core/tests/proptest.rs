@@ -5,7 +5,7 @@
 //! metric and a finite revolution count. Fixed seed: deterministic in CI;
 //! `ISLIDER_PROPTEST_CASES=1000000` for a long run.
 
-use islider_core::batch::{run_batch, Designs};
+use islider_core::batch::parallel::{run_batch, Designs};
 use islider_core::error::RULES;
 use islider_core::metrics::table::N_METRICS;
 use islider_core::model::params::{Params, N_FIELDS};

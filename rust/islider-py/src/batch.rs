@@ -4,7 +4,7 @@
 use crate::convert::{count_of, designs_of, drive_of, params_of, run_options_of};
 use crate::errors::to_py;
 use crate::interrupt::{pool, run_interruptible};
-use islider_core::batch;
+use islider_core::batch::parallel;
 use islider_core::metrics::table::N_METRICS;
 use islider_core::series::record::Record;
 use islider_core::{Error, Invalid, Params, Rule, RunOptions, RunSpec};
@@ -84,8 +84,8 @@ pub fn simulate_batch<'py>(
     let n = designs.len;
     if invalid == Invalid::Raise {
         let first = py.allow_threads(|| match &pool {
-            Some(p) => p.install(|| batch::first_invalid(&designs, &spec)),
-            None => batch::first_invalid(&designs, &spec),
+            Some(p) => p.install(|| parallel::first_invalid(&designs, &spec)),
+            None => parallel::first_invalid(&designs, &spec),
         });
         if let Some((i, e, count)) = first {
             return Err(to_py(Error::new(
@@ -113,7 +113,7 @@ pub fn simulate_batch<'py>(
     let mut status = vec![0i32; n];
     let pool = if n <= 1 { None } else { pool };
     run_interruptible(py, pool, |cancel| {
-        batch::run_batch_recording(
+        parallel::run_batch_recording(
             &designs,
             &spec,
             &mut out,
@@ -155,7 +155,7 @@ pub fn check_batch<'py>(
     let mut status = vec![0i32; designs.len];
     let mut checked = Ok(());
     run_interruptible(py, pool, |cancel| {
-        checked = batch::check_batch(&designs, &spec, &mut status, cancel);
+        checked = parallel::check_batch(&designs, &spec, &mut status, cancel);
     })?;
     checked.map_err(to_py)?;
     Ok(status.into_pyarray(py))
@@ -203,7 +203,7 @@ pub fn dwell_map<'py>(
                 ),
             )));
         }
-        py.allow_threads(|| batch::dwell_batch(&designs, rs, ls, ss));
+        py.allow_threads(|| parallel::dwell_batch(&designs, rs, ls, ss));
     }
     Ok((r, l, s))
 }

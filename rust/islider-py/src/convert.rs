@@ -3,7 +3,7 @@
 //! checks every value.
 
 use crate::errors::{to_py, wrong_type};
-use islider_core::batch::Designs;
+use islider_core::batch::parallel::Designs;
 use islider_core::drives::DRIVE_KINDS;
 use islider_core::model::params::FIELDS;
 use islider_core::options::{OptionKind, RUN_OPTIONS};
@@ -224,7 +224,7 @@ pub fn designs_of<'a>(
         let i = lookup("parameter", "designs", name, &FIELDS).map_err(to_py)?;
         cols.push((i, c.as_slice()?));
     }
-    let len = islider_core::batch::check_lengths(&cols).map_err(to_py)?;
+    let len = islider_core::batch::parallel::check_lengths(&cols).map_err(to_py)?;
     Ok(Designs {
         base,
         columns: cols,

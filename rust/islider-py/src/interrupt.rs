@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 /// The rayon pool of `threads` threads (checked by the core; made once,
 /// then reused).
 pub fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
-    let threads = islider_core::batch::check_threads(threads).map_err(to_py)?;
+    let threads = islider_core::batch::parallel::check_threads(threads).map_err(to_py)?;
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
     let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
     let mut map = pools

@@ -23,12 +23,13 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
-    if let Some(msg) = islider_core::lockstep::kernel_request_error() {
+    if let Some(msg) = islider_core::batch::isa::request_error() {
         return Err(pyo3::exceptions::PyValueError::new_err(msg));
     }
-    m.add("KERNEL", islider_core::lockstep::kernel().0)?;
-    m.add("LANES", islider_core::lockstep::kernel().1)?;
-    m.add("MAX_THREADS", islider_core::batch::max_threads())?;
+    let isa = islider_core::batch::isa::Isa::current();
+    m.add("KERNEL", isa.name())?;
+    m.add("LANES", isa.lanes())?;
+    m.add("MAX_THREADS", islider_core::batch::parallel::max_threads())?;
     m.add_function(wrap_pyfunction!(vocab::vocabulary, m)?)?;
     m.add_function(wrap_pyfunction!(vocab::lookup, m)?)?;
     m.add_function(wrap_pyfunction!(params::validate_params, m)?)?;

@@ -1,6 +1,6 @@
 //! What the examples share: the canonical designs of benches/canonical_designs.csv.
 
-use islider_core::batch::Designs;
+use islider_core::batch::parallel::Designs;
 use islider_core::model::params::FIELDS;
 use islider_core::Params;
 

@@ -5,7 +5,7 @@
 //! used here: only `Params`, its `validate`, and a recording `Sink`).
 #![allow(dead_code)]
 
-use islider_core::batch::Designs;
+use islider_core::batch::parallel::Designs;
 use islider_core::model::params::FIELDS;
 use islider_core::{Drive, Model, Params};
 use islider_core::{Event, Point, RunOptions, Sink, Stepper};

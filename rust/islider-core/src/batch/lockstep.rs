@@ -1,4 +1,4 @@
-//! N designs integrated in lockstep, one per SIMD lane.
+//! N designs integrated in lockstep, one per SIMD lane: the group loop.
 //!
 //! Every lane runs the kernel of [`crate::solver::rhs::rhs`] on its own
 //! numbers (lanes never mix), so a lane computes exactly what the scalar
@@ -9,12 +9,8 @@
 //! revolution against hundreds of steps), so the vector path carries the
 //! load.
 //!
-//! The kernel is compiled three times: for AVX-512 (16 lanes: two
-//! registers per value, whose independent dependency chains the CPU
-//! overlaps), AVX2 (8 lanes) and a portable fallback (4 lanes), picked at
-//! run time. The four stages of an RK4 step depend on each other, so one
-//! register's worth of lanes leaves the CPU waiting on latency; two
-//! interleaved registers measured 1.5× faster, four slower (spills).
+//! The loop is generic over its lane count and its out-of-line parts
+//! ([`Kernel`]); `batch::kernels` compiles it for each instruction set.
 
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
@@ -23,7 +19,7 @@ use crate::metrics::run_level::{Regen, RunPeak};
 use crate::metrics::settle::SettleRule;
 use crate::metrics::sink::MetricsSink;
 use crate::metrics::table::Metrics;
-use crate::model::dynamics::{class, class_of, Consts, Model};
+use crate::model::dynamics::{class_of, Consts, Model};
 use crate::options::RunOptions;
 use crate::run::simulate::RunSpec;
 use crate::series::record::Record;
@@ -39,7 +35,7 @@ const MB: usize = ix::METRIC_STATE;
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
 /// model. `K` holds the kernel's out-of-line parts (see [`Kernel`]).
 #[inline(always)]
-fn run_lockstep<const N: usize, K: Kernel<N>>(
+pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
     models: &[Model],
     spec: &RunSpec,
     mut rec: Option<(&Record, &mut [f64])>,
@@ -286,7 +282,7 @@ fn run_lockstep<const N: usize, K: Kernel<N>>(
 
 /// The lanes' vector state at a grid node.
 #[derive(Clone, Copy)]
-struct Node<const N: usize> {
+pub(super) struct Node<const N: usize> {
     /// The state and its rounding compensation (see [`crate::solver::rhs::rk4`]).
     y: [F<N>; MB],
     comp: [F<N>; MB],
@@ -298,7 +294,7 @@ struct Node<const N: usize> {
 
 /// A node's values that the metrics sample: motor torque (N·m), current
 /// (A), slider acceleration (m/s²) and slider position x_D (m).
-struct NodeSample<const N: usize> {
+pub(super) struct NodeSample<const N: usize> {
     torque: F<N>,
     current: F<N>,
     accel: F<N>,
@@ -310,7 +306,7 @@ struct NodeSample<const N: usize> {
 /// side at the new node; returns the new node's samples (computing only
 /// what the lockstep loop reads).
 #[inline(always)]
-fn step<const N: usize, const C: u8>(
+pub(super) fn step<const N: usize, const C: u8>(
     c: &Consts<F<N>>,
     sh: &Shared,
     stage: F<N>,
@@ -341,7 +337,7 @@ fn step<const N: usize, const C: u8>(
 /// classes' RK4 steps and the scalar path made a function so large that
 /// LLVM spent most of half an hour compiling it; apart, each compiles in
 /// seconds, and a call per grid step of N lanes costs nothing measurable.
-trait Kernel<const N: usize> {
+pub(super) trait Kernel<const N: usize> {
     /// [`step`] in the formulas of `class` (see [`class_of`]).
     fn step(
         class: u8,
@@ -364,102 +360,6 @@ trait Kernel<const N: usize> {
         full_step: (State, State),
     ) -> Result<(), Error>;
 }
-
-/// A kernel of `$n` lanes: its out-of-line parts compiled with the target
-/// features `$feat` (none for the portable one), and its entry point.
-macro_rules! kernel {
-    ($kernel:ident, $entry:ident, $n:literal $(, $feat:literal)?) => {
-        struct $kernel;
-
-        impl $kernel {
-            $(#[target_feature(enable = $feat)])?
-            #[inline(never)]
-            unsafe fn step_in<const C: u8>(
-                c: &Consts<F<$n>>,
-                sh: &Shared,
-                stage: F<$n>,
-                from: &Node<$n>,
-                h: f64,
-                to: &mut Node<$n>,
-            ) -> NodeSample<$n> {
-                step::<$n, C>(c, sh, stage, from, h, to)
-            }
-
-            $(#[target_feature(enable = $feat)])?
-            #[inline(never)]
-            unsafe fn advance_in(
-                stepper: &Stepper,
-                lane: &mut Lane,
-                t_next: f64,
-                opts: &RunOptions,
-                sink: &mut MetricsSink,
-                full_step: (State, State),
-            ) -> Result<(), Error> {
-                stepper.advance_from(lane, t_next, opts, sink, Some(full_step))
-            }
-        }
-
-        impl Kernel<$n> for $kernel {
-            #[inline(always)]
-            fn step(
-                class: u8,
-                c: &Consts<F<$n>>,
-                sh: &Shared,
-                stage: F<$n>,
-                from: &Node<$n>,
-                h: f64,
-                to: &mut Node<$n>,
-            ) -> NodeSample<$n> {
-                // SAFETY: this kernel runs only where `choose_kernel` found
-                // its CPU features.
-                unsafe {
-                    match class {
-                        class::FREE => {
-                            Self::step_in::<{ class::FREE }>(c, sh, stage, from, h, to)
-                        }
-                        class::HELD => {
-                            Self::step_in::<{ class::HELD }>(c, sh, stage, from, h, to)
-                        }
-                        _ => Self::step_in::<{ class::ANY }>(c, sh, stage, from, h, to),
-                    }
-                }
-            }
-
-            #[inline(always)]
-            fn advance(
-                stepper: &Stepper,
-                lane: &mut Lane,
-                t_next: f64,
-                opts: &RunOptions,
-                sink: &mut MetricsSink,
-                full_step: (State, State),
-            ) -> Result<(), Error> {
-                // SAFETY: as above.
-                unsafe { Self::advance_in(stepper, lane, t_next, opts, sink, full_step) }
-            }
-        }
-
-        $(#[target_feature(enable = $feat)])?
-        unsafe fn $entry(
-            models: &[Model],
-            spec: &RunSpec,
-            rec: Rec,
-        ) -> Vec<Result<Metrics, Error>> {
-            run_lockstep::<$n, $kernel>(models, spec, rec)
-        }
-    };
-}
-
-#[cfg(target_arch = "x86_64")]
-kernel!(
-    Avx512,
-    run_avx512,
-    16,
-    "avx512f,avx512dq,avx512vl,avx2,avx,fma"
-);
-#[cfg(target_arch = "x86_64")]
-kernel!(Avx2, run_avx2, 8, "avx2,avx,fma");
-kernel!(Portable, run_portable, 4);
 
 /// Per-lane running extremes of the metrics' samples (see [`MetricsSink`]).
 struct Extremes<const N: usize> {
@@ -521,91 +421,5 @@ impl<const N: usize> Extremes<N> {
         self.accel.0[i] = 0.0;
         self.x_min.0[i] = f64::INFINITY;
         self.x_max.0[i] = f64::NEG_INFINITY;
-    }
-}
-
-type Rec<'a> = Option<(&'a Record, &'a mut [f64])>;
-
-/// The kernel this machine runs: "avx512" (16 lanes), "avx2" (8) or
-/// "portable" (4). Chosen once per process; `ISLIDER_KERNEL=portable` or
-/// `avx2` forces a narrower one (for benchmarks).
-pub fn kernel() -> (&'static str, usize) {
-    static KERNEL: std::sync::OnceLock<(&'static str, usize)> = std::sync::OnceLock::new();
-    *KERNEL.get_or_init(choose_kernel)
-}
-
-fn choose_kernel() -> (&'static str, usize) {
-    if let Ok(v) = std::env::var("ISLIDER_KERNEL") {
-        match v.as_str() {
-            "portable" => return ("portable", 4),
-            "avx2" if detect_avx2() => return ("avx2", 8),
-            _ => {}
-        }
-    }
-    if detect_avx512() {
-        ("avx512", 16)
-    } else if detect_avx2() {
-        ("avx2", 8)
-    } else {
-        ("portable", 4)
-    }
-}
-
-fn detect_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        is_x86_feature_detected!("avx512f")
-            && is_x86_feature_detected!("fma")
-            && is_x86_feature_detected!("avx512dq")
-            && is_x86_feature_detected!("avx512vl")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-fn detect_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// Run a group of at most `kernel().1` designs with the best kernel.
-/// `rec`: channels to record and a buffer of models.len() × n_channels × n_out.
-pub fn run_group(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
-    match kernel().0 {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: the CPU features were detected at run time.
-        "avx512" => unsafe { run_avx512(models, spec, rec) },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as above.
-        "avx2" => unsafe { run_avx2(models, spec, rec) },
-        // SAFETY: the portable kernel needs no CPU feature.
-        _ => unsafe { run_portable(models, spec, rec) },
-    }
-}
-
-/// Why `ISLIDER_KERNEL` cannot be honoured, if it is set to a kernel this
-/// machine does not run (an unknown name, or avx2 without the CPU for it):
-/// the binding refuses it at import rather than run another kernel silently.
-pub fn kernel_request_error() -> Option<String> {
-    let v = std::env::var("ISLIDER_KERNEL").ok()?;
-    match v.as_str() {
-        "portable" | "default" | "" => None,
-        "avx2" if detect_avx2() => None,
-        "avx512" if detect_avx512() => None,
-        "avx2" | "avx512" => Some(format!(
-            "ISLIDER_KERNEL={v}: this CPU cannot run that kernel"
-        )),
-        _ => Some(format!(
-            "ISLIDER_KERNEL={v:?} is not a kernel: give portable, avx2, avx512 or default (the \
-             best this machine runs)"
-        )),
     }
 }

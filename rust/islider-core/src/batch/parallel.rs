@@ -1,5 +1,5 @@
 //! Many designs at once: groups of one SIMD width run in lockstep
-//! ([`crate::lockstep`]), groups in parallel on the current rayon pool,
+//! ([`crate::batch::lockstep`]), groups in parallel on the current rayon pool,
 //! results written into preallocated columns. A design's numbers do not
 //! depend on the thread count or its position in the batch.
 //!
@@ -9,7 +9,8 @@
 //! the finer runs a ladder of them) and each bucket runs in lockstep groups;
 //! the results go back to the plans, until every plan has chosen.
 
-use crate::dwell_map;
+use crate::batch::dwell_map;
+use crate::batch::isa::Isa;
 use crate::error::{Error, Result, Rule};
 use crate::metrics::table::{Metrics, N_METRICS};
 use crate::model::dynamics::Model;
@@ -103,7 +104,7 @@ pub fn check_batch(
 }
 
 /// Run a batch into `out` (len × N_METRICS, row-major) and `status` (len).
-/// Designs run in groups of one SIMD width ([`crate::lockstep`]), groups in
+/// Designs run in groups of one SIMD width ([`crate::batch::lockstep`]), groups in
 /// parallel on the current rayon pool. Groups not started when `cancel`
 /// becomes true get status [`Rule::Interrupted`] and NaN metrics.
 pub fn run_batch(
@@ -135,7 +136,7 @@ pub fn run_batch_recording(
         );
         return run_batch_tol(tol, designs, spec, out, status, cancel);
     }
-    let width = crate::lockstep::kernel().1;
+    let width = Isa::current().lanes();
     let n_steps = spec.opts.n_steps();
     let (record, rec_buf) = match rec {
         // no channels: nothing to record (and no buffer to split into groups)
@@ -204,7 +205,7 @@ pub fn run_batch_recording(
             let results = crate::cancel::scoped(cancel, || match record {
                 None => run_models(&models, spec),
                 Some(r) => stamped(
-                    crate::lockstep::run_group(&models, spec, Some((r, &mut live_rec[..]))),
+                    crate::batch::kernels::run_group(&models, spec, Some((r, &mut live_rec[..]))),
                     spec,
                 ),
             });
@@ -233,13 +234,13 @@ pub fn run_batch_recording(
 /// `spec`, metrics only: in lockstep, or (a nearly empty group costs a
 /// whole vector pass) on the scalar path, which computes the same bits.
 fn run_models(models: &[Model], spec: &RunSpec) -> Vec<Result<Metrics>> {
-    if 2 * models.len() < crate::lockstep::kernel().1 {
+    if 2 * models.len() < Isa::current().lanes() {
         models
             .iter()
             .map(|m| simulate_metrics(m, &spec.drive, &spec.opts))
             .collect()
     } else {
-        stamped(crate::lockstep::run_group(models, spec, None), spec)
+        stamped(crate::batch::kernels::run_group(models, spec, None), spec)
     }
 }
 
@@ -266,7 +267,7 @@ fn run_batch_tol(
     status: &mut [i32],
     cancel: &AtomicBool,
 ) {
-    let width = crate::lockstep::kernel().1;
+    let width = Isa::current().lanes();
     let nan = Metrics::INVALID.to_array();
     let call = spec.validate();
     let mut plans: Vec<Option<Plan>> = (0..designs.len)

@@ -1,4 +1,4 @@
-//! The analytic dwell map (`batch::dwell_batch`): the kinematic dwell angles
+//! The analytic dwell map (`batch::parallel::dwell_batch`): the kinematic dwell angles
 //! right = 2 θ1, left = θ3 − θ2 of many designs, no integration, [`LANES`]
 //! designs at a time in SIMD lanes.
 //!
@@ -11,6 +11,7 @@
 //! branch-free, [`crate::simd::maths::acos_lanes`]), so every design gets the same
 //! bits and the same status as alone.
 
+use crate::batch::isa::Isa;
 use crate::model::kinematics::{critical_angles_unchecked, stop_angle};
 use crate::model::params::{field_plainly_ok, geometry_plainly_ok, Params, GEOMETRY_IX, N_FIELDS};
 use crate::simd::lanes::{Mask, Real, F};
@@ -58,8 +59,8 @@ impl<'a> Batch<'a> {
 
     /// The dwell map of designs `start ..` (one per element of `right`):
     /// right and left dwell angles [rad], NaN for an infeasible design, whose
-    /// status is its rule's code (0: feasible). Compiled for the kernel this
-    /// machine runs (`lockstep::kernel`).
+    /// status is its rule's code (0: feasible). Compiled for the instruction
+    /// set this machine runs ([`Isa::current`]).
     pub fn dwell_range(
         &self,
         start: usize,
@@ -68,13 +69,13 @@ impl<'a> Batch<'a> {
         status: &mut [i32],
     ) {
         assert!(right.len() == left.len() && left.len() == status.len());
-        match crate::lockstep::kernel().0 {
+        match Isa::current() {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the kernel is chosen from the CPU features detected at run time.
-            "avx512" => unsafe { self.range_avx512(start, right, left, status) },
+            Isa::Avx512 => unsafe { self.range_avx512(start, right, left, status) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above.
-            "avx2" => unsafe { self.range_avx2(start, right, left, status) },
+            Isa::Avx2 => unsafe { self.range_avx2(start, right, left, status) },
             // the portable build has no wide registers: the branch-free acos
             // computes both of its branches for nothing there
             _ => self.range_scalar(start, right, left, status),

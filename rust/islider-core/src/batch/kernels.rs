@@ -1,0 +1,139 @@
+//! The lockstep kernel compiled for each instruction set ([`Isa`]), and
+//! the group entry point that runs the one this machine chose.
+//!
+//! The kernel is compiled three times: for AVX-512 (16 lanes: two
+//! registers per value, whose independent dependency chains the CPU
+//! overlaps), AVX2 (8 lanes) and a portable fallback (4 lanes), picked at
+//! run time. The four stages of an RK4 step depend on each other, so one
+//! register's worth of lanes leaves the CPU waiting on latency; two
+//! interleaved registers measured 1.5× faster, four slower (spills).
+
+use crate::batch::isa::Isa;
+use crate::batch::lockstep::{run_lockstep, step, Kernel, Node, NodeSample};
+use crate::error::Error;
+use crate::metrics::sink::MetricsSink;
+use crate::metrics::table::Metrics;
+use crate::model::dynamics::{class, Consts, Model};
+use crate::options::RunOptions;
+use crate::run::simulate::RunSpec;
+use crate::series::record::Record;
+use crate::simd::lanes::F;
+use crate::solver::rhs::Shared;
+use crate::solver::state::State;
+use crate::solver::stepper::{Lane, Stepper};
+
+/// A kernel of `$n` lanes: its out-of-line parts compiled with the target
+/// features `$feat` (none for the portable one), and its entry point.
+macro_rules! kernel {
+    ($kernel:ident, $entry:ident, $n:literal $(, $feat:literal)?) => {
+        struct $kernel;
+
+        const _: () = assert!(Isa::$kernel.lanes() == $n, "the kernel's lanes are its Isa's");
+
+        impl $kernel {
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            unsafe fn step_in<const C: u8>(
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                from: &Node<$n>,
+                h: f64,
+                to: &mut Node<$n>,
+            ) -> NodeSample<$n> {
+                step::<$n, C>(c, sh, stage, from, h, to)
+            }
+
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            unsafe fn advance_in(
+                stepper: &Stepper,
+                lane: &mut Lane,
+                t_next: f64,
+                opts: &RunOptions,
+                sink: &mut MetricsSink,
+                full_step: (State, State),
+            ) -> Result<(), Error> {
+                stepper.advance_from(lane, t_next, opts, sink, Some(full_step))
+            }
+        }
+
+        impl Kernel<$n> for $kernel {
+            #[inline(always)]
+            fn step(
+                class: u8,
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                from: &Node<$n>,
+                h: f64,
+                to: &mut Node<$n>,
+            ) -> NodeSample<$n> {
+                // SAFETY: this kernel runs only where `Isa::current` found
+                // its CPU features.
+                unsafe {
+                    match class {
+                        class::FREE => {
+                            Self::step_in::<{ class::FREE }>(c, sh, stage, from, h, to)
+                        }
+                        class::HELD => {
+                            Self::step_in::<{ class::HELD }>(c, sh, stage, from, h, to)
+                        }
+                        _ => Self::step_in::<{ class::ANY }>(c, sh, stage, from, h, to),
+                    }
+                }
+            }
+
+            #[inline(always)]
+            fn advance(
+                stepper: &Stepper,
+                lane: &mut Lane,
+                t_next: f64,
+                opts: &RunOptions,
+                sink: &mut MetricsSink,
+                full_step: (State, State),
+            ) -> Result<(), Error> {
+                // SAFETY: as above.
+                unsafe { Self::advance_in(stepper, lane, t_next, opts, sink, full_step) }
+            }
+        }
+
+        $(#[target_feature(enable = $feat)])?
+        unsafe fn $entry(
+            models: &[Model],
+            spec: &RunSpec,
+            rec: Rec,
+        ) -> Vec<Result<Metrics, Error>> {
+            run_lockstep::<$n, $kernel>(models, spec, rec)
+        }
+    };
+}
+
+#[cfg(target_arch = "x86_64")]
+kernel!(
+    Avx512,
+    run_avx512,
+    16,
+    "avx512f,avx512dq,avx512vl,avx2,avx,fma"
+);
+#[cfg(target_arch = "x86_64")]
+kernel!(Avx2, run_avx2, 8, "avx2,avx,fma");
+kernel!(Portable, run_portable, 4);
+
+type Rec<'a> = Option<(&'a Record, &'a mut [f64])>;
+
+/// Run a group of at most `Isa::current().lanes()` designs with the
+/// kernel of [`Isa::current`]. `rec`: channels to record and a buffer of
+/// models.len() × n_channels × n_out.
+pub fn run_group(models: &[Model], spec: &RunSpec, rec: Rec) -> Vec<Result<Metrics, Error>> {
+    match Isa::current() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the CPU features were detected at run time.
+        Isa::Avx512 => unsafe { run_avx512(models, spec, rec) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        Isa::Avx2 => unsafe { run_avx2(models, spec, rec) },
+        // SAFETY: the portable kernel needs no CPU feature.
+        _ => unsafe { run_portable(models, spec, rec) },
+    }
+}
