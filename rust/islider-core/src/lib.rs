@@ -2,35 +2,53 @@
 //! Fung, Chiang and Chen (2009), free of Python. The model, equation by
 //! equation, is docs/model.md; the metrics are docs/metrics.md.
 //!
-//! The modules, bottom-up (each uses only those above it):
+//! The modules, bottom-up: each file at the top of src/ and each folder
+//! uses only those listed before it, and inside a folder each file only
+//! the files listed before it (tests/integration/layers.rs reads the tree
+//! and checks both, against this list and the folders' mod.rs):
 //!
 //! - [`error`]: the error type and the table of rules (status codes);
 //! - [`cancel`]: the cancel request (Ctrl-C) a long run polls;
 //! - [`vocab`]: the shape of the name tables and the one name lookup;
-//! - [`simd`]: lane arithmetic, f64 or N SIMD lanes; polynomial sin/cos/tanh/acos;
-//! - [`params`]: the design parameters (their table) and feasibility rules;
+//! - [`simd`]: the kernels' arithmetic, on f64 or N SIMD lanes, bit for bit the same:
+//!   - [`simd::lanes`]: the lane types and the `Real` trait of their IEEE operations;
+//!   - [`simd::maths`]: sin/cos, tanh and acos in those operations;
 //! - [`drives`]: constant speed, PM servo, DC motor (their kinds);
 //! - [`options`]: the run options and the option choices (drive kinds included);
-//! - [`cam`]: the standard cam rise laws the slider's motion is compared with;
-//! - [`kinematics`]: stages, critical angles, x, φ, x_D and θ-derivatives;
-//! - [`design`]: inverse design, the stops for wanted dwell angles;
-//! - [`dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
-//! - [`inertia`]: the load inertia reflected to the motor shaft, its range;
-//! - [`partition`]: the paper's coordinate-partitioning route to M̂ (reference);
-//! - [`stepping`]: state, solution node, stage-change event, sink;
-//! - [`rhs`]: the right-hand side of eq. (43) and one RK4 step;
-//! - [`events`]: segments of a revolution, crossing location, impact map;
-//! - [`stepper`]: fixed-step RK4 with located stage changes;
-//! - [`metrics`]: per-revolution metrics (their table), streamed;
-//! - [`series`]: the full time series (the channels' table) and the ledger;
-//! - [`record`]: which channels a batch keeps, and how often;
-//! - [`limits`]: the step limits of a trusted run, the finite-result check;
-//! - [`accuracy`]: steps from an accuracy target (`tol`): the step choice;
-//! - [`run`]: the run specification and `simulate` of one design;
-//! - [`motor`]: motor limits and the margins of a design against them;
-//! - [`lockstep`]: N designs per SIMD register, run-time kernel choice;
-//! - [`dwell_map`]: the analytic dwell map of many designs, in SIMD lanes;
-//! - [`batch`]: many designs on a rayon pool, the analytic dwell map.
+//! - [`model`]: the mechanism as functions of the design and θ:
+//!   - [`model::params`]: the design parameters (their table) and the feasibility rules;
+//!   - [`model::kinematics`]: stages, critical angles, x, φ, x_D and their θ-derivatives;
+//!   - [`model::dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
+//!   - [`model::inertia`]: the load inertia reflected to the motor shaft, its range;
+//!   - [`model::partition`]: the paper's coordinate-partitioning route to M̂ (reference);
+//! - [`design`]: around a design, outside a run:
+//!   - [`design::inverse`]: inverse design, the stops (d, e) for wanted dwell angles;
+//!   - [`design::cam`]: the standard cam rise laws the slider's motion is compared with;
+//!   - [`design::motor`]: motor limits and the margins of a design against them;
+//! - [`solver`]: the state equation and its integration:
+//!   - [`solver::state`]: the integrated state, a node, a stage change, the sink;
+//!   - [`solver::rhs`]: the right-hand side of eq. (43) and one RK4 step;
+//!   - [`solver::events`]: segments of a revolution, crossing location, impact map;
+//!   - [`solver::stepper`]: fixed-step RK4 with located stage changes;
+//!   - [`solver::step_limits`]: the limits a fixed step must respect;
+//! - [`metrics`]: the summary metrics, computed while a run streams past:
+//!   - [`metrics::table`]: the metric tables, their accuracy classes and columns;
+//!   - [`metrics::revolution`]: the revolution being accumulated;
+//!   - [`metrics::settle`]: when a run counts as settled, and its settling time;
+//!   - [`metrics::run_level`]: the run's peaks with their times, the regen sum;
+//!   - [`metrics::sink`]: the sink that streams a run into its metrics;
+//! - [`series`]: the time series of a run:
+//!   - [`series::time_series`]: the channels' table, the full series and the ledger;
+//!   - [`series::record`]: which channels a batch keeps, and how often;
+//! - [`run`]: a run of one design, trusted:
+//!   - [`run::step_choice`]: steps from an accuracy target (`tol`);
+//!   - [`run::simulate`]: the run specification, `simulate` of one design, the finite-result check;
+//! - [`batch`]: many designs at once:
+//!   - [`batch::isa`]: the instruction set the kernels run on (CPU, `ISLIDER_KERNEL`);
+//!   - [`batch::dwell_map`]: the analytic dwell map of many designs, in SIMD lanes;
+//!   - [`batch::lockstep`]: N designs per SIMD register: the group loop;
+//!   - [`batch::kernels`]: the lockstep kernel per instruction set, the group entry point;
+//!   - [`batch::parallel`]: many designs on a rayon pool, with `tol` in rounds.
 
 pub mod batch;
 pub mod cancel;

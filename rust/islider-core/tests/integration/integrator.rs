@@ -6,9 +6,7 @@
 //! the series obeys eq. (43) and the DC motor equation, and θ(t_end) and the
 //! event times converge at 4th order.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::solver::state::ix;
 use islider_core::{simulate, Event, Impact, Point, RunOptions, Stepper};
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};

@@ -3,9 +3,7 @@
 //! must name the parameter (in `param` and in the message); and
 //! `validate` agrees with the section 3 inequalities on random designs.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::model::params::FIELDS;
 use islider_core::{Cylinder, Error, Mechanism, Model, Params, Rule};
 

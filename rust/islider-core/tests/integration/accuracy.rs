@@ -1,12 +1,10 @@
-//! Steps from an accuracy target (accuracy.rs, docs/accuracy.md), through
-//! the batch: a design's metrics with `tol` are bit-identical to its single
-//! `simulate_metrics` run, for any position and thread count; the step the
-//! plan chose is the run's; Ctrl-C still interrupts; the configurations the
-//! step choice cannot serve are refused.
+//! Steps from an accuracy target (run/step_choice.rs, docs/accuracy.md),
+//! through the batch: a design's metrics with `tol` are bit-identical to
+//! its single `simulate_metrics` run, for any position and thread count;
+//! the step the plan chose is the run's; Ctrl-C still interrupts; the
+//! configurations the step choice cannot serve are refused.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::batch::parallel::run_batch;
 use islider_core::metrics::table::{column_index, N_METRICS};
 use islider_core::run::simulate::simulate_metrics;

@@ -1,11 +1,9 @@
-//! Batches (batch.rs): a design's metrics are bit-identical to a single
-//! `simulate_metrics` run whatever its position in the batch and whatever
-//! the thread count; invalid designs get their rule's status and NaN
-//! metrics; cancelled batches report `Interrupted`.
+//! Batches (batch/parallel.rs): a design's metrics are bit-identical to a
+//! single `simulate_metrics` run whatever its position in the batch and
+//! whatever the thread count; invalid designs get their rule's status and
+//! NaN metrics; cancelled batches report `Interrupted`.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::batch::parallel::{
     check_batch, check_lengths, dwell_batch, first_invalid, run_batch, Designs,
 };

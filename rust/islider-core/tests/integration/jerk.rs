@@ -5,9 +5,7 @@
 //! changes); the difference's four right-hand sides, taken as the lanes of
 //! one, are the scalar's bit for bit.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::model::dynamics::V_EPS;
 use islider_core::model::kinematics::third;
 use islider_core::series::time_series::{Higher, JERK_STEP};

@@ -4,9 +4,7 @@
 //! our own loop closure); M̂' and V' against Richardson central differences
 //! of M̂ and of V; V against the body heights; friction against its formula.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::model::dynamics::V_EPS;
 use islider_core::model::partition::reduced_mass_partitioned;
 use islider_core::{Cylinder, Mechanism, Model, Params};

@@ -5,9 +5,7 @@
 //! the revolution metrics, and a PM servo speed loop settling on its
 //! reference.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::metrics::table::RevStats;
 use islider_core::solver::state::ix;
 use islider_core::{simulate, Event, Impact, RunOptions, Stepper};

@@ -4,9 +4,7 @@
 //! at the critical angles, the conventional mechanism, and the closed-form
 //! inverse of eq. (1).
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use islider_core::design::inverse::stop_for_angle;
 use islider_core::model::kinematics::{
     critical_angles, dwell_angles, kinematics_at, kinematics_table, third, Geometry, Kin, Mechanism,
