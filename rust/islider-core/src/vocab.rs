@@ -1,7 +1,8 @@
 //! The shape of the vocabularies (parameters, metrics, channels, option
 //! choices) and the one lookup of a name in any of them. Each table lives
-//! with what it describes (`params::PARAMS`, `metrics::columns`,
-//! `series::CHANNELS`, `options`' choice enums, `error::RULES`); the
+//! with what it describes (`model::params::PARAMS`,
+//! `metrics::table::columns`, `series::time_series::CHANNELS`, `options`'
+//! choice enums, `error::RULES`); the
 //! binding exports them to Python, where every label, unit, help text and
 //! "unknown name" message is read from them.
 

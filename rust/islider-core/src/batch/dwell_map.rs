@@ -1,6 +1,6 @@
-//! The analytic dwell map (`batch::parallel::dwell_batch`): the kinematic dwell angles
-//! right = 2 θ1, left = θ3 − θ2 of many designs, no integration, [`LANES`]
-//! designs at a time in SIMD lanes.
+//! The analytic dwell map (`batch::parallel::dwell_batch`): the kinematic
+//! dwell angles right = 2 θ1, left = θ3 − θ2 of many designs, no
+//! integration, [`LANES`] designs at a time in SIMD lanes.
 //!
 //! A design is its batch's base parameters with some fields replaced by
 //! columns. The fast feasibility test of the fields no column sets is done

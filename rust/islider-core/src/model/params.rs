@@ -180,7 +180,7 @@ const SIGNS: [Sign; N_FIELDS] = {
 /// The rules of `check` on field number `i` alone, branch-free: finite, 0
 /// or a magnitude in [MAG_MIN, MAG_MAX] (rule 18; NaN and ±inf fail it, so
 /// it stands for the finiteness rule too) and its sign rule. A batch whose
-/// designs share most fields tests those once (`batch::dwell_batch`).
+/// designs share most fields tests those once (`batch::parallel::dwell_batch`).
 #[inline(always)]
 pub fn field_plainly_ok<R: Real>(i: usize, v: R) -> R::Mask {
     let (zero, m) = (R::splat(0.0), v.abs());

@@ -21,11 +21,11 @@
 //!    settle_tol (the discretization error, different in each revolution,
 //!    can keep successive start states from agreeing to settle_tol).
 //!
-//! The plan only decides; it runs nothing. `run::simulate` and
-//! `run::simulate_metrics` feed it one run after another, a batch feeds the
+//! The plan only decides; it runs nothing. `run::simulate::simulate` and
+//! `simulate_metrics` feed it one run after another, a batch feeds the
 //! plans of all its designs round by round in lockstep groups
-//! (`batch.rs`). Both feed the same runs (bit-identical for any grid), so
-//! both reach the same choice and the same bits.
+//! (`batch::parallel`). Both feed the same runs (bit-identical for any
+//! grid), so both reach the same choice and the same bits.
 
 use crate::drives::{Drive, PmControl};
 use crate::error::{num, val, Error, Result, Rule};

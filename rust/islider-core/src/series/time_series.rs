@@ -93,8 +93,9 @@ impl Higher {
         let h = JERK_STEP / w.abs().max(alpha.abs().sqrt()).max(1.0);
         // θ̈ at y + j h ẏ for j = −2, −1, 1, 2 (only θ, θ̇ and s enter the
         // right-hand side): four independent evaluations, taken as the four
-        // lanes of one with the scalar's bits (tests/jerk.rs; a series sample
-        // costs 925 instructions so, 1,190 as four scalar evaluations)
+        // lanes of one with the scalar's bits (tests/integration/jerk.rs; a
+        // series sample costs 925 instructions so, 1,190 as four scalar
+        // evaluations)
         const J: [f64; 4] = [-2.0, -1.0, 1.0, 2.0];
         let mut y: [F<4>; NY] = std::array::from_fn(|i| F::splat(pt.y[i]));
         for (i, d) in [ix::THETA, ix::OMEGA, ix::DRIVE].into_iter().zip(dy) {
