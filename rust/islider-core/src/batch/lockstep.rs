@@ -10,7 +10,8 @@
 //! load.
 //!
 //! The loop is generic over its lane count and its out-of-line parts
-//! ([`Kernel`]); `batch::kernels` compiles it for each instruction set.
+//! (the trait `Kernel`); `batch::kernels` compiles it for each
+//! instruction set.
 
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
