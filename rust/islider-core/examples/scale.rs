@@ -1,4 +1,5 @@
-use islider_core::batch::Designs;
+use islider_core::batch::isa::Isa;
+use islider_core::batch::parallel::{self, Designs};
 use islider_core::RunSpec;
 use islider_core::*;
 use std::sync::atomic::AtomicBool;
@@ -26,18 +27,18 @@ fn main() {
             .num_threads(threads)
             .build()
             .unwrap();
-        let mut out = vec![0.0; n * metrics::N_METRICS];
+        let mut out = vec![0.0; n * metrics::table::N_METRICS];
         let mut st = vec![0; n];
         let t0 = Instant::now();
         pool.install(|| {
-            batch::run_batch(&designs, &spec, &mut out, &mut st, &AtomicBool::new(false))
+            parallel::run_batch(&designs, &spec, &mut out, &mut st, &AtomicBool::new(false))
         });
         let s = t0.elapsed().as_secs_f64();
         println!(
             "{threads} threads: {:.3} s, {:.1} M steps/s ({:?})",
             s,
             n as f64 * 1e4 / s / 1e6,
-            lockstep::kernel()
+            (Isa::current().name(), Isa::current().lanes())
         );
     }
     // raw: two OS threads each doing the same scalar work

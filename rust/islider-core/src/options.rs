@@ -359,7 +359,7 @@ options_table! {
     settle_tol ["1"]: f64 = SETTLE_TOL,
         "relative distance from the periodic orbit that counts as settled";
     /// Relative accuracy target [1]: `Some(tol)` chooses each design's step
-    /// for it ([`crate::accuracy`], docs/accuracy.md) and `dt` is not used;
+    /// for it ([`crate::run::step_choice`], docs/accuracy.md) and `dt` is not used;
     /// `None` (the default) runs the fixed step `dt`.
     tol ["1"]: Option<f64> = None,
         "relative accuracy target: each design's step is chosen for it (dt unused; off by default)";

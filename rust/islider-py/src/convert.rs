@@ -3,10 +3,10 @@
 //! (`options_dict`). No physics, no rules: the core checks every value.
 
 use crate::errors::{to_py, wrong_type};
-use islider_core::batch::Designs;
+use islider_core::batch::parallel::Designs;
 use islider_core::drives::DRIVE_KINDS;
+use islider_core::model::params::FIELDS;
 use islider_core::options::{OptionKind, OptionValue, RUN_OPTIONS};
-use islider_core::params::FIELDS;
 use islider_core::vocab::lookup;
 use islider_core::{Drive, Error, Params, PmControl, Rule, RunOptions};
 use numpy::PyReadonlyArray1;
@@ -250,7 +250,7 @@ pub fn designs_of<'a>(
         let i = lookup("parameter", "designs", name, &FIELDS).map_err(to_py)?;
         cols.push((i, c.as_slice()?));
     }
-    let len = islider_core::batch::check_lengths(&cols).map_err(to_py)?;
+    let len = islider_core::batch::parallel::check_lengths(&cols).map_err(to_py)?;
     Ok(Designs {
         base,
         columns: cols,

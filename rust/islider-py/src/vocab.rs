@@ -2,13 +2,13 @@
 //! every name, unit, long name, definition, choice and rule text.
 
 use crate::convert::option_value;
-use islider_core::cam::CamLaw;
+use islider_core::design::cam::CamLaw;
 use islider_core::error::RULES;
-use islider_core::kinematics::CONSTRAINTS;
-use islider_core::metrics::Accuracy;
+use islider_core::metrics::table::Accuracy;
+use islider_core::model::kinematics::CONSTRAINTS;
+use islider_core::model::params::PARAMS;
 use islider_core::options::{OptionKind, CHOICES, RUN_OPTIONS};
-use islider_core::params::PARAMS;
-use islider_core::series::CHANNELS;
+use islider_core::series::time_series::CHANNELS;
 use islider_core::Params;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -30,7 +30,7 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     }
     d.set_item("params", params)?;
     let metrics = PyList::empty(py);
-    for c in islider_core::metrics::columns() {
+    for c in islider_core::metrics::table::columns() {
         metrics.append((c.name, c.unit, c.long_name, c.definition, c.accuracy.name()))?;
     }
     d.set_item("metrics", metrics)?;
@@ -72,7 +72,7 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     }
     d.set_item("run_options", opts)?;
     let limits = PyList::empty(py);
-    for e in islider_core::motor::LIMITS {
+    for e in islider_core::design::motor::LIMITS {
         limits.append((e.name, e.unit, e.metric, e.definition))?;
     }
     d.set_item("motor_limits", limits)?;
