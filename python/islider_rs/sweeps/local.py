@@ -10,7 +10,6 @@ from typing import Any
 
 import numpy as np
 
-from ..store.chunks import Block
 from . import chunk
 from .grid import block_columns
 
