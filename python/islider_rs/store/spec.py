@@ -48,9 +48,7 @@ def spec_differences(
     return diffs
 
 
-def check_spec(
-    path: str, stored_json: Any, spec: Mapping[str, Any], kind: str = "sweep"
-) -> None:
+def check_spec(path: str, stored_json: Any, spec: Mapping[str, Any], kind: str = "sweep") -> None:
     """ValueError unless the stored spec (the store's attribute as zarr
     reads it: a JSON string, or None) is the wanted one."""
     if stored_json is None:
