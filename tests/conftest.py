@@ -139,5 +139,13 @@ def pytest_collection_modifyitems(config, items):
                 used.add(key)
     files = {item.path.name for item in items}
     stale = [k for k in SLOW if k not in used and k.split("::")[0] in files]
-    if stale and not config.option.keyword and not config.option.markexpr:
+    whole_files = not any("::" in arg for arg in config.args)
+    narrowed = (
+        config.option.keyword
+        or config.option.markexpr
+        or config.getoption("deselect", None)
+        or config.getoption("lf", False)
+        or config.getoption("failedfirst", False)
+    )
+    if stale and whole_files and not narrowed:
         raise pytest.UsageError(f"tests/conftest.py SLOW names no collected test: {stale}")

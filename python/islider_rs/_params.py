@@ -1,7 +1,7 @@
 """Mechanism parameters (docs/model.md §1), checked by the Rust core.
 
 The fields are the core's table (``params_table!`` in
-rust/islider-core/src/params.rs: names, units, defaults); their types are
+rust/islider-core/src/model/params.rs: names, units, defaults); their types are
 written here for type checkers, as the class's annotations and as
 :class:`ParamsKw`, and tests/test_params.py checks both against the table.
 """

@@ -269,7 +269,7 @@ fn invalid_designs_get_their_rule_and_nan() {
 fn a_step_the_integrator_cannot_survive_is_a_status() {
     // 60 rad per step (~38 crossings, more than MAX_EVENTS_PER_STEP stage
     // changes in one step): refused before it runs, by the step limit of
-    // 0.5 rad per step at the drive's top speed (limits.rs)
+    // 0.5 rad per step at the drive's top speed (solver/step_limits.rs)
     let s = RunSpec {
         drive: Drive::ConstantSpeed {
             omega: 3000.0,
