@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from ledger_bound import bound, relative_closure
 
 import islider_rs as isl
 
@@ -139,11 +140,9 @@ def build(args):
 
 
 def ledger_closes(r: isl.Result) -> bool:
-    e = r.energy
-    scale = max(
-        float(np.max(np.abs(e[k]))) for k in ("kinetic", "potential", "w_motor", "w_damping")
-    )
-    return math.isfinite(r.closure) and r.closure <= 1e-3 * max(scale, 1e-9)
+    """Within the documented bound, recomputed from the series (a run with
+    status 0 whose ledger is open would be a wrong answer passed off as good)."""
+    return math.isfinite(r.closure) and relative_closure(r) <= bound(r)
 
 
 @fuzz(1500)

@@ -83,7 +83,9 @@ rule_table! {
     /// A value's magnitude is outside what the model represents in f64 (docs/reliability.md).
     OutOfRange = 18, "out_of_range", ("|value|", "in", "{0} or [1e-12, 1e12]"), "a value's magnitude is outside the range the model represents (0, or 1e-12 to 1e12 in SI units)";
     /// The fixed step is too long for the fastest motion the design can reach.
-    StepTooLong = 19, "step_too_long", ("dt", "<=", "step limit"), "the step is too long for the fastest motion the design can reach (the crank turns more than 0.5 rad a step, or the armature's time constant la/ra is below dt/2.5)";
+    StepTooLong = 19, "step_too_long", ("dt", "<=", "step limit"), "the step is too long for the fastest motion the design can reach or reached (the crank turns more than 0.5 rad a step, or the armature's time constant la/ra is below dt/2.5)";
+    /// The run's energy ledger does not close within what its step achieves.
+    LedgerOpen = 20, "ledger_open", ("ledger closure", "<=", "ledger bound"), "the run's energy ledger does not close within what RK4 achieves at its step: the step does not resolve the design's dynamics (stiff friction, a drive far outside its range, a step too long)";
 }
 
 impl Rule {

@@ -36,6 +36,7 @@
 //!   - [`metrics::revolution`]: the revolution being accumulated;
 //!   - [`metrics::settle`]: when a run counts as settled, and its settling time;
 //!   - [`metrics::run_level`]: the run's peaks with their times, the regen sum;
+//!   - [`metrics::ledger`]: the run's own check: its energy ledger closes, its step held;
 //!   - [`metrics::sink`]: the sink that streams a run into its metrics;
 //! - [`series`]: the time series of a run:
 //!   - [`series::time_series`]: the channels' table, the full series and the ledger;

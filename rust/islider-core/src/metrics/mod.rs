@@ -5,8 +5,10 @@
 //! - [`revolution`]: the revolution being accumulated, closed into its metrics;
 //! - [`settle`]: when a run counts as settled, and its settling time;
 //! - [`run_level`]: the run's peaks with the time of each, and the regen sum;
+//! - [`ledger`]: the run's own check: its energy ledger closes, its step held;
 //! - [`sink`]: the sink that streams a run into its metrics.
 
+pub mod ledger;
 pub mod revolution;
 pub mod run_level;
 pub mod settle;

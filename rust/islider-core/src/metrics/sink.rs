@@ -3,6 +3,7 @@
 //! goes to the open revolution, the settling test and the run-level
 //! accumulators.
 
+use crate::metrics::ledger::LedgerTrack;
 use crate::metrics::revolution::Open;
 use crate::metrics::run_level::{Regen, RunPeak};
 use crate::metrics::settle::{SettleRule, Settling};
@@ -22,6 +23,7 @@ pub struct MetricsSink {
     torque_run: RunPeak,
     current_run: RunPeak,
     regen: Regen,
+    ledger: LedgerTrack,
 }
 
 impl Default for MetricsSink {
@@ -42,12 +44,26 @@ impl MetricsSink {
             torque_run: RunPeak::NONE,
             current_run: RunPeak::NONE,
             regen: Regen::default(),
+            ledger: LedgerTrack::default(),
         }
     }
 
     /// The regen sum's state (for a batch's vector path).
     pub fn regen(&self) -> Regen {
         self.regen
+    }
+
+    /// What the run's own check needs ([`crate::metrics::ledger::check`]).
+    pub fn ledger(&self) -> &LedgerTrack {
+        &self.ledger
+    }
+
+    /// The last node of a run whose grid samples were taken elsewhere (a
+    /// batch's vector path), for the ledger.
+    pub fn end(&mut self, pt: &Point) {
+        if !self.stopped {
+            self.ledger.node(pt);
+        }
     }
 
     /// Continue the regen sum from `r` (the vector path's state).
@@ -62,6 +78,7 @@ impl MetricsSink {
         if self.stopped {
             return;
         }
+        self.ledger.speed(w);
         if let Some(open) = self.open.as_mut() {
             open.observe_values(w, torque, current, accel, x);
         }
@@ -76,6 +93,7 @@ impl MetricsSink {
 
     #[inline(always)]
     fn observe_run(&mut self, pt: &Point) {
+        self.ledger.node(pt);
         self.torque_run.observe(pt.aux.torque.abs(), pt.t);
         self.current_run.observe(pt.aux.current.abs(), pt.t);
         self.regen
@@ -121,6 +139,7 @@ impl Sink for MetricsSink {
             return;
         }
         self.observe_run(before);
+        self.ledger.event(ev);
         self.observe_run(after);
         let mut closed = None;
         if let Some(open) = self.open.as_mut() {

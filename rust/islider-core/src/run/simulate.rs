@@ -1,7 +1,8 @@
 //! A run of one design: the run specification (the drive and the run
 //! options, shared by every design of a batch), `simulate` (full time
-//! series) / `simulate_metrics` (metrics only), and the check that a
-//! finished run's metrics are all finite (docs/reliability.md). With `tol`
+//! series) / `simulate_metrics` (metrics only), and the checks that a
+//! finished run's ledger closes ([`crate::metrics::ledger`]) and its metrics
+//! are all finite (docs/reliability.md). With `tol`
 //! both choose the step by the plan of [`crate::run::step_choice`], fed with
 //! fixed-step runs.
 
@@ -103,6 +104,7 @@ fn simulate_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Sim
         MetricsSink::new(SettleRule::new(drive, opts)),
     );
     stepper.run(opts, &mut sink)?;
+    crate::metrics::ledger::check(model, drive, opts, sink.1.ledger())?;
     let mut metrics = sink.1.finish();
     with_inertia(&mut metrics, model, drive);
     stamp(&mut metrics, opts);
@@ -139,6 +141,7 @@ fn metrics_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metr
     let stepper = Stepper::new(model, *drive, opts.impact);
     let mut sink = MetricsSink::new(SettleRule::new(drive, opts));
     stepper.run(opts, &mut sink)?;
+    crate::metrics::ledger::check(model, drive, opts, sink.ledger())?;
     let mut metrics = sink.finish();
     with_inertia(&mut metrics, model, drive);
     stamp(&mut metrics, opts);

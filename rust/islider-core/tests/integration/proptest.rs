@@ -97,6 +97,31 @@ fn step() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// The relative closure of a run's ledger at its end, from its series
+/// (energies and works at the grid samples), and the fastest |θ̇| sampled.
+fn series_ledger(ts: &islider_core::TimeSeries) -> (f64, f64) {
+    let n = ts.t.len() - 1;
+    let e = |i: usize| ts.kinetic[i] + ts.potential[i];
+    let (wm, wd, wf, il) = (
+        ts.w_motor[n],
+        ts.w_damping[n],
+        ts.w_friction[n],
+        ts.impact_loss[n],
+    );
+    let losses: f64 = ts.events.iter().map(|ev| ev.energy_lost.abs()).sum();
+    let flowed = e(0).abs() + e(n).abs() + wm.abs() + wd.abs() + wf.abs() + losses;
+    let closure = (e(n) - e(0) - (wm - wd - wf - il)).abs();
+    let w_max = ts.omega.iter().fold(0.0f64, |a, w| a.max(w.abs()));
+    (
+        if flowed > 0.0 {
+            closure / flowed
+        } else {
+            closure
+        },
+        w_max,
+    )
+}
+
 fn known_status(s: i32) -> bool {
     s == 0 || RULES.iter().any(|r| r.code() == s)
 }
@@ -138,6 +163,14 @@ proptest! {
                 let bits: Vec<u64> = one.to_array().iter().map(|v| v.to_bits()).collect();
                 let batch_bits: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
                 prop_assert_eq!(bits, batch_bits);
+                // and its ledger, read from the full series, closes within the bound
+                let model = spec.model(&designs.get(i)).expect("status 0");
+                let ts = islider_core::simulate(&model, &spec.drive, &spec.opts)
+                    .expect("status 0")
+                    .series;
+                let (rel, w_max) = series_ledger(&ts);
+                let allowed = islider_core::metrics::ledger::bound(w_max, dt, true);
+                prop_assert!(rel <= allowed, "design {i}: ledger open by {rel} > {allowed}");
             } else {
                 prop_assert!(row.iter().all(|v| v.is_nan()), "design {i}: status {s}, {row:?}");
             }
