@@ -141,7 +141,7 @@ run_table! {
     t_current_peak_run: "s", Grid, "time of the run's peak current", "the first time |i| reaches current_peak_run";
     j_load_min: "kg m^2", Exact, "minimum load inertia at the motor shaft", "min over θ of (M̂(θ) − Jm gr²)/gr²: the mechanism's reduced mass without the rotor, reflected to the motor shaft";
     j_load_max: "kg m^2", Exact, "maximum load inertia at the motor shaft", "max over θ of (M̂(θ) − Jm gr²)/gr²";
-    inertia_ratio: "1", Exact, "load-to-rotor inertia ratio", "j_load_max / Jm (NaN at constant speed, where there is no rotor)";
+    inertia_ratio: "1", Exact, "load-to-rotor inertia ratio", "j_load_max / Jm (NaN when Jm = 0: at constant speed, where there is no rotor, or a motor with jm = 0)";
     dt: "s", Exact, "step of the run", "the RK4 grid step the run used: the option dt, or with tol the step chosen for this design (docs/accuracy.md)";
     error_estimate: "1", Exact, "estimated relative error", "with tol, the estimated relative error of the metrics of accuracy class events at the step used, from two runs at h and 2h (Richardson, order 4; docs/accuracy.md); NaN without tol";
 }
