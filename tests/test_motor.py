@@ -38,23 +38,41 @@ def test_load_inertia_is_the_reduced_mass_without_the_rotor(gr):
     np.testing.assert_allclose(j, m / gr**2 - drive.jm, rtol=1e-13, atol=1e-16)
 
 
-def test_load_inertia_range_against_a_dense_grid(run):
-    """j_load_min/max bound a dense grid from reduced_dynamics (both sides of
-    every stage change included) and are within 1e-9 of its extremes."""
-    drive = isl.DcMotor()
-    t = isl.critical_angles(P)
+def _j_load_grid(p, jm):
+    """J_load(θ) = M̂(θ) − jm (gr = 1) on a dense grid of each stage."""
+    t = isl.critical_angles(p)
     bounds = [t[3] - 2 * np.pi, t[0], t[1], t[2], t[3]]
     grid = []
     for (a, b), stage in zip(zip(bounds[:-1], bounds[1:], strict=True), (1, 3, 2, 3), strict=True):
         th = np.linspace(a, b, 20001)
-        grid.append(isl.reduced_dynamics(P, th, jm=drive.jm, stage=stage)["m"] - drive.jm)
-    grid = np.concatenate(grid)
+        grid.append(isl.reduced_dynamics(p, th, jm=jm, stage=stage)["m"] - jm)
+    return np.concatenate(grid)
+
+
+def test_load_inertia_range_against_a_dense_grid(run):
+    """j_load_min/max bound a dense grid from reduced_dynamics (both sides of
+    every stage change included) and are within 1e-9 of its extremes."""
+    drive = isl.DcMotor()
+    grid = _j_load_grid(P, drive.jm)
     m = run.metrics
     assert m["j_load_min"] <= grid.min() * (1 + 1e-12)
     assert m["j_load_max"] >= grid.max() * (1 - 1e-12)
     assert m["j_load_min"] == pytest.approx(grid.min(), rel=1e-9)
     assert m["j_load_max"] == pytest.approx(grid.max(), rel=1e-9)
     assert m["inertia_ratio"] == pytest.approx(m["j_load_max"] / drive.jm, rel=1e-15)
+
+
+@pytest.mark.parametrize("drive", [isl.DcMotor(jm=0.0), isl.ConstantSpeed(4.0)])
+def test_without_a_rotor_the_inertia_ratio_is_nan_and_the_load_inertia_is_given(drive):
+    """jm = 0 (and constant speed, which has no rotor): inertia_ratio =
+    j_load_max / jm has no value, NaN (docs/metrics.md), and so has its
+    margin, which check_motor does not count as met; j_load_max does not
+    need the rotor and is the dense grid's largest M̂(θ) at jm = 0."""
+    m = isl.simulate(P, drive, 0.2).metrics
+    assert np.isnan(m["inertia_ratio"])
+    assert m["j_load_max"] == pytest.approx(_j_load_grid(P, 0.0).max(), rel=1e-9)
+    got = isl.check_motor(m, isl.MotorLimits(inertia_ratio_max=10.0))
+    assert np.isnan(got["margin_inertia_ratio_max"]) and got["ok"] is False
 
 
 def test_whole_run_peaks_are_the_series_peaks(run):
