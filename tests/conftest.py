@@ -68,6 +68,10 @@ SLOW = {
     "test_animate.py": "GIF/MP4 frames",
     "test_reproduce.py": "the paper's whole reproduction",
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
+    "test_explorer_security.py::test_in_a_browser_a_rebound_page_is_refused": "Chromium",
+    "test_explorer_security.py::test_islider_explore_refuses_another_host_and_stops_on_ctrl_c": (
+        "starts islider explore"
+    ),
     # long runs (each well over 2 s)
     "test_sweep.py::test_dask_cluster_equals_local": "starts a Dask cluster",
     "test_sweep.py::test_store_sweep_does_not_hold_its_results_in_memory": "a large store sweep",

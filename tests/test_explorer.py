@@ -479,36 +479,18 @@ class _Records(logging.Handler):
         self.records.append(record)
 
 
-def _wait_for_port(port: int, seconds: float) -> None:
-    """Until the server accepts connections on ``port`` (fails after ``seconds``)."""
-    import socket
-    import time
-
-    end = time.monotonic() + seconds
-    while True:
-        try:
-            with socket.create_connection(("127.0.0.1", port), timeout=1):
-                return
-        except OSError:
-            if time.monotonic() > end:
-                pytest.fail(f"the explorer did not listen on port {port} within {seconds:g} s")
-            threading.Event().wait(0.05)
-
-
 @pytest.fixture
 def served():
-    """The explorer on a free local port in a background thread; stopped after."""
-    from islider_rs.explorer import free_port, serve
+    """The explorer on a free local port in a background thread (listening
+    when serve returns); stopped after."""
+    from islider_rs.explorer import serve
 
     records = _Records()
     root = logging.getLogger()
     root.addHandler(records)
-    port = free_port()
-    server = serve(port=port, show=False, threaded=True)
-    url = f"http://127.0.0.1:{port}/"
+    server = serve(show=False, threaded=True)
     try:
-        _wait_for_port(port, 30.0)
-        yield url, records
+        yield server.url, records
     finally:
         server.stop()
         server.join(timeout=10)

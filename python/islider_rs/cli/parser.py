@@ -361,3 +361,12 @@ def _add_explore(sub) -> None:
         default="127.0.0.1",
         help="address to bind (default 127.0.0.1: this machine only; 0.0.0.0 serves the network)",
     )
+    exp.add_argument(
+        "--allow-host",
+        action="append",
+        default=[],
+        metavar="NAME[:PORT]",
+        help="another name the browser may reach the explorer by (repeatable; default port: "
+        "--port). Requests naming anything else (a Host other than localhost, 127.0.0.1, "
+        "--address or, with 0.0.0.0, an IP address) are refused with 403",
+    )

@@ -8,6 +8,7 @@ a Panel app on the Rust core.
     controls.py  the widgets: design, drive, run options, motor limits
     views.py     the Bokeh figures, the metrics table, the drawing's PNG
     drawing.py   the mechanism drawn with Bokeh glyphs, to scale in mm
+    hosts.py     the names a served explorer answers to (Host, Origin: 403)
     app.py       the app put together; explore() and serve()
 
 Needs the optional dependency ``panel`` (``pip install islider_rs[explore]``).

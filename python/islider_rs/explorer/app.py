@@ -20,16 +20,20 @@ import html
 import io
 import math
 import socket
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import panel as pn
 from bokeh.events import Tap
+from tornado.ioloop import IOLoop
+from tornado.web import Application as TornadoApplication
 
 from .._params import Params
 from .._vocab import METRICS, PARAMS
 from ..charts.linkage import mechanism_points
 from . import drawing, units
 from .controls import DesignControls, DriveControls, LimitControls, OptionalControl, RunControls
+from .hosts import WILDCARDS, Allowed, refuse_other_hosts
 from .state import (
     Evaluation,
     Setting,
@@ -647,25 +651,121 @@ def serve(
     show: bool = True,
     p: Params | None = None,
     threaded: bool = False,
-    allow_origin: list[str] | None = None,
+    allow_hosts: list[str] | tuple[str, ...] = (),
 ):
     """Serve the explorer on ``address``:``port`` (localhost unless told
-    otherwise; port 0: a free one). ``threaded``: in a background thread
-    (returns the thread: ``.stop()``), else blocks until interrupted."""
+    otherwise; port 0: a free one). It answers only requests that name it:
+    the ``Host`` header ``localhost``, ``127.0.0.1`` or ``address`` at
+    ``port``, or one of ``allow_hosts`` (``name`` or ``name:port``), or,
+    bound to ``0.0.0.0``, any IP address at ``port``; an ``Origin`` header,
+    if sent, the same host or one of those. Anything else gets 403 before
+    Bokeh or Panel see it (:mod:`~islider_rs.explorer.hosts`). ``threaded``:
+    in a background thread, listening when this returns (the thread:
+    ``.stop()``, ``.url``), else blocks until interrupted."""
     if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
         raise ValueError(f"port={port!r} must be an integer from 0 to 65535")
+    if isinstance(allow_hosts, str):
+        raise TypeError(f"allow_hosts={allow_hosts!r} must be a list of host names, not a string")
     port = port or free_port(address)
-    origin = allow_origin or [f"localhost:{port}", f"127.0.0.1:{port}", f"{address}:{port}"]
-    return pn.serve(
+    allowed = Allowed(address, port, tuple(allow_hosts))
+
+    def make(loop):
+        return _guarded_server(p, address, port, allowed, show, loop)
+
+    if threaded:
+        host = (
+            "127.0.0.1" if address in WILDCARDS else f"[{address}]" if ":" in address else address
+        )
+        served = Served(make, f"http://{host}:{port}/")
+        served.start()
+        served.ready.wait()
+        if served.error is not None:
+            served.join()
+            raise served.error
+        return served
+    loop = IOLoop(make_current=False)
+    server = make(loop)
+    try:
+        server.start()
+        loop.start()  # until Ctrl-C (Panel's SIGINT handler stops the loop)
+    finally:
+        server.stop()
+        loop.close()
+    return server
+
+
+def _guarded_server(p, address, port, allowed, show, loop):
+    """Panel's Bokeh server for the explorer, bound and not yet started,
+    its tornado application refusing the hosts ``allowed`` does not allow."""
+    server = pn.serve(
         {"/": lambda: Explorer(p).layout},
         port=port,
         address=address,
-        websocket_origin=origin,
+        websocket_origin=allowed.origins(),
         show=show,
         title="islider explorer",
-        threaded=threaded,
+        start=False,
+        loop=loop,
         verbose=False,
     )
+    app = getattr(server, "_tornado", None)  # the Bokeh server's tornado application
+    if not isinstance(app, TornadoApplication):
+        server.stop()
+        raise RuntimeError(
+            "cannot check the Host of requests: this Bokeh server has no tornado application "
+            "(_tornado); not serving"
+        )
+    refuse_other_hosts(app, allowed)
+    return server
 
 
-__all__ = ["Explorer", "explore", "free_port", "serve"]
+class Served(threading.Thread):
+    """The explorer served in a background thread (``serve(threaded=True)``):
+    listening once ``ready`` is set (``error``: why it could not start);
+    ``stop()`` ends it (then ``join()``)."""
+
+    def __init__(self, make, url: str):
+        super().__init__(name="islider-explorer", daemon=True)
+        self._make = make
+        self.url = url
+        self.ready = threading.Event()
+        self.error: BaseException | None = None
+        self.server = None
+
+    def run(self) -> None:
+        loop = IOLoop(make_current=False)
+        try:
+            server = self._make(loop)
+        except BaseException as exc:  # handed to serve(), which raises it
+            self.error = exc
+            self.ready.set()
+            loop.close()
+            return
+        self.server = server
+        try:
+            server.start()
+            self.ready.set()
+            loop.start()
+        except BaseException as exc:
+            self.error = exc
+            raise
+        finally:
+            self.ready.set()
+            server.stop()
+            loop.close()
+
+    def stop(self) -> None:
+        if self.server is not None and self.is_alive():
+            self.server.io_loop.add_callback(self._shutdown)
+
+    async def _shutdown(self) -> None:
+        here = asyncio.current_task()
+        tasks = [t for t in asyncio.all_tasks() if t is not here]
+        for task in tasks:
+            task.cancel()
+        await asyncio.gather(*tasks, return_exceptions=True)
+        assert self.server is not None
+        self.server.io_loop.stop()
+
+
+__all__ = ["Explorer", "Served", "explore", "free_port", "serve"]
