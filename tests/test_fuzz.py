@@ -139,10 +139,10 @@ def build(args):
     return p, drive, rkw
 
 
-def ledger_closes(r: isl.Result) -> bool:
+def ledger_closes(r: isl.Result, drive, gr: float) -> bool:
     """Within the documented bound, recomputed from the series (a run with
     status 0 whose ledger is open would be a wrong answer passed off as good)."""
-    return math.isfinite(r.closure) and relative_closure(r) <= bound(r)
+    return math.isfinite(r.closure) and relative_closure(r) <= bound(r, drive, gr)
 
 
 @fuzz(1500)
@@ -158,7 +158,7 @@ def test_simulate_raises_a_named_error_or_gives_a_finite_result(args):
     for name in ("theta", "omega", "torque", "current", "x"):
         assert np.isfinite(getattr(r, name)).all(), name
     assert all(finite_or_nan(v) for v in r.metrics.values()), r.metrics
-    assert ledger_closes(r), r.closure
+    assert ledger_closes(r, drive, p.gr), r.closure
 
 
 def columns():

@@ -9,7 +9,8 @@ refused.
 The ledger is recomputed here from the run's own series (``r.energy``),
 independently of the core's check: E − E0 against W_motor − W_damping −
 W_friction − ΣΔE_impact at the end of the run, relative to the energy that
-flowed, against the documented bound max(1e-8, 0.1 (ω_max dt)⁴).
+flowed, against the documented bound max(1e-8, 0.1 (ω dt)⁴), ω the faster
+of the drive's top speed and the fastest speed reached.
 """
 
 from __future__ import annotations
@@ -78,13 +79,13 @@ def test_the_refusal_follows_the_step_not_the_design():
     with pytest.raises(isl.DesignError, match="ledger"):
         isl.simulate(p, isl.DcMotor(), 0.3, dt=1e-4)
     r = isl.simulate(p, isl.DcMotor(), 0.3, dt=2e-6)
-    assert relative_closure(r) <= bound(r)
+    assert relative_closure(r) <= bound(r, isl.DcMotor(), p.gr)
     out = isl.simulate_batch(P, {"mu": [100.0]}, isl.DcMotor(), 0.3, dt=2e-6)
     assert out["status"].tolist() == [0]
     # with tol the step choice refines past the refused pilot steps
     t = isl.simulate(p, isl.DcMotor(), 0.3, tol=1e-4)
     assert t.metrics["dt"] < 1e-5
-    assert relative_closure(t) <= bound(t)
+    assert relative_closure(t) <= bound(t, isl.DcMotor(), p.gr)
 
 
 def test_the_realised_speed_bounds_the_step_not_the_drives_assumed_top_speed():
@@ -127,7 +128,8 @@ def test_no_design_the_step_resolves_is_refused(drive, dts):
 @pytest.mark.parametrize("dt", [1e-4, 1e-3, 3e-3])
 def test_canonical_runs_close_far_inside_the_bound(dt):
     """The margin the bound leaves, on a sample of the canonical designs
-    recomputed from their series: at least 50x (measured ~130x at worst)."""
+    recomputed from their series: at least 50x (measured ~130x at worst),
+    even taking for ω the speed reached alone (below the drive's top speed)."""
     rows = CANONICAL.sample(12, random_state=3)
     for drive in (isl.DcMotor(), isl.ConstantSpeed(), SERVO):
         for _, row in rows.iterrows():

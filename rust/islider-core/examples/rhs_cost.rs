@@ -7,17 +7,18 @@ use islider_core::model::dynamics::{class, Consts};
 use islider_core::simd::lanes::{Real, F};
 use islider_core::simd::maths::sin_cos;
 use islider_core::solver::rhs::{rhs_in, rk4_in, Shared};
+use islider_core::solver::state::NY;
 use islider_core::*;
 use std::time::Instant;
 
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
 #[inline(never)]
 unsafe fn go<const C: u8>(c: &Consts<F<16>>, sh: &Shared, stage: F<16>, n: usize) -> f64 {
-    let mut y = [F::splat(0.3); 8];
+    let mut y = [F::splat(0.3); NY];
     y[1] = F::splat(60.0);
     let mut acc = F::splat(0.0);
     for _ in 0..n {
-        let (dy, _) = rhs_in::<F<16>, 8, C>(c, sh, stage, &y, sin_cos(y[0]));
+        let (dy, _) = rhs_in::<F<16>, NY, C>(c, sh, stage, &y, sin_cos(y[0]));
         acc = acc + dy[1];
         y[0] = y[0] + F::splat(1e-6);
     }
@@ -27,13 +28,13 @@ unsafe fn go<const C: u8>(c: &Consts<F<16>>, sh: &Shared, stage: F<16>, n: usize
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,avx,fma")]
 #[inline(never)]
 unsafe fn go_rk4<const C: u8>(c: &Consts<F<16>>, sh: &Shared, stage: F<16>, n: usize) -> f64 {
-    let mut y = [F::splat(0.3); 8];
+    let mut y = [F::splat(0.3); NY];
     y[1] = F::splat(60.0);
-    let mut comp = [F::splat(0.0); 8];
-    let (mut k1, _) = rhs_in::<F<16>, 8, C>(c, sh, stage, &y, sin_cos(y[0]));
+    let mut comp = [F::splat(0.0); NY];
+    let (mut k1, _) = rhs_in::<F<16>, NY, C>(c, sh, stage, &y, sin_cos(y[0]));
     for _ in 0..n {
-        let (y1, c1) = rk4_in::<F<16>, 8, C>(c, sh, stage, &y, sin_cos(y[0]), &comp, &k1, 1e-5);
-        let (k1n, _) = rhs_in::<F<16>, 8, C>(c, sh, stage, &y1, sin_cos(y1[0]));
+        let (y1, c1) = rk4_in::<F<16>, NY, C>(c, sh, stage, &y, sin_cos(y[0]), &comp, &k1, 1e-5);
+        let (k1n, _) = rhs_in::<F<16>, NY, C>(c, sh, stage, &y1, sin_cos(y1[0]));
         y = y1;
         comp = c1;
         k1 = k1n;

@@ -30,9 +30,8 @@ use crate::solver::rhs::{rhs_in, rk4_in, Shared};
 use crate::solver::state::{ix, power_back, Point, Sink, State, NY};
 use crate::solver::stepper::{diverged, Lane, Stepper};
 
-/// Components of the state a batch carries: all of them, the ledger's
-/// included (the run's own check, [`crate::metrics::ledger`]).
-const MB: usize = NY;
+/// Components of the state a batch carries (see [`ix::CHECK_STATE`]).
+const MB: usize = ix::CHECK_STATE;
 
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
 /// model. `K` holds the kernel's out-of-line parts (see [`Kernel`]).
@@ -174,7 +173,8 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             if r.wants(k + 1, n_steps) {
                 for i in 0..n_live {
                     if alive.get(i) && !crossed.get(i) {
-                        let yi: [f64; NY] = std::array::from_fn(|j| next.y[j].0[i]);
+                        let yi: [f64; NY] =
+                            std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 });
                         let st = stage.0[i] as u8;
                         let (_, aux) = steppers[i].rhs(st, &yi);
                         let pt = Point {
@@ -202,9 +202,10 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             acc.flush(i, &mut sinks[i]);
             let lane = &mut lanes[i];
             lane.t = t;
-            lane.y = std::array::from_fn(|j| now.y[j].0[i]);
-            lane.k1 = std::array::from_fn(|j| now.k1[j].0[i]);
-            lane.comp = std::array::from_fn(|j| now.comp[j].0[i]);
+            // the ledger's parts (W_motor, ...) are not carried: zero, unused
+            lane.y = std::array::from_fn(|j| if j < MB { now.y[j].0[i] } else { 0.0 });
+            lane.k1 = std::array::from_fn(|j| if j < MB { now.k1[j].0[i] } else { 0.0 });
+            lane.comp = std::array::from_fn(|j| if j < MB { now.comp[j].0[i] } else { 0.0 });
             lane.stage = stage.0[i] as u8;
             sinks[i].set_regen(Regen {
                 total: rg_total.0[i],
@@ -215,8 +216,8 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             // the lane's full step, as the vector computed it (the scalar
             // step gives the same bits): not integrated a second time
             let full = (
-                std::array::from_fn(|j| next.y[j].0[i]),
-                std::array::from_fn(|j| next.comp[j].0[i]),
+                std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 }),
+                std::array::from_fn(|j| if j < MB { next.comp[j].0[i] } else { 0.0 }),
             );
             match K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i], full) {
                 Ok(()) => {
@@ -262,7 +263,7 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
         acc.flush(i, &mut sinks[i]);
         if i < n_live && alive.get(i) {
             // the last node, for the ledger (its samples are in already)
-            let y: State = std::array::from_fn(|j| last.y[j].0[i]);
+            let y: State = std::array::from_fn(|j| if j < MB { last.y[j].0[i] } else { 0.0 });
             let st = stage.0[i] as u8;
             let (_, aux) = steppers[i].rhs(st, &y);
             sinks[i].end(&Point {

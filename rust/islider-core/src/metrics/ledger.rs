@@ -4,14 +4,17 @@
 //! with a rule of its own, naming the likely cause, however finite its
 //! numbers look.
 //!
-//! The ledger: E − E0 = W_motor − W_damping − W_friction − ΣΔE_impact,
-//! every term integrated in the same RK4 as the motion (docs/model.md §6).
+//! The ledger: E − E0 = W_net − ΣΔE_impact, W_net = W_motor − W_damping −
+//! W_friction integrated in the same RK4 as the motion (docs/model.md §6).
 //! Its closure error is compared with the energy that flowed,
-//! S = |E0| + |E| + |W_motor| + |W_damping| + |W_friction| + Σ|ΔE_impact|,
+//! S = |E0| + |E| + |W_net| + Σ|ΔE_impact| + τ_peak |θ − θ0| (the last
+//! term bounds the drive's work: its peak torque over the angle turned),
 //! and must stay within what RK4 achieves at the step: the error of a
 //! fourth-order step on motion turning the crank ω dt per step scales as
-//! (ω dt)⁴, and the bound is [`LEDGER_K`] (ω_max dt)⁴ S, at least
-//! [`LEDGER_FLOOR`] S (rounding). A design whose own dynamics are much
+//! (ω dt)⁴, and the bound is [`LEDGER_K`] (ω dt)⁴ S, at least
+//! [`LEDGER_FLOOR`] S (rounding), ω being the faster of the drive's top
+//! speed (the one the step rule is made for: a run may turn the crank up
+//! to 0.5 rad a step at it) and the fastest speed the run reached. A design whose own dynamics are much
 //! faster than the crank's turn (stiff friction, a drive far outside its
 //! range) breaks it; a design the step resolves stays hundreds of times
 //! below it.
@@ -51,8 +54,9 @@ pub struct LedgerTrack {
     /// ΣΔE_impact and Σ|ΔE_impact| [J].
     loss: f64,
     loss_abs: f64,
-    /// max |θ̇| over every node seen [rad/s].
+    /// max |θ̇| and max |τa| over every node seen [rad/s], [N m].
     w_max: f64,
+    torque_max: f64,
 }
 
 impl LedgerTrack {
@@ -63,18 +67,19 @@ impl LedgerTrack {
             self.first = Some(*pt);
         }
         self.end = Some(*pt);
-        self.speed(pt.y[ix::OMEGA]);
+        self.values(pt.y[ix::OMEGA], pt.aux.torque);
     }
 
-    /// A crank speed seen at a node that is not handed over (a batch's
-    /// vector path).
+    /// A crank speed and drive torque seen at a node that is not handed
+    /// over (a batch's vector path).
     #[inline(always)]
-    pub fn speed(&mut self, w: f64) {
+    pub fn values(&mut self, w: f64, torque: f64) {
         // NaN-propagating: a NaN speed makes the check fail
         let a = w.abs();
         if !(a <= self.w_max) {
             self.w_max = a;
         }
+        self.torque_max = self.torque_max.max(torque.abs());
     }
 
     /// A stage change's energy loss.
@@ -94,8 +99,8 @@ impl LedgerTrack {
 pub struct Ledger {
     pub closure: f64,
     pub flowed: f64,
-    /// W_friction's share of the work done (|W_friction| over
-    /// |W_motor| + |W_damping| + |W_friction| + Σ|ΔE_impact|).
+    /// The friction's largest torque on the crank, μ m4 g l1, over the
+    /// drive's peak torque.
     pub friction_share: f64,
 }
 
@@ -107,21 +112,26 @@ pub fn ledger(model: &Model, t: &LedgerTrack) -> Option<Ledger> {
         0.5 * p.aux.red.m * w * w + model.potential(p.stage, p.y[ix::THETA].sin(), &p.aux.red.kin)
     };
     let (e0, e1) = (energy(&a), energy(&b));
-    let w = |j: usize| b.y[j] - a.y[j];
-    let (wm, wd, wf) = (w(ix::W_MOTOR), w(ix::W_DAMPING), w(ix::W_FRICTION));
-    let work = wm.abs() + wd.abs() + wf.abs() + t.loss_abs;
+    let w_net = b.y[ix::W_NET] - a.y[ix::W_NET];
+    let drive_work = t.torque_max * (b.theta() - a.theta()).abs();
+    let friction = model.c.fric * model.c.l1;
     Some(Ledger {
-        closure: (e1 - e0 - (wm - wd - wf - t.loss)).abs(),
-        flowed: e0.abs() + e1.abs() + work,
-        friction_share: if work > 0.0 { wf.abs() / work } else { 0.0 },
+        closure: (e1 - e0 - (w_net - t.loss)).abs(),
+        flowed: e0.abs() + e1.abs() + w_net.abs() + t.loss_abs + drive_work,
+        friction_share: if t.torque_max > 0.0 {
+            friction / t.torque_max
+        } else {
+            0.0
+        },
     })
 }
 
-/// The relative closure a run at step `dt` that reached `w_max` must stay
-/// within; `located` false (stage changes stepped across, not located:
-/// RK4 falls to first order) allows ω_max dt.
-pub fn bound(w_max: f64, dt: f64, located: bool) -> f64 {
-    let a = w_max * dt;
+/// The relative closure a run at step `dt` and crank speed `w` (the
+/// faster of the top speed and the speed reached) must stay within;
+/// `located` false (stage changes stepped across, not located: RK4 falls
+/// to first order) allows ω dt.
+pub fn bound(w: f64, dt: f64, located: bool) -> f64 {
+    let a = w * dt;
     LEDGER_FLOOR.max(if located { LEDGER_K * a.powi(4) } else { a })
 }
 
@@ -155,7 +165,13 @@ pub fn check(model: &Model, drive: &Drive, opts: &RunOptions, t: &LedgerTrack) -
     let Some(l) = ledger(model, t) else {
         return Ok(());
     };
-    let allowed = bound(w_max, dt, opts.locate_events);
+    // the speed the step rule let the run reach, or the faster one it did
+    let w_ref = if assumed.is_finite() {
+        w_max.max(assumed)
+    } else {
+        w_max
+    };
+    let allowed = bound(w_ref, dt, opts.locate_events);
     if l.closure <= allowed * l.flowed {
         return Ok(());
     }
@@ -171,9 +187,9 @@ pub fn check(model: &Model, drive: &Drive, opts: &RunOptions, t: &LedgerTrack) -
         (c, true)
     } else if l.friction_share > 0.3 {
         let c = format!(
-            "stiff friction (mu m4 g = {} N takes {}% of the energy)",
-            num(model.c.fric),
-            num((100.0 * l.friction_share).round())
+            "stiff friction (mu m4 g l1 = {} N m against a peak drive torque of {} N m)",
+            num(model.c.fric * model.c.l1),
+            num(t.torque_max)
         );
         (c, true)
     } else if spread(model) > LENGTH_SPREAD {

@@ -78,7 +78,7 @@ impl MetricsSink {
         if self.stopped {
             return;
         }
-        self.ledger.speed(w);
+        self.ledger.values(w, torque);
         if let Some(open) = self.open.as_mut() {
             open.observe_values(w, torque, current, accel, x);
         }

@@ -83,15 +83,19 @@ pub fn rhs_in<R: Real, const M: usize, const C: u8>(
         let alpha = (applied - half * red.m_p * w * w - red.v_p) * inv_m;
         (alpha, d.torque, d.current, d.ds)
     };
+    let p_motor = gr * sp(sh.kt) * current * w;
+    let p_damping = gr * gr * sp(sh.bm) * w * w;
+    let p_friction = -q_fric * w;
     let dy = [
         w,
         alpha,
         ds,
         torque * torque,
         current * current,
-        gr * sp(sh.kt) * current * w,
-        gr * gr * sp(sh.bm) * w * w,
-        -q_fric * w,
+        p_motor - p_damping - p_friction,
+        p_motor,
+        p_damping,
+        p_friction,
     ];
     (
         dy,

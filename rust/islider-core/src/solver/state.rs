@@ -2,16 +2,18 @@
 //! series: the integrated state, a node of the solution, a stage change,
 //! and the sink that receives them (docs/model.md §6).
 //!
-//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, W_motor, W_damping, W_friction],
-//! s being the drive's own state (DC armature current ia, or the PI
-//! integral of the servo's speed loop). The energy ledger and the RMS
-//! integrals ride in the same RK4 as the motion, so they are as accurate.
+//! The state is y = [θ, θ̇, s, ∫τ² dt, ∫i² dt, W_net, W_motor, W_damping,
+//! W_friction], s being the drive's own state (DC armature current ia, or
+//! the PI integral of the servo's speed loop), W_net = W_motor − W_damping
+//! − W_friction the net work the run's own check needs. The energy ledger
+//! and the RMS integrals ride in the same RK4 as the motion, so they are
+//! as accurate.
 
 use crate::model::dynamics::ReducedT;
 use crate::model::kinematics::{Constraint, Stage};
 
 /// Length of the integrated state.
-pub const NY: usize = 8;
+pub const NY: usize = 9;
 /// State vector.
 pub type State = [f64; NY];
 
@@ -22,13 +24,15 @@ pub mod ix {
     pub const DRIVE: usize = 2;
     pub const TORQUE2: usize = 3;
     pub const CURRENT2: usize = 4;
-    pub const W_MOTOR: usize = 5;
-    pub const W_DAMPING: usize = 6;
-    pub const W_FRICTION: usize = 7;
-    /// The leading components the metrics need (θ, θ̇, s, ∫τ², ∫i²): a batch
-    /// carries only these; each component's RK4 update is its own, so the
-    /// values are the same as in the full state.
-    pub const METRIC_STATE: usize = 5;
+    pub const W_NET: usize = 5;
+    pub const W_MOTOR: usize = 6;
+    pub const W_DAMPING: usize = 7;
+    pub const W_FRICTION: usize = 8;
+    /// The leading components the metrics and the run's own check need
+    /// (θ, θ̇, s, ∫τ², ∫i², W_net): a batch carries only these; each
+    /// component's RK4 update is its own, so the values are the same as in
+    /// the full state.
+    pub const CHECK_STATE: usize = 6;
 }
 
 /// Everything evaluated with the right-hand side at one state.

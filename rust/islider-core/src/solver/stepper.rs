@@ -227,6 +227,7 @@ impl<'a> Stepper<'a> {
         let w_after = map.omega_after;
         ys[ix::OMEGA] = w_after;
         ys[ix::W_MOTOR] += map.drive_impulse * w_before;
+        ys[ix::W_NET] += map.drive_impulse * w_before;
         let (k1n, auxn) = self.rhs(lane.stage, &ys);
         let after = Point {
             t: t_ev,

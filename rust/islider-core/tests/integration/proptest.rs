@@ -98,28 +98,19 @@ fn step() -> impl Strategy<Value = f64> {
 }
 
 /// The relative closure of a run's ledger at its end, from its series
-/// (energies and works at the grid samples), and the fastest |θ̇| sampled.
+/// (energies, works and torque at the grid samples; docs/reliability.md),
+/// and the fastest |θ̇| sampled.
 fn series_ledger(ts: &islider_core::TimeSeries) -> (f64, f64) {
     let n = ts.t.len() - 1;
     let e = |i: usize| ts.kinetic[i] + ts.potential[i];
-    let (wm, wd, wf, il) = (
-        ts.w_motor[n],
-        ts.w_damping[n],
-        ts.w_friction[n],
-        ts.impact_loss[n],
-    );
+    let w_net = ts.w_motor[n] - ts.w_damping[n] - ts.w_friction[n];
     let losses: f64 = ts.events.iter().map(|ev| ev.energy_lost.abs()).sum();
-    let flowed = e(0).abs() + e(n).abs() + wm.abs() + wd.abs() + wf.abs() + losses;
-    let closure = (e(n) - e(0) - (wm - wd - wf - il)).abs();
-    let w_max = ts.omega.iter().fold(0.0f64, |a, w| a.max(w.abs()));
-    (
-        if flowed > 0.0 {
-            closure / flowed
-        } else {
-            closure
-        },
-        w_max,
-    )
+    let peak = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let drive_work = peak(&ts.torque) * (ts.theta[n] - ts.theta[0]).abs();
+    let flowed = e(0).abs() + e(n).abs() + w_net.abs() + losses + drive_work;
+    let closure = (e(n) - e(0) - (w_net - ts.impact_loss[n])).abs();
+    let rel = if flowed > 0.0 { closure / flowed } else { closure };
+    (rel, peak(&ts.omega))
 }
 
 fn known_status(s: i32) -> bool {
@@ -169,7 +160,9 @@ proptest! {
                     .expect("status 0")
                     .series;
                 let (rel, w_max) = series_ledger(&ts);
-                let allowed = islider_core::metrics::ledger::bound(w_max, dt, true);
+                let top = islider_core::solver::step_limits::top_speed(&spec.drive, model.c.gr);
+                let w_ref = if top.is_finite() { w_max.max(top) } else { w_max };
+                let allowed = islider_core::metrics::ledger::bound(w_ref, dt, true);
                 prop_assert!(rel <= allowed, "design {i}: ledger open by {rel} > {allowed}");
             } else {
                 prop_assert!(row.iter().all(|v| v.is_nan()), "design {i}: status {s}, {row:?}");
