@@ -27,7 +27,8 @@ fn bench(c: &mut Criterion) {
     let st = Stepper::new(&m, drive, Impact::Plastic);
     let mut g = c.benchmark_group("rhs");
     for (stage, theta) in [(1u8, 0.3), (2, 3.0), (3, 1.5)] {
-        let y = [theta, 60.0, 30.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut y = [0.0; islider_core::solver::state::NY];
+        y[..3].copy_from_slice(&[theta, 60.0, 30.0]);
         g.bench_function(format!("stage{stage}"), |b| {
             b.iter(|| st.rhs(stage, black_box(&y)))
         });

@@ -76,7 +76,7 @@ impl LedgerTrack {
     pub fn values(&mut self, w: f64, torque: f64) {
         // NaN-propagating: a NaN speed makes the check fail
         let a = w.abs();
-        if !(a <= self.w_max) {
+        if a > self.w_max || a.is_nan() {
             self.w_max = a;
         }
         self.torque_max = self.torque_max.max(torque.abs());
@@ -143,7 +143,8 @@ pub fn bound(w: f64, dt: f64, located: bool) -> f64 {
 pub fn check(model: &Model, drive: &Drive, opts: &RunOptions, t: &LedgerTrack) -> Result<()> {
     let (dt, w_max) = (opts.dt, t.w_max);
     let assumed = top_speed(drive, model.c.gr);
-    if !drive.is_constant_speed() && !(w_max * dt <= MAX_STEP_ANGLE) {
+    let turned = w_max * dt;
+    if !drive.is_constant_speed() && (turned > MAX_STEP_ANGLE || turned.is_nan()) {
         return Err(Error::new(
             "dt",
             Rule::StepTooLong,

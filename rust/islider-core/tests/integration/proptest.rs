@@ -109,7 +109,11 @@ fn series_ledger(ts: &islider_core::TimeSeries) -> (f64, f64) {
     let drive_work = peak(&ts.torque) * (ts.theta[n] - ts.theta[0]).abs();
     let flowed = e(0).abs() + e(n).abs() + w_net.abs() + losses + drive_work;
     let closure = (e(n) - e(0) - (w_net - ts.impact_loss[n])).abs();
-    let rel = if flowed > 0.0 { closure / flowed } else { closure };
+    let rel = if flowed > 0.0 {
+        closure / flowed
+    } else {
+        closure
+    };
     (rel, peak(&ts.omega))
 }
 
