@@ -109,6 +109,7 @@ SLOW = {
     ),
     "test_explorer.py::test_the_app_reads_its_controls_and_a_tap_moves_the_design": "Panel app",
     "test_explorer.py::test_explore_is_in_the_package": "imports Panel in a subprocess",
+    "test_cli_simulate.py::test_a_tower_of_powers_is_refused_at_once": "the CLI in a subprocess",
 }
 
 

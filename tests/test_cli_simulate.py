@@ -145,6 +145,60 @@ def test_config_errors_name_the_key_and_line(text, words, tmp_path, monkeypatch,
         assert w in line, line
 
 
+# typed text the fuzz campaign found pint evaluating or misreading, and more
+BAD_TYPED = [
+    "1/0 m",
+    "()",
+    "(1 m",
+    "10**400 mm",
+    "1,5 mm",
+    "1 m; 2",
+    "1e400 mm",
+    "1e-400 m",
+    "nan",
+    "1 mm**9**9",
+    "x" * 100,
+    "",
+    "\x00",
+]
+
+
+@pytest.mark.parametrize("text", BAD_TYPED)
+def test_bad_typed_values_are_one_line_and_exit_2(text, capsys):
+    for option in ("--d", "--omega", "--t-end"):  # a parameter, a drive field, a run option
+        assert main(["simulate", option, text]) == 2
+        line = _error_line(capsys)
+        assert f"argument {option}: {option[2:].replace('-', '_')}" in line, line
+        assert len(line) <= 300 + len("islider: error: argument --t-end: "), line
+
+
+@pytest.mark.parametrize("text", BAD_TYPED)
+def test_bad_typed_values_in_a_config_are_one_line_at_their_key(text, tmp_path, capsys):
+    for table, key in (("params", "d"), ("options", "dt")):
+        cfg = tmp_path / "bad.toml"
+        value = text.replace("\\", "\\\\").replace("\x00", "\\u0000")
+        cfg.write_text(f'[{table}]\n{key} = "{value}"\n')
+        assert main(["simulate", "--config", str(cfg)]) == 2
+        assert f"[{table}] {key} (line 2)" in _error_line(capsys)
+
+
+def test_a_tower_of_powers_is_refused_at_once():
+    """pint computed 9**9**9 exactly: the command hung. A subprocess, so that
+    a hang would end at the timeout, not hold the test run."""
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "islider_rs.cli", "simulate", "--d", "9**9**9 mm"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    lines = out.stderr.strip().splitlines()
+    assert out.returncode == 2 and len(lines) == 1, out.stderr
+    assert "'**9**9 mm' is not a unit" in lines[0]
+
+
 @pytest.mark.parametrize(
     "argv",
     [

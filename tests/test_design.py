@@ -45,7 +45,8 @@ def test_constant_speed_other_base():
 def test_constant_speed_impossible():
     with pytest.raises(
         ValueError,
-        match=r"no design dwells 0\.5 s and 0\.1 s at constant speed 20 rad/s"
+        match=r"no design dwells dwell_time_right=0\.5 s and dwell_time_left=0\.1 s at constant "
+        r"speed 20 rad/s"
         r".*dwell_angle_right=10 rad",
     ):
         isl.design_for(0.5, 0.1, drive=isl.ConstantSpeed(omega=20.0))

@@ -4,7 +4,9 @@ mixed with extreme, non-finite, huge-int, bool, numpy-bool and string ones.
 Every call either raises a documented exception (ValueError, DesignError,
 TypeError) that names its parameter in a message of bounded length, or
 returns a result whose every state and metric is finite (NaN only where a
-metric is undefined) and whose energy ledger closes.
+metric is undefined) and whose energy ledger closes. Typed text (the one
+parser of the CLI, the configs and the explorer) either reads as its number
+times its unit's factor or is a one-line ValueError naming the key, at once.
 
 Deterministic in CI (hypothesis ``derandomize``, a few thousand examples
 in all); ``ISLIDER_FUZZ_EXAMPLES=1000000 python -m pytest -q tests/test_fuzz.py``
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 
 import numpy as np
 import pytest
@@ -22,6 +25,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import islider_rs as isl
+from islider_rs import units
 
 EXAMPLES = int(os.environ.get("ISLIDER_FUZZ_EXAMPLES", "0"))
 DEFAULTS = isl.Params().to_dict()
@@ -240,3 +244,65 @@ def test_magnitudes_outside_the_model_are_refused(kwargs, param):
         isl.Params(**kwargs)
     assert info.value.param == param
     assert len(str(info.value)) < MAX_MESSAGE
+
+
+# -- typed text -------------------------------------------------------------------
+
+TYPED_UNITS = ["", "mm", "cm", "m", "km", "in", "ft", "um", "µm", "kg", "s", "rpm", "mm**2"]
+HOSTILE_UNITS = ["mm**9**9", "m;", "m; 2", "/0", "()", "(m", "**400 mm", "^9^9", "m²²", "furlongz"]
+
+
+def typed_numbers():
+    """Numbers as a user types them, and some a user should not."""
+    return st.one_of(
+        st.floats(allow_nan=True, allow_infinity=True).map(repr),
+        st.integers(-(10**30), 10**30).map(str),
+        st.sampled_from(
+            ["1e400", "1e-400", "-0", ".5", "5.", "1,5", "9**9**9", "1/0", "(1", "0x10"]
+        ),
+    )
+
+
+def typed_text():
+    parts = st.tuples(
+        typed_numbers(),
+        st.sampled_from(["", " ", "  "]),
+        st.sampled_from(TYPED_UNITS + HOSTILE_UNITS),
+    ).map("".join)
+    return st.one_of(
+        parts,
+        parts,
+        st.text(max_size=80),
+        st.text(alphabet="0123456789.,eE+-*/^() ;m", max_size=40),
+    )
+
+
+def _number_and_unit(text: str) -> tuple[float, str]:
+    """The number a text starts with (its longest prefix float() reads of
+    digits, point, exponent and sign) and the rest: the oracle of the parser."""
+    t = text.strip()
+    for i in range(len(t), 0, -1):
+        head = t[:i]
+        if all(c in "0123456789.eE+-" for c in head):
+            try:
+                return float(head), t[i:].strip()
+            except ValueError:
+                continue
+    raise AssertionError(f"{text!r} was read but starts with no number")
+
+
+@fuzz(3000)
+@given(typed_text())
+def test_typed_text_reads_as_number_times_unit_or_is_a_named_error(text):
+    started = time.perf_counter()
+    try:
+        si = units.parse(text, "m", "d")
+    except ValueError as exc:
+        msg = str(exc)
+        assert "\n" not in msg and len(msg) <= MAX_MESSAGE, msg
+        assert msg.startswith(("d=", "d:")), msg
+    else:
+        number, unit = _number_and_unit(text)
+        factor = units.registry().Quantity(1.0, unit or "m").to("m").magnitude
+        assert math.isfinite(si) and si == pytest.approx(number * factor, rel=1e-12), text
+    assert time.perf_counter() - started < 1.0, text  # nothing is computed from the text

@@ -112,5 +112,7 @@ def test_values_are_the_cores_conversion():
     assert isl.RunOptions(t_end=1.0, tol=1e-7).tol == 1e-7
     with pytest.raises(TypeError, match="tol must be a real number, not str"):
         isl.RunOptions(t_end=1.0, tol="1e-7")
-    with pytest.raises(TypeError, match="until must be a str, not int"):
+    with pytest.raises(
+        TypeError, match="until=3 must be one of 't_end', 'settled' \\(a str\\), not int"
+    ):
         isl.RunOptions(t_end=1.0, until=3)

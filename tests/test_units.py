@@ -57,11 +57,11 @@ def test_known_conversions(text, unit, name, si):
 @pytest.mark.parametrize(
     ("value", "words"),
     [
-        ("65 kg", ["l1 = '65 kg'", "kg", "not a unit of m", "[mass]", "[length]"]),
-        ("65 furlongz", ["l1 = '65 furlongz'", "unknown unit", "furlongz"]),
-        ("65 m", ["l1 = 65 m", "not a plausible length", 'did you mean "65 mm"']),
-        (65, ["l1 = 65 (a bare number: m)", 'did you mean "65 mm"']),
-        ("sixty", ["l1 = 'sixty'"]),
+        ("65 kg", ["l1='65 kg'", "kg", "not a unit of m", "[mass]", "[length]"]),
+        ("65 furlongz", ["l1='65 furlongz'", "unknown unit", "furlongz"]),
+        ("65 m", ["l1=65 m", "not a plausible length", 'did you mean "65 mm"']),
+        (65, ["l1=65 (a bare number: m)", 'did you mean "65 mm"']),
+        ("sixty", ["l1='sixty'"]),
     ],
 )
 def test_errors_name_the_key(value, words):
@@ -72,7 +72,7 @@ def test_errors_name_the_key(value, words):
 
 
 def test_implausible_dwell_suggests_ms():
-    with pytest.raises(ValueError, match='dwell_right = 25 s .* did you mean "25 ms"'):
+    with pytest.raises(ValueError, match='dwell_right=25 s .* did you mean "25 ms"'):
         units.to_si("25 s", "s", "dwell_right")
     assert units.to_si("25 s", "s", "t_end") == 25.0  # a run may last 25 s
 
@@ -170,3 +170,123 @@ def test_mostly_infeasible_sweep_says_so_once():
         )
     assert sum(isinstance(w.message, MostlyInfeasibleWarning) for w in rec) == 1
     assert int((ds["status"] > 0).sum()) == 2
+
+
+# -- the one strict parser: typed text that cannot mislead ------------------------
+
+
+def _one_line(exc: BaseException, name: str) -> str:
+    msg = str(exc)
+    assert isinstance(exc, ValueError), repr(exc)
+    assert "\n" not in msg and len(msg) <= 300, msg
+    assert msg.startswith((f"{name}=", f"{name}:")), msg
+    return msg
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        # the fuzz campaign's findings: pint evaluated these as arithmetic
+        ("1/0 m", "'/0 m' is not a unit"),
+        ("()", "is not a number with a unit [m]"),
+        ("(1 m", "is not a number with a unit [m]"),
+        ("10**400 mm", "'**400 mm' is not a unit"),
+        ("9**9**9 mm", "'**9**9 mm' is not a unit"),
+        ("1 m; 2", "'m; 2' is not a unit"),  # was read as 2 m
+        # a unit is a unit alone: no number in it, no tower of powers
+        ("1 mm**9**9", "'mm**9**9' is not a unit"),
+        ("1 m/0", "'m/0' is not a unit"),
+        ("1 m 2", "'m 2' is not a unit"),
+        ("2 * 3 m", "'* 3 m' is not a unit"),
+        ("0x10 m", "is not a number with a unit"),
+        ("1_000 mm", "is not a number with a unit"),
+        ("1 " + "m" * 40, "is not a number with a unit"),  # a unit of more than 32 characters
+        ("1" * 65, "longer than 64 characters"),
+        ("", "no value given [m]"),
+    ],
+)
+def test_typed_text_is_one_number_and_a_unit_only(text, words):
+    with pytest.raises(units.UnitError) as exc:
+        units.to_si(text, "m", "d")
+    assert words in _one_line(exc.value, "d")
+
+
+@pytest.mark.parametrize(
+    ("text", "unit", "si"),
+    [
+        ("65mm", "m", 0.065),
+        ("+.5e-1 m", "m", 0.05),
+        (" 1E2 cm ", "m", 1.0),
+        ("565 kg cm**2", "kg m^2", 0.0565),
+        ("2 s**-1", "1/s", 2.0),
+        ("3 N·m", "N m", 3.0),
+        ("0.0565 kg·m²", "kg m^2", 0.0565),
+    ],
+)
+def test_numbers_and_units_in_their_ordinary_forms(text, unit, si):
+    assert units.parse(text, unit, "x") == pytest.approx(si, rel=1e-14)
+
+
+def test_a_decimal_comma_is_refused_everywhere_with_the_dot_form(tmp_path, capsys):
+    """It was read as 15 mm (pint took the comma for a thousands separator)."""
+    with pytest.raises(units.UnitError) as exc:
+        units.to_si("1,5 mm", "m", "d")
+    assert 'did you mean "1.5 mm"?' in _one_line(exc.value, "d")
+    assert main(["simulate", "--d", "1,5 mm"]) == 2
+    assert 'did you mean "1.5 mm"?' in _error_line(capsys)
+    cfg = tmp_path / "comma.toml"
+    cfg.write_text('[params]\nd = "1,5 mm"\n')
+    assert main(["simulate", "--config", str(cfg)]) == 2
+    line = _error_line(capsys)
+    assert "[params] d (line 2)" in line and 'did you mean "1.5 mm"?' in line
+    pytest.importorskip("panel")
+    from islider_rs.explorer import units as typed
+
+    with pytest.raises(ValueError, match=r'did you mean "1\.5"\?'):
+        typed.parse("1,5", "d", "m")
+
+
+def test_the_explorer_reads_typed_values_with_the_same_parser():
+    pytest.importorskip("panel")
+    from islider_rs.explorer import units as typed
+
+    for text in ("15 cm", "0.15 m", "150 mm", "6 in"):
+        assert typed.parse(text, "d", "m") == units.parse(text, "m", "d")
+    for text in ("1 m; 2", "1/0 m", "9**9**9 mm", "1e400 mm"):
+        with pytest.raises(ValueError) as exc:
+            typed.parse(text, "d", "m")
+        with pytest.raises(ValueError) as same:
+            units.parse(text, "m", "d", bare="mm")
+        assert str(exc.value) == str(same.value)
+
+
+def _rule(name: str) -> int:
+    return next(code for code, r in isl.RULES.items() if r.name == name)
+
+
+@pytest.mark.parametrize(
+    "value",
+    ["1e400 mm", "1e-400 m", "1e308 km", 10**400, -(10**400)],
+)
+def test_a_value_no_float_holds_is_the_out_of_range_rule(value):
+    with pytest.raises(isl.DesignError) as exc:
+        units.to_si(value, "m", "d")
+    _one_line(exc.value, "d")
+    assert exc.value.param == "d" and exc.value.rule == _rule("out_of_range")
+
+
+def test_a_quantity_no_float_holds_is_the_out_of_range_rule():
+    q = units.registry().Quantity
+    with pytest.raises(isl.DesignError) as exc:
+        isl.Params(d=q(2**2000, "mm"))
+    msg = _one_line(exc.value, "d")
+    assert exc.value.param == "d" and exc.value.rule == _rule("out_of_range")
+    assert "an int of 603 digits" in msg
+
+
+@pytest.mark.parametrize("text", ["nan", "-inf", "inf mm", "NaN m"])
+def test_text_that_is_not_finite_is_the_not_finite_rule(text):
+    with pytest.raises(isl.DesignError) as exc:
+        units.to_si(text, "m", "d")
+    _one_line(exc.value, "d")
+    assert exc.value.rule == _rule("not_finite")

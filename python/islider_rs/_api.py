@@ -12,9 +12,11 @@ import numpy.typing as npt
 
 from . import _core
 from ._drives import Drive, drive_spec
+from ._errors import design_error, shown
 from ._options import RunOptions
-from ._params import Params
+from ._params import Params, params_or_default
 from ._vocab import CHANNELS, METRICS, check_name
+from .units import quantities_to_si
 
 METRIC_NAMES: tuple[str, ...] = tuple(METRICS)
 METRIC_UNITS: dict[str, str] = {name: m.unit for name, m in METRICS.items()}
@@ -34,6 +36,25 @@ def _params(p: Any) -> dict[str, float]:
     if not isinstance(p, Params):
         raise TypeError(f"p must be islider_rs.Params, not {type(p).__name__}")
     return p.to_dict()
+
+
+def real_array(name: str, value: Any) -> np.ndarray:
+    """``value`` (array-like, any shape) as a float64 array, or TypeError
+    naming ``name``; a number too large for a float is a DesignError
+    (out_of_range) naming it."""
+    arr = np.asarray(value)
+    if arr.dtype == object:  # Python ints beyond int64, or no numbers at all
+        try:
+            arr = np.asarray(value, dtype=np.float64)
+        except OverflowError:
+            raise design_error(
+                name, "out_of_range", f"{name} holds a number too large for a float"
+            ) from None
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be an array of real numbers") from None
+    if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+        raise TypeError(f"{name} must be an array of real numbers, not dtype {arr.dtype}")
+    return arr.astype(np.float64, copy=False)
 
 
 def refuse_renamed(func: str, old: Mapping[str, Any], new: Mapping[str, str]) -> None:
@@ -82,11 +103,14 @@ def design_stops(
         check_name("argument", next(iter(renamed)), ["dwell_angle_right", "dwell_angle_left"])
     if dwell_angle_right is None or dwell_angle_left is None:
         raise TypeError("design_stops() needs dwell_angle_right and dwell_angle_left [rad]")
-    values = (base or Params()).to_dict()
-    for name, v in (("l1", l1), ("l2", l2), ("l3", l3), ("ls", ls)):
-        if v is not None:
-            values[name] = v
-    return _core.design_stops(dwell_angle_right, dwell_angle_left, values)
+    values = params_or_default(base).to_dict()
+    lengths = {k: v for k, v in (("l1", l1), ("l2", l2), ("l3", l3), ("ls", ls)) if v is not None}
+    values.update(quantities_to_si(lengths, dict.fromkeys(lengths, "m")))
+    angles = quantities_to_si(
+        {"dwell_angle_right": dwell_angle_right, "dwell_angle_left": dwell_angle_left},
+        {"dwell_angle_right": "rad", "dwell_angle_left": "rad"},
+    )
+    return _core.design_stops(angles["dwell_angle_right"], angles["dwell_angle_left"], values)
 
 
 def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[str, np.ndarray]:
@@ -99,10 +123,8 @@ def kinematics(p: Params, theta: Any, mechanism: str = "intermittent") -> dict[s
     stage; docs/model.md §2). ``mechanism="conventional"`` gives the plain
     slider–crank (stage 3 everywhere).
     """
-    th = np.asarray(theta)
-    if not (np.issubdtype(th.dtype, np.floating) or np.issubdtype(th.dtype, np.integer)):
-        raise TypeError(f"theta must be an array of real numbers, not dtype {th.dtype}")
-    flat = np.ascontiguousarray(th.ravel(), dtype=np.float64)
+    th = real_array("theta", theta)
+    flat = np.ascontiguousarray(th.ravel())
     out = _core.kinematics(_params(p), flat, mechanism)
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
@@ -118,10 +140,8 @@ def cam_law(name: str, u: Any) -> dict[str, np.ndarray]:
     v = a = j = 0. A rise h over a cam angle β at speed ω gives the follower
     h s, h v ω/β, h a ω²/β², h j ω³/β³.
     """
-    uu = np.asarray(u)
-    if not (np.issubdtype(uu.dtype, np.floating) or np.issubdtype(uu.dtype, np.integer)):
-        raise TypeError(f"u must be an array of real numbers, not dtype {uu.dtype}")
-    flat = np.ascontiguousarray(uu.ravel(), dtype=np.float64)
+    uu = real_array("u", u)
+    flat = np.ascontiguousarray(uu.ravel())
     out = _core.cam_law(name, flat)
     return {k: v.reshape(uu.shape) for k, v in out.items()}
 
@@ -137,7 +157,7 @@ def reduced_dynamics(
 ) -> dict[str, np.ndarray]:
     """Reduced mass M̂ [kg m²], M̂' [kg m²/rad], V' [N m] and V [J] at
     angles ``theta`` [rad] (stage chosen by θ unless given)."""
-    th = np.asarray(theta, dtype=np.float64)
+    th = real_array("theta", theta)
     flat = np.ascontiguousarray(th.ravel())
     out = _core.reduced_dynamics(_params(p), flat, jm, cylinder, mechanism, stage)
     return {k: v.reshape(th.shape) for k, v in out.items()}
@@ -334,11 +354,11 @@ def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:
         raise TypeError(f"designs must be a mapping of name -> array, not {type(designs).__name__}")
     names, columns = [], []
     for name, values in designs.items():
-        arr = np.asarray(values)
-        if arr.dtype == object or not (
-            np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
-        ):
-            raise TypeError(f"designs[{name!r}] must be an array of real numbers")
+        if not isinstance(name, str):
+            raise TypeError(
+                f"designs: {shown(name)} is not a Params field name (a str such as 'd')"
+            )
+        arr = real_array(f"designs[{shown(name)}]", values)
         if arr.ndim > 1:
             raise ValueError(f"designs[{name!r}] must be 1-D (got shape {arr.shape})")
         names.append(name)
@@ -398,6 +418,20 @@ def design_status(
     )
 
 
+def _channel_names(record: Any) -> list[str]:
+    """``record`` (a channel name or names) as a list of str, or TypeError
+    naming record (the core checks the names)."""
+    if isinstance(record, str):
+        return [record]
+    if isinstance(record, Sequence) or isinstance(record, np.ndarray):
+        names = list(record)
+        for i, name in enumerate(names):
+            if not isinstance(name, str):
+                raise TypeError(f"record[{i}]={shown(name)} must be a channel name (a str)")
+        return names
+    raise TypeError(f"record={shown(record)} must be a channel name or a list of them (isl.SERIES)")
+
+
 def simulate_batch(
     p: Params,
     designs: Mapping[str, Any],
@@ -439,9 +473,7 @@ def simulate_batch(
     """
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
     names, columns = _design_columns(designs)
-    if isinstance(record, str):
-        record = [record]
-    rec = None if record is None else list(record)
+    rec = None if record is None else _channel_names(record)
     o = opts.to_dict()
     metrics, status, recorded = _core.simulate_batch(
         _params(p), names, columns, drive_spec(drive), o, threads, invalid, rec, record_every

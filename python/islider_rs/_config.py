@@ -8,8 +8,9 @@ and the readers of the tables both commands share: parameters, the drive
 
 Values are converted to the types the API takes (numbers, integers,
 strings); a number may be a quantity with a unit (``l1 = "65 mm"``,
-``omega = "600 rpm"``), converted to the key's SI unit by pint
-(:mod:`islider_rs.units`; a wrong dimension, an unknown unit or a magnitude
+``omega = "600 rpm"``), read by the package's one strict parser and
+converted to the key's SI unit (:mod:`islider_rs.units`; text that is not
+one number with a unit, a wrong dimension, an unknown unit or a magnitude
 that cannot be right is one line at the key). Whether a value is allowed is
 for the core to say: its DesignError
 names the parameter (``exc.param``), and :meth:`Config.error_at` puts the
@@ -26,6 +27,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from ._drives import FIELD_HELP, ConstantSpeed, DcMotor, PmServo
+from ._errors import shown
 from ._params import Params
 from ._vocab import CHOICES, PARAMS, RUN_OPTIONS, UnknownNameError, check_name
 
@@ -204,9 +206,12 @@ class Config:
     def number(self, table: str | None, key: str, value: Any) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(
-                table, key, f"must be a real number, not {type(value).__name__} {value!r}"
+                table, key, f"must be a real number, not {type(value).__name__} {shown(value)}"
             )
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:  # an int of hundreds of digits
+            raise self.error(table, key, f"{shown(value)} is too large for a float") from None
 
     def quantity(self, table: str | None, key: str, value: Any, unit: str) -> float:
         """A number in SI ``unit``: a TOML number (SI), or a string with a
@@ -226,20 +231,22 @@ class Config:
     def integer(self, table: str | None, key: str, value: Any) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(
-                table, key, f"must be an integer, not {type(value).__name__} {value!r}"
+                table, key, f"must be an integer, not {type(value).__name__} {shown(value)}"
             )
         return value
 
     def flag(self, table: str | None, key: str, value: Any) -> bool:
         if not isinstance(value, bool):
             raise self.error(
-                table, key, f"must be true or false, not {type(value).__name__} {value!r}"
+                table, key, f"must be true or false, not {type(value).__name__} {shown(value)}"
             )
         return value
 
     def string(self, table: str | None, key: str, value: Any) -> str:
         if not isinstance(value, str):
-            raise self.error(table, key, f"must be a string, not {type(value).__name__} {value!r}")
+            raise self.error(
+                table, key, f"must be a string, not {type(value).__name__} {shown(value)}"
+            )
         return value
 
 

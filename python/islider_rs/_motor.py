@@ -128,11 +128,12 @@ def load_inertia(
     without the rotor, reflected to the motor shaft, at crank angles
     ``theta`` [rad] (the stage chosen by θ). ``drive`` gives Jm (default
     the paper's DC motor; ConstantSpeed has none)."""
+    from ._api import real_array
     from ._drives import drive_or_default
 
     d = drive_or_default(drive)
     jm = float(getattr(d, "jm", 0.0))
-    th = np.asarray(theta, dtype=np.float64)
+    th = real_array("theta", theta)
     flat = np.ascontiguousarray(th.ravel())
     out = _core.load_inertia(params_or_default(p).to_dict(), flat, jm, mechanism)
     return out.reshape(th.shape)

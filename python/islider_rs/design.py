@@ -22,9 +22,12 @@ import numpy as np
 from ._api import NotSettledWarning, design_stops, refuse_renamed, simulate_batch
 from ._api import dwell_angles as _core_dwell
 from ._core import DesignError
-from ._drives import ConstantSpeed, drive_or_default, drive_spec
+from ._drives import ConstantSpeed, drive_or_default
+from ._errors import design_error, shown
 from ._options import RunOptions
 from ._params import Params, params_or_default
+from ._vocab import RULES
+from .units import to_si
 
 if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
     from typing_extensions import Unpack
@@ -38,19 +41,24 @@ _MAX_ITER = 30
 _STEP = 1e-5  # finite-difference step in the dwell angles [rad]
 
 
-def _positive(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+def _positive(name: str, value: Any, what: str = "dwell time") -> float:
+    """A time [s] > 0 (a number, or a pint Quantity of time) as a float;
+    TypeError or DesignError (not_finite, out_of_range, not_positive)
+    naming ``name``."""
+    if not isinstance(value, str):  # the Python API takes no text
+        value = to_si(value, "s", name, plausible=False)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.floating, np.integer)
+    ):
         raise TypeError(f"{name} must be a real number [s], not {type(value).__name__}")
-    v = float(value)
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name}={value!r} must be a finite dwell time > 0 [s]")
+    v = float(value)  # to_si refused an int too large for a float
+    if not math.isfinite(v):
+        raise design_error(name, "not_finite", f"{name}={shown(value)} must be a finite {what} [s]")
+    if not v > 0:
+        raise design_error(
+            name, "not_positive", f"{name}={shown(value)} must be a finite {what} > 0 [s]"
+        )
     return v
-
-
-def _drive_text(drive: Any) -> str:
-    spec = drive_spec(drive)
-    fields = ", ".join(f"{k}={v:g}" for k, v in spec.items() if k != "kind" and v is not None)
-    return f"{type(drive).__name__}({fields})"
 
 
 def design_for(
@@ -98,8 +106,7 @@ def design_for(
     tl = _positive("dwell_time_left", dwell_left)
     base = params_or_default(base)
     drive = drive_or_default(drive)
-    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not tol > 0:
-        raise ValueError(f"tol={tol!r} must be a number > 0 [s]")
+    tol = _positive("tol", tol, "tolerance")
     if opts.mechanism != "intermittent":
         raise ValueError(
             f"mechanism={opts.mechanism!r}: only the intermittent mechanism has dwells to design"
@@ -111,12 +118,19 @@ def design_for(
         try:
             return design_stops(w * tr, w * tl, base=base)
         except DesignError as exc:
-            raise ValueError(
-                f"no design dwells {tr:g} s and {tl:g} s at constant speed {w:g} rad/s: "
-                f"the dwell angles {w * tr:.6g} and {w * tl:.6g} rad are impossible: {exc}"
+            # the dwell angle the core refuses is this dwell time's
+            param = {"dwell_angle_right": "dwell_time_right", "dwell_angle_left": "dwell_time_left"}
+            raise design_error(
+                param.get(exc.param, exc.param),
+                RULES[exc.rule].name,
+                f"no design dwells dwell_time_right={tr:g} s and dwell_time_left={tl:g} s at "
+                f"constant speed {w:g} rad/s: {exc}",
             ) from exc
 
-    what = f"dwell_time_right={tr:g} s and dwell_time_left={tl:g} s with {_drive_text(drive)}"
+    what = (
+        f"dwell_time_right={tr:g} s and dwell_time_left={tl:g} s with the "
+        f"{type(drive).__name__} given"
+    )
     return _newton(base, drive, dict(options=opts, threads=threads), wanted, tol, what)
 
 

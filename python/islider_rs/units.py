@@ -1,11 +1,21 @@
 """Quantities with units at the edge of the package: ``"65 mm"``,
-``"600 rpm"``, ``"25 ms"`` in a TOML config or on the command line, and
-``pint.Quantity`` values in the Python API, converted to the SI unit of the
-key they are given for (the unit comes from the vocabulary tables of the
-core). Parsing and conversion are pint's; this module adds the messages:
-a wrong dimension, an unknown unit and a magnitude that cannot be right for
-this mechanism each give one line naming the key, the last with the unit
-that was probably meant.
+``"600 rpm"``, ``"25 ms"`` in a TOML config, on the command line or in the
+explorer, and ``pint.Quantity`` values in the Python API, converted to the
+SI unit of the key they are given for (the unit comes from the vocabulary
+tables of the core).
+
+A typed value is read by one strict parser (:func:`parse`): a number (a
+decimal literal, optional sign and exponent), optional blanks, an optional
+unit, nothing else, at most 64 characters. The number is never evaluated
+(no ``**``, ``/`` or parentheses in it); the unit is pint's, read as a unit
+alone (letters, ``*``, ``/``, ``·`` and integer powers such as ``m^2`` or
+``s**-1``, no tower of powers, at most 32 characters), then converted by
+pint. Every refusal is one line naming the key: a wrong dimension, an
+unknown unit and a magnitude that cannot be right for this mechanism (with
+the unit that was probably meant) a :class:`UnitError`, a value too large
+for a float or not finite a :class:`DesignError` of the core's rule
+(``out_of_range``, ``not_finite``), a decimal comma a UnitError showing the
+dot form.
 
 Inside the package everything stays SI: nothing here is used past the edge.
 """
@@ -14,12 +24,19 @@ from __future__ import annotations
 
 import math
 import numbers
+import re
 from functools import lru_cache
 from typing import Any
+
+import numpy as np
+
+from ._errors import design_error, rule_code, shown
+from ._vocab import RULES
 
 __all__ = [
     "UnitError",
     "is_quantity",
+    "parse",
     "quantities_to_si",
     "plausible_range",
     "registry",
@@ -48,8 +65,8 @@ _PLAUSIBLE = {
 class UnitError(ValueError):
     """A value with a unit that is not one of its key's (wrong dimension,
     unknown unit, a magnitude that cannot be right): one line naming the key.
-    ``kind``: "unknown" (unit or text pint does not know), "dimension" or
-    "implausible"."""
+    ``kind``: "unknown" (text that is not a number with a known unit),
+    "dimension" or "implausible"."""
 
     def __init__(self, message: str, kind: str = "unknown") -> None:
         super().__init__(message)
@@ -119,66 +136,187 @@ def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: s
         if lo <= abs(v) <= hi:
             hint = f'; did you mean "{_fmt(magnitude)} {cand}"?'
             break
-    shown = f"{_fmt(magnitude)} {given}" if given else f"{_fmt(magnitude)} (a bare number: {unit})"
+    text = f"{_fmt(magnitude)} {given}" if given else f"{_fmt(magnitude)} (a bare number: {unit})"
     raise UnitError(
-        f"{name} = {shown} is {_fmt(si)} {unit}: not a plausible {kind} for this mechanism "
+        f"{name}={text} is {_fmt(si)} {unit}: not a plausible {kind} for this mechanism "
         f"(expected {_fmt(lo)} to {_fmt(hi)} {unit}){hint}",
         "implausible",
     )
 
 
-def to_si(value: Any, unit: str, name: str, plausible: bool = True) -> Any:
-    """``value`` in the SI ``unit`` of key ``name``, as a float.
+#: Longest typed value, and longest unit in it, in characters.
+MAX_TEXT = 64
+MAX_UNIT = 32
 
-    value: a number (already SI: returned as it is), a string with a unit
-    (``"65 mm"``, ``"600 rpm"``, ``"5 %"``; a string without one is SI) or a
-    ``pint.Quantity``. Anything else is returned unchanged, for the caller's
-    type check. UnitError (a ValueError), naming ``name``, for an unknown
-    unit, a unit of another dimension, or (``plausible``) a magnitude that
-    cannot be right for this mechanism (``plausible_range``), with the unit
-    that was probably meant.
+# a number as typed: a decimal literal (no arithmetic), or nan/inf (refused
+# by name); then blanks and whatever unit follows
+_TYPED = re.compile(
+    r"\s*(?P<number>[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+    r"|[+-]?(?:nan|inf(?:inity)?)(?![^\W\d]))\s*(?P<unit>.*?)\s*",
+    re.IGNORECASE | re.DOTALL,
+)
+# a decimal comma: "1,5 mm"
+_COMMA = re.compile(r"\s*[+-]?\d*,\d+")
+# the characters of a unit: letters, blanks, products, quotients, powers
+_UNIT_CHARS = re.compile(r"[^\W\d_]|[\s*/^·%°²³⁻¹()_\d+-]")
+# an integer power of a unit, "^2", "**-1", "²", not raised again ("**9**9", "²²")
+_POWER = re.compile(r"(?:(\*\*|\^)[+-]?\d{1,2}|⁻?[¹²³])(?![\d.¹²³⁻]|\s*(\*\*|\^))")
+
+
+_UNIT_RULE = "names with integer powers, such as 'kg m^2'; no arithmetic"
+
+
+def _unit_ok(unit: str) -> bool:
+    """Whether ``unit`` is a unit alone: its characters, and digits, signs
+    and powers only as integer powers of a unit."""
+    if len(unit) > MAX_UNIT or not all(_UNIT_CHARS.fullmatch(c) for c in unit):
+        return False
+    rest = _POWER.sub("", unit)
+    return not any(c.isdigit() or c in "+-^⁻" for c in rest) and "**" not in rest
+
+
+def parse(text: str, unit: str, name: str, bare: str | None = None) -> float:
+    """The SI value (SI ``unit``) of ``text`` typed for key ``name``: a
+    number, optional blanks, an optional unit, nothing else (see the
+    module). A bare number is in ``bare`` (default the SI unit). Raises
+    UnitError (a ValueError) for text that is not one number with a unit
+    of ``unit``'s dimension, DesignError (a ValueError) for a value too
+    large for a float or not finite: one line naming ``name``.
     """
-    if isinstance(value, bool):
-        return value
-    if isinstance(value, numbers.Real):
-        if plausible:
-            _check_plausible(name, unit, float(value), float(value), "")
-        return value
-    if not isinstance(value, str) and not is_quantity(value):
-        return value
+    import pint
+
+    raw = str(text)
+    quoted = shown(raw)  # the text as the messages show it, cut to a few dozen characters
+    given = bare or unit
+    example = _example(unit)
+    if not raw.strip():
+        raise UnitError(f"{name}: no value given [{given}] (e.g. {example!r})")
+    if len(raw) > MAX_TEXT:
+        raise UnitError(
+            f"{name}={quoted} is longer than {MAX_TEXT} characters: give a number "
+            f"and a unit, such as {example!r}"
+        )
+    if _COMMA.match(raw) and raw.count(",") == 1:
+        dot = raw.strip().replace(",", ".")
+        dot = f'"{dot}"' if dot.isprintable() and len(dot) <= 40 else shown(dot)
+        raise UnitError(f"{name}={quoted}: a comma is not a decimal point; did you mean {dot}?")
+    m = _TYPED.fullmatch(raw)
+    if m is None or (m["unit"] and not _unit_ok(m["unit"])):
+        what = "" if m is None else f": {shown(m['unit'])} is not a unit ({_UNIT_RULE})"
+        raise UnitError(
+            f"{name}={quoted} is not a number with a unit [{given}]{what} (e.g. {example!r})"
+        )
+    ureg = registry()
+    if m["unit"]:
+        try:
+            units = ureg.parse_units(m["unit"])
+        except pint.UndefinedUnitError as exc:
+            bad = getattr(exc, "unit_names", None) or exc.args
+            bad_text = ", ".join(
+                repr(b) for b in (bad if isinstance(bad, (list, tuple)) else [bad])
+            )
+            raise UnitError(
+                f"{name}={quoted}: unknown unit {bad_text} (give a real number [{given}] "
+                f"or a quantity such as {example!r})"
+            ) from None
+        except Exception:  # pint's parser raises many kinds (even AssertionError)
+            raise UnitError(
+                f"{name}={quoted}: {shown(m['unit'])} is not a unit (e.g. {example!r})"
+            ) from None
+    else:
+        units = ureg.parse_units(_pint_unit(given))
+    number = float(m["number"])
+    if math.isnan(number) or (math.isinf(number) and m["number"].lstrip("+-")[:1].isalpha()):
+        raise design_error(name, "not_finite", f"{name}={quoted} must be a finite number")
+    if math.isinf(number) or (number == 0.0 and any(c in "123456789" for c in _mantissa(m))):
+        raise _out_of_range(name, quoted)
+    return _convert(number, units, unit, name, quoted)
+
+
+def _mantissa(m: re.Match) -> str:
+    return re.split("[eE]", m["number"])[0]
+
+
+def _out_of_range(name: str, text: str):
+    rule = RULES[rule_code("out_of_range")]
+    return design_error(
+        name,
+        "out_of_range",
+        f"{name}={text} is outside the range the model represents: "
+        f"|{name}| must be {rule.op} {rule.rhs} (SI units)",
+    )
+
+
+def _convert(magnitude: float, units: Any, unit: str, name: str, text: str) -> float:
+    """``magnitude`` in ``units`` converted to SI ``unit`` (pint)."""
     import pint
 
     ureg = registry()
-    target = _pint_unit(unit)
     try:
-        q = ureg.Quantity(value.strip()) if isinstance(value, str) else value
-    except pint.UndefinedUnitError as exc:
-        bad = getattr(exc, "unit_names", None) or exc.args
-        bad_text = ", ".join(repr(b) for b in (bad if isinstance(bad, (list, tuple)) else [bad]))
-        raise UnitError(
-            f"{name} = {value!r}: unknown unit {bad_text} (give a real number [{unit}] "
-            f"or a quantity such as {_example(unit)!r})"
-        ) from None
-    except (pint.PintError, SyntaxError, TypeError, ValueError, AttributeError):
-        raise UnitError(
-            f"{name} = {value!r} is neither a real number [{unit}] nor a quantity such as "
-            f"{_example(unit)!r}"
-        ) from None
-    if isinstance(value, str) and not hasattr(q, "units"):  # a bare number in a string
-        q = ureg.Quantity(float(q), target)
-    if not isinstance(q.magnitude, numbers.Real):
-        raise UnitError(f"{name} = {value!r}: must be one number with a unit")
-    try:
-        si = float(q.to(target).magnitude)
+        si = float(ureg.Quantity(magnitude, units).to(_pint_unit(unit)).magnitude)
     except pint.DimensionalityError:
+        q = ureg.Quantity(magnitude, units)
         raise UnitError(
-            f"{name} = {value!r}: {q.units:~} is not a unit of {unit} "
-            f"({_dimension(q)} given, {_dimension(ureg.Quantity(1.0, target))} needed)",
+            f"{name}={text} has the wrong unit: {q.units:~} is not a unit of {unit} "
+            f"({_dimension(q)} given, {_dimension(ureg.Quantity(1.0, _pint_unit(unit)))} needed)",
             "dimension",
         ) from None
+    except (OverflowError, ZeroDivisionError):
+        raise _out_of_range(name, text) from None
+    if not math.isfinite(si):
+        raise _out_of_range(name, text)
+    return si
+
+
+def _real(value: Any, name: str, text: str) -> float:
+    """A real number (not a bool) as a float; DesignError if too large."""
+    try:
+        return float(value)
+    except OverflowError:
+        raise _out_of_range(name, text) from None
+
+
+def to_si(value: Any, unit: str, name: str, plausible: bool = True) -> Any:
+    """``value`` in the SI ``unit`` of key ``name``.
+
+    value: a number (already SI: returned as it is), a string (read by
+    :func:`parse`: ``"65 mm"``, ``"600 rpm"``, ``"5 %"``; a bare number is
+    SI) or a ``pint.Quantity`` (converted to a float). Anything else is
+    returned unchanged, for the caller's type check. UnitError (a
+    ValueError), naming ``name``, for an unknown unit, a unit of another
+    dimension, text that is not one number with a unit, or (``plausible``)
+    a magnitude that cannot be right for this mechanism
+    (``plausible_range``), with the unit that was probably meant;
+    DesignError (a ValueError) for a value too large for a float.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return value
+    if isinstance(value, numbers.Real):
+        si = _real(value, name, shown(value))
+        if plausible:
+            _check_plausible(name, unit, si, si, "")
+        return value
+    if isinstance(value, str):
+        si = parse(value, unit, name)
+        if plausible:
+            m = _TYPED.fullmatch(value)
+            assert m is not None  # parse read it
+            given = f"{registry().parse_units(m['unit']):~}" if m["unit"] else ""
+            _check_plausible(name, unit, si, float(m["number"]), given)
+        return si
+    if not is_quantity(value):
+        return value
+    text = shown(value)
+    mag = value.magnitude
+    if isinstance(mag, (bool, np.bool_)) or not isinstance(mag, numbers.Real):
+        raise UnitError(f"{name}={text}: must be one real number with a unit")
+    magnitude = _real(mag, name, text)
+    if not math.isfinite(magnitude):
+        raise design_error(name, "not_finite", f"{name}={text} must be a finite number")
+    si = _convert(magnitude, value.units, unit, name, text)
     if plausible:
-        given = f"{q.units:~}" if str(q.units) != "dimensionless" else ""
-        _check_plausible(name, unit, si, float(q.magnitude), given)
+        given = f"{value.units:~}" if str(value.units) != "dimensionless" else ""
+        _check_plausible(name, unit, si, magnitude, given)
     return si
 
 

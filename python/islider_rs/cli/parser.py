@@ -84,19 +84,15 @@ def _add_simulate(sub) -> None:
 
 def quantity(name: str, unit: str):
     """An argparse ``type``: a number in SI ``unit`` or a quantity with a
-    unit ("65 mm", "600 rpm"), converted to SI (islider_rs.units); an
-    implausible magnitude is an error suggesting the likely unit."""
+    unit ("65 mm", "600 rpm"), read and converted to SI by the package's one
+    strict parser (islider_rs.units); an implausible magnitude is an error
+    suggesting the likely unit."""
 
     def convert(text: str) -> float:
         from ..units import to_si
 
-        value: float | str
         try:
-            value = float(text)
-        except ValueError:
-            value = text
-        try:
-            si = to_si(value, unit, name)
+            si = to_si(text, unit, name)  # the package's one strict parser
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
         return float(si)

@@ -1,7 +1,7 @@
 """The explorer's units: the unit a designer reads and types each quantity
 in (lengths in mm, times in ms, the rest in the SI unit of the vocabulary
 tables), the conversion to and from SI, and the parsing of a typed value
-("150", "150 mm", "0.15 m", "15 cm") with pint.
+("150", "150 mm", "0.15 m", "15 cm") by the package's one parser.
 
 The SI unit of every name comes from the core's tables (``isl.PARAMS``,
 ``isl.METRICS``, ...); this module only says which of them are shown
@@ -12,16 +12,12 @@ from __future__ import annotations
 
 import functools
 import math
-import re
 from typing import TypeVar
 
 import numpy as np
-import pint
 
+from ..units import parse as _parse  # the package's one parser of typed values
 from ..units import registry as _registry  # the package's one UnitRegistry
-
-# a power of a number ("10**9", "2^64"): refused, pint would compute it exactly
-_NUMBER_POWER = re.compile(r"[\d.)]\s*(\*\*|\^)")
 
 #: SI units shown in a designer's unit (everything else is shown in SI).
 SHOWN = {"m": "mm", "s": "ms"}
@@ -73,44 +69,11 @@ def parse(text: str, name: str, si_unit: str, shown: str | None = None) -> float
     """The SI value of a typed value of ``name`` (SI unit ``si_unit``).
 
     A bare number is in the shown unit ("150" for d is 150 mm); a number
-    with a unit is converted by pint ("0.15 m", "15 cm"). Anything else
-    raises ValueError naming ``name``, what was typed and the unit expected.
+    with a unit is converted ("0.15 m", "15 cm"). Read by the package's one
+    strict parser (:func:`islider_rs.units.parse`): anything else raises
+    ValueError naming ``name``, what was typed and the unit expected.
     """
-    shown = shown_unit(si_unit, shown)
-    raw = str(text).strip()
-    example = f"e.g. 150 or 150 {unit_text(shown)}" if shown != "1" else "e.g. 0.2"
-    if not raw:
-        raise ValueError(f"{name}: no value given [{unit_text(shown)}] ({example})")
-    try:
-        number = float(raw)
-    except ValueError:
-        number = None
-    if number is not None:
-        value = to_si(number, si_unit, shown)
-    elif len(raw) > 60 or _NUMBER_POWER.search(raw):  # no 10**10**10 for pint to work out
-        raise ValueError(
-            f"{name}={raw!r} is not a number or a quantity in {unit_text(shown)} ({example})"
-        )
-    else:
-        ureg = _registry()
-        try:
-            q = ureg.Quantity(raw)
-        except Exception:  # pint's parser raises many kinds (even AssertionError) on nonsense
-            raise ValueError(
-                f"{name}={raw!r} is not a number or a quantity in {unit_text(shown)} ({example})"
-            ) from None
-        if not isinstance(q, pint.Quantity):  # a bare number pint read, e.g. "1e3"
-            value = to_si(float(q), si_unit, shown)
-        else:
-            try:
-                value = float(q.to(_pint_unit(si_unit)).magnitude)
-            except pint.errors.DimensionalityError:
-                raise ValueError(
-                    f"{name}={raw!r} has the wrong unit: {name} is in {unit_text(shown)}"
-                ) from None
-    if not math.isfinite(value):
-        raise ValueError(f"{name}={raw!r} must be a finite number [{unit_text(shown)}]")
-    return value
+    return _parse(str(text), si_unit, name, bare=shown_unit(si_unit, shown))
 
 
 def show(value: float, si_unit: str, digits: int = 4) -> str:

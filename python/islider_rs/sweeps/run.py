@@ -17,6 +17,7 @@ from .. import _api
 from .._api import NotSettledWarning
 from .._core import DesignError
 from .._drives import drive_or_default
+from .._errors import design_error
 from .._options import RunOptions
 from .._params import Params, params_or_default
 from .._vocab import RULES
@@ -76,7 +77,7 @@ def preflight(
         drive,
         options=one_step,
         threads=threads,
-        invalid="nan" if invalid == "raise" else invalid,
+        invalid="nan" if isinstance(invalid, str) and invalid == "raise" else invalid,
     )
     counts: Counter = Counter()
     first: tuple[int, dict[str, float]] | None = None
@@ -176,9 +177,9 @@ def sweep(
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, int):
             raise TypeError(f"chunk_size must be an int or None, not {type(chunk_size).__name__}")
         if chunk_size < 1:
-            err = DesignError(f"chunk_size={chunk_size} must be >= 1")
-            err.param, err.rule = "chunk_size", 2  # RULES[2]: value > 0
-            raise err
+            raise design_error(
+                "chunk_size", "not_positive", f"chunk_size={chunk_size} must be >= 1"
+            )
     grid = normalise_grid(grid)
     names = list(grid)
     coords = list(grid.values())

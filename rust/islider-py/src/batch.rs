@@ -1,7 +1,9 @@
 //! Many designs: simulate_batch (metrics, optionally recorded channels),
 //! the analytic dwell map, and the record's output times.
 
-use crate::convert::{count_of, designs_of, drive_of, params_of, run_options_of};
+use crate::convert::{
+    choice_of, count_of, designs_of, drive_of, params_of, run_options_of, threads_of,
+};
 use crate::errors::to_py;
 use crate::interrupt::{pool, run_interruptible};
 use islider_core::batch::parallel;
@@ -46,19 +48,19 @@ fn call_of(
 }
 
 /// The cached pool of `threads` threads, or None (all cores) for None.
-fn pool_of(threads: Option<Bound<'_, PyAny>>) -> PyResult<Option<Arc<rayon::ThreadPool>>> {
-    match threads {
-        Some(t) if !t.is_none() => Ok(Some(pool(count_of("threads", &t)?)?)),
-        _ => Ok(None),
+fn pool_of(threads: &Bound<'_, PyAny>) -> PyResult<Option<Arc<rayon::ThreadPool>>> {
+    if threads.is_none() {
+        return Ok(None);
     }
+    Ok(Some(pool(threads_of(threads)?)?))
 }
 
 /// Many designs: columns of overrides by field name; returns (metrics
 /// (N, n_metrics), status (N,), recorded (N, channels, n_out) or None).
 /// Releases the GIL; Ctrl-C stops the designs not yet started and raises
-/// KeyboardInterrupt.
+/// KeyboardInterrupt. Every argument is given (by the Python wrapper): each
+/// is converted here, with errors naming it.
 #[pyfunction]
-#[pyo3(signature = (params, names, columns, drive, options, threads = None, invalid = "raise", record = None, record_every = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_batch<'py>(
     py: Python<'py>,
@@ -67,19 +69,17 @@ pub fn simulate_batch<'py>(
     columns: Vec<PyReadonlyArray1<'py, f64>>,
     drive: &Bound<'py, PyDict>,
     options: &Bound<'py, PyDict>,
-    threads: Option<Bound<'py, PyAny>>,
-    invalid: &str,
+    threads: Bound<'py, PyAny>,
+    invalid: Bound<'py, PyAny>,
     record: Option<Vec<String>>,
-    record_every: Option<Bound<'py, PyAny>>,
+    record_every: Bound<'py, PyAny>,
 ) -> PyResult<BatchOut<'py>> {
     let (base, spec) = call_of(params, drive, options)?;
     spec.validate().map_err(to_py)?;
-    let invalid = Invalid::parse(invalid).map_err(to_py)?;
-    let pool = pool_of(threads)?;
-    let every = match record_every {
-        Some(v) if !v.is_none() => count_of("record_every", &v)?,
-        _ => 1,
-    };
+    let invalid =
+        Invalid::parse(&choice_of("invalid", &invalid, Invalid::NAMES)?).map_err(to_py)?;
+    let pool = pool_of(&threads)?;
+    let every = count_of("record_every", &record_every)?;
     let designs = designs_of(base, &names, &columns)?;
     let n = designs.len;
     if invalid == Invalid::Raise {
@@ -150,7 +150,10 @@ pub fn check_batch<'py>(
     threads: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<i32>>> {
     let (base, spec) = call_of(params, drive, options)?;
-    let pool = pool_of(threads)?;
+    let pool = match threads {
+        Some(t) => pool_of(&t)?,
+        None => None,
+    };
     let designs = designs_of(base, &names, &columns)?;
     let mut status = vec![0i32; designs.len];
     let mut checked = Ok(());

@@ -1,5 +1,6 @@
 //! The cam rise laws at an array of normalized angles.
 
+use crate::convert::name_of_any;
 use crate::errors::to_py;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -13,10 +14,7 @@ pub fn cam_law<'py>(
     name: &Bound<'py, PyAny>,
     u: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let name = match name.extract::<String>() {
-        Ok(s) => s,
-        Err(_) => name.repr()?.to_string(),
-    };
+    let name = name_of_any(name);
     let u = u.as_slice()?;
     let t = py
         .allow_threads(|| islider_core::design::cam::rise_table(&name, u))

@@ -5,13 +5,14 @@
 use crate::errors::{to_py, wrong_type};
 use islider_core::batch::parallel::Designs;
 use islider_core::drives::DRIVE_KINDS;
+use islider_core::error::{MAG_MAX, MAG_MIN};
 use islider_core::model::params::FIELDS;
 use islider_core::options::{OptionKind, OptionValue, RUN_OPTIONS};
 use islider_core::vocab::lookup;
-use islider_core::{Drive, Error, Params, PmControl, Rule, RunOptions};
+use islider_core::{Drive, Error, Mechanism, Params, PmControl, Rule, RunOptions};
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyNone};
+use pyo3::types::{PyBool, PyDict, PyInt, PyNone};
 
 fn type_name(v: &Bound<'_, PyAny>) -> String {
     v.get_type()
@@ -20,11 +21,63 @@ fn type_name(v: &Bound<'_, PyAny>) -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
+/// Longest text of a value shown in a message (messages stay one short line).
+const SHOWN_MAX: usize = 40;
+
+/// A value as a message shows it: its repr, an int of many digits in
+/// scientific notation with its digit count, anything longer than
+/// [`SHOWN_MAX`] characters cut with "...".
+pub fn shown(v: &Bound<'_, PyAny>) -> String {
+    let text = v
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| type_name(v));
+    if v.is_exact_instance_of::<PyInt>() && text.len() > 24 {
+        let (sign, digits) = text.strip_prefix('-').map_or(("", &text[..]), |d| ("-", d));
+        return format!(
+            "{sign}{}.{}e+{} (an int of {} digits)",
+            &digits[..1],
+            &digits[1..4],
+            digits.len() - 1,
+            digits.len()
+        );
+    }
+    cut(&text)
+}
+
+/// `text` cut to [`SHOWN_MAX`] characters ("..." at the end if it was longer).
+fn cut(text: &str) -> String {
+    match text.char_indices().nth(SHOWN_MAX) {
+        None => text.to_string(),
+        Some((i, _)) => format!("{}...", &text[..i]),
+    }
+}
+
+/// Whether `v` is a bool: Python's, or numpy's (`np.True_`, `np.bool_`).
+fn is_bool(v: &Bound<'_, PyAny>) -> bool {
+    if v.is_instance_of::<PyBool>() {
+        return true;
+    }
+    let t = v.get_type();
+    let module = t.module().map(|m| m.to_string()).unwrap_or_default();
+    module == "numpy" && matches!(type_name(v).as_str(), "bool" | "bool_")
+}
+
+/// The error of a count (threads, record_every) too large for this
+/// machine, showing its value (the rule of a count out of its range).
+fn too_large(name: &str, v: &Bound<'_, PyAny>, range: &str) -> PyErr {
+    to_py(Error::new(
+        name,
+        Rule::BadOption,
+        format!("{name}={} is too large: {range}", shown(v)),
+    ))
+}
+
 /// A float from a Python value, or TypeError naming the parameter. Python
-/// ints too large for a float are a DesignError (not finite), not an
+/// ints too large for a float are a DesignError (out_of_range), not an
 /// OverflowError.
 pub fn float_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
-    if v.is_instance_of::<PyBool>() || matches!(type_name(v).as_str(), "bool" | "bool_") {
+    if is_bool(v) {
         return Err(wrong_type(
             name,
             format!("{name} must be a real number, not bool"),
@@ -33,10 +86,15 @@ pub fn float_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
     match v.extract::<f64>() {
         Ok(x) => Ok(x),
         Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(v.py()) => {
+            // the core's message of the rule, with the int as given
             Err(to_py(Error::new(
                 name,
-                Rule::NotFinite,
-                format!("{name} is too large for a float and must be finite"),
+                Rule::OutOfRange,
+                format!(
+                    "{name}={} is outside the range the model represents: |{name}| must be 0 \
+                     or in [{MAG_MIN:e}, {MAG_MAX:e}] (SI units)",
+                    shown(v)
+                ),
             )))
         }
         Err(_) => Err(wrong_type(
@@ -52,32 +110,123 @@ pub fn str_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
         .map_err(|_| wrong_type(name, format!("{name} must be a str, not {}", type_name(v))))
 }
 
-/// A positive count (threads, record_every) from a Python int.
+/// A name (of a parameter, an option, ...) from a Python value: a str,
+/// cut to a length no known name has (the message that refuses it stays
+/// short), or TypeError naming `what`.
+pub fn name_of(what: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
+    str_of(what, v).map(|s| {
+        if s.chars().count() > 2 * SHOWN_MAX {
+            cut(&s)
+        } else {
+            s
+        }
+    })
+}
+
+/// A name to look up from any Python value: a str as [`name_of`] gives
+/// it, anything else as a message shows it (it is then unknown).
+pub fn name_of_any(v: &Bound<'_, PyAny>) -> String {
+    name_of("name", v).unwrap_or_else(|_| shown(v))
+}
+
+/// One of the choices `names` of `name`, as a str (the core looks it up);
+/// anything but a str is a TypeError naming the parameter and its choices.
+pub fn choice_of(name: &str, v: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<String> {
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(if s.chars().count() > 2 * SHOWN_MAX {
+            cut(&s)
+        } else {
+            s
+        });
+    }
+    let choices: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    Err(wrong_type(
+        name,
+        format!(
+            "{name}={} must be one of {} (a str), not {}",
+            shown(v),
+            choices.join(", "),
+            type_name(v)
+        ),
+    ))
+}
+
+/// The mechanism named by a Python value (TypeError or UnknownNameError
+/// naming `mechanism` otherwise).
+pub fn mechanism_of(v: &Bound<'_, PyAny>) -> PyResult<Mechanism> {
+    Mechanism::parse(&choice_of("mechanism", v, Mechanism::NAMES)?).map_err(to_py)
+}
+
+/// A flag from a Python value: a bool (numpy's too), or TypeError naming
+/// the parameter.
+pub fn flag_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if !is_bool(v) {
+        return Err(wrong_type(
+            name,
+            format!(
+                "{name}={} must be True or False, not {}",
+                shown(v),
+                type_name(v)
+            ),
+        ));
+    }
+    v.is_truthy()
+}
+
+/// A positive count (record_every) from a Python int (numpy's too); an int
+/// too large for this machine is an error showing its value.
 pub fn count_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<usize> {
-    let not_int = || wrong_type(name, format!("{name} must be an int, not {}", type_name(v)));
-    if v.is_instance_of::<PyBool>() || matches!(type_name(v).as_str(), "bool" | "bool_") {
+    count_in(name, v, &format!("must be in 1..={}", usize::MAX))
+}
+
+/// The number of threads: an int in 1..=max_threads() (the core's check).
+pub fn threads_of(v: &Bound<'_, PyAny>) -> PyResult<usize> {
+    use islider_core::batch::parallel::{check_threads, max_threads};
+    let range = format!(
+        "must be in 1..={} (isl.MAX_THREADS), or None for all cores",
+        max_threads()
+    );
+    check_threads(count_in("threads", v, &range)?).map_err(to_py)
+}
+
+/// A count >= 1 from a Python int; one too large for a usize is an error
+/// showing its value and the `range` wanted (the caller checks the rest).
+fn count_in(name: &str, v: &Bound<'_, PyAny>, range: &str) -> PyResult<usize> {
+    let not_int = || {
+        wrong_type(
+            name,
+            format!("{name}={} must be an int, not {}", shown(v), type_name(v)),
+        )
+    };
+    if is_bool(v) {
         return Err(not_int());
     }
     let n: i128 = match v.extract::<i128>() {
         Ok(n) => n,
-        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(v.py()) => i128::MAX,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(v.py()) => {
+            if v.lt(0).unwrap_or(false) {
+                i128::MIN // below 1: refused next
+            } else {
+                return Err(too_large(name, v, range));
+            }
+        }
         Err(_) => return Err(not_int()),
     };
     if n < 1 {
         return Err(to_py(Error::new(
             name,
             Rule::NotPositive,
-            format!("{name}={n} must be >= 1"),
+            format!("{name}={} must be >= 1", shown(v)),
         )));
     }
-    Ok(usize::try_from(n).unwrap_or(usize::MAX))
+    usize::try_from(n).map_err(|_| too_large(name, v, range))
 }
 
 /// Params from a dict of field -> float (missing fields take the paper defaults).
 pub fn params_of(d: &Bound<'_, PyDict>) -> PyResult<Params> {
     let mut p = Params::default();
     for (k, v) in d.iter() {
-        let key = str_of("parameter name", &k)?;
+        let key = name_of("parameter name", &k)?;
         let i = lookup("parameter", "", &key, &FIELDS).map_err(to_py)?;
         p.set_index(i, float_of(&key, &v)?);
     }
@@ -91,7 +240,7 @@ pub fn run_options_of(d: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
     let mut o = RunOptions::default();
     let names = RunOptions::names();
     for (k, v) in d.iter() {
-        let key = str_of("option name", &k)?;
+        let key = name_of("option name", &k)?;
         let i = lookup("run option", "", &key, &names).map_err(to_py)?;
         // None: an option that may be off (tol) is off; the others say what they take
         if v.is_none() && o.set(&key, OptionValue::Off).is_ok() {
@@ -100,17 +249,11 @@ pub fn run_options_of(d: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
         let name;
         let value = match RUN_OPTIONS[i].kind {
             OptionKind::Number(_) => OptionValue::Number(float_of(&key, &v)?),
-            OptionKind::Choice(_) => {
-                name = str_of(&key, &v)?;
+            OptionKind::Choice(names) => {
+                name = choice_of(&key, &v, names)?;
                 OptionValue::Name(&name)
             }
-            OptionKind::Flag => OptionValue::Flag(
-                v.downcast::<PyBool>()
-                    .map_err(|_| {
-                        wrong_type(&key, format!("{key} must be a bool, not {}", type_name(&v)))
-                    })?
-                    .is_true(),
-            ),
+            OptionKind::Flag => OptionValue::Flag(flag_of(&key, &v)?),
         };
         o.set(&key, value).map_err(to_py)?;
     }
@@ -163,7 +306,7 @@ fn bad(param: &str, message: &str) -> PyErr {
 /// validated by the core.
 pub fn drive_of(d: &Bound<'_, PyDict>) -> PyResult<Drive> {
     let kind = match d.get_item("kind")? {
-        Some(k) => str_of("drive kind", &k)?,
+        Some(k) => choice_of("kind", &k, DRIVE_KINDS)?,
         None => return Err(bad("kind", "drive spec needs 'kind'")),
     };
     lookup("drive kind", "drive", &kind, DRIVE_KINDS).map_err(to_py)?;

@@ -1,24 +1,23 @@
 //! Kinematics and reduced dynamics at arrays of crank angles.
 
-use crate::convert::{float_of, params_of};
+use crate::convert::{choice_of, float_of, mechanism_of, params_of};
 use crate::errors::{to_py, wrong_type};
 use islider_core::model::kinematics::{self, check_angles, check_stage, Geometry};
-use islider_core::{Cylinder, Mechanism, Model};
+use islider_core::{Cylinder, Model};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// Kinematics at each angle of a 1-D array: {stage, x, x_p, x_pp, x_ppp, ...}.
 #[pyfunction(name = "kinematics")]
-#[pyo3(signature = (params, theta, mechanism = "intermittent"))]
 pub fn kinematics_py<'py>(
     py: Python<'py>,
     params: &Bound<'py, PyDict>,
     theta: PyReadonlyArray1<'py, f64>,
-    mechanism: &str,
+    mechanism: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = params_of(params)?;
-    let g = Geometry::new(&p, Mechanism::parse(mechanism).map_err(to_py)?).map_err(to_py)?;
+    let g = Geometry::new(&p, mechanism_of(mechanism)?).map_err(to_py)?;
     let th = theta.as_slice()?;
     check_angles(th).map_err(to_py)?;
     let t = py.allow_threads(|| kinematics::kinematics_table(&g, th));
@@ -45,23 +44,19 @@ pub fn kinematics_py<'py>(
 
 /// Reduced mass M̂, M̂', V', V at each angle (for plots and tests).
 #[pyfunction]
-#[pyo3(signature = (params, theta, jm = None, cylinder = "pneumatic", mechanism = "intermittent", stage = None))]
 pub fn reduced_dynamics<'py>(
     py: Python<'py>,
     params: &Bound<'py, PyDict>,
     theta: PyReadonlyArray1<'py, f64>,
-    jm: Option<Bound<'py, PyAny>>,
-    cylinder: &str,
-    mechanism: &str,
+    jm: &Bound<'py, PyAny>,
+    cylinder: &Bound<'py, PyAny>,
+    mechanism: &Bound<'py, PyAny>,
     stage: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = params_of(params)?;
-    let jm = match jm {
-        Some(v) => float_of("jm", &v)?,
-        None => 0.0,
-    };
-    let cyl = Cylinder::parse(cylinder).map_err(to_py)?;
-    let mech = Mechanism::parse(mechanism).map_err(to_py)?;
+    let jm = float_of("jm", jm)?;
+    let cyl = Cylinder::parse(&choice_of("cylinder", cylinder, Cylinder::NAMES)?).map_err(to_py)?;
+    let mech = mechanism_of(mechanism)?;
     let model = Model::new(&p, jm, cyl, mech).map_err(to_py)?;
     let stage = match stage {
         None => None,

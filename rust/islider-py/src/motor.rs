@@ -1,12 +1,12 @@
 //! Motor sizing: the limits of a motor, the margins of designs against
 //! them, and the load inertia reflected to the motor shaft.
 
-use crate::convert::{float_of, params_of, str_of};
+use crate::convert::{float_of, mechanism_of, name_of, params_of, shown};
 use crate::errors::{to_py, wrong_type};
 use islider_core::design::motor::{to_shaft, MotorLimits, ENVELOPE, LIMITS};
 use islider_core::model::kinematics::{check_angles, kinematics_at};
 use islider_core::vocab::lookup;
-use islider_core::{Cylinder, Error, Mechanism, Model, Rule};
+use islider_core::{Cylinder, Error, Model, Rule};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -17,7 +17,7 @@ pub fn motor_limits_of(d: &Bound<'_, PyDict>) -> PyResult<MotorLimits> {
     names.push(ENVELOPE);
     let mut lim = MotorLimits::default();
     for (k, v) in d.iter() {
-        let key = str_of("motor limit name", &k)?;
+        let key = name_of("motor limit name", &k)?;
         let i = lookup("motor limit", "", &key, &names).map_err(to_py)?;
         if v.is_none() {
             continue;
@@ -25,7 +25,18 @@ pub fn motor_limits_of(d: &Bound<'_, PyDict>) -> PyResult<MotorLimits> {
         if i < LIMITS.len() {
             lim.scalars[i] = Some(float_of(&key, &v)?);
         } else {
-            let pts: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+            let pts: Vec<Bound<'_, PyAny>> = v
+                .try_iter()
+                .map_err(|_| {
+                    wrong_type(
+                        ENVELOPE,
+                        format!(
+                            "envelope={} must be a sequence of (speed, torque) pairs",
+                            shown(&v)
+                        ),
+                    )
+                })?
+                .collect::<PyResult<_>>()?;
             for (j, pt) in pts.iter().enumerate() {
                 let pair: Vec<Bound<'_, PyAny>> = pt
                     .try_iter()
@@ -135,16 +146,16 @@ pub fn check_motor<'py>(
 
 /// J_load(θ) = (M̂(θ) − jm gr²)/gr² [kg m²] at each angle, the stage by θ.
 #[pyfunction]
-#[pyo3(signature = (params, theta, jm, mechanism = "intermittent"))]
 pub fn load_inertia<'py>(
     py: Python<'py>,
     params: &Bound<'py, PyDict>,
     theta: PyReadonlyArray1<'py, f64>,
-    jm: f64,
-    mechanism: &str,
+    jm: &Bound<'py, PyAny>,
+    mechanism: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
     let p = params_of(params)?;
-    let mech = Mechanism::parse(mechanism).map_err(to_py)?;
+    let jm = float_of("jm", jm)?;
+    let mech = mechanism_of(mechanism)?;
     let model = Model::new(&p, jm, Cylinder::Pneumatic, mech).map_err(to_py)?;
     let th = theta.as_slice()?;
     check_angles(th).map_err(to_py)?;

@@ -1,7 +1,7 @@
 //! Validation of designs, drives and run options, and the functions of a
 //! design alone (critical angles, dwell angles, inverse design).
 
-use crate::convert::{drive_of, options_dict, params_of, run_options_of};
+use crate::convert::{drive_of, float_of, mechanism_of, options_dict, params_of, run_options_of};
 use crate::errors::to_py;
 use islider_core::model::kinematics;
 use islider_core::Mechanism;
@@ -13,11 +13,14 @@ use pyo3::types::PyDict;
 /// `mechanism` is None, else every rule of that mechanism (DesignError).
 #[pyfunction]
 #[pyo3(signature = (params, mechanism = None))]
-pub fn validate_params(params: &Bound<'_, PyDict>, mechanism: Option<&str>) -> PyResult<()> {
+pub fn validate_params(
+    params: &Bound<'_, PyDict>,
+    mechanism: Option<Bound<'_, PyAny>>,
+) -> PyResult<()> {
     let p = params_of(params)?;
     match mechanism {
         None => p.validate_common(),
-        Some(m) => p.validate(Mechanism::parse(m).map_err(to_py)? == Mechanism::Intermittent),
+        Some(m) => p.validate(mechanism_of(&m)? == Mechanism::Intermittent),
     }
     .map_err(to_py)
 }
@@ -46,16 +49,19 @@ pub fn dwell_angles(params: &Bound<'_, PyDict>) -> PyResult<(f64, f64)> {
     kinematics::dwell_angles(&p).map_err(to_py)
 }
 
-/// (d, e) [m] giving the wanted dwell angles [rad].
+/// (d, e) [m] giving the wanted dwell angles [rad], from lengths that
+/// break no rule of every mechanism.
 #[pyfunction]
 pub fn design_stops(
-    dwell_angle_right: f64,
-    dwell_angle_left: f64,
+    dwell_angle_right: &Bound<'_, PyAny>,
+    dwell_angle_left: &Bound<'_, PyAny>,
     params: &Bound<'_, PyDict>,
 ) -> PyResult<(f64, f64)> {
+    let right = float_of("dwell_angle_right", dwell_angle_right)?;
+    let left = float_of("dwell_angle_left", dwell_angle_left)?;
     let p = params_of(params)?;
-    islider_core::design::inverse::design_stops(dwell_angle_right, dwell_angle_left, &p)
-        .map_err(to_py)
+    p.validate_common().map_err(to_py)?;
+    islider_core::design::inverse::design_stops(right, left, &p).map_err(to_py)
 }
 
 /// Validate a run-options dict (every option checked by the core) and

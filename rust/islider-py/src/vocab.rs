@@ -89,10 +89,7 @@ pub fn lookup(
     known: Vec<String>,
     context: &str,
 ) -> PyResult<usize> {
-    let name = match name.extract::<String>() {
-        Ok(s) => s,
-        Err(_) => name.repr()?.to_string(),
-    };
+    let name = crate::convert::name_of_any(name);
     let known: Vec<&str> = known.iter().map(String::as_str).collect();
     islider_core::vocab::lookup(what, context, &name, &known).map_err(crate::errors::to_py)
 }
