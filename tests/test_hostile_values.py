@@ -207,3 +207,13 @@ def test_a_choice_of_the_wrong_type_names_its_choices():
     assert exc.value.param == "invalid" and exc.value.rule == _rule("wrong_type")
     with pytest.raises(TypeError, match=r"^mechanism=3 must be one of 'intermittent'"):
         isl.kinematics(P, [1.0], 3)
+
+
+def test_a_study_of_more_designs_than_any_is_refused_by_name_at_once():
+    for n in (10**400, 2**70):
+        with pytest.raises(isl.DesignError) as exc:
+            isl.tolerance(P, {"d": 1e-4}, n=n, t_end=T, progress=False)
+        assert exc.value.param == "n" and len(str(exc.value)) <= MAX_MESSAGE
+        assert str(exc.value).startswith("n=") and "more designs than one study takes" in str(
+            exc.value
+        )

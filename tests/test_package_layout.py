@@ -24,8 +24,9 @@ PACKAGES = ("sweeps", "charts", "reproduce", "cli", "studies", "store")
 # the facade: it imports the core's wrappers and loads the rest lazily, by
 # name).
 LAYERS = (
-    ("units", ("units",)),  # pint quantities to SI; nothing of the package
     ("vocabulary", ("_vocab",)),  # the core's tables
+    ("errors", ("_errors",)),  # DesignError of a rule by name, values shown short
+    ("units", ("units",)),  # the one parser of typed values, pint quantities to SI
     ("inputs", ("_params", "_options", "_drives")),
     ("core calls", ("_api", "_motor", "")),
     ("on the core", ("design", "_config")),  # design_for; the one TOML reader

@@ -14,8 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from .._errors import design_error, shown
 from .._params import Params
 from .._vocab import PARAMS, check_name
+from ..sweeps.grid import MAX_DESIGNS
 
 DISTS = ("normal", "uniform")
 METHODS = ("mc", "sobol")
@@ -124,10 +126,18 @@ def tolerance_draws(
 
 
 def check_count(name: str, n: Any) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, not {type(n).__name__} {n!r}")
+    """A count of designs: an int in 1..MAX_DESIGNS (a DesignError naming
+    ``name`` otherwise, a TypeError for anything but an int)."""
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, not {type(n).__name__} {shown(n)}")
     if n < 1:
-        raise ValueError(f"{name}={n} must be >= 1")
+        raise design_error(name, "not_positive", f"{name}={shown(n)} must be >= 1")
+    if n > MAX_DESIGNS:  # before anything is allocated for them
+        raise design_error(
+            name,
+            "bad_option",
+            f"{name}={shown(n)} is more designs than one study takes ({MAX_DESIGNS:.0e})",
+        )
     return int(n)
 
 
