@@ -53,6 +53,8 @@ P = isl.Params()
 DC = isl.DcMotor()
 CS = isl.ConstantSpeed()
 T = 0.002  # s: a run that accepts a value is short
+RUN = isl.simulate(P, DC, 0.05)
+LIMITS = isl.MotorLimits(torque_peak=10.0)
 PM_BASE = {"kt": {"iq": 20.0}, "bm": {"iq": 20.0}, "jm": {"iq": 20.0}, "kp": {"speed_ref": 30.0}}
 PM_BASE.update({f: {"speed_ref": 30.0, "kp": 2.0} for f in ("ki", "iq_max")})
 
@@ -123,6 +125,9 @@ def _calls():
     yield "reduced_dynamics", "cylinder", lambda v: isl.reduced_dynamics(P, [1.0], cylinder=v)
     yield "reduced_dynamics", "stage", lambda v: isl.reduced_dynamics(P, [1.0], stage=v)
     yield "dwell_map", "designs", lambda v: isl.dwell_map(P, {"k": v})
+    yield "check_motor", "gr", lambda v: isl.check_motor(RUN.metrics, LIMITS, gr=v)
+    yield "check_motor", "metrics", lambda v: isl.check_motor(v, LIMITS)
+    yield "check_motor", "limits", lambda v: isl.check_motor(RUN.metrics, v)
 
 
 CALLS = list(_calls())
@@ -172,6 +177,8 @@ def _rule(name: str) -> int:
         (lambda: isl.design_for(10**400, 0.1), "dwell_time_right"),
         (lambda: isl.simulate(P, DC, 10**400), "t_end"),
         (lambda: isl.kinematics(P, [10**400]), "theta"),
+        (lambda: isl.sweep({"d": [10**400]}, t_end=T, progress=False), "grid['d']"),
+        (lambda: isl.check_motor(RUN.metrics, LIMITS, gr=10**400), "gr"),
     ],
 )
 def test_a_number_no_float_holds_is_the_out_of_range_rule(call, param):

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._api import real_array
 from ._params import Params, params_or_default
 from ._vocab import MOTOR_LIMITS
 
@@ -103,11 +104,11 @@ def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
         if np.asarray(v).dtype.kind in "fiub"
     }
     n = int(np.prod(shape)) if shape else 1
-    g = np.ascontiguousarray(
-        np.broadcast_to(np.asarray(1.0 if gr is None else gr, dtype=float), shape).ravel()
-    )
-    if g.size != n:
-        raise ValueError(f"gr has {g.size} values for {n} designs")
+    g = real_array("gr", 1.0 if gr is None else gr)
+    try:
+        g = np.ascontiguousarray(np.broadcast_to(g, shape).ravel())
+    except ValueError:
+        raise ValueError(f"gr has shape {g.shape}: one number, or one per design ({n})") from None
     out = _core.check_motor(cols, limits.to_dict(), g, points)
     if not shape:
         return {k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()}
@@ -128,7 +129,6 @@ def load_inertia(
     without the rotor, reflected to the motor shaft, at crank angles
     ``theta`` [rad] (the stage chosen by θ). ``drive`` gives Jm (default
     the paper's DC motor; ConstantSpeed has none)."""
-    from ._api import real_array
     from ._drives import drive_or_default
 
     d = drive_or_default(drive)

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from .._api import real_array
 from .._vocab import PARAMS, check_name
 from ..store.chunks import Block
 
@@ -35,6 +36,8 @@ def normalise_grid(grid: Any) -> dict[str, np.ndarray]:
             raise TypeError(f"grid keys must be parameter names (str), not {name!r}")
         check_name("parameter", name, PARAMS)
         arr = np.atleast_1d(np.asarray(values))
+        if arr.dtype == object:  # ints beyond a float are out_of_range, by name
+            arr = np.atleast_1d(real_array(f"grid[{name!r}]", values))
         if (
             arr.dtype == object
             or arr.dtype == bool
