@@ -137,7 +137,10 @@ impl Drive {
                             return Err(Error::new(
                                 "iq_max",
                                 Rule::NotPositive,
-                                format!("iq_max={iq_max} must be > 0 (or infinite for no limit)"),
+                                format!(
+                                    "iq_max={} must be > 0 (or infinite for no limit)",
+                                    crate::error::val(iq_max)
+                                ),
                             ));
                         }
                     }
