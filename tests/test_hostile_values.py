@@ -36,6 +36,7 @@ HOSTILE = {
     "list": [1.0, 2.0],
     "-1": -1,
     "-1.0": -1.0,
+    "-1e300": -1e300,  # printed in full, a message of 300 digits
     "nan": math.nan,
     "inf": math.inf,
     "dict": {},
