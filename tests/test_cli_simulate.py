@@ -133,6 +133,7 @@ def test_parquet_without_pyarrow_is_a_clear_error(tmp_path, monkeypatch, capsys)
         ('[drive]\nkind = "ac"\n', ["[drive] kind", "line 2", "'ac'"]),
         ('[options]\nimpact = "soft"\n', ["[options] impact", "line 2", "'soft'", "plastic"]),
         ("[options]\nt_end = -1\n", ["[options] t_end", "line 2", "t_end=-1"]),
+        ("[params]\nd = 1" + "0" * 5000 + "\n", ["integer of thousands of digits"]),
     ],
 )
 def test_config_errors_name_the_key_and_line(text, words, tmp_path, monkeypatch, capsys):

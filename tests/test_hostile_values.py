@@ -27,6 +27,7 @@ HOSTILE = {
     "semicolon": "1 m; 2",
     "power": "10**400 mm",
     "10**400": 10**400,
+    "-10**5000": -(10**5000),  # no repr: more than 4300 digits
     "2**70": 2**70,
     "-2**70": -(2**70),
     "np.True_": np.True_,

@@ -123,6 +123,10 @@ class Config:
             self.doc: dict[str, Any] = toml.loads(text)
         except toml.TOMLDecodeError as exc:
             raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+        except ValueError:  # an int of more than sys.get_int_max_str_digits() digits
+            raise ConfigError(
+                f"{path}: an integer of thousands of digits; no value of the model has as many"
+            ) from None
 
     # -- where ------------------------------------------------------------
 

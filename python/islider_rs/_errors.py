@@ -6,6 +6,7 @@ Quantity of one cut to a few dozen characters)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from ._core import DesignError
@@ -37,12 +38,12 @@ def shown(value: Any) -> str:
     scientific notation with its digit count, a pint Quantity as magnitude
     and unit, anything longer than :data:`SHOWN_MAX` characters cut."""
     if isinstance(value, int) and not isinstance(value, bool):
-        digits = str(abs(value))
-        if len(digits) > 24:
-            sign = "-" if value < 0 else ""
-            n = len(digits)
-            return f"{sign}{digits[0]}.{digits[1:4]}e+{n - 1} (an int of {n} digits)"
-        return str(value)
+        if value.bit_length() <= 80:  # up to 24 digits, in full
+            return str(value)
+        # no str(): an int of more than 4300 digits has none (sys.get_int_max_str_digits)
+        e = math.log10(abs(value))
+        sign = "-" if value < 0 else ""
+        return f"{sign}{10 ** (e - int(e)):.3f}e+{int(e)} (an int of {int(e) + 1} digits)"
     if type(value).__module__.startswith("pint") and hasattr(value, "magnitude"):
         return f"{shown(value.magnitude)} {value.units:~}".strip()
     text = repr(value)

@@ -17,7 +17,7 @@ from .. import _api
 from .._api import NotSettledWarning
 from .._core import DesignError
 from .._drives import drive_or_default
-from .._errors import design_error
+from .._errors import design_error, shown
 from .._options import RunOptions
 from .._params import Params, params_or_default
 from .._vocab import RULES
@@ -178,7 +178,7 @@ def sweep(
             raise TypeError(f"chunk_size must be an int or None, not {type(chunk_size).__name__}")
         if chunk_size < 1:
             raise design_error(
-                "chunk_size", "not_positive", f"chunk_size={chunk_size} must be >= 1"
+                "chunk_size", "not_positive", f"chunk_size={shown(chunk_size)} must be >= 1"
             )
     grid = normalise_grid(grid)
     names = list(grid)

@@ -28,21 +28,42 @@ const SHOWN_MAX: usize = 40;
 /// scientific notation with its digit count, anything longer than
 /// [`SHOWN_MAX`] characters cut with "...".
 pub fn shown(v: &Bound<'_, PyAny>) -> String {
+    if v.is_exact_instance_of::<PyInt>() {
+        if let Some(text) = big_int(v) {
+            return text;
+        }
+    }
     let text = v
         .repr()
         .map(|r| r.to_string())
         .unwrap_or_else(|_| type_name(v));
-    if v.is_exact_instance_of::<PyInt>() && text.len() > 24 {
-        let (sign, digits) = text.strip_prefix('-').map_or(("", &text[..]), |d| ("-", d));
-        return format!(
-            "{sign}{}.{}e+{} (an int of {} digits)",
-            &digits[..1],
-            &digits[1..4],
-            digits.len() - 1,
-            digits.len()
-        );
-    }
     cut(&text)
+}
+
+/// An int of more than 24 digits in scientific notation with its digit
+/// count (None for a shorter one), without its repr: an int of more than
+/// 4300 digits has none (`sys.get_int_max_str_digits`).
+fn big_int(v: &Bound<'_, PyAny>) -> Option<String> {
+    let bits: u64 = v.call_method0("bit_length").ok()?.extract().ok()?;
+    if bits <= 80 {
+        return None;
+    }
+    let abs = v.call_method0("__abs__").ok()?;
+    let e: f64 = v
+        .py()
+        .import("math")
+        .ok()?
+        .call_method1("log10", (abs,))
+        .ok()?
+        .extract()
+        .ok()?;
+    let sign = if v.lt(0).unwrap_or(false) { "-" } else { "" };
+    let d = e.floor();
+    Some(format!(
+        "{sign}{:.3}e+{d} (an int of {} digits)",
+        10f64.powf(e - d),
+        d + 1.0
+    ))
 }
 
 /// `text` cut to [`SHOWN_MAX`] characters ("..." at the end if it was longer).
