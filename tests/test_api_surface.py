@@ -9,7 +9,7 @@ import islider_rs as isl
 
 API = [
     "Params", "critical_angles", "dwell_angles", "design_stops", "kinematics", "ConstantSpeed",
-    "DcMotor", "PmServo", "simulate", "simulate_batch", "sweep", "design_for",
+    "DcMotor", "PmServo", "simulate", "simulate_batch", "sweep", "design_for", "open_store",
 ]  # fmt: skip
 RESULT = (
     "t theta omega alpha stage x x_dot x_ddot phi phi_dot phi_ddot xd xd_dot xd_ddot "

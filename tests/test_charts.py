@@ -132,7 +132,7 @@ def test_kinematic_prediction_is_dwell_angle_over_mean_speed(ds):
     assert abs(float(pred[i, j]) - sim) < 0.15 * sim
 
 
-def test_chart_store_zarr_netcdf_and_partial(tmp_path, ds):
+def test_chart_store_zarr_netcdf_and_partial(tmp_path, ds, monkeypatch):
     store = str(tmp_path / "run.zarr")
     grid = {"d": [0.14, 0.16, 0.19], "e": [0.06, 0.07, 0.08]}
     isl.sweep(grid, store=store, t_end=0.3, dt=2e-4, progress=False)
@@ -149,16 +149,25 @@ def test_chart_store_zarr_netcdf_and_partial(tmp_path, ds):
     ds.to_netcdf(nc)
     _valid(charts.chart_store(nc, metric="period", ms=0.6))
 
-    # a half-finished store still charts (the rest hatched "not run yet")
-    import zarr
+    # a half-finished store still charts (the rest hatched "not run yet"):
+    # the sweep stopped by Ctrl-C after its first chunk of three designs
+    from islider_rs.sweeps import chunk
 
-    g = zarr.open_group(store, mode="r+")
-    g["done"][1:, :] = 0
-    g["status"][1:, :] = -1
-    for m in isl.METRIC_NAMES:
-        g[m][1:, :] = np.nan
-    _valid(charts.chart_store(store, out=tmp_path / "partial"))
-    assert xr.open_zarr(store)["done"].sum() == 3
+    real_chunk = chunk.run_chunk
+
+    def first_only(*a):
+        if first_only.calls:
+            raise KeyboardInterrupt
+        first_only.calls += 1
+        return real_chunk(*a)
+
+    first_only.calls = 0
+    monkeypatch.setattr(chunk, "run_chunk", first_only)
+    part = str(tmp_path / "part.zarr")
+    with pytest.raises(KeyboardInterrupt):
+        isl.sweep(grid, store=part, t_end=0.3, dt=2e-4, chunk_size=3, progress=False)
+    _valid(charts.chart_store(part, out=tmp_path / "partial"))
+    assert isl.open_store(part)["done"].sum() == 3
 
 
 def test_chart_store_missing(tmp_path):

@@ -6,7 +6,6 @@ import re
 
 import numpy as np
 import pytest
-import xarray as xr
 
 import islider_rs as isl
 from islider_rs.cli import main
@@ -58,7 +57,7 @@ def test_tolerance_example_runs_and_equals_the_api(tmp_path, capsys):
     kw = config.load_tolerance(path)
     kw.pop("cfg"), kw.pop("charts")
     res = isl.tolerance(**kw, progress=False)
-    stored = xr.open_zarr(tmp_path / "tol.zarr")
+    stored = isl.open_store(tmp_path / "tol.zarr")
     assert np.array_equal(stored["dwell_right"].values, res.samples["dwell_right"].values)
     assert f"yield {res.yield_fraction:.4%}" in out
 
@@ -72,8 +71,22 @@ def test_sensitivity_and_optimize_examples_run(tmp_path, capsys):
     assert "not differentiable" in out and "on the front" in out
     assert (tmp_path / "sensitivity_tornado_dwell_right.png").exists()
     assert (tmp_path / "optimize_front.png").exists()
-    front = xr.open_zarr(tmp_path / "optimize.zarr", group="front")
+    front = isl.open_store(tmp_path / "optimize.zarr", group="front")
     assert (front["current_peak"].values <= 60.0).all()
+    # both stores verify: the sensitivity's written whole, the optimisation's
+    # groups added under its lock, inside the checksums
+    from islider_rs.store import StoreDamagedError, verify_store
+
+    sen = isl.open_store(tmp_path / "sensitivity.zarr")
+    assert set(sen.data_vars) == {"derivative", "error", "elasticity", "note", "value"}
+    found = verify_store(tmp_path / "optimize.zarr")
+    assert found.ok and found.groups == ["evaluations", "front"], found
+    assert not (tmp_path / "optimize.zarr.lock").exists()
+    for store, var in (("optimize.zarr", "front/current_peak"), ("sensitivity.zarr", "value")):
+        chunk = next(p for p in (tmp_path / store / var).iterdir() if not p.name.startswith("."))
+        chunk.write_bytes(chunk.read_bytes()[:-1] + bytes([chunk.read_bytes()[-1] ^ 1]))
+        with pytest.raises(StoreDamagedError, match=re.escape(str(chunk))):
+            isl.open_store(tmp_path / store)
 
 
 @pytest.mark.parametrize(

@@ -10,13 +10,16 @@ one long design within 0.5 s, in simulate and in simulate_batch."""
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import textwrap
 import time
 import warnings
+from typing import Any
 
 import numpy as np
 import pytest
@@ -191,8 +194,8 @@ def test_sigkill_mid_run_then_resume_equals_a_clean_run(tmp_path, layout, refere
     wait_for_line(proc, "BLOCKED")  # 3 chunks computed, the 4th under way
     checks = os.path.join(path, CHECKS_DIR)
 
-    def committed() -> int:  # checksums renamed into place (not "<key>.tmp-<pid>")
-        return sum(".tmp-" not in f for f in os.listdir(checks))
+    def committed() -> int:  # chunks' checksums renamed into place (not "<key>.tmp-<pid>")
+        return sum(f.replace(".", "").isdigit() for f in os.listdir(checks))
 
     deadline = time.monotonic() + TIMEOUT
     while committed() < 3:  # the writer thread commits the third
@@ -292,6 +295,280 @@ def test_the_cli_reports_a_store_in_use_in_one_line(tmp_path, layout):
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("islider: error:"), out.stderr
     assert "in use by PID" in lines[0]
+
+
+# -- stores that verify (issue 27): coordinates, metadata, identity, I/O ------
+
+
+@pytest.fixture(scope="module")
+def clean_stores(tmp_path_factory, references):
+    """One finished store per layout (copied by each test that damages one)."""
+    root = tmp_path_factory.mktemp("clean")
+    out = {}
+    for layout, run in RUNS.items():
+        out[layout] = str(root / f"{layout}.zarr")
+        run(out[layout])
+    return out
+
+
+@pytest.fixture
+def store_copy(tmp_path, clean_stores, layout) -> str:
+    path = str(tmp_path / "s.zarr")
+    shutil.copytree(clean_stores[layout], path)
+    return path
+
+
+def _flip(file: str) -> None:
+    with open(file, "rb") as f:
+        data = bytearray(f.read())
+    data[len(data) // 2] ^= 0x01
+    with open(file, "wb") as f:
+        f.write(bytes(data))
+
+
+def _edit_json(file: str, edit) -> None:
+    with open(file) as f:
+        doc = json.load(f)
+    edit(doc)
+    with open(file, "w") as f:
+        json.dump(doc, f)
+
+
+def _consolidated(key: str, field: str, value):
+    def edit(doc):
+        doc["metadata"][key][field] = value
+
+    return ".zmetadata", edit
+
+
+# each damage: (the file it names, relative to the store; how it is made)
+# for a layout, from the chunk keys and the static arrays: the grid's
+# coordinates k (one chunk, "0") and the flat list's design columns (keyed
+# like the results)
+def damages(layout: str) -> dict[str, tuple[str, Any]]:
+    key = KEY[layout].format
+    col = {"grid": "0", "flat": key(1)}[layout]
+    return {
+        "truncated chunk": (f"omega_mean/{key(1)}", lambda f: os.truncate(f, 10)),
+        "flipped chunk": (f"dwell_right/{key(3)}", _flip),
+        "deleted chunk": (f"revolutions/{key(4)}", os.unlink),
+        "flipped coordinate": (f"k/{col}", _flip),
+        "deleted coordinate": (f"mu/{col}", os.unlink),
+        "dtype in .zmetadata": (
+            ".zmetadata",
+            lambda f: _edit_json(f, _consolidated("omega_mean/.zarray", "dtype", "<f4")[1]),
+        ),
+        "fill value in .zarray": (
+            "period/.zarray",
+            lambda f: _edit_json(f, lambda d: d.update(fill_value=1.0)),
+        ),
+        "units in .zattrs": (
+            "dwell_right/.zattrs",
+            lambda f: _edit_json(f, lambda d: d.update(units="ms")),
+        ),
+        "an attribute in .zmetadata": (
+            ".zmetadata",
+            lambda f: _edit_json(f, lambda d: d["metadata"][".zattrs"].update(t_end=20.0)),
+        ),
+    }
+
+
+DAMAGES = sorted(damages("grid"))
+
+
+def damage(path: str, layout: str, kind: str) -> str:
+    """Make the damage ``kind`` in the store ``path``; the file it names."""
+    rel, make = damages(layout)[kind]
+    make(os.path.join(path, rel))
+    return f"{path}/{rel}"
+
+
+@pytest.mark.parametrize("kind", DAMAGES)
+def test_readers_refuse_a_damaged_store_naming_the_file(store_copy, layout, kind, capsys):
+    from islider_rs.cli import main
+    from islider_rs.store import StoreDamagedError, verify_store
+
+    file = damage(store_copy, layout, kind)
+    with pytest.raises(StoreDamagedError) as info:
+        isl.open_store(store_copy)
+    msg = str(info.value)
+    assert file in msg and "\n" not in msg, msg
+    assert any(file in p for p in verify_store(store_copy).problems)
+    # islider verify: one line per problem, naming the file, exit 1
+    assert main(["verify", store_copy]) == 1
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines and all(ln.startswith(f"{store_copy}: damaged: ") for ln in lines), lines
+    assert any(file in ln for ln in lines), lines
+    if layout == "grid":  # islider chart reads through the verifying reader
+        assert main(["chart", store_copy, "--x", "k", "--y", "mu"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and file in err[0], err
+
+
+def test_a_clean_store_verifies_and_reads_what_was_computed(clean_stores, layout, reference):
+    from islider_rs.cli import main
+
+    same(isl.open_store(clean_stores[layout]), reference)
+    assert main(["verify", clean_stores[layout]]) == 0
+
+
+@pytest.mark.parametrize(
+    "kind",
+    ["flipped coordinate", "dtype in .zmetadata", "fill value in .zarray", "units in .zattrs"],
+)
+def test_a_damaged_static_part_is_refused_on_resume(store_copy, layout, kind, monkeypatch):
+    from islider_rs.store import StoreDamagedError
+
+    file = damage(store_copy, layout, kind)
+    calls = count_chunks(monkeypatch)
+    with pytest.raises(StoreDamagedError, match="delete it and rerun") as info:
+        RUNS[layout](store_copy)
+    assert file in str(info.value)
+    assert calls == []
+
+
+def test_a_chunk_begun_but_not_committed_reads_as_not_run(store_copy, layout, reference):
+    from islider_rs.store import verify_store
+
+    # what a writer stopped between its data and its commit leaves
+    os.unlink(os.path.join(store_copy, CHECKS_DIR, KEY[layout].format(2)))
+    found = verify_store(store_copy)
+    assert found.ok and found.written == [KEY[layout].format(2)], found
+    ds = isl.open_store(store_copy)
+    rows = slice(2, 3) if layout == "grid" else slice(4, 6)  # the chunk's designs
+    assert (ds["status"].values[rows] == -1).all() and (ds["done"].values[rows] == 0).all()
+    assert np.isnan(ds["omega_mean"].values[rows]).all()
+    keep = np.ones(ds["status"].shape, dtype=bool)
+    keep[rows] = False
+    for v, want in reference.items():  # the committed chunks as computed
+        np.testing.assert_array_equal(ds[v].values[keep], want[keep], err_msg=v)
+    if layout == "flat":  # the design columns are not results: never masked
+        assert np.isfinite(ds["k"].values).all()
+
+
+def test_a_deleted_checks_folder_is_rebuilt_by_recomputing(
+    store_copy, layout, reference, monkeypatch
+):
+    from islider_rs.store import StoreDamagedError
+
+    shutil.rmtree(os.path.join(store_copy, CHECKS_DIR))
+    with pytest.raises(StoreDamagedError, match="cannot be verified.*rerun its sweep or study"):
+        isl.open_store(store_copy)
+    calls = count_chunks(monkeypatch)
+    with pytest.warns(StoreRepairWarning, match=f"{CHECKS_DIR} was missing") as rec:
+        same(RUNS[layout](store_copy), reference)
+    assert len(calls) == N_CHUNKS  # no chunk can be verified: all recomputed
+    assert "equal this" in str(rec[0].message)  # the static part, against the run's own
+    same(isl.open_store(store_copy), reference)
+
+
+def test_a_store_without_a_static_checksum_is_verified_against_the_run(
+    store_copy, layout, reference, monkeypatch
+):
+    from islider_rs.store import StoreDamagedError
+
+    static = os.path.join(store_copy, CHECKS_DIR, "static")
+    os.unlink(static)  # a store written before the static checksum
+    with pytest.raises(StoreDamagedError, match="cannot be verified"):
+        isl.open_store(store_copy)
+    calls = count_chunks(monkeypatch)
+    with pytest.warns(StoreRepairWarning, match="no checksum of its coordinates and metadata"):
+        same(RUNS[layout](store_copy), reference)
+    assert calls == []  # its chunks' checksums verified: nothing recomputed
+    same(isl.open_store(store_copy), reference)
+    # such a store whose coordinate was changed is refused, naming the file
+    os.unlink(static)
+    file = damage(store_copy, layout, "flipped coordinate")
+    with pytest.raises(StoreDamagedError, match="has no checksum") as info:
+        RUNS[layout](store_copy)
+    assert file.rsplit("/", 1)[0] in str(info.value)  # the coordinate's array
+
+
+@pytest.mark.parametrize("spelling", ["slash", "symlink"])
+def test_one_lock_however_the_store_is_named(tmp_path, layout, spelling):
+    path = str(tmp_path / "s.zarr")
+    proc = start(layout, path, BLOCK_AFTER_CHUNKS.format(n=1))
+    wait_for_line(proc, "BLOCKED")  # the first writer holds the store
+    other = path + "/"
+    if spelling == "symlink":
+        other = str(tmp_path / "link.zarr")
+        os.symlink(path, other)
+    with pytest.raises(StoreInUseError, match=f"in use by PID {proc.pid}"):
+        RUNS[layout](other)
+    kill(proc)
+
+
+def test_a_new_store_named_with_a_trailing_slash(tmp_path, layout, reference):
+    path = str(tmp_path / "s.zarr")
+    same(RUNS[layout](path + "/"), reference)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.zarr"]
+    same(isl.open_store(path), reference)
+
+
+def test_a_full_disk_is_one_line_naming_the_file(tmp_path, layout, reference, monkeypatch, capsys):
+    import errno
+
+    import zarr.storage._local as local
+
+    from islider_rs.store import StoreIOError
+
+    path = str(tmp_path / "s.zarr")
+    target = os.path.join(os.path.realpath(path), "done", KEY[layout].format(2))
+    real_put = local._put
+
+    def put(file, value, exclusive=False):  # the disk fills at chunk 2's done flags
+        if str(file) == target:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real_put(file, value, exclusive=exclusive)
+
+    monkeypatch.setattr(local, "_put", put)
+    with pytest.raises(StoreIOError) as info:
+        RUNS[layout](path)
+    msg = str(info.value)
+    assert f"{path}/done/{KEY[layout].format(2)}" in msg and "disk is full" in msg, msg
+    assert "\n" not in msg and len(msg) <= 300 and info.value.errno == errno.ENOSPC
+    # the command line: one line, exit 2
+    from islider_rs.cli import main
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(CLI_CONFIG[layout] + "[options]\nt_end = 0.05\ndt = 2e-4\nchunk_size = 2\n")
+    cli_path = str(tmp_path / "cli.zarr")
+    target = os.path.join(os.path.realpath(cli_path), "done", KEY[layout].format(2))
+    assert main([*_cli(layout, str(cfg), cli_path), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{cli_path}/done/" in err[0] and "disk is full" in err[0], err
+    monkeypatch.setattr(local, "_put", real_put)
+    same(RUNS[layout](path), reference)  # the space freed: the rerun resumes
+
+
+def test_an_unwritable_directory_is_one_line_naming_the_path(tmp_path, layout, monkeypatch):
+    import errno
+
+    from islider_rs.store import StoreIOError
+    from islider_rs.store import lock as lock_mod
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    path = str(ro / "s.zarr")
+    if os.geteuid() != 0:  # a real read-only directory (root may write any)
+        ro.chmod(0o555)
+    else:  # as root: the error the kernel gives a read-only file system
+        real_open = os.open
+
+        def refuse(file, *a, **kw):
+            if str(file).startswith(str(ro)):
+                raise OSError(errno.EROFS, os.strerror(errno.EROFS), str(file))
+            return real_open(file, *a, **kw)
+
+        monkeypatch.setattr(lock_mod.os, "open", refuse)
+    try:
+        with pytest.raises(StoreIOError) as info:
+            RUNS[layout](path)
+    finally:
+        ro.chmod(0o755)
+    msg = str(info.value)
+    assert msg.startswith(f"{path}: cannot create the lock ") and f"{path}.lock" in msg, msg
+    assert "give a store" in msg and "\n" not in msg
 
 
 INTERRUPT = """

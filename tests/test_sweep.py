@@ -497,6 +497,45 @@ chunk_size = 1
     assert sweep_mod.run_config(cfg, out=out, progress=False) == out  # already there
 
 
+def test_config_out_suffix_names_its_format(tmp_path, capsys):
+    from islider_rs.cli import main
+
+    cfg = _write(tmp_path, "[grid]\nd = [0.15, 0.16]\ne = [0.06, 0.07, 0.08]\n[options]\n"
+                 "t_end = 0.3\ndt = 2e-4\nchunk_size = 2\n")  # fmt: skip
+    # .csv: a CSV table, one row a design, not a Zarr directory named x.csv
+    csv = tmp_path / "x.csv"
+    assert main(["sweep", cfg, "--out", str(csv), "--no-progress"]) == 0
+    assert csv.is_file() and not (tmp_path / "x.partial.zarr").exists()
+    import pandas as pd
+
+    table = pd.read_csv(csv)
+    want = isl.sweep({"d": [0.15, 0.16], "e": [0.06, 0.07, 0.08]}, progress=False, **RUN)
+    assert list(table.columns[:2]) == ["d", "e"] and len(table) == 6
+    flat = want.to_dataframe().reset_index()
+    for col in ["d", "e", "status", *isl.METRIC_NAMES]:
+        np.testing.assert_allclose(table[col], flat[col], rtol=1e-15, err_msg=col)
+    # another suffix is refused in one line, naming the three formats, before running
+    capsys.readouterr()
+    assert main(["sweep", cfg, "--out", str(tmp_path / "x.json"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ".zarr" in err[0] and ".nc" in err[0] and ".csv" in err[0], err
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_config_to_netcdf_without_an_engine_is_refused(tmp_path, monkeypatch):
+    import importlib.util
+
+    cfg = _write(tmp_path, "[grid]\nd = [0.15]\n")
+    real = importlib.util.find_spec
+    missing = {"netCDF4", "h5netcdf", "scipy"}
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name in missing else real(name, *a)
+    )
+    with pytest.raises(ValueError, match=r"NetCDF needs netCDF4, h5netcdf or scipy"):
+        sweep_mod.run_config(cfg, out=str(tmp_path / "r.nc"), progress=False)
+    assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]  # nothing run, nothing written
+
+
 BAD = [
     (
         "[grid]\nd = [0.15]\n[options]\nt_ned = 0.5\n",

@@ -40,6 +40,7 @@ if TYPE_CHECKING:  # the names loaded on first use (below), for type checkers
     from . import sweeps as sweeps
     from .design import design_for
     from .explorer import explore
+    from .store.reader import open_store
     from .studies.optimize import optimize
     from .studies.sensitivity import sensitivity
     from .studies.tolerance import tolerance
@@ -51,6 +52,8 @@ _LAZY = {
     "design_for": ("design", "design_for"),
     "charts": ("charts", None),
     "sweeps": ("sweeps", None),
+    # the verifying reader of stores (issue 27)
+    "open_store": ("store.reader", "open_store"),
     # design studies (issue 11)
     "tolerance": ("studies", "tolerance"),
     "sensitivity": ("studies", "sensitivity"),
@@ -99,6 +102,7 @@ __all__ = [
     "explore",
     "kinematics",
     "load_inertia",
+    "open_store",
     "reduced_dynamics",
     "simulate",
     "simulate_batch",

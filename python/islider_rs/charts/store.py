@@ -12,8 +12,12 @@ _STORE_SUFFIXES = (".zarr", ".nc", ".nc4", ".netcdf")
 
 
 def open_store(path: str | os.PathLike):
-    """A sweep store (Zarr directory, or NetCDF file) as a loaded Dataset."""
+    """A sweep store as a loaded Dataset: a Zarr directory read through the
+    verifying reader (:func:`islider_rs.open_store`: a damaged store raises,
+    naming the damage), or a NetCDF file (which has no checksums)."""
     import xarray as xr
+
+    from ..store.reader import open_store as open_verified
 
     p = os.fspath(path)
     if not os.path.exists(p):
@@ -21,7 +25,7 @@ def open_store(path: str | os.PathLike):
     if os.path.isfile(p):
         with xr.open_dataset(p) as ds:
             return ds.load()
-    with xr.open_zarr(p, chunks=None) as ds:
+    with open_verified(p) as ds:
         return ds.load()
 
 

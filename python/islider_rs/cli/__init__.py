@@ -2,8 +2,9 @@
 
     islider reproduce [--out DIR] [--quick]      the paper's Fig. 5, Fig. 6 and numbers
     islider simulate [options | --config F.toml] one design: metrics, series, plot
-    islider sweep CONFIG.toml [--out P]          a sweep described in TOML
+    islider sweep CONFIG.toml [--out P]          a sweep described in TOML (.zarr/.nc/.csv)
     islider chart P [--x d --y e --metric M]     charts of a sweep store
+    islider verify STORE                         check a store's checksums, name the damage
     islider tolerance|sensitivity|optimize CONFIG.toml [--out STEM]  a design study
     islider animate [options] [--out F.gif|.mp4] the linkage moving, from one run
     islider explore [--port N] [--no-browser]    the interactive design explorer
@@ -21,6 +22,7 @@ User errors (bad values, bad TOML, missing files) print one line
     studies.py   the tolerance, sensitivity and optimize commands
     animate.py   the animate command
     explore.py   the explore command (the app: islider_rs.explorer)
+    verify.py    the verify command (the reader: islider_rs.store.reader)
     entry.py     main(): run a command, one-line errors
 """
 

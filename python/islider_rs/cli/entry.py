@@ -15,6 +15,7 @@ from .parser import PROG, CliError, build_parser
 from .simulate import cmd_simulate
 from .studies import cmd_study
 from .study_parsers import STUDIES
+from .verify import cmd_verify
 
 COMMANDS = {
     "reproduce": cmd_reproduce,
@@ -24,6 +25,7 @@ COMMANDS = {
     **dict.fromkeys(STUDIES, cmd_study),  # tolerance, sensitivity, optimize
     "animate": cmd_animate,
     "explore": cmd_explore,
+    "verify": cmd_verify,
 }
 
 

@@ -12,6 +12,7 @@ from .._drives import FIELD_HELP
 from .._vocab import CHANNELS, METRICS, PARAMS, RUN_OPTIONS
 from ..reproduce.paper import OMEGA, VT
 from .study_parsers import add_parsers as add_study_parsers
+from .verify import add_parser as add_verify_parser
 
 PROG = "islider"
 #: The channels ``islider simulate --plot`` draws, one panel each.
@@ -296,7 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument(
         "--out",
         metavar="P",
-        help="Zarr store, or a NetCDF file if it ends in .nc "
+        help="Zarr store (.zarr), NetCDF file (.nc) or CSV table (.csv), by the suffix "
         "(default: CONFIG with the suffix .zarr)",
     )
     swp.add_argument("--example", action="store_true", help="an example config")
@@ -338,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="fix the other swept parameters, e.g. P --sel k=100 ms=0.5 (give P first)",
     )
     add_study_parsers(sub)  # the design studies (issue 11)
+    add_verify_parser(sub)  # the verifying reader (issue 27)
     _add_explore(sub)
     return parser
 

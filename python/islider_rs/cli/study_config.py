@@ -295,12 +295,14 @@ def _print_tolerance(res) -> None:
 
 def run_sensitivity(config, out=None, progress: bool = True) -> list[str]:
     """Run a sensitivity study from TOML: ``<out>.zarr`` (derivative,
-    error, elasticity, note, value), ``<out>_sensitivity.csv`` (a row per
+    error, elasticity, note, value; written whole and checksummed, read
+    with :func:`islider_rs.open_store`), ``<out>_sensitivity.csv`` (a row per
     metric and parameter) and a tornado chart per charted metric. Returns
     the paths written."""
     import xarray as xr
 
     from ..charts.study_charts import tornado
+    from ..store.finished import write_finished
     from ..studies.sensitivity import sensitivity
 
     kw = load_sensitivity(config)
@@ -319,7 +321,7 @@ def run_sensitivity(config, out=None, progress: bool = True) -> list[str]:
         attrs=sen.samples.attrs,
     )
     store = str(stem) + ".zarr"
-    ds.to_zarr(store, mode="w", zarr_format=2, consolidated=True)
+    write_finished(store, ds)  # whole, checksummed, under the lock
     table = ds[["derivative", "error", "elasticity", "note"]].to_dataframe()
     table.to_csv(f"{stem}_sensitivity.csv")
     files = [store, f"{stem}_sensitivity.csv"]
@@ -332,13 +334,14 @@ def run_sensitivity(config, out=None, progress: bool = True) -> list[str]:
 
 def run_optimize(config, out=None, progress: bool = True) -> list[str]:
     """Run a design optimisation from TOML: ``<out>.zarr`` (the sample,
-    resumable; then the groups ``front`` and ``evaluations``),
+    resumable; then the groups ``front`` and ``evaluations``, each written
+    under the store's lock and checksummed),
     ``<out>_front.csv``, ``<out>_best.csv`` and the front's chart. Returns
     the paths written."""
     import pandas as pd
 
     from ..charts.study_charts import pareto_front
-    from ..store.zarr_store import add_group
+    from ..store.finished import add_group
     from ..studies.optimize import optimize
 
     kw = load_optimize(config)

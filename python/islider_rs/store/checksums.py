@@ -9,7 +9,7 @@ from __future__ import annotations
 import glob
 import hashlib
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -19,13 +19,19 @@ from .layouts import RESULTS
 CHECKS_DIR = ".islider_checks"
 
 
-def digest(res: Mapping[str, np.ndarray]) -> str:
-    """The checksum file's text for a chunk's stored values of RESULTS."""
-    lines = []
-    for name in RESULTS:
-        h = hashlib.sha256(np.ascontiguousarray(res[name]).tobytes()).hexdigest()
-        lines.append(f"{name} {h}")
-    return "\n".join(lines)
+def values_digest(values: np.ndarray) -> str:
+    """The SHA-256 of a chunk's values of one variable, as stored."""
+    return hashlib.sha256(np.ascontiguousarray(values).tobytes()).hexdigest()
+
+
+def digest_text(digests: Mapping[str, str], names: Sequence[str] = RESULTS) -> str:
+    """The checksum file's text from the digests of a chunk's variables."""
+    return "\n".join(f"{name} {digests.get(name, '-')}" for name in names)
+
+
+def digest(res: Mapping[str, np.ndarray], names: Sequence[str] = RESULTS) -> str:
+    """The checksum file's text for a chunk's stored values of ``names``."""
+    return digest_text({n: values_digest(res[n]) for n in names}, names)
 
 
 def changed(got: str, want: str) -> list[str]:

@@ -41,3 +41,33 @@ def block_shape(block: Block) -> tuple[int, ...]:
 
 def block_size(block: Block) -> int:
     return math.prod(block_shape(block))
+
+
+def regions(
+    shape: tuple[int, ...], cshape: tuple[int, ...], max_designs: int
+) -> list[tuple[Block, list[Block]]]:
+    """The blocks of :func:`blocks` gathered into regions of at most about
+    ``max_designs`` designs (a region: a hyper-rectangle read in one call,
+    and the blocks inside it, in key order). Blocks cut by
+    :func:`chunk_shape` (leading dims 1, one dim split, trailing dims
+    whole) gather into runs along the split dim; other cuts give one
+    region a block."""
+    every = blocks(shape, cshape)
+    whole = [c >= n for c, n in zip(cshape, shape, strict=True)]
+    if all(whole):
+        return [(every[0], every)] if every else []
+    k = max(i for i, w in enumerate(whole) if not w)  # the split dim
+    if any(c != 1 for c in cshape[:k]):
+        return [(b, [b]) for b in every]
+    inner = math.prod(shape[k + 1 :]) * cshape[k]
+    per = max(1, max_designs // max(1, inner))  # blocks a region, along dim k
+    out: list[tuple[Block, list[Block]]] = []
+    n_k = len(range(0, shape[k], cshape[k]))
+    for start in range(0, len(every), n_k):  # one run of blocks a leading index
+        run = every[start : start + n_k]
+        for j in range(0, n_k, per):
+            group = run[j : j + per]
+            first, last = group[0], group[-1]
+            region = (*first[:k], slice(first[k].start, last[k].stop), *first[k + 1 :])
+            out.append((region, group))
+    return out

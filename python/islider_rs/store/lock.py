@@ -2,11 +2,15 @@
 beside it, held with an exclusive ``flock`` for as long as a run writes the
 store (the kernel releases it when the process dies, even by SIGKILL, so a
 lock is never stale), and holding the writer's PID so that a second writer
-is told who has it."""
+is told who has it. The lock is beside the store's real path
+(:func:`~.errors.store_paths`): ``w.zarr``, ``w.zarr/`` and a symlink to it
+take the one lock."""
 
 from __future__ import annotations
 
 import os
+
+from .errors import io_errors
 
 
 class StoreInUseError(ValueError):
@@ -14,16 +18,23 @@ class StoreInUseError(ValueError):
 
 
 class StoreLock:
-    """An exclusive, non-blocking lock on ``path + ".lock"``: taken on
-    construction (StoreInUseError naming the store, the lock file and the
-    holder's PID if another process has it), released by :meth:`release`
+    """An exclusive, non-blocking lock on ``<real path>.lock`` (``real``:
+    the store's resolved path; ``shown``: the path its messages name):
+    taken on construction (StoreInUseError naming the store, the lock file
+    and the holder's PID if another process has it; a StoreIOError naming
+    the lock file if it cannot be made), released by :meth:`release`
     (which also removes the lock file)."""
 
-    def __init__(self, path: str) -> None:
+    def __init__(self, real: str, shown: str | None = None) -> None:
+        with io_errors(shown or real, "create the lock", real + ".lock"):
+            self._take(real, shown or real)
+
+    def _take(self, real: str, path: str) -> None:
         import fcntl
 
         self.path = path
-        self.lock_path = path + ".lock"
+        self.lock_path = real + ".lock"
+        os.makedirs(os.path.dirname(real) or ".", exist_ok=True)
         while True:
             fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
             try:

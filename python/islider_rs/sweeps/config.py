@@ -4,6 +4,7 @@ a Zarr store or a NetCDF file; and the commented example config."""
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 from pathlib import Path
@@ -21,10 +22,11 @@ from .._config import (
     read_options,
 )
 from .._vocab import CHOICES, PARAMS, RUN_OPTIONS
+from ..store.errors import io_errors
 from ..store.spec import SPEC_ATTR, check_spec
 from .dataset import sweep_spec
 from .grid import MAX_DESIGNS, normalise_grid
-from .netcdf import is_netcdf, netcdf_stem
+from .outputs import out_format, sidecar
 from .run import run_options, sweep
 
 _TABLES = ("grid", "base", "drive", "options")
@@ -113,11 +115,14 @@ def run_config(
 ) -> str:
     """Run the sweep a TOML file describes and return the path written.
 
-    out: a Zarr store (default: the config's path with suffix ``.zarr``) or,
-    if it ends with ``.nc``, a NetCDF file (computed in a sidecar
-    ``<out>.partial.zarr`` that is removed when done). Rerunning after an
-    interrupt resumes; rerunning a finished sweep returns at once; an
-    existing output of a different sweep raises ValueError.
+    out: a Zarr store (default: the config's path with suffix ``.zarr``),
+    or by its suffix a NetCDF file (``.nc``) or a CSV table (``.csv``: one
+    row a design, the swept parameters then the metrics and ``status``, SI
+    units), each computed in a sidecar ``<stem>.partial.zarr`` that is
+    removed when done; another suffix is refused. Rerunning after an
+    interrupt resumes; rerunning a finished sweep returns at once (a CSV,
+    which keeps no spec, is computed and written again); an existing
+    output of a different sweep raises ValueError.
 
     Config errors (syntax, unknown key or parameter, bad value, an
     infeasible grid point with ``invalid = "raise"``) raise a one-line
@@ -128,10 +133,10 @@ def run_config(
     if out is None:
         out = str(Path(config_path).with_suffix(".zarr"))
     out = os.fspath(out)
-    netcdf = is_netcdf(out)
-    store = netcdf_stem(out) + ".partial.zarr" if netcdf else out
+    fmt = out_format(out)
+    store = out if fmt == "zarr" else sidecar(out)
 
-    if netcdf and os.path.exists(out):
+    if fmt == "netcdf" and os.path.exists(out):
         import xarray as xr
 
         try:
@@ -163,13 +168,38 @@ def run_config(
     finally:
         if client is not None:
             client.close()
-    if netcdf:
-        tmp = out + ".tmp"
-        ds.to_netcdf(tmp)  # read from the store variable by variable
-        ds.close()
-        os.replace(tmp, out)
+    if fmt != "zarr":
+        tmp = f"{out}.tmp-{os.getpid()}"
+        try:
+            with io_errors(out, "write", tmp):
+                if fmt == "netcdf":
+                    ds.to_netcdf(tmp)  # read from the store variable by variable
+                else:
+                    _write_csv(ds, tmp)
+                os.replace(tmp, out)
+        finally:
+            ds.close()
+            if os.path.exists(tmp):
+                os.unlink(tmp)
         shutil.rmtree(store)
     return out
+
+
+# designs a CSV is written from at a time (the table's memory, not the sweep's)
+_CSV_DESIGNS = 1 << 16
+
+
+def _write_csv(ds, path: str) -> None:
+    """One row a design: the swept parameters, the metrics and status,
+    written in slices of the first dimension (at most about _CSV_DESIGNS
+    designs in memory at once)."""
+    first = next(iter(ds.dims))
+    row = max(1, math.prod(ds.sizes.values()) // ds.sizes[first])
+    step = max(1, _CSV_DESIGNS // row)
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        for i in range(0, ds.sizes[first], step):
+            part = ds.isel({first: slice(i, i + step)}).to_dataframe()
+            part.to_csv(f, header=i == 0)
 
 
 def _or(items) -> str:

@@ -22,6 +22,7 @@ from .._params import Params, params_or_default
 from .._vocab import RULES
 from ..store.chunks import block_shape, block_size, blocks, chunk_shape
 from ..store.layouts import GridLayout
+from ..store.reader import open_store
 from ..store.zarr_store import Store
 from .chunk import Job
 from .cluster import run_dask
@@ -29,7 +30,7 @@ from .dataset import empty_results, sweep_attrs, sweep_spec
 from .feasibility import check_counts, count_status
 from .grid import MAX_CHUNK, block_columns, default_chunk_size, normalise_grid
 from .local import run_local
-from .netcdf import is_netcdf
+from .outputs import is_netcdf
 
 if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
     import xarray
@@ -153,10 +154,11 @@ def sweep(
     (with its ``done`` flags; while the core computes the next chunk), and a
     rerun with the same store and the same sweep skips the finished chunks
     (a different sweep raises ValueError naming the differences; the
-    store's chunk layout wins over ``chunk_size``). ``xarray.open_zarr(store)``
-    reads it at any time; Ctrl-C leaves every finished chunk in it. With a
-    store the returned Dataset is opened lazily from it (a variable is read
-    from disk when first used, then kept; ``ds.load()`` reads all), so that
+    store's chunk layout wins over ``chunk_size``). :func:`islider_rs.open_store`
+    reads it, verified, at any time; Ctrl-C leaves every finished chunk in
+    it. With a store the returned Dataset is verified (every chunk read
+    back against its checksum) and opened lazily from it (a variable is
+    read from disk when first used, then kept; ``ds.load()`` reads all), so that
     the results need not fit in memory: the sweep holds at most two chunks'
     results at once, plus about 14 bytes a design (status and done flags).
     Without a store the Dataset is in memory (452 bytes a design).
@@ -251,7 +253,8 @@ def sweep(
         if st is not None:
             st.close()  # the writer's lock
     if st is not None:
-        ds = st.dataset()  # lazily, from the store: the results need not fit in memory
+        # verified, then lazily from the store: the results need not fit in memory
+        ds = open_store(st.path)[[*_api.METRIC_NAMES, "status"]]
         warn_unsettled(st.read("status"), st.read("settled"), st.done, opts)
         return ds
     assert results is not None  # no store: the results are here
