@@ -50,8 +50,8 @@ def regions(
     ``max_designs`` designs (a region: a hyper-rectangle read in one call,
     and the blocks inside it, in key order). Blocks cut by
     :func:`chunk_shape` (leading dims 1, one dim split, trailing dims
-    whole) gather into runs along the split dim; other cuts give one
-    region a block."""
+    whole) gather into runs along the split dim, and whole runs into runs
+    along the dim before it; other cuts give one region a block."""
     every = blocks(shape, cshape)
     whole = [c >= n for c, n in zip(cshape, shape, strict=True)]
     if all(whole):
@@ -61,10 +61,21 @@ def regions(
         return [(b, [b]) for b in every]
     inner = math.prod(shape[k + 1 :]) * cshape[k]
     per = max(1, max_designs // max(1, inner))  # blocks a region, along dim k
-    out: list[tuple[Block, list[Block]]] = []
     n_k = len(range(0, shape[k], cshape[k]))
-    for start in range(0, len(every), n_k):  # one run of blocks a leading index
-        run = every[start : start + n_k]
+    runs = [every[i : i + n_k] for i in range(0, len(every), n_k)]  # one a leading index
+    out: list[tuple[Block, list[Block]]] = []
+    if per >= n_k and k > 0:  # whole runs, several along dim k - 1
+        step = per // n_k
+        n_j = shape[k - 1]
+        for start in range(0, len(runs), n_j):  # the runs of one index before dim k - 1
+            for j in range(0, n_j, step):
+                group = [b for run in runs[start + j : start + min(j + step, n_j)] for b in run]
+                first, last = group[0], group[-1]
+                along = slice(first[k - 1].start, last[k - 1].stop)
+                region = (*first[: k - 1], along, slice(0, shape[k]), *first[k + 1 :])
+                out.append((region, group))
+        return out
+    for run in runs:
         for j in range(0, n_k, per):
             group = run[j : j + per]
             first, last = group[0], group[-1]
