@@ -66,7 +66,7 @@ SLOW = {
     "test_golden.py": "every drive x cylinder x impact x mechanism against stored bits",
     "test_reference_selfcheck.py": "the SciPy reference model's own checks (solve_ivp at 1e-12)",
     "test_animate.py": "GIF/MP4 frames",
-    "test_ledger_check.py::test_no_design_the_step_resolves_is_refused": "2,000 designs x 2 steps x 2 cylinders",
+    "test_ledger_check.py::test_no_design_the_step_resolves_is_refused": "2,000 designs x 2 x 2",
     "test_reproduce.py": "the paper's whole reproduction",
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
     "test_explorer_security.py::test_in_a_browser_a_rebound_page_is_refused": "Chromium",
