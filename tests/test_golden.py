@@ -11,7 +11,18 @@ exactly zero (the impact loss of the continuous law at constant speed,
 ~1e-14 J of rounding) moved by 5e-15 J. So each real is checked as
 |new − old| ≤ 1e-12 (|old| + scale), scale being the largest |value| of that
 quantity anywhere in the golden file: a change of the model, the drive or a
-metric's definition moves values by far more than that."""
+metric's definition moves values by far more than that.
+
+The stage changes' landing (docs/accuracy.md, "The landing of a stage
+change") moved them again: the crossing located on the step's quintic
+Hermite interpolant, RK4 over that fraction and a first-order shift onto the
+bound instead of Newton iterations of RK4 sub-steps. For every smooth drive
+the largest change is 0.024 of the bound above. The PI speed loop with a
+current limit (``pm_pi``) clamps iq inside steps without locating it, so RK4
+is first order there and its kink falls differently into the sub-steps: its
+cases moved by up to 5.5e-12 (|old| + scale) (current_peak 3.4e-10 A,
+dwell_left 9.8e-13 s), a millionth of their own discretisation error at
+dt = 1e-4 (1e-4 to 1e-3 relative). Those cases are checked to RTOL_CLAMPED."""
 
 from __future__ import annotations
 
@@ -24,6 +35,8 @@ import islider_rs as isl
 
 GOLDEN = np.load(pathlib.Path(__file__).parent / "data" / "golden_metrics.npz")
 RTOL = 1e-12
+# the drive whose right-hand side has a kink inside steps (see the module doc)
+RTOL_CLAMPED = 3e-11
 
 
 def _scale(suffix: str) -> float:
@@ -33,8 +46,8 @@ def _scale(suffix: str) -> float:
     return max((float(v.max()) for v in finite if v.size), default=0.0)
 
 
-def assert_close(new, old, suffix: str, what: str) -> None:
-    """Integers and non-finite entries exactly; reals to RTOL (see module doc)."""
+def assert_close(new, old, suffix: str, what: str, rtol: float = RTOL) -> None:
+    """Integers and non-finite entries exactly; reals to rtol (see module doc)."""
     new, old = np.asarray(new), np.asarray(old)
     assert new.shape == old.shape, what
     if old.dtype.kind in "iub" or suffix.endswith(("status", "stage", "from_stage", "to_stage")):
@@ -43,7 +56,7 @@ def assert_close(new, old, suffix: str, what: str) -> None:
     fin = np.isfinite(old)
     np.testing.assert_array_equal(np.isfinite(new), fin, err_msg=what)
     np.testing.assert_array_equal(new[~fin], old[~fin], err_msg=what)
-    tol = RTOL * (np.abs(old[fin]) + _scale(suffix))
+    tol = rtol * (np.abs(old[fin]) + _scale(suffix))
     err = np.abs(new[fin] - old[fin])
     assert (err <= tol).all(), (what, float(err.max()), float(tol[np.argmax(err - tol)]))
 
@@ -72,8 +85,9 @@ def test_batch_metrics_unchanged(case):
     )  # fmt: skip
     names = [k.rsplit(".", 1)[1] for k in GOLDEN.files if k.startswith(case + ".")]
     assert len(names) == 27
+    rtol = RTOL_CLAMPED if dname == "pm_pi" else RTOL
     for name in names:
-        assert_close(m[name], GOLDEN[f"{case}.{name}"], f".{name}", f"{case} {name}")
+        assert_close(m[name], GOLDEN[f"{case}.{name}"], f".{name}", f"{case} {name}", rtol)
 
 
 @pytest.mark.parametrize(

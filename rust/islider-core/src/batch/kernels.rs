@@ -19,8 +19,7 @@ use crate::run::simulate::RunSpec;
 use crate::series::record::Record;
 use crate::simd::lanes::F;
 use crate::solver::rhs::Shared;
-use crate::solver::state::State;
-use crate::solver::stepper::{Lane, Stepper};
+use crate::solver::stepper::{FullStep, Lane, Stepper};
 
 /// A kernel of `$n` lanes: its out-of-line parts compiled with the target
 /// features `$feat` (none for the portable one), and its entry point.
@@ -52,9 +51,9 @@ macro_rules! kernel {
                 t_next: f64,
                 opts: &RunOptions,
                 sink: &mut MetricsSink,
-                full_step: (State, State),
+                full_step: FullStep,
             ) -> Result<(), Error> {
-                stepper.advance_from(lane, t_next, opts, sink, Some(full_step))
+                stepper.advance_from(lane, t_next, opts, sink, Some(full_step), 0)
             }
         }
 
@@ -91,7 +90,7 @@ macro_rules! kernel {
                 t_next: f64,
                 opts: &RunOptions,
                 sink: &mut MetricsSink,
-                full_step: (State, State),
+                full_step: FullStep,
             ) -> Result<(), Error> {
                 // SAFETY: as above.
                 unsafe { Self::advance_in(stepper, lane, t_next, opts, sink, full_step) }

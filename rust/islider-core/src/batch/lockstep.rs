@@ -28,7 +28,7 @@ use crate::simd::lanes::{Mask, Real, F};
 use crate::simd::maths::sin_cos;
 use crate::solver::rhs::{rhs_in, rk4_in, Shared};
 use crate::solver::state::{ix, power_back, Point, Sink, State, NY};
-use crate::solver::stepper::{diverged, Lane, Stepper};
+use crate::solver::stepper::{diverged, FullStep, Lane, Stepper};
 
 /// Components of the state a batch carries (see [`ix::CHECK_STATE`]).
 const MB: usize = ix::CHECK_STATE;
@@ -215,10 +215,11 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             });
             // the lane's full step, as the vector computed it (the scalar
             // step gives the same bits): not integrated a second time
-            let full = (
-                std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 }),
-                std::array::from_fn(|j| if j < MB { next.comp[j].0[i] } else { 0.0 }),
-            );
+            let full = FullStep {
+                y: std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 }),
+                comp: std::array::from_fn(|j| if j < MB { next.comp[j].0[i] } else { 0.0 }),
+                k1: std::array::from_fn(|j| if j < MB { next.k1[j].0[i] } else { 0.0 }),
+            };
             match K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i], full) {
                 Ok(()) => {
                     sinks[i].sample(&lane.point());
@@ -374,7 +375,7 @@ pub(super) trait Kernel<const N: usize> {
         t_next: f64,
         opts: &RunOptions,
         sink: &mut MetricsSink,
-        full_step: (State, State),
+        full_step: FullStep,
     ) -> Result<(), Error>;
 }
 

@@ -4,10 +4,13 @@
 //! Each step of the fixed grid t_k = k dt is integrated with the current
 //! stage's right-hand side (every stage's formulas extend smoothly past its
 //! bounds). If θ left the current segment of the revolution, the crossing
-//! is located on the step's own cubic Hermite interpolant in θ, the partial
-//! step is redone with RK4 (and refined by Newton on that RK4 map until θ
-//! lands on θb to rounding), θ is snapped to θb, the impact law is applied,
-//! and the rest of the step is integrated in the new stage.
+//! is located on the step's own quintic Hermite interpolant in θ (θ, θ̇, θ̈
+//! at both nodes), the partial step is redone with RK4, θ is snapped to θb
+//! (when RK4 landed within [`crate::solver::events::LANDING_TOL`] of the step's turn; otherwise
+//! the landing is first refined by Newton on the RK4 map until θ lands on
+//! θb to rounding), the impact law is applied, and the rest of the step is
+//! integrated in the new stage. The lockstep kernel runs the same
+//! algorithm on SIMD lanes (`batch::lockstep`), with the same bits.
 
 use crate::drives::Drive;
 use crate::error::{Error, Result, Rule};
@@ -16,7 +19,10 @@ use crate::model::kinematics::Constraint;
 use crate::model::kinematics::Stage;
 use crate::options::{Impact, RunOptions, MAX_EVENTS_PER_STEP};
 use crate::simd::lanes::{Real, F};
-use crate::solver::events::{crossing, locate_on_hermite, Impact1, Segments};
+use crate::solver::events::{
+    crossing, landing_ok, landing_shift, locate_on_hermite, shift_landing, Impact1, Segments,
+    Transition,
+};
 use crate::solver::rhs::{rhs, rk4, Shared};
 use crate::solver::state::{ix, Aux, Event, Point, Sink, State, NY};
 
@@ -28,6 +34,9 @@ pub struct Stepper<'a> {
     sh: Shared,
     segs: Segments,
     constant_speed: bool,
+    /// The velocity map's speed-independent part at each crossing:
+    /// `maps[seg][up]` leaves segment seg upward (up = 1) or downward.
+    maps: [[Transition; 2]; 4],
 }
 
 /// Where a step that crossed θb ends: the partial step hs and the state
@@ -38,15 +47,51 @@ struct Landing {
     comp: State,
 }
 
+/// Where a step of length h from θ0 (rate w0, θ̈ a0) to θ1 (w1, a1) first
+/// leaves the segment [lo, hi], if it does: the bound θb, the direction and
+/// the located fraction's length hs (see [`Stepper::exit`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Exit {
+    pub up: bool,
+    pub thb: f64,
+    pub hs: f64,
+}
+
+/// The bookkeeping of one crossing between the map and the event (see
+/// [`Stepper::enter`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Entered {
+    from_stage: Stage,
+    from_seg: usize,
+    from_rev: i64,
+    theta_ev: f64,
+    w_before: f64,
+    map: Impact1,
+}
+
 impl<'a> Stepper<'a> {
     pub fn new(model: &'a Model, drive: Drive, impact: Impact) -> Self {
+        let segs = Segments::new(model);
+        let mut maps = [[Transition::default(); 2]; 4];
+        if segs.n > 1 {
+            let n = segs.n;
+            for (seg, m) in maps.iter_mut().enumerate().take(n) {
+                // down: from seg across b[seg] into seg − 1; up: across
+                // b[seg + 1] into seg + 1
+                let (down_to, up_to) = ((seg + n - 1) % n, (seg + 1) % n);
+                let from = segs.stage[seg];
+                m[0] = Transition::new(model, from, segs.stage[down_to], segs.b[seg]);
+                m[1] = Transition::new(model, from, segs.stage[up_to], segs.b[seg + 1]);
+            }
+        }
         Stepper {
             model,
             drive,
             impact,
             sh: Shared::new(drive, model.cylinder),
-            segs: Segments::new(model),
+            segs,
             constant_speed: drive.is_constant_speed(),
+            maps,
         }
     }
 
@@ -121,36 +166,74 @@ impl<'a> Stepper<'a> {
         self.segs.bounds(lane.seg)
     }
 
-    /// Locate the crossing of θb inside the step of length h from `lane`
-    /// (whose full step ended at y1): on the step's Hermite interpolant,
-    /// then Newton on the RK4 map until θ lands on θb to rounding, and θ
-    /// snapped to θb.
+    /// Where the step of length h from (θ0, w0, a0) to (θ1, w1, a1), which
+    /// left the segment [lo, hi] upward (`up`) or downward (as
+    /// [`crossing`] found), meets its bound: the fraction located on the
+    /// step's quintic Hermite interpolant ([`locate_on_hermite`]). Scalar
+    /// arithmetic, shared by every path (the lockstep kernel calls it per
+    /// lane).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn locate(&self, lane: &Lane, thb: f64, h: f64, y1: &State) -> Landing {
-        let (y, comp, k1, stage) = (&lane.y, &lane.comp, &lane.k1, lane.stage);
-        let th0 = y[ix::THETA];
-        let mut hs = if th0 == thb {
+    pub fn exit(
+        up: bool,
+        th0: f64,
+        w0: f64,
+        a0: f64,
+        th1: f64,
+        w1: f64,
+        a1: f64,
+        h: f64,
+        (lo, hi): (f64, f64),
+    ) -> Exit {
+        let thb = if up { hi } else { lo };
+        let hs = if th0 == thb {
             0.0
         } else {
-            h * locate_on_hermite(thb, th0, y[ix::OMEGA], y1[ix::THETA], y1[ix::OMEGA], h)
+            h * locate_on_hermite(th0 - thb, w0, a0, th1 - thb, w1, a1, h)
         };
-        let (mut ys, mut cs) = if hs > 0.0 {
-            self.rk4(stage, y, comp, k1, hs)
+        Exit { up, thb, hs }
+    }
+
+    /// Land the crossing `ex` of the step of length h from `lane` (whose
+    /// full step ended at θ1 = `th1` with right-hand side `k_end`): RK4
+    /// over the located fraction, shifted onto θb to first order
+    /// ([`shift_landing`]) when it missed by at most
+    /// [`crate::solver::events::LANDING_TOL`] of the turn, else refined by
+    /// Newton on the RK4 map until θ lands on θb to rounding; θ on θb.
+    #[inline(always)]
+    fn locate(&self, lane: &Lane, ex: Exit, h: f64, th1: f64, k_end: &State) -> Landing {
+        let (y, comp, k1, stage) = (&lane.y, &lane.comp, &lane.k1, lane.stage);
+        let Exit { thb, mut hs, .. } = ex;
+        if hs == 0.0 {
+            let mut ys = *y;
+            let mut cs = *comp;
+            ys[ix::THETA] = thb;
+            cs[ix::THETA] = 0.0;
+            return Landing {
+                hs,
+                y: ys,
+                comp: cs,
+            };
+        }
+        let (mut ys, mut cs) = self.rk4(stage, y, comp, k1, hs);
+        let shift = landing_shift(thb, ys[ix::THETA], ys[ix::OMEGA]);
+        if landing_ok(thb, ys[ix::THETA], y[ix::THETA], th1, hs, shift, h) {
+            shift_landing(&mut ys, thb, shift, hs / h, k1, k_end);
+            hs += shift;
         } else {
-            (*y, *comp)
-        };
-        for _ in 0..4 {
-            let err = thb - ys[ix::THETA];
-            let w = ys[ix::OMEGA];
-            if err.abs() <= 2.0 * f64::EPSILON * thb.abs().max(1.0) || w == 0.0 {
-                break;
+            for _ in 0..4 {
+                let err = thb - ys[ix::THETA];
+                let w = ys[ix::OMEGA];
+                if err.abs() <= 2.0 * f64::EPSILON * thb.abs().max(1.0) || w == 0.0 {
+                    break;
+                }
+                let next = hs + err / w;
+                if !(next >= 0.0 && next <= h) || next == hs {
+                    break;
+                }
+                hs = next;
+                (ys, cs) = self.rk4(stage, y, comp, k1, hs);
             }
-            let next = hs + err / w;
-            if !(next >= 0.0 && next <= h) || next == hs {
-                break;
-            }
-            hs = next;
-            (ys, cs) = self.rk4(stage, y, comp, k1, hs);
         }
         ys[ix::THETA] = thb;
         cs[ix::THETA] = 0.0;
@@ -161,36 +244,23 @@ impl<'a> Stepper<'a> {
         }
     }
 
-    /// Cross into the neighbouring segment at the end of `landing`: the
-    /// segment and revolution bookkeeping, the impact map and its share of
-    /// the ledger, the event to the sink; the lane continues from there.
-    /// Inlined, so that it is compiled with the caller's instruction set
-    /// (the lockstep kernel's FMA: `mul_add` an instruction, not a call).
+    /// Cross into the neighbouring segment from the landed state `ys` (θ
+    /// on the bound θb, x_D' there `xd_before`): the segment and revolution
+    /// bookkeeping of `lane`, θ onto the next revolution's angle where the
+    /// crossing wraps, and the impact map applied to `ys` (θ̇ and the
+    /// drive's work). What [`Stepper::finish`] needs is returned.
     #[inline(always)]
-    fn cross<S: Sink>(
+    pub fn enter(
         &self,
         lane: &mut Lane,
         up: bool,
         thb: f64,
-        t_ev: f64,
-        landing: Landing,
-        sink: &mut S,
-    ) {
-        let Landing {
-            y: mut ys,
-            comp: cs,
-            ..
-        } = landing;
-        let (_, aux_before) = self.rhs(lane.stage, &ys);
-        let before = Point {
-            t: t_ev,
-            y: ys,
-            rev: lane.rev,
-            stage: lane.stage,
-            aux: aux_before,
-        };
+        ys: &mut State,
+        xd_before: f64,
+    ) -> Entered {
         let from_stage = lane.stage;
         let from_seg = lane.seg;
+        let from_rev = lane.rev;
         let theta_ev = crate::solver::state::unwrap(lane.rev, thb);
         let n = self.segs.n;
         if up {
@@ -209,12 +279,11 @@ impl<'a> Stepper<'a> {
             lane.seg = (lane.seg + n - 1) % n;
         }
         lane.stage = self.segs.stage[lane.seg];
-        let stage_change = n > 1;
         let w_before = ys[ix::OMEGA];
-        let map = if stage_change {
-            self.transition(from_stage, lane.stage, thb, w_before)
+        let map = if n > 1 {
+            self.maps[from_seg][up as usize].apply(self.impact, self.constant_speed, w_before)
         } else {
-            let v = aux_before.red.kin.xd_p * w_before;
+            let v = xd_before * w_before;
             Impact1 {
                 omega_after: w_before,
                 energy_lost: 0.0,
@@ -224,52 +293,121 @@ impl<'a> Stepper<'a> {
                 slider_speed_after: v,
             }
         };
-        let w_after = map.omega_after;
-        ys[ix::OMEGA] = w_after;
+        ys[ix::OMEGA] = map.omega_after;
         ys[ix::W_MOTOR] += map.drive_impulse * w_before;
         ys[ix::W_NET] += map.drive_impulse * w_before;
-        let (k1n, auxn) = self.rhs(lane.stage, &ys);
+        Entered {
+            from_stage,
+            from_seg,
+            from_rev,
+            theta_ev,
+            w_before,
+            map,
+        }
+    }
+
+    /// The crossing's event to the sink, from the one-sided nodes before
+    /// (`before`: the landed state and its rhs's aux) and after (`ys`, `cs`
+    /// after [`Stepper::enter`], with f and aux there); the lane continues
+    /// from there at t_ev.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn finish<S: Sink>(
+        &self,
+        lane: &mut Lane,
+        en: Entered,
+        up: bool,
+        t_ev: f64,
+        before: (&State, Aux),
+        (ys, cs): (&State, &State),
+        (k1n, auxn): (State, Aux),
+        sink: &mut S,
+    ) {
+        let n = self.segs.n;
+        let before = Point {
+            t: t_ev,
+            y: *before.0,
+            rev: en.from_rev,
+            stage: en.from_stage,
+            aux: before.1,
+        };
         let after = Point {
             t: t_ev,
-            y: ys,
+            y: *ys,
             rev: lane.rev,
             stage: lane.stage,
             aux: auxn,
         };
+        let stage_change = n > 1;
         // a revolution starts at a forward crossing of θ4 into a revolution
         // the crank has not been in before: rocking back and forth across
         // θ4 starts none
-        let revolution_start = up && lane.seg == 0 && from_seg == n - 1 && lane.rev > lane.top_rev;
+        let revolution_start =
+            up && lane.seg == 0 && en.from_seg == n - 1 && lane.rev > lane.top_rev;
         if revolution_start {
             lane.top_rev = lane.rev;
         }
         let ev = Event {
             t: t_ev,
-            theta: theta_ev,
-            from_stage,
+            theta: en.theta_ev,
+            from_stage: en.from_stage,
             to_stage: lane.stage,
-            omega_before: w_before,
-            omega_after: w_after,
-            energy_lost: map.energy_lost,
-            impulse: map.drive_impulse,
+            omega_before: en.w_before,
+            omega_after: en.map.omega_after,
+            energy_lost: en.map.energy_lost,
+            impulse: en.map.drive_impulse,
             constraint: if stage_change {
                 Constraint::entering(lane.stage)
             } else {
                 Constraint::None
             },
-            slider_speed_before: map.slider_speed_before,
-            slider_speed_after: map.slider_speed_after,
-            constraint_impulse: map.constraint_impulse,
+            slider_speed_before: en.map.slider_speed_before,
+            slider_speed_after: en.map.slider_speed_after,
+            constraint_impulse: en.map.constraint_impulse,
             forward: up,
             revolution_start,
             stage_change,
         };
         sink.event(&before, &ev, &after);
-        lane.y = ys;
-        lane.comp = cs;
+        lane.y = *ys;
+        lane.comp = *cs;
         lane.t = t_ev;
         lane.k1 = k1n;
         lane.aux = auxn;
+    }
+
+    /// Cross into the neighbouring segment at the end of `landing`: the
+    /// segment and revolution bookkeeping, the impact map and its share of
+    /// the ledger, the event to the sink; the lane continues from there.
+    /// Inlined, so that it is compiled with the caller's instruction set
+    /// (the lockstep kernel's FMA: `mul_add` an instruction, not a call).
+    #[inline(always)]
+    fn cross<S: Sink>(
+        &self,
+        lane: &mut Lane,
+        up: bool,
+        thb: f64,
+        t_ev: f64,
+        landing: Landing,
+        sink: &mut S,
+    ) {
+        let Landing {
+            y: y_land, comp, ..
+        } = landing;
+        let (_, aux_before) = self.rhs(lane.stage, &y_land);
+        let mut ys = y_land;
+        let en = self.enter(lane, up, thb, &mut ys, aux_before.red.kin.xd_p);
+        let after = self.rhs(lane.stage, &ys);
+        self.finish(
+            lane,
+            en,
+            up,
+            t_ev,
+            (&y_land, aux_before),
+            (&ys, &comp),
+            after,
+            sink,
+        );
     }
 
     /// Advance the lane over one grid interval, to `t_next`, locating and
@@ -283,12 +421,13 @@ impl<'a> Stepper<'a> {
         opts: &RunOptions,
         sink: &mut S,
     ) -> Result<()> {
-        self.advance_from(lane, t_next, opts, sink, None)
+        self.advance_from(lane, t_next, opts, sink, None, 0)
     }
 
-    /// [`Stepper::advance`], given the full step's RK4 result (y, comp)
-    /// where the caller has it already: the lockstep kernel's lane computed
-    /// the same bits, so the step is not integrated twice.
+    /// [`Stepper::advance`], given the step from the lane's state to
+    /// `t_next` where the caller has it already (the lockstep kernel's lane
+    /// computed the same bits, so the step is not integrated twice), and
+    /// the number of crossings already taken in this grid interval.
     #[inline(always)]
     pub fn advance_from<S: Sink>(
         &self,
@@ -296,24 +435,28 @@ impl<'a> Stepper<'a> {
         t_next: f64,
         opts: &RunOptions,
         sink: &mut S,
-        mut full_step: Option<(State, State)>,
+        mut full_step: Option<FullStep>,
+        mut n_events: usize,
     ) -> Result<()> {
-        let mut n_events = 0;
         loop {
             let h = t_next - lane.t;
             if h <= 0.0 {
                 return Ok(());
             }
-            let (y1, c1) = match full_step.take() {
-                Some(step) => step,
-                None => self.rk4(lane.stage, &lane.y, &lane.comp, &lane.k1, h),
+            let (y1, c1, k_end) = match full_step.take() {
+                Some(f) => (f.y, f.comp, Some(f.k1)),
+                None => {
+                    let (y1, c1) = self.rk4(lane.stage, &lane.y, &lane.comp, &lane.k1, h);
+                    (y1, c1, None)
+                }
             };
-            let (lo, hi) = self.segs.bounds(lane.seg);
+            let bounds = self.segs.bounds(lane.seg);
             // a non-finite state fails the run, a step with a crossing too
             if !y1[ix::THETA].is_finite() || !y1[ix::OMEGA].is_finite() {
                 return Err(diverged(lane.t, opts.dt));
             }
-            let (up, down) = crossing(lane.y[ix::THETA], y1[ix::THETA], lo, hi);
+            let (th0, th1) = (lane.y[ix::THETA], y1[ix::THETA]);
+            let (up, down) = crossing(th0, th1, bounds.0, bounds.1);
             if !up && !down {
                 lane.y = y1;
                 lane.comp = c1;
@@ -325,15 +468,26 @@ impl<'a> Stepper<'a> {
             if n_events > MAX_EVENTS_PER_STEP {
                 return Err(zeno(lane.t, opts.dt));
             }
-            let thb = if up { hi } else { lo };
-            let landing = if opts.locate_events {
-                self.locate(lane, thb, h, &y1)
+            let (thb, landing) = if opts.locate_events {
+                // f at the step's end, in the stage it was integrated in
+                let k_end = match k_end {
+                    Some(k) => k,
+                    None => self.rhs(lane.stage, &y1).0,
+                };
+                let (w0, a0) = (lane.y[ix::OMEGA], lane.k1[ix::OMEGA]);
+                let (w1, a1) = (y1[ix::OMEGA], k_end[ix::OMEGA]);
+                let ex = Self::exit(up, th0, w0, a0, th1, w1, a1, h, bounds);
+                (ex.thb, self.locate(lane, ex, h, th1, &k_end))
             } else {
-                Landing {
-                    hs: h,
-                    y: y1,
-                    comp: c1,
-                }
+                let thb = if up { bounds.1 } else { bounds.0 };
+                (
+                    thb,
+                    Landing {
+                        hs: h,
+                        y: y1,
+                        comp: c1,
+                    },
+                )
             };
             let t_ev = if landing.hs >= h {
                 t_next
@@ -381,6 +535,16 @@ impl<'a> Stepper<'a> {
         }
         Ok(())
     }
+}
+
+/// One RK4 step of a lane computed elsewhere (the lockstep kernel's
+/// vector): the state at its end with its rounding compensation, and the
+/// right-hand side there in the stage the step was integrated in.
+#[derive(Clone, Copy, Debug)]
+pub struct FullStep {
+    pub y: State,
+    pub comp: State,
+    pub k1: State,
 }
 
 /// The integration state of one design between grid times.
