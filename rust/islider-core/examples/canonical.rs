@@ -3,7 +3,8 @@
 //! [-- THREADS [REPEAT [DESIGNS [DT]]]]`. Reads benches/canonical_designs.csv,
 //! runs the benchmark of benches/sweep.py (DC start-up, spring, plastic,
 //! t_end = 1 s, dt = 1e-4 unless DT is given) and prints the RK4 steps/s and a hash of every metric's bits
-//! (equal hashes: bit-identical results).
+//! (equal hashes: bit-identical results), and how the stage changes were
+//! landed (in the SIMD lanes or by the scalar path).
 
 use islider_core::batch::isa::Isa;
 use islider_core::batch::parallel::run_batch;
@@ -55,10 +56,19 @@ fn main() {
         hash = (hash ^ v.to_bits()).wrapping_mul(0x100_0000_01b3);
     }
     let bad = status.iter().filter(|&&s| s != 0).count();
+    let [lanes, continued, refined, scalar] = islider_core::batch::landing::counts();
     println!(
         "kernel {:?} threads {threads}: {best:.4} s, {:.2} M RK4 steps/s, {:.1} ns/step/core, hash {hash:016x}, {bad} failed",
         (Isa::current().name(), Isa::current().lanes()),
         steps / best / 1e6,
         best * threads as f64 / steps * 1e9,
+    );
+    let per_run = |v: u64| v / repeat as u64;
+    println!(
+        "crossings a run: {} landed in the lanes ({} continued by the scalar path), {} refined, {} scalar alone",
+        per_run(lanes),
+        per_run(continued),
+        per_run(refined),
+        per_run(scalar)
     );
 }

@@ -33,7 +33,8 @@ unsafe fn go_rk4<const C: u8>(c: &Consts<F<16>>, sh: &Shared, stage: F<16>, n: u
     let mut comp = [F::splat(0.0); NY];
     let (mut k1, _) = rhs_in::<F<16>, NY, C>(c, sh, stage, &y, sin_cos(y[0]));
     for _ in 0..n {
-        let (y1, c1) = rk4_in::<F<16>, NY, C>(c, sh, stage, &y, sin_cos(y[0]), &comp, &k1, 1e-5);
+        let (y1, c1) =
+            rk4_in::<F<16>, NY, C>(c, sh, stage, &y, sin_cos(y[0]), &comp, &k1, F::splat(1e-5));
         let (k1n, _) = rhs_in::<F<16>, NY, C>(c, sh, stage, &y1, sin_cos(y1[0]));
         y = y1;
         comp = c1;

@@ -47,6 +47,7 @@
 //! - [`batch`]: many designs at once:
 //!   - [`batch::isa`]: the instruction set the kernels run on (CPU, `ISLIDER_KERNEL`);
 //!   - [`batch::dwell_map`]: the analytic dwell map of many designs, in SIMD lanes;
+//!   - [`batch::landing`]: the stage changes of a lockstep group, landed in its lanes;
 //!   - [`batch::lockstep`]: N designs per SIMD register: the group loop;
 //!   - [`batch::kernels`]: the lockstep kernel per instruction set, the group entry point;
 //!   - [`batch::parallel`]: many designs on a rayon pool, with `tol` in rounds.

@@ -9,6 +9,7 @@
 //! interleaved registers measured 1.5× faster, four slower (spills).
 
 use crate::batch::isa::Isa;
+use crate::batch::landing::{land, Ends, Landed, LaneOps, MB};
 use crate::batch::lockstep::{run_lockstep, step, Kernel, Node, NodeSample};
 use crate::error::Error;
 use crate::metrics::sink::MetricsSink;
@@ -17,8 +18,9 @@ use crate::model::dynamics::{class, Consts, Model};
 use crate::options::RunOptions;
 use crate::run::simulate::RunSpec;
 use crate::series::record::Record;
-use crate::simd::lanes::F;
-use crate::solver::rhs::Shared;
+use crate::simd::lanes::{Mask, F};
+use crate::solver::rhs::{rhs_in, rk4_in, Shared};
+use crate::solver::state::{AuxT, NY};
 use crate::solver::stepper::{FullStep, Lane, Stepper};
 
 /// A kernel of `$n` lanes: its out-of-line parts compiled with the target
@@ -52,8 +54,98 @@ macro_rules! kernel {
                 opts: &RunOptions,
                 sink: &mut MetricsSink,
                 full_step: FullStep,
+                n_events: usize,
             ) -> Result<(), Error> {
-                stepper.advance_from(lane, t_next, opts, sink, Some(full_step), 0)
+                stepper.advance_from(lane, t_next, opts, sink, Some(full_step), n_events)
+            }
+
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn rk4_lanes<const C: u8>(
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                y: &[F<$n>; MB],
+                sc: (F<$n>, F<$n>),
+                comp: &[F<$n>; MB],
+                k1: &[F<$n>; MB],
+                h: F<$n>,
+            ) -> ([F<$n>; MB], [F<$n>; MB]) {
+                rk4_in::<F<$n>, MB, C>(c, sh, stage, y, sc, comp, k1, h)
+            }
+
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            unsafe fn rhs_lanes<const C: u8>(
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                y: &[F<$n>; MB],
+                sc: (F<$n>, F<$n>),
+            ) -> ([F<$n>; NY], AuxT<F<$n>>) {
+                rhs_in::<F<$n>, MB, C>(c, sh, stage, y, sc)
+            }
+
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn land_in(
+                lanes_in: Mask<$n>,
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                steppers: &[Stepper; $n],
+                lanes: &mut [Lane; $n],
+                sinks: &mut [MetricsSink; $n],
+                e: &Ends<$n>,
+                stage: F<$n>,
+                t: (f64, f64),
+            ) -> [Landed; $n] {
+                land::<$n, Self, MetricsSink>(lanes_in, c, sh, steppers, lanes, sinks, e, stage, t)
+            }
+        }
+
+        impl LaneOps<$n> for $kernel {
+            #[inline(always)]
+            fn rk4(
+                class: u8,
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                y: &[F<$n>; MB],
+                sc: (F<$n>, F<$n>),
+                comp: &[F<$n>; MB],
+                k1: &[F<$n>; MB],
+                h: F<$n>,
+            ) -> ([F<$n>; MB], [F<$n>; MB]) {
+                // SAFETY: this kernel runs only where `Isa::current` found
+                // its CPU features.
+                unsafe {
+                    match class {
+                        class::FREE => Self::rk4_lanes::<{ class::FREE }>(c, sh, stage, y, sc, comp, k1, h),
+                        class::HELD => Self::rk4_lanes::<{ class::HELD }>(c, sh, stage, y, sc, comp, k1, h),
+                        _ => Self::rk4_lanes::<{ class::ANY }>(c, sh, stage, y, sc, comp, k1, h),
+                    }
+                }
+            }
+
+            #[inline(always)]
+            fn rhs(
+                class: u8,
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                y: &[F<$n>; MB],
+                sc: (F<$n>, F<$n>),
+            ) -> ([F<$n>; NY], AuxT<F<$n>>) {
+                // SAFETY: as above.
+                unsafe {
+                    match class {
+                        class::FREE => Self::rhs_lanes::<{ class::FREE }>(c, sh, stage, y, sc),
+                        class::HELD => Self::rhs_lanes::<{ class::HELD }>(c, sh, stage, y, sc),
+                        _ => Self::rhs_lanes::<{ class::ANY }>(c, sh, stage, y, sc),
+                    }
+                }
             }
         }
 
@@ -91,9 +183,26 @@ macro_rules! kernel {
                 opts: &RunOptions,
                 sink: &mut MetricsSink,
                 full_step: FullStep,
+                n_events: usize,
             ) -> Result<(), Error> {
                 // SAFETY: as above.
-                unsafe { Self::advance_in(stepper, lane, t_next, opts, sink, full_step) }
+                unsafe { Self::advance_in(stepper, lane, t_next, opts, sink, full_step, n_events) }
+            }
+
+            #[inline(always)]
+            fn land(
+                lanes_in: Mask<$n>,
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                steppers: &[Stepper; $n],
+                lanes: &mut [Lane; $n],
+                sinks: &mut [MetricsSink; $n],
+                e: &Ends<$n>,
+                stage: F<$n>,
+                t: (f64, f64),
+            ) -> [Landed; $n] {
+                // SAFETY: as above.
+                unsafe { Self::land_in(lanes_in, c, sh, steppers, lanes, sinks, e, stage, t) }
             }
         }
 

@@ -27,11 +27,10 @@ use crate::series::record::Record;
 use crate::simd::lanes::{Mask, Real, F};
 use crate::simd::maths::sin_cos;
 use crate::solver::rhs::{rhs_in, rk4_in, Shared};
-use crate::solver::state::{ix, power_back, Point, Sink, State, NY};
+use crate::solver::state::{ix, lane_state, power_back, Point, Sink, State, NY};
 use crate::solver::stepper::{diverged, FullStep, Lane, Stepper};
 
-/// Components of the state a batch carries (see [`ix::CHECK_STATE`]).
-const MB: usize = ix::CHECK_STATE;
+use crate::batch::landing::{Ends, Landed, LaneOps, Tally, LANES_MIN, MB};
 
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
 /// model. `K` holds the kernel's out-of-line parts (see [`Kernel`]).
@@ -103,6 +102,7 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
     // (handed to the sink around each scalar step: one sum in time order)
     let mut rg_total = F(std::array::from_fn(|i| sinks[i].regen().total));
     let mut rg_p = F(std::array::from_fn(|i| sinks[i].regen().p));
+    let mut tally = Tally::default();
 
     for k in 0..n_steps {
         let t = opts.grid_time(k, n_steps);
@@ -194,7 +194,10 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             continue;
         }
         // lanes that crossed: rebuild their scalar state from the old node,
-        // advance with the scalar code, and put them into the new one
+        // land them in the lanes (several) or with the scalar code (one, or
+        // what the lanes leave), and put them into the new one
+        let mut in_lanes = Mask::from_fn(|_| false);
+        let mut n_cross = 0;
         for i in 0..N {
             if !alive.get(i) || !crossed.get(i) {
                 continue;
@@ -203,9 +206,9 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             let lane = &mut lanes[i];
             lane.t = t;
             // the ledger's parts (W_motor, ...) are not carried: zero, unused
-            lane.y = std::array::from_fn(|j| if j < MB { now.y[j].0[i] } else { 0.0 });
-            lane.k1 = std::array::from_fn(|j| if j < MB { now.k1[j].0[i] } else { 0.0 });
-            lane.comp = std::array::from_fn(|j| if j < MB { now.comp[j].0[i] } else { 0.0 });
+            lane.y = lane_state(&now.y, i);
+            lane.k1 = lane_state(&now.k1, i);
+            lane.comp = lane_state(&now.comp, i);
             lane.stage = stage.0[i] as u8;
             sinks[i].set_regen(Regen {
                 total: rg_total.0[i],
@@ -213,14 +216,64 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
                 p: rg_p.0[i],
                 started: true,
             });
+            in_lanes.set(i, true);
+            n_cross += 1;
+        }
+        let landed = if opts.locate_events && n_cross >= LANES_MIN {
+            let ends = Ends {
+                y0: &now.y,
+                comp0: &now.comp,
+                sc0: now.sc,
+                k0: &now.k1,
+                y1: &next.y,
+                k1: &next.k1,
+            };
+            K::land(
+                in_lanes,
+                &c,
+                &sh,
+                &steppers,
+                &mut lanes,
+                &mut sinks,
+                &ends,
+                stage,
+                (t, t_next),
+            )
+        } else {
+            [Landed::Not; N]
+        };
+        for i in 0..N {
+            if !in_lanes.get(i) {
+                continue;
+            }
+            let lane = &mut lanes[i];
             // the lane's full step, as the vector computed it (the scalar
             // step gives the same bits): not integrated a second time
             let full = FullStep {
-                y: std::array::from_fn(|j| if j < MB { next.y[j].0[i] } else { 0.0 }),
-                comp: std::array::from_fn(|j| if j < MB { next.comp[j].0[i] } else { 0.0 }),
-                k1: std::array::from_fn(|j| if j < MB { next.k1[j].0[i] } else { 0.0 }),
+                y: lane_state(&next.y, i),
+                comp: lane_state(&next.comp, i),
+                k1: lane_state(&next.k1, i),
             };
-            match K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i], full) {
+            let result = match landed[i] {
+                Landed::Done => {
+                    tally.lanes += 1;
+                    Ok(())
+                }
+                Landed::Continue(rest) => {
+                    tally.lanes += 1;
+                    tally.continued += 1;
+                    K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i], rest, 1)
+                }
+                Landed::Refine => {
+                    tally.refined += 1;
+                    K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i], full, 0)
+                }
+                Landed::Not => {
+                    tally.scalar += 1;
+                    K::advance(&steppers[i], lane, t_next, opts, &mut sinks[i], full, 0)
+                }
+            };
+            match result {
                 Ok(()) => {
                     sinks[i].sample(&lane.point());
                     let r = sinks[i].regen();
@@ -258,6 +311,7 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             break;
         }
     }
+    tally.publish();
     let last = &nodes[cur];
     let t_last = opts.grid_time(n_steps, n_steps);
     for i in 0..N {
@@ -332,7 +386,8 @@ pub(super) fn step<const N: usize, const C: u8>(
     h: f64,
     to: &mut Node<N>,
 ) -> NodeSample<N> {
-    let (y1, c1) = rk4_in::<F<N>, MB, C>(c, sh, stage, &from.y, from.sc, &from.comp, &from.k1, h);
+    let hv = F::splat(h);
+    let (y1, c1) = rk4_in::<F<N>, MB, C>(c, sh, stage, &from.y, from.sc, &from.comp, &from.k1, hv);
     let sc1 = sin_cos(y1[ix::THETA]);
     let (k1_full, aux) = rhs_in::<F<N>, MB, C>(c, sh, stage, &y1, sc1);
     let kin = &aux.red.kin;
@@ -350,12 +405,14 @@ pub(super) fn step<const N: usize, const C: u8>(
 }
 
 /// The parts of a kernel compiled out of line, each for the kernel's
-/// instruction set: the grid step of each stage class and the scalar
-/// advance of a lane that crossed. Inlined into one function, the three
-/// classes' RK4 steps and the scalar path made a function so large that
-/// LLVM spent most of half an hour compiling it; apart, each compiles in
-/// seconds, and a call per grid step of N lanes costs nothing measurable.
-pub(super) trait Kernel<const N: usize> {
+/// instruction set: the grid step of each stage class, the landing of a
+/// step's crossings in the lanes (and its RK4 steps and right-hand sides,
+/// [`LaneOps`]) and the scalar advance of a lane that crossed. Inlined into
+/// one function, the three classes' RK4 steps and the scalar path made a
+/// function so large that LLVM spent most of half an hour compiling it;
+/// apart, each compiles in seconds, and a call per grid step of N lanes
+/// costs nothing measurable.
+pub(super) trait Kernel<const N: usize>: LaneOps<N> {
     /// [`step`] in the formulas of `class` (see [`class_of`]).
     fn step(
         class: u8,
@@ -367,8 +424,8 @@ pub(super) trait Kernel<const N: usize> {
         to: &mut Node<N>,
     ) -> NodeSample<N>;
 
-    /// [`Stepper::advance_from`] into a metrics sink, from the full step
-    /// the vector computed.
+    /// [`Stepper::advance_from`] into a metrics sink, from the step the
+    /// vector computed and the crossings taken in it already.
     fn advance(
         stepper: &Stepper,
         lane: &mut Lane,
@@ -376,7 +433,22 @@ pub(super) trait Kernel<const N: usize> {
         opts: &RunOptions,
         sink: &mut MetricsSink,
         full_step: FullStep,
+        n_events: usize,
     ) -> Result<(), Error>;
+
+    /// [`crate::batch::landing::land`] into metrics sinks.
+    #[allow(clippy::too_many_arguments)]
+    fn land(
+        lanes_in: Mask<N>,
+        c: &Consts<F<N>>,
+        sh: &Shared,
+        steppers: &[Stepper; N],
+        lanes: &mut [Lane; N],
+        sinks: &mut [MetricsSink; N],
+        e: &Ends<N>,
+        stage: F<N>,
+        t: (f64, f64),
+    ) -> [Landed; N];
 }
 
 /// Per-lane running extremes of the metrics' samples (see [`MetricsSink`]).

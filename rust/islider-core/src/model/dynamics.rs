@@ -61,6 +61,19 @@ pub struct ReducedT<R> {
 }
 pub type Reduced = ReducedT<f64>;
 
+impl<const N: usize> ReducedT<F<N>> {
+    /// The evaluation of lane i.
+    #[inline(always)]
+    pub fn lane(&self, i: usize) -> Reduced {
+        ReducedT {
+            kin: self.kin.lane(i),
+            m: self.m.0[i],
+            m_p: self.m_p.0[i],
+            v_p: self.v_p.0[i],
+        }
+    }
+}
+
 /// Per-design constants of the reduced model, computed once; `R = f64` for
 /// one design, `R = F<N>` for N designs in lockstep.
 #[derive(Clone, Copy, Debug)]

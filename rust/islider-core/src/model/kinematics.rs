@@ -8,7 +8,7 @@
 use crate::error::Result;
 use crate::model::params::Params;
 pub use crate::options::Mechanism;
-use crate::simd::lanes::Real;
+use crate::simd::lanes::{Real, F};
 use crate::simd::maths::Acos;
 use std::f64::consts::TAU;
 
@@ -329,6 +329,27 @@ pub struct KinT<R> {
 
 /// Kinematics of one design at one angle.
 pub type Kin = KinT<f64>;
+
+impl<const N: usize> KinT<F<N>> {
+    /// The kinematics of lane i.
+    #[inline(always)]
+    pub fn lane(&self, i: usize) -> Kin {
+        KinT {
+            x: self.x.0[i],
+            x_p: self.x_p.0[i],
+            x_pp: self.x_pp.0[i],
+            sphi: self.sphi.0[i],
+            cphi: self.cphi.0[i],
+            phi_p: self.phi_p.0[i],
+            phi_pp: self.phi_pp.0[i],
+            xd: self.xd.0[i],
+            xd_p: self.xd_p.0[i],
+            xd_pp: self.xd_pp.0[i],
+            s_tp: self.s_tp.0[i],
+            c_tp: self.c_tp.0[i],
+        }
+    }
+}
 
 impl<R: Real> KinT<R> {
     /// Field-wise select: a where m, else b.

@@ -125,6 +125,7 @@ pub fn rk4<R: Real, const M: usize>(
     h: f64,
 ) -> ([R; M], [R; M]) {
     let sc = sin_cos(y[ix::THETA]);
+    let h = R::splat(h);
     match class_of(stage) {
         class::FREE => rk4_in::<R, M, { class::FREE }>(c, sh, stage, y, sc, comp, k1, h),
         class::HELD => rk4_in::<R, M, { class::HELD }>(c, sh, stage, y, sc, comp, k1, h),
@@ -132,7 +133,9 @@ pub fn rk4<R: Real, const M: usize>(
     }
 }
 
-/// [`rk4`] for lanes of class `C`, given `sc` = (sin θ, cos θ) at y.
+/// [`rk4`] for lanes of class `C`, given `sc` = (sin θ, cos θ) at y, with
+/// a step h per lane (h/2 and h/6 formed lane by lane, the same bits as
+/// from one h).
 ///
 /// The stages' angles are θ + Δ with Δ = (h/2) k1_θ, (h/2) k2_θ, h k3_θ;
 /// their sines and cosines come from (sin θ, cos θ) by angle addition
@@ -149,10 +152,10 @@ pub fn rk4_in<R: Real, const M: usize, const C: u8>(
     (s0, c0): (R, R),
     comp: &[R; M],
     k1: &[R; M],
-    h: f64,
+    h: R,
 ) -> ([R; M], [R; M]) {
-    let hf = R::splat(h);
-    let hh = R::splat(0.5 * h);
+    let hf = h;
+    let hh = R::splat(0.5) * h;
     // arrays built element by element (no copy of y to overwrite: a copy
     // of a whole array of vectors compiles to a call of memcpy)
     let mut yt: [R; M] = std::array::from_fn(|i| hh.mul_add(k1[i], y[i]));
@@ -168,7 +171,7 @@ pub fn rk4_in<R: Real, const M: usize, const C: u8>(
     }
     let sc4 = sin_cos_shift(yt[ix::THETA], s0, c0, hf * k3[ix::THETA]);
     let (k4, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc4);
-    let h6 = R::splat(h / 6.0);
+    let h6 = h / R::splat(6.0);
     let two = R::splat(2.0);
     let incr: [R; M] =
         std::array::from_fn(|i| h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]));

@@ -11,6 +11,7 @@
 
 use crate::model::dynamics::ReducedT;
 use crate::model::kinematics::{Constraint, Stage};
+use crate::simd::lanes::F;
 
 /// Length of the integrated state.
 pub const NY: usize = 9;
@@ -49,6 +50,27 @@ pub struct AuxT<R> {
     pub q_fric: R,
 }
 pub type Aux = AuxT<f64>;
+
+impl<const N: usize> AuxT<F<N>> {
+    /// What came with lane i's right-hand side.
+    #[inline(always)]
+    pub fn lane(&self, i: usize) -> Aux {
+        AuxT {
+            red: self.red.lane(i),
+            alpha: self.alpha.0[i],
+            torque: self.torque.0[i],
+            current: self.current.0[i],
+            q_fric: self.q_fric.0[i],
+        }
+    }
+}
+
+/// Lane i of a vector state, as a full state (the components past the
+/// vector's zero).
+#[inline(always)]
+pub fn lane_state<const N: usize, const M: usize>(v: &[F<N>; M], i: usize) -> State {
+    std::array::from_fn(|j| if j < M { v[j].0[i] } else { 0.0 })
+}
 
 /// One node of the solution: a grid time, or one side of a stage change.
 ///

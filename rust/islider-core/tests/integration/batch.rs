@@ -536,3 +536,52 @@ fn revs() -> usize {
 fn nan_row(row: &[f64]) -> bool {
     row.iter().all(|v| v.is_nan())
 }
+
+/// The stage changes a lockstep group lands in its lanes
+/// (batch/landing.rs) give the scalar path's bits, and so do the lanes it
+/// leaves to the scalar path: a landing to refine (a step long against
+/// the motion) and a second crossing in one step (a free slide of 0.02 to
+/// 0.09 rad between the stops, crossed within one step).
+#[test]
+fn crossings_landed_in_the_lanes_are_the_scalar_paths() {
+    use islider_core::batch::landing::counts;
+    let mut designs = Vec::new();
+    for e in [0.155, 0.158, 0.159] {
+        for ms in [0.3, 0.5, 0.7] {
+            for k in [50.0, 150.0] {
+                designs.push(Params {
+                    e,
+                    ms,
+                    k,
+                    ..Params::default()
+                });
+            }
+        }
+    }
+    let before = counts();
+    for dt in [1e-3, 4e-3] {
+        let s = RunSpec {
+            opts: RunOptions {
+                t_end: 1.0,
+                dt,
+                ..spec().opts
+            },
+            ..spec()
+        };
+        let (out, status) = run(&designs, &s);
+        for (i, p) in designs.iter().enumerate() {
+            let (st, m) = s.run_design(p);
+            assert_eq!(status[i], st, "dt {dt} design {i}");
+            assert_eq!(
+                bits(&out[i * N_METRICS..(i + 1) * N_METRICS]),
+                bits(&m.to_array()),
+                "dt {dt} design {i}"
+            );
+        }
+    }
+    let after = counts();
+    let d: Vec<u64> = (0..4).map(|j| after[j] - before[j]).collect();
+    println!("landed in the lanes, continued, refined, scalar alone: {d:?}");
+    // other tests' batches only add to the counts
+    assert!(d[0] > 0 && d[1] > 0 && d[2] > 0, "{d:?}");
+}
