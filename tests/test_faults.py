@@ -579,13 +579,14 @@ previous = signal.signal(signal.SIGINT, signal.default_int_handler)
 main = threading.main_thread().ident
 def interrupt():
     # wait until the main thread is inside the call and the process has
-    # burnt 0.5 s of CPU in it (a condition, not a guess), then Ctrl-C
+    # burnt 0.2 s of CPU in it (a condition, not a guess: the core's loop is
+    # running), then Ctrl-C
     deadline = time.monotonic() + 60
     while sys._current_frames()[main].f_code.co_name != "{fn}":
         assert time.monotonic() < deadline
         time.sleep(0.001)
     cpu0 = time.process_time()
-    while time.process_time() - cpu0 < 0.5:
+    while time.process_time() - cpu0 < 0.2:
         assert time.monotonic() < deadline
         time.sleep(0.001)
     global t0
@@ -605,7 +606,8 @@ finally:
 @pytest.mark.parametrize(
     "fn, call",
     [
-        ("simulate", "isl.simulate(isl.Params(), isl.DcMotor(), 1000.0, dt=1e-3)"),
+        # 3e6 steps: about 1.4 s of CPU in the fast profile, 0.4 s in release
+        ("simulate", "isl.simulate(isl.Params(), isl.DcMotor(), 3000.0, dt=1e-3)"),
         (
             "simulate_batch",
             "isl.simulate_batch(isl.Params(), {'k': [100.0]}, isl.DcMotor(), 20000.0)",
