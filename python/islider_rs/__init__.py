@@ -40,6 +40,8 @@ if TYPE_CHECKING:  # the names loaded on first use (below), for type checkers
     from . import sweeps as sweeps
     from .design import design_for
     from .explorer import explore
+    from .studies.catalogue import MotorCatalogue
+    from .studies.motor_select import select_motor
     from .studies.optimize import optimize
     from .studies.sensitivity import sensitivity
     from .studies.tolerance import tolerance
@@ -56,6 +58,9 @@ _LAZY = {
     "sensitivity": ("studies", "sensitivity"),
     "optimize": ("studies", "optimize"),
     "studies": ("studies", None),
+    # motor and gearbox selection (issue 30)
+    "MotorCatalogue": ("studies", "MotorCatalogue"),
+    "select_motor": ("studies", "select_motor"),
     # the design explorer (needs panel: pip install islider_rs[explore])
     "explore": ("explorer", "explore"),
 }
@@ -80,6 +85,7 @@ __all__ = [
     "DesignError",
     "Event",
     "Events",
+    "MotorCatalogue",
     "MotorLimits",
     "NotSettledWarning",
     "Params",
@@ -108,6 +114,8 @@ __all__ = [
     "sensitivity",
     "studies",
     "tolerance",
+    # motor and gearbox selection (issue 30)
+    "select_motor",
 ]
 
 

@@ -25,17 +25,15 @@ import numpy as np
 from .._api import METRIC_NAMES, NotSettledWarning
 from .._core import __version__
 from .._drives import drive_spec
-from .._motor import MotorLimits, check_motor
+from .._motor import MotorLimits
 from .._options import RunOptions
 from .._params import Params
-from .._vocab import METRICS, MOTOR_LIMITS, RULES, check_name
-from ..store.chunks import Block, block_size, blocks
-from ..store.layouts import FlatLayout
-from ..store.zarr_store import Store
-from ..sweeps.chunk import run_chunk
+from .._vocab import METRICS, check_name
 from ..units import to_si
 from .batch import Runner
-from .catalogue import Motor, MotorCatalogue
+from .catalogue import MotorCatalogue
+from .motor_runs import motor_options, run_candidates
+from .motor_table import CRITERIA, DIM, rank, selection_table, table_dataset
 from .tolerance import check_spec
 
 if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
@@ -43,42 +41,21 @@ if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never 
 
     from .._options import RunOptionsKw
 
-#: What ``criterion`` may name: catalogue columns, smaller is better.
-CRITERIA = ("torque_cont", "torque_peak", "current_cont", "current_peak", "mass", "price")
-#: The limits a row is checked against, in the table's order.
-LIMITS = tuple(k for k in MOTOR_LIMITS)
 #: The time limit of a settled run when none is given [s].
 T_END = 10.0
 #: How far a pm row's mean crank speed may be from the one asked for.
 SPEED_TOL = 1e-3
-#: The figures of each candidate, as the core gives them (at the crank).
-FIGURES = (
-    "omega_mean",
-    "period",
-    "dwell_right",
-    "dwell_left",
-    "torque_rms",
-    "torque_peak_run",
-    "current_rms",
-    "current_peak_run",
-    "speed_peak",
-    "inertia_ratio",
-    "regen_energy",
-    "hit_speed_right",
-    "hit_speed_left",
-    "revolutions",
-    "t_settle",
-)
-DIM = "candidate"
 
 
 class Candidate(NamedTuple):
     """What one row of the table ran: the design (``gr`` = the row's
-    ratio), the drive built from its motor and the motor's limits."""
+    ratio), the drive built from its motor, the motor's limits and the run
+    options (a pm row's start at the crank speed included)."""
 
     params: Params
     drive: Any
     limits: MotorLimits
+    options: RunOptions
 
 
 @dataclass
@@ -120,6 +97,7 @@ class MotorSelection:
             self.base.replace(gr=float(r["gr"])),
             motor.drive(self.crank_speed),
             motor.limits(self.inertia_ratio_max),
+            motor_options(motor, self.options, self.crank_speed),
         )
 
     def __repr__(self) -> str:
@@ -161,7 +139,8 @@ def _targets(targets: Any) -> dict[str, tuple[float, float]]:
         try:
             lo, hi = pair
         except (TypeError, ValueError):
-            raise TypeError(f"targets[{name!r}] must be a pair (lo, hi) [{METRICS[name].unit}]")
+            unit = METRICS[name].unit
+            raise TypeError(f"targets[{name!r}] must be a pair (lo, hi) [{unit}]") from None
         si[name] = tuple(
             None if v is None else to_si(v, METRICS[name].unit, name) for v in (lo, hi)
         )
@@ -305,6 +284,7 @@ def select_motor(
     p.check(opts.mechanism)
     motors = list(catalogue)
     drives = [m.drive(w) for m in motors]
+    starts = [motor_options(m, opts, w) for m in motors]
     nr = len(ratios)
     gr = np.tile(np.asarray(ratios, dtype=np.float64), len(motors))
     columns = {"gr": gr}
@@ -314,14 +294,12 @@ def select_motor(
     if store is not None:
         spec = _spec(p, opts, motors, drives, ratios, w)
         st = runner.open_store(store, DIM, columns, attrs, spec)
-    metrics = _run(runner, gr, drives, nr, st)
-    if st is not None:
+    metrics = run_candidates(runner, gr, drives, starts, nr, st)
+    table = selection_table(metrics, motors, ratios, w, goals, opts, inertia_ratio_max, speed_tol)
+    if store is not None:
         from ..store.zarr_store import add_group
 
-        table = _table(metrics, motors, ratios, w, goals, opts, inertia_ratio_max, speed_tol)
-        add_group(os.fspath(store), "table", _table_dataset(table))
-    else:
-        table = _table(metrics, motors, ratios, w, goals, opts, inertia_ratio_max, speed_tol)
+        add_group(os.fspath(store), "table", table_dataset(table))
     unsettled = int(((table["status"] == 0) & ~table["settled"]).sum())
     if opts.until == "settled" and unsettled:
         warnings.warn(
@@ -356,207 +334,3 @@ def load_catalogue(path: str | os.PathLike) -> MotorCatalogue:
     if text.lower().endswith(".toml"):
         return MotorCatalogue.from_toml(text)
     raise ValueError(f"{text}: a catalogue is a .csv or a .toml file")
-
-
-def rank(table: Any, criterion: str) -> Any:
-    """The passing rows of ``table``, best first: ``criterion`` ascending,
-    then the largest utilisation ascending, then the table's order."""
-    ok = table[table["passes"]]
-    order = np.lexsort((ok.index.to_numpy(), ok["utilisation"].to_numpy(), ok[criterion]))
-    return ok.iloc[order]
-
-
-# -- running ---------------------------------------------------------------------
-
-
-def _run(
-    runner: Runner, gr: np.ndarray, drives: list[Any], nr: int, store: Store | None
-) -> dict[str, np.ndarray]:
-    """Every candidate's metrics and status, (n,) each: chunk by chunk,
-    each chunk one simulate_batch call per motor it holds; with a store,
-    each finished chunk written there and the finished ones read back."""
-    from tqdm.auto import tqdm
-
-    n = gr.size
-    out = {m: np.full(n, np.nan) for m in METRIC_NAMES}
-    out["status"] = np.full(n, -1, dtype=np.int32)
-    try:
-        if store is None:
-            todo = blocks((n,), (runner.chunk_for(n),))
-        else:
-            todo = []
-            for block in store.blocks():
-                if store.done[block].all():
-                    for k, v in store.read_block(block).items():
-                        out[k][block] = v
-                else:
-                    todo.append(block)
-        bar = tqdm(
-            total=n,
-            initial=n - sum(block_size(b) for b in todo),
-            unit="candidate",
-            desc="select_motor",
-            disable=not runner.progress,
-            smoothing=0.1,
-            dynamic_ncols=True,
-        )
-        try:
-            for block in todo:
-                res = _run_block(runner, gr, drives, nr, block)
-                for k, arr in out.items():
-                    arr[block] = res[k]
-                if store is not None:
-                    store.write(block, res)
-                bar.update(block_size(block))
-        finally:
-            bar.close()
-    finally:
-        if store is not None:
-            store.close()
-    return out
-
-
-def _run_block(
-    runner: Runner, gr: np.ndarray, drives: list[Any], nr: int, block: Block
-) -> dict[str, np.ndarray]:
-    """One chunk: the candidates of ``block``, one call per motor."""
-    a, b = block[0].start, block[0].stop
-    base = runner.base.to_dict()
-    pieces = []
-    for i in range(a // nr, (b - 1) // nr + 1):
-        lo, hi = max(a, i * nr), min(b, (i + 1) * nr)
-        col = np.ascontiguousarray(gr[lo:hi])
-        pieces.append(
-            run_chunk(base, ("gr",), [col], drives[i], runner.options, runner.threads, "nan")
-        )
-    return {k: np.concatenate([pc[k] for pc in pieces]) for k in (*METRIC_NAMES, "status")}
-
-
-# -- the table -------------------------------------------------------------------
-
-
-def utilisations(check: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    """{limit: demand / limit} from a :func:`check_motor` result: its
-    ``utilisation_<limit>`` entries, or (as check_motor reports them
-    today) its ``margin_<limit>`` ones, which are demand / limit."""
-    out = {}
-    for name in LIMITS:
-        for key in (f"utilisation_{name}", f"margin_{name}"):
-            if key in check:
-                out[name] = np.asarray(check[key], dtype=float)
-                break
-    return out
-
-
-def _table(
-    metrics: Mapping[str, np.ndarray],
-    motors: Sequence[Motor],
-    ratios: Sequence[float],
-    crank_speed: float | None,
-    targets: Mapping[str, tuple[float, float]],
-    opts: RunOptions,
-    inertia_ratio_max: float | None,
-    speed_tol: float,
-) -> Any:
-    import pandas as pd
-
-    nr = len(ratios)
-    n = nr * len(motors)
-    gr = np.tile(np.asarray(ratios, dtype=np.float64), len(motors))
-    util = {name: np.full(n, np.nan) for name in LIMITS}
-    given: set[str] = set()
-    checked = np.zeros(n, dtype=bool)
-    for i, motor in enumerate(motors):
-        seg = slice(i * nr, (i + 1) * nr)
-        part = {k: v[seg] for k, v in metrics.items() if k != "status"}
-        check = check_motor(part, motor.limits(inertia_ratio_max), gr=gr[seg])
-        for name, v in utilisations(check).items():
-            util[name][seg] = v
-            given.add(name)
-        checked[seg] = np.asarray(check["ok"], dtype=bool)
-    used = [name for name in LIMITS if name in given]
-    status = np.asarray(metrics["status"], dtype=np.int32)
-    settled = np.asarray(metrics["settled"]) == 1.0
-    kind = np.repeat([m.kind for m in motors], nr)
-    speed_error = np.full(n, np.nan)
-    if crank_speed is not None:
-        pm = kind == "pm"
-        speed_error[pm] = metrics["omega_mean"][pm] / crank_speed - 1.0
-    u = np.column_stack([util[name] for name in used]) if used else np.full((n, 1), np.nan)
-    with np.errstate(invalid="ignore"):
-        finite = np.where(np.isnan(u), -np.inf, u)
-        worst = finite.max(axis=1)
-        arg = finite.argmax(axis=1)
-    binding = np.array([used[j] if np.isfinite(worst[k]) else "" for k, j in enumerate(arg)])
-    worst = np.where(np.isfinite(worst), worst, np.nan)
-    failure = np.full(n, "", dtype=object)
-    for k in range(n):
-        failure[k] = _failure(
-            k, status, settled, opts, kind, speed_error, speed_tol, checked, binding,
-            util, used, metrics, targets,
-        )  # fmt: skip
-    passes = failure == ""
-    data: dict[str, Any] = {
-        "motor": np.repeat([m.name for m in motors], nr),
-        "kind": kind,
-        "gr": gr,
-        "passes": passes,
-        "failure": failure.astype(str),
-        "binding": binding,
-        "utilisation": worst,
-    }
-    for name in used:
-        data[f"utilisation_{name}"] = util[name]
-    data["settled"] = settled
-    data["status"] = status
-    data["speed_error"] = speed_error
-    for name in (*FIGURES, *(t for t in targets if t not in FIGURES)):
-        data[name] = np.asarray(metrics[name], dtype=float)
-    data["motor_speed_mean"] = metrics["omega_mean"] * gr
-    data["motor_speed_peak"] = metrics["speed_peak"] * gr
-    data["motor_torque_rms"] = metrics["torque_rms"] / gr
-    data["motor_torque_peak"] = metrics["torque_peak_run"] / gr
-    for name in (*CRITERIA[:4], "speed_max", "inertia_ratio_max", "mass", "price"):
-        values = [getattr(m, name) for m in motors]
-        if name == "inertia_ratio_max":
-            values = [v if v is not None else inertia_ratio_max for v in values]
-        data[name] = np.repeat(np.array([np.nan if v is None else v for v in values]), nr)
-    table = pd.DataFrame(data)
-    table.index.name = DIM
-    return table
-
-
-def _failure(k, status, settled, opts, kind, speed_error, speed_tol, checked, binding, util,
-             used, metrics, targets) -> str:  # fmt: skip
-    """Why candidate k does not pass ("" if it does), the first reason of:
-    a rule broken, a pm row off its crank speed, not settled, the limits
-    exceeded (largest utilisation first), a target missed."""
-    code = int(status[k])
-    if code != 0:
-        return RULES[code].name if code in RULES else f"status {code}"
-    if kind[k] == "pm" and not abs(speed_error[k]) <= speed_tol:
-        return "crank_speed not held"
-    if opts.until == "settled" and not settled[k]:
-        return "not_settled"
-    if not checked[k]:
-        over = sorted(
-            (name for name in used if not util[name][k] <= 1.0), key=lambda m: -util[m][k]
-        )
-        return ", ".join(over or [binding[k]]) + " over"
-    for name, (lo, hi) in targets.items():
-        v = metrics[name][k]
-        if not v >= lo:
-            return f"{name} below"
-        if v > hi:
-            return f"{name} above"
-    return ""
-
-
-def _table_dataset(table: Any) -> Any:
-    """The table as an xarray Dataset along ``candidate`` (strings as str)."""
-    import xarray as xr
-
-    ds = xr.Dataset.from_dataframe(table)
-    for name in ("motor", "kind", "failure", "binding"):
-        ds[name] = ds[name].astype(str)
-    return ds
