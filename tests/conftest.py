@@ -104,6 +104,9 @@ SLOW = {
     "test_kinematics.py::test_against_reference_model": "SciPy reference model",
     "test_motor.py::test_motor_sizing_chart": "settled start-up and chart",
     "test_tolerance.py::test_store_resumes_and_refuses_another_study": "store studies",
+    "test_select_motor.py::test_store_resumes_after_an_interrupt_to_the_bits_of_a_clean_run": (
+        "store study, interrupted and resumed"
+    ),
     "test_explorer.py::test_the_sweep_in_parts_is_the_batch_of_its_points_and_reports_progress": (
         "explorer sweep"
     ),

@@ -16,7 +16,7 @@ from .._api import METRIC_NAMES
 from .._options import RunOptions
 from ..store.chunks import Block, block_size, blocks
 from ..store.zarr_store import Store
-from ..sweeps.chunk import run_chunk
+from ..sweeps import chunk
 from .batch import Runner
 from .motors import Motor
 
@@ -99,5 +99,7 @@ def _run_block(
     for i in range(a // nr, (b - 1) // nr + 1):
         lo, hi = max(a, i * nr), min(b, (i + 1) * nr)
         col = np.ascontiguousarray(gr[lo:hi])
-        pieces.append(run_chunk(base, ("gr",), [col], drives[i], starts[i], runner.threads, "nan"))
+        pieces.append(
+            chunk.run_chunk(base, ("gr",), [col], drives[i], starts[i], runner.threads, "nan")
+        )
     return {k: np.concatenate([pc[k] for pc in pieces]) for k in (*METRIC_NAMES, "status")}

@@ -34,7 +34,6 @@ from .batch import Runner
 from .catalogue import MotorCatalogue
 from .motor_runs import motor_options, run_candidates
 from .motor_table import CRITERIA, DIM, rank, selection_table, table_dataset
-from .tolerance import check_spec
 
 if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
     from typing_extensions import Unpack
@@ -128,23 +127,31 @@ def _ratios(p: Params, gear_ratios: Any) -> tuple[float, ...]:
 
 
 def _targets(targets: Any) -> dict[str, tuple[float, float]]:
-    """{metric: (lo, hi)} in SI; a bound may be a quantity ("20 ms")."""
+    """{metric: (lo, hi)} in SI, ∓inf for an open side (None); a bound may
+    be a quantity ("20 ms")."""
     if targets is None:
         return {}
     if not isinstance(targets, Mapping):
         raise TypeError(f"targets must be a mapping of metric -> (lo, hi), not {targets!r}")
-    si = {}
+    out = {}
     for name, pair in targets.items():
         check_name("metric", name, METRIC_NAMES, "targets")
+        unit = METRICS[name].unit
+        where = f"targets[{name!r}]"
         try:
             lo, hi = pair
         except (TypeError, ValueError):
-            unit = METRICS[name].unit
-            raise TypeError(f"targets[{name!r}] must be a pair (lo, hi) [{unit}]") from None
-        si[name] = tuple(
-            None if v is None else to_si(v, METRICS[name].unit, name) for v in (lo, hi)
-        )
-    return check_spec(si)
+            raise TypeError(f"{where} must be a pair (lo, hi) [{unit}]") from None
+        bounds = []
+        for side, v, open_side in (("lo", lo, -math.inf), ("hi", hi, math.inf)):
+            v = open_side if v is None else to_si(v, unit, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
+                raise TypeError(f"{where} {side} must be a number [{unit}] or None, not {v!r}")
+            bounds.append(float(v))
+        if not bounds[0] <= bounds[1]:
+            raise ValueError(f"{where}=({lo!r}, {hi!r}) must have lo <= hi")
+        out[name] = (bounds[0], bounds[1])
+    return out
 
 
 def _criterion(criterion: Any, catalogue: MotorCatalogue) -> str:
