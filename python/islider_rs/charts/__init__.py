@@ -14,6 +14,8 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
                        (dynamic_map, sweep_map's old name, deprecated)
     cam.py             cam_comparison(): the slider's motion beside cam laws
     motor.py           motor_sizing(): torque–speed demand and load inertia
+    motor_select.py    motor_selection(), utilisation_chart(): a motor selection's
+                       candidates against their motors' zones, the best few's limits
     store.py           open_store(), chart_store(): charts of a store on disk
     study_charts.py    tolerance_histograms(), variance_share_chart(),
                        tornado(), pareto_front(): charts of the design studies
@@ -38,6 +40,7 @@ from .kinematic_map import dwell_map, kinematic_map
 from .linkage import LinkagePoints, mechanism_points
 from .mechanism import LinkageDrawing, mechanism
 from .motor import motor_sizing
+from .motor_select import motor_selection, utilisation_chart
 from .store import chart_store, open_store
 from .study_charts import pareto_front, tolerance_histograms, tornado, variance_share_chart
 from .sweep_charts import dynamic_map, line_chart, sweep_map
@@ -64,11 +67,13 @@ __all__ = [
     "dynamic_map",
     "kinematic_map",
     "line_chart",
+    "motor_selection",
     "motor_sizing",
     "open_store",
     "pareto_front",
     "tolerance_histograms",
     "tornado",
+    "utilisation_chart",
     "variance_share_chart",
     "sweep_map",
 ]

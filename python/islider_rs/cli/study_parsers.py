@@ -1,6 +1,6 @@
 """The design studies' subcommands on the parser (``islider tolerance|
-sensitivity|optimize CONFIG.toml``): their help texts and options. Their
-commands are in :mod:`.studies`."""
+sensitivity|optimize|select-motor CONFIG.toml``): their help texts and
+options. Their commands are in :mod:`.studies`."""
 
 from __future__ import annotations
 
@@ -27,11 +27,20 @@ STUDIES = {
         "scipy.optimize, the front as CSV and a chart (infeasible designs grey, the chosen "
         "one marked).",
     ),
+    "select-motor": (
+        "choose the motor and the gear ratio from a catalogue, the impacts in the loop",
+        "Run every motor of a catalogue (CSV or TOML, units in headers or cells) at every "
+        "gear ratio to its settled motion on the batch engine (a progress bar; a resumable "
+        "store), check each against its motor's ratings (check_motor: utilisation = demand / "
+        "limit, <= 1 passes) and the targets, and rank the passing ones by a criterion "
+        "(torque_cont, price, mass, ...). Prints the table, writes it as CSV, and charts the "
+        "candidates on the torque-speed plane and the best few's utilisations.",
+    ),
 }
 
 
 def add_parsers(sub) -> None:
-    """Register the three subcommands on ``sub`` (argparse subparsers)."""
+    """Register the studies' subcommands on ``sub`` (argparse subparsers)."""
     for name, (help_text, description) in STUDIES.items():
         p = sub.add_parser(
             name,

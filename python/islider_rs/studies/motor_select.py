@@ -311,7 +311,7 @@ def select_motor(
     if opts.until == "settled" and unsettled:
         warnings.warn(
             f"{unsettled} of {len(table)} candidates did not settle by t_end={opts.t_end:g} s: "
-            "they do not pass (failure 'not_settled'); give a longer t_end",
+            "table['settled'] is False there and they do not pass; give a longer t_end",
             NotSettledWarning,
             stacklevel=2,
         )
