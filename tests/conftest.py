@@ -104,6 +104,8 @@ SLOW = {
     "test_kinematics.py::test_against_reference_model": "SciPy reference model",
     "test_motor.py::test_motor_sizing_chart": "settled start-up and chart",
     "test_tolerance.py::test_store_resumes_and_refuses_another_study": "store studies",
+    "test_cli_select_motor.py::test_a_config_runs_and_writes_the_apis_table": "CLI study, charts",
+    "test_cli_select_motor.py::test_the_example_runs_as_it_is": "the example selection, charts",
     "test_select_motor.py::test_store_resumes_after_an_interrupt_to_the_bits_of_a_clean_run": (
         "store study, interrupted and resumed"
     ),

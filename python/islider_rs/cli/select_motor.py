@@ -66,6 +66,11 @@ def load_selection(path: str | os.PathLike) -> dict[str, Any]:
             if not isinstance(value, list):
                 value = [value]
             kw[key] = [cfg.number("study", key, v) for v in value]
+            for g in kw[key]:
+                try:
+                    Params(gr=g)  # the core's rule on gr, at this key
+                except (TypeError, ValueError) as exc:
+                    raise cfg.error("study", key, exc) from None
         elif kind == "quantity":
             kw[key] = cfg.quantity("study", key, value, "rad/s")
         elif kind == "number":
