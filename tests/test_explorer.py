@@ -600,3 +600,73 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
     assert errors == []
     bad = [r for r in records.records if r.levelno >= logging.ERROR or r.exc_info]
     assert bad == [], [r.getMessage() for r in bad]
+
+
+# --- choose a motor ------------------------------------------------------------------
+
+
+MOTORS = (
+    "name,kind,kt,kb,ra,la,jm,bm,vt,torque_cont,torque_peak,current_cont,current_peak,"
+    "speed_max [rpm],price\n"
+    "DC-paper,dc,0.678,0.678,0.4,0.05,0.0565,0.226,60,15,45,45,80,955,650\n"
+    "PM-1,pm,0.75,,,,6e-4,2e-4,,3.18,9.5,4.3,13,5000,690\n"
+)
+
+
+def test_choose_motor_is_select_motor_of_the_design_being_explored(tmp_path):
+    from islider_rs.explorer import motor_choice
+
+    path = tmp_path / "motors.csv"
+    path.write_text(MOTORS, encoding="utf-8")
+    cat = motor_choice.read_catalogue(str(path))
+    assert cat == isl.MotorCatalogue.from_csv(path)
+    setting = state.make_setting(isl.Params(k=80.0).to_dict(), "dc", {}, "spring", "plastic")
+    sel = motor_choice.choose_motor(setting, cat, [1.0, 5.0], "600 rpm", "price")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", isl.NotSettledWarning)
+        direct = isl.select_motor(
+            isl.Params(k=80.0), cat, [1.0, 5.0], crank_speed=20 * math.pi, criterion="price",
+            options=isl.RunOptions(t_end=10.0, cylinder="spring", until="settled"),
+            progress=False,
+        )  # fmt: skip
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(sel.table, direct.table)
+    assert motor_choice.parse_ratios("1, 2 3.5") == [1.0, 2.0, 3.5]
+    with pytest.raises(ValueError, match="gear ratios"):
+        motor_choice.parse_ratios("1, two")
+
+
+def test_the_choose_a_motor_action_comes_with_a_catalogue_and_shows_the_ranked_table():
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    m = app.motor
+    assert m.button.disabled  # no catalogue yet
+    m.path.value = "no-such-motors.csv"
+    assert m.button.disabled and "no-such-motors.csv: no such file" in m.loaded.object
+    m.upload.filename = "motors.csv"
+    m.upload.value = MOTORS.encode("utf-8")  # an uploaded file loads the same
+    assert not m.button.disabled and "2 motors (1 dc, 1 pm)" in m.loaded.object
+    m.ratios.value = "1, 5"
+    m.clicked()  # no server loop: runs now
+    sel = m.selection
+    assert sel is not None and sel.catalogue == m.catalogue
+    shown = m.table.object
+    order = list(sel.ranked.index) + [i for i in sel.table.index if i not in sel.ranked.index]
+    assert set(shown.index) == set(sel.table.index)
+    assert list(shown.index)[: len(sel.ranked)] == order[: len(sel.ranked)]
+    best = sel.best
+    assert f"best by torque_cont: {best['motor']} at gear ratio {best['gr']:g}" in m.status.object
+    assert not m.download.disabled
+    assert m._csv().getvalue().decode("utf-8") == sel.table.to_csv()
+    m.period_max.value = "105 ms"  # a cycle rate the dc motor at 5:1 does not reach
+    m.clicked()
+    t = m.selection.table
+    assert t.loc[(t["motor"] == "DC-paper") & (t["gr"] == 5.0), "failure"].item() == "period above"
+    m.ratios.value = "one"
+    m.clicked()
+    assert "gear ratios" in m.status.object
+    app.pool.shutdown()

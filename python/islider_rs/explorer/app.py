@@ -9,7 +9,8 @@ inputs change, else only its star moves); the crank angle moves only the
 drawing's moving glyphs (on the event loop: one ``kinematics`` call and
 new data for a few sources); a tap on the dwell map moves the design
 there; "find the stops" runs ``design_for``; "sweep" runs a grid around
-the design with a progress bar and offers it as NetCDF and CSV.
+the design with a progress bar and offers it as NetCDF and CSV; "choose a
+motor" (once a catalogue is loaded) runs ``select_motor`` on the design.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from .._vocab import METRICS, PARAMS
 from ..charts.linkage import mechanism_points
 from . import drawing, units
 from .controls import DesignControls, DriveControls, LimitControls, OptionalControl, RunControls
+from .motor_choice import MotorChoice
 from .state import (
     Evaluation,
     Setting,
@@ -192,6 +194,9 @@ class Explorer:
         )
         self.sweep_metric.param.watch(lambda e: self._show_sweep(), "value")
 
+        # --- choose a motor (a catalogue's motors at gear ratios, on this design) ----
+        self.motor = MotorChoice(self.read, self.pool, self._later, self._spawn)
+
         # --- the work, off the event loop -------------------------------------
         # results reach the page through the session's document (its lock held)
         self._doc = pn.state.curdoc
@@ -273,7 +278,10 @@ class Explorer:
             pn.Row(self.download_nc, self.download_csv),
         )
         tabs = pn.Tabs(
-            ("design", design_tab), ("sweep around this design", sweep_tab), dynamic=False
+            ("design", design_tab),
+            ("sweep around this design", sweep_tab),
+            ("choose a motor", self.motor.panel),
+            dynamic=False,
         )
         return pn.Row(sidebar, pn.Column(pn.pane.Markdown("## islider explorer"), tabs))
 
