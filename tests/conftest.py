@@ -66,8 +66,13 @@ SLOW = {
     "test_golden.py": "every drive x cylinder x impact x mechanism against stored bits",
     "test_reference_selfcheck.py": "the SciPy reference model's own checks (solve_ivp at 1e-12)",
     "test_animate.py": "GIF/MP4 frames",
+    "test_ledger_check.py::test_no_design_the_step_resolves_is_refused": "2,000 designs x 2 steps x 2 cylinders",
     "test_reproduce.py": "the paper's whole reproduction",
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
+    "test_explorer_security.py::test_in_a_browser_a_rebound_page_is_refused": "Chromium",
+    "test_explorer_security.py::test_islider_explore_refuses_another_host_and_stops_on_ctrl_c": (
+        "starts islider explore"
+    ),
     # long runs (each well over 2 s)
     "test_sweep.py::test_dask_cluster_equals_local": "starts a Dask cluster",
     "test_sweep.py::test_store_sweep_does_not_hold_its_results_in_memory": "a large store sweep",
@@ -114,6 +119,7 @@ SLOW = {
     ),
     "test_explorer.py::test_the_app_reads_its_controls_and_a_tap_moves_the_design": "Panel app",
     "test_explorer.py::test_explore_is_in_the_package": "imports Panel in a subprocess",
+    "test_cli_simulate.py::test_a_tower_of_powers_is_refused_at_once": "the CLI in a subprocess",
 }
 
 

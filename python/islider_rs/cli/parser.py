@@ -12,6 +12,7 @@ from .._drives import FIELD_HELP
 from .._vocab import CHANNELS, METRICS, PARAMS, RUN_OPTIONS
 from ..reproduce.paper import OMEGA, VT
 from .study_parsers import add_parsers as add_study_parsers
+from .verify import add_parser as add_verify_parser
 
 PROG = "islider"
 #: The channels ``islider simulate --plot`` draws, one panel each.
@@ -84,19 +85,15 @@ def _add_simulate(sub) -> None:
 
 def quantity(name: str, unit: str):
     """An argparse ``type``: a number in SI ``unit`` or a quantity with a
-    unit ("65 mm", "600 rpm"), converted to SI (islider_rs.units); an
-    implausible magnitude is an error suggesting the likely unit."""
+    unit ("65 mm", "600 rpm"), read and converted to SI by the package's one
+    strict parser (islider_rs.units); an implausible magnitude is an error
+    suggesting the likely unit."""
 
     def convert(text: str) -> float:
         from ..units import to_si
 
-        value: float | str
         try:
-            value = float(text)
-        except ValueError:
-            value = text
-        try:
-            si = to_si(value, unit, name)
+            si = to_si(text, unit, name)  # the package's one strict parser
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
         return float(si)
@@ -296,7 +293,7 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument(
         "--out",
         metavar="P",
-        help="Zarr store, or a NetCDF file if it ends in .nc "
+        help="Zarr store (.zarr), NetCDF file (.nc) or CSV table (.csv), by the suffix "
         "(default: CONFIG with the suffix .zarr)",
     )
     swp.add_argument("--example", action="store_true", help="an example config")
@@ -338,6 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="fix the other swept parameters, e.g. P --sel k=100 ms=0.5 (give P first)",
     )
     add_study_parsers(sub)  # the design studies (issue 11)
+    add_verify_parser(sub)  # the verifying reader (issue 27)
     _add_explore(sub)
     return parser
 
@@ -360,4 +358,13 @@ def _add_explore(sub) -> None:
         "--address",
         default="127.0.0.1",
         help="address to bind (default 127.0.0.1: this machine only; 0.0.0.0 serves the network)",
+    )
+    exp.add_argument(
+        "--allow-host",
+        action="append",
+        default=[],
+        metavar="NAME[:PORT]",
+        help="another name the browser may reach the explorer by (repeatable; default port: "
+        "--port). Requests naming anything else (a Host other than localhost, 127.0.0.1, "
+        "--address or, with 0.0.0.0, an IP address) are refused with 403",
     )

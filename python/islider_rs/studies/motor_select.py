@@ -304,7 +304,7 @@ def select_motor(
     metrics = run_candidates(runner, gr, drives, starts, nr, st)
     table = selection_table(metrics, motors, ratios, w, goals, opts, inertia_ratio_max, speed_tol)
     if store is not None:
-        from ..store.zarr_store import add_group
+        from ..store.finished import add_group
 
         add_group(os.fspath(store), "table", table_dataset(table))
     unsettled = int(((table["status"] == 0) & ~table["settled"]).sum())

@@ -30,8 +30,8 @@ use crate::solver::rhs::{rhs_in, rk4_in, Shared};
 use crate::solver::state::{ix, power_back, Point, Sink, State, NY};
 use crate::solver::stepper::{diverged, Lane, Stepper};
 
-/// Components of the state a batch carries (see [`ix::METRIC_STATE`]).
-const MB: usize = ix::METRIC_STATE;
+/// Components of the state a batch carries (see [`ix::CHECK_STATE`]).
+const MB: usize = ix::CHECK_STATE;
 
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
 /// model. `K` holds the kernel's out-of-line parts (see [`Kernel`]).
@@ -202,7 +202,7 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             acc.flush(i, &mut sinks[i]);
             let lane = &mut lanes[i];
             lane.t = t;
-            // the ledger components (W) are not carried: zero, unused by metrics
+            // the ledger's parts (W_motor, ...) are not carried: zero, unused
             lane.y = std::array::from_fn(|j| if j < MB { now.y[j].0[i] } else { 0.0 });
             lane.k1 = std::array::from_fn(|j| if j < MB { now.k1[j].0[i] } else { 0.0 });
             lane.comp = std::array::from_fn(|j| if j < MB { now.comp[j].0[i] } else { 0.0 });
@@ -257,8 +257,23 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             break;
         }
     }
+    let last = &nodes[cur];
+    let t_last = opts.grid_time(n_steps, n_steps);
     for i in 0..N {
         acc.flush(i, &mut sinks[i]);
+        if i < n_live && alive.get(i) {
+            // the last node, for the ledger (its samples are in already)
+            let y: State = std::array::from_fn(|j| if j < MB { last.y[j].0[i] } else { 0.0 });
+            let st = stage.0[i] as u8;
+            let (_, aux) = steppers[i].rhs(st, &y);
+            sinks[i].end(&Point {
+                t: t_last,
+                y,
+                rev: lanes[i].rev,
+                stage: st,
+                aux,
+            });
+        }
         let peak = |v: F<N>, t: F<N>| RunPeak {
             value: v.0[i],
             t: t.0[i],
@@ -273,6 +288,7 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
         .map(|i| match errors[i].take() {
             Some(e) => Err(e),
             None => {
+                crate::metrics::ledger::check(&models[i], &spec.drive, opts, sinks[i].ledger())?;
                 let mut m = sinks[i].finish();
                 crate::run::simulate::set_inertia(&mut m, ranges[i].0, ranges[i].1, jm);
                 Ok(m)
