@@ -224,7 +224,7 @@ def test_ties_go_to_the_row_with_more_headroom():
     assert sel.best["utilisation"] == ok["utilisation"].min()
 
 
-def test_store_resumes_after_an_interrupt_to_the_bits_of_a_clean_run(tmp_path, monkeypatch):
+def test_store_resumes_after_an_interrupt_to_the_bits_of_a_clean_run(tmp_path, monkeypatch, capsys):
     cat = isl.MotorCatalogue.from_csv(write_csv(tmp_path))
     kw = dict(crank_speed=W, progress=False, chunk_size=2, inertia_ratio_max=10)
     with warnings.catch_warnings():
@@ -253,11 +253,25 @@ def test_store_resumes_after_an_interrupt_to_the_bits_of_a_clean_run(tmp_path, m
         return real(*args)
 
     monkeypatch.setattr(chunk_mod, "run_chunk", counted)
+    capsys.readouterr()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", isl.NotSettledWarning)
-        resumed = isl.select_motor(isl.Params(), cat, [1, 3, 7], store=store, **kw)
+        resumed = isl.select_motor(isl.Params(), cat, [1, 3, 7], store=store, **{**kw, "progress": True})  # fmt: skip
     assert sum(again) == 7  # the 7 candidates not stored
     pd.testing.assert_frame_equal(resumed.table, clean.table)
+    # the progress bar counts candidates and starts at those the store holds
+    err = capsys.readouterr().err
+    assert "select_motor" in err and "2/9" in err and "9/9" in err and "0/9" not in err
+    assert "candidate/s" in err
+    # the store reads back verified (every checksum), its table group too
+    from islider_rs.cli import main
+
+    assert main(["verify", str(store)]) == 0
+    ds = isl.open_store(store)
+    np.testing.assert_array_equal(ds["gr"].values, [1.0, 3.0, 7.0] * 3)
+    np.testing.assert_array_equal(ds["torque_rms"].values, clean.table["torque_rms"])
+    verified = isl.open_store(store, group="table")
+    np.testing.assert_array_equal(verified["utilisation"].values, clean.table["utilisation"])
     # the ratings may change on resume (nothing rerun); the designs may not
     tighter = isl.MotorCatalogue.from_csv(
         write_csv(tmp_path, [ROWS[0].replace(",15,45,", ",10,45,"), *ROWS[1:]], name="b.csv")
@@ -300,3 +314,71 @@ def test_a_criterion_a_motor_lacks_is_refused_before_anything_runs(tmp_path):
     cat = isl.MotorCatalogue.from_csv(write_csv(tmp_path, rows))
     with pytest.raises(ValueError, match=r"criterion='price'.*'PM-1'"):
         isl.select_motor(isl.Params(), cat, crank_speed=W, criterion="price", progress=False)
+
+
+def test_the_charts_mark_the_chosen_row_and_cut_no_label(tmp_path, monkeypatch):
+    from islider_rs import charts
+    from islider_rs.charts import motor_select as chart_mod
+
+    cat = isl.MotorCatalogue.from_csv(write_csv(tmp_path))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", isl.NotSettledWarning)
+        sel = isl.select_motor(
+            isl.Params(), cat, [1, 3, 7], crank_speed=W, progress=False, inertia_ratio_max=10
+        )
+    assert sel.best is not None
+    figs = []
+    real_save = chart_mod.save
+
+    def keep(fig, stem):
+        figs.append(fig)
+        return real_save(fig, stem)
+
+    monkeypatch.setattr(chart_mod, "save", keep)
+    written = charts.motor_selection(sel, out=tmp_path / "ts")
+    written += charts.utilisation_chart(sel, n=4, out=tmp_path / "ut")
+    assert [p.rsplit(".", 1)[1] for p in written] == ["png", "svg"] * 2
+    ts, ut = figs
+    for fig in figs:  # every text inside the figure: nothing cut at its edge
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()  # the constrained layout, as saved
+        renderer = canvas.get_renderer()
+        box = fig.bbox
+        ticks = {  # the tick labels are laid out by matplotlib (those off the view not drawn)
+            id(lab)
+            for tick in fig.findobj(lambda a: a.__class__.__name__.endswith("Tick"))
+            for lab in (tick.label1, tick.label2)
+        }
+        for t in fig.findobj(lambda a: hasattr(a, "get_text") and a.get_text()):
+            if not t.get_visible() or id(t) in ticks:
+                continue
+            e = t.get_window_extent(renderer)
+            assert box.x0 - 1 <= e.x0 and e.x1 <= box.x1 + 1, t.get_text()
+            assert box.y0 - 1 <= e.y0 and e.y1 <= box.y1 + 1, t.get_text()
+    for ax in ts.axes:  # each ratio's label inside its panel
+        for t in ax.texts:
+            e, a = t.get_window_extent(), ax.get_window_extent()
+            assert a.x0 - 1 <= e.x0 and e.x1 <= a.x1 + 1, (ax.get_title(), t.get_text())
+            assert a.y0 - 1 <= e.y0 and e.y1 <= a.y1 + 1, (ax.get_title(), t.get_text())
+    # the chosen row starred once, at its RMS point, in its motor's panel, named in the title
+    best = sel.best
+    stars = [(ax, ln) for ax in ts.axes for ln in ax.lines if ln.get_marker() == "*"]
+    assert len(stars) == 1
+    ax, star = stars[0]
+    assert ax.get_title().startswith(f"{best['motor']} (")
+    rpm = 60 / (2 * math.pi)
+    np.testing.assert_allclose(
+        [star.get_xdata()[0], star.get_ydata()[0]],
+        [best["motor_speed_mean"] * rpm, best["motor_torque_rms"]],
+        rtol=1e-12,
+    )
+    assert ax.get_xlabel() == "motor speed [rpm]" and ax.get_ylabel() == "motor torque [N·m]"
+    assert f"best by torque_cont: {best['motor']} at {best['gr']:g}:1" in ts._suptitle.get_text()
+    # the utilisation chart: the best rows in their rank, the line at 1
+    (uax,) = ut.axes
+    labels = [t.get_text() for t in uax.get_yticklabels()]
+    assert labels[0].startswith(f"{best['motor']} at {best['gr']:g}:1\ntorque_cont ")
+    assert " N·m; period " in labels[0] and labels[0].endswith("; passes")
+    assert any(list(ln.get_xdata()) == [1.0, 1.0] for ln in uax.lines)

@@ -14,7 +14,9 @@ from typing import Any
 import numpy as np
 
 from .figure import legend_below, new_figure_grid, output_stem, save
+from ..studies.motors import COLUMNS
 from .units import shown
+from .units import text as unit_text
 
 _PASS, _FAIL, _BEST = "tab:green", "tab:red", "black"
 
@@ -128,8 +130,11 @@ def _panel(ax, sel, name: str, best, f_speed: float, speed_unit: str) -> None:
         off = bool(ys[0] > y_top)
         ys = np.minimum(ys, y_top * 0.97)
         ax.plot(xs, ys, color=colour, lw=0.8, alpha=0.7, zorder=2)
-        ax.plot(xs[:1], ys[:1], marker="o", ms=6, mfc=face, mec=colour, ls="none", zorder=3)
-        ax.plot(xs[1:], ys[1:], marker="^", ms=6, mfc=face, mec=colour, ls="none", zorder=3)
+        # a point on an axis is drawn whole (not cut by the frame)
+        ax.plot(xs[:1], ys[:1], marker="o", ms=6, mfc=face, mec=colour, ls="none", zorder=3,
+                clip_on=False)  # fmt: skip
+        ax.plot(xs[1:], ys[1:], marker="^", ms=6, mfc=face, mec=colour, ls="none", zorder=3,
+                clip_on=False)  # fmt: skip
         label = _ratio(r["gr"]) + (" (off scale)" if off else "")
         for g in groups:
             if (
@@ -142,13 +147,20 @@ def _panel(ax, sel, name: str, best, f_speed: float, speed_unit: str) -> None:
         else:
             groups.append([xs[0], ys[0], [label], colour])
         if best == (name, float(r["gr"])):
-            ax.plot(xs[:1], ys[:1], marker="*", ms=15, color=_BEST, ls="none", zorder=4)
+            ax.plot(xs[:1], ys[:1], marker="*", ms=15, color=_BEST, ls="none", zorder=4,
+                    clip_on=False)  # fmt: skip
     for x, y, labels, colour in groups:
         text = labels[0] if len(labels) <= 2 else f"{labels[0]} … {labels[-1]}"
         if len(labels) == 2:
             text = ", ".join(labels)
-        ax.annotate(text, (x, y), xytext=(4, -9), textcoords="offset points", fontsize=7,
-                    color=colour)  # fmt: skip
+        # below right of its point (its peak point is up and to the right); beside it near
+        # the bottom, to its left near the right edge: the frame cuts no label
+        low, left = y < 0.12 * y_top, x > 0.8 * x_top
+        dy = -2.5 if low else -9
+        dx = -6 if left else (7 if low else 5)
+        ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=7,
+                    color=colour, ha="right" if left else "left", va="baseline",
+                    annotation_clip=False)  # fmt: skip
     ok = rows[rows["passes"]]
     if len(ok):
         verdict = "passes at " + ", ".join(_ratio(g) for g in ok["gr"])
@@ -164,7 +176,7 @@ def _panel(ax, sel, name: str, best, f_speed: float, speed_unit: str) -> None:
         verdict = "no ratio runs"
     ax.set_title(f"{name} ({motor.kind}): {verdict}", fontsize=8.5)
     ax.set_xlim(0, x_top)
-    ax.set_ylim(0, y_top)
+    ax.set_ylim(-0.03 * y_top, y_top)  # a margin below 0: the labels there whole
     ax.set_xlabel(f"motor speed [{speed_unit}]", fontsize=8)
     ax.set_ylabel("motor torque [N·m]", fontsize=8)
     ax.tick_params(labelsize=7)
@@ -198,6 +210,8 @@ def utilisation_chart(sel, n: int = 5, out: str | os.PathLike | None = None) -> 
     ax = axes[0, 0]
     labels = []
     x_hi = 1.2
+    si = COLUMNS[sel.criterion][0]
+    unit = "" if si in ("", "1") else " " + unit_text(si)  # the price has none
     for i, (_, r) in enumerate(rows.iterrows()):
         for j, lim in enumerate(limits):
             u = r[f"utilisation_{lim}"]
@@ -205,22 +219,32 @@ def utilisation_chart(sel, n: int = 5, out: str | os.PathLike | None = None) -> 
                 continue
             y = i + (j - (len(limits) - 1) / 2) * height
             binding = lim == r["binding"]
-            ax.barh(y, u, height=height * 0.9, color=col[lim],
+            ax.barh(y, u, height=height * 0.9, color=col[lim], zorder=2,
                     edgecolor="black" if binding else "none", lw=1.2 if binding else 0)  # fmt: skip
-            ax.text(u, y, f" {u:.2f}", va="center", fontsize=6.5)
+            # on a white ground: legible where it crosses the line at 1
+            ax.annotate(f"{u:.2f}", (u, y), xytext=(3, 0), textcoords="offset points",
+                        va="center", fontsize=6.5, zorder=4,
+                        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.3))  # fmt: skip
             x_hi = max(x_hi, u * 1.12)
         verdict = "passes" if r["passes"] else f"fails: {r['failure']}"
-        crit = r[sel.criterion]
-        labels.append(f"{r['motor']} at {_ratio(r['gr'])}\n{sel.criterion} {crit:g}; {verdict}")
-    ax.axvline(1.0, color="black", lw=1.2, ls="--")
+        crit = f"{sel.criterion} {r[sel.criterion]:g}{unit}"
+        # the cycle period too: a dc motor's cycle rate is what it reaches at each ratio
+        period = "" if not np.isfinite(r["period"]) else f"; period {r['period'] * 1e3:.0f} ms"
+        labels.append(f"{r['motor']} at {_ratio(r['gr'])}\n{crit}{period}; {verdict}")
+    ax.axvline(1.0, color="black", lw=1.2, ls="--", zorder=3)
     ax.set_yticks(range(len(rows)), labels, fontsize=7.5)
     ax.invert_yaxis()
     ax.set_xlim(0, min(x_hi, 3.0))
     ax.set_xlabel("utilisation = demand / limit (≤ 1 passes; outlined: the binding limit)")
     ax.grid(True, axis="x", lw=0.3, alpha=0.5)
-    which = "best" if len(sel.ranked) else "nearest"
-    ax.set_title(f"Utilisation of each motor limit: the {which} {len(rows)} candidates "
-                 f"by {sel.criterion}", fontsize=10)  # fmt: skip
+    k = min(len(sel.ranked), len(rows))  # the passing rows shown
+    if k == len(rows):
+        which = f"the best {k} candidates by {sel.criterion}"
+    elif k == 0:
+        which = f"none passes; the {len(rows)} nearest misses (smallest largest utilisation)"
+    else:
+        which = f"the {k} passing by {sel.criterion}, then the nearest misses"
+    ax.set_title(f"Utilisation of each motor limit: {which}", fontsize=10)
     handles = [_patch(lim, facecolor=col[lim]) for lim in limits]
     legend_below(fig, handles, ncols=min(len(limits), 6))
     return save(fig, output_stem(out, "utilisation"))
