@@ -256,7 +256,9 @@ def test_store_resumes_after_an_interrupt_to_the_bits_of_a_clean_run(tmp_path, m
     capsys.readouterr()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", isl.NotSettledWarning)
-        resumed = isl.select_motor(isl.Params(), cat, [1, 3, 7], store=store, **{**kw, "progress": True})  # fmt: skip
+        resumed = isl.select_motor(
+            isl.Params(), cat, [1, 3, 7], store=store, **{**kw, "progress": True}
+        )
     assert sum(again) == 7  # the 7 candidates not stored
     pd.testing.assert_frame_equal(resumed.table, clean.table)
     # the progress bar counts candidates and starts at those the store holds

@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from .figure import legend_below, new_figure_grid, output_stem, save
 from ..studies.motors import COLUMNS
+from .figure import legend_below, new_figure_grid, output_stem, save
 from .units import shown
 from .units import text as unit_text
 
@@ -222,9 +222,9 @@ def utilisation_chart(sel, n: int = 5, out: str | os.PathLike | None = None) -> 
             ax.barh(y, u, height=height * 0.9, color=col[lim], zorder=2,
                     edgecolor="black" if binding else "none", lw=1.2 if binding else 0)  # fmt: skip
             # on a white ground: legible where it crosses the line at 1
+            ground = dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.3)
             ax.annotate(f"{u:.2f}", (u, y), xytext=(3, 0), textcoords="offset points",
-                        va="center", fontsize=6.5, zorder=4,
-                        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.3))  # fmt: skip
+                        va="center", fontsize=6.5, zorder=4, bbox=ground)  # fmt: skip
             x_hi = max(x_hi, u * 1.12)
         verdict = "passes" if r["passes"] else f"fails: {r['failure']}"
         crit = f"{sel.criterion} {r[sel.criterion]:g}{unit}"

@@ -190,11 +190,13 @@ class MotorChoice:
         try:
             setting = self._read()
             ratios = parse_ratios(self.ratios.value or "")
-            targets = {}
-            if (self.dwell_min.value or "").strip():
-                targets["dwell_right"] = (self.dwell_min.value.strip(), None)
-            if (self.period_max.value or "").strip():
-                targets["period"] = (None, self.period_max.value.strip())
+            targets: dict[str, tuple[str | None, str | None]] = {}
+            dwell_min = (self.dwell_min.value or "").strip()
+            period_max = (self.period_max.value or "").strip()
+            if dwell_min:
+                targets["dwell_right"] = (dwell_min, None)
+            if period_max:
+                targets["period"] = (None, period_max)
         except (ValueError, TypeError) as exc:
             self.status.object = f"**cannot choose**: {problem(exc)[0]}"
             return
