@@ -149,6 +149,28 @@ def test_design_study_names():
     assert "design" in opt.front.dims and {"d", "dwell_right"} <= set(opt.best)
 
 
+def test_motor_selection_names():
+    # api.md "Motor and gearbox selection": the catalogue, select_motor, its result, the charts
+    from islider_rs import charts
+    from islider_rs.studies import CatalogueError, MotorSelection
+
+    assert issubclass(CatalogueError, ValueError)
+    cat = isl.MotorCatalogue.example()
+    assert len(cat) == len(cat.names) and cat[cat.names[0]] == cat[0]
+    assert len(cat.to_dataframe()) == len(cat)
+    one = isl.MotorCatalogue.from_rows([cat[0].to_dict()])
+    sel = isl.select_motor(isl.Params(), one, [1.0], t_end=0.05, until="t_end", progress=False)
+    assert isinstance(sel, MotorSelection)
+    for col in ("motor", "kind", "gr", "passes", "failure", "binding", "utilisation",
+                "utilisation_torque_cont", "settled", "status", "speed_error", "dwell_right",
+                "torque_rms", "motor_speed_mean", "motor_speed_peak", "motor_torque_rms",
+                "motor_torque_peak", "torque_cont", "mass", "price"):  # fmt: skip
+        assert col in sel.table.columns, col
+    assert {"params", "drive", "limits", "options"} <= set(sel.candidate(0)._fields)
+    for name in ("motor_selection", "utilisation_chart"):
+        assert callable(getattr(charts, name)), name
+
+
 def test_second_round_picture_names():
     from islider_rs import charts
 
