@@ -127,7 +127,8 @@ class MotorChoice:
             label="choose a motor", color="primary", disabled=True, width=200
         )
         self.status = pn.pane.Markdown("", width=700)
-        self.table = pn.pane.DataFrame(None, index=False, width=700, max_rows=60)
+        # wide enough that a motor's name and the reasons it fails stay on one line
+        self.table = pn.pane.DataFrame(None, index=False, width=980, max_rows=60)
         self.download = pn.widgets.FileDownload(
             callback=self._csv, filename="motor_selection.csv", label="download the table (CSV)",
             disabled=True, width=240,
@@ -239,7 +240,8 @@ class MotorChoice:
         shown["period"] *= 1e3
         shown["dwell_right"] *= 1e3
         shown = shown.rename(columns={"period": "period [ms]", "dwell_right": "dwell_right [ms]"})
-        self.table.object = shown.round(4)
+        # utilisations to 3 decimals (1.000 is the limit), times to 0.01 ms
+        self.table.object = shown.round({"utilisation": 3, "period [ms]": 2, "dwell_right [ms]": 2})
         self.download.disabled = False
 
     def _csv(self):
