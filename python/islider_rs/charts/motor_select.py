@@ -84,13 +84,18 @@ def motor_selection(
         _panel(ax, sel, names[k], best, f_speed, speed_unit)
     n_pass = int(sel.table["passes"].sum())
     head = (
-        f"Motor selection: {len(sel.catalogue)} motors x {len(sel.gear_ratios)} gear ratios, "
+        f"Motor selection: {len(sel.catalogue)} motors × {len(sel.gear_ratios)} gear ratios, "
         f"{n_pass} of {len(sel.table)} candidates pass"
     )
     if best is None:
         head += "; none passes"
     else:
         head += f"; best by {sel.criterion}: {best[0]} at {_ratio(best[1])}"
+    if len(names) < len(sel.catalogue):
+        head += (
+            f"\nshown: {len(names)} of the {len(sel.catalogue)} motors "
+            "(those that pass, best-ranked first, then the nearest misses)"
+        )
     fig.suptitle(head, fontsize=11)
     handles = [
         _patch("continuous zone (torque_cont to speed_max)", facecolor="#d9f0d3",
