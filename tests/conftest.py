@@ -66,6 +66,7 @@ SLOW = {
     "test_golden.py": "every drive x cylinder x impact x mechanism against stored bits",
     "test_reference_selfcheck.py": "the SciPy reference model's own checks (solve_ivp at 1e-12)",
     "test_animate.py": "GIF/MP4 frames",
+    "test_docs_motor_selection.py": "the worked example's 60 candidates",
     "test_ledger_check.py::test_no_design_the_step_resolves_is_refused": "2,000 designs x 2 x 2",
     "test_reproduce.py": "the paper's whole reproduction",
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
