@@ -19,6 +19,7 @@ from .._params import Params
 from .._vocab import METRICS
 from ..studies.catalogue import MotorCatalogue
 from ..studies.motor_select import CRITERIA, load_catalogue
+from ..studies.motors import COLUMNS
 
 _STUDY = {
     "catalogue": "string",
@@ -161,16 +162,18 @@ def print_table(sel) -> None:
             "not pass; the table's settled column says which): a longer t_end may settle them"
         )
     width = max(len("motor"), *(len(str(m)) for m in t["motor"]))
+    si = COLUMNS[crit][0]
+    head = crit if si in ("", "1") else f"{crit} [{si}]"  # the price has no unit
     print(
         f"{'motor':<{width}}  {'ratio':>6}  {'passes':<6}  {'utilisation':>11}  "
-        f"{'binding':<17}  {crit:>12}  {'dwell_right':>11}  why not"
+        f"{'binding':<17}  {head:>18}  {'dwell_right':>11}  why not"
     )
     for _, r in [*sel.ranked.iterrows(), *rest.iterrows()]:
         util = "" if r["utilisation"] != r["utilisation"] else f"{r['utilisation']:.3f}"
         dwell = "" if r["dwell_right"] != r["dwell_right"] else f"{r['dwell_right'] * 1e3:.2f} ms"
         print(
             f"{r['motor']:<{width}}  {r['gr']:>4g}:1  {'yes' if r['passes'] else 'no':<6}  "
-            f"{util:>11}  {r['binding']:<17}  {r[crit]:>12g}  {dwell:>11}  {r['failure']}"
+            f"{util:>11}  {r['binding']:<17}  {r[crit]:>18g}  {dwell:>11}  {r['failure']}"
         )
 
 
