@@ -27,6 +27,23 @@ from ..sweeps.grid import MAX_CHUNK, default_chunk_size
 from ..sweeps.local import run_local
 
 
+def pending(out: dict[str, np.ndarray], store: Store | None, n: int, chunk: int) -> list[Block]:
+    """The blocks of ``n`` designs still to run: all of them in chunks of
+    ``chunk`` without a store; with one, those it has not finished, the
+    finished ones' metrics and status read back into ``out`` (verified by
+    the store as they are read)."""
+    if store is None:
+        return blocks((n,), (chunk,))
+    todo = []
+    for block in store.blocks():
+        if store.done[block].all():
+            for k, v in store.read_block(block).items():
+                out[k][block] = v
+        else:
+            todo.append(block)
+    return todo
+
+
 @dataclass(frozen=True)
 class Runner:
     """How a study runs its designs: the base design, the drive, the run
@@ -92,16 +109,7 @@ class Runner:
         out = {m: np.full(n, np.nan) for m in METRIC_NAMES}
         out["status"] = np.full(n, -1, dtype=np.int32)
         try:
-            if store is None:
-                todo = blocks((n,), (self.chunk_for(n),))
-            else:
-                todo = []
-                for block in store.blocks():
-                    if store.done[block].all():
-                        for k, v in store.read_block(block).items():
-                            out[k][block] = v
-                    else:
-                        todo.append(block)
+            todo = pending(out, store, n, self.chunk_for(n))
             self._run_chunks(names, cols, todo, out, desc, store)
         finally:
             if store is not None:

@@ -14,10 +14,10 @@ import numpy as np
 
 from .._api import METRIC_NAMES
 from .._options import RunOptions
-from ..store.chunks import Block, block_size, blocks
+from ..store.chunks import Block, block_size
 from ..store.zarr_store import Store
 from ..sweeps import chunk
-from .batch import Runner
+from .batch import Runner, pending
 from .motors import Motor
 
 
@@ -49,16 +49,7 @@ def run_candidates(
     out = {m: np.full(n, np.nan) for m in METRIC_NAMES}
     out["status"] = np.full(n, -1, dtype=np.int32)
     try:
-        if store is None:
-            todo = blocks((n,), (runner.chunk_for(n),))
-        else:
-            todo = []
-            for block in store.blocks():
-                if store.done[block].all():
-                    for k, v in store.read_block(block).items():
-                        out[k][block] = v
-                else:
-                    todo.append(block)
+        todo = pending(out, store, n, runner.chunk_for(n))
         bar = tqdm(
             total=n,
             initial=n - sum(block_size(b) for b in todo),
