@@ -44,6 +44,7 @@ pub fn kinematics_py<'py>(
 
 /// Reduced mass M̂, M̂', V', V at each angle (for plots and tests).
 #[pyfunction]
+#[pyo3(signature = (params, theta, jm, cylinder, mechanism, stage = None))]
 pub fn reduced_dynamics<'py>(
     py: Python<'py>,
     params: &Bound<'py, PyDict>,
