@@ -66,6 +66,7 @@ SLOW = {
     "test_golden.py": "every drive x cylinder x impact x mechanism against stored bits",
     "test_reference_selfcheck.py": "the SciPy reference model's own checks (solve_ivp at 1e-12)",
     "test_animate.py": "GIF/MP4 frames",
+    "test_docs_motor_selection.py": "the worked example's 60 candidates",
     "test_ledger_check.py::test_no_design_the_step_resolves_is_refused": "2,000 designs x 2 x 2",
     "test_reproduce.py": "the paper's whole reproduction",
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
@@ -109,6 +110,11 @@ SLOW = {
     "test_kinematics.py::test_against_reference_model": "SciPy reference model",
     "test_motor.py::test_motor_sizing_chart": "settled start-up and chart",
     "test_tolerance.py::test_store_resumes_and_refuses_another_study": "store studies",
+    "test_cli_select_motor.py::test_a_config_runs_and_writes_the_apis_table": "CLI study, charts",
+    "test_cli_select_motor.py::test_the_example_runs_as_it_is": "the example selection, charts",
+    "test_select_motor.py::test_store_resumes_after_an_interrupt_to_the_bits_of_a_clean_run": (
+        "store study, interrupted and resumed"
+    ),
     "test_explorer.py::test_the_sweep_in_parts_is_the_batch_of_its_points_and_reports_progress": (
         "explorer sweep"
     ),
