@@ -42,7 +42,7 @@ macro_rules! kernel {
                 h: f64,
                 to: &mut Node<$n>,
             ) -> NodeSample<$n> {
-                step::<$n, C>(c, sh, stage, from, h, to)
+                step::<$n, C, Self>(c, sh, stage, from, h, to)
             }
 
             $(#[target_feature(enable = $feat)])?
@@ -71,8 +71,10 @@ macro_rules! kernel {
                 comp: &[F<$n>; MB],
                 k1: &[F<$n>; MB],
                 h: F<$n>,
-            ) -> ([F<$n>; MB], [F<$n>; MB]) {
-                rk4_in::<F<$n>, MB, C>(c, sh, stage, y, sc, comp, k1, h)
+                y_out: &mut [F<$n>; MB],
+                comp_out: &mut [F<$n>; MB],
+            ) {
+                (*y_out, *comp_out) = rk4_in::<F<$n>, MB, C>(c, sh, stage, y, sc, comp, k1, h);
             }
 
             $(#[target_feature(enable = $feat)])?
@@ -117,14 +119,16 @@ macro_rules! kernel {
                 comp: &[F<$n>; MB],
                 k1: &[F<$n>; MB],
                 h: F<$n>,
-            ) -> ([F<$n>; MB], [F<$n>; MB]) {
+                y_out: &mut [F<$n>; MB],
+                comp_out: &mut [F<$n>; MB],
+            ) {
                 // SAFETY: this kernel runs only where `Isa::current` found
                 // its CPU features.
                 unsafe {
                     match class {
-                        class::FREE => Self::rk4_lanes::<{ class::FREE }>(c, sh, stage, y, sc, comp, k1, h),
-                        class::HELD => Self::rk4_lanes::<{ class::HELD }>(c, sh, stage, y, sc, comp, k1, h),
-                        _ => Self::rk4_lanes::<{ class::ANY }>(c, sh, stage, y, sc, comp, k1, h),
+                        class::FREE => Self::rk4_lanes::<{ class::FREE }>(c, sh, stage, y, sc, comp, k1, h, y_out, comp_out),
+                        class::HELD => Self::rk4_lanes::<{ class::HELD }>(c, sh, stage, y, sc, comp, k1, h, y_out, comp_out),
+                        _ => Self::rk4_lanes::<{ class::ANY }>(c, sh, stage, y, sc, comp, k1, h, y_out, comp_out),
                     }
                 }
             }

@@ -50,7 +50,9 @@ pub(super) trait LaneOps<const N: usize> {
         comp: &[F<N>; MB],
         k1: &[F<N>; MB],
         h: F<N>,
-    ) -> ([F<N>; MB], [F<N>; MB]);
+        y_out: &mut [F<N>; MB],
+        comp_out: &mut [F<N>; MB],
+    );
 
     /// The right-hand side of every lane at y, given (sin θ, cos θ).
     fn rhs(
@@ -174,7 +176,9 @@ pub(super) fn land<const N: usize, L: LaneOps<N>, S: Sink>(
 
     // RK4 over the located fraction; onto θb by the shift, or at the
     // step's start where the fraction is 0
-    let (ys, cs) = L::rk4(
+    let mut ys = [F::splat(0.0); MB];
+    let mut cs = [F::splat(0.0); MB];
+    L::rk4(
         class_of(st_old),
         c,
         sh,
@@ -184,6 +188,8 @@ pub(super) fn land<const N: usize, L: LaneOps<N>, S: Sink>(
         e.comp0,
         e.k0,
         hs,
+        &mut ys,
+        &mut cs,
     );
     let zero = hs.eq(F::splat(0.0));
     let hv = F::splat(h);
@@ -273,7 +279,11 @@ pub(super) fn land<const N: usize, L: LaneOps<N>, S: Sink>(
 
     // the rest of the step in the new stage, and its end's right-hand side
     let k_a6: [F<N>; MB] = std::array::from_fn(|j| k_a[j]);
-    let (y2, c2) = L::rk4(cls_a, c, sh, st_a, &y_after, sc_a, &c_land, &k_a6, h_rest);
+    let mut y2 = [F::splat(0.0); MB];
+    let mut c2 = [F::splat(0.0); MB];
+    L::rk4(
+        cls_a, c, sh, st_a, &y_after, sc_a, &c_land, &k_a6, h_rest, &mut y2, &mut c2,
+    );
     let sc2 = sin_cos(y2[ix::THETA]);
     let (k2, aux2) = L::rhs(cls_a, c, sh, st_a, &y2, sc2);
     for i in 0..N {

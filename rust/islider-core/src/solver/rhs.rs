@@ -157,14 +157,8 @@ pub fn rk4_in<R: Real, const M: usize, const C: u8>(
     let hf = h;
     let hh = R::splat(0.5) * h;
     // arrays built element by element (no copy of y to overwrite: a copy
-    // of a whole array of vectors compiles to a call of memcpy), in loops,
-    // not `std::array::from_fn`: that is a function LLVM may leave out of
-    // line once two kernels share this instance, and out of line it is
-    // compiled without the kernel's FMA (`mul_add` a call of software fma)
-    let mut yt: [R; M] = [R::splat(0.0); M];
-    for i in 0..M {
-        yt[i] = hh.mul_add(k1[i], y[i]);
-    }
+    // of a whole array of vectors compiles to a call of memcpy)
+    let mut yt: [R; M] = std::array::from_fn(|i| hh.mul_add(k1[i], y[i]));
     let sc2 = sin_cos_shift(yt[ix::THETA], s0, c0, hh * k1[ix::THETA]);
     let (k2, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc2);
     for i in 0..M {
@@ -179,12 +173,9 @@ pub fn rk4_in<R: Real, const M: usize, const C: u8>(
     let (k4, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc4);
     let h6 = h / R::splat(6.0);
     let two = R::splat(2.0);
-    let mut out: [R; M] = [R::splat(0.0); M];
-    let mut cout: [R; M] = [R::splat(0.0); M];
-    for i in 0..M {
-        let incr = h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]);
-        out[i] = y[i] + incr;
-        cout[i] = incr - (out[i] - y[i]);
-    }
+    let incr: [R; M] =
+        std::array::from_fn(|i| h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]));
+    let out: [R; M] = std::array::from_fn(|i| y[i] + incr[i]);
+    let cout: [R; M] = std::array::from_fn(|i| incr[i] - (out[i] - y[i]));
     (out, cout)
 }
