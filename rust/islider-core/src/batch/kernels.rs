@@ -9,7 +9,7 @@
 //! interleaved registers measured 1.5× faster, four slower (spills).
 
 use crate::batch::isa::Isa;
-use crate::batch::landing::{land, Ends, Landed, LaneOps, MB};
+use crate::batch::landing::{land_group, Ends, Landed, LaneOps, MB, PACK};
 use crate::batch::lockstep::{run_lockstep, step, Kernel, Node, NodeSample};
 use crate::error::Error;
 use crate::metrics::sink::MetricsSink;
@@ -23,42 +23,15 @@ use crate::solver::rhs::{rhs_in, rk4_in, Shared};
 use crate::solver::state::{AuxT, NY};
 use crate::solver::stepper::{FullStep, Lane, Stepper};
 
-/// A kernel of `$n` lanes: its out-of-line parts compiled with the target
-/// features `$feat` (none for the portable one), and its entry point.
-macro_rules! kernel {
-    ($kernel:ident, $entry:ident, $n:literal $(, $feat:literal)?) => {
-        struct $kernel;
-
-        const _: () = assert!(Isa::$kernel.lanes() == $n, "the kernel's lanes are its Isa's");
-
-        impl $kernel {
-            $(#[target_feature(enable = $feat)])?
-            #[inline(never)]
-            unsafe fn step_in<const C: u8>(
-                c: &Consts<F<$n>>,
-                sh: &Shared,
-                stage: F<$n>,
-                from: &Node<$n>,
-                h: f64,
-                to: &mut Node<$n>,
-            ) -> NodeSample<$n> {
-                step::<$n, C, Self>(c, sh, stage, from, h, to)
-            }
-
-            $(#[target_feature(enable = $feat)])?
-            #[inline(never)]
-            unsafe fn advance_in(
-                stepper: &Stepper,
-                lane: &mut Lane,
-                t_next: f64,
-                opts: &RunOptions,
-                sink: &mut MetricsSink,
-                full_step: FullStep,
-                n_events: usize,
-            ) -> Result<(), Error> {
-                stepper.advance_from(lane, t_next, opts, sink, Some(full_step), n_events)
-            }
-
+/// The vector parts of the landing for lanes of type `$ty` ($n lanes),
+/// compiled out of line with the target features `$feat`: one RK4 step
+/// and one right-hand side of each stage class ([`LaneOps`]). The grid
+/// step calls the same `rk4_lanes`: one instance of `rk4_in` per lane
+/// type and class (with two, LLVM left its `array::from_fn`s out of line,
+/// compiled without the kernel's FMA).
+macro_rules! lane_ops {
+    ($ty:ident, $n:literal $(, $feat:literal)?) => {
+        impl $ty {
             $(#[target_feature(enable = $feat)])?
             #[inline(never)]
             #[allow(clippy::too_many_arguments)]
@@ -89,25 +62,9 @@ macro_rules! kernel {
                 rhs_in::<F<$n>, MB, C>(c, sh, stage, y, sc)
             }
 
-            $(#[target_feature(enable = $feat)])?
-            #[inline(never)]
-            #[allow(clippy::too_many_arguments)]
-            unsafe fn land_in(
-                lanes_in: Mask<$n>,
-                c: &Consts<F<$n>>,
-                sh: &Shared,
-                steppers: &[Stepper; $n],
-                lanes: &mut [Lane; $n],
-                sinks: &mut [MetricsSink; $n],
-                e: &Ends<$n>,
-                stage: F<$n>,
-                t: (f64, f64),
-            ) -> [Landed; $n] {
-                land::<$n, Self, MetricsSink>(lanes_in, c, sh, steppers, lanes, sinks, e, stage, t)
-            }
         }
 
-        impl LaneOps<$n> for $kernel {
+        impl LaneOps<$n> for $ty {
             #[inline(always)]
             fn rk4(
                 class: u8,
@@ -150,6 +107,64 @@ macro_rules! kernel {
                         _ => Self::rhs_lanes::<{ class::ANY }>(c, sh, stage, y, sc),
                     }
                 }
+            }
+        }
+
+    };
+}
+
+/// A kernel of `$n` lanes: its out-of-line parts compiled with the target
+/// features `$feat` (none for the portable one), and its entry point.
+macro_rules! kernel {
+    ($kernel:ident, $entry:ident, $n:literal, $pack:ident $(, $feat:literal)?) => {
+        struct $kernel;
+        lane_ops!($kernel, $n $(, $feat)?);
+
+        const _: () = assert!(Isa::$kernel.lanes() == $n, "the kernel's lanes are its Isa's");
+
+        impl $kernel {
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            unsafe fn step_in<const C: u8>(
+                c: &Consts<F<$n>>,
+                sh: &Shared,
+                stage: F<$n>,
+                from: &Node<$n>,
+                h: f64,
+                to: &mut Node<$n>,
+            ) -> NodeSample<$n> {
+                step::<$n, C, Self>(c, sh, stage, from, h, to)
+            }
+
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            unsafe fn advance_in(
+                stepper: &Stepper,
+                lane: &mut Lane,
+                t_next: f64,
+                opts: &RunOptions,
+                sink: &mut MetricsSink,
+                full_step: FullStep,
+                n_events: usize,
+            ) -> Result<(), Error> {
+                stepper.advance_from(lane, t_next, opts, sink, Some(full_step), n_events)
+            }
+
+            $(#[target_feature(enable = $feat)])?
+            #[inline(never)]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn land_in(
+                lanes_in: Mask<$n>,
+                c: (&Consts<F<$n>>, &[&Consts<f64>; $n]),
+                sh: &Shared,
+                steppers: &[Stepper; $n],
+                lanes: &mut [Lane; $n],
+                sinks: (&mut [MetricsSink; $n], &mut [MetricsSink; PACK]),
+                e: &Ends<$n>,
+                stage: F<$n>,
+                t: (f64, f64),
+            ) -> [Landed; $n] {
+                land_group::<$n, Self, $pack>(lanes_in, c, sh, steppers, lanes, sinks, e, stage, t)
             }
         }
 
@@ -196,11 +211,11 @@ macro_rules! kernel {
             #[inline(always)]
             fn land(
                 lanes_in: Mask<$n>,
-                c: &Consts<F<$n>>,
+                c: (&Consts<F<$n>>, &[&Consts<f64>; $n]),
                 sh: &Shared,
                 steppers: &[Stepper; $n],
                 lanes: &mut [Lane; $n],
-                sinks: &mut [MetricsSink; $n],
+                sinks: (&mut [MetricsSink; $n], &mut [MetricsSink; PACK]),
                 e: &Ends<$n>,
                 stage: F<$n>,
                 t: (f64, f64),
@@ -226,11 +241,26 @@ kernel!(
     Avx512,
     run_avx512,
     16,
+    Avx512Pack,
     "avx512f,avx512dq,avx512vl,avx2,avx,fma"
 );
 #[cfg(target_arch = "x86_64")]
-kernel!(Avx2, run_avx2, 8, "avx2,avx,fma");
-kernel!(Portable, run_portable, 4);
+kernel!(Avx2, run_avx2, 8, Avx2Pack, "avx2,avx,fma");
+kernel!(Portable, run_portable, 4, Portable);
+
+/// The landing of a few lanes, packed into [`PACK`] lanes, for the
+/// AVX-512 kernel (one 256-bit register a value).
+#[cfg(target_arch = "x86_64")]
+struct Avx512Pack;
+#[cfg(target_arch = "x86_64")]
+lane_ops!(Avx512Pack, 4, "avx512f,avx512dq,avx512vl,avx2,avx,fma");
+/// The same for the AVX2 kernel.
+#[cfg(target_arch = "x86_64")]
+struct Avx2Pack;
+#[cfg(target_arch = "x86_64")]
+lane_ops!(Avx2Pack, 4, "avx2,avx,fma");
+
+const _: () = assert!(PACK == 4, "the pack kernels are of 4 lanes");
 
 type Rec<'a> = Option<(&'a Record, &'a mut [f64])>;
 

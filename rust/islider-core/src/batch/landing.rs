@@ -21,6 +21,7 @@ use crate::simd::maths::sin_cos;
 use crate::solver::events::{crossing, landing_ok, landing_shift, shift_landing};
 use crate::solver::rhs::Shared;
 use crate::solver::state::{ix, lane_state, AuxT, Sink, State, NY};
+use crate::metrics::sink::MetricsSink;
 use crate::solver::stepper::{FullStep, Lane, Stepper};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -32,6 +33,13 @@ pub(super) const MB: usize = ix::CHECK_STATE;
 /// scalar path as in a vector of two registers' lanes, so a lone crossing
 /// stays scalar (the same bits either way).
 pub const LANES_MIN: usize = 2;
+
+/// The lanes of a packed landing: a step in which at most this many of a
+/// group's lanes cross is landed in a vector of this width (their values
+/// gathered into it and scattered back), not in the group's full width —
+/// the landing's eleven right-hand sides cost by the vector's width, and
+/// most steps with a crossing have one or two.
+pub const PACK: usize = 4;
 
 /// The out-of-line vector parts of the landing, each compiled for the
 /// kernel's instruction set (`batch::kernels`) and dispatched by stage
@@ -129,6 +137,93 @@ pub fn counts() -> [u64; 4] {
     std::array::from_fn(|i| COUNTS[i].load(Ordering::Relaxed))
 }
 
+/// [`land`] of a group of N lanes: in a pack of [`PACK`] lanes (ops `P`)
+/// when at most that many cross, in the group's width (ops `L`) else.
+/// `c`: the group's constants, as lanes and per lane; `sinks`: the
+/// group's, and spares for a pack's unused lanes. A lane computes the same
+/// bits in either (its numbers, lane-wise operations).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn land_group<const N: usize, L: LaneOps<N>, P: LaneOps<PACK>>(
+    lanes_in: Mask<N>,
+    (c, c_lanes): (&Consts<F<N>>, &[&Consts<f64>; N]),
+    sh: &Shared,
+    steppers: &[Stepper; N],
+    lanes: &mut [Lane; N],
+    (sinks, spare): (&mut [MetricsSink; N], &mut [MetricsSink; PACK]),
+    e: &Ends<N>,
+    stage: F<N>,
+    t: (f64, f64),
+) -> [Landed; N] {
+    let count = (0..N).filter(|&i| lanes_in.get(i)).count();
+    if PACK >= N || count > PACK || count == 0 {
+        let st: [&Stepper; N] = steppers.each_ref();
+        let mut sk: [&mut MetricsSink; N] = sinks.each_mut();
+        return land::<N, L, MetricsSink>(lanes_in, c, sh, &st, lanes, &mut sk, e, stage, t);
+    }
+    // the lanes that cross, in order; the pack's unused lanes repeat the
+    // first (the same numbers: nothing new to fail on), and are not landed
+    let mut idx = [0usize; PACK];
+    let mut k = 0;
+    for i in 0..N {
+        if lanes_in.get(i) {
+            idx[k] = i;
+            k += 1;
+        }
+    }
+    for s in count..PACK {
+        idx[s] = idx[0];
+    }
+    let cp = Consts::<F<PACK>>::gather(&std::array::from_fn(|s| c_lanes[idx[s]]));
+    let pick = |v: F<N>| F::<PACK>(std::array::from_fn(|s| v.0[idx[s]]));
+    let pick_all = |v: &[F<N>; MB]| -> [F<PACK>; MB] { std::array::from_fn(|j| pick(v[j])) };
+    let (y0, comp0, k0, y1, k1) = (
+        pick_all(e.y0),
+        pick_all(e.comp0),
+        pick_all(e.k0),
+        pick_all(e.y1),
+        pick_all(e.k1),
+    );
+    let ends = Ends {
+        y0: &y0,
+        comp0: &comp0,
+        sc0: (pick(e.sc0.0), pick(e.sc0.1)),
+        k0: &k0,
+        y1: &y1,
+        k1: &k1,
+    };
+    let st: [&Stepper; PACK] = std::array::from_fn(|s| &steppers[idx[s]]);
+    let mut ln: [Lane; PACK] = std::array::from_fn(|s| lanes[idx[s]]);
+    let mut group: [Option<&mut MetricsSink>; N] = sinks.each_mut().map(Some);
+    let mut spares: [Option<&mut MetricsSink>; PACK] = spare.each_mut().map(Some);
+    let mut sk: [&mut MetricsSink; PACK] = std::array::from_fn(|s| {
+        let taken = if s < count {
+            group[idx[s]].take()
+        } else {
+            spares[s].take()
+        };
+        taken.expect("the crossing lanes are distinct")
+    });
+    let in_pack = Mask::from_fn(|s| s < count);
+    let landed = land::<PACK, P, MetricsSink>(
+        in_pack,
+        &cp,
+        sh,
+        &st,
+        &mut ln,
+        &mut sk,
+        &ends,
+        pick(stage),
+        t,
+    );
+    let mut out = [Landed::Not; N];
+    for s in 0..count {
+        lanes[idx[s]] = ln[s];
+        out[idx[s]] = landed[s];
+    }
+    out
+}
+
 /// Land the crossings of the lanes in `lanes_in`, whose grid step from t to
 /// t_next (`e`) left their segments, in the lanes: each lane's state
 /// (`lanes`, set to the step's start) is advanced to t_next, its events to
@@ -141,9 +236,9 @@ pub(super) fn land<const N: usize, L: LaneOps<N>, S: Sink>(
     lanes_in: Mask<N>,
     c: &Consts<F<N>>,
     sh: &Shared,
-    steppers: &[Stepper; N],
+    steppers: &[&Stepper; N],
     lanes: &mut [Lane; N],
-    sinks: &mut [S; N],
+    sinks: &mut [&mut S; N],
     e: &Ends<N>,
     stage: F<N>,
     (t, t_next): (f64, f64),
@@ -272,7 +367,7 @@ pub(super) fn land<const N: usize, L: LaneOps<N>, S: Sink>(
             (&before, aux_bi),
             (&ya, &ca),
             after,
-            &mut sinks[i],
+            &mut *sinks[i],
         );
         h_rest.0[i] = t_next - lanes[i].t;
     }

@@ -24,13 +24,13 @@ use crate::model::dynamics::{class_of, Consts, Model};
 use crate::options::RunOptions;
 use crate::run::simulate::RunSpec;
 use crate::series::record::Record;
-use crate::simd::lanes::{Mask, Real, F};
+use crate::simd::lanes::{build, Mask, Real, F};
 use crate::simd::maths::sin_cos;
 use crate::solver::rhs::{rhs_in, Shared};
 use crate::solver::state::{ix, lane_state, power_back, Point, Sink, State, NY};
 use crate::solver::stepper::{diverged, FullStep, Lane, Stepper};
 
-use crate::batch::landing::{Ends, Landed, LaneOps, Tally, LANES_MIN, MB};
+use crate::batch::landing::{Ends, Landed, LaneOps, Tally, LANES_MIN, MB, PACK};
 
 /// Run up to N designs (`models`, at least one) in lockstep; one result per
 /// model. `K` holds the kernel's out-of-line parts (see [`Kernel`]).
@@ -49,10 +49,13 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
     let pick = |i: usize| &models[i.min(n_live - 1)];
     let steppers: [Stepper; N] =
         std::array::from_fn(|i| Stepper::new(pick(i), spec.drive, opts.impact));
-    let c: Consts<F<N>> = Consts::gather(&std::array::from_fn(|i| &pick(i).c));
+    let c_lanes: [&Consts<f64>; N] = std::array::from_fn(|i| &pick(i).c);
+    let c: Consts<F<N>> = Consts::gather(&c_lanes);
     let sh = Shared::new(spec.drive, spec.opts.cylinder);
     let rule = SettleRule::new(&spec.drive, opts);
     let mut sinks: [MetricsSink; N] = std::array::from_fn(|_| MetricsSink::new(rule));
+    // the sinks of a packed landing's unused lanes (never written)
+    let mut spare: [MetricsSink; PACK] = std::array::from_fn(|_| MetricsSink::new(rule));
     let mut errors: [Option<Error>; N] = std::array::from_fn(|_| None);
     // lanes still running (a mask: lanes past n_live never are)
     let mut alive: Mask<N> = Mask::from_fn(|i| i < n_live);
@@ -230,11 +233,11 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             };
             K::land(
                 in_lanes,
-                &c,
+                (&c, &c_lanes),
                 &sh,
                 &steppers,
                 &mut lanes,
-                &mut sinks,
+                (&mut sinks, &mut spare),
                 &ends,
                 stage,
                 (t, t_next),
@@ -412,7 +415,7 @@ pub(super) fn step<const N: usize, const C: u8, K: LaneOps<N>>(
     let kin = &aux.red.kin;
     let w1 = to.y[ix::OMEGA];
     to.sc = sc1;
-    to.k1 = std::array::from_fn(|j| k1_full[j]);
+    to.k1 = build!(F::splat(0.0), MB, |j| k1_full[j]);
     NodeSample {
         torque: aux.torque,
         current: aux.current,
@@ -457,11 +460,11 @@ pub(super) trait Kernel<const N: usize>: LaneOps<N> {
     #[allow(clippy::too_many_arguments)]
     fn land(
         lanes_in: Mask<N>,
-        c: &Consts<F<N>>,
+        c: (&Consts<F<N>>, &[&Consts<f64>; N]),
         sh: &Shared,
         steppers: &[Stepper; N],
         lanes: &mut [Lane; N],
-        sinks: &mut [MetricsSink; N],
+        sinks: (&mut [MetricsSink; N], &mut [MetricsSink; PACK]),
         e: &Ends<N>,
         stage: F<N>,
         t: (f64, f64),

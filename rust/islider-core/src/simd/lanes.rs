@@ -115,6 +115,37 @@ impl Real for f64 {
     }
 }
 
+/// `build!(zero, M, |i| expr)`: the array `[expr(0), …, expr(M − 1)]`,
+/// written out straight for M ≤ 9 (the state's length) once M is known,
+/// for the kernels' arrays of vectors. Not `std::array::from_fn`, nor a
+/// function taking a closure: LLVM may leave the function or the closure
+/// out of line (it did once a kernel instance had several callers), and
+/// out of line they are compiled without the kernel's target features
+/// (`mul_add` a call of software fma, 2.5× slower); not a loop: LLVM
+/// vectorises a loop over an array of vectors across its components, with
+/// gathers and scatters (as slow).
+macro_rules! build {
+    ($zero:expr, $m:expr, |$i:ident| $e:expr) => {{
+        let mut out = [$zero; $m];
+        $crate::simd::lanes::build!(@at out, $m, $i, $e; 0 1 2 3 4 5 6 7 8);
+        #[allow(clippy::reversed_empty_ranges)]
+        for $i in 9..$m {
+            out[$i] = $e;
+        }
+        out
+    }};
+    (@at $out:ident, $m:expr, $i:ident, $e:expr; $($k:literal)*) => {
+        $(
+            #[allow(clippy::absurd_extreme_comparisons)]
+            if $k < $m {
+                let $i: usize = $k;
+                $out[$k] = $e;
+            }
+        )*
+    };
+}
+pub(crate) use build;
+
 /// A mask over N lanes, each lane all ones (set) or all zeros (clear): the
 /// form a vector compare gives, so that mask logic and selects stay in
 /// vector registers (a `[bool; N]` is packed to bytes and widened back).

@@ -5,7 +5,7 @@
 use crate::drives::Drive;
 use crate::model::dynamics::{class, class_of, friction_in, kin_in, reduced_in, Consts};
 use crate::options::Cylinder;
-use crate::simd::lanes::Real;
+use crate::simd::lanes::{build, Real};
 use crate::simd::maths::{sin_cos, sin_cos_shift};
 use crate::solver::state::{ix, AuxT, NY};
 
@@ -156,26 +156,24 @@ pub fn rk4_in<R: Real, const M: usize, const C: u8>(
 ) -> ([R; M], [R; M]) {
     let hf = h;
     let hh = R::splat(0.5) * h;
+    let zero = R::splat(0.0);
     // arrays built element by element (no copy of y to overwrite: a copy
-    // of a whole array of vectors compiles to a call of memcpy)
-    let mut yt: [R; M] = std::array::from_fn(|i| hh.mul_add(k1[i], y[i]));
+    // of a whole array of vectors compiles to a call of memcpy), written
+    // out by `build` (see there why not `from_fn` or a loop)
+    let yt: [R; M] = build!(zero, M, |i| hh.mul_add(k1[i], y[i]));
     let sc2 = sin_cos_shift(yt[ix::THETA], s0, c0, hh * k1[ix::THETA]);
     let (k2, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc2);
-    for i in 0..M {
-        yt[i] = hh.mul_add(k2[i], y[i]);
-    }
+    let yt: [R; M] = build!(zero, M, |i| hh.mul_add(k2[i], y[i]));
     let sc3 = sin_cos_shift(yt[ix::THETA], s0, c0, hh * k2[ix::THETA]);
     let (k3, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc3);
-    for i in 0..M {
-        yt[i] = hf.mul_add(k3[i], y[i]);
-    }
+    let yt: [R; M] = build!(zero, M, |i| hf.mul_add(k3[i], y[i]));
     let sc4 = sin_cos_shift(yt[ix::THETA], s0, c0, hf * k3[ix::THETA]);
     let (k4, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc4);
     let h6 = h / R::splat(6.0);
     let two = R::splat(2.0);
     let incr: [R; M] =
-        std::array::from_fn(|i| h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]));
-    let out: [R; M] = std::array::from_fn(|i| y[i] + incr[i]);
-    let cout: [R; M] = std::array::from_fn(|i| incr[i] - (out[i] - y[i]));
+        build!(zero, M, |i| h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]));
+    let out: [R; M] = build!(zero, M, |i| y[i] + incr[i]);
+    let cout: [R; M] = build!(zero, M, |i| incr[i] - (out[i] - y[i]));
     (out, cout)
 }
