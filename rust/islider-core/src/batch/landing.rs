@@ -15,13 +15,13 @@
 
 #![allow(clippy::needless_range_loop)] // lane loops read best indexed
 
+use crate::metrics::sink::MetricsSink;
 use crate::model::dynamics::{class_of, Consts};
 use crate::simd::lanes::{Mask, Real, F};
 use crate::simd::maths::sin_cos;
 use crate::solver::events::{crossing, landing_ok, landing_shift, shift_landing};
 use crate::solver::rhs::Shared;
 use crate::solver::state::{ix, lane_state, AuxT, Sink, State, NY};
-use crate::metrics::sink::MetricsSink;
 use crate::solver::stepper::{FullStep, Lane, Stepper};
 use std::sync::atomic::{AtomicU64, Ordering};
 

@@ -171,8 +171,8 @@ pub fn rk4_in<R: Real, const M: usize, const C: u8>(
     let (k4, _) = rhs_in::<R, M, C>(c, sh, stage, &yt, sc4);
     let h6 = h / R::splat(6.0);
     let two = R::splat(2.0);
-    let incr: [R; M] =
-        build!(zero, M, |i| h6.mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]));
+    let incr: [R; M] = build!(zero, M, |i| h6
+        .mul_add(two.mul_add(k2[i] + k3[i], k1[i]) + k4[i], comp[i]));
     let out: [R; M] = build!(zero, M, |i| y[i] + incr[i]);
     let cout: [R; M] = build!(zero, M, |i| incr[i] - (out[i] - y[i]));
     (out, cout)
