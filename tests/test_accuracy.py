@@ -127,6 +127,7 @@ def test_simulate_equals_simulate_batch_bit_for_bit():
         assert math.isnan(fixed.metrics["error_estimate"])
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # 0.2 s: the step only
 def test_without_tol_dt_is_the_runs_and_there_is_no_estimate():
     r = isl.simulate(isl.Params(), isl.DcMotor(), 0.2, dt=2e-4)
     assert r.metrics["dt"] == 2e-4 and math.isnan(r.metrics["error_estimate"])
@@ -154,6 +155,7 @@ def test_bad_tol_values_name_tol_and_the_rule(tol, rule):
             isl.RunOptions(t_end=1.0, tol=bad)
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # 0.2 s: the step only
 def test_tol_and_dt_together_and_the_other_rules():
     p, dc = isl.Params(), isl.DcMotor()
     # a dt other than the default, with tol: refused (one of them, not both)
@@ -194,7 +196,10 @@ def test_tol_and_dt_together_and_the_other_rules():
     m = isl.simulate_batch(
         p, {"mu": [0.1, 0.0]}, dc, 0.2, tol=1e-7, mechanism="conventional", invalid="nan"
     )
-    assert list(m["status"]) == [17, 0] and np.isnan(m["dwell_right"][0])
+    # (in 0.2 s the second design's crank completes no revolution yet: its own status)
+    no_rev = next(c for c, r in isl.RULES.items() if r.name == "no_revolution")
+    assert list(m["status"]) == [17, no_rev] and np.isnan(m["dwell_right"][0])
+    assert np.isnan(m["torque_peak_run"][0]) and m["torque_peak_run"][1] > 0
     with pytest.raises(isl.DesignError, match="design 0 is invalid") as info:
         isl.simulate_batch(p, {"mu": [0.1, 0.0]}, dc, 0.2, tol=1e-7, mechanism="conventional")
     assert (info.value.param, info.value.rule) == ("mu", 17)

@@ -14,6 +14,9 @@ import islider_rs as isl
 SWEPT = isl.FIELDS  # every field swept at once
 
 
+NO_REVOLUTION = next(c for c, r in isl.RULES.items() if r.name == "no_revolution")
+
+
 def _columns(designs):
     return {f: np.array([getattr(p, f) for p in designs]) for f in SWEPT}
 
@@ -26,15 +29,18 @@ def _columns(designs):
         isl.PmServo(speed_ref=40.0, kp=2.0, ki=20.0, iq_max=40.0),
     ],
 )
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # said by status
 def test_batch_bit_identical_to_simulate(designs, drive):  # fmt: skip
     base = isl.Params()
     sub = designs[:12]
     cols = _columns(sub)
     kw = dict(t_end=0.4, dt=2e-4, cylinder="spring", impact="plastic")
     m = isl.simulate_batch(base, cols, drive, threads=2, **kw)
-    assert (m["status"] == 0).all()
+    # 0, or no_revolution for a design whose crank has not turned a revolution yet
+    assert set(m["status"]) <= {0, NO_REVOLUTION}
     for i, p in enumerate(sub):
         r = isl.simulate(base.replace(**{f: getattr(p, f) for f in SWEPT}), drive, **kw)
+        assert m["status"][i] == r.status == (0 if r.metrics["revolutions"] >= 1 else 21)
         for k, v in r.metrics.items():
             np.testing.assert_array_equal(m[k][i], v, err_msg=k)
     # reversed order, other thread counts: the same bits

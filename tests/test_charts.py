@@ -14,6 +14,7 @@ import xarray as xr
 
 import islider_rs as isl
 from islider_rs import charts
+from islider_rs._api import design_status
 from islider_rs.charts import kinematic_grid, labels, sweep_charts
 
 sweep_mod = importlib.import_module("islider_rs.sweeps")
@@ -50,14 +51,14 @@ def test_dwell_grid_matches_core_and_rules():
     g = kinematic_grid.dwell_grid(base, ("d", "e"), (d, e))
     assert g["right"][0, 0] == isl.dwell_angles(base)[0]
     assert g["left"][1, 1] == isl.dwell_angles(base.replace(d=0.15, e=0.06))[1]
-    status = isl.simulate_batch(
+    # the rules each design starts a batch with (a run of one step completes
+    # no revolution: status no_revolution, a run's status, not a design's)
+    status = design_status(
         base,
         {"d": d.ravel(), "e": e.ravel()},
         isl.ConstantSpeed(),
-        t_end=1e-3,
-        dt=1e-3,
-        invalid="nan",
-    )["status"]
+        isl.RunOptions(t_end=1e-3, dt=1e-3),
+    )
     np.testing.assert_array_equal(g["rule"].ravel(), status)
     assert np.isnan(g["right"][0, 1]) and np.isnan(g["left"][1, 0])
     # the labels of a region: the rule's condition negated, and its text

@@ -262,7 +262,7 @@ def test_module_entry_point():
 
 def test_simulate_writes_nothing_unless_asked(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    argv = ["simulate", "--drive", "constant", "--t-end", "0.5", "--dt", "1e-3"]
+    argv = ["simulate", "--drive", "constant", "--omega", "20", "--t-end", "1", "--dt", "1e-3"]
     assert main(argv) == 0
     assert list(tmp_path.iterdir()) == []
     assert main([*argv, "--out", "res"]) == 0

@@ -82,6 +82,7 @@ def test_paper_startup_speed():
     assert 60 < means["plastic"] < 70 < means["continuous"] < 80
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # series checks
 def test_conventional_torque_newton_euler():
     for p in [isl.Params(), isl.Params(l1=0.06, m4=2.0, mu=0.2)]:
         for omega in (4.0, 70.0, -10.0):
@@ -108,6 +109,7 @@ def test_energy_ledger_closes(cylinder, impact):
         assert e["impact_loss"][-1] > 0.1 * flow
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # series checks
 @pytest.mark.parametrize("cylinder", ["pneumatic", "spring"])
 def test_free_coast_energy(cylinder):
     p = isl.Params(mu=0.0)

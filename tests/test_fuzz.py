@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import os
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -31,6 +32,7 @@ from islider_rs import units
 EXAMPLES = int(os.environ.get("ISLIDER_FUZZ_EXAMPLES", "0"))
 DEFAULTS = isl.Params().to_dict()
 MAX_MESSAGE = 300  # characters: floats print short, one sentence
+NO_REV = next(c for c, r in isl.RULES.items() if r.name == "no_revolution")
 
 
 def fuzz(n: int):
@@ -155,10 +157,15 @@ def test_simulate_raises_a_named_error_or_gives_a_finite_result(args):
     given_names = set(args[0]) | set(args[1][1]) | set(args[2])
     try:
         p, drive, rkw = build(args)
-        r = isl.simulate(p, drive, **rkw)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", isl.NoRevolutionWarning)
+            r = isl.simulate(p, drive, **rkw)
     except (ValueError, TypeError) as exc:
         check_error(exc, given_names)
         return
+    # a run warns that it completed no revolution exactly when it did not (status no_revolution)
+    warned = any(issubclass(w.category, isl.NoRevolutionWarning) for w in caught)
+    assert warned == (r.metrics["revolutions"] == 0) == (r.status == NO_REV), r.status
     for name in ("theta", "omega", "torque", "current", "x"):
         assert np.isfinite(getattr(r, name)).all(), name
     assert all(finite_or_nan(v) for v in r.metrics.values()), r.metrics
@@ -190,9 +197,9 @@ def lengths_broadcast(cols: dict) -> bool:
 @fuzz(800)
 @given(columns(), drives(), run_kwargs(), st.sampled_from([None, 1, 2]))
 def test_batch_statuses_agree_with_simulate(cols, drive_args, rkw, threads):
-    """Each design of a batch: status 0 with metrics bit-identical to
-    simulate()'s and none infinite, or a rule's code with NaN metrics —
-    and the same code simulate()'s DesignError carries."""
+    """Each design of a batch: status 0 (or no_revolution) with metrics
+    bit-identical to simulate()'s and none infinite, or a rule's code with
+    NaN metrics — and the same code simulate()'s DesignError carries."""
     cls, dkw = drive_args
     try:
         drive = cls(**dkw)
@@ -206,9 +213,12 @@ def test_batch_statuses_agree_with_simulate(cols, drive_args, rkw, threads):
         design = {k: float(v[i] if len(v) > 1 else v[0]) for k, v in cols.items()}
         code = int(out["status"][i])
         row = {m: out[m][i] for m in isl.METRIC_NAMES}
-        if code == 0:
+        if code in (0, NO_REV):  # a run's result (no_revolution: no revolution, the run's metrics)
             assert all(finite_or_nan(v) for v in row.values()), row
-            r = isl.simulate(isl.Params(**design), drive, **rkw)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", isl.NoRevolutionWarning)
+                r = isl.simulate(isl.Params(**design), drive, **rkw)
+            assert r.status == code
             for m in isl.METRIC_NAMES:
                 assert np.float64(r.metrics[m]).tobytes() == np.float64(row[m]).tobytes(), m
         else:

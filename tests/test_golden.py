@@ -84,6 +84,7 @@ def test_batch_metrics_unchanged(case):
         ("cs_stepped", dict(drive=isl.ConstantSpeed(10.0), t_end=0.7, locate_events=False)),
     ],
 )
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # series: start-ups
 def test_series_and_events_unchanged(rname, kw):
     r = isl.simulate(DESIGNS[3], **kw)
     chans = [k.split(".")[2] for k in GOLDEN.files if k.startswith(f"series.{rname}.")]

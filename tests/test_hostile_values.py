@@ -55,7 +55,7 @@ P = isl.Params()
 DC = isl.DcMotor()
 CS = isl.ConstantSpeed()
 T = 0.002  # s: a run that accepts a value is short
-RUN = isl.simulate(P, DC, 0.05)
+RUN = isl.simulate(P, DC, 0.5)  # three revolutions: metrics to check
 LIMITS = isl.MotorLimits(torque_peak=10.0)
 PM_BASE = {"kt": {"iq": 20.0}, "bm": {"iq": 20.0}, "jm": {"iq": 20.0}, "kp": {"speed_ref": 30.0}}
 PM_BASE.update({f: {"speed_ref": 30.0, "kp": 2.0} for f in ("ki", "iq_max")})
@@ -190,6 +190,7 @@ def test_a_number_no_float_holds_is_the_out_of_range_rule(call, param):
     assert str(exc.value).startswith(param) and len(str(exc.value)) <= MAX_MESSAGE
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # 10 ms: no revolution
 def test_numpy_bools_are_bools():
     got = isl.simulate(P, DC, 0.01, locate_events=np.False_)
     want = isl.simulate(P, DC, 0.01, locate_events=False)

@@ -8,6 +8,9 @@ import pytest
 
 import islider_rs as isl
 
+# the jerk of short start-up runs (no complete revolution: its warning is not the point)
+pytestmark = pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")
+
 
 @pytest.mark.parametrize("mechanism", ["intermittent", "conventional"])
 def test_constant_speed_jerk_is_xd_ppp_omega_cubed(designs, mechanism):

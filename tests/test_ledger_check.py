@@ -66,8 +66,8 @@ def test_a_batch_gives_the_refused_design_its_status(p, drive, name, cause, thre
     want = [rule(name)] * 2 if p == P else [None, rule(name)]
     got = out["status"].tolist()
     assert got[1] == want[1], got
-    if p != P:  # the base design beside it is unaffected
-        assert got[0] == 0 or got[0] == want[1]
+    if p != P:  # the base design beside it is unaffected (at 4 rad/s: no revolution in 1 s)
+        assert got[0] in (0, rule("no_revolution"), want[1])
     assert np.isnan(out["dwell_right"][1])
 
 
@@ -78,12 +78,16 @@ def test_the_refusal_follows_the_step_not_the_design():
     p = isl.Params(mu=100)
     with pytest.raises(isl.DesignError, match="ledger"):
         isl.simulate(p, isl.DcMotor(), 0.3, dt=1e-4)
-    r = isl.simulate(p, isl.DcMotor(), 0.3, dt=2e-6)
+    # accepted (the stiff friction lets the crank turn no revolution in 0.3 s:
+    # a warning and status no_revolution, not a refusal)
+    with pytest.warns(isl.NoRevolutionWarning):
+        r = isl.simulate(p, isl.DcMotor(), 0.3, dt=2e-6)
     assert relative_closure(r) <= bound(r, isl.DcMotor(), p.gr)
     out = isl.simulate_batch(P, {"mu": [100.0]}, isl.DcMotor(), 0.3, dt=2e-6)
-    assert out["status"].tolist() == [0]
+    assert out["status"].tolist() == [r.status] == [rule("no_revolution")]
     # with tol the step choice refines past the refused pilot steps
-    t = isl.simulate(p, isl.DcMotor(), 0.3, tol=1e-4)
+    with pytest.warns(isl.NoRevolutionWarning):
+        t = isl.simulate(p, isl.DcMotor(), 0.3, tol=1e-4)
     assert t.metrics["dt"] < 1e-5
     assert relative_closure(t) <= bound(t, isl.DcMotor(), p.gr)
 
@@ -121,10 +125,13 @@ def test_no_design_the_step_resolves_is_refused(drive, dts):
     for dt in dts:
         for cylinder in ("spring", "pneumatic"):
             out = isl.simulate_batch(P, cols, drive, 1.0, dt=dt, cylinder=cylinder, invalid="nan")
-            bad = np.flatnonzero(out["status"] != 0)
+            # (no_revolution: a run, not refused; the slow ones turn none in 1 s)
+            ran = (out["status"] == 0) | (out["status"] == rule("no_revolution"))
+            bad = np.flatnonzero(~ran)
             assert bad.size == 0, (dt, cylinder, bad[:5], out["status"][bad[:5]])
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # the ledger, 1 s runs
 @pytest.mark.parametrize("dt", [1e-4, 1e-3, 3e-3])
 def test_canonical_runs_close_far_inside_the_bound(dt):
     """The margin the bound leaves, on a sample of the canonical designs

@@ -62,6 +62,7 @@ def test_load_inertia_range_against_a_dense_grid(run):
     assert m["inertia_ratio"] == pytest.approx(m["j_load_max"] / drive.jm, rel=1e-15)
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # 0.2 s: run metrics only
 @pytest.mark.parametrize("drive", [isl.DcMotor(jm=0.0), isl.ConstantSpeed(4.0)])
 def test_without_a_rotor_the_inertia_ratio_is_nan_and_the_load_inertia_is_given(drive):
     """jm = 0 (and constant speed, which has no rotor): inertia_ratio =

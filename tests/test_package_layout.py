@@ -25,7 +25,8 @@ PACKAGES = ("sweeps", "charts", "reproduce", "cli", "studies", "store")
 # name).
 LAYERS = (
     ("vocabulary", ("_vocab",)),  # the core's tables
-    ("errors", ("_errors",)),  # DesignError of a rule by name, values shown short
+    # DesignError of a rule by name, values shown short; the diagnosis across designs
+    ("errors", ("_errors", "_diagnosis")),
     ("units", ("units",)),  # the one parser of typed values, pint quantities to SI
     ("inputs", ("_params", "_options", "_drives")),
     ("core calls", ("_api", "_motor", "")),

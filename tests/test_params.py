@@ -87,7 +87,7 @@ def test_stop_rules_belong_to_the_intermittent_mechanism():
             call()
         assert exc.value.param == "e" and isl.RULES[exc.value.rule].name == "left_stop_unreached"
     m = isl.simulate_batch(
-        isl.Params(), {"l1": [0.055, 0.065]}, isl.ConstantSpeed(4.0), 2.0, mechanism="conventional"
+        isl.Params(), {"l1": [0.055, 0.065]}, isl.ConstantSpeed(8.0), 2.0, mechanism="conventional"
     )
     assert (m["status"] == 0).all()
     # the conventional mechanism has its own rule: the crank must turn

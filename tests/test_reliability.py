@@ -59,6 +59,7 @@ def test_a_run_that_cannot_be_trusted_raises_naming_its_cause(call, param):
     assert len(str(info.value)) < 300
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # 50 ms: the step only
 def test_the_step_limit_is_the_drives_top_speed():
     # the paper's DC motor: no-load crank speed vt / (kb + ra bm / kt) = 60 / 0.8113 rad/s
     w = D.vt / (D.kb + D.ra * D.bm / D.kt)
@@ -70,7 +71,7 @@ def test_the_step_limit_is_the_drives_top_speed():
 
 
 def test_a_batch_gives_each_untrustworthy_design_its_status():
-    out = isl.simulate_batch(P, {"l1": [0.065, 1e300], "d": [0.16, 0.16]}, D, 0.05, invalid="nan")
+    out = isl.simulate_batch(P, {"l1": [0.065, 1e300], "d": [0.16, 0.16]}, D, 0.5, invalid="nan")
     assert out["status"].tolist() == [0, rule("out_of_range")]
     # a step too long for every design is refused as a call
     with pytest.raises(isl.DesignError, match="dt"):
@@ -186,9 +187,9 @@ def test_chart_outputs_into_a_directory_and_refuses_other_suffixes(tmp_path):
 
 # 11. invalid rows: every metric NaN, revolutions included
 def test_invalid_rows_have_no_metrics_at_all():
-    out = isl.simulate_batch(P, {"d": [0.16, 1.0]}, D, 0.2, invalid="nan")
+    out = isl.simulate_batch(P, {"d": [0.16, 1.0]}, D, 0.5, invalid="nan")
     assert out["status"][0] == 0 and out["status"][1] > 0
-    assert out["revolutions"][0] == isl.simulate(P, D, 0.2).metrics["revolutions"]
+    assert out["revolutions"][0] == isl.simulate(P, D, 0.5).metrics["revolutions"]
     assert all(math.isnan(out[m][1]) for m in isl.METRIC_NAMES)
 
 

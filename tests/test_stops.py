@@ -124,6 +124,7 @@ def test_dc_continuous_events_against_full_coordinates():
     assert (r.events.impulse == 0).all()
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # the events, not metrics
 @pytest.mark.parametrize("design", ["paper", "geared"])
 @pytest.mark.parametrize("omega", [4.0, -3.0])
 def test_constant_speed_events_against_full_coordinates(design, omega):

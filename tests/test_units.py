@@ -147,7 +147,7 @@ def test_config_unit_errors_are_one_line_at_the_key(line, words, tmp_path, capsy
 
 
 def test_cli_options_take_units(tmp_path, capsys):
-    argv = ["simulate", "--drive", "constant", "--omega", "600 rpm", "--t-end", "50 ms"]
+    argv = ["simulate", "--drive", "constant", "--omega", "600 rpm", "--t-end", "250 ms"]
     assert main([*argv, "--dt", "1 ms", "--json"]) == 0
     assert '"omega_mean"' in capsys.readouterr().out
     assert main(["simulate", "--l1", "65 kg"]) == 2
@@ -166,7 +166,11 @@ def test_sweep_with_no_feasible_design_names_the_rule():
 def test_mostly_infeasible_sweep_says_so_once():
     with pytest.warns(MostlyInfeasibleWarning, match="2 of the sweep's 3 designs") as rec:
         ds = isl.sweep(
-            {"d": [0.16, 0.3, 0.4]}, drive=isl.ConstantSpeed(), t_end=0.01, dt=1e-3, progress=False
+            {"d": [0.16, 0.3, 0.4]},
+            drive=isl.ConstantSpeed(40.0),
+            t_end=0.4,
+            dt=1e-3,
+            progress=False,
         )
     assert sum(isinstance(w.message, MostlyInfeasibleWarning) for w in rec) == 1
     assert int((ds["status"] > 0).sum()) == 2

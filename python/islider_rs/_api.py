@@ -11,6 +11,10 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._diagnosis import NoResultWarning as NoResultWarning  # the warnings, re-exported
+from ._diagnosis import NoRevolutionWarning as NoRevolutionWarning
+from ._diagnosis import NotSettledWarning as NotSettledWarning
+from ._diagnosis import batch_warnings
 from ._drives import Drive, drive_spec
 from ._errors import design_error, shown
 from ._options import RunOptions
@@ -163,10 +167,6 @@ def reduced_dynamics(
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 
-class NotSettledWarning(UserWarning):
-    """A run asked to stop once settled reached its time limit first."""
-
-
 class Event(NamedTuple):
     """One stage change: time [s], crank angle [rad], stages, θ̇ before and
     after [rad/s], energy lost [J], drive impulse [N m s] (constant speed
@@ -279,6 +279,9 @@ class Result:
         self.energy: dict[str, Any] = raw["energy"]
         self.closure: float = raw["energy"]["closure"]
         self.metrics: dict[str, float] = raw["metrics"]
+        #: 0, or the code of rule no_revolution (``isl.RULES``) for a run
+        #: that completed no revolution: the status a batch gives it.
+        self.status: int = raw["status"]
         self.options = options
 
     @property
@@ -327,6 +330,9 @@ def simulate(
     settle_tol, tol — come as keywords or as ``options=RunOptions(...)``
     (keywords given override it). With until="settled" a run that has not
     settled by t_end warns (NotSettledWarning) and ``r.settled`` is False.
+    A run that completes no revolution by t_end warns
+    (NoRevolutionWarning, naming the fix): its per-revolution metrics are
+    NaN and ``r.status`` is the code of rule ``no_revolution``.
 
     ``tol`` (e.g. 1e-7) instead of ``dt``: the step is chosen for that
     relative accuracy of the metrics of accuracy class "events" (dwell
@@ -338,7 +344,9 @@ def simulate(
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
     raw = _core.simulate(_params(p), drive_spec(drive), opts.to_dict())
     r = Result(raw, {**opts.to_dict(), "drive": drive, "params": p})
-    if opts.until == "settled" and not r.settled:
+    if raw["warning"] is not None:  # the core's no_revolution, with its fix
+        warnings.warn(raw["warning"], NoRevolutionWarning, stacklevel=2)
+    elif opts.until == "settled" and not r.settled:
         warnings.warn(
             f"the motion has not settled by t_end={opts.t_end:g} s "
             f"(settle_tol={opts.settle_tol:g}): the metrics are the last revolution's; "
@@ -453,12 +461,16 @@ def simulate_batch(
     :func:`simulate` (keywords or ``options=``). Returns a dict of arrays
     (N,): every metric of :class:`Result` (``dwell_right`` ...
     ``revolutions``) and ``status`` (0 = ok, else the code of the rule the
-    design breaks: ``isl.RULES[code]``). invalid="raise" (default) raises
+    design breaks: ``isl.RULES[code]``; ``no_revolution`` for a run that
+    completed no revolution, its run-level metrics given, a
+    NoRevolutionWarning saying how many). invalid="raise" (default) raises
     DesignError naming the first bad design, its parameter and rule;
     invalid="nan" gives NaN metrics there. threads: None = all cores (or
     RAYON_NUM_THREADS), else that many (at most ``isl.MAX_THREADS``). A
     design gives bit-identical metrics here and in :func:`simulate`.
     Ctrl-C stops the designs not yet started and raises KeyboardInterrupt.
+    If no design gives a result, one warning names the rule most break
+    (or that none completed a revolution, or none settled) and the fix.
 
     Nothing per step is kept unless ``record`` names time-series channels
     (any of :data:`SERIES`): then ``out["record"][name]`` is an (N, n_out)
@@ -484,14 +496,8 @@ def simulate_batch(
         assert recorded is not None  # the core records the channels rec names
         out["record"] = {ch: recorded[:, j, :] for j, ch in enumerate(rec)}
         out["record_t"] = _core.record_times(o, record_every)
-    if opts.until == "settled":
-        unsettled = int(np.count_nonzero((status == 0) & (out["settled"] != 1.0)))
-        if unsettled:
-            warnings.warn(
-                f"{unsettled} of {int(np.count_nonzero(status == 0))} designs did not settle "
-                f"by t_end={opts.t_end:g} s: out['settled'] is 0 there and their metrics "
-                "are the last revolution's; give a longer t_end",
-                NotSettledWarning,
-                stacklevel=2,
-            )
+    for message, category in batch_warnings(
+        status, out["settled"], t_end=opts.t_end, until=opts.until
+    ):
+        warnings.warn(message, category, stacklevel=2)
     return out

@@ -70,9 +70,10 @@ class Channel:
 
 @dataclass(frozen=True)
 class Rule:
-    """A rule a design or option can break: its status code, name, the
-    condition it requires (also as the comparison lhs op rhs; op "is" for a
-    rule that is no comparison) and what breaking it means."""
+    """A rule a design, an option or a run can break: its status code,
+    name, the condition it requires (also as the comparison lhs op rhs; op
+    "is" for a rule that is no comparison), what breaking it means, and
+    what to change so that it holds (``fix``)."""
 
     code: int
     name: str
@@ -81,6 +82,7 @@ class Rule:
     lhs: str
     op: str
     rhs: str
+    fix: str
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ import argparse
 import difflib
 import os
 import sys
+import warnings
 
 from .animate import cmd_animate
 from .commands import cmd_chart, cmd_reproduce, cmd_sweep
@@ -53,7 +54,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        return COMMANDS[args.command](args)
+        with warnings.catch_warnings():  # the package's warnings as one line each
+            warnings.showwarning = _show_warning
+            return COMMANDS[args.command](args)
     except CliError as exc:
         return _fail(_suggest(str(exc), parser, argv))
     except BrokenPipeError:  # e.g. piped into head: not an error of the user's
@@ -64,6 +67,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as ``islider: warning: <text>`` on stderr (no source line)."""
+    text = " ".join(str(message).split())
+    print(f"{PROG}: warning: {text}", file=file or sys.stderr)
 
 
 def _fail(message: str) -> int:

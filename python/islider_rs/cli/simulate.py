@@ -152,6 +152,11 @@ def _step_line(r) -> str:
 def _settled_line(r) -> str:
     m, o = r.metrics, r.options
     n = int(m["revolutions"])
+    if r.status != 0:  # no revolution: the metrics of a revolution are NaN
+        return (
+            f"NO complete revolution by t_end = {o['t_end']:g} s: the metrics of a "
+            "revolution are NaN; give a longer --t-end"
+        )
     if r.settled:
         stop = "stopped there" if o["until"] == "settled" else f"by t_end = {o['t_end']:g} s"
         return (

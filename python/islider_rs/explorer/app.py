@@ -29,6 +29,7 @@ from bokeh.events import Tap
 from tornado.ioloop import IOLoop
 from tornado.web import Application as TornadoApplication
 
+from .._diagnosis import NO_REVOLUTION
 from .._params import Params
 from .._vocab import METRICS, PARAMS
 from ..charts.linkage import mechanism_points
@@ -48,6 +49,7 @@ from .state import (
     problem,
     sweep_around,
     sweep_csv,
+    sweep_diagnosis,
     sweep_netcdf,
 )
 from .tasks import Latest
@@ -565,11 +567,17 @@ class Explorer:
         except (ValueError, TypeError) as exc:
             self._later(self._swept)(None, f"**cannot sweep**: {problem(exc)[0]}")
             return
-        bad = int((ds["status"] != 0).sum())
+        status = ds["status"].values
+        no_rev = int((status == NO_REVOLUTION).sum())
+        bad = int((status != 0).sum()) - no_rev
         text = (
             f"{ds.sizes[x] * ds.sizes[y]} designs in {loop.time() - t0:.2f} s"
             f" — {bad} infeasible, {unsettled} not settled within the time limit"
+            + (f", {no_rev} without a complete revolution" if no_rev else "")
         )
+        why = sweep_diagnosis(ds, setting)
+        if why is not None:
+            text += f"<br>**{why}**"
         self._later(self._swept)((ds, setting), text)
 
     def _swept(self, result, text: str) -> None:

@@ -25,9 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from .._api import NotSettledWarning, dwell_map, simulate
+from .._api import NoRevolutionWarning, NotSettledWarning, dwell_map, simulate
 from .._config import DRIVES
 from .._core import DesignError
+from .._diagnosis import diagnose
 from .._motor import MotorLimits, check_motor
 from .._options import RunOptions
 from .._params import Params
@@ -91,6 +92,8 @@ class Evaluation:
     margins: dict[str, Any] = field(default_factory=dict)
     series: dict[str, np.ndarray] = field(default_factory=dict)
     settled: bool = False
+    #: what the run warns of (no revolution completed, with the fix), or None
+    warning: str | None = None
     problem: str | None = None
     rule: Rule | None = None
     seconds: float = 0.0
@@ -119,8 +122,9 @@ def evaluate(setting: Setting) -> Evaluation:
     t0 = time.perf_counter()
     try:
         setting.params.check()  # the stop rules, before anything runs
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("ignore", NotSettledWarning)  # shown as settled = no
+            warnings.simplefilter("always", NoRevolutionWarning)  # shown with its fix
             r = simulate(setting.params, setting.drive, options=setting.options)
     except (DesignError, ValueError, TypeError) as exc:
         text, rule = problem(exc)
@@ -137,6 +141,9 @@ def evaluate(setting: Setting) -> Evaluation:
         margins=margins,
         series=series,
         settled=r.settled,
+        warning=next(
+            (str(w.message) for w in caught if issubclass(w.category, NoRevolutionWarning)), None
+        ),
         seconds=time.perf_counter() - t0,
     )
 
@@ -229,6 +236,7 @@ def sweep_around(
     for ys in np.array_split(yv, max(1, min(parts, yv.size))):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", NotSettledWarning)  # counted below
+            warnings.simplefilter("ignore", NoRevolutionWarning)  # sweep_diagnosis
             pieces.append(
                 sweep(
                     {x: xv, y: ys},
@@ -245,6 +253,19 @@ def sweep_around(
     ds = xr.concat(pieces, dim=y)
     unsettled = int(((ds["status"] == 0) & (ds["settled"] != 1.0)).sum())
     return ds, unsettled
+
+
+def sweep_diagnosis(ds, setting: Setting) -> str | None:
+    """What went wrong across every design of a sweep (none settled, none
+    completed a revolution, all refused by one rule) and the fix; None if
+    some gave a result."""
+    d = diagnose(
+        ds["status"].values,
+        ds["settled"].values,
+        t_end=setting.options.t_end,
+        until=setting.options.until,
+    )
+    return None if d is None else d.message.replace("t_end", "the time limit t_end")
 
 
 def find_stops(setting: Setting, dwell_time_right: float, dwell_time_left: float):

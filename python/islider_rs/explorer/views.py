@@ -358,14 +358,15 @@ def metrics_html(ev: Evaluation) -> str:
         rows.append(
             f'<tr><td>motor big enough</td><td id="m-motor_ok">{"yes" if ok else "no"}</td></tr>'
         )
-    note = (
-        ""
-        if ev.settled
-        else (
+    if ev.warning is not None:  # no revolution: the core's message and fix
+        note = f'<p id="m-not-settled" style="color:#b00020">{html.escape(ev.warning)}</p>'
+    elif ev.settled:
+        note = ""
+    else:
+        note = (
             '<p id="m-not-settled" style="color:#b00020">not settled within the time limit: the '
             "metrics are the last complete revolution's; give a longer time limit</p>"
         )
-    )
     return (
         '<table class="isl-metrics" style="border-collapse:collapse;font-size:13px">'
         + "".join(rows)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .._api import METRIC_NAMES
+from .._diagnosis import diagnose
 from .._options import RunOptions
 from .._params import Params
 from ..store.chunks import Block, block_size, blocks
@@ -136,3 +138,12 @@ class Runner:
             run_local(todo, [], job, on_result, columns=lambda b: [c[b] for c in cols])
         finally:
             bar.close()
+
+
+def warn_diagnosis(study: str, res: Mapping[str, np.ndarray], opts: RunOptions, what: str) -> None:
+    """If no design of a study's results gave a usable one (all refused,
+    none completing a revolution, none settled), say why and the fix (a
+    warning at the study's caller: the result is still returned)."""
+    d = diagnose(res["status"], res["settled"], t_end=opts.t_end, until=opts.until, what=what)
+    if d is not None:
+        warnings.warn(f"{study}: {d.message}", d.category, stacklevel=3)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._api import METRIC_NAMES
+from .._diagnosis import diagnose
 from .._drives import drive_or_default
 from .._motor import MotorLimits
 from .._options import RunOptions
@@ -133,10 +134,14 @@ def optimize(
     # 2., 3. the front of the sample and the choice on it
     front = log.front()
     if not front.any():
-        raise ValueError(
-            f"none of the {n} designs is feasible ({log.reasons()}): widen the bounds, "
-            "relax the constraints or take more samples"
+        res = log.results()
+        d = diagnose(res["status"], res["settled"], t_end=opts.t_end, until=opts.until)
+        fix = (
+            d.fix
+            if d is not None
+            else ("widen the bounds, relax the constraints or take more samples")
         )
+        raise ValueError(f"none of the {n} designs is feasible ({log.reasons()}): {fix}")
     ideal, scale = normaliser(log.f[front])
     scalar = Scalarisation(objs, w, eps, ideal, scale)
     chosen = int(np.flatnonzero(front)[np.argmin(scalar.rank(log.f[front], log.feasible[front]))])
@@ -247,6 +252,10 @@ class _Log:
     def front(self) -> np.ndarray:
         f = np.where(self.feasible[:, None], self.f, np.nan)
         return non_dominated(f)
+
+    def results(self) -> dict[str, np.ndarray]:
+        """Every design's metrics, status and assessment, concatenated."""
+        return self._cat()["res"]
 
     def reasons(self) -> str:
         r = self._cat()["res"]["reason"]

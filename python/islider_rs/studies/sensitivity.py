@@ -19,7 +19,7 @@ from .._params import FIELDS, Params
 from .._vocab import METRICS, PARAMS, RULES, check_name
 from ..store.layouts import FlatLayout
 from ..sweeps.run import run_options
-from .batch import Runner
+from .batch import Runner, warn_diagnosis
 from .results import SensitivityResult
 from .spec import study_attrs
 
@@ -127,7 +127,9 @@ def sensitivity(
     "discrete"``: revolutions, settled, t_settle), a perturbed design that
     breaks a rule (the design is on a rule boundary), a run not settled
     (until="settled") or a change of the revolution count (until="t_end"),
-    a NaN, or a kink (the one-sided slopes differ by more than 10 %).
+    a NaN, or a kink (the one-sided slopes differ by more than 10 %). If
+    no design of the stencil gives a result (none settled, none completed
+    a revolution), a warning says why and the fix (e.g. "raise t_end").
 
     drive (default DcMotor), the run options (``options`` or keywords
     t_end [s], dt [s], tol, cylinder, until, ...), threads: as
@@ -167,6 +169,7 @@ def sensitivity(
     x = np.array(rows)
     columns = {k: np.ascontiguousarray(x[:, j]) for j, k in enumerate(names)}
     res = Runner(p, drive, opts, threads, None, progress).run(columns, desc="sensitivity")
+    warn_diagnosis("sensitivity", res, opts, "designs of the stencil")
     attrs = study_attrs(
         "islider_rs sensitivities to " + ", ".join(names), p, drive, opts, study="sensitivity"
     )

@@ -19,7 +19,7 @@ from .._params import Params
 from .._vocab import METRICS, RULES, check_name
 from ..store.layouts import FlatLayout
 from ..sweeps.run import run_options
-from .batch import Runner
+from .batch import Runner, warn_diagnosis
 from .results import ToleranceResult
 from .sampling import tolerance_draws, tolerance_widths
 from .spec import study_attrs, study_spec
@@ -178,7 +178,10 @@ def tolerance(
     A draw that breaks a rule of the mechanism (the core's status code) is
     not an error: it counts as outside spec, under its rule's name in
     ``failures``. With until="settled", a draw that has not settled by the
-    time limit counts as "not_settled". The nominal design itself must be
+    time limit counts as "not_settled", one that completes no revolution
+    as "no_revolution". If no draw gives a result (none settled, none
+    completed a revolution, all refused by a rule), a warning says why and
+    the fix (e.g. "raise t_end"). The nominal design itself must be
     feasible (DesignError otherwise).
 
     store: a Zarr directory the samples and their metrics are written to
@@ -213,6 +216,7 @@ def tolerance(
         spec_ = study_spec("tolerance", p, drive, opts, columns)
         st = runner.open_store(store, "sample", columns, attrs, spec_)
     metrics = runner.run(columns, desc="tolerance", store=st)
+    warn_diagnosis("tolerance", metrics, opts, "samples")
     in_spec, failure = judge(metrics, limits, opts.until == "settled")
     feasible = metrics["status"] == 0
     ds = FlatLayout("sample", columns).dataset(metrics, attrs)

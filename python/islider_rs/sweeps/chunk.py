@@ -52,9 +52,11 @@ def run_chunk(
 ) -> dict[str, np.ndarray]:
     """simulate_batch on one chunk: the designs ``dict(zip(names, columns))``
     over the base ``Params(**params)`` (the sweep says at its end how many
-    designs had not settled, so the chunks do not)."""
+    designs had not settled or completed no revolution, and a study what
+    went wrong across its designs, so the chunks do not)."""
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", _api.NotSettledWarning)
+        for category in (_api.NotSettledWarning, _api.NoRevolutionWarning, _api.NoResultWarning):
+            warnings.simplefilter("ignore", category)
         return _api.simulate_batch(
             Params(**params),
             dict(zip(names, columns, strict=True)),

@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import _api
-from .._api import NotSettledWarning
 from .._core import DesignError
+from .._diagnosis import NO_REVOLUTION, NotSettledWarning, diagnose
 from .._drives import drive_or_default
 from .._errors import design_error, shown
 from .._options import RunOptions
@@ -72,14 +72,16 @@ def preflight(
     # checks (invalid, the run's own options) raises here
     one = {n: c[:1] for n, c in zip(names, coords, strict=True)}
     one_step = options.replace(t_end=options.dt, until="t_end")
-    _api.simulate_batch(
-        base,
-        one,
-        drive,
-        options=one_step,
-        threads=threads,
-        invalid="nan" if isinstance(invalid, str) and invalid == "raise" else invalid,
-    )
+    with warnings.catch_warnings():  # one step completes no revolution: only the call counts
+        warnings.simplefilter("ignore", UserWarning)
+        _api.simulate_batch(
+            base,
+            one,
+            drive,
+            options=one_step,
+            threads=threads,
+            invalid="nan" if isinstance(invalid, str) and invalid == "raise" else invalid,
+        )
     counts: Counter = Counter()
     first: tuple[int, dict[str, float]] | None = None
     # MAX_CHUNK designs at a time (the columns' memory)
@@ -267,13 +269,25 @@ def sweep(
 def warn_unsettled(
     status: np.ndarray, settled: np.ndarray, done: np.ndarray | None, opts: RunOptions
 ) -> None:
-    """Say how many designs that ran (status 0, and ``done`` if given) had
-    not settled (NotSettledWarning): with until="t_end", their metrics are
-    of a revolution still in the start-up transient; with until="settled",
-    they hit the time limit."""
-    ran = status == 0
+    """Say what went wrong across the designs that ran to the end (``done``
+    if given): if none completed a revolution, or (until="settled") none
+    settled, that and the fix (:func:`diagnose`); else how many had not
+    settled (NotSettledWarning): with until="t_end", their metrics are of a
+    revolution still in the start-up transient; with until="settled", they
+    hit the time limit. (Those without a revolution have status
+    no_revolution in the sweep.)"""
+    status = np.asarray(status)
+    settled = np.asarray(settled)
     if done is not None:
-        ran &= done.astype(bool)
+        keep = done.astype(bool)
+        status, settled = status[keep], settled[keep]
+    # the designs that ran to the end (the infeasible ones the preflight counted)
+    ran_out = (status == 0) | (status == NO_REVOLUTION)
+    d = diagnose(status[ran_out], settled[ran_out], t_end=opts.t_end, until=opts.until)
+    if d is not None:
+        warnings.warn(f"sweep: {d.message}", d.category, stacklevel=3)
+        return
+    ran = status == 0
     unsettled = int(np.count_nonzero(ran & (settled != 1.0)))
     if not unsettled:
         return

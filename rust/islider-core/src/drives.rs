@@ -162,6 +162,18 @@ impl Drive {
                 check_nonnegative("jm", jm)?;
                 check_nonnegative("bm", bm)?;
                 check_finite("vt", vt)?;
+                if vt <= 0.0 {
+                    return Err(Error::new(
+                        "vt",
+                        Rule::NotPositive,
+                        format!(
+                            "vt={} V must be > 0: the armature voltage drives the crank \
+                             forwards (a revolution is a forward turn; at vt <= 0 the crank \
+                             stands or turns backwards and completes none)",
+                            crate::error::val(vt)
+                        ),
+                    ));
+                }
             }
         }
         Ok(())
@@ -223,6 +235,41 @@ impl Drive {
                     ds,
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dc_motor_needs_a_positive_voltage() {
+        let with = |v: f64| match Drive::default() {
+            Drive::DcMotor {
+                kt,
+                kb,
+                ra,
+                la,
+                jm,
+                bm,
+                ..
+            } => Drive::DcMotor {
+                kt,
+                kb,
+                ra,
+                la,
+                jm,
+                bm,
+                vt: v,
+            },
+            d => d,
+        };
+        assert!(with(60.0).validate().is_ok());
+        for v in [0.0, -60.0] {
+            let e = with(v).validate().unwrap_err();
+            assert_eq!((e.param.as_str(), e.rule), ("vt", Rule::NotPositive));
+            assert!(e.message.contains("forwards"), "{}", e.message);
         }
     }
 }

@@ -20,7 +20,8 @@ pub fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, Py
     Ok(d)
 }
 
-/// One run of a design: {"series", "energy", "events", "metrics"}.
+/// One run of a design: {"series", "energy", "events", "metrics", "status",
+/// "warning"} (status 0, or no_revolution's code with its message).
 #[pyfunction]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -46,6 +47,11 @@ pub fn simulate<'py>(
         Some(r) => r.map_err(to_py)?,
         None => unreachable!("the run stores its result before returning"),
     };
+    // a run that completed no revolution: its status (rule no_revolution)
+    // and the warning the wrapper gives, both the core's
+    let th = &r.series.channels.theta;
+    let turned = th.last().zip(th.first()).map(|(b, a)| b - a);
+    let warning = islider_core::run::simulate::run_warning(&r.metrics, &spec.opts, turned);
     let closure = r.series.closure();
     let ts = r.series;
     let out = PyDict::new(py);
@@ -117,5 +123,7 @@ pub fn simulate<'py>(
     )?;
     out.set_item("events", events)?;
     out.set_item("metrics", metrics_dict(py, &r.metrics)?)?;
+    out.set_item("status", warning.as_ref().map_or(0, |e| e.rule.code()))?;
+    out.set_item("warning", warning.map(|e| e.message))?;
     Ok(out)
 }

@@ -17,7 +17,7 @@ use pyo3::types::{PyDict, PyList};
 /// "metrics": [(name, unit, long_name, definition, accuracy)], "accuracy":
 /// [(class, what it means)], "channels": [(name,
 /// unit, long_name)], "choices": {option or "cam_law": [names]}, "rules":
-/// [(code, name, condition, text, lhs, op, rhs)], "run_options": [(name,
+/// [(code, name, condition, text, lhs, op, rhs, fix)], "run_options": [(name,
 /// kind, unit, choices, text, default)]} (a number's unit, a choice's
 /// names; the default as Python has it, None for off).
 #[pyfunction]
@@ -56,7 +56,16 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let rules = PyList::empty(py);
     for r in RULES {
         let (lhs, op, rhs) = r.comparison();
-        rules.append((r.code(), r.name(), r.condition(), r.text(), lhs, op, rhs))?;
+        rules.append((
+            r.code(),
+            r.name(),
+            r.condition(),
+            r.text(),
+            lhs,
+            op,
+            rhs,
+            r.fix(),
+        ))?;
     }
     d.set_item("rules", rules)?;
     let opts = PyList::empty(py);

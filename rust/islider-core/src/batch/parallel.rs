@@ -16,7 +16,7 @@ use crate::metrics::table::{Metrics, N_METRICS};
 use crate::model::dynamics::Model;
 use crate::model::params::{Params, FIELDS};
 use crate::options::MAX_STEPS;
-use crate::run::simulate::{simulate_metrics, stamp, RunSpec};
+use crate::run::simulate::{run_status, simulate_metrics, stamp, RunSpec};
 use crate::run::step_choice::{self, Plan};
 use crate::series::record::Record;
 use rayon::prelude::*;
@@ -218,7 +218,7 @@ pub fn run_batch_recording(
                 let row = &mut rows[j * N_METRICS..(j + 1) * N_METRICS];
                 match r {
                     Ok(m) => {
-                        st[j] = 0;
+                        st[j] = run_status(&m);
                         row.copy_from_slice(&m.to_array());
                     }
                     Err(e) => {
@@ -349,7 +349,7 @@ fn run_batch_tol(
         }
         match plan.result() {
             Ok((m, _)) => {
-                status[i] = 0;
+                status[i] = run_status(&m);
                 row.copy_from_slice(&m.to_array());
             }
             Err(e) => status[i] = e.rule.code(),

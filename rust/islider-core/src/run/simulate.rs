@@ -43,16 +43,57 @@ impl RunSpec {
     }
 
     /// Run one design to its metrics: (status, metrics); status 0 = ok,
-    /// else the [`Rule`] code (NaN metrics).
+    /// [`Rule::NoRevolution`] for a run that completed no revolution (its
+    /// run-level metrics given, [`run_status`]), else the [`Rule`] code
+    /// (NaN metrics).
     pub fn run_design(&self, p: &Params) -> (i32, Metrics) {
         match self
             .model(p)
             .and_then(|m| simulate_metrics(&m, &self.drive, &self.opts))
         {
-            Ok(m) => (0, m),
+            Ok(m) => (run_status(&m), m),
             Err(e) => (e.rule.code(), Metrics::INVALID),
         }
     }
+}
+
+/// The status of a finished run: 0, or [`Rule::NoRevolution`] when the
+/// crank completed no revolution (the per-revolution metrics NaN, the
+/// run-level ones given). The status a batch gives such a run.
+pub fn run_status(m: &Metrics) -> i32 {
+    if m.run.revolutions >= 1.0 {
+        0
+    } else {
+        Rule::NoRevolution.code()
+    }
+}
+
+/// What [`run_status`] finds, as the warning `simulate` gives: `None` for a
+/// run that completed a revolution, else a message naming t_end and the
+/// fix. `turned`: θ(t_end) − θ(0) [rad] if known (a full run's series): a
+/// crank that turned backwards completes no (forward) revolution however
+/// long the run, which the message then says instead.
+pub fn run_warning(m: &Metrics, opts: &RunOptions, turned: Option<f64>) -> Option<Error> {
+    if run_status(m) == 0 {
+        return None;
+    }
+    let fix = match turned {
+        Some(a) if a < 0.0 => format!(
+            "the crank turned backwards ({} rad): revolutions are forward turns of the crank \
+             (θ increasing); drive it forwards (a positive speed or voltage)",
+            crate::error::num(a)
+        ),
+        _ => Rule::NoRevolution.fix().to_string(),
+    };
+    Some(Error::new(
+        "t_end",
+        Rule::NoRevolution,
+        format!(
+            "the crank completed no revolution by t_end={} s: the metrics of a revolution \
+             (dwell times, period, RMS values, ...) are NaN; {fix}",
+            val(opts.t_end),
+        ),
+    ))
 }
 
 /// Result of one run.

@@ -61,7 +61,14 @@ fn tol_batch_equals_single_runs_bit_for_bit_in_any_order_and_thread_count() {
         let row = &out[i * N_METRICS..(i + 1) * N_METRICS];
         match single(p, &s) {
             Ok(m) => {
-                assert_eq!(status[i], 0, "design {i}");
+                // 0, or no_revolution (its metrics kept) for a run without one
+                let revs = column_index("revolutions").unwrap();
+                let want = if m[revs] >= 1.0 {
+                    0
+                } else {
+                    Rule::NoRevolution.code()
+                };
+                assert_eq!(status[i], want, "design {i}");
                 assert_eq!(bits(row), bits(&m), "design {i}");
                 assert!(
                     row[est] >= 0.0 && row[est].is_finite(),

@@ -1,7 +1,8 @@
 //! Batches (batch/parallel.rs): a design's metrics are bit-identical to a
 //! single `simulate_metrics` run whatever its position in the batch and
 //! whatever the thread count; invalid designs get their rule's status and
-//! NaN metrics; cancelled batches report `Interrupted`.
+//! NaN metrics; a run without a revolution gets `NoRevolution` with its
+//! metrics; cancelled batches report `Interrupted`.
 
 use crate::common::*;
 use islider_core::batch::parallel::{
@@ -83,10 +84,16 @@ fn batch_equals_single_runs_bit_for_bit_in_any_order() {
         {
             Ok(m) => {
                 n_ok += 1;
-                assert_eq!(status[i], 0);
+                // 0, or no_revolution (metrics kept) for a run without a revolution
+                let want = if m.run.revolutions >= 1.0 {
+                    0
+                } else {
+                    Rule::NoRevolution.code()
+                };
+                assert_eq!(status[i], want, "design {i}");
                 assert_eq!(bits(row), bits(&m.to_array()), "design {i}");
                 let (st, m2) = s.run_design(p);
-                assert_eq!((st, bits(&m2.to_array())), (0, bits(&m.to_array())));
+                assert_eq!((st, bits(&m2.to_array())), (want, bits(&m.to_array())));
             }
             Err(e) => {
                 assert_eq!(status[i], e.rule.code(), "design {i}: {e:?}");
@@ -235,7 +242,7 @@ fn invalid_designs_get_their_rule_and_nan() {
     // without crank mass and rotor inertia (constant speed: jm = 0)
     let cs = RunSpec {
         drive: Drive::ConstantSpeed {
-            omega: 5.0,
+            omega: 20.0, // a revolution in 0.31 s, within t_end
             kt: 1.0,
             bm: 0.0,
         },
@@ -524,6 +531,51 @@ fn every_spec_and_batch_size_matches_single_runs() {
         }
     }
     assert!(with_revs > 100, "{with_revs} runs complete a revolution");
+}
+
+#[test]
+fn a_run_without_a_revolution_gets_its_own_status_and_keeps_its_run_metrics() {
+    // at 5 rad/s a revolution takes 1.26 s: none within t_end = 0.6 s
+    let s = RunSpec {
+        drive: Drive::ConstantSpeed {
+            omega: 5.0,
+            kt: 1.0,
+            bm: 0.0,
+        },
+        ..spec()
+    };
+    let fast = RunSpec {
+        drive: Drive::ConstantSpeed {
+            omega: 20.0,
+            kt: 1.0,
+            bm: 0.0,
+        },
+        ..spec()
+    };
+    let (out, st) = run(&[Params::default()], &s);
+    assert_eq!(st, vec![Rule::NoRevolution.code()]);
+    assert_eq!(out[revs()], 0.0);
+    let col = |n: &str| islider_core::metrics::table::column_index(n).unwrap();
+    assert!(out[col("dwell_right")].is_nan() && out[col("period")].is_nan());
+    assert!(out[col("torque_peak_run")] > 0.0 && out[col("j_load_max")] > 0.0);
+    let (st1, m) = s.run_design(&Params::default());
+    assert_eq!((st1, bits(&m.to_array())), (st[0], bits(&out)));
+    assert_eq!(
+        islider_core::run::simulate::run_warning(&m, &s.opts, Some(3.0)).map(|e| e.rule),
+        Some(Rule::NoRevolution)
+    );
+    let back = islider_core::run::simulate::run_warning(&m, &s.opts, Some(-3.0)).unwrap();
+    assert!(
+        back.message.contains("turned backwards"),
+        "{}",
+        back.message
+    );
+    // with a revolution: status 0, no warning
+    let (out, st) = run(&[Params::default()], &fast);
+    assert_eq!(st, vec![0]);
+    assert!(out[revs()] >= 1.0);
+    let (_, m) = fast.run_design(&Params::default());
+    assert!(islider_core::run::simulate::run_warning(&m, &fast.opts, None).is_none());
 }
 
 /// Column of the revolution count.

@@ -168,6 +168,14 @@ proptest! {
                 let w_ref = if top.is_finite() { w_max.max(top) } else { w_max };
                 let allowed = islider_core::metrics::ledger::bound(w_ref, dt, true);
                 prop_assert!(rel <= allowed, "design {i}: ledger open by {rel} > {allowed}");
+            } else if *s == islider_core::Rule::NoRevolution.code() {
+                // a run without a revolution: its run-level metrics, 0 revolutions
+                let (one_status, one) = spec.run_design(&designs.get(i));
+                prop_assert_eq!(one_status, *s);
+                prop_assert_eq!(one.run.revolutions, 0.0);
+                let bits: Vec<u64> = one.to_array().iter().map(|v| v.to_bits()).collect();
+                let batch_bits: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
+                prop_assert_eq!(bits, batch_bits);
             } else {
                 prop_assert!(row.iter().all(|v| v.is_nan()), "design {i}: status {s}, {row:?}");
             }
