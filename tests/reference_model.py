@@ -805,7 +805,7 @@ _METRIC_KEYS = (
 # run-level metrics (no _avg); the core's "settled" is a judgment, not computed here
 _RUN_KEYS = (
     "revolutions",
-    "t_settle",
+    "t_speed_2pct",
     "torque_peak_run",
     "t_torque_peak_run",
     "current_peak_run",
@@ -814,7 +814,7 @@ _RUN_KEYS = (
     "j_load_max",
     "inertia_ratio",
 )
-SETTLE_BAND = 0.02  # t_settle: omega_mean within ±2 % of the last revolution's
+SETTLE_BAND = 0.02  # t_speed_2pct: omega_mean within ±2 % of the last revolution's
 
 
 def simulate_dc(
@@ -1158,16 +1158,16 @@ def _metrics(out, crossings, pieces):
 
 
 def _run_metrics(q, out, crossings, revs, jm, mechanism):
-    """Run-level metrics: t_settle, run peaks with their first times, j_load."""
+    """Run-level metrics: t_speed_2pct, run peaks with their first times, j_load."""
     m = {}
     om = [r["omega_mean"] for r in revs]
     if om:
         k = len(om) - 1
         while k > 0 and abs(om[k - 1] - om[-1]) <= SETTLE_BAND * abs(om[-1]):
             k -= 1
-        m["t_settle"] = revs[k]["t_start"] + 0.5 * revs[k]["period"]
+        m["t_speed_2pct"] = revs[k]["t_start"] + 0.5 * revs[k]["period"]
     else:
-        m["t_settle"] = math.nan
+        m["t_speed_2pct"] = math.nan
     for name in ("torque", "current"):
         ts = list(out["t"])
         vs = list(np.abs(out[name]))

@@ -46,7 +46,7 @@ def test_dc_startup_against_scipy(cylinder, impact):
     for k, v in got.metrics.items():
         if k in ("settled", "dt", "error_estimate"):
             # settled: a judgment of the core (is the run settled by t_end?),
-            # not a quantity the reference recomputes; t_settle, its basis,
+            # not a quantity the reference recomputes; t_speed_2pct, its basis,
             # is compared
             continue
         rel, ab = 1e-7, 1e-9

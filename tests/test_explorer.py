@@ -81,7 +81,7 @@ def test_evaluation_is_simulate_of_the_same_design_and_its_settled_revolution():
     for name in ("dwell_right", "dwell_left", "current_rms", "hit_speed_right"):
         assert ev.metrics[name] == r.metrics[name]  # bit for bit: the same core call
     lim = isl.MotorLimits(torque_cont=15.0, speed_max=100.0)
-    assert ev.margins == isl.check_motor(r, lim)
+    assert ev.utilisation == isl.check_motor(r, lim)
     # the series are one revolution: the crank turns 2π and it lasts one period, to the
     # samples (on the grid t = k dt) nearest inside the revolution's ends: a step at each end
     s = ev.series

@@ -1,4 +1,4 @@
-"""Motor sizing: the load inertia against reduced_dynamics, the margins
+"""Motor sizing: the load inertia against reduced_dynamics, the utilisations
 against the metrics they divide, the limits' checks, the whole-run peaks
 against the time series, and the sizing chart."""
 
@@ -67,13 +67,13 @@ def test_load_inertia_range_against_a_dense_grid(run):
 def test_without_a_rotor_the_inertia_ratio_is_nan_and_the_load_inertia_is_given(drive):
     """jm = 0 (and constant speed, which has no rotor): inertia_ratio =
     j_load_max / jm has no value, NaN (docs/metrics.md), and so has its
-    margin, which check_motor does not count as met; j_load_max does not
+    utilisation, which check_motor does not count as met; j_load_max does not
     need the rotor and is the dense grid's largest M̂(θ) at jm = 0."""
     m = isl.simulate(P, drive, 0.2).metrics
     assert np.isnan(m["inertia_ratio"])
     assert m["j_load_max"] == pytest.approx(_j_load_grid(P, 0.0).max(), rel=1e-9)
     got = isl.check_motor(m, isl.MotorLimits(inertia_ratio_max=10.0))
-    assert np.isnan(got["margin_inertia_ratio_max"]) and got["ok"] is False
+    assert np.isnan(got["utilisation_inertia_ratio_max"]) and got["ok"] is False
 
 
 def test_whole_run_peaks_are_the_series_peaks(run):
@@ -91,36 +91,40 @@ def test_whole_run_peaks_are_the_series_peaks(run):
     assert m["torque_peak_run"] > 2 * m["torque_peak"]  # start-up sizes the peak
 
 
-def test_margins_are_the_metrics_over_the_limits(run):
+def test_utilisations_are_the_metrics_over_the_limits(run):
     m = run.metrics
     got = isl.check_motor(run, LIM)
-    assert got["margin_torque_cont"] == pytest.approx(m["torque_rms"] / 15.0, rel=1e-15)
-    assert got["margin_torque_peak"] == pytest.approx(m["torque_peak_run"] / 45.0, rel=1e-15)
-    assert got["margin_current_cont"] == pytest.approx(m["current_rms"] / 45.0, rel=1e-15)
-    assert got["margin_current_peak"] == pytest.approx(m["current_peak_run"] / 80.0, rel=1e-15)
-    assert got["margin_speed_max"] == pytest.approx(m["speed_peak"] / 100.0, rel=1e-15)
-    assert got["margin_inertia_ratio_max"] == pytest.approx(m["inertia_ratio"] / 10.0)
+    assert got["utilisation_torque_cont"] == pytest.approx(m["torque_rms"] / 15.0, rel=1e-15)
+    assert got["utilisation_torque_peak"] == pytest.approx(m["torque_peak_run"] / 45.0, rel=1e-15)
+    assert got["utilisation_current_cont"] == pytest.approx(m["current_rms"] / 45.0, rel=1e-15)
+    assert got["utilisation_current_peak"] == pytest.approx(m["current_peak_run"] / 80.0, rel=1e-15)
+    assert got["utilisation_speed_max"] == pytest.approx(m["speed_peak"] / 100.0, rel=1e-15)
+    assert got["utilisation_inertia_ratio_max"] == pytest.approx(m["inertia_ratio"] / 10.0)
     # the envelope over every sample of the run, computed here with numpy
     es, et = np.array(LIM.envelope).T
     cap = np.interp(np.abs(run.omega), es, et, right=0.0)
     want = np.max(np.abs(run.torque) / cap)
-    assert got["margin_envelope"] == pytest.approx(want, rel=1e-12)
+    assert got["utilisation_envelope"] == pytest.approx(want, rel=1e-12)
     assert got["ok"] == all(v <= 1.0 for k, v in got.items() if k != "ok")
 
 
-def test_margins_carry_the_gear_ratio_and_work_on_a_batch():
+def test_utilisations_carry_the_gear_ratio_and_work_on_a_batch():
     p = P.replace(gr=2.0)
     drive = isl.DcMotor()
     d = np.array([0.15, 0.16, 0.17])
     m = isl.simulate_batch(p, {"d": d}, drive, 12.0, until="settled")
     lim = isl.MotorLimits(torque_cont=5.0, speed_max=150.0, envelope=[(0, 30), (200, 30)])
     got = isl.check_motor(m, lim, gr=2.0)
-    np.testing.assert_allclose(got["margin_torque_cont"], m["torque_rms"] / 2.0 / 5.0, rtol=1e-15)
-    np.testing.assert_allclose(got["margin_speed_max"], m["speed_peak"] * 2.0 / 150.0, rtol=1e-15)
-    np.testing.assert_allclose(got["margin_envelope"], m["torque_peak_run"] / 2.0 / 30.0)
+    np.testing.assert_allclose(
+        got["utilisation_torque_cont"], m["torque_rms"] / 2.0 / 5.0, rtol=1e-15
+    )
+    np.testing.assert_allclose(
+        got["utilisation_speed_max"], m["speed_peak"] * 2.0 / 150.0, rtol=1e-15
+    )
+    np.testing.assert_allclose(got["utilisation_envelope"], m["torque_peak_run"] / 2.0 / 30.0)
     assert got["ok"].dtype == bool and got["ok"].shape == (3,)
     one = isl.check_motor(isl.simulate(p.replace(d=0.16), drive, 12.0, until="settled"), lim)
-    assert one["margin_torque_cont"] == got["margin_torque_cont"][1]  # gr from the Result
+    assert one["utilisation_torque_cont"] == got["utilisation_torque_cont"][1]  # gr from the Result
 
 
 def test_limits_are_checked_by_the_core():
@@ -148,6 +152,6 @@ def test_motor_sizing_chart(run, tmp_path):
     paths = charts.motor_sizing(run, LIM, out=tmp_path / "motor")
     assert [p[-4:] for p in paths] == [".png", ".svg"]
     svg = (tmp_path / "motor.svg").read_text()
-    margin = isl.check_motor(run, LIM)["margin_envelope"]
-    assert f"peak envelope (margin {margin:.2f})" in svg
+    used = isl.check_motor(run, LIM)["utilisation_envelope"]
+    assert f"peak envelope (uses {100 * used:.0f} % of it" in svg
     assert "settled revolution" in svg

@@ -167,7 +167,7 @@ def test_every_row_equals_check_motor_of_a_direct_simulate_to_the_bit(tmp_path):
         check = isl.check_motor(r, c.limits)
         for name in ("torque_cont", "torque_peak", "current_cont", "current_peak", "speed_max",
                      "inertia_ratio_max"):  # fmt: skip
-            assert row[f"utilisation_{name}"] == check[f"margin_{name}"], (i, name)
+            assert row[f"utilisation_{name}"] == check[f"utilisation_{name}"], (i, name)
         for m in ("torque_rms", "torque_peak_run", "current_rms", "current_peak_run",
                   "speed_peak", "dwell_right", "dwell_left", "period", "omega_mean"):  # fmt: skip
             assert row[m] == r.metrics[m], (i, m)
@@ -179,7 +179,11 @@ def test_every_row_equals_check_motor_of_a_direct_simulate_to_the_bit(tmp_path):
         assert row["passes"] == verdict, i
         if not verdict:
             assert row["failure"] != ""
-        worst = max((check[k], k.removeprefix("margin_")) for k in check if k.startswith("margin_"))
+        worst = max(
+            (check[k], k.removeprefix("utilisation_"))
+            for k in check
+            if k.startswith("utilisation_")
+        )
         assert (row["utilisation"], row["binding"]) == worst
 
 

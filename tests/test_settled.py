@@ -39,7 +39,7 @@ SAMPLED = {
 RUN_ONLY = {
     "revolutions",
     "settled",
-    "t_settle",
+    "t_speed_2pct",
     "torque_peak_run",
     "t_torque_peak_run",
     "current_peak_run",
@@ -128,7 +128,7 @@ def test_settled_batch_is_bit_identical_to_simulate():
 
 
 def test_settling_time_by_its_definition():
-    """t_settle is the middle of the first revolution from which every
+    """t_speed_2pct is the middle of the first revolution from which every
     one-revolution mean speed stays within ±2 % of the last one: rebuilt
     here from the revolution starts in r.events."""
     r = isl.simulate(P, DRIVES["dc"], 4.0, until="settled")
@@ -138,10 +138,10 @@ def test_settling_time_by_its_definition():
     assert means[-1] == pytest.approx(r.metrics["omega_mean"], rel=1e-12)
     outside = np.nonzero(np.abs(means - means[-1]) > 0.02 * abs(means[-1]))[0]
     first = outside[-1] + 1 if outside.size else 0
-    assert r.metrics["t_settle"] == pytest.approx(mids[first], rel=1e-12)
+    assert r.metrics["t_speed_2pct"] == pytest.approx(mids[first], rel=1e-12)
     assert len(means) == r.metrics["revolutions"]
     # the paper's start-up (VT = 60 V) settles in about half a second
-    assert 0.3 < r.metrics["t_settle"] < 0.8
+    assert 0.3 < r.metrics["t_speed_2pct"] < 0.8
 
 
 def test_transient_sweep_says_designs_were_still_settling():

@@ -35,7 +35,16 @@ from ._drives import ConstantSpeed, DcMotor, PmServo
 from ._motor import MotorLimits, check_motor, load_inertia
 from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
-from ._vocab import CHANNELS, CHOICES, METRICS, MOTOR_LIMITS, PARAMS, RULES, RUN_OPTIONS
+from ._vocab import (
+    CHANNELS,
+    CHOICES,
+    METRICS,
+    MOTOR_LIMITS,
+    PARAMS,
+    RENAMED,
+    RULES,
+    RUN_OPTIONS,
+)
 
 if TYPE_CHECKING:  # the names loaded on first use (below), for type checkers
     from . import charts, studies
@@ -80,6 +89,7 @@ __all__ = [
     "METRIC_UNITS",
     "MOTOR_LIMITS",
     "PARAMS",
+    "RENAMED",
     "RULES",
     "RUN_OPTIONS",
     "SERIES",

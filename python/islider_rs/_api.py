@@ -19,7 +19,7 @@ from ._drives import Drive, drive_spec
 from ._errors import design_error, shown
 from ._options import RunOptions
 from ._params import Params, params_or_default
-from ._vocab import CHANNELS, METRICS, check_name
+from ._vocab import CHANNELS, METRICS, Renamed, check_name
 from .units import quantities_to_si
 
 METRIC_NAMES: tuple[str, ...] = tuple(METRICS)
@@ -278,7 +278,8 @@ class Result:
         self.events = Events(events)
         self.energy: dict[str, Any] = raw["energy"]
         self.closure: float = raw["energy"]["closure"]
-        self.metrics: dict[str, float] = raw["metrics"]
+        # (a renamed metric still reads, with a DeprecationWarning: isl.RENAMED)
+        self.metrics: dict[str, float] = Renamed(raw["metrics"])
         #: 0, or the code of rule no_revolution (``isl.RULES``) for a run
         #: that completed no revolution: the status a batch gives it.
         self.status: int = raw["status"]
@@ -490,7 +491,7 @@ def simulate_batch(
     metrics, status, recorded = _core.simulate_batch(
         _params(p), names, columns, drive_spec(drive), o, threads, invalid, rec, record_every
     )
-    out: dict[str, Any] = {name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)}
+    out: dict[str, Any] = Renamed({name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)})
     out["status"] = status
     if rec is not None:
         assert recorded is not None  # the core records the channels rec names

@@ -1,5 +1,5 @@
 """Motor sizing (docs/metrics.md, "Motor sizing"): the limits of a motor,
-the margins of one design or a batch against them, and the load inertia
+how much of them one design or a batch uses, and the load inertia
 reflected to the motor shaft. The limits' table and every check are the
 core's; this module only shapes the inputs and outputs."""
 
@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from ._api import real_array
 from ._params import Params, params_or_default
-from ._vocab import MOTOR_LIMITS
+from ._vocab import MOTOR_LIMITS, Renamed
 
 
 @dataclass(frozen=True)
@@ -70,12 +70,15 @@ def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
     or an xarray.Dataset (``sweep``). ``gr``: the gear ratio (a number or
     an array per design); default the Result's, else 1.
 
-    Returns ``margin_<limit>`` = value at the motor shaft / limit for each
-    limit given (``margin_envelope``: the largest torque / envelope torque
-    at that speed; for metrics alone, of the corner (speed_peak,
-    torque_peak_run): the run's peak torque as if at the peak speed),
-    and ``ok`` (every margin ≤ 1) — floats for one design, arrays (or
-    DataArrays) for a batch.
+    Returns ``utilisation_<limit>`` = value at the motor shaft / limit (the
+    demand over the capacity: ≤ 1 passes, 1.28 is 28 % over the limit) for
+    each limit given (``utilisation_envelope``: the largest torque /
+    envelope torque at that speed; for metrics alone, of the corner
+    (speed_peak, torque_peak_run): the run's peak torque as if at the peak
+    speed), and ``ok`` (every utilisation ≤ 1) — floats for one design,
+    arrays (or DataArrays) for a batch. The columns were called
+    ``margin_<limit>`` before: a dict result still reads them for one
+    release, with a DeprecationWarning.
     """
     if not isinstance(limits, MotorLimits):
         raise TypeError(f"limits must be MotorLimits, not {type(limits).__name__}")
@@ -111,8 +114,8 @@ def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
         raise ValueError(f"gr has shape {g.shape}: one number, or one per design ({n})") from None
     out = _core.check_motor(cols, limits.to_dict(), g, points)
     if not shape:
-        return {k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()}
-    shaped = {k: v.reshape(shape) for k, v in out.items()}
+        return Renamed({k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()})
+    shaped = Renamed({k: v.reshape(shape) for k, v in out.items()})
     if dataset is not None:
         import xarray as xr
 

@@ -6,6 +6,7 @@ name, help text and "unknown name" message in the package comes from here.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -20,15 +21,18 @@ __all__ = [
     "METRICS",
     "PARAMS",
     "RULES",
+    "RENAMED",
     "RUN_OPTIONS",
     "Channel",
     "DesignError",
     "Field",
     "Metric",
+    "Renamed",
     "Rule",
     "RunOption",
     "UnknownNameError",
     "check_name",
+    "renamed",
     "label",
     "unit",
 ]
@@ -134,12 +138,69 @@ class MotorLimit:
 MOTOR_LIMITS: dict[str, MotorLimit] = {r[0]: MotorLimit(*r) for r in _V["motor_limits"]}
 
 
+#: Names renamed to say what they are, old -> new (the core's list: a metric,
+#: and the motor check's ``margin_<limit>`` columns, now ``utilisation_<limit>``).
+#: For one release the old name still reads the new one, with a
+#: DeprecationWarning (:func:`renamed`, :class:`Renamed`, :func:`check_name`).
+RENAMED: dict[str, str] = dict(_V["renamed"])
+
+
+def renamed(name: str, stacklevel: int = 3) -> str:
+    """The current name of ``name``: itself, or the new name of a renamed
+    one, with a DeprecationWarning saying the new name (the old one goes in
+    the next release)."""
+    new = RENAMED.get(name) if isinstance(name, str) else None
+    if new is None:
+        return name
+    warnings.warn(
+        f"{name!r} is now called {new!r} (the same value); the old name goes in the next release",
+        DeprecationWarning,
+        stacklevel=stacklevel,
+    )
+    return new
+
+
+class Renamed(dict):
+    """A dict of results (metrics, a motor check) that still reads a renamed
+    key (:data:`RENAMED`) for one release: ``r.metrics["t_settle"]`` gives
+    ``r.metrics["t_speed_2pct"]`` with a DeprecationWarning. The old names
+    are not listed (iteration, ``in``, ``keys()`` show the current ones)."""
+
+    def __missing__(self, key: str) -> Any:
+        new = RENAMED.get(key) if isinstance(key, str) else None
+        if new is None or not dict.__contains__(self, new):
+            raise KeyError(_missing(key, self))
+        return self[renamed(key)]
+
+    def get(self, key: str, default: Any = None) -> Any:
+        if dict.__contains__(self, key):
+            return dict.__getitem__(self, key)
+        new = RENAMED.get(key) if isinstance(key, str) else None
+        if new is not None and dict.__contains__(self, new):
+            return self[renamed(key)]
+        return default
+
+
+def _missing(key: object, known: Iterable[str]) -> str:
+    """A KeyError's text: the core's one lookup's message (the closest
+    known key, did-you-mean)."""
+    names = [str(k) for k in known]
+    try:
+        _core.lookup("key", key, names, "")
+    except (UnknownNameError, TypeError) as exc:
+        return str(exc)
+    return repr(key)
+
+
 def check_name(what: str, name: object, known: Iterable[str], context: str = "") -> str:
     """``name`` if it is one of ``known``, else :class:`UnknownNameError`
     (a DesignError and a TypeError) with a did-you-mean, from the core's one
     lookup; ``what`` says what kind of name ("parameter", "metric", ...),
-    ``context`` where it was given."""
+    ``context`` where it was given. A renamed name (:data:`RENAMED`) whose
+    new name is known gives the new name, with a DeprecationWarning."""
     known = [str(k) for k in known]
+    if isinstance(name, str) and RENAMED.get(name) in known:
+        return renamed(name)
     return known[_core.lookup(what, name, known, context)]
 
 

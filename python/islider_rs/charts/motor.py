@@ -18,6 +18,13 @@ from .figure import legend_below, new_figure_grid, output_stem, save
 from .units import shown
 
 
+def _used(u: float) -> str:
+    """'uses 82 % of it', 'uses 128 % of it: OVER' (demand / limit)."""
+    if not np.isfinite(u):
+        return "no value"
+    return f"uses {100 * u:.0f} % of it" + (": OVER" if u > 1.0 else "")
+
+
 def _key(label: str, **style: Any):
     """A legend entry: a line (or marker) of ``style`` with ``label``."""
     from matplotlib.lines import Line2D
@@ -45,7 +52,7 @@ def motor_sizing(
       motor torque τa/gr [N m]) at every sample, the start-up before it in
       grey, its RMS point (mean speed, RMS torque), and the limits of
       ``limits`` (continuous torque, peak torque or the envelope, maximum
-      speed) with the margins of :func:`check_motor` in the legend (the
+      speed) with the utilisations of :func:`check_motor` in the legend (the
       envelope is checked against every sample of the run, start-up
       included);
     * inertia: J_load(θ)/J_motor over the crank angle (J_motor = the
@@ -86,7 +93,7 @@ def motor_sizing(
                         marker="*", ms=10, color="0.35", ls="none"))  # fmt: skip
     x_hi = max(float(np.max(np.abs(speed))) * 1.15, 1e-9)
     if limits is not None:
-        margins = check_motor(r, limits)
+        used = check_motor(r, limits)  # demand / limit: ≤ 1 passes
         x_hi = max(x_hi, 1.05 * f_speed * (limits.speed_max or 0.0))
         if limits.envelope:
             es, et = np.array(limits.envelope).T
@@ -94,23 +101,23 @@ def motor_sizing(
             ax.plot(es, et, color="tab:red", lw=1.4)
             ax.plot(es, -et, color="tab:red", lw=1.4)
             x_hi = max(x_hi, 1.05 * es[-1])
-            text = f"peak envelope (margin {margins['margin_envelope']:.2f})"
+            text = f"peak envelope ({_used(used['utilisation_envelope'])})"
             handles.append(_key(text, color="tab:red", lw=1.4))
         elif limits.torque_peak:
             for sgn in (1, -1):
                 ax.axhline(sgn * limits.torque_peak, color="tab:red", lw=1.4)
-            text = f"peak torque (margin {margins['margin_torque_peak']:.2f})"
+            text = f"peak torque ({_used(used['utilisation_torque_peak'])})"
             handles.append(_key(text, color="tab:red", lw=1.4))
         if limits.torque_cont:
             for sgn in (1, -1):
                 ax.axhline(sgn * limits.torque_cont, color="tab:orange", lw=1.2, ls="--")
-            text = f"continuous torque (RMS margin {margins['margin_torque_cont']:.2f})"
+            text = f"continuous torque (the RMS {_used(used['utilisation_torque_cont'])})"
             handles.append(_key(text, color="tab:orange", lw=1.2, ls="--"))
         if limits.speed_max:
             ax.axvline(f_speed * limits.speed_max, color="tab:purple", lw=1.2, ls="-.")
-            text = f"maximum speed (margin {margins['margin_speed_max']:.2f})"
+            text = f"maximum speed ({_used(used['utilisation_speed_max'])})"
             handles.append(_key(text, color="tab:purple", lw=1.2, ls="-."))
-        verdict = "within every limit" if margins["ok"] else "OVER a limit"
+        verdict = "within every limit" if used["ok"] else "OVER a limit"
     else:
         verdict = "no limits given"
     ax.axhline(0.0, color="0.5", lw=0.5)

@@ -52,13 +52,13 @@ def _base_from_attrs(attrs: Mapping[str, Any]) -> Params:
     return Params(**{f: float(attrs[f"base_{f}"]) for f in PARAMS if f"base_{f}" in attrs})
 
 
-def _check(ds, names: Sequence[str], metric: str) -> None:
-    """Unknown dims or metrics: UnknownNameError with a did-you-mean (the
-    core's one lookup)."""
+def _check(ds, names: Sequence[str], metric: str) -> str:
+    """The metric's current name (a renamed one warns); unknown dims or
+    metrics: UnknownNameError with a did-you-mean (the core's one lookup)."""
     for n in names:
         check_name("swept parameter", n, [str(d) for d in ds.dims], "this sweep")
     known = [m for m in METRIC_NAMES if m in ds.data_vars]
-    check_name("metric", metric, known, "this sweep")
+    return check_name("metric", metric, known, "this sweep")
 
 
 def select_nearest(ds, sel: Mapping[str, Any]):
@@ -156,7 +156,7 @@ def sweep_map(
     designs are hatched and labelled by the rule they break. Writes
     ``out``.png/.svg (default ``map_<metric>_<x>_<y>``); returns the paths.
     """
-    _check(ds, (x, y), metric)
+    metric = _check(ds, (x, y), metric)
     if x == y:
         raise ValueError(f"x and y must differ (both {x!r})")
     sub, sel_text = select_nearest(ds, sel)
@@ -321,7 +321,7 @@ def line_chart(
     and axes in the display ``units`` (default: ms, mm, rpm), dwell metrics
     with the kinematic prediction dashed. Writes ``out``.png/.svg (default
     ``line_<metric>_<x>``); returns the paths."""
-    _check(ds, [x] + ([hue] if hue else []), metric)
+    metric = _check(ds, [x] + ([hue] if hue else []), metric)
     sub, sel_text = select_nearest(ds, sel)
     rest = [d for d in sub[metric].dims if d not in (x, hue)]
     if rest:

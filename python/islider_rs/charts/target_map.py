@@ -41,7 +41,7 @@ def _targets(targets: Any) -> dict[str, float]:
         )
     out = {}
     for name, v in targets.items():
-        check_name("metric", name, METRICS, "targets")
+        name = check_name("metric", name, METRICS, "targets")
         si = to_si(v, METRICS[name].unit, name)
         if isinstance(si, bool) or not isinstance(si, (int, float, np.floating, np.integer)):
             raise TypeError(f"targets[{name!r}] must be a number [{METRICS[name].unit}]")
@@ -124,7 +124,7 @@ def target_grid(
     for name in (x, y):
         check_name("swept parameter", name, [str(d) for d in ds.dims], "this sweep")
     z = {}
-    for m in tg:
+    for m in tg:  # (the targets' names, checked and renamed above)
         check_name("metric", m, [v for v in ds.data_vars if v in METRICS], "this sweep")
         da = ds[m]
         rest = [d for d in da.dims if d not in (x, y)]

@@ -162,7 +162,7 @@ def _settled_line(r) -> str:
         return (
             f"settled (periodic to settle_tol = {o['settle_tol']:g}) after {n} revolutions, "
             f"{stop}; the one-revolution mean speed stays within ±2 % from "
-            f"t = {m['t_settle']:.3g} s"
+            f"t = {m['t_speed_2pct']:.3g} s"
         )
     if o["until"] == "settled":
         return (

@@ -1,7 +1,7 @@
 """The explorer's state and work, without any user interface: what the
 designer set (a :class:`Setting`: the design, the drive, the run options,
 the motor's limits), what one design gives (:func:`evaluate`: the settled
-metrics, the margins against the motor, the settled revolution's time
+metrics, the motor's limits they use, the settled revolution's time
 series, or the rule the design breaks), the kinematic dwell map around the
 design (:func:`kinematic_grid`), a sweep around it in parts so that its
 progress can be shown (:func:`sweep_around`), the stops for wanted dwell
@@ -85,11 +85,12 @@ def problem(exc: BaseException) -> tuple[str, Rule | None]:
 
 @dataclass
 class Evaluation:
-    """What one design gives: the settled metrics, the margins against the
+    """What one design gives: the settled metrics, the utilisation of the
     motor's limits, the reported revolution's series — or the problem."""
 
     metrics: dict[str, float] = field(default_factory=dict)
-    margins: dict[str, Any] = field(default_factory=dict)
+    #: check_motor's utilisations (demand / limit) and ok
+    utilisation: dict[str, Any] = field(default_factory=dict)
     series: dict[str, np.ndarray] = field(default_factory=dict)
     settled: bool = False
     #: what the run warns of (no revolution completed, with the fix), or None
@@ -115,7 +116,7 @@ def reported_window(r) -> tuple[float, float]:
 
 
 def evaluate(setting: Setting) -> Evaluation:
-    """Simulate the design to its settled motion; the metrics, the margins,
+    """Simulate the design to its settled motion; the metrics, the utilisation,
     the reported revolution's series (t, theta, omega, current, torque, xd,
     stage). A design the core refuses gives an Evaluation with the message
     and the rule instead."""
@@ -130,7 +131,7 @@ def evaluate(setting: Setting) -> Evaluation:
         text, rule = problem(exc)
         return Evaluation(problem=text, rule=rule, seconds=time.perf_counter() - t0)
     metrics = dict(r.metrics)
-    margins = check_motor(r, setting.limits) if _any_limit(setting.limits) else {}
+    used = check_motor(r, setting.limits) if _any_limit(setting.limits) else {}
     a, b = reported_window(r)
     keep = (r.t >= a) & (r.t <= b)
     series = {k: np.asarray(getattr(r, k))[keep] for k in ("t", "theta", "torque", "stage")}
@@ -138,7 +139,7 @@ def evaluate(setting: Setting) -> Evaluation:
         series[k] = np.asarray(getattr(r, k))[keep]
     return Evaluation(
         metrics=metrics,
-        margins=margins,
+        utilisation=used,
         series=series,
         settled=r.settled,
         warning=next(

@@ -55,7 +55,7 @@ METRIC_GROUPS: dict[str, Sequence[str]] = {
         "hit_loss_right",
         "hit_loss_left",
     ),
-    "run": ("settled", "t_settle", "revolutions"),
+    "run": ("settled", "t_speed_2pct", "revolutions"),
 }
 
 
@@ -328,7 +328,7 @@ def _cell(name: str, value: float) -> str:
 
 
 def metrics_html(ev: Evaluation) -> str:
-    """The settled metrics and the motor margins as an HTML table."""
+    """The settled metrics and the motor limits' utilisation as an HTML table."""
     if not ev.ok:
         return "<p><em>no metrics: the design is refused (see above)</em></p>"
     rows = []
@@ -339,13 +339,16 @@ def metrics_html(ev: Evaluation) -> str:
                 rows.append(
                     f"<tr><td>{html.escape(metric_text(n))}</td>{_cell(n, ev.metrics[n])}</tr>"
                 )
-    if ev.margins:
-        rows.append('<tr><th colspan="2" class="isl-group">motor limits (value / limit)</th></tr>')
+    if ev.utilisation:
+        rows.append(
+            '<tr><th colspan="2" class="isl-group">motor limits used (demand / limit, '
+            "at most 1 passes)</th></tr>"
+        )
         for lim in MOTOR_LIMITS:
-            key = f"margin_{lim}"
-            if key not in ev.margins:
+            key = f"utilisation_{lim}"
+            if key not in ev.utilisation:
                 continue
-            v = float(ev.margins[key])
+            v = float(ev.utilisation[key])
             over = math.isfinite(v) and v > 1.0
             style = ' style="color:#b00020;font-weight:bold"' if over else ""
             text = "—" if not math.isfinite(v) else f"{v:.3f}" + (" exceeded" if over else "")
@@ -354,10 +357,10 @@ def metrics_html(ev: Evaluation) -> str:
                 f"({html.escape(MOTOR_LIMITS[lim].metric)})</td>"
                 f'<td id="m-{key}"{style}>{text}</td></tr>'
             )
-        ok = bool(ev.margins.get("ok"))
-        rows.append(
-            f'<tr><td>motor big enough</td><td id="m-motor_ok">{"yes" if ok else "no"}</td></tr>'
-        )
+        ok = bool(ev.utilisation.get("ok"))
+        no = "" if ok else ' style="color:#b00020;font-weight:bold"'
+        verdict = "yes" if ok else "no"
+        rows.append(f'<tr><td>motor big enough</td><td id="m-motor_ok"{no}>{verdict}</td></tr>')
     if ev.warning is not None:  # no revolution: the core's message and fix
         note = f'<p id="m-not-settled" style="color:#b00020">{html.escape(ev.warning)}</p>'
     elif ev.settled:

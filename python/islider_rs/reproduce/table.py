@@ -142,7 +142,7 @@ def table_rows(p: Params, runs, stats, tq) -> list[dict[str, Any]]:
                 ),
                 _row(
                     f"t_settle_{cyl}_{imp}",
-                    f"  settled: 1-rev mean within ±{100 * SETTLE_BAND:g} % after",
+                    f"  1-rev mean within ±{100 * SETTLE_BAND:g} % after",
                     case,
                     "s",
                     PAPER["t_mean"],

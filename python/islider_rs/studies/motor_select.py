@@ -135,7 +135,7 @@ def _targets(targets: Any) -> dict[str, tuple[float, float]]:
         raise TypeError(f"targets must be a mapping of metric -> (lo, hi), not {targets!r}")
     out = {}
     for name, pair in targets.items():
-        check_name("metric", name, METRIC_NAMES, "targets")
+        name = check_name("metric", name, METRIC_NAMES, "targets")
         unit = METRICS[name].unit
         where = f"targets[{name!r}]"
         try:

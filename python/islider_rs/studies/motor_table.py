@@ -38,7 +38,7 @@ FIGURES = (
     "hit_speed_right",
     "hit_speed_left",
     "revolutions",
-    "t_settle",
+    "t_speed_2pct",
 )
 #: The table's index: one candidate (motor, gear ratio) a row.
 DIM = "candidate"
@@ -53,16 +53,13 @@ def rank(table: Any, criterion: str) -> Any:
 
 
 def utilisations(check: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    """{limit: demand / limit} from a :func:`check_motor` result: its
-    ``utilisation_<limit>`` entries, or (as check_motor reports them
-    today) its ``margin_<limit>`` ones, which are demand / limit."""
-    out = {}
-    for name in LIMITS:
-        for key in (f"utilisation_{name}", f"margin_{name}"):
-            if key in check:
-                out[name] = np.asarray(check[key], dtype=float)
-                break
-    return out
+    """{limit: demand / limit} from a :func:`check_motor` result (its
+    ``utilisation_<limit>`` entries)."""
+    return {
+        name: np.asarray(check[f"utilisation_{name}"], dtype=float)
+        for name in LIMITS
+        if f"utilisation_{name}" in check
+    }
 
 
 def selection_table(

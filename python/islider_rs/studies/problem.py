@@ -17,6 +17,7 @@ from .._motor import check_motor
 from .._vocab import METRICS, RULES, check_name
 
 SENSES = ("min", "max", "target")
+UTILISATION = "utilisation_"  # the prefix of check_motor's columns
 OPS = ("<=", ">=")
 
 
@@ -29,7 +30,7 @@ def check_objectives(objectives: Any) -> dict[str, tuple[str, float]]:
         )
     out = {}
     for name, sense in objectives.items():
-        check_name("metric", name, METRIC_NAMES, "objectives")
+        name = check_name("metric", name, METRIC_NAMES, "objectives")
         target = math.nan
         if isinstance(sense, (tuple, list)) and len(sense) == 2 and sense[0] == "target":
             target = sense[1]
@@ -58,7 +59,7 @@ def check_constraints(constraints: Any) -> dict[str, tuple[str, float]]:
         )
     out = {}
     for name, c in constraints.items():
-        check_name("metric", name, METRIC_NAMES, "constraints")
+        name = check_name("metric", name, METRIC_NAMES, "constraints")
         try:
             op, bound = c
         except (TypeError, ValueError):
@@ -108,11 +109,11 @@ class Problem:
             names.append(f"{m} {op} {bound:g}")
         if self.motor is not None:
             gr = columns.get("gr", self.gr_default)
-            margins = check_motor({m: res[m] for m in METRIC_NAMES}, self.motor, gr=gr)
-            for k, v in margins.items():
-                if k.startswith("margin_"):
+            used = check_motor({m: res[m] for m in METRIC_NAMES}, self.motor, gr=gr)
+            for k, v in used.items():  # demand / limit: the margin 1 − that ≥ 0 passes
+                if k.startswith(UTILISATION):
                     out.append(1.0 - np.asarray(v, dtype=float))
-                    names.append(f"motor {k[len('margin_') :]}")
+                    names.append(f"motor {k[len(UTILISATION) :]}")
         n = len(res["status"])
         return (np.column_stack(out) if out else np.zeros((n, 0))), names
 

@@ -124,7 +124,7 @@ def sensitivity(
     truncation error of D_h, Richardson's estimate); elasticity =
     derivative · p / m(p) [-]. NaN with a ``note`` where the metric is not
     differentiable there: a discrete metric (``isl.METRICS[m].accuracy ==
-    "discrete"``: revolutions, settled, t_settle), a perturbed design that
+    "discrete"``: revolutions, settled, t_speed_2pct), a perturbed design that
     breaks a rule (the design is on a rule boundary), a run not settled
     (until="settled") or a change of the revolution count (until="t_end"),
     a NaN, or a kink (the one-sided slopes differ by more than 10 %). If

@@ -41,7 +41,7 @@ def check_spec(spec: Any) -> dict[str, tuple[float, float]]:
         raise TypeError(f"spec must be a mapping of metric -> (lo, hi), not {type(spec).__name__}")
     out = {}
     for name, limits in spec.items():
-        check_name("metric", name, METRIC_NAMES, "spec")
+        name = check_name("metric", name, METRIC_NAMES, "spec")
         where = f"spec[{name!r}]"
         try:
             lo, hi = limits

@@ -24,7 +24,7 @@
 //! - [`design`]: around a design, outside a run:
 //!   - [`design::inverse`]: inverse design, the stops (d, e) for wanted dwell angles;
 //!   - [`design::cam`]: the standard cam rise laws the slider's motion is compared with;
-//!   - [`design::motor`]: motor limits and the margins of a design against them;
+//!   - [`design::motor`]: motor limits and the limits' utilisation by a design against them;
 //! - [`solver`]: the state equation and its integration:
 //!   - [`solver::state`]: the integrated state, a node, a stage change, the sink;
 //!   - [`solver::rhs`]: the right-hand side of eq. (43) and one RK4 step;

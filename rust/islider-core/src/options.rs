@@ -142,7 +142,7 @@ pub const SETTLE_TOL: f64 = 1e-9;
 /// none (and settle_tol may not be smaller).
 pub const SETTLE_NOISE: f64 = 4e-13;
 /// Band of the settling time: the one-revolution mean crank speed stays
-/// within ±2 % of its final value from `t_settle` on.
+/// within ±2 % of its final value from `t_speed_2pct` on.
 pub const SETTLE_BAND: f64 = 0.02;
 
 /// What kind of value an option takes.

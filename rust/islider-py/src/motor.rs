@@ -1,9 +1,9 @@
-//! Motor sizing: the limits of a motor, the margins of designs against
+//! Motor sizing: the limits of a motor, the utilisations of designs against
 //! them, and the load inertia reflected to the motor shaft.
 
 use crate::convert::{float_of, mechanism_of, name_of, params_of, shown};
 use crate::errors::{to_py, wrong_type};
-use islider_core::design::motor::{to_shaft, MotorLimits, ENVELOPE, LIMITS};
+use islider_core::design::motor::{to_shaft, utilisation_column, MotorLimits, ENVELOPE, LIMITS};
 use islider_core::model::kinematics::{check_angles, kinematics_at};
 use islider_core::vocab::lookup;
 use islider_core::{Cylinder, Error, Model, Rule};
@@ -67,7 +67,8 @@ pub fn validate_motor_limits(limits: &Bound<'_, PyDict>) -> PyResult<()> {
     motor_limits_of(limits).map(|_| ())
 }
 
-/// Margins of N designs: {"margin_<limit>": (N,), "margin_envelope": (N,),
+/// Utilisations of N designs (value / limit): {"utilisation_<limit>": (N,),
+/// "utilisation_envelope": (N,),
 /// "ok": (N,) bool}, for the limits given. `metrics` maps metric names to
 /// (N,) arrays (crank side), `gr` is (N,); `points`: (speed, torque) arrays
 /// at the crank of one design's run for the envelope (else the corner
@@ -108,14 +109,14 @@ pub fn check_motor<'py>(
     for (e, limit) in LIMITS.iter().zip(lim.scalars.iter()) {
         let Some(limit) = limit else { continue };
         let m = column(e.metric)?;
-        let margin: Vec<f64> = (0..n).map(|i| to_shaft(e, m[i], gr[i]) / limit).collect();
-        for (o, v) in ok.iter_mut().zip(&margin) {
+        let used: Vec<f64> = (0..n).map(|i| to_shaft(e, m[i], gr[i]) / limit).collect();
+        for (o, v) in ok.iter_mut().zip(&used) {
             *o &= *v <= 1.0;
         }
-        out.set_item(format!("margin_{}", e.name), margin.into_pyarray(py))?;
+        out.set_item(utilisation_column(e.name), used.into_pyarray(py))?;
     }
     if !lim.envelope.is_empty() {
-        let margin: Vec<f64> = match &points {
+        let used: Vec<f64> = match &points {
             Some((s, t)) => {
                 let (s, t) = (s.as_slice()?, t.as_slice()?);
                 if n != 1 || s.len() != t.len() {
@@ -126,19 +127,21 @@ pub fn check_motor<'py>(
                     )));
                 }
                 let pts = s.iter().zip(t).map(|(s, t)| (s * gr[0], t / gr[0]));
-                vec![lim.envelope_margin(pts)]
+                vec![lim.envelope_utilisation(pts)]
             }
             None => {
                 let (s, t) = (column("speed_peak")?, column("torque_peak_run")?);
                 (0..n)
-                    .map(|i| lim.envelope_margin(std::iter::once((s[i] * gr[i], t[i] / gr[i]))))
+                    .map(|i| {
+                        lim.envelope_utilisation(std::iter::once((s[i] * gr[i], t[i] / gr[i])))
+                    })
                     .collect()
             }
         };
-        for (o, v) in ok.iter_mut().zip(&margin) {
+        for (o, v) in ok.iter_mut().zip(&used) {
             *o &= *v <= 1.0;
         }
-        out.set_item(format!("margin_{ENVELOPE}"), margin.into_pyarray(py))?;
+        out.set_item(utilisation_column(ENVELOPE), used.into_pyarray(py))?;
     }
     out.set_item("ok", ok.into_pyarray(py))?;
     Ok(out)

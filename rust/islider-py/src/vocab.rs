@@ -85,6 +85,20 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         limits.append((e.name, e.unit, e.metric, e.definition))?;
     }
     d.set_item("motor_limits", limits)?;
+    // names renamed to say what they are: (old, new), read for one release
+    // with a deprecation warning (the metrics', and the motor check's columns)
+    let renamed = PyList::empty(py);
+    for (old, new) in islider_core::metrics::table::RENAMED {
+        renamed.append((*old, *new))?;
+    }
+    let limit_names = islider_core::design::motor::LIMITS.iter().map(|e| e.name);
+    for name in limit_names.chain([islider_core::design::motor::ENVELOPE]) {
+        renamed.append((
+            format!("{}{name}", islider_core::design::motor::FORMER_PREFIX),
+            islider_core::design::motor::utilisation_column(name),
+        ))?;
+    }
+    d.set_item("renamed", renamed)?;
     Ok(d)
 }
 

@@ -1,16 +1,18 @@
 //! Motor sizing: the limits of a motor (continuous and peak torque and
 //! current, maximum speed, an optional torque–speed envelope and a largest
-//! load-to-rotor inertia ratio) and the margins of a design against them
+//! load-to-rotor inertia ratio) and the limits' utilisation by a design against them
 //! (docs/metrics.md, "Motor sizing").
 //!
 //! Torques and speeds of a limit are at the motor shaft; the metrics are
 //! at the crank, so a torque is divided by the gear ratio gr and a speed
-//! multiplied by it. A margin is value / limit: at most 1 passes.
+//! multiplied by it. A limit's utilisation is value / limit (demand over
+//! capacity): at most 1 passes. (Its column was called `margin_<limit>`
+//! before: [`FORMER_PREFIX`].)
 
 use crate::error::{check_positive, val, Error, Result, Rule};
 
 /// One limit: its name, unit, the metric it bounds, how that metric is
-/// carried to the motor shaft, and what the margin means.
+/// carried to the motor shaft, and what the limit means.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LimitEntry {
     pub name: &'static str,
@@ -77,8 +79,21 @@ pub const LIMITS: &[LimitEntry] = &[
     },
 ];
 
-/// Name of the envelope margin.
+/// Name of the envelope check.
 pub const ENVELOPE: &str = "envelope";
+
+/// The prefix of a limit's column in a check's result: `utilisation_<limit>`
+/// = value at the motor shaft / limit (≤ 1 passes).
+pub const UTILISATION_PREFIX: &str = "utilisation_";
+
+/// The prefix those columns had before (`margin_<limit>`, the same
+/// value): read for one release with a deprecation warning.
+pub const FORMER_PREFIX: &str = "margin_";
+
+/// The column of a limit (or [`ENVELOPE`]) in a check's result.
+pub fn utilisation_column(limit: &str) -> String {
+    format!("{UTILISATION_PREFIX}{limit}")
+}
 
 /// The limits of a motor; `None` (or an empty envelope) is not checked.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -142,9 +157,9 @@ impl MotorLimits {
         Some(0.0)
     }
 
-    /// Envelope margin of (speed, torque) points at the motor shaft: the
+    /// Envelope utilisation of (speed, torque) points at the motor shaft: the
     /// largest |torque| / envelope(|speed|) (infinite beyond the envelope).
-    pub fn envelope_margin(&self, points: impl Iterator<Item = (f64, f64)>) -> f64 {
+    pub fn envelope_utilisation(&self, points: impl Iterator<Item = (f64, f64)>) -> f64 {
         let mut worst: f64 = 0.0;
         let mut any = false;
         for (s, t) in points {
@@ -194,10 +209,10 @@ mod tests {
         assert_eq!(lim.envelope_torque(150.0), Some(7.5));
         assert_eq!(lim.envelope_torque(-150.0), Some(7.5));
         assert_eq!(lim.envelope_torque(250.0), Some(0.0));
-        let m = lim.envelope_margin([(150.0, 3.75), (10.0, -2.0)].into_iter());
+        let m = lim.envelope_utilisation([(150.0, 3.75), (10.0, -2.0)].into_iter());
         assert_eq!(m, 0.5);
         assert!(lim
-            .envelope_margin([(250.0, 1.0)].into_iter())
+            .envelope_utilisation([(250.0, 1.0)].into_iter())
             .is_infinite());
     }
 

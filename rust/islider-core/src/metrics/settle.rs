@@ -114,7 +114,7 @@ impl Settling {
 
     /// The settling time: the middle of the first revolution from which
     /// every one-revolution mean stays within ±SETTLE_BAND of the last.
-    pub(super) fn t_settle(&self) -> f64 {
+    pub(super) fn t_speed_2pct(&self) -> f64 {
         let Some(&(_, last)) = self.means.last() else {
             return f64::NAN;
         };

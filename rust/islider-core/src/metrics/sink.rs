@@ -116,7 +116,7 @@ impl MetricsSink {
             m.avg = RevStats::from_array(&avg);
             m.run.revolutions = n;
             m.run.settled = if self.settling.settled { 1.0 } else { 0.0 };
-            m.run.t_settle = self.settling.t_settle();
+            m.run.t_speed_2pct = self.settling.t_speed_2pct();
         }
         m
     }

@@ -19,7 +19,7 @@ crate::options::choice!(
         /// O(h)). Not covered by `tol`.
         Grid = "grid",
         /// A count, a flag or a revolution picked by a threshold
-        /// (revolutions, settled, t_settle): exact, or off by a whole
+        /// (revolutions, settled, t_speed_2pct): exact, or off by a whole
         /// revolution where the threshold is met differently. Not covered.
         Discrete = "discrete",
         /// No discretization error: from the kinematics alone (the load
@@ -133,8 +133,8 @@ macro_rules! run_table {
 
 run_table! {
     revolutions: "1", Discrete, "complete revolutions", "number of complete revolutions before the run stopped (at t_end, or once settled)";
-    settled: "1", Discrete, "settled (1) or not (0)", "1 if the start state (θ̇ and the drive's state) of the reported revolution is within settle_tol of the periodic orbit, by the geometric extrapolation of docs/metrics.md; 0 if not";
-    t_settle: "s", Discrete, "settling time", "middle of the first revolution from which every one-revolution mean crank speed stays within ±2 % of the reported revolution's";
+    settled: "1", Discrete, "settled: periodic to settle_tol (1) or not (0)", "1 if the start state (θ̇ and the drive's state) of the reported revolution is within settle_tol of the periodic orbit, by the geometric extrapolation of docs/metrics.md; 0 if not";
+    t_speed_2pct: "s", Discrete, "time the mean speed stays within ±2 %", "middle of the first revolution from which every one-revolution mean crank speed stays within ±2 % of the reported revolution's (a band on the speed, not the periodic orbit `settled` tests)";
     torque_peak_run: "N m", Grid, "peak drive torque of the run", "max |τa| over every node of the run, start-up included";
     t_torque_peak_run: "s", Grid, "time of the run's peak torque", "the first time |τa| reaches torque_peak_run";
     current_peak_run: "A", Grid, "peak motor current of the run", "max |i| over every node of the run, start-up included";
@@ -216,6 +216,15 @@ pub fn columns() -> Vec<Column> {
 
 /// Index of a metric column by name (see [`columns`]).
 pub fn column_index(name: &str) -> Option<usize> {
+    column_index_of(name)
+}
+
+/// Metric names renamed to say what they are, (old, new): for one release
+/// the old name still reads the new metric, with a deprecation warning
+/// (the binding exports them with the motor check's renamed columns).
+pub const RENAMED: &[(&str, &str)] = &[("t_settle", "t_speed_2pct")];
+
+fn column_index_of(name: &str) -> Option<usize> {
     if let Some(i) = REV_METRICS.iter().position(|e| e.name == name) {
         return Some(i);
     }
