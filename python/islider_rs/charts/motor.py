@@ -155,7 +155,7 @@ def motor_sizing(
                           fontsize=8)  # fmt: skip
             else:
                 ax_j.text(0.99, 0.95, f"largest allowed ratio {cap:g}: off the scale "
-                          f"(margin {m['inertia_ratio'] / cap:.2f})", color="tab:red",
+                          f"({_used(m['inertia_ratio'] / cap)})", color="tab:red",
                           transform=ax_j.transAxes, ha="right", va="top", fontsize=8)  # fmt: skip
     else:
         ax_j.plot(theta * deg, j, color="tab:green", lw=1.6)

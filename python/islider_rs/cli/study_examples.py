@@ -120,7 +120,7 @@ current_peak = ["<=", 60.0]  # {current_peak}
 dwell_left = [">=", 0.025]   # {dwell_left}
 
 [motor]
-# MotorLimits at the motor shaft; every margin must be <= 1
+# MotorLimits at the motor shaft; every utilisation (demand / limit) must be <= 1
 torque_peak = 45.0
 speed_max = 100.0
 
