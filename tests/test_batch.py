@@ -84,8 +84,7 @@ def test_bad_batch_input():
         isl.simulate_batch(base, {"d": [0.16]}, dr, 0.1, threads=0)
     with pytest.raises(ValueError, match="invalid"):
         isl.simulate_batch(base, {"d": [0.16]}, dr, 0.1, invalid="skip")
-    with pytest.raises(ValueError, match="empty"):
-        isl.simulate_batch(base, {"d": []}, dr, 0.1)
+    # an empty column: an empty batch (tests/test_docs_calls.py)
 
 
 def test_ctrl_c_interrupts_a_long_batch(sigint_raises):

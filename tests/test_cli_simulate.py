@@ -300,3 +300,27 @@ def test_the_figure_writes_the_dwell_times_of_the_metrics():
     assert right == pytest.approx(r.metrics["dwell_right"], abs=1e-12)
     assert left == pytest.approx(r.metrics["dwell_left"], abs=1e-12)
     assert t1 - t0 == pytest.approx(r.metrics["period"], abs=1e-12)
+
+
+@pytest.mark.parametrize("command", ["simulate", "animate"])
+def test_help_states_the_defaults_the_command_uses(command, capsys):
+    """islider simulate/animate --help: the --t-end and --until defaults it
+    states for a motor are those of the run the command makes without them
+    (issue 29: the help said 1.4 s and t_end; simulate ran 4 s until settled)."""
+    import re
+
+    from islider_rs.cli.parser import build_parser
+    from islider_rs.cli.simulate import run_design
+
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    t_end = float(
+        re.search(r"--t-end VALUE end time of the run \[s\] \(default ([\d.]+) s for dc", text)[1]
+    )
+    until = re.search(r"--until \{t_end,settled\} stop at.*?\(default (\w+)", text)[1]
+    args = build_parser().parse_args([command, "--dt", "1e-3", "--drive", "dc"])
+    r, kind = run_design(args)
+    assert kind == "dc"
+    assert r.options["t_end"] == t_end
+    assert r.options["until"] == until

@@ -6,6 +6,7 @@ core's; this module only shapes the inputs and outputs."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -14,7 +15,7 @@ import numpy as np
 from . import _core
 from ._api import real_array
 from ._params import Params, params_or_default
-from ._vocab import MOTOR_LIMITS, Renamed
+from ._vocab import MOTOR_LIMITS, Renamed, check_name
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,39 @@ class MotorLimits:
         return dataclasses.asdict(self)
 
 
+_FIELDS_INIT = MotorLimits.__init__
+
+
+def _unknown_limit(name: str) -> TypeError:
+    """The error of a keyword MotorLimits does not take: a metric a limit
+    bounds names that limit (torque_rms -> torque_cont), else the core's
+    did-you-mean."""
+    known = [*MOTOR_LIMITS, "envelope"]
+    bounded = [lim for lim, e in MOTOR_LIMITS.items() if e.metric == name]
+    if bounded:
+        return TypeError(
+            f"MotorLimits has no limit {name!r}: {name} is the metric the limit "
+            f"{bounded[0]!r} is checked against; give MotorLimits({bounded[0]}=...) "
+            f"(the limits: {', '.join(known)})"
+        )
+    try:
+        check_name("motor limit", name, known, "MotorLimits")
+    except TypeError as exc:
+        return exc
+    return TypeError(name)  # (not reached: name is not a limit)
+
+
+@functools.wraps(_FIELDS_INIT)
+def _init(self: MotorLimits, *args: Any, **kwargs: Any) -> None:
+    for name in kwargs:
+        if name not in MOTOR_LIMITS and name != "envelope":
+            raise _unknown_limit(name)
+    _FIELDS_INIT(self, *args, **kwargs)
+
+
+MotorLimits.__init__ = _init  # type: ignore[method-assign]  # (the dataclass's, checked)
+
+
 def _run_points(r: Any) -> tuple[np.ndarray, np.ndarray]:
     """(crank speed, crank torque) at every sample of a Result: the peak
     envelope bounds the intermittent torque, start-up included."""
@@ -62,7 +96,7 @@ def _run_points(r: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
-    """Margins of a design or a batch against a motor's limits.
+    """How much of a motor's limits a design or a batch uses.
 
     ``metrics``: a :class:`Result` (its metrics, and for the envelope every
     (speed, torque) sample of the run, start-up included), a dict of metric

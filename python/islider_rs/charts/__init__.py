@@ -19,6 +19,7 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     store.py           open_store(), chart_store(): charts of a store on disk
     study_charts.py    tolerance_histograms(), variance_share_chart(),
                        tornado(), pareto_front(): charts of the design studies
+    run_chart.py       run_chart(), run_figure(): one run's traces and dwells
     units.py           display units (mm, ms, deg, rpm; factors from pint)
     linkage.py         mechanism_points(): the linkage's points, from the kinematics
     mechanism.py       mechanism(): the linkage drawn to scale at a crank angle
@@ -41,6 +42,7 @@ from .linkage import LinkagePoints, mechanism_points
 from .mechanism import LinkageDrawing, mechanism
 from .motor import motor_sizing
 from .motor_select import motor_selection, utilisation_chart
+from .run_chart import run_chart, run_figure
 from .store import chart_store, open_store
 from .study_charts import pareto_front, tolerance_histograms, tornado, variance_share_chart
 from .sweep_charts import dynamic_map, line_chart, sweep_map
@@ -56,6 +58,8 @@ __all__ = [
     "mechanism",
     "mechanism_points",
     "poses",
+    "run_chart",
+    "run_figure",
     "set_display_units",
     "target_grid",
     "target_intersections",

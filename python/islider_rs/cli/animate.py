@@ -10,9 +10,6 @@ import time
 from .parser import CliError
 from .simulate import run_design
 
-#: t_end of a motor's run when none is given [s]: the start-up.
-T_END = 2.0
-
 
 def cmd_animate(args) -> int:
     from ..charts.animate import animate, check_output
@@ -23,7 +20,7 @@ def cmd_animate(args) -> int:
         raise CliError(f"argument --out: {exc}") from exc
     except FileNotFoundError as exc:
         raise CliError(str(exc)) from exc
-    r, _ = run_design(args, motor_t_end=T_END, settle=False)
+    r, _ = run_design(args)
     start = time.perf_counter()
     try:
         path = animate(

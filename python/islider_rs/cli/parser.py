@@ -37,8 +37,26 @@ def option(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-# t_end's default depends on the drive
-_T_END_DEFAULT = "1.4 for dc and pm, two revolutions for constant"
+#: t_end of a motor's run when none is given [s], and whether that run then
+#: goes on until settled (t_end a time limit): islider simulate's and
+#: islider animate's (the parser stores them in the parsed args, which
+#: simulate.run_design reads: the help text and the run share them).
+SIMULATE_MOTOR_RUN = (4.0, True)
+ANIMATE_MOTOR_RUN = (2.0, False)
+
+
+def _run_defaults(motor_t_end: float, settle: bool) -> dict[str, str]:
+    """The help's defaults of t_end and until, which depend on the drive."""
+    if settle:
+        return {
+            "t_end": f"{motor_t_end:g} s for dc and pm, a time limit: the run stops once "
+            "settled; two revolutions for constant",
+            "until": "settled for dc and pm without --t-end, else t_end",
+        }
+    return {
+        "t_end": f"{motor_t_end:g} s for dc and pm, two revolutions for constant",
+        "until": "t_end",
+    }
 
 
 def _unit(unit: str) -> str:
@@ -79,7 +97,7 @@ def _add_simulate(sub) -> None:
         f"{', '.join(RUN_OPTIONS)}), then the options below. The series file has "
         "the columns " + ", ".join(f"{c.name} [{_unit(c.unit)}]" for c in CHANNELS.values()) + ".",
     )
-    add_run_arguments(sim)
+    add_run_arguments(sim, SIMULATE_MOTOR_RUN)
     _add_simulate_outputs(sim)
 
 
@@ -102,9 +120,13 @@ def quantity(name: str, unit: str):
     return convert
 
 
-def add_run_arguments(sim) -> None:
+def add_run_arguments(sim, motor_run: tuple[float, bool]) -> None:
     """--config, the mechanism parameters, the drive and the run options
-    (islider simulate and islider animate); numbers take units ("65 mm")."""
+    (islider simulate and islider animate); numbers take units ("65 mm").
+    ``motor_run``: (t_end of a motor's run when none is given [s], whether
+    it then runs until settled), stored in the args for run_design."""
+    sim.set_defaults(motor_run=motor_run)
+    drive_dependent = _run_defaults(*motor_run)
     sim.add_argument(
         "--config",
         metavar="FILE.toml",
@@ -142,8 +164,8 @@ def add_run_arguments(sim) -> None:
     g = sim.add_argument_group("run")
     for name, opt in RUN_OPTIONS.items():
         if opt.kind == "number":
-            if name == "t_end":
-                default = _T_END_DEFAULT
+            if name in drive_dependent:
+                default = drive_dependent[name]
             else:
                 default = "off" if opt.default is None else f"{opt.default:g}"
             g.add_argument(
@@ -158,7 +180,8 @@ def add_run_arguments(sim) -> None:
                 option(name),
                 dest=f"o_{name}",
                 metavar="{" + ",".join(opt.choices) + "}",
-                help=f"{opt.text}: {', '.join(opt.choices)} (default {opt.default})",
+                help=f"{opt.text}: {', '.join(opt.choices)} "
+                f"(default {drive_dependent.get(name, opt.default)})",
             )
         elif opt.kind == "flag":
             g.add_argument(
@@ -209,12 +232,13 @@ def _add_animate(sub) -> None:
         allow_abbrev=False,
         help="animate one design's run: the linkage moving beside its traces (GIF or MP4)",
         description="Simulate one design (the options of islider simulate; default: the "
-        "paper's design at DC start-up from rest, t_end 2 s) and write an animation of the "
+        "paper's design at DC start-up from rest, t_end "
+        f"{ANIMATE_MOTOR_RUN[0]:g} s) and write an animation of the "
         "linkage drawn to scale beside the crank speed, the current and x_D, the stages "
         "shaded, a cursor, the stops flashing at each impact. Frames are the run's own "
         "samples. GIF through Pillow; MP4 needs ffmpeg on the PATH.",
     )
-    add_run_arguments(ani)
+    add_run_arguments(ani, ANIMATE_MOTOR_RUN)
     g = ani.add_argument_group("animation")
     g.add_argument(
         "--out",

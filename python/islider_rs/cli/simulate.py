@@ -55,14 +55,16 @@ def _check_outputs(args) -> tuple[Path | None, Path | None]:
     return series, plot
 
 
-def run_design(args, motor_t_end: float = 4.0, settle: bool = True):
+def run_design(args):
     """(result, drive kind): simulate the design of the settings. Without
-    t_end: two revolutions at constant speed; for a motor ``motor_t_end``
-    from start-up, until settled if ``settle``."""
+    t_end: two revolutions at constant speed; for a motor the command's
+    ``args.motor_run`` = (t_end, until settled?) from start-up (the parser's,
+    which its help states)."""
     from .._api import simulate
     from .._options import RunOptions
     from .._params import Params
 
+    motor_t_end, settle = args.motor_run
     s = settings(args)
     kind = s.drive_kind()
     try:

@@ -375,18 +375,13 @@ pub fn check_threads(threads: usize) -> Result<usize> {
     Ok(threads)
 }
 
-/// Check that a design table is consistent (column lengths broadcast).
+/// Check that a design table is consistent (column lengths broadcast, as
+/// numpy's do: a length-1 column with any length, an empty one giving an
+/// empty batch); the batch's length.
 pub fn check_lengths(columns: &[(usize, &[f64])]) -> Result<usize> {
     let mut n = 1usize;
     for (field, col) in columns {
         let l = col.len();
-        if l == 0 {
-            return Err(Error::new(
-                FIELDS[*field],
-                Rule::BadOption,
-                format!("designs['{}'] is empty", FIELDS[*field]),
-            ));
-        }
         if l != 1 {
             if n != 1 && n != l {
                 return Err(Error::new(

@@ -415,9 +415,13 @@ fn columns_broadcast() {
     let e = check_lengths(&[(0, &bad_a[..]), (1, &bad_b[..])]).unwrap_err();
     assert_eq!((e.rule, e.param.as_str()), (Rule::BadOption, "l2"));
     assert!(e.message.contains("l2"));
+    // an empty column is an empty batch (numpy's broadcasting: 0 with 1 is 0)
     let empty: [f64; 0] = [];
-    let e = check_lengths(&[(5, &empty[..])]).unwrap_err();
-    assert_eq!(e.param, "e");
+    let one = [1.0];
+    assert_eq!(check_lengths(&[(5, &empty[..])]).unwrap(), 0);
+    assert_eq!(check_lengths(&[(5, &empty[..]), (4, &one[..])]).unwrap(), 0);
+    let e = check_lengths(&[(5, &empty[..]), (4, &bad_a[..])]).unwrap_err();
+    assert_eq!((e.rule, e.param.as_str()), (Rule::BadOption, "d"));
 }
 
 #[test]
