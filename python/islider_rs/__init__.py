@@ -45,6 +45,7 @@ from ._vocab import (
     RULES,
     RUN_OPTIONS,
 )
+from .units import PlausibilityWarning
 
 if TYPE_CHECKING:  # the names loaded on first use (below), for type checkers
     from . import charts, studies
@@ -104,6 +105,7 @@ __all__ = [
     "MotorLimits",
     "NoResultWarning",
     "NoRevolutionWarning",
+    "PlausibilityWarning",
     "NotSettledWarning",
     "Params",
     "PmServo",

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 from . import _core
-from .units import quantities_to_si
+from .units import quantities_to_si, warn_implausible
 
 #: The drives' fields: name -> (SI unit, what it is). (The core's vocabulary has
 #: no table of drive fields yet; which drives take a field, and its default,
@@ -31,8 +31,10 @@ FIELD_HELP: dict[str, tuple[str, str]] = {
 def _si(drive: ConstantSpeed | DcMotor | PmServo) -> None:
     """A drive's pint.Quantity fields converted to SI, in place."""
     units = {k: v[0] for k, v in FIELD_HELP.items()}
-    for name, value in quantities_to_si(asdict(drive), units).items():
+    given = asdict(drive)
+    for name, value in quantities_to_si(given, units).items():
         object.__setattr__(drive, name, value)
+    warn_implausible(given, units, stacklevel=5)  # ConstantSpeed(600): rpm?
 
 
 @dataclass(frozen=True)

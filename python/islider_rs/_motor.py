@@ -16,6 +16,7 @@ from . import _core
 from ._api import real_array
 from ._params import Params, params_or_default
 from ._vocab import MOTOR_LIMITS, Renamed, check_name
+from .units import is_quantity, to_si, warn_implausible
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,10 @@ class MotorLimits:
     [rad/s], torque [N m]) points, speeds increasing, linear between them,
     no torque beyond the last speed.
 
-    Checked on construction by the core (DesignError naming the limit).
+    Checked on construction by the core (DesignError naming the limit). A
+    pint Quantity (``speed_max=Q_(3000, "rpm")``) is converted to SI; a bare
+    number far outside a motor's range (``speed_max=3000``: 3000 rad/s)
+    warns (``PlausibilityWarning``) naming the unit probably meant.
     """
 
     torque_cont: float | None = None
@@ -83,6 +87,12 @@ def _init(self: MotorLimits, *args: Any, **kwargs: Any) -> None:
     for name in kwargs:
         if name not in MOTOR_LIMITS and name != "envelope":
             raise _unknown_limit(name)
+    units = {name: e.unit for name, e in MOTOR_LIMITS.items()}
+    # a pint Quantity ("3000 rpm") converted; a bare number far off warns
+    kwargs = {
+        k: to_si(v, units[k], k) if k in units and is_quantity(v) else v for k, v in kwargs.items()
+    }
+    warn_implausible({k: v for k, v in kwargs.items() if k in units}, units)
     _FIELDS_INIT(self, *args, **kwargs)
 
 

@@ -27,7 +27,7 @@ from ._errors import design_error, shown
 from ._options import RunOptions
 from ._params import Params, params_or_default
 from ._vocab import RULES
-from .units import to_si
+from .units import to_si, warn_implausible
 
 if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
     from typing_extensions import Unpack
@@ -47,10 +47,14 @@ def _positive(name: str, value: Any, what: str = "dwell time") -> float:
     naming ``name``."""
     if not isinstance(value, str):  # the Python API takes no text
         value = to_si(value, "s", name, plausible=False)
+        warn_implausible({name: value}, {name: "s"}, stacklevel=4)  # design_for(30, 40): ms?
     if isinstance(value, (bool, np.bool_)) or not isinstance(
         value, (int, float, np.floating, np.integer)
     ):
-        raise TypeError(f"{name} must be a real number [s], not {type(value).__name__}")
+        raise TypeError(
+            f"{name} must be a real number [s] or a pint Quantity (Q_(30, 'ms')), "
+            f"not {type(value).__name__}"
+        )
     v = float(value)  # to_si refused an int too large for a float
     if not math.isfinite(v):
         raise design_error(name, "not_finite", f"{name}={shown(value)} must be a finite {what} [s]")

@@ -34,6 +34,7 @@ from ._errors import design_error, rule_code, shown
 from ._vocab import RULES
 
 __all__ = [
+    "PlausibilityWarning",
     "UnitError",
     "is_quantity",
     "parse",
@@ -41,6 +42,7 @@ __all__ = [
     "plausible_range",
     "registry",
     "to_si",
+    "warn_implausible",
 ]
 
 # How the core's unit strings are spelt for pint (the rest pint reads as they are).
@@ -53,12 +55,17 @@ _PINT_SPELLING = {"1": "dimensionless", "-": "dimensionless"}
 _LENGTH = ((1e-4, 5.0), ("mm", "cm", "m", "in"))
 _MASS = ((0.0, 1e4), ("g", "kg"))
 _DWELL = ((1e-4, 10.0), ("ms", "s"))
-_SPEED = ((0.0, 2000.0), ("rpm", "rad/s", "deg/s"))
+# the crank's speed: the paper's designs turn at 4 to 70 rad/s; 200 rad/s is
+# about 1900 rpm ("600" is then 600 rpm, not 600 rad/s = 5700 rpm)
+_SPEED = ((0.0, 200.0), ("rpm", "rad/s", "deg/s"))
+# a motor's shaft (geared): up to about 9500 rpm
+_MOTOR_SPEED = ((0.0, 1000.0), ("rpm", "rad/s", "deg/s"))
 _PLAUSIBLE = {
     "length": _LENGTH,
     "mass": _MASS,
     "dwell": _DWELL,
     "speed": _SPEED,
+    "motor speed": _MOTOR_SPEED,
 }
 
 
@@ -105,6 +112,8 @@ def _kind(name: str, unit: str) -> str | None:
         return "dwell"
     if unit == "rad/s" and name in ("omega", "speed_ref"):
         return "speed"
+    if unit == "rad/s" and name == "speed_max":
+        return "motor speed"
     return None
 
 
@@ -119,13 +128,24 @@ def _fmt(v: float) -> str:
     return f"{v:.6g}"
 
 
-def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: str) -> None:
+class PlausibilityWarning(UserWarning):
+    """A bare number far outside what this mechanism's conventions suggest
+    (a length of 65 m, a crank speed of 600 rad/s, a dwell of 30 s): the
+    message names the unit that was probably meant. The value is used as
+    given (SI); give it with a unit ("65 mm", ``Q_(65, "mm")``) or in SI to
+    say what is meant."""
+
+
+def _implausible(name: str, unit: str, si: float, magnitude: float, given: str) -> str | None:
+    """Why ``si`` (``magnitude`` as given, in ``given``; "" for a bare number)
+    cannot be right for key ``name``, with the unit probably meant; None if
+    it can."""
     kind = _kind(name, unit)
     if kind is None or not math.isfinite(si):
-        return
+        return None
     (lo, hi), candidates = _PLAUSIBLE[kind]
     if lo <= abs(si) <= hi or si == 0.0:
-        return
+        return None
     ureg = registry()
     target = _pint_unit(unit)
     hint = ""
@@ -137,11 +157,42 @@ def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: s
             hint = f'; did you mean "{_fmt(magnitude)} {cand}"?'
             break
     text = f"{_fmt(magnitude)} {given}" if given else f"{_fmt(magnitude)} (a bare number: {unit})"
-    raise UnitError(
+    return (
         f"{name}={text} is {_fmt(si)} {unit}: not a plausible {kind} for this mechanism "
-        f"(expected {_fmt(lo)} to {_fmt(hi)} {unit}){hint}",
-        "implausible",
+        f"(expected {_fmt(lo)} to {_fmt(hi)} {unit}){hint}"
     )
+
+
+def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: str) -> None:
+    why = _implausible(name, unit, si, magnitude, given)
+    if why is not None:
+        raise UnitError(why, "implausible")
+
+
+def warn_implausible(values: dict[str, Any], units: dict[str, str], stacklevel: int = 3) -> None:
+    """A :class:`PlausibilityWarning` for each bare number of ``values``
+    (key -> value; ``units``: key -> SI unit) that cannot be right for this
+    mechanism, naming the unit probably meant (``Params(l1=65)``: "did you
+    mean 65 mm?"). Values with a unit were checked when converted; the
+    value is used as given."""
+    import warnings
+
+    for name, v in values.items():
+        if name not in units or isinstance(v, (bool, np.bool_)):
+            continue
+        if not isinstance(v, numbers.Real):
+            continue
+        try:
+            x = float(v)
+        except OverflowError:  # too large for a float: the caller's check says so
+            continue
+        why = _implausible(name, units[name], x, x, "")
+        if why is not None:
+            warnings.warn(
+                f"{why} (used as given: {_fmt(x)} {units[name]})",
+                PlausibilityWarning,
+                stacklevel=stacklevel,
+            )
 
 
 #: Longest typed value, and longest unit in it, in characters.
