@@ -93,7 +93,7 @@ def test_sensitivity_and_optimize_examples_run(tmp_path, capsys):
     "kind, table, line, text",
     [
         ("tolerance", "[tolerances]\ndd = 0.1e-3\n", "[tolerances] dd (line 2)", "dd"),
-        ("tolerance", '[tolerances]\nk = "5"\n', "[tolerances] k (line 2)", "N%"),
+        ("tolerance", '[tolerances]\nk = "5 kg"\n', "[tolerances] k (line 2)", "5%"),
         ("tolerance", "[tolerances]\nd = 1e-4\n[spec]\ndwell_right = [0.3, 0.2]\n",
          "[spec] dwell_right (line 4)", "lo <= hi"),
         ("tolerance", '[tolerances]\nd = 1e-4\n[study]\ndist = "gauss"\n',

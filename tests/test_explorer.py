@@ -100,7 +100,18 @@ def test_an_infeasible_design_gives_the_rule_the_batch_reports():
     code = isl.simulate_batch(p, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][0]
     assert not ev.ok and code != 0
     assert ev.rule == isl.RULES[int(code)]
-    assert "d=0.3" in ev.problem
+    # the core's message, its values in the page's units: d=0.3 m is "d=300 mm",
+    # l2 + l3 + ls = 0.18 m "180 mm", to 6 digits (no float noise)
+    assert "d=300 mm must be < l2+l3+ls = 180 mm" in ev.problem
+
+
+def test_the_cores_messages_read_in_the_units_typed():
+    assert (
+        state.in_shown_units("e=0.1500000018 must be < d=0.05999999552")
+        == "e=150 mm must be < d=60 mm"
+    )
+    assert state.in_shown_units("k=-5 must be >= 0") == "k=-5 N/m must be >= 0"
+    assert state.in_shown_units("m4=3 kg") == "m4=3 kg"  # a value with its unit stays
 
 
 def test_make_setting_refuses_bad_values_with_the_core_message():
@@ -567,7 +578,8 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             k_box = page.locator(".isl-text-k input")
             k_box.fill("-5")
             k_box.press("Enter")
-            expect(problem).to_contain_text(" ".join(str(refused.value).split()), timeout=10_000)
+            core_text = " ".join(str(refused.value).split())
+            expect(problem).to_contain_text(state.in_shown_units(core_text), timeout=10_000)
 
             # back to a good design: the metrics return
             k_box.fill(f"{p0.k:g}")
@@ -652,3 +664,14 @@ def test_the_choose_a_motor_action_comes_with_a_catalogue_and_shows_the_ranked_t
     m.clicked()
     assert "gear ratios" in m.status.object
     app.pool.shutdown()
+
+
+def test_speeds_are_shown_in_rpm_like_the_charts_and_the_cli():
+    from islider_rs.charts.units import shown
+    from islider_rs.explorer import units as eu
+    from islider_rs.explorer import views
+
+    assert eu.show(2 * math.pi, "rad/s") == "60 rpm"
+    assert eu.factor("rad/s") == pytest.approx(shown("rad/s", "design")[0], rel=1e-15)
+    assert views.metric_text("omega_mean").endswith("[rpm]")
+    assert eu.parse("600", "omega", "rad/s") == pytest.approx(20 * math.pi, rel=1e-15)

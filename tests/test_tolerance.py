@@ -143,7 +143,7 @@ def test_store_resumes_and_refuses_another_study(tmp_path):
     "kw, exc, text",
     [
         ({"tolerances": {"dd": 1e-3}}, isl.UnknownNameError, "dd"),
-        ({"tolerances": {"k": "5"}}, ValueError, "tolerances['k']"),
+        ({"tolerances": {"k": "5 kg"}}, ValueError, "tolerances['k']"),
         ({"tolerances": {"k": -1.0}}, ValueError, "tolerances['k']"),
         ({"tolerances": {}}, ValueError, "at least one"),
         ({"spec": {"dwell_right": (0.3, 0.2)}}, ValueError, "spec['dwell_right']"),

@@ -18,6 +18,7 @@ import numpy as np
 from .._api import METRIC_NAMES
 from .._params import Params
 from .._vocab import PARAMS, check_name
+from ..units import to_si
 from .figure import colours, legend_below, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
 from .labels import (
@@ -62,11 +63,14 @@ def _check(ds, names: Sequence[str], metric: str) -> str:
 
 
 def select_nearest(ds, sel: Mapping[str, Any]):
-    """ds.sel with nearest matching; returns (sub, description)."""
+    """ds.sel with nearest matching (a parameter's value bare in SI, or with
+    a unit: "86.65 mm"); returns (sub, description)."""
     parts = []
     for k, v in sel.items():
         if k not in ds.dims:
             raise ValueError(f"cannot select {k}={v!r}: {k!r} is not swept (dims: {list(ds.dims)})")
+        if k in PARAMS:  # "86.65 mm" or a pint Quantity: to the parameter's SI unit
+            v = to_si(v, PARAMS[k].unit, k, plausible=False)
         try:
             v = float(v)
         except (TypeError, ValueError):

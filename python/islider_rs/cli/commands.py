@@ -43,7 +43,17 @@ def cmd_sweep(args) -> int:
     return 0
 
 
-def _sel_value(text: str) -> Any:
+def _sel_value(name: str, text: str) -> Any:
+    """A --sel value: a parameter's number, bare (SI) or with a unit
+    ("86.65 mm"), in SI; anything else a number or the text."""
+    from .._vocab import PARAMS
+    from ..units import to_si
+
+    if name in PARAMS:
+        try:
+            return float(to_si(text, PARAMS[name].unit, name))
+        except ValueError as exc:
+            raise CliError(f"argument --sel: {exc}") from None
     try:
         return float(text)
     except ValueError:
@@ -58,7 +68,7 @@ def cmd_chart(args) -> int:
         name, eq, value = item.partition("=")
         if not eq or not name:
             raise CliError(f"argument --sel: {item!r} must be NAME=VALUE")
-        sel[name.strip()] = _sel_value(value.strip())
+        sel[name.strip()] = _sel_value(name.strip(), value.strip())
     y = None if args.y is None or args.y.lower() in ("none", "") else args.y
     from ..charts import chart_store
 

@@ -356,7 +356,8 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         action="extend",
         default=[],
-        help="fix the other swept parameters, e.g. P --sel k=100 ms=0.5 (give P first)",
+        help='fix the other swept parameters, e.g. P --sel k=100 "e=86.65 mm" '
+        "(a number is SI, or give its unit; give P first)",
     )
     add_study_parsers(sub)  # the design studies (issue 11)
     add_verify_parser(sub)  # the verifying reader (issue 27)

@@ -19,7 +19,7 @@ from .._config import (
     read_options,
 )
 from .._motor import MotorLimits
-from .._vocab import METRICS, MOTOR_LIMITS, check_name
+from .._vocab import METRICS, MOTOR_LIMITS, RENAMED, check_name
 from ..studies.optimize import REFINE
 from ..studies.problem import check_constraints, check_objectives
 from ..studies.sampling import (
@@ -105,6 +105,13 @@ def _check_study(cfg: Config, kw: Mapping[str, Any], choices: Mapping[str, tuple
             _at(cfg, "study", key, check_count, key, value)
 
 
+def _metric_unit(key: str) -> str | None:
+    """The SI unit of metric ``key`` (a renamed one's too); None for a name
+    that is no metric (check_spec then says so, with a did-you-mean)."""
+    name = RENAMED.get(key, key)
+    return METRICS[name].unit if name in METRICS else None
+
+
 def _pair(cfg: Config, table: str, key: str, value: Any) -> tuple:
     if not isinstance(value, list) or len(value) != 2:
         raise cfg.error(table, key, f"must be a pair [a, b], not {value!r}")
@@ -144,8 +151,9 @@ def load_tolerance(path: str | os.PathLike) -> dict[str, Any]:
     spec = {}
     for key, value in cfg.table("spec").items():
         lo, hi = _pair(cfg, "spec", key, value)
-        lo = cfg.number("spec", key, lo)
-        hi = cfg.number("spec", key, hi)
+        unit = _metric_unit(key)  # "29.95 ms" converted to the metric's unit
+        lo = cfg.number("spec", key, lo) if unit is None else cfg.quantity("spec", key, lo, unit)
+        hi = cfg.number("spec", key, hi) if unit is None else cfg.quantity("spec", key, hi, unit)
         spec[key] = (lo, hi)
         _at(cfg, "spec", key, check_spec, {key: (lo, hi)})
     charts = _chart_metrics(cfg)

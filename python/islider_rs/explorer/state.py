@@ -17,6 +17,7 @@ knows the user interface: the unit tests drive it directly.
 from __future__ import annotations
 
 import math
+import re
 import time
 import warnings
 from collections.abc import Callable, Mapping
@@ -33,6 +34,7 @@ from .._motor import MotorLimits, check_motor
 from .._options import RunOptions
 from .._params import Params
 from .._vocab import PARAMS, RULES, Rule
+from . import units
 
 #: The time limit of a run [s]: a motor's start-up settles well within it
 #: for the paper's design (2.84 s); the run stops once settled.
@@ -75,12 +77,41 @@ def make_setting(
     return Setting(p, drive, opts, lim)
 
 
+#: "e=0.1500000018": a parameter's SI value in a message of the core
+# (or "l2+l3+ls = 0.18": a sum of parameters of one unit)
+_NAME = "(?:" + "|".join(sorted(PARAMS, key=len, reverse=True)) + ")"
+_VALUE_IN_TEXT = re.compile(
+    rf"\b({_NAME}(?:[+\-−]{_NAME})*)( ?= ?)"
+    r"([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)(?!\w|\.\d)"
+)
+
+
+def in_shown_units(text: str) -> str:
+    """A message of the core with each ``name=<SI value>`` of a parameter in
+    the unit the page shows and the designer types it in, to 6 significant
+    digits (no float noise): "e=0.1500000018 must be < d=0.05999999552"
+    -> "e=150 mm must be < d=60 mm"."""
+
+    def one(m: re.Match) -> str:
+        names = re.split("[+\\-−]", m[1])
+        unit = {PARAMS[n].unit for n in names}
+        given = len(unit) == 1 and re.match(
+            rf" {re.escape(next(iter(unit)))}(?![\w/^²³·])", m.string[m.end() :]
+        )
+        if len(unit) != 1 or given:
+            return m[0]  # mixed units, or a value that has its unit already
+        return f"{m[1]}{m[2]}{units.show(float(m[3]), unit.pop(), digits=6)}"
+
+    return _VALUE_IN_TEXT.sub(one, text)
+
+
 def problem(exc: BaseException) -> tuple[str, Rule | None]:
-    """(the message to show, the core's rule) for an error the core raised."""
+    """(the message to show, the core's rule) for an error the core raised,
+    its parameters' values in the page's units."""
     code = getattr(exc, "rule", None)
     rule = RULES.get(code) if isinstance(code, int) else None
     text = " ".join(str(exc).split()) or type(exc).__name__
-    return text, rule
+    return in_shown_units(text), rule
 
 
 @dataclass

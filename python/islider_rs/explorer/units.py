@@ -19,8 +19,9 @@ import numpy as np
 from ..units import parse as _parse  # the package's one parser of typed values
 from ..units import registry as _registry  # the package's one UnitRegistry
 
-#: SI units shown in a designer's unit (everything else is shown in SI).
-SHOWN = {"m": "mm", "s": "ms"}
+#: SI units shown in a designer's unit (everything else is shown in SI):
+#: mm, ms and rpm, as the charts and the command line show them.
+SHOWN = {"m": "mm", "s": "ms", "rad/s": "rpm"}
 
 
 def _pint_unit(unit: str) -> str:

@@ -18,6 +18,7 @@ from .._errors import design_error, shown
 from .._params import Params
 from .._vocab import PARAMS, check_name
 from ..sweeps.grid import MAX_DESIGNS
+from ..units import is_quantity, to_si
 
 DISTS = ("normal", "uniform")
 METHODS = ("mc", "sobol")
@@ -41,7 +42,9 @@ def _choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
 
 def tolerance_widths(p: Params, tolerances: Any) -> dict[str, float]:
     """{parameter: half-width [its unit]} from ``tolerances``: a number is
-    the half-width itself, a string "5%" that share of the nominal value."""
+    the half-width itself [the parameter's SI unit], a quantity ("0.05 mm",
+    a pint Quantity) the half-width in its unit, a string "5%" that share
+    of the nominal value."""
     if not isinstance(tolerances, Mapping):
         raise TypeError(
             "tolerances must be a mapping of parameter -> tolerance, "
@@ -53,15 +56,21 @@ def tolerance_widths(p: Params, tolerances: Any) -> dict[str, float]:
     for name, tol in tolerances.items():
         check_name("parameter", name, PARAMS, "tolerances")
         where = f"tolerances[{name!r}]"
-        if isinstance(tol, str):
+        if isinstance(tol, str) and tol.strip().endswith("%"):
             text = tol.strip()
-            if not text.endswith("%"):
-                raise ValueError(f"{where}={tol!r} must be a number [{PARAMS[name].unit}] or 'N%'")
             try:
                 share = float(text[:-1]) / 100.0
             except ValueError:
                 raise ValueError(f"{where}={tol!r}: {text[:-1]!r} is not a number") from None
             width = share * abs(getattr(p, name))
+        elif isinstance(tol, str) or is_quantity(tol):  # "0.05 mm", Q_(0.05, "mm")
+            try:
+                width = float(to_si(tol, PARAMS[name].unit, where, plausible=False))
+            except ValueError as exc:
+                raise ValueError(
+                    f"{exc} (a tolerance is a number [{PARAMS[name].unit}], a quantity such "
+                    "as '0.05 mm', or a share such as '5%')"
+                ) from None
         else:
             width = _number(where, tol)
         if not (math.isfinite(width) and width >= 0.0):

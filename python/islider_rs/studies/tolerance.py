@@ -19,6 +19,7 @@ from .._params import Params
 from .._vocab import METRICS, RULES, check_name
 from ..store.layouts import FlatLayout
 from ..sweeps.run import run_options
+from ..units import to_si
 from .batch import Runner, warn_diagnosis
 from .results import ToleranceResult
 from .sampling import tolerance_draws, tolerance_widths
@@ -34,7 +35,9 @@ PERCENTILES = (1.0, 50.0, 99.0)
 
 
 def check_spec(spec: Any) -> dict[str, tuple[float, float]]:
-    """{metric: (lo, hi)}; None for an open side (stored as ∓inf)."""
+    """{metric: (lo, hi)} [the metric's SI unit]; None for an open side
+    (stored as ∓inf); a side may be a quantity ("29.95 ms", a pint
+    Quantity), converted to the metric's unit."""
     if spec is None:
         return {}
     if not isinstance(spec, Mapping):
@@ -47,8 +50,10 @@ def check_spec(spec: Any) -> dict[str, tuple[float, float]]:
             lo, hi = limits
         except (TypeError, ValueError):
             raise TypeError(f"{where} must be a pair (lo, hi) [{METRICS[name].unit}]") from None
-        lo = -math.inf if lo is None else lo
-        hi = math.inf if hi is None else hi
+        # a quantity ("29.95 ms", a pint Quantity) in the metric's unit
+        unit = METRICS[name].unit
+        lo = -math.inf if lo is None else to_si(lo, unit, f"{where} lo", plausible=False)
+        hi = math.inf if hi is None else to_si(hi, unit, f"{where} hi", plausible=False)
         for side, v in (("lo", lo), ("hi", hi)):
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
                 raise TypeError(f"{where} {side} must be a real number or None, not {v!r}")
