@@ -22,7 +22,8 @@ import islider_rs as isl
 pn = pytest.importorskip("panel")
 pytest.importorskip("pint")
 
-from islider_rs.explorer import state, units  # noqa: E402
+from islider_rs import display as units  # noqa: E402
+from islider_rs.explorer import state  # noqa: E402
 from islider_rs.explorer.tasks import Latest  # noqa: E402
 
 RUN = dict(t_end=4.0, dt=1e-4, cylinder="pneumatic", impact="plastic", until="settled")
@@ -32,12 +33,12 @@ RUN = dict(t_end=4.0, dt=1e-4, cylinder="pneumatic", impact="plastic", until="se
 
 
 def test_typed_values_are_read_in_the_shown_unit_or_their_own():
-    assert units.parse("150", "d", "m") == pytest.approx(0.150, rel=1e-15)
-    assert units.parse("0.15 m", "d", "m") == pytest.approx(0.150, rel=1e-15)
-    assert units.parse("15 cm", "d", "m") == pytest.approx(0.150, rel=1e-15)
-    assert units.parse("2 kg", "ms", "kg") == 2.0
-    assert units.parse("0.05 N/mm", "k", "N/m") == pytest.approx(50.0, rel=1e-12)
-    assert units.parse("28", "t", "s") == pytest.approx(0.028, rel=1e-15)
+    assert units.parse_typed("150", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse_typed("0.15 m", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse_typed("15 cm", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse_typed("2 kg", "ms", "kg") == 2.0
+    assert units.parse_typed("0.05 N/mm", "k", "N/m") == pytest.approx(50.0, rel=1e-12)
+    assert units.parse_typed("28", "t", "s") == pytest.approx(0.028, rel=1e-15)
     assert units.to_shown(0.15, "m") == pytest.approx(150.0, rel=1e-15)
     assert units.show(0.0347915, "s", 6) == "34.7915 ms"
 
@@ -54,7 +55,7 @@ def test_typed_values_are_read_in_the_shown_unit_or_their_own():
 )
 def test_a_value_that_cannot_be_read_names_the_field(text, words):
     with pytest.raises(ValueError, match="d") as exc:
-        units.parse(text, "d", "m")
+        units.parse_typed(text, "d", "m")
     assert words in str(exc.value)
 
 
@@ -535,7 +536,7 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             handle.press("ArrowRight")
             d_box = page.locator(".isl-text-d input")
             expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
-            d = units.parse(d_box.input_value(), "d", "m")
+            d = units.parse_typed(d_box.input_value(), "d", "m")
             assert d > p0.d
             r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
             expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
@@ -667,11 +668,11 @@ def test_the_choose_a_motor_action_comes_with_a_catalogue_and_shows_the_ranked_t
 
 
 def test_speeds_are_shown_in_rpm_like_the_charts_and_the_cli():
-    from islider_rs.charts.units import shown
-    from islider_rs.explorer import units as eu
+    from islider_rs import display as eu
+    from islider_rs.display import shown
     from islider_rs.explorer import views
 
     assert eu.show(2 * math.pi, "rad/s") == "60 rpm"
     assert eu.factor("rad/s") == pytest.approx(shown("rad/s", "design")[0], rel=1e-15)
     assert views.metric_text("omega_mean").endswith("[rpm]")
-    assert eu.parse("600", "omega", "rad/s") == pytest.approx(20 * math.pi, rel=1e-15)
+    assert eu.parse_typed("600", "omega", "rad/s") == pytest.approx(20 * math.pi, rel=1e-15)

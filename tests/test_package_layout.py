@@ -28,6 +28,7 @@ LAYERS = (
     # DesignError of a rule by name, values shown short; the diagnosis across designs
     ("errors", ("_errors", "_diagnosis")),
     ("units", ("units",)),  # the one parser of typed values, pint quantities to SI
+    ("display", ("display",)),  # the one display vocabulary (shown units, texts)
     ("inputs", ("_params", "_options", "_drives")),
     ("core calls", ("_api", "_motor", "")),
     ("on the core", ("design", "_config")),  # design_for; the one TOML reader

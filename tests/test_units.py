@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 import islider_rs as isl
-from islider_rs import units
+from islider_rs import display, units
 from islider_rs._drives import FIELD_HELP
-from islider_rs.charts import units as display
 from islider_rs.cli import main
 from islider_rs.sweeps import MostlyInfeasibleWarning, load_config
 
@@ -244,21 +243,21 @@ def test_a_decimal_comma_is_refused_everywhere_with_the_dot_form(tmp_path, capsy
     line = _error_line(capsys)
     assert "[params] d (line 2)" in line and 'did you mean "1.5 mm"?' in line
     pytest.importorskip("panel")
-    from islider_rs.explorer import units as typed
+    from islider_rs import display as typed
 
     with pytest.raises(ValueError, match=r'did you mean "1\.5"\?'):
-        typed.parse("1,5", "d", "m")
+        typed.parse_typed("1,5", "d", "m")
 
 
 def test_the_explorer_reads_typed_values_with_the_same_parser():
     pytest.importorskip("panel")
-    from islider_rs.explorer import units as typed
+    from islider_rs import display as typed
 
     for text in ("15 cm", "0.15 m", "150 mm", "6 in"):
-        assert typed.parse(text, "d", "m") == units.parse(text, "m", "d")
+        assert typed.parse_typed(text, "d", "m") == units.parse(text, "m", "d")
     for text in ("1 m; 2", "1/0 m", "9**9**9 mm", "1e400 mm"):
         with pytest.raises(ValueError) as exc:
-            typed.parse(text, "d", "m")
+            typed.parse_typed(text, "d", "m")
         with pytest.raises(ValueError) as same:
             units.parse(text, "m", "d", bare="mm")
         assert str(exc.value) == str(same.value)

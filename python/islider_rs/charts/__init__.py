@@ -6,6 +6,7 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     figure.py          matplotlib plumbing: figures, PNG + SVG, colours
                        (the reproduction's figures use it too)
     labels.py          the words on the charts, from the vocabulary tables
+                       (units: islider_rs.display, the one display vocabulary)
     regions.py         filled contours and hatched infeasible regions
     kinematic_grid.py  dwell angles and rule codes over a grid (the core)
     kinematic_map.py   kinematic_map(): kinematic maps over two Params fields
@@ -20,7 +21,6 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     study_charts.py    tolerance_histograms(), variance_share_chart(),
                        tornado(), pareto_front(): charts of the design studies
     run_chart.py       run_chart(), run_figure(): one run's traces and dwells
-    units.py           display units (mm, ms, deg, rpm; factors from pint)
     linkage.py         mechanism_points(): the linkage's points, from the kinematics
     mechanism.py       mechanism(): the linkage drawn to scale at a crank angle
     drawings.py        conventions(), poses(): figures made of mechanism drawings
@@ -34,6 +34,7 @@ motion from :func:`islider_rs.kinematics` and the cam laws from
 :func:`islider_rs.cam_law`.
 """
 
+from ..display import set_display_units
 from .animate import animate, frame_samples
 from .cam import cam_comparison, cam_peaks
 from .drawings import conventions, poses
@@ -47,7 +48,6 @@ from .store import chart_store, open_store
 from .study_charts import pareto_front, tolerance_histograms, tornado, variance_share_chart
 from .sweep_charts import dynamic_map, line_chart, sweep_map
 from .target_map import target_grid, target_intersections, target_map
-from .units import set_display_units
 
 __all__ = [
     "LinkageDrawing",

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..display import resolve
 from .labels import drive_of
 from .linkage import points_from_state
 from .mechanism import LinkageDrawing
 from .run_chart import TRACES, draw_trace, impacts
-from .units import resolve
 
 _FORMATS = (".gif", ".mp4")
 

@@ -23,9 +23,9 @@ from .._api import cam_law, critical_angles, kinematics
 from .._drives import ConstantSpeed
 from .._params import Params
 from .._vocab import CHANNELS, CHOICES, check_name
+from ..display import shown
 from .figure import colours, legend_below, new_figure_grid, output_stem, save
 from .labels import fmt, others_text, unit_text
-from .units import shown
 
 LAWS = ("cycloidal", "modified_sine", "poly345")
 _LAW_TEXT = {

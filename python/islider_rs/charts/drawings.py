@@ -12,9 +12,9 @@ import numpy as np
 
 from .._api import critical_angles
 from .._params import Params, params_or_default
+from ..display import resolve, shown
 from .figure import new_figure_grid, output_stem, save
 from .mechanism import LinkageDrawing, mechanism_points
-from .units import resolve, shown
 
 _CONVENTIONS = (
     "θ: the crank angle, counter-clockwise from +X; A = l1 (cos θ, sin θ).\n"

@@ -11,8 +11,8 @@ from typing import Any
 
 from .._vocab import METRICS, PARAMS, RULES
 from .._vocab import unit as _unit
-from .units import shown
-from .units import text as _text
+from ..display import shown
+from ..display import unit_text as _text
 
 _GREEK = {"mu": "μ"}  # how a field's name is written as a symbol
 _NEGATED = {"<": "≥", ">": "≤", "<=": ">", ">=": "<"}

@@ -22,8 +22,8 @@ import numpy as np
 
 from .._api import critical_angles, kinematics
 from .._params import Params, params_or_default
+from ..display import denoise, resolve, shown
 from .linkage import LinkagePoints, mechanism_points
-from .units import resolve, shown
 
 #: The stages' names and what the slider does in each (docs/model.md §2).
 STAGE_TEXT = {
@@ -397,7 +397,8 @@ class LinkageDrawing:
         else:
             self.info.set_text(
                 f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
-                f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  φ = {phi * fa:+.3g}{sep}{ang},  "
+                f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  "
+                f"φ = {denoise(phi * fa):+.3g}{sep}{ang},  "
                 f"x = {x:.4g} {self.lu},  x_D = {float(pts.xd) * k:.4g} {self.lu}"
             )
         self.info.set_bbox(

@@ -14,8 +14,8 @@ import numpy as np
 
 from .._api import critical_angles
 from .._motor import MotorLimits, check_motor, load_inertia
+from ..display import shown
 from .figure import legend_below, new_figure_grid, output_stem, save
-from .units import shown
 
 
 def _used(u: float) -> str:

@@ -13,10 +13,9 @@ from typing import Any
 
 import numpy as np
 
+from ..display import shown, unit_text
 from ..studies.motors import COLUMNS
 from .figure import legend_below, new_figure_grid, output_stem, save
-from .units import shown
-from .units import text as unit_text
 
 _PASS, _FAIL, _BEST = "tab:green", "tab:red", "black"
 

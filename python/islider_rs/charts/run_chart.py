@@ -13,10 +13,10 @@ from typing import Any
 import numpy as np
 
 from .._vocab import CHANNELS
+from ..display import resolve, shown
 from .figure import output_stem, save
 from .labels import drive_of
 from .mechanism import STAGE_COLOURS, STAGE_TEXT
-from .units import resolve, shown
 
 #: The traces, one panel each (series of the run).
 TRACES = ("omega", "current", "xd")

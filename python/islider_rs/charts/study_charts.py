@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from .._vocab import METRICS, check_name
+from ..display import shown
 from .figure import colours, legend_below, new_figure, new_figure_grid, output_stem, save
 from .labels import capitalised, fmt, metric_display, param_label, run_text
-from .units import shown
 
 _DEFAULT_METRICS = ("dwell_right", "dwell_left", "current_rms", "hit_speed_right")
 

@@ -21,12 +21,12 @@ import numpy as np
 from .._drives import ConstantSpeed
 from .._params import Params
 from .._vocab import METRICS, PARAMS, check_name
+from ..display import resolve, shown
 from ..units import to_si
 from .figure import legend_below, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
 from .labels import param_label, run_text
 from .regions import shade
-from .units import resolve, shown
 
 _KINEMATIC = ("dwell_right", "dwell_left")
 _COLOURS = ("#1565c0", "#c62828", "#2e7d32", "#6a1b9a")

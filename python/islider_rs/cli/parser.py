@@ -60,7 +60,11 @@ def _run_defaults(motor_t_end: float, settle: bool) -> dict[str, str]:
 
 
 def _unit(unit: str) -> str:
-    return "-" if unit == "1" else unit
+    """A unit as the help and the examples write it, as it is typed (the
+    display vocabulary's input_text)."""
+    from ..display import input_text
+
+    return input_text(unit)
 
 
 def _channel_text(name: str) -> str:

@@ -90,7 +90,7 @@ def run_design(args):
 def cmd_simulate(args) -> int:
     from .._api import METRIC_NAMES
     from .._vocab import METRICS
-    from ..charts.units import resolve, shown
+    from ..display import resolve, shown
 
     series, plot = _check_outputs(args)
     r, kind = run_design(args)
@@ -181,7 +181,7 @@ def _design_lines(m, gr: float, units) -> list[str]:
     """The stops' and the motor's figures, as a designer reads them (in the
     display ``units``, each value with its unit)."""
     from .._vocab import METRICS
-    from ..charts.units import shown
+    from ..display import shown
 
     def f(name: str, fmt: str = ".4g") -> str:
         v = m[name]

@@ -9,8 +9,12 @@ import math
 from .._vocab import METRICS
 
 
-def _unit(u: str) -> str:
-    return "-" if u == "1" else u
+def _unit(unit: str) -> str:
+    """A unit as the help and the examples write it, as it is typed (the
+    display vocabulary's input_text)."""
+    from ..display import input_text
+
+    return input_text(unit)
 
 
 def _m(name: str) -> str:

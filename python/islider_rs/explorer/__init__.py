@@ -1,7 +1,7 @@
 """The interactive design explorer (``islider explore``, ``isl.explore(p)``):
 a Panel app on the Rust core.
 
-    units.py     the units a designer reads and types (mm, ms), pint parsing
+    (units: islider_rs.display, the one display vocabulary: mm, ms, rpm)
     state.py     the work without a user interface: a setting, one design's
                  evaluation, the kinematic map, the sweep, its files
     tasks.py     work off the event loop, the newest request winning

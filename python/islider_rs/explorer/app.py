@@ -29,11 +29,12 @@ from bokeh.events import Tap
 from tornado.ioloop import IOLoop
 from tornado.web import Application as TornadoApplication
 
+from .. import display as units
 from .._diagnosis import NO_REVOLUTION
 from .._params import Params
 from .._vocab import METRICS, PARAMS
 from ..charts.linkage import mechanism_points
-from . import drawing, units
+from . import drawing
 from .controls import DesignControls, DriveControls, LimitControls, OptionalControl, RunControls
 from .hosts import WILDCARDS, Allowed, refuse_other_hosts
 from .motor_choice import MotorChoice

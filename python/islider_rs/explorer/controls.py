@@ -4,7 +4,7 @@ drive and its fields; the cylinder model, impact law and run limits; the
 motor's limits; the wanted dwell times. Names, long names, units and
 defaults come from the core's tables (``PARAMS``, ``RUN_OPTIONS``,
 ``CHOICES``, ``MOTOR_LIMITS``) and the drive classes; a typed value is
-read by :func:`islider_rs.explorer.units.parse`. Whether a value is
+read by :func:`islider_rs.display.parse_typed`. Whether a value is
 allowed is for the core to say (:mod:`islider_rs.explorer.state`).
 """
 
@@ -17,11 +17,11 @@ from collections.abc import Callable
 import numpy as np
 import panel as pn
 
+from .. import display as units
 from .._config import DRIVE_KIND_HELP, DRIVES
 from .._drives import FIELD_HELP
 from .._params import Params
 from .._vocab import CHOICES, MOTOR_LIMITS, PARAMS, RUN_OPTIONS
-from . import units
 from .state import T_LIMIT, default_range
 
 #: The fields shown first; the others are under "more".
@@ -124,7 +124,7 @@ class ValueControl:
     def _slid(self, event) -> None:
         if self._quiet:
             return
-        self.value = units.to_si(float(event.new), self.si_unit)
+        self.value = units.from_shown(float(event.new), self.si_unit)
         self.error = None
         self._quiet = True
         try:
@@ -137,7 +137,7 @@ class ValueControl:
         if self._quiet:
             return
         try:
-            self.value = units.parse(event.new, self.name, self.si_unit)
+            self.value = units.parse_typed(event.new, self.name, self.si_unit)
             self.error = None
         except ValueError as exc:
             self.error = str(exc)
@@ -207,7 +207,7 @@ class OptionalControl:
             self.value = (
                 None
                 if raw.lower() in ("", "none")
-                else units.parse(raw, self.name, self.si_unit, self.shown)
+                else units.parse_typed(raw, self.name, self.si_unit, self.shown)
             )
             self.error = None
         except ValueError as exc:

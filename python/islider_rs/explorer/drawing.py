@@ -34,6 +34,7 @@ from .._api import critical_angles, kinematics
 from .._params import Params
 from ..charts.linkage import LinkagePoints, mechanism_points
 from ..charts.mechanism import CRANK, CYLINDER, ROD, SLIDER, STAGE_COLOURS, STAGE_TEXT
+from ..display import denoise
 
 MM = 1e3  # the drawing's unit: mm per m
 STOP = "#999999"  # charts.mechanism's grey "0.6"
@@ -292,7 +293,7 @@ def pose(fr: Frame, pts: LinkagePoints) -> Picture:
     deg = math.degrees
     info = (
         f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
-        f"θ = {deg(theta % (2 * math.pi)):.4g}°,  φ = {deg(phi):+.3g}°,  "
+        f"θ = {deg(theta % (2 * math.pi)):.4g}°,  φ = {denoise(deg(phi)):+.3g}°,  "
         f"x = {x:.4g} mm,  x_D = {xd:.4g} mm"
     )
     return Picture(fr, theta, moving, info, STAGE_COLOURS.get(stage, "#ffffff"), stage)

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import display as units
 from .._api import NoRevolutionWarning, NotSettledWarning, dwell_map, simulate
 from .._config import DRIVES
 from .._core import DesignError
@@ -34,7 +35,6 @@ from .._motor import MotorLimits, check_motor
 from .._options import RunOptions
 from .._params import Params
 from .._vocab import PARAMS, RULES, Rule
-from . import units
 
 #: The time limit of a run [s]: a motor's start-up settles well within it
 #: for the paper's design (2.84 s); the run stops once settled.

@@ -22,11 +22,11 @@ from bokeh.models.annotations.legends import ColorBar
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
+from .. import display as units
 from .._params import Params
 from .._vocab import CHANNELS, METRICS, MOTOR_LIMITS, PARAMS
 from ..charts.labels import rule_labels
 from ..charts.mechanism import STAGE_COLOURS  # one palette: the drawing, the traces, here
-from . import units
 from .state import Evaluation, Grid
 
 # the infeasible regions, one colour per rule present (grey to brown)

@@ -213,8 +213,12 @@ def _quoted(choices) -> str:
     return _or(f'"{c}"' for c in choices)
 
 
-def _unit(u: str) -> str:
-    return "-" if u == "1" else u
+def _unit(unit: str) -> str:
+    """A unit as the help and the examples write it, as it is typed (the
+    display vocabulary's input_text)."""
+    from ..display import input_text
+
+    return input_text(unit)
 
 
 def _param(name: str) -> str:
