@@ -144,3 +144,50 @@ def test_cli_bad_output_is_refused_before_the_run(tmp_path, capsys):
     assert main(["animate", "--out", str(tmp_path / "a.avi")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--out" in err[0] and ".gif or .mp4" in err[0]
+
+
+@pytest.mark.parametrize("fps", [30, 20, 7, 60])
+def test_a_gif_at_1x_plays_in_real_time(fps):
+    """A GIF's frame delay is whole centiseconds: 30 frames/s is 3 cs, so
+    the frames are sampled 30 ms of run apart, not 1/30 s (issue 29: the
+    animation played 1.11x fast at "1x real time")."""
+    from islider_rs.charts.animate import played_fps
+
+    f = played_fps(".gif", fps)
+    delay_ms = round(1000.0 / f)  # what the GIF stores
+    assert delay_ms % 10 == 0 and delay_ms >= 20
+    t = np.linspace(0.0, 2.0, 20001)
+    idx = charts.frame_samples(t, f, 1.0)
+    # run time per frame = the GIF's delay: 1x is real time, to the grid's 0.1 ms
+    np.testing.assert_allclose(np.diff(t[idx]), delay_ms / 1000.0, atol=1.01e-4)
+    assert played_fps(".mp4", fps) == fps
+
+
+def test_a_gif_stores_the_delay_its_frames_are_sampled_at(run, tmp_path):
+    out = tmp_path / "run30.gif"
+    charts.animate(run, out=out, fps=30, speed=1.0, progress=False)
+    with Image.open(out) as im:
+        assert im.info["duration"] == 30
+        assert im.n_frames == len(charts.frame_samples(run.t, 100 / 3, 1.0))
+
+
+def test_a_stop_flashes_only_while_the_slider_is_held_there():
+    """At 5 frames/s a frame comes 0.2 s after the last: a stop hit since then
+    flashes only if the slider is still at it (not mid-slide)."""
+    from islider_rs.charts.animate import flashes
+    from islider_rs.charts.run_chart import impacts
+
+    r = isl.simulate(isl.Params(), isl.DcMotor(), 2.0, dt=1e-3)
+    idx = charts.frame_samples(r.t, 5, 1.0)
+    times, stage, hits = r.t[idx], r.stage[idx], impacts(r)
+    f = flashes(hits, times, stage)
+    assert f[:, 0].any() and f[:, 1].any()
+    assert np.all(stage[f[:, 0]] == 1) and np.all(stage[f[:, 1]] == 2)
+    # each flash has a hit of that stop since the frame before
+    for k in np.flatnonzero(f[:, 0]):
+        lo = times[k - 1] if k else -np.inf
+        assert ((hits["right"] > lo) & (hits["right"] <= times[k])).any()
+    # the rule before (any hit in the last 0.2 s) flashed frames mid-slide
+    window = 0.2
+    old = np.array([((hits["right"] > t - window) & (hits["right"] <= t)).any() for t in times])
+    assert (old & (stage != 1)).any()

@@ -117,3 +117,26 @@ def test_bad_input():
     with pytest.raises(isl.DesignError) as exc:
         charts.mechanism(isl.Params(d=0.3))
     assert exc.value.param == "d"
+
+
+@pytest.mark.parametrize(
+    "p",
+    [
+        isl.Params(),
+        isl.Params(d=0.17, e=0.06),
+        isl.Params(l1=0.075, d=0.17, e=0.07),
+        isl.Params(ls=0.04, d=0.12, e=0.08),
+    ],
+)
+def test_the_piston_stays_in_the_barrel_over_the_whole_stroke(p):
+    """The drawn cylinder covers the stroke (issue 29: beyond x ≈ 80 mm the
+    piston and rod were drawn detached from the barrel): at every crank
+    angle the piston, at x − rod from B, lies inside the barrel."""
+    from islider_rs.charts.mechanism import barrel
+
+    x = isl.kinematics(p, np.linspace(0.0, 2 * np.pi, 3601))["x"]
+    body, rod = barrel(float(x.min()), float(x.max()))
+    piston = x - rod
+    assert np.all(piston >= 0.05 * body * (1 - 1e-9))
+    assert np.all(piston <= 0.95 * body * (1 + 1e-9))
+    assert x.max() - x.min() > 0.0

@@ -40,6 +40,35 @@ def frame_samples(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
     return np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 1)
 
 
+def played_fps(fmt: str, fps: float) -> float:
+    """The frame rate an animation of format ``fmt`` really plays at: a
+    GIF's frame delay is a whole number of centiseconds (at least 2: viewers
+    play shorter delays at 10 cs), so 30 frames/s is 3 cs, 33.3 frames/s;
+    an MP4's is ``fps``. The frames are sampled at this rate, so "1×" is
+    real time."""
+    if fmt == ".gif":
+        return 100.0 / max(2, round(100.0 / fps))
+    return fps
+
+
+#: The stages at each stop (the slider held there): a stop flashes only then.
+_AT_STOP = {"right": 1, "left": 2}
+
+
+def flashes(hits: Mapping[str, np.ndarray], times: np.ndarray, stage: np.ndarray) -> np.ndarray:
+    """(n_frames, 2) bool: whether the right and left stop flash in each
+    frame: the slider hit it since the previous frame and is held there in
+    this frame (not mid-slide, however few the frames per second)."""
+    times = np.asarray(times, dtype=float)
+    prev = np.concatenate([[-np.inf], times[:-1]])
+    out = np.zeros((times.size, 2), dtype=bool)
+    for j, side in enumerate(("right", "left")):
+        h = np.sort(np.asarray(hits.get(side, []), dtype=float))
+        since = np.searchsorted(h, times, side="right") > np.searchsorted(h, prev, side="right")
+        out[:, j] = since & (np.asarray(stage) == _AT_STOP[side])
+    return out
+
+
 def _check(result, out, fps, speed) -> tuple[Path, str]:
     for attr in ("t", "theta", "x", "phi", "xd", "stage", "events", "options"):
         if not hasattr(result, attr):
@@ -96,7 +125,10 @@ def animate(
     to scale (display ``units``, default mm and degrees), the traces the
     crank speed [rpm by default], the current [A] and x_D with the stops,
     the stages shaded; the stop the slider hits flashes red in the frame
-    after each impact. ``progress``: a tqdm bar. Returns the path written.
+    after each impact while the slider is held there (:func:`flashes`). A
+    GIF plays at :func:`played_fps` (whole-centisecond delays: 30 → 33.3
+    frames/s) and is sampled at that rate, so ``speed=1`` is real time.
+    ``progress``: a tqdm bar. Returns the path written.
     """
     path, fmt = _check(result, out, fps, speed)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -105,13 +137,13 @@ def animate(
 
     units = resolve(units)
     p = result.options["params"]
-    idx = frame_samples(result.t, float(fps), float(speed))
+    fps = played_fps(fmt, float(fps))  # a GIF's frame delay is whole centiseconds
+    idx = frame_samples(result.t, fps, float(speed))
     pts = points_from_state(
         p, result.theta[idx], result.x[idx], result.phi[idx], result.xd[idx], result.stage[idx]
     )
     times = np.asarray(result.t, dtype=float)[idx]
-    hits = impacts(result)
-    window = float(speed) / float(fps)
+    flash_at = flashes(impacts(result), times, np.asarray(result.stage)[idx])
 
     fig = Figure(figsize=(12.0, 5.0), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
@@ -135,14 +167,14 @@ def animate(
     o = result.options
     fig.suptitle(
         f"{drive_of(o['drive'])}, {o['cylinder']} cylinder, {o['impact']} impacts: "
-        f"played at {float(speed):g}× real time, {float(fps):g} frames/s; the stop the "
+        f"played at {float(speed):g}× real time, {fps:.3g} frames/s; the stop the "
         "slider hits flashes red",
         fontsize=10,
     )
 
     def update(k: int) -> list:
         t = times[k]
-        flash = {s: bool(((hits[s] > t - window) & (hits[s] <= t)).any()) for s in hits}
+        flash = {"right": bool(flash_at[k, 0]), "left": bool(flash_at[k, 1])}
         changed = drawing.update(pts.at(k), flash)
         clock.set_text(f"t = {t:.3f} s")
         for cursor, dot, y in moving_traces.values():
@@ -196,7 +228,7 @@ def _write_gif(fig, artists, update, n: int, path: Path, fps: float, bar) -> Non
         path,
         save_all=True,
         append_images=frames[1:],
-        duration=round(1000.0 / fps),
+        duration=round(1000.0 / fps),  # whole centiseconds: played_fps
         loop=0,
         optimize=False,
     )

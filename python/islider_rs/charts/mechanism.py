@@ -43,6 +43,19 @@ def _unit_vec(v: np.ndarray) -> np.ndarray:
     return v / n if n > 0 else np.array([0.0, 1.0])
 
 
+def barrel(x_lo: float, x_hi: float) -> tuple[float, float]:
+    """(barrel length from B, rod length from the piston to C) of the drawn
+    cylinder whose length x = |BC| spans [x_lo, x_hi]: the piston, at
+    x − rod from B, stays inside the barrel (5 % of it clear at each end)
+    over the whole stroke. The barrel is at least 0.6 x_lo long and 1/0.85
+    of the stroke (a stroke longer than about 0.8 x_lo has the barrel
+    reach past C at the shortest x)."""
+    stroke = x_hi - x_lo
+    body = max(stroke / 0.85, 0.6 * x_lo)
+    lo, hi = x_hi - 0.95 * body, x_lo - 0.05 * body  # the rods that keep the piston in
+    return body, 0.5 * (lo + hi)
+
+
 class LinkageDrawing:
     """The linkage's artists on ``ax``, in display units: the frame, guide,
     stops and dimensions drawn once; the links, the cylinder, the slider,
@@ -75,8 +88,7 @@ class LinkageDrawing:
         # body over the whole range of x (sampled from the core's kinematics)
         xs = kinematics(p, np.linspace(0.0, 2 * np.pi, 721))["x"] * k
         x_lo, x_hi = float(xs.min()), float(xs.max())
-        self.rod_len = 0.9 * x_lo
-        self.body_len = float(np.clip(0.5 * (x_hi - self.rod_len + x_lo), 0.3 * x_lo, 0.95 * x_lo))
+        self.body_len, self.rod_len = barrel(x_lo, x_hi)
         self.body_w = 0.065 * big_l
         self.dim_gap = 0.07 * big_l
         y_rail = -self.sh / 2
@@ -244,9 +256,14 @@ class LinkageDrawing:
             *self.stops.values(),
         ]
         if lean:
-            for a in (*self.len_names.values(), self.x_text, self.xd_text):
+            for a in (*self.len_names.values(), self.x_text):
                 a.set_visible(False)
                 self.moving.remove(a)
+            # x_D's arrow keeps a still label at O (its value is in the info box)
+            self.moving.remove(self.xd_text)
+            self.xd_text.set_text("x_D (from O)")
+            self.xd_text.set_x(0.02 * big_l)
+            self.xd_text.set_ha("left")
 
     def _critical_angles(self, l1: float) -> None:
         """Rays at θ1…θ4 on the crank circle, the stages' sectors shaded."""
@@ -384,8 +401,9 @@ class LinkageDrawing:
         # x_D, from O
         y0 = self.y_dims[0]
         self.xd_dim.set_positions((0.0, y0), (D[0], y0))
-        self.xd_text.set_text(f"x_D = {float(pts.xd) * k:.4g} {self.lu} (from O)")
-        self.xd_text.set_x(0.5 * D[0])
+        if not self.lean:
+            self.xd_text.set_text(f"x_D = {float(pts.xd) * k:.4g} {self.lu} (from O)")
+            self.xd_text.set_x(0.5 * D[0])
         self.xd_ext.set_data([D[0], D[0]], [-self.sh / 2, y0 - 0.02 * big_l])
         fa, ang = shown("rad", self.units)
         sep = "" if ang == "°" else " "
