@@ -206,6 +206,8 @@ def test_cam_comparison_reports_the_peak_ratios(tmp_path):
             f"{peaks[law]['accel_ratio']:.3f}" in text and f"{peaks[law]['jerk_ratio']:.3f}" in text
         )
     assert "impact" in text and "impulse" in text
+    # the ratios leave out the speed jumps at the stops, and the table says so
+    assert "speed jumps at θ1 … θ4" in text and "left out of it" in text
     # the crank speed in the display unit (rpm: 7 rad/s · 60/2π) and in SI
     assert "constant speed ω = 66.85 rpm (7 rad/s)" in text
     with pytest.raises(isl.UnknownNameError, match="did you mean 'cycloidal'"):
@@ -330,3 +332,15 @@ def test_old_names_warn_and_still_work(tmp_path, ds):
         _valid(charts.dwell_map(out=tmp_path / "old", units="fraction", resolution=31))
     with pytest.warns(DeprecationWarning, match="charts.sweep_map"):
         _valid(charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "old2", ms=0.3))
+
+
+def test_study_titles_say_settled_for_a_settled_run():
+    """A study run until settled says so in its charts' titles, t_end only
+    as its time limit (issue 29: "t_end = 4 s", never "settled")."""
+    from islider_rs.charts.labels import run_text
+
+    base = {"drive": "dc", "cylinder": "pneumatic", "impact": "plastic", "t_end": 4.0}
+    assert "settled motion (time limit 4 s)" in run_text({**base, "until": "settled"})
+    assert run_text({**base, "until": "t_end"}).endswith("t_end = 4 s")
+    res = isl.tolerance(isl.Params(), {"d": 1e-4}, n=2, t_end=4.0, until="settled", progress=False)
+    assert "settled motion" in run_text(res.samples.attrs)

@@ -132,7 +132,7 @@ def test_the_piston_stays_in_the_barrel_over_the_whole_stroke(p):
     """The drawn cylinder covers the stroke (issue 29: beyond x ≈ 80 mm the
     piston and rod were drawn detached from the barrel): at every crank
     angle the piston, at x − rod from B, lies inside the barrel."""
-    from islider_rs.charts.mechanism import barrel
+    from islider_rs.charts.linkage import barrel
 
     x = isl.kinematics(p, np.linspace(0.0, 2 * np.pi, 3601))["x"]
     body, rod = barrel(float(x.min()), float(x.max()))

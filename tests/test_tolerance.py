@@ -158,3 +158,23 @@ def test_bad_input_names_the_argument(kw, exc, text):
     with pytest.raises(exc) as info:
         isl.tolerance(**{**args, **kw})
     assert text in str(info.value)
+
+
+def test_variance_shares_add_up_to_r2_only_with_the_cross_terms():
+    """docs/exploration.md: r2 = Σ shares + Σ_{j≠k} b_j b_k cov(x_j, x_k)/var(y);
+    for independent draws the sample covariances are not 0, so Σ shares is
+    r2 on average, not exactly (issue 29: documented as adding to r2)."""
+    from islider_rs.studies.tolerance import variance_shares
+
+    rng = np.random.default_rng(7)
+    n = 40
+    cols = {"d": rng.normal(size=n), "e": rng.normal(size=n)}
+    y = 2.0 * cols["d"] + 1.5 * cols["e"] + 0.3 * rng.normal(size=n)
+    metrics = {m: y for m in isl.METRICS}
+    vs = variance_shares(cols, metrics, np.ones(n, dtype=bool)).loc["dwell_right"]
+    x = np.column_stack([cols["d"], cols["e"]])
+    xc, yc = x - x.mean(0), y - y.mean()
+    b = np.linalg.lstsq(xc, yc, rcond=None)[0]
+    cross = 2 * b[0] * b[1] * (xc[:, 0] @ xc[:, 1]) / (yc @ yc)
+    assert vs["d"] + vs["e"] + cross == pytest.approx(vs["r2"], rel=1e-12)
+    assert abs(vs["d"] + vs["e"] - vs["r2"]) > 1e-3  # not equal without the cross term

@@ -228,8 +228,11 @@ def cam_comparison(
     tab.auto_set_font_size(False)
     tab.set_fontsize(8.5)
     tab.scale(1.0, 1.5)
-    tax.set_title("Peaks over the revolution (the mechanism's: its finite parts, impulses at "
-                  "the impacts excluded)", fontsize=9)  # fmt: skip
+    tax.set_title("Peaks over the revolution (the mechanism's: its finite parts only). A ratio "
+                  "below 1 is not 'gentler than a cam':\nthe mechanism's speed jumps at θ1 … θ4 "
+                  "(impulses: its acceleration and jerk unbounded) are left out of it; a cam "
+                  "has none",
+                  fontsize=9)  # fmt: skip
 
     beta = (t[1] - t[0]) * deg
     fig.suptitle(

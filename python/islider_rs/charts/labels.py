@@ -115,14 +115,18 @@ def drive_of(drive: Any) -> str:
 
 
 def run_text(attrs: Mapping[str, Any]) -> str:
-    """The drive and run options of a sweep, for a title."""
+    """The drive and run options of a sweep or a study, for a title: "settled
+    motion (time limit 4 s)" with until="settled", else "t_end = 4 s"."""
     text = (
         f"{drive_text(attrs)}, {attrs.get('cylinder', '?')} cylinder, "
         f"{attrs.get('impact', '?')} impacts"
     )
     if attrs.get("mechanism", "intermittent") != "intermittent":
         text += f", {attrs['mechanism']} mechanism"
-    if "t_end" in attrs:
+    if attrs.get("until") == "settled":  # the settled motion; t_end only a time limit
+        limit = f" (time limit {fmt(attrs['t_end'])} s)" if "t_end" in attrs else ""
+        text += f", settled motion{limit}"
+    elif "t_end" in attrs:
         text += f", t_end = {fmt(attrs['t_end'])} s"
     return text
 

@@ -78,3 +78,16 @@ def mechanism_points(p: Params | None, theta: Any = 0.0) -> LinkagePoints:
     th = np.asarray(theta, dtype=float)
     k = kinematics(p, th)
     return points_from_state(p, th, k["x"], k["phi"], k["xd"], k["stage"])
+
+
+def barrel(x_lo: float, x_hi: float) -> tuple[float, float]:
+    """(barrel length from B, rod length from the piston to C) of the drawn
+    cylinder whose length x = |BC| spans [x_lo, x_hi]: the piston, at
+    x − rod from B, stays inside the barrel (5 % of it clear at each end)
+    over the whole stroke. The barrel is at least 0.6 x_lo long and 1/0.85
+    of the stroke (a stroke longer than about 0.8 x_lo has the barrel
+    reach past C at the shortest x)."""
+    stroke = x_hi - x_lo
+    body = max(stroke / 0.85, 0.6 * x_lo)
+    lo, hi = x_hi - 0.95 * body, x_lo - 0.05 * body  # the rods that keep the piston in
+    return body, 0.5 * (lo + hi)

@@ -23,7 +23,7 @@ import numpy as np
 from .._api import critical_angles, kinematics
 from .._params import Params, params_or_default
 from ..display import denoise, resolve, shown
-from .linkage import LinkagePoints, mechanism_points
+from .linkage import LinkagePoints, barrel, mechanism_points
 
 #: The stages' names and what the slider does in each (docs/model.md §2).
 STAGE_TEXT = {
@@ -41,19 +41,6 @@ STOP_FLASH = "#e53935"
 def _unit_vec(v: np.ndarray) -> np.ndarray:
     n = float(np.hypot(v[0], v[1]))
     return v / n if n > 0 else np.array([0.0, 1.0])
-
-
-def barrel(x_lo: float, x_hi: float) -> tuple[float, float]:
-    """(barrel length from B, rod length from the piston to C) of the drawn
-    cylinder whose length x = |BC| spans [x_lo, x_hi]: the piston, at
-    x − rod from B, stays inside the barrel (5 % of it clear at each end)
-    over the whole stroke. The barrel is at least 0.6 x_lo long and 1/0.85
-    of the stroke (a stroke longer than about 0.8 x_lo has the barrel
-    reach past C at the shortest x)."""
-    stroke = x_hi - x_lo
-    body = max(stroke / 0.85, 0.6 * x_lo)
-    lo, hi = x_hi - 0.95 * body, x_lo - 0.05 * body  # the rods that keep the piston in
-    return body, 0.5 * (lo + hi)
 
 
 class LinkageDrawing:
@@ -259,11 +246,8 @@ class LinkageDrawing:
             for a in (*self.len_names.values(), self.x_text):
                 a.set_visible(False)
                 self.moving.remove(a)
-            # x_D's arrow keeps a still label at O (its value is in the info box)
-            self.moving.remove(self.xd_text)
-            self.xd_text.set_text("x_D (from O)")
-            self.xd_text.set_x(0.02 * big_l)
-            self.xd_text.set_ha("left")
+            self.moving.remove(self.xd_text)  # x_D's arrow keeps a still label at O
+            self.xd_text.set(text="x_D (from O)", x=0.02 * big_l, ha="left")
 
     def _critical_angles(self, l1: float) -> None:
         """Rays at θ1…θ4 on the crank circle, the stages' sectors shaded."""

@@ -90,7 +90,10 @@ def summarise(metrics: Mapping[str, np.ndarray], feasible: np.ndarray):
 def variance_shares(columns: Mapping[str, np.ndarray], metrics: Mapping[str, np.ndarray], feasible):
     """pandas.DataFrame, a row per metric: each parameter's
     b_j² var(x_j) / var(y) from a least-squares linear fit y ≈ a + Σ b_j x_j
-    (numpy.linalg.lstsq) on the feasible samples with a finite y, and r2."""
+    (numpy.linalg.lstsq) on the feasible samples with a finite y, and r2
+    (= Σ shares + the cross terms Σ_{j≠k} b_j b_k cov(x_j, x_k) / var(y):
+    the shares add up to r2 only where the sample's parameters are
+    uncorrelated, on average for independent draws)."""
     import pandas as pd
 
     names = list(columns)
