@@ -676,3 +676,69 @@ def test_speeds_are_shown_in_rpm_like_the_charts_and_the_cli():
     assert eu.factor("rad/s") == pytest.approx(shown("rad/s", "design")[0], rel=1e-15)
     assert views.metric_text("omega_mean").endswith("[rpm]")
     assert eu.parse_typed("600", "omega", "rad/s") == pytest.approx(20 * math.pi, rel=1e-15)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_a_served_explorer_object_stays_live():
+    """``pn.serve(isl.explore())``: the object is made before any session
+    (issue 29: the box showed the new value, the metrics never updated, the
+    log said "RuntimeError: _pending_writes should be non-None"). After a
+    change the metrics are simulate's for the new design, and nothing is
+    logged."""
+    import time
+
+    import panel as pn
+    from playwright.sync_api import Error as PlaywrightError
+    from playwright.sync_api import expect, sync_playwright
+
+    from islider_rs.explorer import free_port
+
+    records = _Records()
+    root = logging.getLogger()
+    root.addHandler(records)
+    obj = isl.explore()
+    port = free_port()
+    server = pn.serve(obj, port=port, address="127.0.0.1", show=False, threaded=True)
+    url = f"http://127.0.0.1:{port}/"
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+            try:
+                page = browser.new_page(viewport={"width": 1500, "height": 1300})
+                deadline = time.monotonic() + 30
+                while True:  # until the server thread listens
+                    try:
+                        page.goto(url)
+                        break
+                    except PlaywrightError:
+                        if time.monotonic() > deadline:
+                            raise
+                        page.wait_for_timeout(100)
+                right = page.locator("#m-dwell_right")
+                p0 = isl.Params()
+                r0 = isl.simulate(p0, isl.DcMotor(), **RUN)
+                expect(right).to_have_text(
+                    units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000
+                )
+                d_box = page.locator(".isl-text-d input")
+                d_box.fill("151")
+                d_box.press("Enter")
+                r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
+                assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
+                expect(right).to_have_text(
+                    units.show(r.metrics["dwell_right"], "s", 6), timeout=15_000
+                )
+                d_box.fill("152")  # and again: still live
+                d_box.press("Enter")
+                r2 = isl.simulate(p0.replace(d=0.152), isl.DcMotor(), **RUN)
+                expect(right).to_have_text(
+                    units.show(r2.metrics["dwell_right"], "s", 6), timeout=15_000
+                )
+            finally:
+                browser.close()
+    finally:
+        server.stop()
+        server.join(timeout=10)
+        root.removeHandler(records)
+    bad = [r.getMessage() for r in records.records if "pending_writes" in r.getMessage()]
+    assert not bad and not [r for r in records.records if r.levelno >= logging.ERROR]

@@ -298,24 +298,40 @@ class Explorer:
         the page in one message (``pn.io.hold``: the page applies them and
         paints once, not once per model); called at once when there is no
         server session (a notebook, a test)."""
-        doc = self._doc
 
-        def held(*args):
+        def held(doc, *args):
             with pn.io.hold(doc):
                 fn(*args)
 
         def run(*args):
-            if doc is not None and doc.session_context is not None:
-                doc.add_next_tick_callback(functools.partial(held, *args))
+            doc = self._document()  # at the time of the call: the object may be served later
+            if doc is not None:
+                doc.add_next_tick_callback(functools.partial(held, doc, *args))
             else:
                 fn(*args)
 
         return run
 
+    def _document(self):
+        """The server session's document the page shows, or None (a
+        notebook, a test): the one current when the explorer was made
+        (``islider explore``, a function served), else the one its layout
+        was rendered into (``pn.serve(isl.explore())``: the object is made
+        before any session, and is rendered into one when a page opens)."""
+        if self._doc is not None and self._doc.session_context is not None:
+            return self._doc
+        layout = getattr(self, "layout", None)
+        for model, _ in list(getattr(layout, "_models", {}).values()):
+            doc = model.document
+            if doc is not None and doc.session_context is not None:
+                return doc
+        return None
+
     def _held(self, fn) -> None:
         """``fn()`` with the session's changes sent in one message."""
-        if self._doc is not None and self._doc.session_context is not None:
-            with pn.io.hold(self._doc):
+        doc = self._document()
+        if doc is not None:
+            with pn.io.hold(doc):
                 fn()
         else:
             fn()
