@@ -742,3 +742,58 @@ def test_in_a_browser_a_served_explorer_object_stays_live():
         root.removeHandler(records)
     bad = [r.getMessage() for r in records.records if "pending_writes" in r.getMessage()]
     assert not bad and not [r for r in records.records if r.levelno >= logging.ERROR]
+
+
+def test_without_panel_explore_names_the_extra():
+    """isl.explore() without Panel: the message says how to install it
+    (issue 29: a bare "No module named 'panel'"; the CLI named the extra)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['panel'] = None\n"
+        "import islider_rs as isl\n"
+        "try:\n    isl.explore()\nexcept ModuleNotFoundError as e:\n    print(e.name, '|', e)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == (
+        "panel | the design explorer needs panel (not installed): pip install 'islider_rs[explore]'"
+    )
+
+
+def test_a_map_click_uses_the_axes_the_map_shows_and_refused_values_keep_the_slider():
+    """Issue 29: a click on the sweep map before any sweep set d and e from
+    the placeholder; after a d × e sweep with "sweep x" switched to k, a
+    click at d ≈ 158 set k = 158 N/m; typing 1e9 then 160 left the d slider
+    spanning -5 … 1e9 mm."""
+    from bokeh.events import Tap
+
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    p0 = app.read().params
+    # the sweep map shows nothing yet (no fake 0..1 map): a click there does nothing
+    assert np.isnan(app.sweep_map.source.data["z"][0]).all()
+    app._tapped(Tap(app.sweep_map.figure, x=0.5, y=0.5))
+    assert app.read().params == p0
+    # a d x e sweep shown, then the dropdown switched to k: a click is on d x e still
+    app.sweep_ds = state.sweep_around(app.read(), "d", "e", [0.155, 0.16], [0.07, 0.072])[0]
+    app._sweep_setting = app.read()
+    app.sweep_x.value = "k"
+    app._tapped(Tap(app.sweep_map.figure, x=158.0, y=71.0))
+    got = app.read().params
+    assert (got.d, got.e, got.k) == pytest.approx((0.158, 0.071, p0.k))
+    # the dwell map likewise: the axes of the grid it shows
+    if app._map_shown is not None:
+        assert app._shown_axes(app.map.figure) == (app._map_shown[0].x, app._map_shown[0].y)
+    # a refused value does not widen the slider; an accepted one does once evaluated
+    d = app.design.fields["d"]
+    start, end = d.slider.start, d.slider.end
+    d.text.value = "1e9"
+    assert (d.slider.start, d.slider.end) == (start, end) and d.slider.value == end
+    d.text.value = "160"
+    assert (d.slider.start, d.slider.end) == (start, end) and d.slider.value == 160.0
+    app.pool.shutdown()

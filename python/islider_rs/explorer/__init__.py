@@ -14,6 +14,14 @@ a Panel app on the Rust core.
 Needs the optional dependency ``panel`` (``pip install islider_rs[explore]``).
 """
 
-from .app import Explorer, explore, free_port, serve
+try:
+    from .app import Explorer, explore, free_port, serve
+except ModuleNotFoundError as exc:  # the optional dependency: say how to get it
+    if exc.name not in ("panel", "bokeh", "tornado"):
+        raise
+    raise ModuleNotFoundError(
+        f"the design explorer needs {exc.name} (not installed): pip install 'islider_rs[explore]'",
+        name=exc.name,
+    ) from None
 
 __all__ = ["Explorer", "explore", "free_port", "serve"]

@@ -188,7 +188,9 @@ class Explorer:
         self.sweep_status = pn.pane.Markdown("", width=520, css_classes=["isl-sweep-status"])
         self.sweep_map = MapView("Sweep around the design (simulated)")
         self.sweep_map.figure.on_event(Tap, self._tapped)
-        self.sweep_legend = pn.pane.HTML("", width=520)
+        self.sweep_legend = pn.pane.HTML(
+            "<em>no sweep yet: the map fills once a sweep has run</em>", width=520
+        )
         self.download_nc = pn.widgets.FileDownload(
             callback=self._netcdf,
             filename="sweep.nc",
@@ -458,6 +460,8 @@ class Explorer:
         else:
             self.message.visible = False
             self.message.object = ""
+            for c in self.design.fields.values():  # accepted: a typed value may widen its slider
+                c.accept()
             drive = type(setting.drive).__name__
             # (the time it took is under the metrics: this line changes only with
             # what it names, and a change of d sends nothing for it)
@@ -512,15 +516,25 @@ class Explorer:
 
     # --- the map ---------------------------------------------------------------------
     def _tapped(self, event) -> None:
-        """A tap on a map: move the design to that point (mapped axes)."""
-        fig_map = self.map if event.model is self.map.figure else self.sweep_map
-        x = self.map_x.value if fig_map is self.map else self.sweep_x.value
-        y = self.map_y.value if fig_map is self.map else self.sweep_y.value
-        if event.x is None or event.y is None or x == y:
+        """A tap on a map: move the design to that point, on the axes the map
+        shows (not the dropdowns, which may have changed since); nothing on a
+        map that shows nothing yet (no sweep run)."""
+        axes = self._shown_axes(event.model)
+        if axes is None or event.x is None or event.y is None:
             return
+        x, y = axes
         fx, fy = units.factor(PARAMS[x].unit), units.factor(PARAMS[y].unit)
         self.design.fields[x].set(float(event.x) / fx)
         self.design.fields[y].set(float(event.y) / fy)
+
+    def _shown_axes(self, figure) -> tuple[str, str] | None:
+        """(x, y) parameters of what the map ``figure`` shows now, or None."""
+        if figure is self.map.figure:
+            return None if self._map_shown is None else (self._map_shown[0].x, self._map_shown[0].y)
+        if self.sweep_ds is None:
+            return None
+        x, y = (str(d) for d in self.sweep_ds["status"].dims)
+        return x, y
 
     # --- find the stops --------------------------------------------------------------
     def _find_clicked(self, event) -> None:

@@ -144,21 +144,28 @@ class ValueControl:
             self._notify()
         else:
             self._notify()  # the work first (it starts in the pool), then the slider
-            self._move_slider(self.value)
+            # (at its end for a value beyond its range: it widens only once the
+            # core has accepted the design, accept(); a refused value leaves it)
+            self._move_slider(self.value, widen=False)
 
-    def _move_slider(self, si: float) -> None:
+    def _move_slider(self, si: float, widen: bool = True) -> None:
         if self.slider is None:
             return
         v = units.to_shown(si, self.si_unit)
         self._quiet = True
-        try:  # a value beyond the slider's range widens it
-            if v < self.slider.start:
+        try:  # a value beyond the slider's range widens it (or the slider stops at its end)
+            if widen and v < self.slider.start:
                 self.slider.start = v
-            if v > self.slider.end:
+            if widen and v > self.slider.end:
                 self.slider.end = v
-            self.slider.value = v
+            self.slider.value = float(np.clip(v, self.slider.start, self.slider.end))
         finally:
             self._quiet = False
+
+    def accept(self) -> None:
+        """The core accepted the design with this value: a typed value beyond
+        the slider's range widens it now (a refused one never does)."""
+        self._move_slider(self.value, widen=True)
 
     def set(self, si: float) -> None:
         """Set the value [SI] (from the map or "find the stops"), notify."""

@@ -30,7 +30,9 @@ from ..charts.mechanism import STAGE_COLOURS  # one palette: the drawing, the tr
 from .state import Evaluation, Grid
 
 # the infeasible regions, one colour per rule present (grey to brown)
-_RULE_COLOURS = ("#9e9e9e", "#bcaaa4", "#757575", "#d7ccc8", "#616161", "#a1887f")
+#: The infeasible regions' colours, one per rule present: far apart from each
+#: other and from viridis's data colours (greys, brown, pink, salmon).
+_RULE_COLOURS = ("#9e9e9e", "#6d4c41", "#f06292", "#303030", "#ffab91", "#e0e0e0")
 _STAGE_TEXT = {1: "stage 1: at the right stop", 2: "stage 2: at the left stop", 3: "stage 3: free"}
 
 #: The metrics in the table, in groups.
@@ -73,7 +75,7 @@ def metric_text(name: str) -> str:
 def _image_source() -> ColumnDataSource:
     return ColumnDataSource(
         {
-            "z": [np.zeros((2, 2))],
+            "z": [np.full((2, 2), np.nan)],  # nothing shown before the first map (no fake)
             "bad": [np.full((2, 2), np.nan)],
             "x0": [0.0],
             "y0": [0.0],
