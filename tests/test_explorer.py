@@ -573,18 +573,20 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
             d_box.fill("151")
             d_box.press("Enter")
-            # a negative spring: the core's message for it
+            # a negative cylinder mass: the core's message for it (k, the spring, is
+            # disabled for the pneumatic cylinder)
             with pytest.raises(isl.DesignError) as refused:
-                isl.Params(k=-5.0)
-            k_box = page.locator(".isl-text-k input")
-            k_box.fill("-5")
-            k_box.press("Enter")
+                isl.Params(ms=-5.0)
+            ms_box = page.locator(".isl-text-ms input")
+            ms_box.fill("-5")
+            ms_box.press("Enter")
             core_text = " ".join(str(refused.value).split())
             expect(problem).to_contain_text(state.in_shown_units(core_text), timeout=10_000)
+            expect(page.locator(".isl-text-k input")).to_be_disabled()
 
             # back to a good design: the metrics return
-            k_box.fill(f"{p0.k:g}")
-            k_box.press("Enter")
+            ms_box.fill(f"{p0.ms:g}")
+            ms_box.press("Enter")
             r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
             expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
             shot = tmp_path / "explorer.png"
@@ -797,3 +799,68 @@ def test_a_map_click_uses_the_axes_the_map_shows_and_refused_values_keep_the_sli
     d.text.value = "160"
     assert (d.slider.start, d.slider.end) == (start, end) and d.slider.value == 160.0
     app.pool.shutdown()
+
+
+def test_a_find_the_stops_error_goes_once_the_wanted_times_change():
+    """Issue 29: a "find the stops" error stayed after the input was corrected."""
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    app.target_right.text.value = ""
+    app._find_clicked(None)
+    assert app.message.visible and "give both wanted dwell times" in app.message.object
+    app.target_right.text.value = "30"
+    assert not app.message.visible and app.message.object == ""
+    # a refusal of the design itself is not cleared by the targets
+    app._refused_text("d=300 mm must be < l2+l3+ls = 180 mm", None)
+    app.target_left.text.value = "40"
+    assert app.message.visible
+    app.pool.shutdown()
+
+
+def test_k_is_disabled_and_says_why_for_the_pneumatic_cylinder():
+    """k is a main control but the pneumatic cylinder has no spring (issue 29)."""
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    k = app.design.fields["k"]
+    assert app.run.cylinder.value == "pneumatic"
+    assert k.slider.disabled and k.text.disabled
+    label = k.slider.label if "label" in k.slider.param else k.slider.name
+    assert "not used by the pneumatic cylinder" in label
+    # and it does nothing there: the core's metrics do not depend on k
+    a = isl.simulate(isl.Params(k=50.0), isl.DcMotor(), **RUN).metrics["dwell_right"]
+    b = isl.simulate(isl.Params(k=150.0), isl.DcMotor(), **RUN).metrics["dwell_right"]
+    assert a == b
+    app.run.cylinder.value = "spring"
+    assert not k.slider.disabled and not k.text.disabled
+    label = k.slider.label if "label" in k.slider.param else k.slider.name
+    assert "not used" not in label
+    app.pool.shutdown()
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_a_saved_explorer_says_it_is_static(tmp_path):
+    """``isl.explore().save("x.html")``: the page shows one design and does
+    nothing on input (no Python behind it); it says so (issue 29: it did
+    not). The live page does not show the note."""
+    from playwright.sync_api import expect, sync_playwright
+
+    layout = isl.explore()
+    path = tmp_path / "explorer.html"
+    layout.save(str(path), resources="inline")  # (no CDN on this machine)
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.goto(path.as_uri())
+            note = page.locator(".isl-static-note")
+            expect(note).to_be_visible(timeout=30_000)
+            expect(note).to_contain_text("does nothing when its controls change")
+        finally:
+            browser.close()
+    assert layout.objects[1].objects[1].visible is False  # the live layout: no note

@@ -99,6 +99,7 @@ class Explorer:
         self._refused_gen = -1  # the last change that could not be read
         self._grid: tuple | None = None  # (its inputs, the last kinematic Grid computed)
         self._map_shown: tuple | None = None  # (the Grid, the angle) the dwell map shows
+        self._message_source = ""  # what the message is about ("find": find the stops)
 
         # --- views ---------------------------------------------------------
         self.message = pn.pane.HTML(
@@ -230,8 +231,11 @@ class Explorer:
         ):
             w.param.watch(lambda e: self.changed(), "value")
         self.theta.param.watch(lambda e: self._held(self.redraw), "value")
+        self.run.cylinder.param.watch(lambda e: self._spring_used(), "value")
+        self._spring_used()
         for c in (self.target_right, self.target_left):
             c.on_change(self._show_sweep)
+            c.on_change(self._targets_changed)
         if self._doc is not None and self._doc.session_context is not None:
             self._doc.on_session_destroyed(lambda ctx: self.pool.shutdown(wait=False))
         self.layout = self._layout()
@@ -292,7 +296,32 @@ class Explorer:
             ("choose a motor", self.motor.panel),
             dynamic=False,
         )
-        return pn.Row(sidebar, pn.Column(pn.pane.Markdown("## islider explorer"), tabs))
+        # shown only in a saved page (layout.save): a snapshot, not the app
+        self.static_note = pn.pane.HTML(
+            "<p><b>A static snapshot of the explorer</b>: this page shows one design and "
+            "does nothing when its controls change (no Python runs behind it). For the live "
+            "explorer run <code>islider explore</code>, or "
+            "<code>pn.serve(isl.explore())</code>.</p>",
+            visible=False,
+            css_classes=["isl-static-note"],
+            styles={"background": "#fff4e5", "border": "1px solid #f0a040", "padding": "4px 8px"},
+        )
+        layout = pn.Row(
+            sidebar,
+            pn.Column(pn.pane.Markdown("## islider explorer"), self.static_note, tabs),
+        )
+        save = layout.save
+
+        def saved(filename, *args, **kwargs):
+            """Panel's save, the page saying it is a static snapshot."""
+            self.static_note.visible = True
+            try:
+                return save(filename, *args, **kwargs)
+            finally:
+                self.static_note.visible = False
+
+        layout.save = saved  # type: ignore[method-assign]  # (this layout's save only)
+        return layout
 
     def _later(self, fn):
         """``fn`` as a callback that runs on the session's document with its
@@ -460,6 +489,7 @@ class Explorer:
         else:
             self.message.visible = False
             self.message.object = ""
+            self._message_source = ""
             for c in self.design.fields.values():  # accepted: a typed value may widen its slider
                 c.accept()
             drive = type(setting.drive).__name__
@@ -499,6 +529,7 @@ class Explorer:
         self._refused_text(text, rule)
 
     def _refused_text(self, text: str | None, rule) -> None:
+        self._message_source = ""  # about the design: only a computed design clears it
         body = html.escape(text or "refused")
         if rule is not None:
             body += (
@@ -510,9 +541,28 @@ class Explorer:
         self.status.object = "*the views show the last design that could be computed*"
         self.metrics.object = metrics_html(Evaluation(problem=body))
 
-    def _failed(self, message: str) -> None:
+    def _spring_used(self) -> None:
+        """k is the spring's stiffness: the pneumatic cylinder has no spring,
+        so its control is disabled, and says why, while that model is chosen."""
+        pneumatic = self.run.cylinder.value == "pneumatic"
+        self.design.fields["k"].set_disabled(
+            pneumatic, "not used by the pneumatic cylinder (spring and hooke only)"
+        )
+
+    def _failed(self, message: str, source: str = "") -> None:
+        """Show ``message``; ``source`` ("find": find the stops) lets a change
+        of what it was about clear it (:meth:`_targets_changed`)."""
         self.message.object = f"<p>{html.escape(message)}</p>"
         self.message.visible = True
+        self._message_source = source
+
+    def _targets_changed(self) -> None:
+        """The wanted dwell times changed: an error of "find the stops" about
+        the old ones is stale (the next click says what holds now)."""
+        if getattr(self, "_message_source", "") == "find":
+            self.message.visible = False
+            self.message.object = ""
+            self._message_source = ""
 
     # --- the map ---------------------------------------------------------------------
     def _tapped(self, event) -> None:
@@ -541,7 +591,7 @@ class Explorer:
         errs = [c.error for c in (self.target_right, self.target_left) if c.error]
         tr, tl = self.target_right.value, self.target_left.value
         if errs or tr is None or tl is None:
-            self._failed("; ".join(errs) or "give both wanted dwell times [ms]")
+            self._failed("; ".join(errs) or "give both wanted dwell times [ms]", "find")
             return
         try:
             setting = self.read()
@@ -563,7 +613,7 @@ class Explorer:
     def _found(self, stops, message) -> None:
         self.find.loading = False
         if stops is None:
-            self._failed(message)
+            self._failed(message, "find")
             return
         self.design.fields["d"].set(stops[0])
         self.design.fields["e"].set(stops[1])

@@ -162,6 +162,16 @@ class ValueControl:
         finally:
             self._quiet = False
 
+    def set_disabled(self, disabled: bool, why: str) -> None:
+        """Disable the control (its value kept) with ``why`` in its label, or
+        enable it again."""
+        label = f"{self.label} — {why}" if disabled else self.label
+        for w in (self.slider, self.text):
+            if w is not None:
+                w.disabled = disabled
+        shown = self.slider if self.slider is not None else self.text  # the one labelled
+        setattr(shown, "label" if "label" in shown.param else "name", label)
+
     def accept(self) -> None:
         """The core accepted the design with this value: a typed value beyond
         the slider's range widens it now (a refused one never does)."""
