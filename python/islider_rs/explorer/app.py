@@ -546,7 +546,7 @@ class Explorer:
         so its control is disabled, and says why, while that model is chosen."""
         pneumatic = self.run.cylinder.value == "pneumatic"
         self.design.fields["k"].set_disabled(
-            pneumatic, "not used by the pneumatic cylinder (spring and hooke only)"
+            pneumatic, "k [N/m]: not used by the pneumatic cylinder"
         )
 
     def _failed(self, message: str, source: str = "") -> None:

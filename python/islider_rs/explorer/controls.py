@@ -162,10 +162,10 @@ class ValueControl:
         finally:
             self._quiet = False
 
-    def set_disabled(self, disabled: bool, why: str) -> None:
-        """Disable the control (its value kept) with ``why`` in its label, or
-        enable it again."""
-        label = f"{self.label} — {why}" if disabled else self.label
+    def set_disabled(self, disabled: bool, label: str) -> None:
+        """Disable the control (its value kept), its label ``label`` (short:
+        one line of the sidebar), or enable it again with its own label."""
+        label = label if disabled else self.label
         for w in (self.slider, self.text):
             if w is not None:
                 w.disabled = disabled
