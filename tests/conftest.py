@@ -72,6 +72,7 @@ SLOW = {
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
     "test_explorer.py::test_in_a_browser_a_served_explorer_object_stays_live": "Chromium",
     "test_explorer.py::test_in_a_browser_a_saved_explorer_says_it_is_static": "Chromium",
+    "test_explorer.py::test_in_a_browser_map_clicks_and_refused_values": "Chromium",
     "test_explorer_security.py::test_in_a_browser_a_rebound_page_is_refused": "Chromium",
     "test_explorer_security.py::test_islider_explore_refuses_another_host_and_stops_on_ctrl_c": (
         "starts islider explore"

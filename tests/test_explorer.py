@@ -864,3 +864,77 @@ def test_in_a_browser_a_saved_explorer_says_it_is_static(tmp_path):
         finally:
             browser.close()
     assert layout.objects[1].objects[1].visible is False  # the live layout: no note
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_map_clicks_and_refused_values(served):
+    """Issue 29 in a real page: a click on the sweep map before any sweep does
+    nothing (it set d = e = 0.5 mm); after a d × e sweep with "sweep x"
+    switched to k, a click moves d and e, not k (it set k = 158 N/m); a
+    refused typed value (1e9 mm) does not widen the d slider."""
+    import re
+
+    from playwright.sync_api import expect, sync_playwright
+
+    url, records = served
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.goto(url)
+            expect(page.locator("#m-dwell_right")).not_to_have_text("", timeout=30_000)
+            d_box = page.locator(".isl-text-d input")
+            e_box = page.locator(".isl-text-e input")
+            k_box = page.locator(".isl-text-k input")
+            d0, e0, k0 = d_box.input_value(), e_box.input_value(), k_box.input_value()
+
+            # a refused value: the message, and the slider's range as it was
+            handle = page.locator(".isl-slider-d .noUi-handle")
+            top = handle.get_attribute("aria-valuemax")
+            d_box.fill("1e9")
+            d_box.press("Enter")
+            expect(page.locator(".isl-problem")).to_contain_text("d=", timeout=10_000)
+            d_box.fill(d0)
+            d_box.press("Enter")
+            expect(page.locator(".isl-problem")).to_be_hidden(timeout=15_000)
+            assert handle.get_attribute("aria-valuemax") == top
+
+            page.get_by_text("sweep around this design").click()
+            sweep_map = page.locator(".isl-sweep-map")
+            expect(sweep_map).to_be_visible(timeout=10_000)
+            sweep_map.click()  # before any sweep: nothing moves (checked below)
+
+            n_box = page.locator(".isl-sweep-n input")
+            n_box.fill("3")
+            n_box.press("Enter")
+            page.locator(".isl-sweep-run button").click()
+            done = re.compile(r"9 designs in [\d.]+ s")  # (not "running 9 designs ...")
+            expect(page.locator(".isl-sweep-status")).to_contain_text(done, timeout=60_000)
+            # the server handled the click before the sweep (one connection, in order):
+            # d and e are as they were
+            assert (d_box.input_value(), e_box.input_value()) == (d0, e0)
+            page.locator(".isl-sweep-x select").select_option("k")
+            box = sweep_map.bounding_box()
+            assert box is not None
+            # the map shows d x e: d and e move, k stays (a point left of the centre)
+            sweep_map.click(position={"x": 0.35 * box["width"], "y": 0.5 * box["height"]})
+            expect(d_box).not_to_have_value(d0, timeout=10_000)
+            d = units.parse_typed(d_box.input_value(), "d", "m")
+            assert abs(d - float(d0) * 1e-3) <= 0.05 * float(d0) * 1e-3 * 1.01  # in the span
+            assert k_box.input_value() == k0
+        finally:
+            browser.close()
+
+
+def test_motor_not_big_enough_is_red():
+    """'motor big enough: no' in red like the limits it exceeds (issue 29)."""
+    from islider_rs.explorer import views
+
+    r = isl.simulate(isl.Params(), isl.DcMotor(), **RUN)
+    small = isl.MotorLimits(torque_cont=5.0)
+    ev = state.Evaluation(metrics=dict(r.metrics), utilisation=isl.check_motor(r, small))
+    text = views.metrics_html(ev)
+    assert ev.utilisation["ok"] is False
+    assert '<td id="m-motor_ok" style="color:#b00020;font-weight:bold">no</td>' in text
+    ev.utilisation = isl.check_motor(r, isl.MotorLimits(torque_cont=50.0))
+    assert '<td id="m-motor_ok">yes</td>' in views.metrics_html(ev)

@@ -147,7 +147,7 @@ class Explorer:
             value="dwell_right",
             width=160,
         )
-        self.map = MapView("Kinematic dwell map (click to move the design)")
+        self.map = MapView("Kinematic dwell map (click to move the design)", css="isl-dwell-map")
         self.map.figure.on_event(Tap, self._tapped)
         self.map_legend = pn.pane.HTML("", width=520)
         self.series = SeriesView(("omega", "current", "xd"))
@@ -166,7 +166,7 @@ class Explorer:
 
         # --- sweep ------------------------------------------------------------
         self.sweep_x = pn.widgets.Select(
-            label="sweep x", options=list(PARAMS), value="d", width=110
+            label="sweep x", options=list(PARAMS), value="d", width=110, css_classes=["isl-sweep-x"]
         )
         self.sweep_y = pn.widgets.Select(
             label="sweep y", options=list(PARAMS), value="e", width=110
@@ -175,7 +175,12 @@ class Explorer:
             label="± span [%]", value=100 * SWEEP_SPAN, start=0.1, end=90, step=0.5, width=100
         )
         self.sweep_n = pn.widgets.IntInput(
-            label="points per side", value=SWEEP_POINTS, start=2, end=200, width=110
+            label="points per side",
+            value=SWEEP_POINTS,
+            start=2,
+            end=200,
+            width=110,
+            css_classes=["isl-sweep-n"],
         )
         self.sweep_metric = pn.widgets.Select(
             label="show",
@@ -183,11 +188,13 @@ class Explorer:
             value="dwell_right",
             width=330,
         )
-        self.sweep_button = pn.widgets.Button(label="run the sweep", width=220, color="success")
+        self.sweep_button = pn.widgets.Button(
+            label="run the sweep", width=220, color="success", css_classes=["isl-sweep-run"]
+        )
         self.sweep_button.on_click(self._sweep_clicked)
         self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=330, visible=False)
         self.sweep_status = pn.pane.Markdown("", width=520, css_classes=["isl-sweep-status"])
-        self.sweep_map = MapView("Sweep around the design (simulated)")
+        self.sweep_map = MapView("Sweep around the design (simulated)", css="isl-sweep-map")
         self.sweep_map.figure.on_event(Tap, self._tapped)
         self.sweep_legend = pn.pane.HTML(
             "<em>no sweep yet: the map fills once a sweep has run</em>", width=520

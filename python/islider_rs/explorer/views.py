@@ -123,7 +123,7 @@ class MapView:
     regions coloured by the rule they break, contour lines, the design
     marked. ``figure`` takes taps (the app moves the design there)."""
 
-    def __init__(self, title: str, width: int = 520, height: int = 430) -> None:
+    def __init__(self, title: str, width: int = 520, height: int = 430, css: str = "") -> None:
         self.source = _image_source()
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color="rgba(0,0,0,0)")
         self.rule_mapper = LinearColorMapper(
@@ -180,6 +180,8 @@ class MapView:
         # (bokeh types figure.title as Title | str | None; a figure has a Title)
         fig.title.text_font_size = "11pt"  # type: ignore[union-attr]
         fig.grid.visible = False  # the images cover the whole frame: nothing to paint
+        if css:
+            fig.css_classes = [css]  # (the page's handle on it: the browser tests)
         self.figure = fig
 
     def update(self, xv, yv, z, status, x_name, y_name, z_title, design) -> list[int]:
