@@ -117,7 +117,7 @@ class Explorer:
         )
         self.status = pn.pane.Markdown("", css_classes=["isl-status"], width=560)
         self.metrics = pn.pane.HTML(
-            "", width=430, css_classes=["isl-metrics-pane"], stylesheets=[_CSS]
+            "", width=380, css_classes=["isl-metrics-pane"], stylesheets=[_CSS]
         )
         self.theta = pn.widgets.Player(
             label="crank angle θ [deg]",

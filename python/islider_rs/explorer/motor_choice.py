@@ -128,7 +128,7 @@ class MotorChoice:
         )
         self.status = pn.pane.Markdown("", width=700)
         # wide enough that a motor's name and the reasons it fails stay on one line
-        self.table = pn.pane.DataFrame(None, index=False, width=980, max_rows=60)
+        self.table = pn.pane.DataFrame(None, index=False, width=900, max_rows=60)
         self.download = pn.widgets.FileDownload(
             callback=self._csv, filename="motor_selection.csv", label="download the table (CSV)",
             disabled=True, width=240,

@@ -241,7 +241,7 @@ class SeriesView:
     """The reported (settled) revolution: θ̇, current, x_D against time,
     stages shaded."""
 
-    def __init__(self, names: Sequence[str], width: int = 520, height: int = 150) -> None:
+    def __init__(self, names: Sequence[str], width: int = 380, height: int = 150) -> None:
         self.names = tuple(names)
         self.source = ColumnDataSource({"t": [], **{n: [] for n in self.names}})
         self.stages = ColumnDataSource({"left": [], "right": [], "colour": [], "label": []})
