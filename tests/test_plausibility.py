@@ -55,3 +55,19 @@ def test_the_cli_refuses_omega_600_and_suggests_rpm(capsys):
     assert main(["simulate", "--drive", "constant", "--omega", "600", "--t-end", "0.1"]) == 2
     err = capsys.readouterr().err
     assert 'did you mean "600 rpm"' in err and "Traceback" not in err
+
+
+def test_the_ranges_are_the_cores_table():
+    """The plausible magnitudes come from the core (vocab::PLAUSIBLE), and
+    every key of a kind gets its range."""
+    from islider_rs._vocab import PLAUSIBLE
+    from islider_rs.units import plausible_range
+
+    assert set(PLAUSIBLE) == {"length", "mass", "dwell", "speed", "motor speed"}
+    for name, f in isl.PARAMS.items():
+        if f.unit == "m":
+            assert plausible_range(name, "m") == PLAUSIBLE["length"][2]
+    assert plausible_range("dwell_time_right", "s") == PLAUSIBLE["dwell"][2]
+    assert plausible_range("omega", "rad/s") == PLAUSIBLE["speed"][2] == (0.0, 200.0)
+    assert plausible_range("speed_max", "rad/s") == PLAUSIBLE["motor speed"][2]
+    assert plausible_range("k", "N/m") is None and plausible_range("t_end", "s") is None

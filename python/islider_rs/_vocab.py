@@ -20,6 +20,7 @@ __all__ = [
     "CHOICES",
     "METRICS",
     "PARAMS",
+    "PLAUSIBLE",
     "RULES",
     "RENAMED",
     "RUN_OPTIONS",
@@ -136,6 +137,15 @@ class MotorLimit:
 
 #: The motor limits of MotorLimits, in order (docs/metrics.md, motor sizing).
 MOTOR_LIMITS: dict[str, MotorLimit] = {r[0]: MotorLimit(*r) for r in _V["motor_limits"]}
+
+#: The magnitudes a typed value can plausibly have, by kind (the core's
+#: ``vocab::PLAUSIBLE``): kind -> (SI unit, the keys of that kind — "*"
+#: every key of that unit, "dwell_*" a prefix —, (lo, hi), the units
+#: probably meant instead). Read by :mod:`islider_rs.units`.
+PLAUSIBLE: dict[str, tuple[str, tuple[str, ...], tuple[float, float], tuple[str, ...]]] = {
+    kind: (unit, tuple(names), (float(lo), float(hi)), tuple(meant))
+    for kind, unit, names, lo, hi, meant in _V["plausible"]
+}
 
 
 #: Names renamed to say what they are, old -> new (the core's list: a metric,

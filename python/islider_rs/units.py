@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ._errors import design_error, rule_code, shown
-from ._vocab import RULES
+from ._vocab import PLAUSIBLE, RULES
 
 __all__ = [
     "PlausibilityWarning",
@@ -48,25 +48,10 @@ __all__ = [
 # How the core's unit strings are spelt for pint (the rest pint reads as they are).
 _PINT_SPELLING = {"1": "dimensionless", "-": "dimensionless"}
 
-# Magnitudes that can be right for this mechanism, by the key's SI unit and
-# what the key is, with the units a designer may have meant instead (tried in
-# order). A value outside gets an error that suggests the first unit that
-# brings it inside. Keys without an entry are only converted.
-_LENGTH = ((1e-4, 5.0), ("mm", "cm", "m", "in"))
-_MASS = ((0.0, 1e4), ("g", "kg"))
-_DWELL = ((1e-4, 10.0), ("ms", "s"))
-# the crank's speed: the paper's designs turn at 4 to 70 rad/s; 200 rad/s is
-# about 1900 rpm ("600" is then 600 rpm, not 600 rad/s = 5700 rpm)
-_SPEED = ((0.0, 200.0), ("rpm", "rad/s", "deg/s"))
-# a motor's shaft (geared): up to about 9500 rpm
-_MOTOR_SPEED = ((0.0, 1000.0), ("rpm", "rad/s", "deg/s"))
-_PLAUSIBLE = {
-    "length": _LENGTH,
-    "mass": _MASS,
-    "dwell": _DWELL,
-    "speed": _SPEED,
-    "motor speed": _MOTOR_SPEED,
-}
+# Magnitudes that can be right for this mechanism, by kind: the core's table
+# (isl._vocab.PLAUSIBLE). A value outside gets a message that suggests the
+# first unit that brings it inside; keys of no kind are only converted.
+_PLAUSIBLE = PLAUSIBLE
 
 
 class UnitError(ValueError):
@@ -101,19 +86,18 @@ def _pint_unit(unit: str) -> str:
     return _PINT_SPELLING.get(unit, unit)
 
 
+def _of_kind(name: str, names: tuple[str, ...]) -> bool:
+    return any(
+        n == "*" or n == name or (n.endswith("*") and name.startswith(n[:-1])) for n in names
+    )
+
+
 def _kind(name: str, unit: str) -> str | None:
-    """What a key is, for its plausible range: a length, a mass, a dwell
-    time, a crank speed (None: no range)."""
-    if unit == "m":
-        return "length"
-    if unit == "kg":
-        return "mass"
-    if unit == "s" and name.startswith("dwell_"):
-        return "dwell"
-    if unit == "rad/s" and name in ("omega", "speed_ref"):
-        return "speed"
-    if unit == "rad/s" and name == "speed_max":
-        return "motor speed"
+    """What a key is, for its plausible range (the core's table): a length,
+    a mass, a dwell time, a crank speed, ... (None: no range)."""
+    for kind, (si, names, _, _) in _PLAUSIBLE.items():
+        if si == unit and _of_kind(name, names):
+            return kind
     return None
 
 
@@ -121,7 +105,7 @@ def plausible_range(name: str, unit: str) -> tuple[float, float] | None:
     """(lowest, highest) SI magnitude of key ``name`` (SI ``unit``) that can
     be right for this mechanism; None if the key has no such range."""
     kind = _kind(name, unit)
-    return None if kind is None else _PLAUSIBLE[kind][0]
+    return None if kind is None else _PLAUSIBLE[kind][2]
 
 
 def _fmt(v: float) -> str:
@@ -143,7 +127,7 @@ def _implausible(name: str, unit: str, si: float, magnitude: float, given: str) 
     kind = _kind(name, unit)
     if kind is None or not math.isfinite(si):
         return None
-    (lo, hi), candidates = _PLAUSIBLE[kind]
+    _, _, (lo, hi), candidates = _PLAUSIBLE[kind]
     if lo <= abs(si) <= hi or si == 0.0:
         return None
     ureg = registry()

@@ -21,6 +21,75 @@ pub struct Entry {
     pub definition: &'static str,
 }
 
+/// The magnitudes a value of one kind can have for this mechanism, as it
+/// is typed: outside them a bare number is probably in another unit (a
+/// length of 65 m meant as 65 mm, a crank speed of 600 rad/s meant as 600
+/// rpm). The binding exports the table; the package warns of such a bare
+/// number (Python API) or refuses such typed text, naming the first of
+/// `meant` that brings the value inside.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plausible {
+    /// What the values are ("length", "crank speed", ...), for the message.
+    pub kind: &'static str,
+    /// Their SI unit.
+    pub unit: &'static str,
+    /// The keys of this kind: `*` every key of SI unit `unit`, `dwell_*`
+    /// every key that starts so, else the name itself.
+    pub names: &'static [&'static str],
+    /// Smallest and largest plausible |value| [unit] (0 is always plausible).
+    pub lo: f64,
+    pub hi: f64,
+    /// The units a designer may have meant instead, tried in order.
+    pub meant: &'static [&'static str],
+}
+
+/// The plausible magnitudes ([`Plausible`]). Lengths: the paper's are 50 to
+/// 160 mm; masses up to 10 t; dwell times 0.1 ms to 10 s; the crank turns at
+/// 4 to 70 rad/s in the paper (200 rad/s is about 1900 rpm); a geared
+/// motor's shaft up to about 9500 rpm.
+pub const PLAUSIBLE: &[Plausible] = &[
+    Plausible {
+        kind: "length",
+        unit: "m",
+        names: &["*"],
+        lo: 1e-4,
+        hi: 5.0,
+        meant: &["mm", "cm", "m", "in"],
+    },
+    Plausible {
+        kind: "mass",
+        unit: "kg",
+        names: &["*"],
+        lo: 0.0,
+        hi: 1e4,
+        meant: &["g", "kg"],
+    },
+    Plausible {
+        kind: "dwell",
+        unit: "s",
+        names: &["dwell_*"],
+        lo: 1e-4,
+        hi: 10.0,
+        meant: &["ms", "s"],
+    },
+    Plausible {
+        kind: "speed",
+        unit: "rad/s",
+        names: &["omega", "speed_ref"],
+        lo: 0.0,
+        hi: 200.0,
+        meant: &["rpm", "rad/s", "deg/s"],
+    },
+    Plausible {
+        kind: "motor speed",
+        unit: "rad/s",
+        names: &["speed_max"],
+        lo: 0.0,
+        hi: 1000.0,
+        meant: &["rpm", "rad/s", "deg/s"],
+    },
+];
+
 /// The names of a table, for lookups.
 pub fn names(entries: &[Entry]) -> Vec<&'static str> {
     entries.iter().map(|e| e.name).collect()

@@ -85,6 +85,19 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         limits.append((e.name, e.unit, e.metric, e.definition))?;
     }
     d.set_item("motor_limits", limits)?;
+    // the magnitudes a typed value can plausibly have, by kind
+    let plausible = PyList::empty(py);
+    for e in islider_core::vocab::PLAUSIBLE {
+        plausible.append((
+            e.kind,
+            e.unit,
+            e.names.to_vec(),
+            e.lo,
+            e.hi,
+            e.meant.to_vec(),
+        ))?;
+    }
+    d.set_item("plausible", plausible)?;
     // names renamed to say what they are: (old, new), read for one release
     // with a deprecation warning (the metrics', and the motor check's columns)
     let renamed = PyList::empty(py);
