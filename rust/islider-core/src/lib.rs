@@ -19,6 +19,7 @@
 //!   - [`model::params`]: the design parameters (their table) and the feasibility rules;
 //!   - [`model::kinematics`]: stages, critical angles, x, φ, x_D and their θ-derivatives;
 //!   - [`model::dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
+//!   - [`model::loads`]: every joint and contact force at a node, from its accelerations;
 //!   - [`model::inertia`]: the load inertia reflected to the motor shaft, its range;
 //!   - [`model::partition`]: the paper's coordinate-partitioning route to M̂ (reference);
 //! - [`design`]: around a design, outside a run:

@@ -378,9 +378,18 @@ fn spring_p<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, k: &KinT<R>) -> R {
 }
 
 /// Generalized friction force on θ in the free slide [N m]:
-/// −μ m4 g tanh(x_D' θ̇ / v_ε) x_D' (zero while the slider is held, x_D' = 0).
+/// −μ m4 g tanh(x_D' θ̇ / v_ε) x_D' (zero while the slider is held, x_D' = 0):
+/// the slider's friction force ([`friction_force`]) times x_D'.
 #[inline(always)]
 pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
+    friction_force(c, k, omega) * k.xd_p
+}
+
+/// The guide's friction force on the slider along x [N]:
+/// −μ m4 g tanh(ẋ_D / v_ε), ẋ_D = x_D' θ̇ (the model's normal force m4 g,
+/// docs/model.md §4; 0 while the slider is held).
+#[inline(always)]
+pub fn friction_force<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
     let z = k.xd_p * omega * R::splat(1.0 / V_EPS);
     // tanh z rounds to ±1 for |z| ≥ 20, and a held slider (x_D' = 0) feels
     // none: when every lane is one or the other, skip the polynomial (the
@@ -391,17 +400,19 @@ pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
     } else {
         R::select(z.lt(R::splat(0.0)), R::splat(-1.0), R::splat(1.0))
     };
-    -c.fric * th * k.xd_p
+    -c.fric * th
 }
 
-/// [`friction`] for lanes of class `C` (see [`class`]): a held slider
-/// (x_D' = 0) feels none, −0 exactly as [`friction`] gives it.
+/// [`friction`] and [`friction_force`] for lanes of class `C` (see
+/// [`class`]): a held slider (x_D' = 0) feels none, −0 exactly as
+/// [`friction`] gives it. Returns (generalized force on θ, force on the slider).
 #[inline(always)]
-pub fn friction_in<R: Real, const C: u8>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
+pub fn friction_in<R: Real, const C: u8>(c: &Consts<R>, k: &KinT<R>, omega: R) -> (R, R) {
     if C == class::HELD {
-        R::splat(-0.0)
+        (R::splat(-0.0), R::splat(-0.0))
     } else {
-        friction(c, k, omega)
+        let f = friction_force(c, k, omega);
+        (f * k.xd_p, f)
     }
 }
 

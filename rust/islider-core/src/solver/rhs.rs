@@ -64,7 +64,7 @@ pub fn rhs_in<R: Real, const M: usize, const C: u8>(
     let k = kin_in::<R, C>(c, stage, st, ct);
     let red = reduced_in::<R, C>(c, sh.cylinder, stage, k, ct);
     let w = y[ix::OMEGA];
-    let q_fric = friction_in::<R, C>(c, &red.kin, w);
+    let (q_fric, f_fric) = friction_in::<R, C>(c, &red.kin, w);
     // a held slider feels no friction (q_fric = −0): the sums leave it out
     let held = C == class::HELD;
     let gr = c.gr;
@@ -105,6 +105,7 @@ pub fn rhs_in<R: Real, const M: usize, const C: u8>(
             torque,
             current,
             q_fric,
+            f_fric,
         },
     )
 }

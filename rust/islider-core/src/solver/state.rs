@@ -9,7 +9,8 @@
 //! and the RMS integrals ride in the same RK4 as the motion, so they are
 //! as accurate.
 
-use crate::model::dynamics::ReducedT;
+use crate::model::dynamics::{Model, ReducedT};
+use crate::model::loads::Loads;
 use crate::model::kinematics::{Constraint, Stage};
 
 /// Length of the integrated state.
@@ -47,6 +48,8 @@ pub struct AuxT<R> {
     pub current: R,
     /// Generalized friction force on θ [N m].
     pub q_fric: R,
+    /// The guide's friction force on the slider along x [N] (q_fric = f_fric x_D').
+    pub f_fric: R,
 }
 pub type Aux = AuxT<f64>;
 
@@ -71,6 +74,19 @@ impl Point {
     #[inline]
     pub fn theta(&self) -> f64 {
         unwrap(self.rev, self.y[ix::THETA])
+    }
+
+    /// Every joint and contact force at this node (docs/model.md §10).
+    #[inline(always)]
+    pub fn loads(&self, model: &Model) -> Loads {
+        model.loads(
+            self.stage,
+            self.y[ix::THETA],
+            &self.aux.red.kin,
+            self.y[ix::OMEGA],
+            self.aux.alpha,
+            self.aux.f_fric,
+        )
     }
 }
 

@@ -13,4 +13,5 @@ mod integrator;
 mod jerk;
 mod kinematics;
 mod layers;
+mod loads;
 mod proptest;
