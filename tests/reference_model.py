@@ -407,8 +407,16 @@ _NQ = 17
 CONSTRAINT_OF_STAGE = {1: "right_stop", 2: "left_stop", 3: "cylinder_free_length"}
 
 
-def _full_system(q, stage, theta, jm):
-    """(𝕄, Φ_q, index of the stage's own row) at θ in full coordinates."""
+def _full_system(q, stage, theta, jm, telescopic=False):
+    """(𝕄, Φ_q, index of the stage's own row) at θ in full coordinates.
+
+    ``telescopic=True`` keeps rods AB and CD on one axis by a prismatic joint
+    between them (their angles equal; the point of CD at the cylinder's centre
+    G_s moves with AB's across the axis ν) instead of tying the cylinder's
+    angle to both: the cylinder is then held by its pins B and C alone, and
+    the two rows' multipliers are the telescopic joint's bending moment about
+    G_s and its force across the axis (the model of the loads, docs/model.md
+    §10). The motion is the same either way."""
     pos = positions(q, stage, theta)
     phi, x = float(pos["phi"]), float(pos["x"])
     u = np.array([math.cos(phi), -math.sin(phi)])  # axis of AB, BC, CD (angle −φ)
@@ -445,8 +453,15 @@ def _full_system(q, stage, theta, jm):
     pin(point("crank", A), point("ab", A, -1.0))  # pin A
     pin(point("ab", B), point("bc", B, -1.0, -0.5))  # pin B: −(G_s − ℓu/2)˙
     pin(point("bc", C, 1.0, +0.5), point("cd", C, -1.0))  # pin C: (G_s + ℓu/2)˙
-    unit((_IX["ab"] + 2, 1.0), (_IX["bc"] + 2, -1.0))  # collinear
-    unit((_IX["bc"] + 2, 1.0), (_IX["cd"] + 2, -1.0))
+    if telescopic:
+        unit((_IX["cd"] + 2, 1.0), (_IX["ab"] + 2, -1.0))  # AB, CD parallel
+        nu = np.array([-u[1], u[0]])
+        gs = G["bc"]
+        va, vc = point("ab", gs), point("cd", gs)  # AB's and CD's point at G_s
+        rows.append(nu[0] * (vc[0] - va[0]) + nu[1] * (vc[1] - va[1]))
+    else:
+        unit((_IX["ab"] + 2, 1.0), (_IX["bc"] + 2, -1.0))  # collinear
+        unit((_IX["bc"] + 2, 1.0), (_IX["cd"] + 2, -1.0))
     s = _IX["slider"]
     pin(point("cd", D), (-_unit_row(s), -_unit_row(s + 1)))  # pin D
     unit((s + 1, 1.0))  # slider on the X axis
@@ -530,6 +545,75 @@ def impact_full_coordinates(p, stage_a, stage_b, theta_b, omega_before, jm=JM, h
         "energy_lost": float(0.5 * (v0 - v1) @ mm @ (v0 - v1)),
         "v_before": v0,
         "v_after": v1,
+    }
+
+
+def loads_full_coordinates(p, stage, theta, omega, alpha, cylinder="pneumatic", jm=JM):
+    """Every joint force at one state, from the multipliers of a full-coordinate solve.
+
+    The bodies of ``_full_system(..., telescopic=True)``; their accelerations
+    q̈ = J θ̈ + J' θ̇² (J = ``full_velocity`` per unit θ̇, J' its Richardson
+    difference in θ); the equations of motion
+
+        𝕄 q̈ + h = F + Φ_qᵀ λ + τ e_θ,
+
+    h the velocity terms of the cylinder's variable inertia ms ℓ²/12 (its
+    angle: (ms ℓ ℓ̇/6) ω; its length: −(ms ℓ/12) ω²), F gravity, the slider's
+    friction −μ m4 g tanh(ẋ_D/v_ε) and the cylinder's force law on ℓ (stages
+    1, 2), solved for the 16 multipliers λ and the crank torque τ (17
+    equations, 17 unknowns).  Each multiplier is a joint force by its row's
+    meaning (the signs of the names of docs/model.md §10).  Returns a dict of
+    the series channels' names (f_O_x ... f_stop) plus ``torque``.
+    """
+    q = _params(p)
+    th = float(theta)
+    _check_stage(stage)
+    mm, phi_q, own = _full_system(q, stage, th, jm, telescopic=True)
+    vel = full_velocity(q, stage, th, 1.0, jm)
+    dvel = _richardson(lambda t: full_velocity(q, stage, float(t), 1.0, jm), np.array(th))
+    v = vel * omega
+    acc = vel * alpha + dvel * omega * omega
+    x = float(positions(q, stage, th)["x"])
+    ib = _IX["bc"] + 2
+    h = np.zeros(_NQ)
+    h[ib] = q["ms"] * x * v[_I_LEN] / 6.0 * v[ib]
+    h[_I_LEN] = -q["ms"] * x / 12.0 * v[ib] ** 2
+    f = np.zeros(_NQ)
+    for body, m in (("crank", "m1"), ("ab", "m2"), ("bc", "ms"), ("cd", "m3"), ("slider", "m4")):
+        f[_IX[body] + 1] = -q[m] * q["g"]
+    s = _IX["slider"]
+    f[s] = -q["mu"] * q["m4"] * q["g"] * math.tanh(v[s] / V_EPS)
+    if stage in (1, 2):
+        if cylinder == "spring":
+            f[_I_LEN] = q["k"] * x if stage == 1 else -q["k"] * x
+        elif cylinder == "hooke":
+            f[_I_LEN] = -q["k"] * (x - q["ls"])
+    k = np.column_stack([phi_q.T, _unit_row(_IX["crank"] + 2)])
+    z = np.linalg.solve(k, mm @ acc + h - f)
+    lam, tau = z[:-1], float(z[-1])
+    # rows in _full_system's order: O, A, B, C, prism angle, prism across, D, ...
+    lo, la, lb, lc = lam[0:2], lam[2:4], lam[4:6], lam[6:8]
+    lm, lt, ld, ln = lam[8], lam[9], lam[10:12], lam[12]
+    del lb, lc
+    lown = float(lam[own])
+    if stage == 3:
+        f_cyl, f_stop = lown, 0.0
+    else:
+        f_cyl, f_stop = f[_I_LEN], (-lown if stage == 1 else lown)
+    return {
+        "f_O_x": lo[0],
+        "f_O_y": lo[1],
+        "f_A_x": -la[0],
+        "f_A_y": -la[1],
+        "f_D_x": -ld[0],
+        "f_D_y": -ld[1],
+        "f_cyl": f_cyl,
+        "f_cyl_side": lt,
+        "m_cyl": lm,
+        "f_guide": ln,
+        "f_friction": f[s],
+        "f_stop": f_stop,
+        "torque": tau,
     }
 
 

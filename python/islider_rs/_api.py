@@ -243,7 +243,13 @@ class Result:
     Time series on the grid t_k = k dt (arrays): t [s], theta [rad],
     omega [rad/s], alpha [rad/s²], stage, x [m], x_dot [m/s], x_ddot [m/s²],
     phi [rad], phi_dot [rad/s], phi_ddot [rad/s²], xd [m], xd_dot [m/s],
-    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A], xd_dddot [m/s³].
+    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A], xd_dddot [m/s³],
+    and the loads [N, N m] (docs/model.md §10): f_O_x, f_O_y (the ground on the
+    crank at O), f_A_x, f_A_y (the crank on rod AB at A), f_D_x, f_D_y (rod CD on
+    the slider at D), f_cyl (the cylinder's axial force, + in compression),
+    f_cyl_side, m_cyl (force across the axis and bending moment at the
+    cylinder's telescopic joint), f_guide (+ up), f_friction (along x), f_stop
+    (+ when the stop pushes; 0 in the free slide).
     ``events``: the stage changes; ``energy``: the ledger arrays kinetic,
     potential, w_motor, w_damping, w_friction, impact_loss [J] and
     ``closure`` [J]; ``metrics``: docs/model.md §7, last complete
@@ -268,6 +274,18 @@ class Result:
     torque: Array
     current: Array
     xd_dddot: Array
+    f_O_x: Array
+    f_O_y: Array
+    f_A_x: Array
+    f_A_y: Array
+    f_D_x: Array
+    f_D_y: Array
+    f_cyl: Array
+    f_cyl_side: Array
+    m_cyl: Array
+    f_guide: Array
+    f_friction: Array
+    f_stop: Array
 
     def __init__(self, raw: dict[str, Any], options: dict[str, Any]) -> None:
         self._series: dict[str, np.ndarray] = raw["series"]

@@ -50,6 +50,7 @@ class DesignForKw(TypedDict, total=False):
     locate_events: bool
     until: str
     settle_tol: float
+    loads: bool
 
 
 class SimulateKw(DesignForKw, total=False):
@@ -102,7 +103,10 @@ class RunOptions:
     revolution's) or "settled" (stop once the motion is periodic to within
     settle_tol; t_end is then a time limit). settle_tol [1]: the relative
     distance of a revolution's start state from the periodic orbit that
-    counts as settled (default 1e-9). tol [1]: a relative accuracy target
+    counts as settled (default 1e-9). loads: compute the per-revolution load
+    metrics (bearing, cylinder, guide and stop forces, ``stage_model_holds``;
+    docs/metrics.md); off by default (they are NaN), since with it a batch
+    runs each design on the scalar path instead of the SIMD kernel. tol [1]: a relative accuracy target
     (1e-12 to 1e-2; None, the default, is off): each design's step is then
     chosen for it and dt is not used — give one of dt and tol; the step
     chosen and the error estimated are the metrics ``dt`` and
@@ -125,6 +129,7 @@ class RunOptions:
     locate_events: bool = CORE
     until: str = CORE
     settle_tol: float = CORE
+    loads: bool = CORE
     tol: float | None = CORE
 
     def __post_init__(self) -> None:

@@ -358,6 +358,12 @@ options_table! {
     /// orbit [1].
     settle_tol ["1"]: f64 = SETTLE_TOL,
         "relative distance from the periodic orbit that counts as settled";
+    /// Compute the per-revolution load metrics (docs/metrics.md, "Loads"):
+    /// off by default (NaN), as they cost a batch its SIMD kernel — with
+    /// `loads` each design of a batch runs on the scalar path, which gives
+    /// `simulate`'s bits. The load channels of `simulate` are always there.
+    loads: bool = false,
+        "compute the load metrics (bearing, cylinder, guide and stop forces; off by default: NaN)";
     /// Relative accuracy target [1]: `Some(tol)` chooses each design's step
     /// for it ([`crate::run::step_choice`], docs/accuracy.md) and `dt` is not used;
     /// `None` (the default) runs the fixed step `dt`.

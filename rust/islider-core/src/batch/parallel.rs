@@ -233,8 +233,9 @@ pub fn run_batch_recording(
 /// Run a group of at most one SIMD width of models at the fixed step of
 /// `spec`, metrics only: in lockstep, or (a nearly empty group costs a
 /// whole vector pass) on the scalar path, which computes the same bits.
+/// The load metrics (option `loads`) are computed on the scalar path only.
 fn run_models(models: &[Model], spec: &RunSpec) -> Vec<Result<Metrics>> {
-    if 2 * models.len() < Isa::current().lanes() {
+    if spec.opts.loads || 2 * models.len() < Isa::current().lanes() {
         models
             .iter()
             .map(|m| simulate_metrics(m, &spec.drive, &spec.opts))

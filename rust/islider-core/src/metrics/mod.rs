@@ -2,6 +2,7 @@
 //! streams past. Bottom-up:
 //!
 //! - [`table`]: the metric tables (per revolution, per run), their accuracy classes and columns;
+//! - [`loads`]: the per-revolution load metrics (with the run option `loads`);
 //! - [`revolution`]: the revolution being accumulated, closed into its metrics;
 //! - [`settle`]: when a run counts as settled, and its settling time;
 //! - [`run_level`]: the run's peaks with the time of each, and the regen sum;
@@ -9,6 +10,7 @@
 //! - [`sink`]: the sink that streams a run into its metrics.
 
 pub mod ledger;
+pub mod loads;
 pub mod revolution;
 pub mod run_level;
 pub mod settle;

@@ -8,6 +8,7 @@
 //! (grid times and the one-sided values at each stage change); RMS values
 //! come from the integrals ∫q² dt carried in the RK4 state.
 
+use crate::metrics::loads::LoadsAcc;
 use crate::metrics::table::RevStats;
 use crate::model::kinematics::Constraint;
 use crate::solver::state::{ix, time_derivatives, Event, Point};
@@ -34,6 +35,8 @@ pub(super) struct Open {
     hit_impulse: [f64; 2],
     hit_loss: [f64; 2],
     leave_loss: [f64; 2],
+    /// The load metrics (taken in only with the run option `loads`).
+    pub(super) loads: LoadsAcc,
 }
 
 impl Open {
@@ -58,6 +61,7 @@ impl Open {
             hit_impulse: [f64::NAN; 2],
             hit_loss: [0.0; 2],
             leave_loss: [0.0; 2],
+            loads: LoadsAcc::EMPTY,
         }
     }
 
@@ -108,7 +112,7 @@ impl Open {
     pub(super) fn close(&self, end: &Point, theta_span: f64, regen: f64) -> RevStats {
         let period = end.t - self.t_start;
         let omega_mean = theta_span / period;
-        RevStats {
+        let mut r = RevStats {
             dwell_right: self.dwell[0],
             dwell_left: self.dwell[1],
             period,
@@ -132,6 +136,9 @@ impl Open {
             hit_loss_left: self.hit_loss[1],
             leave_loss_right: self.leave_loss[0],
             leave_loss_left: self.leave_loss[1],
-        }
+            ..RevStats::NAN
+        };
+        self.loads.close(period, &mut r);
+        r
     }
 }

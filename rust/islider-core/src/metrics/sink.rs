@@ -8,6 +8,7 @@ use crate::metrics::revolution::Open;
 use crate::metrics::run_level::{Regen, RunPeak};
 use crate::metrics::settle::{SettleRule, Settling};
 use crate::metrics::table::{Metrics, RevStats, N_REV};
+use crate::model::dynamics::Model;
 use crate::solver::state::{ix, power_back, Event, Point, Sink};
 use std::f64::consts::TAU;
 
@@ -24,6 +25,8 @@ pub struct MetricsSink {
     current_run: RunPeak,
     regen: Regen,
     ledger: LedgerTrack,
+    /// The model whose loads the load metrics take in (run option `loads`).
+    loads: Option<Model>,
 }
 
 impl Default for MetricsSink {
@@ -45,7 +48,14 @@ impl MetricsSink {
             current_run: RunPeak::NONE,
             regen: Regen::default(),
             ledger: LedgerTrack::default(),
+            loads: None,
         }
+    }
+
+    /// Also take in the loads of `model` at every node (the load metrics).
+    pub fn with_loads(mut self, model: &Model) -> Self {
+        self.loads = Some(*model);
+        self
     }
 
     /// The regen sum's state (for a batch's vector path).
@@ -122,6 +132,15 @@ impl MetricsSink {
     }
 }
 
+/// A node into the open revolution, its loads too when `loads` is given.
+#[inline(always)]
+fn observe(open: &mut Open, loads: Option<&Model>, pt: &Point) {
+    open.observe(pt);
+    if let Some(model) = loads {
+        open.loads.observe(pt.t, pt.stage, &pt.loads(model));
+    }
+}
+
 impl Sink for MetricsSink {
     #[inline(always)]
     fn sample(&mut self, pt: &Point) {
@@ -130,7 +149,7 @@ impl Sink for MetricsSink {
         }
         self.observe_run(pt);
         if let Some(open) = self.open.as_mut() {
-            open.observe(pt);
+            observe(open, self.loads.as_ref(), pt);
         }
     }
 
@@ -143,7 +162,7 @@ impl Sink for MetricsSink {
         self.observe_run(after);
         let mut closed = None;
         if let Some(open) = self.open.as_mut() {
-            open.observe(before);
+            observe(open, self.loads.as_ref(), before);
             if ev.from_stage == 1 || ev.from_stage == 2 {
                 open.dwell[(ev.from_stage - 1) as usize] += ev.t - open.seg_t0;
             }
@@ -167,7 +186,7 @@ impl Sink for MetricsSink {
             self.open = Some(Open::start(after, self.regen.total));
         }
         if let Some(open) = self.open.as_mut() {
-            open.observe(after);
+            observe(open, self.loads.as_ref(), after);
             open.take_event(ev);
         }
     }

@@ -43,6 +43,7 @@ impl Accuracy {
 macro_rules! metric_table {
     ($( $name:ident : $unit:literal, $acc:ident, $long:literal, $def:literal; )*) => {
         /// Metrics of one revolution (or their average over revolutions).
+        #[allow(non_snake_case)]
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct RevStats {
             $( #[doc = $def] pub $name: f64, )*
@@ -99,6 +100,23 @@ metric_table! {
     hit_loss_left: "J", Events, "energy lost arriving at the left stop", "sum of the energy lost at the revolution's arrivals at the left stop (entries into stage 2)";
     leave_loss_right: "J", Events, "energy lost leaving the right stop", "sum of the energy lost where the cylinder reaches its free length as the slider leaves the right stop (stage 1 to 3)";
     leave_loss_left: "J", Events, "energy lost leaving the left stop", "sum of the energy lost where the cylinder reaches its free length as the slider leaves the left stop (stage 2 to 3)";
+    load_peak_O: "N", Grid, "peak bearing load at O", "max |F_O| over the revolution's nodes, the ground's force on the crank (docs/model.md §10; NaN unless loads=True)";
+    load_peak_A: "N", Grid, "peak bearing load at A", "max |F_A| over the revolution's nodes, the crank's force on rod AB (NaN unless loads=True)";
+    load_peak_D: "N", Grid, "peak bearing load at D", "max |F_D| over the revolution's nodes, rod CD's force on the slider (NaN unless loads=True)";
+    load_rms_O: "N", Grid, "RMS bearing load at O", "sqrt(∫|F_O|² dt / period), trapezoids over the revolution's nodes (NaN unless loads=True)";
+    load_rms_A: "N", Grid, "RMS bearing load at A", "sqrt(∫|F_A|² dt / period), trapezoids over the revolution's nodes (NaN unless loads=True)";
+    load_rms_D: "N", Grid, "RMS bearing load at D", "sqrt(∫|F_D|² dt / period), trapezoids over the revolution's nodes (NaN unless loads=True)";
+    cyl_force_max: "N", Grid, "largest cylinder axial force", "max f_cyl (+ compression) over the revolution's nodes (NaN unless loads=True)";
+    cyl_force_min: "N", Grid, "smallest cylinder axial force", "min f_cyl (− tension) over the revolution's nodes (NaN unless loads=True)";
+    cyl_force_free_max: "N", Grid, "largest cylinder force in the free slide", "max |f_cyl| over the revolution's stage-3 nodes: what the cylinder must hold at its free length (NaN unless loads=True)";
+    cyl_side_peak: "N", Grid, "peak side force at the cylinder's telescopic joint", "max |f_cyl_side| over the revolution's nodes (NaN unless loads=True)";
+    cyl_moment_peak: "N m", Grid, "peak bending moment at the cylinder's telescopic joint", "max |m_cyl| over the revolution's nodes (NaN unless loads=True)";
+    guide_force_peak: "N", Grid, "peak guide normal force", "max |f_guide| over the revolution's nodes (NaN unless loads=True)";
+    stop_force_peak_right: "N", Grid, "peak right-stop force while dwelling", "max f_stop over the revolution's stage-1 nodes (the impact impulses excluded; NaN if no dwell, or unless loads=True)";
+    stop_force_peak_left: "N", Grid, "peak left-stop force while dwelling", "max f_stop over the revolution's stage-2 nodes (the impact impulses excluded; NaN if no dwell, or unless loads=True)";
+    stop_force_min_right: "N", Grid, "minimum right-stop force while dwelling", "min f_stop over the revolution's stage-1 nodes: < 0 means the stop would have to pull (NaN if no dwell, or unless loads=True)";
+    stop_force_min_left: "N", Grid, "minimum left-stop force while dwelling", "min f_stop over the revolution's stage-2 nodes: < 0 means the stop would have to pull (NaN if no dwell, or unless loads=True)";
+    stage_model_holds: "1", Discrete, "the staged model holds (1) or not (0)", "1 if every dwell's stop force stays >= -1e-9 of the revolution's largest bearing load (a stop can only push), else 0 (NaN unless loads=True)";
 }
 
 macro_rules! run_table {

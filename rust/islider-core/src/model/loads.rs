@@ -204,12 +204,16 @@ pub fn loads_in<R: Real, const C: u8>(
         (x_force, n_force, fcu, law, stop, sp(0.0))
     };
     let free = || {
-        // the slider slides: X is the friction; the lock takes the axial force
-        let x_force = f_fric;
+        // the slider slides: X is the friction; the lock takes the axial
+        // force. Where x_D' is exactly 0 (a dead centre of the conventional
+        // mechanism) the slider stands and feels none: f_fric there is the
+        // sign of tanh's rounding shortcut, which only ever enters the
+        // dynamics times x_D' (dynamics::friction_force)
+        let x_force = R::select(k.xd_p.eq(sp(0.0)), sp(0.0), f_fric);
         let n_force = (q - x_force * s) / co;
         let fcu = x_force * co - n_force * s - d3u - d4u;
         let f_cyl = half * dsu - kappa - fcu;
-        (x_force, n_force, fcu, f_cyl, sp(0.0), f_fric)
+        (x_force, n_force, fcu, f_cyl, sp(0.0), x_force)
     };
     let (x_force, n_force, fcu, f_cyl, f_stop, f_friction) = match C {
         class::HELD => held(),

@@ -101,7 +101,7 @@ fn simulate_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Sim
     let stepper = Stepper::new(model, *drive, opts.impact);
     let mut sink = (
         SeriesSink::new(&stepper, opts.n_steps() + 1),
-        MetricsSink::new(SettleRule::new(drive, opts)),
+        metrics_sink(model, drive, opts),
     );
     stepper.run(opts, &mut sink)?;
     crate::metrics::ledger::check(model, drive, opts, sink.1.ledger())?;
@@ -139,13 +139,23 @@ pub fn simulate_metrics(model: &Model, drive: &Drive, opts: &RunOptions) -> Resu
 /// [`simulate_metrics`] at the fixed step `opts.dt`.
 fn metrics_fixed(model: &Model, drive: &Drive, opts: &RunOptions) -> Result<Metrics> {
     let stepper = Stepper::new(model, *drive, opts.impact);
-    let mut sink = MetricsSink::new(SettleRule::new(drive, opts));
+    let mut sink = metrics_sink(model, drive, opts);
     stepper.run(opts, &mut sink)?;
     crate::metrics::ledger::check(model, drive, opts, sink.ledger())?;
     let mut metrics = sink.finish();
     with_inertia(&mut metrics, model, drive);
     stamp(&mut metrics, opts);
     check_result(metrics)
+}
+
+/// The metrics sink of a scalar run (the loads' too with the option `loads`).
+fn metrics_sink(model: &Model, drive: &Drive, opts: &RunOptions) -> MetricsSink {
+    let sink = MetricsSink::new(SettleRule::new(drive, opts));
+    if opts.loads {
+        sink.with_loads(model)
+    } else {
+        sink
+    }
 }
 
 /// The step metrics of a fixed-step run: dt the run's, no error estimate

@@ -3,7 +3,8 @@
 
 use crate::error::{Error, Result, Rule};
 use crate::options::RunOptions;
-use crate::series::time_series::{channels, Ch, Higher, CHANNELS};
+use crate::model::loads::Loads;
+use crate::series::time_series::{channels, Ch, Higher, CHANNELS, FIRST_LOAD_CHANNEL};
 use crate::solver::state::Point;
 use crate::solver::stepper::Stepper;
 use crate::vocab::{lookup, names};
@@ -65,7 +66,12 @@ impl Record {
         } else {
             Higher::NONE
         };
-        let c = channels(pt, &hi);
+        let ld = if self.channels.iter().any(|&c| c >= FIRST_LOAD_CHANNEL) {
+            pt.loads(stepper.model)
+        } else {
+            Loads::default()
+        };
+        let c = channels(pt, &hi, &ld);
         for (j, &ch) in self.channels.iter().enumerate() {
             buf[base + j * n_out + slot] = c[ch];
         }
@@ -96,6 +102,16 @@ impl Record {
     /// Whether the run can be recorded: the designs of a batch share one
     /// grid, so not with `tol` (each design has its own step).
     pub fn check_run(&self, opts: &RunOptions) -> Result<()> {
+        if opts.loads {
+            return Err(Error::new(
+                "record",
+                Rule::BadOption,
+                "record= with loads=True is not available yet: the load metrics run on the \
+                 scalar path, the record on the SIMD kernel (record the load channels, \
+                 f_O_x ..., without loads=True; or simulate(..., loads=True) per design)"
+                    .to_string(),
+            ));
+        }
         if opts.tol.is_some() {
             return Err(Error::new(
                 "record",

@@ -5,6 +5,7 @@
 //! (docs/metrics.md; docs/model.md §7).
 
 use crate::model::dynamics::Model;
+use crate::model::loads::Loads;
 use crate::model::kinematics::third;
 use crate::simd::lanes::{Real, F};
 use crate::solver::state::{ix, time_derivatives, Event, Point, Sink, NY};
@@ -108,7 +109,7 @@ impl Higher {
 }
 
 macro_rules! channel_table {
-    (|$pt:ident, $k:ident, $d:ident, $hi:ident| $( $name:ident : $unit:literal, $long:literal = $value:expr; )*) => {
+    (|$pt:ident, $k:ident, $d:ident, $hi:ident, $ld:ident| $( $name:ident : $unit:literal, $long:literal = $value:expr; )*) => {
         /// The time-series channels: name, unit, long name (in output order).
         pub const CHANNELS: &[Entry] = &[
             $( Entry { name: stringify!($name), unit: $unit, long_name: $long, definition: "" }, )*
@@ -124,6 +125,7 @@ macro_rules! channel_table {
         pub enum Ch { $( $name, )* }
 
         /// The channels of a run, one column each, on the grid t_k.
+        #[allow(non_snake_case)]
         #[derive(Clone, Debug, Default)]
         pub struct Channels { $( pub $name: Vec<f64>, )* }
 
@@ -145,9 +147,11 @@ macro_rules! channel_table {
         }
 
         /// The time-series values of a node, in the order of [`CHANNELS`]
-        /// (`hi`: the node's [`Higher`] derivatives, or [`Higher::NONE`]).
+        /// (`hi`: the node's [`Higher`] derivatives, or [`Higher::NONE`];
+        /// `ld`: its loads, [`Point::loads`], or [`Loads::default`] when no
+        /// load channel is wanted).
         #[inline(always)]
-        pub fn channels($pt: &Point, $hi: &Higher) -> [f64; N_CHANNELS] {
+        pub fn channels($pt: &Point, $hi: &Higher, $ld: &Loads) -> [f64; N_CHANNELS] {
             let $k = &$pt.aux.red.kin;
             let $d = time_derivatives($pt);
             [ $( $value, )* ]
@@ -157,9 +161,9 @@ macro_rules! channel_table {
 
 // each channel: name: unit, long name = its value at a node `pt` (with `k`
 // its kinematics, `d` the time derivatives [ẋ, ẍ, φ̇, φ̈, ẋ_D, ẍ_D] and `hi`
-// θ⃛ and x_D''')
+// θ⃛ and x_D''', `ld` the loads, docs/model.md §10)
 channel_table! {
-    |pt, k, d, hi|
+    |pt, k, d, hi, ld|
     t: "s", "time" = pt.t;
     theta: "rad", "crank angle θ (unwrapped)" = pt.theta();
     omega: "rad/s", "crank speed θ̇" = pt.y[ix::OMEGA];
@@ -181,7 +185,23 @@ channel_table! {
         let (w, a) = (pt.y[ix::OMEGA], pt.aux.alpha);
         hi.xd_ppp * w * w * w + 3.0 * k.xd_pp * w * a + k.xd_p * hi.alpha_dot
     };
+    // the loads (frame: x along the slide towards the stops, y up, origin O)
+    f_O_x: "N", "force of the ground on the crank at O, x" = ld.f_o[0];
+    f_O_y: "N", "force of the ground on the crank at O, y" = ld.f_o[1];
+    f_A_x: "N", "force of the crank on rod AB at A, x" = ld.f_a[0];
+    f_A_y: "N", "force of the crank on rod AB at A, y" = ld.f_a[1];
+    f_D_x: "N", "force of rod CD on the slider at D, x" = ld.f_d[0];
+    f_D_y: "N", "force of rod CD on the slider at D, y" = ld.f_d[1];
+    f_cyl: "N", "cylinder axial force (+ compression)" = ld.f_cyl;
+    f_cyl_side: "N", "force across the cylinder's axis at its telescopic joint" = ld.f_cyl_side;
+    m_cyl: "N m", "bending moment at the cylinder's telescopic joint" = ld.m_cyl;
+    f_guide: "N", "guide normal force on the slider (+ up)" = ld.f_guide;
+    f_friction: "N", "guide friction force on the slider, along x" = ld.f_friction;
+    f_stop: "N", "active stop's force on the slider (+ pushing)" = ld.f_stop;
 }
+
+/// The first load channel: channels from here on need [`Point::loads`].
+pub const FIRST_LOAD_CHANNEL: usize = Ch::f_O_x as usize;
 
 /// Time series of a run on the grid t_k: the channels (reached as fields
 /// through `Deref`: `ts.omega`), the drive's state, the energy ledger and
@@ -261,9 +281,10 @@ impl Sink for SeriesSink<'_> {
             .model()
             .potential(pt.stage, pt.y[ix::THETA].sin(), &pt.aux.red.kin);
         let hi = Higher::for_slider(self.stepper, pt);
+        let ld = pt.loads(self.model());
         let ts = &mut self.ts;
         let w = pt.y[ix::OMEGA];
-        ts.channels.push(&channels(pt, &hi));
+        ts.channels.push(&channels(pt, &hi, &ld));
         ts.drive_state.push(pt.y[ix::DRIVE]);
         ts.kinetic.push(0.5 * pt.aux.red.m * w * w);
         ts.potential.push(potential);

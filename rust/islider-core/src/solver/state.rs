@@ -48,7 +48,9 @@ pub struct AuxT<R> {
     pub current: R,
     /// Generalized friction force on θ [N m].
     pub q_fric: R,
-    /// The guide's friction force on the slider along x [N] (q_fric = f_fric x_D').
+    /// The guide's friction force on the slider along x [N] (q_fric = f_fric x_D';
+    /// ±μ m4 g where x_D' = 0 exactly, and not 0 for a held lane of a mixed SIMD
+    /// group: only q_fric and the loads' free slide, which mask those, use it).
     pub f_fric: R,
 }
 pub type Aux = AuxT<f64>;

@@ -308,6 +308,8 @@ fn residual(
     }
     f.push(tot);
     m.push(mom);
+    // the crank's moment balance the core solved for is the drive's torque
+    m.push(ld.torque - torque);
     // the stage's constraints: the free slide has no stop force; a held
     // slider has no friction and the cylinder follows its force law
     let law = match (cyl, stage) {
@@ -317,7 +319,11 @@ fn residual(
         (Cylinder::Spring, _) => -p.k * x,
         (Cylinder::Hooke, _) => -p.k * (x - p.ls),
     };
+    // and the friction is the model's, −μ m4 g tanh(ẋ_D / v_ε) (docs/model.md §4)
+    let xd_dot = g.d[0].rate(w, a).0;
+    let fric = -p.mu * p.m4 * p.g * (xd_dot / islider_core::model::dynamics::V_EPS).tanh();
     f.push([ld.f_cyl - law, if stage == 3 { ld.f_stop } else { ld.f_friction }]);
+    f.push([ld.f_friction - fric, 0.0]);
     let fmax = [
         norm(ld.f_o),
         norm(ld.f_a),
@@ -421,6 +427,63 @@ fn check_run(p: &Params, drive: Drive, opts: &RunOptions, what: &str) -> [usize;
         worst.1
     );
     seen
+}
+
+/// The check can fail: a node's loads with any one force moved by 1e-7 of
+/// the largest force leave a residual far above the tolerance.
+#[test]
+fn the_newton_euler_residual_sees_any_one_force_moved() {
+    let p = Params {
+        k: 300.0,
+        ..Params::default()
+    };
+    let drive = Drive::default();
+    let opts = RunOptions {
+        t_end: 0.3,
+        dt: 2e-4,
+        cylinder: Cylinder::Hooke,
+        ..Default::default()
+    };
+    let model = Model::new(&p, drive.jm(), opts.cylinder, opts.mechanism).unwrap();
+    let mut tried = [0; 3];
+    for node in record(&model, drive, &opts).iter().step_by(97) {
+        let Node::Sample(pt) = node else { continue };
+        let ld = pt.loads(&model);
+        let (th, w, a, tq) = (pt.y[ix::THETA], pt.y[ix::OMEGA], pt.aux.alpha, pt.aux.torque);
+        let r0 = residual(&p, drive.jm(), pt.stage, th, w, a, tq, &ld, opts.cylinder);
+        assert!(r0 <= 1e-9, "unperturbed residual {r0:e}");
+        let big = [ld.f_o[0], ld.f_o[1], ld.f_a[0], ld.f_a[1], ld.f_d[0], ld.f_d[1]]
+            .into_iter()
+            .map(f64::abs)
+            .fold(ld.f_guide.abs(), f64::max);
+        let dv = 1e-7 * big;
+        let moves: [fn(&mut Loads, f64); 16] = [
+            |l, d| l.f_o[0] += d,
+            |l, d| l.f_o[1] += d,
+            |l, d| l.f_a[0] += d,
+            |l, d| l.f_a[1] += d,
+            |l, d| l.f_b[0] += d,
+            |l, d| l.f_b[1] += d,
+            |l, d| l.f_c[0] += d,
+            |l, d| l.f_c[1] += d,
+            |l, d| l.f_d[0] += d,
+            |l, d| l.f_d[1] += d,
+            |l, d| l.f_cyl += d,
+            |l, d| l.f_cyl_side += d,
+            |l, d| l.m_cyl += d * 0.1,
+            |l, d| l.f_guide += d,
+            |l, d| if l.f_stop != 0.0 { l.f_stop += d } else { l.f_friction += d },
+            |l, d| l.torque += d * 0.1,
+        ];
+        for (i, mv) in moves.iter().enumerate() {
+            let mut bad = ld;
+            mv(&mut bad, dv);
+            let r = residual(&p, drive.jm(), pt.stage, th, w, a, tq, &bad, opts.cylinder);
+            assert!(r > 1e-8, "stage {} move {i}: residual {r:e} does not see it", pt.stage);
+        }
+        tried[pt.stage as usize - 1] += 1;
+    }
+    assert!(tried.iter().all(|&n| n > 0), "stages tried {tried:?}");
 }
 
 /// Every drive, cylinder model and impact law, the paper's design, every
