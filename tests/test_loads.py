@@ -110,3 +110,121 @@ def test_load_channels_are_bit_identical_in_a_batch_record():
         for j, r in enumerate(runs):
             for k in LOADS:
                 assert np.array_equal(out["record"][k][j], getattr(r, k)), (threads, j, k)
+
+
+LOAD_METRICS = (
+    "load_peak_O",
+    "load_peak_A",
+    "load_peak_D",
+    "load_rms_O",
+    "load_rms_A",
+    "load_rms_D",
+    "cyl_force_max",
+    "cyl_force_min",
+    "cyl_force_free_max",
+    "cyl_side_peak",
+    "cyl_moment_peak",
+    "guide_force_peak",
+    "stop_force_peak_right",
+    "stop_force_peak_left",
+    "stop_force_min_right",
+    "stop_force_min_left",
+    "stage_model_holds",
+)
+
+
+def _last_revolution(r):
+    """Grid indices of the reported (last complete) revolution: between the
+    last two revolution starts (forward crossings of θ4)."""
+    starts = r.events.t[r.events.revolution_start]
+    t0, t1 = starts[-2], starts[-1]
+    return np.flatnonzero((r.t >= t0) & (r.t <= t1)), t0, t1
+
+
+@pytest.mark.filterwarnings("ignore::islider_rs.StageModelWarning")
+@pytest.mark.parametrize("cylinder", ["pneumatic", "hooke"])
+def test_load_metrics_are_the_revolutions_loads(cylinder):
+    """Peaks, extremes and RMS of the reported revolution against the same
+    quantities over its grid samples: the metrics also take in both sides of
+    every stage change, so a peak is at least the grid's and within a step's
+    change of it, and the trapezoid RMS agrees to O(dt)."""
+    p = isl.Params(k=600.0)
+    r = isl.simulate(p, isl.DcMotor(), 1.2, dt=1e-4, cylinder=cylinder, loads=True)
+    m = r.metrics
+    idx, t0, t1 = _last_revolution(r)
+    assert abs((t1 - t0) - m["period"]) < 1e-12
+    mag = {b: np.hypot(getattr(r, f"f_{b}_x")[idx], getattr(r, f"f_{b}_y")[idx]) for b in "OAD"}
+
+    def within(v, metric, grid):
+        # a metric node beyond the grid (a stage change's one-sided value) is
+        # within a step of a grid node: at most the largest change per step
+        step = np.abs(np.diff(grid)).max()
+        assert grid.max() <= metric <= grid.max() + step, (v, metric, grid.max(), step)
+
+    for b in "OAD":
+        within(b, m[f"load_peak_{b}"], mag[b])
+        rms = np.sqrt(np.trapezoid(mag[b] ** 2, r.t[idx]) / (r.t[idx[-1]] - r.t[idx[0]]))
+        # the grid's trapezoids cut across the loads' jumps at the four stage
+        # changes (θ̈ jumps there), which the metric's one-sided nodes keep:
+        # an O(dt) difference, ~jump² dt / period
+        assert abs(m[f"load_rms_{b}"] - rms) <= 5e-3 * rms, b
+    fc = r.f_cyl[idx]
+    within("cyl max", m["cyl_force_max"], fc)
+    within("cyl min", -m["cyl_force_min"], -fc)
+    free = idx[r.stage[idx] == 3]
+    within("cyl free", m["cyl_force_free_max"], np.abs(r.f_cyl[free]))
+    for side, s in (("right", 1), ("left", 2)):
+        held = idx[r.stage[idx] == s]
+        fs = r.f_stop[held]
+        within(side, m[f"stop_force_peak_{side}"], fs)
+        within(side, -m[f"stop_force_min_{side}"], -fs)
+    for k, ch in (("cyl_side_peak", "f_cyl_side"), ("cyl_moment_peak", "m_cyl"), ("guide_force_peak", "f_guide")):
+        within(k, m[k], np.abs(getattr(r, ch)[idx]))
+    holds = m["stop_force_min_right"] >= 0 and m["stop_force_min_left"] >= 0
+    assert m["stage_model_holds"] == (1.0 if holds else 0.0)
+
+
+def test_stage_model_holds_flips_with_the_cylinder_force():
+    """A heavy rod CD (m3 = 2 kg) at 40 rad/s pulls the slider off the right
+    stop near the end of its dwell when the cylinder exerts no force
+    (pneumatic: only the rods' inertia and weight press on the stops): the
+    stop would have to pull, the staged model fails, simulate warns. A Hooke
+    cylinder, compressed while the slider is at the right stop, pushes it
+    back on: the model holds."""
+    p = isl.Params(m3=2.0, k=2000.0)
+    drive, t_end = isl.ConstantSpeed(40.0), 4 * np.pi / 40.0 * 1.2
+    with pytest.warns(isl.StageModelWarning, match=r"right stop would have to pull .* near t=.* theta=") as w:
+        r = isl.simulate(p, drive, t_end, loads=True)
+    m = r.metrics
+    assert m["stop_force_min_right"] < 0.0 < m["stop_force_min_left"]
+    assert m["stage_model_holds"] == 0.0
+    assert f"{-m['stop_force_min_right']:.4g} N" in str(w[0].message)
+    # the series say the same: the dwell's lowest stop force is below 0
+    idx, _, _ = _last_revolution(r)
+    held = idx[r.stage[idx] == 1]
+    assert r.f_stop[held].min() < 0.0
+    stiff = isl.simulate(p, drive, t_end, cylinder="hooke", loads=True).metrics
+    assert stiff["stage_model_holds"] == 1.0
+    assert min(stiff["stop_force_min_right"], stiff["stop_force_min_left"]) > 0.0
+    # without loads there is no verdict and no warning (the filter makes one an error)
+    assert np.isnan(isl.simulate(p, drive, t_end).metrics["stage_model_holds"])
+
+
+@pytest.mark.filterwarnings("ignore::islider_rs.StageModelWarning")
+def test_load_metrics_on_request_change_nothing_else_and_match_the_batch():
+    off = isl.simulate(isl.Params(), isl.DcMotor(), 1.0).metrics
+    on = isl.simulate(isl.Params(), isl.DcMotor(), 1.0, loads=True).metrics
+    for k in LOAD_METRICS:
+        assert np.isnan(off[k]) and np.isfinite(on[k]), k
+    for k, v in off.items():
+        if k not in LOAD_METRICS and k.removesuffix("_avg") not in LOAD_METRICS:
+            assert np.array_equal(v, on[k], equal_nan=True), k
+    m4 = [3.0, 2.0, 2.5, 1.5, 3.5]
+    runs = [isl.simulate(isl.Params(m4=a), isl.DcMotor(), 1.0, cylinder="hooke", loads=True) for a in m4]
+    for threads in (1, 2):
+        out = isl.simulate_batch(
+            isl.Params(), {"m4": m4}, isl.DcMotor(), 1.0, cylinder="hooke", loads=True, threads=threads
+        )
+        for j, r in enumerate(runs):
+            for k, v in r.metrics.items():
+                assert np.array_equal(out[k][j], v, equal_nan=True), (threads, j, k)

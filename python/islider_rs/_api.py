@@ -167,6 +167,44 @@ class NotSettledWarning(UserWarning):
     """A run asked to stop once settled reached its time limit first."""
 
 
+class StageModelWarning(UserWarning):
+    """A run with ``loads=True`` whose staged model does not hold
+    (``stage_model_holds`` is 0, docs/model.md §10): a stop would have to
+    pull on the slider while it dwells, so the real slider leaves the stop
+    early and the run's dwell times are not the mechanism's."""
+
+
+def _stage_model_message(r: Result) -> str | None:
+    """What failed, where and by how much, from the core's metrics (the
+    verdict) and the series (where: the reported revolution's grid sample
+    with the lowest stop force), or None when the model holds."""
+    m = r.metrics
+    if m.get("stage_model_holds") != 0.0:
+        return None
+    starts = r.events.t[r.events.revolution_start]
+    t0, t1 = starts[-2], starts[-1]
+    parts = []
+    for side, stage in (("right", 1), ("left", 2)):
+        low = m[f"stop_force_min_{side}"]
+        if not low < 0.0:
+            continue
+        sel = np.flatnonzero((r.t >= t0) & (r.t <= t1) & (r.stage == stage))
+        where = ""
+        if sel.size:
+            i = sel[np.argmin(r.f_stop[sel])]
+            where = f" near t={r.t[i]:.6g} s, theta={r.theta[i] % (2 * np.pi):.6g} rad"
+        parts.append(
+            f"the {side} stop would have to pull on the slider with {-low:.4g} N{where} "
+            f"(stop_force_min_{side}={low:.4g} N < 0)"
+        )
+    return (
+        "the staged model does not hold over the reported revolution: "
+        + "; ".join(parts)
+        + ": the slider would leave the stop early, so the dwell times are not the mechanism's "
+        "(a stiffer cylinder or more force on it keeps it there; docs/model.md §10)"
+    )
+
+
 class Event(NamedTuple):
     """One stage change: time [s], crank angle [rad], stages, θ̇ before and
     after [rad/s], energy lost [J], drive impulse [N m s] (constant speed
@@ -342,9 +380,12 @@ def simulate(
     "continuous"), mechanism ("intermittent", "conventional"), theta0
     [rad], omega0 [rad/s], locate_events, until ("t_end", or "settled":
     stop once the motion is periodic, t_end then being a time limit),
-    settle_tol, tol — come as keywords or as ``options=RunOptions(...)``
+    settle_tol, loads, tol — come as keywords or as ``options=RunOptions(...)``
     (keywords given override it). With until="settled" a run that has not
     settled by t_end warns (NotSettledWarning) and ``r.settled`` is False.
+    With loads=True the load metrics are computed (docs/metrics.md) and a
+    run whose staged model does not hold (a stop would have to pull) warns
+    (StageModelWarning) saying which stop, where and by how much.
 
     ``tol`` (e.g. 1e-7) instead of ``dt``: the step is chosen for that
     relative accuracy of the metrics of accuracy class "events" (dwell
@@ -364,6 +405,9 @@ def simulate(
             NotSettledWarning,
             stacklevel=2,
         )
+    msg = _stage_model_message(r)
+    if msg is not None:
+        warnings.warn(msg, StageModelWarning, stacklevel=2)
     return r
 
 

@@ -34,6 +34,7 @@
 //!   - [`solver::step_limits`]: the limits a fixed step must respect;
 //! - [`metrics`]: the summary metrics, computed while a run streams past:
 //!   - [`metrics::table`]: the metric tables, their accuracy classes and columns;
+//!   - [`metrics::loads`]: the per-revolution load metrics (run option `loads`);
 //!   - [`metrics::revolution`]: the revolution being accumulated;
 //!   - [`metrics::settle`]: when a run counts as settled, and its settling time;
 //!   - [`metrics::run_level`]: the run's peaks with their times, the regen sum;

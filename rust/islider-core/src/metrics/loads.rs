@@ -7,6 +7,27 @@
 use crate::metrics::table::RevStats;
 use crate::model::loads::Loads;
 
+/// The per-revolution metrics this file fills (NaN without `loads`).
+pub const LOAD_METRICS: [&str; 17] = [
+    "load_peak_O",
+    "load_peak_A",
+    "load_peak_D",
+    "load_rms_O",
+    "load_rms_A",
+    "load_rms_D",
+    "cyl_force_max",
+    "cyl_force_min",
+    "cyl_force_free_max",
+    "cyl_side_peak",
+    "cyl_moment_peak",
+    "guide_force_peak",
+    "stop_force_peak_right",
+    "stop_force_peak_left",
+    "stop_force_min_right",
+    "stop_force_min_left",
+    "stage_model_holds",
+];
+
 /// How far below 0 a dwell's stop force may go, relative to the
 /// revolution's largest bearing load, and still count as pushing: the
 /// rounding level of the forces (docs/model.md §10).

@@ -212,12 +212,19 @@ fn invalid_designs_get_their_rule_and_nan() {
         let row = &out[i * N_METRICS..(i + 1) * N_METRICS];
         if i == designs.len() - 1 {
             assert_eq!(status[i], 0);
-            // every metric but the error estimate, which needs tol
-            let est = islider_core::metrics::table::column_index("error_estimate").unwrap();
+            // every metric but the error estimate, which needs tol, and
+            // the load metrics, which need loads
+            let cols = islider_core::metrics::table::columns();
+            let needs_option = |j: usize| {
+                let name = cols[j].name.as_str();
+                name == "error_estimate"
+                    || islider_core::metrics::loads::LOAD_METRICS
+                        .contains(&name.strip_suffix("_avg").unwrap_or(name))
+            };
             assert!(row
                 .iter()
                 .enumerate()
-                .all(|(j, v)| v.is_finite() != (j == est)));
+                .all(|(j, v)| v.is_finite() != needs_option(j)));
             continue;
         }
         assert_eq!(status[i], rule.code(), "design {i}");

@@ -597,3 +597,27 @@ fn static_loads_match_the_equilibrium_worked_by_hand() {
         assert_close(&format!("stage {stage} V'"), ld.torque, red.v_p, 1e-12, 10.0);
     }
 }
+
+/// The load metrics' list names metrics of the table, and without the run
+/// option `loads` they are NaN while with it they are numbers (a dwell at
+/// each stop in the paper's run).
+#[test]
+fn load_metrics_are_nan_unless_asked_for() {
+    use islider_core::metrics::loads::LOAD_METRICS;
+    use islider_core::metrics::table::column_index;
+    let model = Model::new(&Params::default(), 0.0565, Cylinder::Pneumatic, Mechanism::Intermittent).unwrap();
+    for loads in [false, true] {
+        let opts = RunOptions {
+            t_end: 1.0,
+            loads,
+            ..Default::default()
+        };
+        let m = islider_core::run::simulate::simulate_metrics(&model, &Drive::default(), &opts)
+            .unwrap()
+            .to_array();
+        for name in LOAD_METRICS {
+            let j = column_index(name).unwrap_or_else(|| panic!("{name} is not a metric"));
+            assert_eq!(m[j].is_finite(), loads, "{name} with loads={loads}: {}", m[j]);
+        }
+    }
+}

@@ -1,0 +1,56 @@
+"""What the load metrics cost a batch: the canonical sweep (the 2,000
+designs of benches/canonical_designs.csv, DC start-up, spring model,
+plastic impacts, t_end = 1 s, dt = 1e-4) with loads=False (the default:
+the SIMD kernel, load metrics NaN) and loads=True (each design on the
+scalar path, every node's loads taken in), on 2 threads, interleaved
+``--repeat`` times in one process, the order alternated; prints one JSON
+line with the best and median wall time of each and the ratio of medians.
+
+    python benches/loads_cost.py [--repeat 3] [--designs 2000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+from sweep import DEFAULT_CSV, load
+
+import islider_rs as isl
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--designs", type=int, default=2000)
+    args = ap.parse_args()
+    designs = {k: v[: args.designs] for k, v in load(DEFAULT_CSV).items()}
+    base, drive = isl.Params(), isl.DcMotor()
+    kw = dict(t_end=1.0, dt=1e-4, cylinder="spring", impact="plastic", threads=2)
+    isl.simulate_batch(base, {k: v[:16] for k, v in designs.items()}, drive, **kw)  # warm-up
+    times: dict[bool, list[float]] = {False: [], True: []}
+    for i in range(args.repeat):
+        for loads in (False, True) if i % 2 == 0 else (True, False):
+            t0 = time.perf_counter()
+            isl.simulate_batch(base, designs, drive, loads=loads, **kw)
+            times[loads].append(time.perf_counter() - t0)
+    med = {k: float(np.median(v)) for k, v in times.items()}
+    print(
+        json.dumps(
+            {
+                "designs": len(next(iter(designs.values()))),
+                "threads": 2,
+                "best_s": {"loads_off": min(times[False]), "loads_on": min(times[True])},
+                "median_s": {"loads_off": med[False], "loads_on": med[True]},
+                "ratio_on_over_off": med[True] / med[False],
+                "load_avg": os.getloadavg()[0],
+            }
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()
