@@ -9,6 +9,8 @@ the largest force at the sample, in every stage, for every drive, cylinder
 model and impact law; the torque the multipliers need is the drive's.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import reference_model as ref
@@ -35,8 +37,20 @@ CASES = [
     ("dc", isl.DcMotor(), "hooke", "continuous", {"k": 400.0}),
     ("dc", isl.DcMotor(), "spring", "plastic", {}),
     ("constant speed", isl.ConstantSpeed(25.0), "hooke", "plastic", {"k": 300.0}),
-    ("pm pi", isl.PmServo(speed_ref=40.0, kp=2.0, ki=20.0, iq_max=40.0), "pneumatic", "continuous", {}),
-    ("dc, other design", isl.DcMotor(), "hooke", "plastic", {"m4": 1.5, "ms": 0.8, "mu": 0.3, "k": 200.0, "gr": 2.0}),
+    (
+        "pm pi",
+        isl.PmServo(speed_ref=40.0, kp=2.0, ki=20.0, iq_max=40.0),
+        "pneumatic",
+        "continuous",
+        {},
+    ),
+    (
+        "dc, other design",
+        isl.DcMotor(),
+        "hooke",
+        "plastic",
+        {"m4": 1.5, "ms": 0.8, "mu": 0.3, "k": 200.0, "gr": 2.0},
+    ),
 ]
 
 
@@ -50,7 +64,11 @@ def _samples(r, per_stage=8):
     return idx
 
 
-@pytest.mark.parametrize(("name", "drive", "cylinder", "impact", "over"), CASES, ids=[c[0] + "-" + c[2] + "-" + c[3] for c in CASES])
+@pytest.mark.parametrize(
+    ("name", "drive", "cylinder", "impact", "over"),
+    CASES,
+    ids=[c[0] + "-" + c[2] + "-" + c[3] for c in CASES],
+)
 def test_loads_match_the_full_coordinate_multipliers(name, drive, cylinder, impact, over):
     p = isl.Params(**over)
     r = isl.simulate(p, drive, 0.5, dt=2e-4, cylinder=cylinder, impact=impact)
@@ -86,7 +104,9 @@ def test_conventional_mechanism_loads_match_the_newton_euler_reference():
     tau = ref.conventional_torque_newton_euler(q, om, r.theta)
     np.testing.assert_allclose(r.torque, tau, rtol=0, atol=1e-9 * np.abs(tau).max())
     for i in range(0, r.t.size, 37):
-        want = ref.loads_full_coordinates(q, 3, r.theta[i], r.omega[i], r.alpha[i], "pneumatic", 0.0)
+        want = ref.loads_full_coordinates(
+            q, 3, r.theta[i], r.omega[i], r.alpha[i], "pneumatic", 0.0
+        )
         scale = max(abs(want[k]) for k in LOADS)
         for k in LOADS:
             s = scale * (p.l1 + p.l2 + p.l3 + p.ls) if k == "m_cyl" else scale
@@ -104,8 +124,14 @@ def test_load_channels_are_bit_identical_in_a_batch_record():
     ]
     for threads in (1, 2):
         out = isl.simulate_batch(
-            isl.Params(), {"m4": m4, "d": d}, isl.DcMotor(), 0.3, dt=2e-4, cylinder="hooke",
-            record=list(LOADS), threads=threads,
+            isl.Params(),
+            {"m4": m4, "d": d},
+            isl.DcMotor(),
+            0.3,
+            dt=2e-4,
+            cylinder="hooke",
+            record=list(LOADS),
+            threads=threads,
         )
         for j, r in enumerate(runs):
             for k in LOADS:
@@ -178,7 +204,11 @@ def test_load_metrics_are_the_revolutions_loads(cylinder):
         fs = r.f_stop[held]
         within(side, m[f"stop_force_peak_{side}"], fs)
         within(side, -m[f"stop_force_min_{side}"], -fs)
-    for k, ch in (("cyl_side_peak", "f_cyl_side"), ("cyl_moment_peak", "m_cyl"), ("guide_force_peak", "f_guide")):
+    for k, ch in (
+        ("cyl_side_peak", "f_cyl_side"),
+        ("cyl_moment_peak", "m_cyl"),
+        ("guide_force_peak", "f_guide"),
+    ):
         within(k, m[k], np.abs(getattr(r, ch)[idx]))
     holds = m["stop_force_min_right"] >= 0 and m["stop_force_min_left"] >= 0
     assert m["stage_model_holds"] == (1.0 if holds else 0.0)
@@ -186,14 +216,16 @@ def test_load_metrics_are_the_revolutions_loads(cylinder):
 
 def test_stage_model_holds_flips_with_the_cylinder_force():
     """A heavy rod CD (m3 = 2 kg) at 40 rad/s pulls the slider off the right
-    stop near the end of its dwell when the cylinder exerts no force
+    stop in mid-dwell when the cylinder exerts no force
     (pneumatic: only the rods' inertia and weight press on the stops): the
     stop would have to pull, the staged model fails, simulate warns. A Hooke
     cylinder, compressed while the slider is at the right stop, pushes it
     back on: the model holds."""
     p = isl.Params(m3=2.0, k=2000.0)
     drive, t_end = isl.ConstantSpeed(40.0), 4 * np.pi / 40.0 * 1.2
-    with pytest.warns(isl.StageModelWarning, match=r"right stop would have to pull .* near t=.* theta=") as w:
+    with pytest.warns(
+        isl.StageModelWarning, match=r"right stop would have to pull .* near t=.* theta="
+    ) as w:
         r = isl.simulate(p, drive, t_end, loads=True)
     m = r.metrics
     assert m["stop_force_min_right"] < 0.0 < m["stop_force_min_left"]
@@ -220,11 +252,41 @@ def test_load_metrics_on_request_change_nothing_else_and_match_the_batch():
         if k not in LOAD_METRICS and k.removesuffix("_avg") not in LOAD_METRICS:
             assert np.array_equal(v, on[k], equal_nan=True), k
     m4 = [3.0, 2.0, 2.5, 1.5, 3.5]
-    runs = [isl.simulate(isl.Params(m4=a), isl.DcMotor(), 1.0, cylinder="hooke", loads=True) for a in m4]
+    runs = [
+        isl.simulate(isl.Params(m4=a), isl.DcMotor(), 1.0, cylinder="hooke", loads=True) for a in m4
+    ]
     for threads in (1, 2):
         out = isl.simulate_batch(
-            isl.Params(), {"m4": m4}, isl.DcMotor(), 1.0, cylinder="hooke", loads=True, threads=threads
+            isl.Params(),
+            {"m4": m4},
+            isl.DcMotor(),
+            1.0,
+            cylinder="hooke",
+            loads=True,
+            threads=threads,
         )
         for j, r in enumerate(runs):
             for k, v in r.metrics.items():
                 assert np.array_equal(out[k][j], v, equal_nan=True), (threads, j, k)
+
+
+@pytest.mark.filterwarnings("ignore::islider_rs.StageModelWarning")
+def test_loads_chart_shows_the_revolution_and_the_verdict(tmp_path):
+    """The chart draws the reported revolution's loads (its bearing-load
+    curve is the channels' |F_O| over that revolution) and says whether the
+    staged model holds, or that it was not computed."""
+    p = isl.Params(m3=2.0)
+    drive, t_end = isl.ConstantSpeed(40.0), 4 * np.pi / 40.0 * 1.2
+    fail = isl.simulate(p, drive, t_end, loads=True)
+    fig = isl.charts.loads_chart.loads_figure(fail)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert any("FAILS" in t for t in titles)
+    idx, _, _ = _last_revolution(fail)
+    drawn = fig.axes[0].get_lines()[0].get_ydata()
+    np.testing.assert_array_equal(drawn, np.hypot(fail.f_O_x[idx], fail.f_O_y[idx]))
+    plain = isl.simulate(p, drive, t_end)
+    titles = [ax.get_title() for ax in isl.charts.loads_chart.loads_figure(plain).axes]
+    assert any("not computed" in t for t in titles)
+    paths = isl.charts.loads(fail, out=tmp_path / "loads")
+    assert [Path(q).suffix for q in paths] == [".png", ".svg"]
+    assert all(Path(q).stat().st_size > 10_000 for q in paths)

@@ -106,8 +106,9 @@ class RunOptions:
     counts as settled (default 1e-9). loads: compute the per-revolution load
     metrics (bearing, cylinder, guide and stop forces, ``stage_model_holds``;
     docs/metrics.md); off by default (they are NaN), since with it a batch
-    runs each design on the scalar path instead of the SIMD kernel. tol [1]: a relative accuracy target
-    (1e-12 to 1e-2; None, the default, is off): each design's step is then
+    runs each design on the scalar path instead of the SIMD kernel. tol [1]:
+    a relative accuracy target (1e-12 to 1e-2; None, the default, is off):
+    each design's step is then
     chosen for it and dt is not used — give one of dt and tol; the step
     chosen and the error estimated are the metrics ``dt`` and
     ``error_estimate`` (docs/accuracy.md). The defaults are the core's

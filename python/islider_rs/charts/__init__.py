@@ -14,6 +14,7 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
                        (dynamic_map, sweep_map's old name, deprecated)
     cam.py             cam_comparison(): the slider's motion beside cam laws
     motor.py           motor_sizing(): torque–speed demand and load inertia
+    loads_chart.py     loads(): the forces over the revolution, polar bearing loads
     motor_select.py    motor_selection(), utilisation_chart(): a motor selection's
                        candidates against their motors' zones, the best few's limits
     store.py           open_store(), chart_store(): charts of a store on disk
@@ -38,6 +39,7 @@ from .cam import cam_comparison, cam_peaks
 from .drawings import conventions, poses
 from .kinematic_map import dwell_map, kinematic_map
 from .linkage import LinkagePoints, mechanism_points
+from .loads_chart import loads
 from .mechanism import LinkageDrawing, mechanism
 from .motor import motor_sizing
 from .motor_select import motor_selection, utilisation_chart
@@ -67,6 +69,7 @@ __all__ = [
     "dynamic_map",
     "kinematic_map",
     "line_chart",
+    "loads",
     "motor_selection",
     "motor_sizing",
     "open_store",

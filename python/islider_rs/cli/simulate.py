@@ -69,6 +69,7 @@ def run_design(args, motor_t_end: float = 4.0, settle: bool = True):
         p = Params(**s.params)
         drive = make_drive(kind, s.drive)
         given = dict(s.options)
+        given.setdefault("loads", True)  # the load metrics, printed below
         if "t_end" not in given:  # two revolutions at constant speed
             omega = getattr(drive, "omega", None)
             if omega:
@@ -111,12 +112,12 @@ def cmd_simulate(args) -> int:
         print(_step_line(r))
         print(_settled_line(r))
         head = "settled rev" if o["until"] == "settled" and r.settled else "last rev"
-        print(f"{'metric':<18} {head:>13} {'average':>13}  unit")
+        print(f"{'metric':<22} {head:>13} {'average':>13}  unit")
         for name in METRIC_NAMES:
             if name.endswith("_avg") or f"{name}_avg" not in m:
                 continue
             f, u = shown(METRICS[name].unit, units)
-            print(f"{name:<18} {m[name] * f:>13.6g} {m[f'{name}_avg'] * f:>13.6g}  {u}")
+            print(f"{name:<22} {m[name] * f:>13.6g} {m[f'{name}_avg'] * f:>13.6g}  {u}")
         for line in _design_lines(m, r.options["params"].gr, units):
             print(line)
     out = sys.stderr if args.json else sys.stdout
@@ -204,6 +205,32 @@ def _design_lines(m, gr: float, units) -> list[str]:
         f"peak speed {f('speed_peak')}; returned to the drive {f('regen_energy')}",
         f"  load inertia at the motor shaft {f('j_load_min')} … {f('j_load_max')}, "
         f"ratio to the rotor {f('inertia_ratio', '.3g')}",
+    ]
+    holds = m.get("stage_model_holds", math.nan)
+    verdict = (
+        "holds (every dwell's stop force >= 0)"
+        if holds == 1.0
+        else "FAILS: a stop would have to pull (StageModelWarning)"
+        if holds == 0.0
+        else "n/a (run with loads = true)"
+    )
+    lines += [
+        "",
+        "loads (per revolution; docs/metrics.md, Loads):",
+        "  bearings: "
+        + "; ".join(
+            f"{b} peak {f(f'load_peak_{b}')}, RMS {f(f'load_rms_{b}')}" for b in ("O", "A", "D")
+        ),
+        f"  cylinder: axial {f('cyl_force_min')} … {f('cyl_force_max')} (+ compression), "
+        f"to hold ls in the free slide {f('cyl_force_free_max')}; telescopic joint side "
+        f"force {f('cyl_side_peak')}, bending {f('cyl_moment_peak')}",
+        f"  guide: normal force peak {f('guide_force_peak')}",
+        "  stops while dwelling: "
+        + "; ".join(
+            f"{side} min {f(f'stop_force_min_{side}')}, peak {f(f'stop_force_peak_{side}')}"
+            for side in ("right", "left")
+        ),
+        f"  staged model: {verdict}",
     ]
     return lines
 

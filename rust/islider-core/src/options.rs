@@ -602,12 +602,13 @@ mod tests {
                 "locate_events",
                 "until",
                 "settle_tol",
+                "loads",
                 "tol"
             ]
         );
         assert_eq!((d.dt, d.settle_tol, d.tol), (DT, SETTLE_TOL, None));
         assert_eq!((d.cylinder, d.until), (Cylinder::Pneumatic, Until::TEnd));
-        assert!(d.locate_events);
+        assert!(d.locate_events && !d.loads);
         d.validate().unwrap();
         // each default set back by name gives the default again, and its
         // value is of the entry's kind
@@ -624,6 +625,7 @@ mod tests {
                 locate_events: false,
                 until: Until::Settled,
                 settle_tol: 1e-6,
+                loads: true,
                 tol: Some(1e-5),
             };
             o.set(name, v).unwrap();

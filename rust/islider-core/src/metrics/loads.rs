@@ -72,15 +72,13 @@ impl LoadsAcc {
     #[inline]
     pub(super) fn observe(&mut self, t: f64, stage: u8, ld: &Loads) {
         let sq = [ld.f_o, ld.f_a, ld.f_d].map(|f| f[0] * f[0] + f[1] * f[1]);
-        if let Some((t0, q0)) = self.prev {
-            for i in 0..3 {
-                self.sq[i] += 0.5 * (q0[i] + sq[i]) * (t - t0);
+        for (i, &q) in sq.iter().enumerate() {
+            if let Some((t0, q0)) = self.prev {
+                self.sq[i] += 0.5 * (q0[i] + q) * (t - t0);
             }
+            self.peak[i] = self.peak[i].max(q.sqrt());
         }
         self.prev = Some((t, sq));
-        for i in 0..3 {
-            self.peak[i] = self.peak[i].max(sq[i].sqrt());
-        }
         self.cyl_max = self.cyl_max.max(ld.f_cyl);
         self.cyl_min = self.cyl_min.min(ld.f_cyl);
         self.side = self.side.max(ld.f_cyl_side.abs());

@@ -141,19 +141,13 @@ pub fn loads_in<R: Real, const C: u8>(
     let acc = |d1: R, d2: R| d1 * a + d2 * w2;
     let g2u = acc(au, -c.l1 * k.c_tp - c.a2 * pp2);
     let g2n = acc(an + c.a2 * k.phi_p, c.l1 * k.s_tp + c.a2 * k.phi_pp);
-    let gsu = acc(
-        au + half * k.x_p,
-        -c.l1 * k.c_tp + half * k.x_pp - bs * pp2,
-    );
+    let gsu = acc(au + half * k.x_p, -c.l1 * k.c_tp + half * k.x_pp - bs * pp2);
     let gsn = acc(
         an + bs * k.phi_p,
         c.l1 * k.s_tp + k.x_p * k.phi_p + bs * k.phi_pp,
     );
     let g3u = acc(k.xd_p * co, k.xd_pp * co + c.a3 * pp2);
-    let g3n = acc(
-        -k.xd_p * s - c.a3 * k.phi_p,
-        -k.xd_pp * s - c.a3 * k.phi_pp,
-    );
+    let g3n = acc(-k.xd_p * s - c.a3 * k.phi_p, -k.xd_pp * s - c.a3 * k.phi_pp);
     // what each body needs from its joints, D_b = m (G̈ − g) (g = (0, −g):
     // g·u = g sin φ, g·n = g cos φ), and H_b, the rate of its angular
     // momentum about its centre in the sense of φ (clockwise)
@@ -182,13 +176,7 @@ pub fn loads_in<R: Real, const C: u8>(
     let fbn = dsn - fcn;
     // the moment about A of everything beyond A (φ sense), K; r = |AD|
     let r = c.l23 + k.x;
-    let kk = h2
-        + hs
-        + h3
-        + c.a2 * d2n
-        + bs * dsn
-        + (r - c.a3) * d3n
-        + r * d4n;
+    let kk = h2 + hs + h3 + c.a2 * d2n + bs * dsn + (r - c.a3) * d3n + r * d4n;
     // −K/r = X sin φ + N cos φ (X: the guide's and stop's force on the
     // slider along x, N the guide's along y)
     let q = -(kk / r);

@@ -2,8 +2,8 @@
 //! and every how many grid steps (`simulate_batch(record=...)`).
 
 use crate::error::{Error, Result, Rule};
-use crate::options::RunOptions;
 use crate::model::loads::Loads;
+use crate::options::RunOptions;
 use crate::series::time_series::{channels, Ch, Higher, CHANNELS, FIRST_LOAD_CHANNEL};
 use crate::solver::state::Point;
 use crate::solver::stepper::Stepper;

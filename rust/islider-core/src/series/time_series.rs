@@ -5,8 +5,8 @@
 //! (docs/metrics.md; docs/model.md §7).
 
 use crate::model::dynamics::Model;
-use crate::model::loads::Loads;
 use crate::model::kinematics::third;
+use crate::model::loads::Loads;
 use crate::simd::lanes::{Real, F};
 use crate::solver::state::{ix, time_derivatives, Event, Point, Sink, NY};
 use crate::solver::stepper::Stepper;

@@ -10,8 +10,8 @@
 //! as accurate.
 
 use crate::model::dynamics::{Model, ReducedT};
-use crate::model::loads::Loads;
 use crate::model::kinematics::{Constraint, Stage};
+use crate::model::loads::Loads;
 
 /// Length of the integrated state.
 pub const NY: usize = 9;

@@ -24,11 +24,7 @@ struct J {
 }
 
 fn k(v: f64) -> J {
-    J {
-        v,
-        d: 0.0,
-        dd: 0.0,
-    }
+    J { v, d: 0.0, dd: 0.0 }
 }
 
 impl Add for J {
@@ -147,10 +143,7 @@ fn geo(p: &Params, stage: u8, theta: f64) -> Geo {
             let dx = cs - a[0];
             (cs, (dx * dx + a[1] * a[1]).sqrt())
         }
-        _ => (
-            a[0] + (k(big_l * big_l) - a[1] * a[1]).sqrt(),
-            k(big_l),
-        ),
+        _ => (a[0] + (k(big_l * big_l) - a[1] * a[1]).sqrt(), k(big_l)),
     };
     let u = [(xd - a[0]) / r, -a[1] / r];
     let x = r - k(p.l2 + p.l3);
@@ -247,7 +240,10 @@ fn residual(
     let (p1, p2, ps, p3) = (val(g.g1), val(g.g2), val(g.gs), val(g.g3));
     let mut f = Vec::new(); // force residuals
     let mut m = Vec::new(); // moment residuals
-    let sum = |fs: &[[f64; 2]]| fs.iter().fold([0.0, 0.0], |s, v| [s[0] + v[0], s[1] + v[1]]);
+    let sum = |fs: &[[f64; 2]]| {
+        fs.iter()
+            .fold([0.0, 0.0], |s, v| [s[0] + v[0], s[1] + v[1]])
+    };
     let inertia = |mass: f64, acc: [f64; 2]| [-mass * acc[0], -mass * acc[1]];
     // crank, about O; the drive torque τa acts on crank and rotor
     f.push(sum(&[ld.f_o, neg(ld.f_a), grav(p.m1), inertia(p.m1, a1)]));
@@ -265,7 +261,9 @@ fn residual(
         inertia(p.m2, a2),
     ]));
     m.push(
-        cross(sub(pa, p2), ld.f_a) + cross(sub(pb, p2), neg(ld.f_b)) + cross(sub(ps, p2), neg(side))
+        cross(sub(pa, p2), ld.f_a)
+            + cross(sub(pb, p2), neg(ld.f_b))
+            + cross(sub(ps, p2), neg(side))
             - ld.m_cyl
             - i2 * ar,
     );
@@ -285,7 +283,9 @@ fn residual(
         inertia(p.m3, a3),
     ]));
     m.push(
-        cross(sub(pc, p3), neg(ld.f_c)) + cross(sub(ps, p3), side) + cross(sub(pd, p3), neg(ld.f_d))
+        cross(sub(pc, p3), neg(ld.f_c))
+            + cross(sub(ps, p3), side)
+            + cross(sub(pd, p3), neg(ld.f_d))
             + ld.m_cyl
             - i3 * ar,
     );
@@ -322,7 +322,10 @@ fn residual(
     // and the friction is the model's, −μ m4 g tanh(ẋ_D / v_ε) (docs/model.md §4)
     let xd_dot = g.d[0].rate(w, a).0;
     let fric = -p.mu * p.m4 * p.g * (xd_dot / islider_core::model::dynamics::V_EPS).tanh();
-    f.push([ld.f_cyl - law, if stage == 3 { ld.f_stop } else { ld.f_friction }]);
+    f.push([
+        ld.f_cyl - law,
+        if stage == 3 { ld.f_stop } else { ld.f_friction },
+    ]);
     f.push([ld.f_friction - fric, 0.0]);
     let fmax = [
         norm(ld.f_o),
@@ -449,13 +452,20 @@ fn the_newton_euler_residual_sees_any_one_force_moved() {
     for node in record(&model, drive, &opts).iter().step_by(97) {
         let Node::Sample(pt) = node else { continue };
         let ld = pt.loads(&model);
-        let (th, w, a, tq) = (pt.y[ix::THETA], pt.y[ix::OMEGA], pt.aux.alpha, pt.aux.torque);
+        let (th, w, a, tq) = (
+            pt.y[ix::THETA],
+            pt.y[ix::OMEGA],
+            pt.aux.alpha,
+            pt.aux.torque,
+        );
         let r0 = residual(&p, drive.jm(), pt.stage, th, w, a, tq, &ld, opts.cylinder);
         assert!(r0 <= 1e-9, "unperturbed residual {r0:e}");
-        let big = [ld.f_o[0], ld.f_o[1], ld.f_a[0], ld.f_a[1], ld.f_d[0], ld.f_d[1]]
-            .into_iter()
-            .map(f64::abs)
-            .fold(ld.f_guide.abs(), f64::max);
+        let big = [
+            ld.f_o[0], ld.f_o[1], ld.f_a[0], ld.f_a[1], ld.f_d[0], ld.f_d[1],
+        ]
+        .into_iter()
+        .map(f64::abs)
+        .fold(ld.f_guide.abs(), f64::max);
         let dv = 1e-7 * big;
         let moves: [fn(&mut Loads, f64); 16] = [
             |l, d| l.f_o[0] += d,
@@ -472,14 +482,24 @@ fn the_newton_euler_residual_sees_any_one_force_moved() {
             |l, d| l.f_cyl_side += d,
             |l, d| l.m_cyl += d * 0.1,
             |l, d| l.f_guide += d,
-            |l, d| if l.f_stop != 0.0 { l.f_stop += d } else { l.f_friction += d },
+            |l, d| {
+                if l.f_stop != 0.0 {
+                    l.f_stop += d
+                } else {
+                    l.f_friction += d
+                }
+            },
             |l, d| l.torque += d * 0.1,
         ];
         for (i, mv) in moves.iter().enumerate() {
             let mut bad = ld;
             mv(&mut bad, dv);
             let r = residual(&p, drive.jm(), pt.stage, th, w, a, tq, &bad, opts.cylinder);
-            assert!(r > 1e-8, "stage {} move {i}: residual {r:e} does not see it", pt.stage);
+            assert!(
+                r > 1e-8,
+                "stage {} move {i}: residual {r:e} does not see it",
+                pt.stage
+            );
         }
         tried[pt.stage as usize - 1] += 1;
     }
@@ -503,7 +523,10 @@ fn loads_satisfy_newton_euler_at_every_node() {
                 };
                 let what = format!("{name} {cyl:?} {impact:?}");
                 let seen = check_run(&p, drive, &opts, &what);
-                assert!(seen.iter().all(|&n| n > 10), "{what}: nodes per stage {seen:?}");
+                assert!(
+                    seen.iter().all(|&n| n > 10),
+                    "{what}: nodes per stage {seen:?}"
+                );
             }
         }
     }
@@ -532,7 +555,12 @@ fn loads_satisfy_newton_euler_on_random_designs_and_the_conventional_mechanism()
             cylinder: cyl,
             ..Default::default()
         };
-        check_run(p, drive, &opts, &format!("random design {i} {name} {cyl:?}"));
+        check_run(
+            p,
+            drive,
+            &opts,
+            &format!("random design {i} {name} {cyl:?}"),
+        );
     }
 }
 
@@ -558,7 +586,7 @@ fn static_loads_match_the_equilibrium_worked_by_hand() {
         let r = p.l1 + if stage == 1 { p.d } else { p.e } - ax;
         let x = r - p.l2 - p.l3;
         let f = -p.k * (x - p.ls); // + pushes B and C apart
-        // moments about A of the rods' weights, carried at D and at A
+                                   // moments about A of the rods' weights, carried at D and at A
         let w_rods = g * (p.m2 * p.l2 / 2.0 + p.ms * (p.l2 + x / 2.0) + p.m3 * (r - p.l3 / 2.0));
         let guide = p.m4 * g + w_rods / r;
         // CD across the axis: C takes half the cylinder, D its share w_rods/r
@@ -594,7 +622,13 @@ fn static_loads_match_the_equilibrium_worked_by_hand() {
         }
         // and the inverse-dynamics torque at ω = 0 is V'
         let red = model.reduced(stage, st, ct);
-        assert_close(&format!("stage {stage} V'"), ld.torque, red.v_p, 1e-12, 10.0);
+        assert_close(
+            &format!("stage {stage} V'"),
+            ld.torque,
+            red.v_p,
+            1e-12,
+            10.0,
+        );
     }
 }
 
@@ -605,7 +639,13 @@ fn static_loads_match_the_equilibrium_worked_by_hand() {
 fn load_metrics_are_nan_unless_asked_for() {
     use islider_core::metrics::loads::LOAD_METRICS;
     use islider_core::metrics::table::column_index;
-    let model = Model::new(&Params::default(), 0.0565, Cylinder::Pneumatic, Mechanism::Intermittent).unwrap();
+    let model = Model::new(
+        &Params::default(),
+        0.0565,
+        Cylinder::Pneumatic,
+        Mechanism::Intermittent,
+    )
+    .unwrap();
     for loads in [false, true] {
         let opts = RunOptions {
             t_end: 1.0,
@@ -617,7 +657,12 @@ fn load_metrics_are_nan_unless_asked_for() {
             .to_array();
         for name in LOAD_METRICS {
             let j = column_index(name).unwrap_or_else(|| panic!("{name} is not a metric"));
-            assert_eq!(m[j].is_finite(), loads, "{name} with loads={loads}: {}", m[j]);
+            assert_eq!(
+                m[j].is_finite(),
+                loads,
+                "{name} with loads={loads}: {}",
+                m[j]
+            );
         }
     }
 }
