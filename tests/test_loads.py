@@ -290,3 +290,56 @@ def test_loads_chart_shows_the_revolution_and_the_verdict(tmp_path):
     paths = isl.charts.loads(fail, out=tmp_path / "loads")
     assert [Path(q).suffix for q in paths] == [".png", ".svg"]
     assert all(Path(q).stat().st_size > 10_000 for q in paths)
+
+
+def test_check_loads_utilisation_margin_and_verdict():
+    """utilisation = demand / rating, margin = rating / demand − 1, ok iff
+    every utilisation ≤ 1: a rating just above the demand passes, just below
+    fails; the cylinder's demand is its force either way; the result has
+    check_motor's shape (floats for one design, arrays for a batch)."""
+    r = isl.simulate(isl.Params(k=600.0), isl.DcMotor(), 1.0, cylinder="hooke", loads=True)
+    m = r.metrics
+    cyl = max(abs(m["cyl_force_max"]), abs(m["cyl_force_min"]))
+    stop = max(m["stop_force_peak_right"], m["stop_force_peak_left"])
+    lim = isl.LoadLimits(bearing_O=2000.0, cylinder=cyl * 1.001, stop=stop * 1.25)
+    c = isl.check_loads(r, lim)
+    assert set(c) == {
+        "utilisation_bearing_O",
+        "margin_bearing_O",
+        "utilisation_cylinder",
+        "margin_cylinder",
+        "utilisation_stop",
+        "margin_stop",
+        "ok",
+    }
+    assert c["utilisation_bearing_O"] == m["load_peak_O"] / 2000.0
+    assert c["margin_bearing_O"] == 2000.0 / m["load_peak_O"] - 1.0
+    assert c["utilisation_stop"] == pytest.approx(0.8, rel=1e-15)
+    assert c["ok"] is True
+    tight = isl.check_loads(r, isl.LoadLimits(cylinder=cyl * 0.999))
+    assert tight["utilisation_cylinder"] > 1.0 > 1.0 + tight["margin_cylinder"]
+    assert tight["ok"] is False
+    # without loads=True there are no load metrics: no verdict
+    off = isl.simulate(isl.Params(), isl.DcMotor(), 1.0)
+    assert isl.check_loads(off, isl.LoadLimits(bearing_A=1e6))["ok"] is False
+    # a batch: arrays, one per design
+    out = isl.simulate_batch(isl.Params(), {"m4": [2.0, 3.0, 4.0]}, isl.DcMotor(), 1.0, loads=True)
+    cb = isl.check_loads(out, isl.LoadLimits(bearing_D=float(out["load_peak_D"][1])))
+    np.testing.assert_array_equal(
+        cb["utilisation_bearing_D"], out["load_peak_D"] / out["load_peak_D"][1]
+    )
+    assert cb["ok"].tolist() == (out["load_peak_D"] <= out["load_peak_D"][1]).tolist()
+    with pytest.raises(isl.DesignError, match="stop"):
+        isl.LoadLimits(stop=-1.0)
+
+
+def test_sweep_has_the_load_columns_on_request():
+    """A sweep with loads=True carries the load metrics as columns, so the
+    studies can constrain them: heavier rods CD make the stop pull."""
+    ds = isl.sweep(
+        {"m3": [0.32, 2.0]}, drive=isl.ConstantSpeed(40.0), t_end=0.4, loads=True, progress=False
+    )
+    assert ds["stage_model_holds"].values.tolist() == [1.0, 0.0]
+    assert np.all(np.isfinite(ds["load_peak_O"].values))
+    plain = isl.sweep({"m3": [0.32, 2.0]}, drive=isl.ConstantSpeed(40.0), t_end=0.4, progress=False)
+    assert np.all(np.isnan(plain["load_peak_O"].values))

@@ -28,7 +28,7 @@ LAYERS = (
     ("errors", ("_errors",)),  # DesignError of a rule by name, values shown short
     ("units", ("units",)),  # the one parser of typed values, pint quantities to SI
     ("inputs", ("_params", "_options", "_drives")),
-    ("core calls", ("_api", "_motor", "")),
+    ("core calls", ("_api", "_motor", "_load_limits", "")),
     ("on the core", ("design", "_config")),  # design_for; the one TOML reader
     ("store", ("store",)),  # the one Zarr store, grid and flat layouts
     ("sweeps", ("sweeps",)),

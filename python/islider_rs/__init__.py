@@ -31,6 +31,7 @@ from ._api import (
 )
 from ._core import MAX_THREADS, DesignError, UnknownNameError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo
+from ._load_limits import LoadLimits, check_loads
 from ._motor import MotorLimits, check_motor, load_inertia
 from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
@@ -90,6 +91,7 @@ __all__ = [
     "Event",
     "Events",
     "MotorCatalogue",
+    "LoadLimits",
     "MotorLimits",
     "NotSettledWarning",
     "StageModelWarning",
@@ -101,6 +103,7 @@ __all__ = [
     "__version__",
     "cam_law",
     "charts",
+    "check_loads",
     "check_motor",
     "critical_angles",
     "design_for",

@@ -19,6 +19,7 @@ __all__ = [
     "__version__",
     "cam_law",
     "check_batch",
+    "check_loads",
     "check_motor",
     "critical_angles",
     "design_stops",
@@ -32,6 +33,7 @@ __all__ = [
     "simulate",
     "simulate_batch",
     "validate_drive",
+    "validate_load_limits",
     "validate_motor_limits",
     "validate_params",
     "validate_run_options",
@@ -59,6 +61,8 @@ def check_motor(
     points: tuple[_F64, _F64] | None = None,
 ) -> dict[str, Any]: ...
 def load_inertia(params: dict[str, Any], theta: _F64, jm: object, mechanism: object) -> _F64: ...
+def validate_load_limits(limits: dict[str, Any]) -> None: ...
+def check_loads(metrics: dict[str, Any], limits: dict[str, Any], n: int) -> dict[str, Any]: ...
 def critical_angles(params: dict[str, Any]) -> _F64: ...
 def dwell_angles(params: dict[str, Any]) -> tuple[float, float]: ...
 def design_stops(

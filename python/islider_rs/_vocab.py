@@ -132,6 +132,23 @@ class MotorLimit:
 MOTOR_LIMITS: dict[str, MotorLimit] = {r[0]: MotorLimit(*r) for r in _V["motor_limits"]}
 
 
+@dataclass(frozen=True)
+class LoadLimit:
+    """A load limit: name, SI unit, the metrics whose largest magnitude is
+    its demand, definition."""
+
+    name: str
+    unit: str
+    metrics: tuple[str, ...]
+    definition: str
+
+
+#: The load limits of LoadLimits, in order (docs/metrics.md, "Loads").
+LOAD_LIMITS: dict[str, LoadLimit] = {
+    r[0]: LoadLimit(r[0], r[1], tuple(r[2]), r[3]) for r in _V["load_limits"]
+}
+
+
 def check_name(what: str, name: object, known: Iterable[str], context: str = "") -> str:
     """``name`` if it is one of ``known``, else :class:`UnknownNameError`
     (a DesignError and a TypeError) with a did-you-mean, from the core's one

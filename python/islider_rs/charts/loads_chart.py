@@ -144,9 +144,7 @@ def loads_figure(r: Any):
     ax.legend(
         handles=[
             Line2D([], [], color="tab:brown", lw=1.2, label="side force f_cyl_side (left)"),
-            Line2D(
-                [], [], color="tab:cyan", lw=1.2, ls="--", label="bending moment m_cyl (right axis)"
-            ),
+            Line2D([], [], color="tab:cyan", lw=1.2, ls="--", label="bending moment m_cyl (right)"),
         ],
         fontsize=7.5,
         loc="upper left",
@@ -174,7 +172,7 @@ def loads_figure(r: Any):
     # the metrics beside it
     txt = fig.add_subplot(gs[3, 1])
     txt.axis("off")
-    rows = [
+    rows: list[tuple[str, str, str | None, str]] = [
         ("peak / RMS load at O", "load_peak_O", "load_rms_O", "N"),
         ("peak / RMS load at A", "load_peak_A", "load_rms_A", "N"),
         ("peak / RMS load at D", "load_peak_D", "load_rms_D", "N"),
@@ -191,9 +189,9 @@ def loads_figure(r: Any):
         ("guide force peak", "guide_force_peak", None, "N"),
     ]
     lines = []
-    for label, a, b, unit in rows:
-        va = m.get(a, float("nan"))
-        vals = f"{va:.4g}" if b is None else f"{va:.4g} / {m.get(b, float('nan')):.4g}"
+    for label, first, second, unit in rows:
+        va = m.get(first, float("nan"))
+        vals = f"{va:.4g}" if second is None else f"{va:.4g} / {m.get(second, float('nan')):.4g}"
         lines.append(f"{label}: {vals} {unit}")
     txt.text(0.0, 1.0, "\n".join(lines), va="top", ha="left", fontsize=8.5, family="monospace")
     handles = [Patch(color=STAGE_COLOURS[s], label=STAGE_TEXT[s]) for s in (1, 3, 2)]

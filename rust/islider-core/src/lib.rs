@@ -26,6 +26,7 @@
 //!   - [`design::inverse`]: inverse design, the stops (d, e) for wanted dwell angles;
 //!   - [`design::cam`]: the standard cam rise laws the slider's motion is compared with;
 //!   - [`design::motor`]: motor limits and the margins of a design against them;
+//!   - [`design::load_limits`]: the ratings of the hardware and their utilisation by the loads;
 //! - [`solver`]: the state equation and its integration:
 //!   - [`solver::state`]: the integrated state, a node, a stage change, the sink;
 //!   - [`solver::rhs`]: the right-hand side of eq. (43) and one RK4 step;

@@ -12,6 +12,7 @@ mod convert;
 mod errors;
 mod interrupt;
 mod kinematics;
+mod load_limits;
 mod motor;
 mod params;
 mod simulate;
@@ -43,6 +44,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(motor::validate_motor_limits, m)?)?;
     m.add_function(wrap_pyfunction!(motor::check_motor, m)?)?;
     m.add_function(wrap_pyfunction!(motor::load_inertia, m)?)?;
+    m.add_function(wrap_pyfunction!(load_limits::validate_load_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(load_limits::check_loads, m)?)?;
     m.add_function(wrap_pyfunction!(cam::cam_law, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(batch::simulate_batch, m)?)?;

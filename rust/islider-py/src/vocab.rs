@@ -76,6 +76,11 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         limits.append((e.name, e.unit, e.metric, e.definition))?;
     }
     d.set_item("motor_limits", limits)?;
+    let loads = PyList::empty(py);
+    for e in islider_core::design::load_limits::LOAD_LIMITS {
+        loads.append((e.name, e.unit, e.metrics.to_vec(), e.definition))?;
+    }
+    d.set_item("load_limits", loads)?;
     Ok(d)
 }
 

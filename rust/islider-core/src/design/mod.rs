@@ -4,8 +4,10 @@
 //!
 //! - [`inverse`]: inverse design, the stops (d, e) for wanted dwell angles;
 //! - [`cam`]: the standard cam rise laws the slider's motion is compared with;
-//! - [`motor`]: motor limits and the margins of a design against them.
+//! - [`motor`]: motor limits and the margins of a design against them;
+//! - [`load_limits`]: the ratings of the hardware and their utilisation by the loads.
 
 pub mod cam;
 pub mod inverse;
+pub mod load_limits;
 pub mod motor;

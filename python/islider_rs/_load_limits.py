@@ -1,0 +1,94 @@
+"""Load limits (docs/metrics.md, "Loads"): the ratings of a design's
+hardware — the bearings at O, A and D, the cylinder, the stops — and the
+utilisation of each by the load metrics of a run with ``loads=True``. The
+limits' table and the check are the core's; this module only shapes the
+inputs and outputs, as :func:`islider_rs.check_motor` does."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._vocab import LOAD_LIMITS
+
+
+@dataclass(frozen=True)
+class LoadLimits:
+    """The ratings of the hardware [N] (None: not checked).
+
+    bearing_O, bearing_A, bearing_D: the bearings' load ratings at O (the
+    main bearing), A (the crank pin), D (the slider pin), against the peak
+    bearing loads ``load_peak_*`` of the reported revolution. cylinder: the
+    cylinder's axial force rating, against the larger of |cyl_force_max|
+    and |cyl_force_min|. stop: a stop's force rating while the slider
+    dwells, against the larger ``stop_force_peak_*`` (the impact impulses
+    are ``hit_impulse_*``). Checked on construction by the core (DesignError
+    naming the limit: each > 0).
+    """
+
+    bearing_O: float | None = None
+    bearing_A: float | None = None
+    bearing_D: float | None = None
+    cylinder: float | None = None
+    stop: float | None = None
+
+    def __post_init__(self) -> None:
+        _core.validate_load_limits(self.to_dict())
+        for name in LOAD_LIMITS:
+            v = getattr(self, name)
+            if v is not None:
+                object.__setattr__(self, name, float(v))
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def check_loads(metrics: Any, limits: LoadLimits) -> Any:
+    """Utilisation of a design's or a batch's hardware against ``limits``.
+
+    ``metrics``: a :class:`Result`, a dict of metric values (``r.metrics``),
+    a dict of metric arrays (``simulate_batch``) or an xarray.Dataset
+    (``sweep``), run with ``loads=True``. Returns, for each limit given,
+    ``utilisation_<limit>`` = demand / limit (≤ 1 passes) and
+    ``margin_<limit>`` = limit / demand − 1 (≥ 0 passes), and ``ok`` (every
+    utilisation ≤ 1; a load metric that is NaN — not computed — fails):
+    floats for one design, arrays (or a Dataset) for a batch — the shape of
+    :func:`check_motor`'s result.
+    """
+    if not isinstance(limits, LoadLimits):
+        raise TypeError(f"limits must be LoadLimits, not {type(limits).__name__}")
+    dataset = None
+    if hasattr(metrics, "events") and hasattr(metrics, "metrics"):
+        values = metrics.metrics
+    elif hasattr(metrics, "data_vars"):
+        dataset = metrics
+        values = {k: metrics[k].values for k in metrics.data_vars}
+    elif isinstance(metrics, dict):
+        values = metrics
+    else:
+        raise TypeError(
+            "metrics must be a Result, a dict of metrics or an xarray.Dataset, "
+            f"not {type(metrics).__name__}"
+        )
+    shape = np.shape(next(iter(values.values()))) if values else ()
+    cols = {
+        k: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), shape).ravel())
+        for k, v in values.items()
+        if np.asarray(v).dtype.kind in "fiub"
+    }
+    n = int(np.prod(shape)) if shape else 1
+    out = _core.check_loads(cols, limits.to_dict(), n)
+    if not shape:
+        return {k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()}
+    shaped = {k: v.reshape(shape) for k, v in out.items()}
+    if dataset is not None:
+        import xarray as xr
+
+        dims = next(iter(dataset.data_vars.values())).dims
+        coords = {d: dataset.coords[d] for d in dims if d in dataset.coords}
+        return xr.Dataset({k: (dims, v) for k, v in shaped.items()}, coords=coords)
+    return shaped
