@@ -22,7 +22,7 @@ import islider_rs as isl
 pn = pytest.importorskip("panel")
 pytest.importorskip("pint")
 
-from islider_rs.explorer import state, units  # noqa: E402
+from islider_rs.explorer import state, units, views  # noqa: E402
 from islider_rs.explorer.tasks import Latest  # noqa: E402
 
 RUN = dict(t_end=4.0, dt=1e-4, cylinder="pneumatic", impact="plastic", until="settled")
@@ -92,6 +92,26 @@ def test_evaluation_is_simulate_of_the_same_design_and_its_settled_revolution():
     assert s["theta"][-1] - s["theta"][0] <= 2 * math.pi
     assert s["t"][-1] - s["t"][0] == pytest.approx(r.metrics["period"], abs=2 * dt)
     assert set(np.unique(s["stage"])) == {1, 2, 3}
+
+
+def test_the_loads_panel_shows_simulates_loads_of_the_settled_revolution():
+    """The explorer runs with loads=True: its load metrics and the loads
+    panel's channels are simulate's, bit for bit, over the reported
+    revolution; the app's loads panel draws them."""
+    p = isl.Params(d=0.152, k=80.0)
+    ev = state.evaluate(_setting(p))
+    r = isl.simulate(p, isl.DcMotor(), loads=True, **RUN)
+    for name in ("load_peak_O", "cyl_force_free_max", "stop_force_min_left", "stage_model_holds"):
+        assert ev.metrics[name] == r.metrics[name]
+    a, b = state.reported_window(r)
+    keep = (r.t >= a) & (r.t <= b)
+    for k in state.LOAD_CHANNELS_SHOWN:
+        np.testing.assert_array_equal(ev.series[k], getattr(r, k)[keep])
+    assert 'id="m-stage_model_holds"' in views.metrics_html(ev)
+    panel = views.SeriesView(state.LOAD_CHANNELS_SHOWN)
+    panel.update(ev)
+    assert len(panel.figures) == 3
+    np.testing.assert_array_equal(panel.source.data["f_cyl"], ev.series["f_cyl"])
 
 
 def test_an_infeasible_design_gives_the_rule_the_batch_reports():

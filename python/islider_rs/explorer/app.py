@@ -37,6 +37,8 @@ from .controls import DesignControls, DriveControls, LimitControls, OptionalCont
 from .hosts import WILDCARDS, Allowed, refuse_other_hosts
 from .motor_choice import MotorChoice
 from .state import (
+    CHANNELS_SHOWN,
+    LOAD_CHANNELS_SHOWN,
     Evaluation,
     Setting,
     around,
@@ -146,7 +148,9 @@ class Explorer:
         self.map = MapView("Kinematic dwell map (click to move the design)")
         self.map.figure.on_event(Tap, self._tapped)
         self.map_legend = pn.pane.HTML("", width=520)
-        self.series = SeriesView(("omega", "current", "xd"))
+        self.series = SeriesView(CHANNELS_SHOWN)
+        # the loads panel: what the cylinder, the stop and the guide carry
+        self.loads = SeriesView(LOAD_CHANNELS_SHOWN)
 
         # --- targets and "find the stops" -----------------------------------
         self.target_right = OptionalControl(
@@ -269,6 +273,8 @@ class Explorer:
                     self.metrics,
                     pn.pane.Markdown("#### The settled revolution"),
                     *self.series.figures,
+                    pn.pane.Markdown("#### Loads over the settled revolution"),
+                    *self.loads.figures,
                 ),
             ),
         )
@@ -447,6 +453,7 @@ class Explorer:
                 f"impacts — {'settled' if ev.settled else 'not settled'}"
             )
             self.series.update(ev)
+            self.loads.update(ev)
             if pic is not None:
                 self.drawing.show(pic)
                 if pic.theta != self._theta():  # the angle moved while it was computed

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from .._api import NotSettledWarning, dwell_map, simulate
+from .._api import NotSettledWarning, StageModelWarning, dwell_map, simulate
 from .._config import DRIVES
 from .._core import DesignError
 from .._motor import MotorLimits, check_motor
@@ -38,6 +38,9 @@ from .._vocab import PARAMS, RULES, Rule
 T_LIMIT = 4.0
 #: The crank angles at which the drawing is shown, per revolution.
 CHANNELS_SHOWN = ("omega", "current", "xd")
+#: The loads panel's channels (docs/model.md §10): what the cylinder, the
+#: stop and the guide carry over the settled revolution.
+LOAD_CHANNELS_SHOWN = ("f_cyl", "f_stop", "f_guide")
 
 
 @dataclass(frozen=True)
@@ -121,7 +124,10 @@ def evaluate(setting: Setting) -> Evaluation:
         setting.params.check()  # the stop rules, before anything runs
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", NotSettledWarning)  # shown as settled = no
-            r = simulate(setting.params, setting.drive, options=setting.options)
+            # shown as stage_model_holds = 0 in the loads group
+            warnings.simplefilter("ignore", StageModelWarning)
+            opts = setting.options.replace(loads=True)  # the load metrics for the loads panel
+            r = simulate(setting.params, setting.drive, options=opts)
     except (DesignError, ValueError, TypeError) as exc:
         text, rule = problem(exc)
         return Evaluation(problem=text, rule=rule, seconds=time.perf_counter() - t0)
@@ -130,7 +136,7 @@ def evaluate(setting: Setting) -> Evaluation:
     a, b = reported_window(r)
     keep = (r.t >= a) & (r.t <= b)
     series = {k: np.asarray(getattr(r, k))[keep] for k in ("t", "theta", "torque", "stage")}
-    for k in CHANNELS_SHOWN:
+    for k in (*CHANNELS_SHOWN, *LOAD_CHANNELS_SHOWN):
         series[k] = np.asarray(getattr(r, k))[keep]
     return Evaluation(
         metrics=metrics,

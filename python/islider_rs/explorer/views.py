@@ -55,6 +55,18 @@ METRIC_GROUPS: dict[str, Sequence[str]] = {
         "hit_loss_right",
         "hit_loss_left",
     ),
+    "loads": (
+        "load_peak_O",
+        "load_peak_A",
+        "load_peak_D",
+        "cyl_force_max",
+        "cyl_force_min",
+        "cyl_force_free_max",
+        "stop_force_min_right",
+        "stop_force_min_left",
+        "guide_force_peak",
+        "stage_model_holds",
+    ),
     "run": ("settled", "t_settle", "revolutions"),
 }
 
@@ -320,6 +332,8 @@ def _cell(name: str, value: float) -> str:
     unit = METRICS[name].unit
     if name == "settled":
         text = "yes" if value == 1.0 else "no"
+    elif name == "stage_model_holds":
+        text = {1.0: "yes", 0.0: "NO: a stop would have to pull"}.get(value, "—")
     elif name == "revolutions":
         text = "—" if not math.isfinite(value) else f"{value:.0f}"
     else:
