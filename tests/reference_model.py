@@ -77,6 +77,8 @@ PAPER = {
     "mu": 0.1,
     "k": 100.0,
     "gr": 1.0,
+    "pc": 6.0e5,
+    "bore": 0.032,
 }
 
 DC_MOTOR = {
@@ -96,7 +98,7 @@ FD_H = 4e-3  # largest central-difference step (radians) of the Richardson table
 FD_LEVELS = 3  # h, h/2, h/4 -> O(h^6)
 TWO_PI = 2.0 * math.pi
 
-CYLINDERS = ("pneumatic", "spring", "hooke")
+CYLINDERS = ("pneumatic", "spring", "hooke", "pressure")
 IMPACTS = ("plastic", "continuous")
 MECHANISMS = ("intermittent", "conventional")
 SEG_STAGE = {"intermittent": (1, 3, 2, 3), "conventional": (3, 3, 3, 3)}
@@ -300,6 +302,9 @@ def _vk(q, stage, x, cylinder):
     k, ls = q["k"], q["ls"]
     if cylinder == "pneumatic" or stage == 3:
         return 0.0 * x
+    if cylinder == "pressure":  # p·A |x − ls|, A = π bore²/4
+        pa = q["pc"] * math.pi * q["bore"] ** 2 / 4.0
+        return pa * (ls - x) if stage == 1 else pa * (x - ls)
     if cylinder == "spring":  # the paper's law, eq. (39)
         return 0.5 * k * (ls * ls - x * x) if stage == 1 else 0.5 * k * (x * x - ls * ls)
     return 0.5 * k * (x - ls) ** 2  # hooke
@@ -588,6 +593,9 @@ def loads_full_coordinates(p, stage, theta, omega, alpha, cylinder="pneumatic", 
             f[_I_LEN] = q["k"] * x if stage == 1 else -q["k"] * x
         elif cylinder == "hooke":
             f[_I_LEN] = -q["k"] * (x - q["ls"])
+        elif cylinder == "pressure":
+            pa = q["pc"] * math.pi * q["bore"] ** 2 / 4.0
+            f[_I_LEN] = pa if stage == 1 else -pa
     k = np.column_stack([phi_q.T, _unit_row(_IX["crank"] + 2)])
     z = np.linalg.solve(k, mm @ acc + h - f)
     lam, tau = z[:-1], float(z[-1])

@@ -234,7 +234,7 @@ def test_simulate_help_lists_units(capsys):
         "[N m/A]",
         "--t-end VALUE end time of the run [s]",
         "--mu VALUE slider friction coefficient [-]",
-        "--cylinder {pneumatic,spring,hooke}",
+        "--cylinder {pneumatic,spring,hooke,pressure}",
         "--iq-max",
     ):
         assert text in out, text

@@ -36,6 +36,7 @@ CASES = [
     ("dc", isl.DcMotor(), "pneumatic", "plastic", {}),
     ("dc", isl.DcMotor(), "hooke", "continuous", {"k": 400.0}),
     ("dc", isl.DcMotor(), "spring", "plastic", {}),
+    ("dc", isl.DcMotor(), "pressure", "continuous", {"pc": 3e5, "bore": 0.025}),
     ("constant speed", isl.ConstantSpeed(25.0), "hooke", "plastic", {"k": 300.0}),
     (
         "pm pi",
@@ -343,3 +344,58 @@ def test_sweep_has_the_load_columns_on_request():
     assert np.all(np.isfinite(ds["load_peak_O"].values))
     plain = isl.sweep({"m3": [0.32, 2.0]}, drive=isl.ConstantSpeed(40.0), t_end=0.4, progress=False)
     assert np.all(np.isnan(plain["load_peak_O"].values))
+
+
+# --- the pressure cylinder ----------------------------------------------------------
+
+
+@pytest.mark.filterwarnings("ignore::islider_rs.StageModelWarning")
+@pytest.mark.parametrize("impact", ["plastic", "continuous"])
+def test_pressure_cylinder_energy_ledger_closes(impact):
+    """V_k = p·A |x − ls| in stages 1 and 2: the motor does the work of
+    compressing and extending the cylinder, and the ledger closes as for the
+    other cylinders (the run checks it itself, and r.closure is rounding);
+    the stored energy is p·A |x − ls| exactly."""
+    p = isl.Params(pc=6e5, bore=0.032)
+    r = isl.simulate(p, isl.DcMotor(), 1.0, cylinder="pressure", impact=impact)
+    ref = isl.simulate(p, isl.DcMotor(), 1.0, cylinder="hooke", impact=impact)
+    assert r.closure <= 1e-9 * np.abs(r.energy["w_motor"]).max()
+    assert r.closure <= 10 * max(ref.closure, 1e-12 * np.abs(ref.energy["w_motor"]).max())
+    pa = 6e5 * np.pi * 0.032**2 / 4
+    rp = isl.simulate(p, isl.DcMotor(), 1.0, cylinder="pneumatic", impact=impact)
+    assert not np.array_equal(r.xd, rp.xd)  # the force does work: the motion differs
+    held = r.stage != 3
+    # the axial force is the law: +pA at the right stop, −pA at the left
+    np.testing.assert_array_equal(r.f_cyl[r.stage == 1], pa)
+    np.testing.assert_array_equal(r.f_cyl[r.stage == 2], -pa)
+    assert held.any()
+
+
+def test_pressure_cylinder_without_pressure_cannot_hold_the_free_slide():
+    p = isl.Params(pc=0.0, bore=0.032)
+    with pytest.warns(isl.StageModelWarning, match=r"free slide the cylinder would have to take"):
+        m = isl.simulate(p, isl.ConstantSpeed(25.0), 0.6, cylinder="pressure", loads=True).metrics
+    assert m["cyl_force_free_max"] > 0.0 and m["stage_model_holds"] == 0.0
+
+
+def test_min_cylinder_force_sits_at_the_flip_of_stage_model_holds():
+    """At constant speed the free slide does not depend on p·A, so the
+    smallest p·A that holds is the free slide's largest axial force; the
+    helper's answer holds, and one rel_tol below it does not."""
+    p = isl.Params(bore=0.032)
+    drive, t_end = isl.ConstantSpeed(25.0), 0.6
+    tol = 1e-9
+    f = isl.min_cylinder_force(p, drive, t_end, rel_tol=tol)
+    area = np.pi * 0.032**2 / 4
+
+    def run(force):
+        return isl.simulate(
+            p.replace(pc=force / area), drive, t_end, cylinder="pressure", loads=True
+        ).metrics
+
+    at = run(f)
+    assert at["stage_model_holds"] == 1.0
+    with pytest.warns(isl.StageModelWarning):
+        below = run(f * (1 - 2 * tol))
+    assert below["stage_model_holds"] == 0.0
+    assert f == pytest.approx(at["cyl_force_free_max"], rel=3 * tol)

@@ -15,7 +15,10 @@ PAPER = dict(
 
 
 def test_defaults_are_the_papers():
-    assert isl.Params().to_dict() == PAPER
+    d = isl.Params().to_dict()
+    # beyond the paper: the pressure cylinder's supply pressure and bore (6 bar, 32 mm)
+    assert (d.pop("pc"), d.pop("bore")) == (6e5, 0.032)
+    assert d == PAPER
 
 
 def test_override_replace_round_trip():

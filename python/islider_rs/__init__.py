@@ -31,7 +31,7 @@ from ._api import (
 )
 from ._core import MAX_THREADS, DesignError, UnknownNameError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo
-from ._load_limits import LoadLimits, check_loads
+from ._load_limits import LoadLimits, check_loads, min_cylinder_force
 from ._motor import MotorLimits, check_motor, load_inertia
 from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
@@ -105,6 +105,7 @@ __all__ = [
     "charts",
     "check_loads",
     "check_motor",
+    "min_cylinder_force",
     "critical_angles",
     "design_for",
     "design_stops",

@@ -197,6 +197,21 @@ def _stage_model_message(r: Result) -> str | None:
             f"the {side} stop would have to pull on the slider with {-low:.4g} N{where} "
             f"(stop_force_min_{side}={low:.4g} N < 0)"
         )
+    if not parts and r.options.get("cylinder") == "pressure":
+        p = r.options["params"]
+        force = p.pc * np.pi * p.bore**2 / 4.0  # the cylinder's p·A, as docs/model.md §4 defines it
+        need = m["cyl_force_free_max"]
+        sel = np.flatnonzero((r.t >= t0) & (r.t <= t1) & (r.stage == 3))
+        where = ""
+        if sel.size:
+            i = sel[np.argmax(np.abs(r.f_cyl[sel]))]
+            where = f" near t={r.t[i]:.6g} s, theta={r.theta[i] % (2 * np.pi):.6g} rad"
+        return (
+            "the staged model does not hold over the reported revolution: in the free slide "
+            f"the cylinder would have to take {need:.4g} N{where}, {need - force:.4g} N more "
+            f"than its p·A = {force:.4g} N, so it would not stay at its free length "
+            "(raise pc or the bore: isl.min_cylinder_force; docs/model.md §10)"
+        )
     return (
         "the staged model does not hold over the reported revolution: "
         + "; ".join(parts)
@@ -376,7 +391,7 @@ def simulate(
     §4–7).
 
     drive: ConstantSpeed, DcMotor or PmServo. The run options — t_end, dt,
-    cylinder ("pneumatic", "spring", "hooke"), impact ("plastic",
+    cylinder ("pneumatic", "spring", "hooke", "pressure"), impact ("plastic",
     "continuous"), mechanism ("intermittent", "conventional"), theta0
     [rad], omega0 [rad/s], locate_events, until ("t_end", or "settled":
     stop once the motion is periodic, t_end then being a time limit),

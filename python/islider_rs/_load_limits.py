@@ -92,3 +92,67 @@ def check_loads(metrics: Any, limits: LoadLimits) -> Any:
         coords = {d: dataset.coords[d] for d in dims if d in dataset.coords}
         return xr.Dataset({k: (dims, v) for k, v in shaped.items()}, coords=coords)
     return shaped
+
+
+def min_cylinder_force(
+    p: Any,
+    drive: Any,
+    t_end: float | None = None,
+    *,
+    rel_tol: float = 1e-9,
+    points: int = 8,
+    max_force: float = 1e7,
+    threads: int | None = None,
+    **run: Any,
+) -> float:
+    """The smallest cylinder force p·A [N] for which the staged model holds
+    (``stage_model_holds`` = 1) with ``cylinder="pressure"``: the design
+    ``p`` keeps its bore, and the supply pressure pc = p·A / (π bore²/4) is
+    searched.
+
+    Assumptions: the verdict flips once, from 0 (too little force) to 1, as
+    p·A grows — at constant speed the free slide's motion does not depend
+    on p·A, so the answer is then the free slide's largest axial force
+    (``cyl_force_free_max``) if the stops hold; under a motor p·A also
+    changes the motion, and the search finds a flip, the first one above 0.
+    The search: p·A doubled from 1 N until the model holds (up to
+    ``max_force``, else ValueError), then rounds of ``points`` designs
+    spread over the bracket on the batch engine (each round narrows it
+    ``points + 1`` times) until its width is ``rel_tol`` of the answer. The
+    run options (``until``, ``dt``, ...) are those of :func:`simulate_batch`;
+    ``loads`` and ``cylinder`` are set here. Returns the bracket's upper end:
+    a force that holds, within ``rel_tol`` of one that does not.
+    """
+    from ._api import simulate_batch
+
+    if p.bore <= 0.0:
+        raise ValueError(f"bore={p.bore!r} must be > 0: the force p·A needs an area")
+    if not (0.0 < rel_tol < 1.0) or points < 1:
+        raise ValueError("rel_tol must be in (0, 1) and points >= 1")
+    area = np.pi * p.bore**2 / 4.0
+    run = {**run, "cylinder": "pressure", "loads": True}
+
+    def holds(forces: np.ndarray) -> np.ndarray:
+        out = simulate_batch(
+            p, {"pc": forces / area}, drive, t_end, threads=threads, invalid="raise", **run
+        )
+        h = np.asarray(out["stage_model_holds"])
+        if np.isnan(h).any():
+            raise ValueError("a run completed no revolution: give a longer t_end")
+        return h == 1.0
+
+    lo, hi = 0.0, 1.0
+    while not holds(np.array([hi]))[0]:
+        lo, hi = hi, 2.0 * hi
+        if hi > max_force:
+            raise ValueError(
+                f"the staged model does not hold with p·A up to {max_force:g} N: "
+                "a stop would have to pull whatever the cylinder's force"
+            )
+    while hi - lo > rel_tol * hi:
+        trial = lo + (hi - lo) * np.arange(1, points + 1) / (points + 1)
+        ok = holds(trial)
+        first = int(np.argmax(ok)) if ok.any() else points
+        hi = trial[first] if first < points else hi
+        lo = trial[first - 1] if first > 0 else lo
+    return float(hi)

@@ -94,7 +94,7 @@ class RunOptions:
     """How to run a design (SI units).
 
     t_end [s]: end time. dt [s]: fixed RK4 step. cylinder: "pneumatic",
-    "spring" (the paper's eq. 39) or "hooke". impact: "plastic" (default)
+    "spring" (the paper's eq. 39), "hooke" or "pressure" (pc, bore). impact: "plastic" (default)
     or "continuous". mechanism: "intermittent" or "conventional".
     theta0 [rad], omega0 [rad/s] (ignored at constant speed): the initial
     state. locate_events: land on every stage change (False steps across

@@ -24,7 +24,7 @@ _DEFAULTS: dict[str, float] = {name: f.default for name, f in PARAMS.items()}
 
 class ParamsKw(TypedDict, total=False):
     """The fields as keywords of ``Params(...)`` and ``p.replace(...)``
-    [m, kg, m/s², 1, N/m]."""
+    [m, kg, m/s², 1, N/m, Pa]."""
 
     l1: float
     l2: float
@@ -41,6 +41,8 @@ class ParamsKw(TypedDict, total=False):
     mu: float
     k: float
     gr: float
+    pc: float
+    bore: float
 
 
 class Params:
@@ -59,7 +61,8 @@ class Params:
     Fields: l1, l2, l3 (crank, rod AB, rod CD) [m]; ls (cylinder free length)
     [m]; d, e (right and left stop, x_D = l1 + d, l1 + e) [m]; m1, m2, m3, m4,
     ms (crank, AB, CD, slider, cylinder) [kg]; g [m/s²]; mu (slider friction)
-    [-]; k (spring) [N/m]; gr (gear ratio) [-]. A ``pint.Quantity``
+    [-]; k (spring) [N/m]; gr (gear ratio) [-]; pc (supply pressure, gauge)
+    [Pa] and bore [m] of the pressure cylinder (``cylinder="pressure"``). A ``pint.Quantity``
     (``l1=Q_(65, "mm")``) is converted to SI.
     """
 
@@ -79,6 +82,8 @@ class Params:
     mu: float
     k: float
     gr: float
+    pc: float
+    bore: float
 
     def __init__(self, **kwargs: Unpack[ParamsKw]) -> None:
         values = {**_DEFAULTS, **quantities_to_si(dict(kwargs), UNITS)}  # pint.Quantity too

@@ -60,6 +60,11 @@ choice!(
         Spring = "spring",
         /// Hooke's law (beyond the paper): V = ½k(x − ls)² in stages 1 and 2.
         Hooke = "hooke",
+        /// A double-acting cylinder at the supply pressure pc with bore
+        /// `bore`: its force p·A (A = π bore²/4) resists any change from ls,
+        /// V = pA|x − ls| in stages 1 and 2; in the free slide it holds ls
+        /// while the axial force it takes is within ±pA (docs/model.md §4, §10).
+        Pressure = "pressure",
     }
 );
 

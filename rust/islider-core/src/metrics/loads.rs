@@ -5,6 +5,7 @@
 //! `loads`; otherwise they stay NaN.
 
 use crate::metrics::table::RevStats;
+use crate::model::dynamics::{Cylinder, Model};
 use crate::model::loads::Loads;
 
 /// The per-revolution metrics this file fills (NaN without `loads`).
@@ -123,5 +124,19 @@ impl LoadsAcc {
         // a stop not dwelt at (NaN) cannot fail
         let holds = self.stop_min.iter().all(|&m| m.is_nan() || m >= floor);
         r.stage_model_holds = if holds { 1.0 } else { 0.0 };
+    }
+}
+
+/// The pressure cylinder's condition on a closed revolution's metrics: in
+/// the free slide it holds ls only while the axial force it must take stays
+/// within its p·A (to the same relative tolerance as the stops), so a
+/// revolution whose `cyl_force_free_max` exceeds p·A does not hold.
+pub(super) fn cylinder_condition(r: &mut RevStats, model: &Model) {
+    if model.cylinder != Cylinder::Pressure || r.stage_model_holds != 1.0 {
+        return;
+    }
+    let scale = r.load_peak_O.max(r.load_peak_A).max(r.load_peak_D);
+    if r.cyl_force_free_max > model.c.pa + STOP_FORCE_TOL * scale {
+        r.stage_model_holds = 0.0;
     }
 }

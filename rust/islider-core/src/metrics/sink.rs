@@ -4,6 +4,7 @@
 //! accumulators.
 
 use crate::metrics::ledger::LedgerTrack;
+use crate::metrics::loads::cylinder_condition;
 use crate::metrics::revolution::Open;
 use crate::metrics::run_level::{Regen, RunPeak};
 use crate::metrics::settle::{SettleRule, Settling};
@@ -168,7 +169,10 @@ impl Sink for MetricsSink {
             }
             open.seg_t0 = ev.t;
             if ev.revolution_start {
-                let stats = open.close(before, TAU, self.regen.total);
+                let mut stats = open.close(before, TAU, self.regen.total);
+                if let Some(model) = &self.loads {
+                    cylinder_condition(&mut stats, model);
+                }
                 for (s, v) in self.sum.iter_mut().zip(stats.to_array().iter()) {
                     *s += v;
                 }

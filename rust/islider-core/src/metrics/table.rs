@@ -116,7 +116,7 @@ metric_table! {
     stop_force_peak_left: "N", Grid, "peak left-stop force while dwelling", "max f_stop over the revolution's stage-2 nodes (the impact impulses excluded; NaN if no dwell, or unless loads=True)";
     stop_force_min_right: "N", Grid, "minimum right-stop force while dwelling", "min f_stop over the revolution's stage-1 nodes: < 0 means the stop would have to pull (NaN if no dwell, or unless loads=True)";
     stop_force_min_left: "N", Grid, "minimum left-stop force while dwelling", "min f_stop over the revolution's stage-2 nodes: < 0 means the stop would have to pull (NaN if no dwell, or unless loads=True)";
-    stage_model_holds: "1", Discrete, "the staged model holds (1) or not (0)", "1 if every dwell's stop force stays >= -1e-9 of the revolution's largest bearing load (a stop can only push), else 0 (NaN unless loads=True)";
+    stage_model_holds: "1", Discrete, "the staged model holds (1) or not (0)", "1 if every dwell's stop force stays >= -1e-9 of the revolution's largest bearing load (a stop can only push) and, for cylinder=\"pressure\", cyl_force_free_max <= p·A (to the same tolerance: the cylinder holds ls in the free slide), else 0 (NaN unless loads=True)";
 }
 
 macro_rules! run_table {

@@ -98,13 +98,15 @@ pub struct Consts<R> {
     pub g: R,
     pub k: R,
     pub gr: R,
+    /// The pressure cylinder's force p·A = pc π bore²/4 [N].
+    pub pa: R,
 }
 
 macro_rules! consts_fields {
     ($m:ident) => {
         $m!(
             l1, l2, l3, ls, big_l, l1_over_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric,
-            m1, m2, ms, m3, m4, g, k, gr
+            m1, m2, ms, m3, m4, g, k, gr, pa
         )
     };
 }
@@ -374,6 +376,8 @@ fn spring_p<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, k: &KinT<R>) -> R {
         // eq. (39): −k x x' in stage 1, +k x x' in stage 2
         Cylinder::Spring => R::select(stage.eq(R::splat(1.0)), -c.k, c.k) * k.x * k.x_p,
         Cylinder::Hooke => c.k * (k.x - c.ls) * k.x_p,
+        // pA (ls − x) in stage 1 (x ≤ ls), pA (x − ls) in stage 2 (x ≥ ls)
+        Cylinder::Pressure => R::select(stage.eq(R::splat(1.0)), -c.pa, c.pa) * k.x_p,
     }
 }
 
@@ -473,6 +477,7 @@ impl Model {
             g: p.g,
             k: p.k,
             gr: p.gr,
+            pa: p.pc * std::f64::consts::PI * p.bore * p.bore * 0.25,
         };
         Ok(Model {
             geom,
@@ -528,6 +533,8 @@ impl Model {
             (Cylinder::Spring, 1) => 0.5 * kk * (ls * ls - k.x * k.x),
             (Cylinder::Spring, _) => 0.5 * kk * (k.x * k.x - ls * ls),
             (Cylinder::Hooke, _) => 0.5 * kk * (k.x - ls) * (k.x - ls),
+            (Cylinder::Pressure, 1) => p.pa * (ls - k.x),
+            (Cylinder::Pressure, _) => p.pa * (k.x - ls),
         };
         p.g * (p.m1 * y1 + p.m2 * y2 + p.ms * ys + p.m3 * y3) + vk
     }

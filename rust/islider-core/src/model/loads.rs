@@ -105,6 +105,9 @@ pub fn cylinder_law<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, x: R) -> R 
         Cylinder::Pneumatic => R::splat(0.0),
         Cylinder::Spring => R::select(stage.eq(R::splat(1.0)), c.k, -c.k) * x,
         Cylinder::Hooke => -(c.k * (x - c.ls)),
+        // −dV/dx: +pA pushes B and C apart at the right stop (x ≤ ls), −pA
+        // pulls them together at the left (x ≥ ls)
+        Cylinder::Pressure => R::select(stage.eq(R::splat(1.0)), c.pa, -c.pa),
     }
 }
 

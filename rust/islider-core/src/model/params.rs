@@ -93,6 +93,10 @@ params_table! {
     k: "N/m", 100.0, "cylinder spring stiffness";
     /// Gear ratio motor/crank [-].
     gr: "1", 1.0, "gear ratio";
+    /// Supply pressure of the pressure cylinder, gauge [Pa] (`cylinder="pressure"`).
+    pc: "Pa", 6.0e5, "cylinder supply pressure (gauge; pressure cylinder)";
+    /// Bore of the pressure cylinder [m] (`cylinder="pressure"`).
+    bore: "m", 0.032, "cylinder bore (pressure cylinder)";
 }
 
 /// Units of each field, in the order of [`FIELDS`].
@@ -119,7 +123,7 @@ enum Sign {
 
 /// Fields with a sign rule (as `check_common` tests them).
 const POSITIVE: [&str; 7] = ["l1", "l2", "l3", "ls", "d", "e", "gr"];
-const NON_NEGATIVE: [&str; 7] = ["m1", "m2", "m3", "m4", "ms", "mu", "k"];
+const NON_NEGATIVE: [&str; 9] = ["m1", "m2", "m3", "m4", "ms", "mu", "k", "pc", "bore"];
 
 const fn same(a: &str, b: &str) -> bool {
     let (a, b) = (a.as_bytes(), b.as_bytes());
@@ -159,7 +163,7 @@ const fn indices<const K: usize>(names: [&str; K]) -> [usize; K] {
 
 /// The fields of [`POSITIVE`] and [`NON_NEGATIVE`] as indices into [`FIELDS`].
 const POSITIVE_IX: [usize; 7] = indices(POSITIVE);
-const NON_NEGATIVE_IX: [usize; 7] = indices(NON_NEGATIVE);
+const NON_NEGATIVE_IX: [usize; 9] = indices(NON_NEGATIVE);
 
 /// The sign rule of each field, in the order of [`FIELDS`].
 const SIGNS: [Sign; N_FIELDS] = {

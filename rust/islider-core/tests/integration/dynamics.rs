@@ -11,10 +11,11 @@ use islider_core::{Cylinder, Mechanism, Model, Params};
 use rand::Rng;
 use std::f64::consts::TAU;
 
-const CYLINDERS: [(Cylinder, u8); 3] = [
+const CYLINDERS: [(Cylinder, u8); 4] = [
     (Cylinder::Pneumatic, 0),
     (Cylinder::Spring, 1),
     (Cylinder::Hooke, 2),
+    (Cylinder::Pressure, 3),
 ];
 
 /// The paper's design with the DC rotor, then random designs with random

@@ -12,7 +12,12 @@ use islider_core::{simulate, Event, Impact, Point, RunOptions, Stepper};
 use islider_core::{Cylinder, Drive, Mechanism, Model, Params, PmControl};
 use std::f64::consts::TAU;
 
-const CYLINDERS: [Cylinder; 3] = [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke];
+const CYLINDERS: [Cylinder; 4] = [
+    Cylinder::Pneumatic,
+    Cylinder::Spring,
+    Cylinder::Hooke,
+    Cylinder::Pressure,
+];
 const IMPACTS: [Impact; 2] = [Impact::Plastic, Impact::Continuous];
 
 /// Mechanical energy ½ M̂ θ̇² + V of a node, from θ, θ̇ and its stage.
@@ -63,6 +68,7 @@ fn energy_ledger_closes_on_the_dc_startup() {
                 Cylinder::Pneumatic => 0,
                 Cylinder::Spring => 1,
                 Cylinder::Hooke => 2,
+                Cylinder::Pressure => 3,
             };
             let e_of = |i: usize| {
                 0.5 * energy_reduced_mass(&p, drive.jm(), ts.stage[i] as u8, ts.theta[i])

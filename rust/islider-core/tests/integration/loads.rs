@@ -318,6 +318,8 @@ fn residual(
         (Cylinder::Spring, 1) => p.k * x,
         (Cylinder::Spring, _) => -p.k * x,
         (Cylinder::Hooke, _) => -p.k * (x - p.ls),
+        (Cylinder::Pressure, 1) => p.pc * std::f64::consts::PI * p.bore * p.bore / 4.0,
+        (Cylinder::Pressure, _) => -p.pc * std::f64::consts::PI * p.bore * p.bore / 4.0,
     };
     // and the friction is the model's, −μ m4 g tanh(ẋ_D / v_ε) (docs/model.md §4)
     let xd_dot = g.d[0].rate(w, a).0;
@@ -384,7 +386,12 @@ fn drives() -> Vec<(&'static str, Drive)> {
     ]
 }
 
-const CYLINDERS: [Cylinder; 3] = [Cylinder::Pneumatic, Cylinder::Spring, Cylinder::Hooke];
+const CYLINDERS: [Cylinder; 4] = [
+    Cylinder::Pneumatic,
+    Cylinder::Spring,
+    Cylinder::Hooke,
+    Cylinder::Pressure,
+];
 
 /// Newton–Euler at every node of one run; returns the nodes seen per stage.
 fn check_run(p: &Params, drive: Drive, opts: &RunOptions, what: &str) -> [usize; 3] {
@@ -547,7 +554,7 @@ fn loads_satisfy_newton_euler_on_random_designs_and_the_conventional_mechanism()
     assert!(seen[2] > 1000 && seen[0] == 0 && seen[1] == 0);
     let mut r = rng(28);
     for (i, p) in random_feasible(&mut r, 12).iter().enumerate() {
-        let cyl = CYLINDERS[i % 3];
+        let cyl = CYLINDERS[i % 4];
         let (name, drive) = drives()[i % 4];
         let opts = RunOptions {
             t_end: 0.25,

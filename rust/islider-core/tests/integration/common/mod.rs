@@ -65,6 +65,9 @@ pub fn random_params(r: &mut StdRng) -> Params {
         mu: r.gen_range(0.0..0.3),
         k: r.gen_range(0.0..500.0),
         gr: r.gen_range(0.5..3.0),
+        // the pressure cylinder's fields are not drawn: the rng's sequence,
+        // and so every other test's designs, stay as they were
+        ..Params::default()
     }
 }
 
@@ -292,6 +295,9 @@ pub fn potential_from_bodies(p: &Params, cyl: u8, stage: u8, theta: f64) -> f64 
         (0, _) | (_, 3) => 0.0,
         (1, 1) => 0.5 * k * (ls * ls - x * x),
         (1, _) => 0.5 * k * (x * x - ls * ls),
+        // the pressure cylinder: p·A |x − ls|, A = π bore²/4
+        (3, 1) => p.pc * std::f64::consts::PI * p.bore * p.bore / 4.0 * (ls - x),
+        (3, _) => p.pc * std::f64::consts::PI * p.bore * p.bore / 4.0 * (x - ls),
         _ => 0.5 * k * (x - ls) * (x - ls),
     };
     grav + vk
