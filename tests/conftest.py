@@ -76,6 +76,9 @@ SLOW = {
     ),
     # long runs (each well over 2 s)
     "test_sweep.py::test_dask_cluster_equals_local": "starts a Dask cluster",
+    "test_loads.py::test_loads_chart_shows_the_revolution_and_the_verdict": (
+        "three runs and a PNG + SVG of a 4-panel figure with a polar plot"
+    ),
     "test_sweep.py::test_store_sweep_does_not_hold_its_results_in_memory": "a large store sweep",
     "test_sweep.py::test_store_written_and_resumed": "store sweep, resumed",
     "test_sweep.py::test_a_failing_write_stops_the_sweep": "store sweep",

@@ -41,10 +41,15 @@ def test_dc_startup_against_scipy(cylinder, impact):
     assert len(got.events) == len(want["events"])
     np.testing.assert_allclose(got.events.t, [e["t"] for e in want["events"]], rtol=0,
                                atol=1e-9)  # fmt: skip
-    # the step and its error estimate describe the run, not the motion
-    assert set(got.metrics) - set(want["metrics"]) == {"settled", "dt", "error_estimate"}
+    # the step and its error estimate describe the run, not the motion; the
+    # load metrics need loads=True (NaN here; tests/test_loads.py checks the loads
+    # against the reference's full-coordinate solve)
+    loads = {k for k, v in got.metrics.items() if k not in want["metrics"] and np.isnan(v)}
+    loads -= {"error_estimate"}
+    assert loads and all("load" in isl.METRICS[k].definition for k in loads)
+    assert set(got.metrics) - set(want["metrics"]) - loads == {"settled", "dt", "error_estimate"}
     for k, v in got.metrics.items():
-        if k in ("settled", "dt", "error_estimate"):
+        if k in ("settled", "dt", "error_estimate") or k in loads:
             # settled: a judgment of the core (is the run settled by t_end?),
             # not a quantity the reference recomputes; t_settle, its basis,
             # is compared

@@ -139,25 +139,13 @@ def test_load_channels_are_bit_identical_in_a_batch_record():
                 assert np.array_equal(out["record"][k][j], getattr(r, k)), (threads, j, k)
 
 
-LOAD_METRICS = (
-    "load_peak_O",
-    "load_peak_A",
-    "load_peak_D",
-    "load_rms_O",
-    "load_rms_A",
-    "load_rms_D",
-    "cyl_force_max",
-    "cyl_force_min",
-    "cyl_force_free_max",
-    "cyl_side_peak",
-    "cyl_moment_peak",
-    "guide_force_peak",
-    "stop_force_peak_right",
-    "stop_force_peak_left",
-    "stop_force_min_right",
-    "stop_force_min_left",
-    "stage_model_holds",
+#: The load metrics: NaN unless loads=True, as the core's table defines them.
+LOAD_METRICS = tuple(
+    k
+    for k, m in isl.METRICS.items()
+    if "unless loads=True" in m.definition and not k.endswith("_avg")
 )
+assert len(LOAD_METRICS) == 17
 
 
 def _last_revolution(r):
