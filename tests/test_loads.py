@@ -387,3 +387,24 @@ def test_min_cylinder_force_sits_at_the_flip_of_stage_model_holds():
         below = run(f * (1 - 2 * tol))
     assert below["stage_model_holds"] == 0.0
     assert f == pytest.approx(at["cyl_force_free_max"], rel=3 * tol)
+
+
+@pytest.mark.filterwarnings("ignore::islider_rs.StageModelWarning")
+@pytest.mark.parametrize("loads", [False, True])
+def test_pressure_cylinder_batch_is_simulate_bit_for_bit(loads):
+    """The lockstep kernel (loads off: 20 designs, more than half a SIMD
+    group) and the scalar path (loads on) give simulate's bits for the
+    pressure cylinder, 1 or 2 threads, any batch position."""
+    pc = np.linspace(1e5, 8e5, 20)
+    runs = [
+        isl.simulate(isl.Params(pc=v), isl.DcMotor(), 0.5, cylinder="pressure", loads=loads)
+        for v in pc
+    ]
+    for threads in (1, 2):
+        out = isl.simulate_batch(
+            isl.Params(), {"pc": pc}, isl.DcMotor(), 0.5, cylinder="pressure", loads=loads,
+            threads=threads,
+        )  # fmt: skip
+        for j, r in enumerate(runs):
+            for k, v in r.metrics.items():
+                assert np.array_equal(out[k][j], v, equal_nan=True), (threads, j, k)
