@@ -20,6 +20,7 @@ from ._api import (
     NoRevolutionWarning,
     NotSettledWarning,
     Result,
+    StageModelWarning,
     cam_law,
     critical_angles,
     design_stops,
@@ -32,6 +33,7 @@ from ._api import (
 )
 from ._core import MAX_THREADS, DesignError, UnknownNameError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo
+from ._load_limits import LoadLimits, check_loads, min_cylinder_force
 from ._motor import MotorLimits, check_motor, load_inertia
 from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
@@ -102,11 +104,13 @@ __all__ = [
     "Event",
     "Events",
     "MotorCatalogue",
+    "LoadLimits",
     "MotorLimits",
     "NoResultWarning",
     "NoRevolutionWarning",
     "PlausibilityWarning",
     "NotSettledWarning",
+    "StageModelWarning",
     "Params",
     "PmServo",
     "Result",
@@ -115,7 +119,9 @@ __all__ = [
     "__version__",
     "cam_law",
     "charts",
+    "check_loads",
     "check_motor",
+    "min_cylinder_force",
     "critical_angles",
     "design_for",
     "design_stops",

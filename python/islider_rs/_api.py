@@ -14,6 +14,7 @@ from . import _core
 from ._diagnosis import NoResultWarning as NoResultWarning  # the warnings, re-exported
 from ._diagnosis import NoRevolutionWarning as NoRevolutionWarning
 from ._diagnosis import NotSettledWarning as NotSettledWarning
+from ._diagnosis import StageModelWarning as StageModelWarning
 from ._diagnosis import batch_warnings
 from ._drives import Drive, drive_spec
 from ._errors import design_error, shown
@@ -167,6 +168,52 @@ def reduced_dynamics(
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 
+def _stage_model_message(r: Result) -> str | None:
+    """What failed, where and by how much, from the core's metrics (the
+    verdict) and the series (where: the reported revolution's grid sample
+    with the lowest stop force), or None when the model holds."""
+    m = r.metrics
+    if m.get("stage_model_holds") != 0.0:
+        return None
+    starts = r.events.t[r.events.revolution_start]
+    t0, t1 = starts[-2], starts[-1]
+    parts = []
+    for side, stage in (("right", 1), ("left", 2)):
+        low = m[f"stop_force_min_{side}"]
+        if not low < 0.0:
+            continue
+        sel = np.flatnonzero((r.t >= t0) & (r.t <= t1) & (r.stage == stage))
+        where = ""
+        if sel.size:
+            i = sel[np.argmin(r.f_stop[sel])]
+            where = f" near t={r.t[i]:.6g} s, theta={r.theta[i] % (2 * np.pi):.6g} rad"
+        parts.append(
+            f"the {side} stop would have to pull on the slider with {-low:.4g} N{where} "
+            f"(stop_force_min_{side}={low:.4g} N < 0)"
+        )
+    if not parts and r.options.get("cylinder") == "pressure":
+        p = r.options["params"]
+        force = p.pc * np.pi * p.bore**2 / 4.0  # the cylinder's p·A, as docs/model.md §4 defines it
+        need = m["cyl_force_free_max"]
+        sel = np.flatnonzero((r.t >= t0) & (r.t <= t1) & (r.stage == 3))
+        where = ""
+        if sel.size:
+            i = sel[np.argmax(np.abs(r.f_cyl[sel]))]
+            where = f" near t={r.t[i]:.6g} s, theta={r.theta[i] % (2 * np.pi):.6g} rad"
+        return (
+            "the staged model does not hold over the reported revolution: in the free slide "
+            f"the cylinder would have to take {need:.4g} N{where}, {need - force:.4g} N more "
+            f"than its p·A = {force:.4g} N, so it would not stay at its free length "
+            "(raise pc or the bore: isl.min_cylinder_force; docs/model.md §10)"
+        )
+    return (
+        "the staged model does not hold over the reported revolution: "
+        + "; ".join(parts)
+        + ": the slider would leave the stop early, so the dwell times are not the mechanism's "
+        "(a stiffer cylinder or more force on it keeps it there; docs/model.md §10)"
+    )
+
+
 class Event(NamedTuple):
     """One stage change: time [s], crank angle [rad], stages, θ̇ before and
     after [rad/s], energy lost [J], drive impulse [N m s] (constant speed
@@ -243,7 +290,13 @@ class Result:
     Time series on the grid t_k = k dt (arrays): t [s], theta [rad],
     omega [rad/s], alpha [rad/s²], stage, x [m], x_dot [m/s], x_ddot [m/s²],
     phi [rad], phi_dot [rad/s], phi_ddot [rad/s²], xd [m], xd_dot [m/s],
-    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A], xd_dddot [m/s³].
+    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A], xd_dddot [m/s³],
+    and the loads [N, N m] (docs/model.md §10): f_O_x, f_O_y (the ground on the
+    crank at O), f_A_x, f_A_y (the crank on rod AB at A), f_D_x, f_D_y (rod CD on
+    the slider at D), f_cyl (the cylinder's axial force, + in compression),
+    f_cyl_side, m_cyl (force across the axis and bending moment at the
+    cylinder's telescopic joint), f_guide (+ up), f_friction (along x), f_stop
+    (+ when the stop pushes; 0 in the free slide).
     ``events``: the stage changes; ``energy``: the ledger arrays kinetic,
     potential, w_motor, w_damping, w_friction, impact_loss [J] and
     ``closure`` [J]; ``metrics``: docs/model.md §7, last complete
@@ -268,6 +321,18 @@ class Result:
     torque: Array
     current: Array
     xd_dddot: Array
+    f_O_x: Array
+    f_O_y: Array
+    f_A_x: Array
+    f_A_y: Array
+    f_D_x: Array
+    f_D_y: Array
+    f_cyl: Array
+    f_cyl_side: Array
+    m_cyl: Array
+    f_guide: Array
+    f_friction: Array
+    f_stop: Array
 
     def __init__(self, raw: dict[str, Any], options: dict[str, Any]) -> None:
         self._series: dict[str, np.ndarray] = raw["series"]
@@ -324,16 +389,19 @@ def simulate(
     §4–7).
 
     drive: ConstantSpeed, DcMotor or PmServo. The run options — t_end, dt,
-    cylinder ("pneumatic", "spring", "hooke"), impact ("plastic",
+    cylinder ("pneumatic", "spring", "hooke", "pressure"), impact ("plastic",
     "continuous"), mechanism ("intermittent", "conventional"), theta0
     [rad], omega0 [rad/s], locate_events, until ("t_end", or "settled":
     stop once the motion is periodic, t_end then being a time limit),
-    settle_tol, tol — come as keywords or as ``options=RunOptions(...)``
+    settle_tol, loads, tol — come as keywords or as ``options=RunOptions(...)``
     (keywords given override it). With until="settled" a run that has not
     settled by t_end warns (NotSettledWarning) and ``r.settled`` is False.
     A run that completes no revolution by t_end warns
     (NoRevolutionWarning, naming the fix): its per-revolution metrics are
     NaN and ``r.status`` is the code of rule ``no_revolution``.
+    With loads=True the load metrics are computed (docs/metrics.md) and a
+    run whose staged model does not hold (a stop would have to pull) warns
+    (StageModelWarning) saying which stop, where and by how much.
 
     ``tol`` (e.g. 1e-7) instead of ``dt``: the step is chosen for that
     relative accuracy of the metrics of accuracy class "events" (dwell
@@ -355,6 +423,9 @@ def simulate(
             NotSettledWarning,
             stacklevel=2,
         )
+    msg = _stage_model_message(r)
+    if msg is not None:
+        warnings.warn(msg, StageModelWarning, stacklevel=2)
     return r
 
 

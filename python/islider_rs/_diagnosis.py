@@ -24,6 +24,7 @@ __all__ = [
     "NoResultWarning",
     "NoRevolutionWarning",
     "NotSettledWarning",
+    "StageModelWarning",
     "batch_warnings",
     "diagnose",
     "reasons_text",
@@ -38,6 +39,14 @@ class NotSettledWarning(UserWarning):
 class NoRevolutionWarning(UserWarning):
     """A run ended before the crank completed a revolution: the metrics of a
     revolution are NaN (in a batch, status ``no_revolution``)."""
+
+
+class StageModelWarning(UserWarning):
+    """A run with ``loads=True`` whose staged model does not hold
+    (``stage_model_holds`` is 0, docs/model.md §10): a stop would have to
+    pull on the slider while it dwells, or the pressure cylinder could not
+    hold its free length in the free slide, so the run's dwell times are
+    not the mechanism's."""
 
 
 class NoResultWarning(UserWarning):
