@@ -866,12 +866,46 @@ def test_in_a_browser_a_saved_explorer_says_it_is_static(tmp_path):
     assert layout.objects[1].objects[1].visible is False  # the live layout: no note
 
 
+# where a figure (found by its css class, through the shadow roots Bokeh draws in) and
+# its canvas lie in the page, and how wide the page scrolls [px]
+_PLACED = """(cls) => {
+  const deep = (root, sel) => {
+    const el = root.querySelector(sel);
+    if (el) return el;
+    for (const n of root.querySelectorAll('*')) {
+      if (n.shadowRoot) { const f = deep(n.shadowRoot, sel); if (f) return f; }
+    }
+    return null;
+  };
+  const fig = deep(document, '.' + cls);
+  if (!fig) return null;
+  const canvas = deep(fig.shadowRoot || fig, 'canvas');
+  const b = fig.getBoundingClientRect();
+  return {left: b.left, right: b.right, width: b.width,
+          canvas: canvas ? canvas.getBoundingClientRect().width : 0,
+          scroll: document.documentElement.scrollWidth};
+}"""
+
+
+def _wait_placed(page, cls, condition):
+    """The figure's placement once ``condition`` (JS, of ``p``) holds."""
+    page.wait_for_function(
+        f"(cls) => {{ const p = ({_PLACED})(cls); return p !== null && ({condition}); }}",
+        arg=cls,
+        timeout=10_000,
+    )
+    return page.evaluate(_PLACED, cls)
+
+
 @pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
 def test_in_a_browser_map_clicks_and_refused_values(served):
     """Issue 29 in a real page: a click on the sweep map before any sweep does
     nothing (it set d = e = 0.5 mm); after a d × e sweep with "sweep x"
     switched to k, a click moves d and e, not k (it set k = 158 N/m); a
-    refused typed value (1e9 mm) does not widen the d slider."""
+    refused typed value (1e9 mm) does not widen the d slider. The layout: no
+    sideways scrolling at 1280 px; at 1920 px the revolution's plots take the
+    640 px more (issue 29: a third of the window stayed empty), drawn (their
+    canvas as wide as they are) before and after the design changes."""
     import re
 
     from playwright.sync_api import expect, sync_playwright
@@ -886,6 +920,11 @@ def test_in_a_browser_map_clicks_and_refused_values(served):
             # a 1280 px wide window: no sideways scrolling (issue 29: ~1390 px fixed)
             page.set_viewport_size({"width": 1280, "height": 1000})
             page.wait_for_function("document.documentElement.scrollWidth <= 1280", timeout=10_000)
+            narrow = _wait_placed(
+                page,
+                "isl-series-omega",
+                "p.right <= 1280 && p.width >= 380 && p.canvas === p.width",
+            )
             d_box = page.locator(".isl-text-d input")
             e_box = page.locator(".isl-text-e input")
             k_box = page.locator(".isl-text-k input")
@@ -901,6 +940,16 @@ def test_in_a_browser_map_clicks_and_refused_values(served):
             d_box.press("Enter")
             expect(page.locator(".isl-problem")).to_be_hidden(timeout=15_000)
             assert handle.get_attribute("aria-valuemax") == top
+
+            # 1920 px wide: the sidebar and the drawing column keep their width, the
+            # revolution's plots (a fixed height) take the rest, drawn at that width
+            page.set_viewport_size({"width": 1920, "height": 1000})
+            wide_enough = (
+                f"p.scroll <= 1920 && p.right <= 1920 && p.left === {narrow['left']}"
+                f" && p.width >= {narrow['width'] + 600} && p.canvas === p.width"
+            )
+            wide = _wait_placed(page, "isl-series-omega", wide_enough)
+            assert wide["width"] > 2.5 * narrow["width"]  # (385 -> 1025 px)
 
             page.get_by_text("sweep around this design").click()
             sweep_map = page.locator(".isl-sweep-map")
@@ -920,11 +969,17 @@ def test_in_a_browser_map_clicks_and_refused_values(served):
             box = sweep_map.bounding_box()
             assert box is not None
             # the map shows d x e: d and e move, k stays (a point left of the centre)
+            right_before = page.locator("#m-dwell_right").text_content()
             sweep_map.click(position={"x": 0.35 * box["width"], "y": 0.5 * box["height"]})
             expect(d_box).not_to_have_value(d0, timeout=10_000)
             d = units.parse_typed(d_box.input_value(), "d", "m")
             assert abs(d - float(d0) * 1e-3) <= 0.05 * float(d0) * 1e-3 * 1.01  # in the span
             assert k_box.input_value() == k0
+            # the new design's revolution drawn at the full width again
+            design = page.locator(".bk-tab").filter(has_text="design").first
+            design.click()
+            expect(page.locator("#m-dwell_right")).not_to_have_text(right_before, timeout=10_000)
+            _wait_placed(page, "isl-series-omega", wide_enough)
         finally:
             browser.close()
 

@@ -72,6 +72,7 @@ SWEEP_POINTS = 40
 SWEEP_SPAN = 0.05
 
 _CSS = """
+.isl-metrics { width: 100%; }
 .isl-metrics td, .isl-metrics th { padding: 2px 8px; border-bottom: 1px solid #eee; }
 .isl-metrics th.isl-group { text-align: left; background: #f3f3f3; }
 .isl-metrics td.isl-value { text-align: right; font-variant-numeric: tabular-nums; }
@@ -117,7 +118,12 @@ class Explorer:
         )
         self.status = pn.pane.Markdown("", css_classes=["isl-status"], width=560)
         self.metrics = pn.pane.HTML(
-            "", width=380, css_classes=["isl-metrics-pane"], stylesheets=[_CSS]
+            "",
+            sizing_mode="stretch_width",
+            min_width=380,
+            max_width=640,  # wider, a value would sit far from its name
+            css_classes=["isl-metrics-pane"],
+            stylesheets=[_CSS],
         )
         self.theta = pn.widgets.Player(
             label="crank angle θ [deg]",
@@ -194,7 +200,9 @@ class Explorer:
         self.sweep_button.on_click(self._sweep_clicked)
         self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=330, visible=False)
         self.sweep_status = pn.pane.Markdown("", width=520, css_classes=["isl-sweep-status"])
-        self.sweep_map = MapView("Sweep around the design (simulated)", css="isl-sweep-map")
+        self.sweep_map = MapView(
+            "Sweep around the design (simulated)", css="isl-sweep-map", max_width=900
+        )
         self.sweep_map.figure.on_event(Tap, self._tapped)
         self.sweep_legend = pn.pane.HTML(
             "<em>no sweep yet: the map fills once a sweep has run</em>", width=520
@@ -285,8 +293,12 @@ class Explorer:
                     self.metrics,
                     pn.pane.Markdown("#### The settled revolution"),
                     *self.series.figures,
+                    sizing_mode="stretch_width",  # the revolution's plots take the width left
+                    min_width=380,
                 ),
+                sizing_mode="stretch_width",
             ),
+            sizing_mode="stretch_width",
         )
         sweep_tab = pn.Column(
             pn.Row(self.sweep_x, self.sweep_y, self.sweep_span, self.sweep_n),
@@ -296,12 +308,14 @@ class Explorer:
             self.sweep_map.figure,
             self.sweep_legend,
             pn.Row(self.download_nc, self.download_csv),
+            sizing_mode="stretch_width",
         )
         tabs = pn.Tabs(
             ("design", design_tab),
             ("sweep around this design", sweep_tab),
             ("choose a motor", self.motor.panel),
             dynamic=False,
+            sizing_mode="stretch_width",
         )
         # shown only in a saved page (layout.save): a snapshot, not the app
         self.static_note = pn.pane.HTML(
@@ -313,9 +327,19 @@ class Explorer:
             css_classes=["isl-static-note"],
             styles={"background": "#fff4e5", "border": "1px solid #f0a040", "padding": "4px 8px"},
         )
+        # the sidebar and the drawing column fixed; the rest stretches with the window
+        # (every stretching Bokeh figure has a fixed height, every container up to the
+        # page stretches too: a stretching figure in a fixed-size parent collapses)
         layout = pn.Row(
             sidebar,
-            pn.Column(pn.pane.Markdown("## islider explorer"), self.static_note, tabs),
+            pn.Column(
+                pn.pane.Markdown("## islider explorer"),
+                self.static_note,
+                tabs,
+                sizing_mode="stretch_width",
+                margin=(5, 20, 5, 5),  # [px] nothing touches the window's right edge
+            ),
+            sizing_mode="stretch_width",
         )
         save = layout.save
 

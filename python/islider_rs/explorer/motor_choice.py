@@ -128,7 +128,15 @@ class MotorChoice:
         )
         self.status = pn.pane.Markdown("", width=700)
         # wide enough that a motor's name and the reasons it fails stay on one line
-        self.table = pn.pane.DataFrame(None, index=False, width=900, max_rows=60)
+        self.table = pn.pane.DataFrame(
+            None,
+            index=False,
+            sizing_mode="stretch_width",
+            min_width=900,
+            max_width=1200,
+            stylesheets=["td, th { white-space: nowrap !important; }"],  # one line a row
+            max_rows=60,
+        )
         self.download = pn.widgets.FileDownload(
             callback=self._csv, filename="motor_selection.csv", label="download the table (CSV)",
             disabled=True, width=240,
@@ -153,6 +161,7 @@ class MotorChoice:
             pn.Row(self.button, self.download),
             self.status,
             self.table,
+            sizing_mode="stretch_width",  # the ranked table takes the width there is
         )
 
     # --- the catalogue --------------------------------------------------------------

@@ -123,15 +123,29 @@ class MapView:
     regions coloured by the rule they break, contour lines, the design
     marked. ``figure`` takes taps (the app moves the design there)."""
 
-    def __init__(self, title: str, width: int = 520, height: int = 430, css: str = "") -> None:
+    def __init__(
+        self,
+        title: str,
+        width: int = 520,
+        height: int = 430,
+        css: str = "",
+        max_width: int | None = None,
+    ) -> None:
+        """``width`` [px] fixed, or with ``max_width`` [px] the least width of
+        a map that stretches (its height fixed) up to max_width."""
         self.source = _image_source()
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color="rgba(0,0,0,0)")
         self.rule_mapper = LinearColorMapper(
             palette=list(_RULE_COLOURS[:1]), low=-0.5, high=0.5, nan_color="rgba(0,0,0,0)"
         )
         self.lines = {colour: ColumnDataSource({"xs": [], "ys": []}) for colour in ("white", "red")}
+        stretch: dict[str, Any] = (
+            {"width": width}
+            if max_width is None
+            else {"sizing_mode": "stretch_width", "min_width": width, "max_width": max_width}
+        )
         fig = figure(
-            width=width,
+            **stretch,
             height=height,
             title=title,
             tools="tap,pan,wheel_zoom,box_zoom,reset,save",
@@ -242,6 +256,8 @@ class SeriesView:
     stages shaded."""
 
     def __init__(self, names: Sequence[str], width: int = 380, height: int = 150) -> None:
+        """Plots at least ``width`` [px] wide, stretched to the width of their
+        column (their height fixed, ``height`` [px])."""
         self.names = tuple(names)
         self.source = ColumnDataSource({"t": [], **{n: [] for n in self.names}})
         self.stages = ColumnDataSource({"left": [], "right": [], "colour": [], "label": []})
@@ -251,13 +267,15 @@ class SeriesView:
             c = CHANNELS[n]
             unit = units.unit_text(units.shown_unit(c.unit))
             fig = figure(
-                width=width,
+                sizing_mode="stretch_width",  # (a fixed height: stretching never collapses it)
+                min_width=width,
                 height=height + (30 if i == len(self.names) - 1 else 0),
                 x_range=x_range,
                 y_range=Range1d(start=0, end=1),
                 tools="xpan,xwheel_zoom,reset",
                 toolbar_location=None,
                 min_border_left=80,  # the three plots' axes aligned, no label clipped
+                css_classes=[f"isl-series-{n}"],  # (the page's handle on it: the browser tests)
             )
             shade: dict[str, Any] = dict(
                 left="left",
