@@ -99,7 +99,7 @@ def test_conventional_mechanism_loads_match_the_newton_euler_reference():
     Newton–Euler free-body solve, and the full-coordinate multipliers."""
     p = isl.Params()
     om = 20.0
-    r = isl.simulate(p, isl.ConstantSpeed(om), 0.4, dt=1e-3, mechanism="conventional")
+    r = isl.simulate(p, isl.ConstantSpeed(om), 0.7, dt=1e-3, mechanism="conventional")
     assert np.all(r.stage == 3)
     q = {k: getattr(p, k) for k in ref.PAPER}
     tau = ref.conventional_torque_newton_euler(q, om, r.theta)
