@@ -50,11 +50,11 @@ def _run_defaults(motor_t_end: float, settle: bool) -> dict[str, str]:
     if settle:
         return {
             "t_end": f"{motor_t_end:g} s for dc and pm, a time limit: the run stops once "
-            "settled; two revolutions for constant",
+            "settled; two periods (4π/ω) for constant_speed",
             "until": "settled for dc and pm without --t-end, else t_end",
         }
     return {
-        "t_end": f"{motor_t_end:g} s for dc and pm, two revolutions for constant",
+        "t_end": f"{motor_t_end:g} s for dc and pm, two periods (4π/ω) for constant_speed",
         "until": "t_end",
     }
 

@@ -57,7 +57,7 @@ def _check_outputs(args) -> tuple[Path | None, Path | None]:
 
 def run_design(args):
     """(result, drive kind): simulate the design of the settings. Without
-    t_end: two revolutions at constant speed; for a motor the command's
+    t_end: two periods (4π/ω) at constant speed; for a motor the command's
     ``args.motor_run`` = (t_end, until settled?) from start-up (the parser's,
     which its help states)."""
     from .._api import simulate
@@ -72,7 +72,7 @@ def run_design(args):
         drive = make_drive(kind, s.drive)
         given = dict(s.options)
         given.setdefault("loads", True)  # the load metrics, printed below
-        if "t_end" not in given:  # two revolutions at constant speed
+        if "t_end" not in given:  # two periods (4π/ω) at constant speed
             omega = getattr(drive, "omega", None)
             if omega:
                 given["t_end"] = 4 * math.pi / abs(omega)
@@ -108,7 +108,8 @@ def cmd_simulate(args) -> int:
         print(
             f"{kind} drive, {o['cylinder']} cylinder, {o['impact']} impacts, "
             f"{o['mechanism']}: {len(r.t)} samples to t = {r.t[-1]:.6g} s, "
-            f"{len(r.events)} stage changes, {int(m['revolutions'])} complete revolutions, "
+            f"{len(r.events)} stage changes, {int(m['revolutions'])} complete "
+            f"revolution{'' if m['revolutions'] == 1 else 's'}, "
             f"energy closure {r.closure:.3g} J"
         )
         print(_step_line(r))

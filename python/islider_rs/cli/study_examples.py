@@ -49,7 +49,8 @@ until = "settled"            # "t_end" or "settled": the periodic motion's metri
 _TOLERANCE = (
     """\
 # An islider_rs tolerance study: `islider tolerance tolerance.toml`.
-# Values in SI units. Writes tolerance.zarr, *_summary.csv, *_variance_share.csv and charts.
+# Values in SI units, or with a unit: "0.1 mm", "20 ms", "4 s".
+# Writes tolerance.zarr, *_summary.csv, *_variance_share.csv and charts.
 
 [study]
 n = 400                      # samples

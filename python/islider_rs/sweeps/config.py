@@ -269,7 +269,7 @@ mu = 0.1           # ${mu}
 [drive]
 kind = "dc"        # ${kinds}
 vt = 60.0          # armature voltage [V]; also ${dc_others}
-# kind = "constant" takes omega [rad/s] (and kt, bm for the current);
+# kind = "constant_speed" takes omega [rad/s] (and kt, bm for the current);
 # kind = "pm" takes kt, bm, jm and iq, or speed_ref, kp, ki, iq_max.
 
 [options]
