@@ -1,7 +1,7 @@
 """Draw the figures of docs/drawings.md and docs/model.md §1 with the
 package's own charts (nothing drawn by hand): the conventions figure, the
 poses at θ1…θ4, a frame of the animation of the DC start-up, a target map
-and an honest sweep map.
+an honest sweep map and the loads of the settled DC start-up.
 
     python docs/make_drawings.py [--out docs/img]
 """
@@ -60,6 +60,9 @@ def main() -> None:
     )
     written += charts.sweep_map(ds, "d", "e", "dwell_right", out=out / "dwell_map_dynamic")
     written += charts.kinematic_map(p, out=out / "dwell_map_kinematic")
+    # the loads of the DC start-up, settled (docs/model.md §10)
+    r = isl.simulate(p, isl.DcMotor(), 4.0, until="settled", loads=True)
+    written += charts.loads(r, out=out / "loads")
     for f in written:
         if f.endswith(".svg"):
             Path(f).unlink()  # the docs show the PNGs
