@@ -16,6 +16,7 @@ import pytest
 import reference_model as ref
 
 import islider_rs as isl
+from islider_rs import _core
 
 LOADS = (
     "f_O_x",
@@ -387,6 +388,45 @@ def test_min_cylinder_force_sits_at_the_flip_of_stage_model_holds():
         below = run(f * (1 - 2 * tol))
     assert below["stage_model_holds"] == 0.0
     assert f == pytest.approx(at["cyl_force_free_max"], rel=3 * tol)
+
+
+def test_the_cylinder_force_and_the_pressure_for_a_force_are_the_closed_form():
+    """p·A = pc π bore²/4 and pc = F / (π bore²/4), from the core (the
+    Python side computes neither)."""
+    p = isl.Params(pc=4.5e5, bore=0.04)
+    a = np.pi * 0.04**2 / 4
+    assert _core.cylinder_force(p.to_dict()) == pytest.approx(4.5e5 * a, rel=1e-15)
+    f = np.array([0.0, 1.0, 250.0, 1e4])
+    np.testing.assert_allclose(_core.pressure_for_force(p.to_dict(), f), f / a, rtol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("bore", "rule", "says"),
+    [(0.0, "not_positive", r"bore=0 must be > 0.*area"), (-0.01, "negative", r"bore=-0.01")],
+)
+def test_min_cylinder_force_needs_a_bore_the_core_says_so(bore, rule, says):
+    """A pressure for a force needs an area: the core's rule names bore (a
+    negative bore is no design at all; 0 is one, without a pressure for a force)."""
+    rule = next(code for code, r in isl.RULES.items() if r.name == rule)
+    with pytest.raises(isl.DesignError, match=says) as exc:
+        isl.min_cylinder_force(isl.Params(bore=bore), isl.ConstantSpeed(25.0), 0.6)
+    assert exc.value.param == "bore" and exc.value.rule == rule
+
+
+def test_stage_model_warning_names_the_cylinders_force_and_the_excess():
+    """The warning's p·A is pc π bore²/4 and its excess is
+    cyl_force_free_max − p·A (here 1 bar on a 32 mm bore: 80.4 N, too little)."""
+    pc, bore = 1e5, 0.032
+    pa = pc * np.pi * bore**2 / 4
+    with pytest.warns(isl.StageModelWarning) as rec:
+        r = isl.simulate(
+            isl.Params(pc=pc, bore=bore), isl.ConstantSpeed(25.0), 0.6, cylinder="pressure",
+            loads=True,
+        )  # fmt: skip
+    need = r.metrics["cyl_force_free_max"]
+    assert need > pa and r.metrics["stage_model_holds"] == 0.0
+    msg = str(rec[0].message)
+    assert f"p·A = {pa:.4g} N" in msg and f"{need - pa:.4g} N more" in msg, msg
 
 
 @pytest.mark.filterwarnings("ignore::islider_rs.StageModelWarning")

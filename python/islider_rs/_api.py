@@ -198,8 +198,7 @@ def _stage_model_message(r: Result) -> str | None:
             f"(stop_force_min_{side}={low:.4g} N < 0)"
         )
     if not parts and r.options.get("cylinder") == "pressure":
-        p = r.options["params"]
-        force = p.pc * np.pi * p.bore**2 / 4.0  # the cylinder's p·A, as docs/model.md §4 defines it
+        force = _core.cylinder_force(_params(r.options["params"]))
         need = m["cyl_force_free_max"]
         sel = np.flatnonzero((r.t >= t0) & (r.t <= t1) & (r.stage == 3))
         where = ""

@@ -22,12 +22,14 @@ __all__ = [
     "check_loads",
     "check_motor",
     "critical_angles",
+    "cylinder_force",
     "design_stops",
     "dwell_angles",
     "dwell_map",
     "kinematics",
     "load_inertia",
     "lookup",
+    "pressure_for_force",
     "record_times",
     "reduced_dynamics",
     "simulate",
@@ -63,6 +65,8 @@ def check_motor(
 def load_inertia(params: dict[str, Any], theta: _F64, jm: object, mechanism: object) -> _F64: ...
 def validate_load_limits(limits: dict[str, Any]) -> None: ...
 def check_loads(metrics: dict[str, Any], limits: dict[str, Any], n: int) -> dict[str, Any]: ...
+def cylinder_force(params: dict[str, Any]) -> float: ...
+def pressure_for_force(params: dict[str, Any], force: _F64) -> _F64: ...
 def critical_angles(params: dict[str, Any]) -> _F64: ...
 def dwell_angles(params: dict[str, Any]) -> tuple[float, float]: ...
 def design_stops(

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._params import params_or_default
 from ._vocab import LOAD_LIMITS
 
 
@@ -125,17 +126,15 @@ def min_cylinder_force(
     """
     from ._api import simulate_batch
 
-    if p.bore <= 0.0:
-        raise ValueError(f"bore={p.bore!r} must be > 0: the force p·A needs an area")
     if not (0.0 < rel_tol < 1.0) or points < 1:
         raise ValueError("rel_tol must be in (0, 1) and points >= 1")
-    area = np.pi * p.bore**2 / 4.0
+    design = params_or_default(p).to_dict()
     run = {**run, "cylinder": "pressure", "loads": True}
 
     def holds(forces: np.ndarray) -> np.ndarray:
-        out = simulate_batch(
-            p, {"pc": forces / area}, drive, t_end, threads=threads, invalid="raise", **run
-        )
+        # the core's pc for each force (DesignError naming bore unless > 0)
+        pc = _core.pressure_for_force(design, np.ascontiguousarray(forces, dtype=float))
+        out = simulate_batch(p, {"pc": pc}, drive, t_end, threads=threads, invalid="raise", **run)
         h = np.asarray(out["stage_model_holds"])
         if np.isnan(h).any():
             raise ValueError("a run completed no revolution: give a longer t_end")

@@ -2,7 +2,7 @@
 //! This layer converts Python values to core types and back; the core
 //! checks every rule and holds all the physics. One file per wrapped
 //! concept: `vocab` (the tables), `params` (a design alone), `kinematics`,
-//! `cam` (the cam rise laws), `simulate` (one run), `batch` (many
+//! `cam` (the cam rise laws), `pressure` (the pressure cylinder's force), `simulate` (one run), `batch` (many
 //! designs); `convert` and `errors` are the two ways across the boundary,
 //! `interrupt` the GIL-free, Ctrl-C-aware execution on cached thread pools.
 
@@ -15,6 +15,7 @@ mod kinematics;
 mod load_limits;
 mod motor;
 mod params;
+mod pressure;
 mod simulate;
 mod vocab;
 
@@ -46,6 +47,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(motor::load_inertia, m)?)?;
     m.add_function(wrap_pyfunction!(load_limits::validate_load_limits, m)?)?;
     m.add_function(wrap_pyfunction!(load_limits::check_loads, m)?)?;
+    m.add_function(wrap_pyfunction!(pressure::cylinder_force, m)?)?;
+    m.add_function(wrap_pyfunction!(pressure::pressure_for_force, m)?)?;
     m.add_function(wrap_pyfunction!(cam::cam_law, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(batch::simulate_batch, m)?)?;

@@ -21,6 +21,7 @@ use crate::error::check_nonnegative;
 use crate::error::{Error, Result, Rule};
 use crate::model::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
 use crate::model::params::Params;
+use crate::model::pressure::cylinder_force;
 pub use crate::options::Cylinder;
 use crate::options::Mechanism;
 use crate::simd::lanes::{Real, F};
@@ -98,7 +99,7 @@ pub struct Consts<R> {
     pub g: R,
     pub k: R,
     pub gr: R,
-    /// The pressure cylinder's force p·A = pc π bore²/4 [N].
+    /// The pressure cylinder's force p·A = pc π bore²/4 [N] ([`cylinder_force`]).
     pub pa: R,
 }
 
@@ -477,7 +478,7 @@ impl Model {
             g: p.g,
             k: p.k,
             gr: p.gr,
-            pa: p.pc * std::f64::consts::PI * p.bore * p.bore * 0.25,
+            pa: cylinder_force(p.pc, p.bore),
         };
         Ok(Model {
             geom,

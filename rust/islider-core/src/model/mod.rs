@@ -3,6 +3,7 @@
 //!
 //! - [`params`]: the design parameters (their table) and the feasibility rules;
 //! - [`kinematics`]: stages, critical angles, x, φ, x_D and their θ-derivatives;
+//! - [`pressure`]: the pressure cylinder's area and force p·A, the pressure for a force;
 //! - [`dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
 //! - [`loads`]: every joint and contact force at a node, from its accelerations;
 //! - [`inertia`]: the load inertia reflected to the motor shaft, its range;
@@ -14,3 +15,4 @@ pub mod kinematics;
 pub mod loads;
 pub mod params;
 pub mod partition;
+pub mod pressure;
