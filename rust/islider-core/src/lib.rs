@@ -18,6 +18,7 @@
 //! - [`model`]: the mechanism as functions of the design and θ:
 //!   - [`model::params`]: the design parameters (their table) and the feasibility rules;
 //!   - [`model::kinematics`]: stages, critical angles, x, φ, x_D and their θ-derivatives;
+//!   - [`model::pressure`]: the pressure cylinder's area and force p·A, the pressure for a force;
 //!   - [`model::dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
 //!   - [`model::loads`]: every joint and contact force at a node, from its accelerations;
 //!   - [`model::inertia`]: the load inertia reflected to the motor shaft, its range;
