@@ -98,6 +98,9 @@ SLOW = {
     "test_charts.py::test_chart_store_zarr_netcdf_and_partial": "store sweeps and charts",
     "test_charts.py::test_coarse_sweep_is_cells_dense_one_contours": "sweep and charts",
     "test_charts.py::test_many_hues_get_a_colour_bar": "sweep and charts",
+    "test_charts.py::test_sweep_map_hatches_exactly_the_designs_whose_staged_model_fails": (
+        "two maps (cells, contours), PNG + SVG each"
+    ),
     "test_charts.py::test_old_names_warn_and_still_work": "sweep and charts",
     "test_charts.py::test_kinematic_map_files": "five chart files",
     "test_charts.py::test_kinematic_map_labels_inside": "chart rendering",

@@ -329,3 +329,57 @@ def test_old_names_warn_and_still_work(tmp_path, ds):
         _valid(charts.dwell_map(out=tmp_path / "old", units="fraction", resolution=31))
     with pytest.warns(DeprecationWarning, match="charts.sweep_map"):
         _valid(charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "old2", ms=0.3))
+
+
+def _hatched_designs(ax) -> set[tuple[float, float]]:
+    """The (x, y) centres of the cells hatched as 'staged model does not hold'."""
+    (coll,) = [c for c in ax.collections if c.get_gid() == sweep_charts.MODEL_FAILS_GID] or [None]
+    if coll is None:
+        return set()
+    out = set()
+    for path in coll.get_paths():
+        v = path.vertices[:4]
+        out.add((round(float(v[:, 0].mean()), 6), round(float(v[:, 1].mean()), 6)))
+    return out
+
+
+@pytest.mark.parametrize("n", [3, 12])
+def test_sweep_map_hatches_exactly_the_designs_whose_staged_model_fails(tmp_path, monkeypatch, n):
+    """With a stage_model_holds column, the cells hatched are the designs
+    where it is 0 — not the NaN ones (no verdict) nor the 1s — on cells and
+    on contour maps, with a legend entry saying what the hatching means."""
+    ds = _dense_sweep(n)
+    rng = np.random.default_rng(n)
+    holds = (rng.random((n, n)) > 0.3).astype(float)
+    holds[0, 0], holds[-1, -1] = 0.0, np.nan
+    ds["stage_model_holds"] = (("d", "e"), holds)
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.sweep_map(ds, "d", "e", "dwell_right", out=tmp_path / f"m{n}")
+    ax = figs[0].axes[0]
+    dd, ee = np.meshgrid(ds["d"].values * 1e3, ds["e"].values * 1e3, indexing="ij")
+    want = {
+        (round(x, 6), round(y, 6)) for x, y in zip(dd[holds == 0.0], ee[holds == 0.0], strict=True)
+    }
+    assert _hatched_designs(ax) == want and len(want) >= 2
+    texts = [t.get_text() for t in figs[0].legends[0].get_texts()]
+    assert any(t.startswith("staged model does not hold (stage_model_holds = 0)") for t in texts)
+    _inside(figs[0])
+
+
+def test_sweep_map_hatches_a_reduced_point_if_any_of_its_designs_fails(tmp_path, monkeypatch):
+    """reduce over a third parameter: a point is hatched where any of the
+    designs reduced into it fails (the legend says so); all holding: none."""
+    base = _dense_sweep(3)
+    ds = xr.concat([base, base], dim=xr.DataArray([0.3, 0.6], dims="ms", name="ms"))
+    holds = np.ones((2, 3, 3))
+    holds[1, 2, 0] = 0.0  # ms = 0.6, d = 180 mm, e = 50 mm only
+    ds["stage_model_holds"] = (("ms", "d", "e"), holds)
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.sweep_map(ds, "d", "e", "dwell_right", reduce="max", out=tmp_path / "r")
+    assert _hatched_designs(figs[0].axes[0]) == {(180.0, 50.0)}
+    texts = [t.get_text() for t in figs[0].legends[0].get_texts()]
+    assert any("reduced into the point" in t for t in texts)
+    ds["stage_model_holds"] = (("ms", "d", "e"), np.ones((2, 3, 3)))
+    charts.sweep_map(ds, "d", "e", "dwell_right", reduce="max", out=tmp_path / "r1")
+    assert _hatched_designs(figs[1].axes[0]) == set()
+    assert not any("staged model" in t.get_text() for lg in figs[1].legends for t in lg.get_texts())

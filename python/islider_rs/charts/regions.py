@@ -201,3 +201,45 @@ def shade(
         ):
             _label_region(ax, xx, yy, mask, iy, ix, short, rotation=90 if along else 0)
     return handles
+
+
+def cell_edges(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The lower and upper edge of the cell of each value of ``v`` (in
+    ``v``'s order): half-way to the neighbouring values, half a step beyond
+    the outer ones."""
+    v = np.asarray(v, dtype=float)
+    order = np.argsort(v)
+    s = v[order]
+    if s.size < 2:
+        lo, hi = s - 0.5, s + 0.5
+    else:
+        mid = 0.5 * (s[1:] + s[:-1])
+        lo = np.concatenate([[s[0] - (mid[0] - s[0])], mid])
+        hi = np.concatenate([mid, [s[-1] + (s[-1] - mid[-1])]])
+    out_lo, out_hi = np.empty_like(v), np.empty_like(v)
+    out_lo[order], out_hi[order] = lo, hi
+    return out_lo, out_hi
+
+
+def hatch_cells(ax, xv, yv, mask: np.ndarray, hatch: str, colour: str, label: str, gid: str):
+    """Hatch, without a fill (the colours and numbers under it stay
+    readable), the cell of each design where ``mask`` (shape (len(yv),
+    len(xv))) is True: one collection of rectangles with ``gid``, under
+    the cells' numbers (zorder 2.5; text is 3). Returns
+    its legend handle, or None when no design is marked."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Patch, Rectangle
+
+    iy, ix = np.nonzero(mask)
+    if iy.size == 0:
+        return None
+    (x0, x1), (y0, y1) = cell_edges(xv), cell_edges(yv)
+    rects = [
+        Rectangle((x0[i], y0[j]), x1[i] - x0[i], y1[j] - y0[j]) for j, i in zip(iy, ix, strict=True)
+    ]
+    coll = PatchCollection(
+        rects, facecolor="none", edgecolor=colour, linewidth=0.0, hatch=hatch, zorder=2.5
+    )
+    coll.set_gid(gid)
+    ax.add_collection(coll)
+    return Patch(facecolor="none", edgecolor=colour, hatch=hatch, label=label)

@@ -4,7 +4,8 @@
 design where it is not, the number of designs it rests on in its title)
 and line charts against one (a colour bar instead of a legend for many
 lines), with the kinematic prediction of the dwell times overlaid and the
-designs without a result hatched by their reason."""
+designs without a result hatched by their reason, and the designs whose
+staged model does not hold (``stage_model_holds`` = 0) cross-hatched."""
 
 from __future__ import annotations
 
@@ -33,6 +34,7 @@ from .regions import (
     dense_enough,
     drop_clipped_labels,
     extend,
+    hatch_cells,
     levels,
     mark_points,
     shade,
@@ -45,6 +47,16 @@ _DWELLS = ("dwell_right", "dwell_left", "dwell_right_avg", "dwell_left_avg")
 # the designs without a number that are not infeasible
 _NOT_RUN = (-1, ("not run yet", "the sweep has not reached these designs"))
 _NO_RESULT = (-2, ("no result", "no complete revolution within t_end"))
+#: The gid of the hatching over designs whose staged model does not hold.
+MODEL_FAILS_GID = "stage_model_fails"
+
+
+def _model_fails_label(reduced: bool) -> str:
+    return (
+        "staged model does not hold (stage_model_holds = 0): a stop would pull or\n"
+        "the cylinder give way, so these values are not the real mechanism's"
+        + ("\n(for at least one of the designs reduced into the point)" if reduced else "")
+    )
 
 
 def _base_from_attrs(attrs: Mapping[str, Any]) -> Params:
@@ -153,7 +165,10 @@ def sweep_map(
     sweep's mean speed, is drawn as dashed contours on the same levels
     (written under each value in cells). ``points``: mark each simulated
     design (None: only up to 200 of them, on contour maps). Infeasible
-    designs are hatched and labelled by the rule they break. Writes
+    designs are hatched and labelled by the rule they break; with a
+    ``stage_model_holds`` column (a sweep with ``loads=True``) the designs
+    whose staged model does not hold (0) are cross-hatched in red over
+    their values (with ``reduce``: where any reduced design fails). Writes
     ``out``.png/.svg (default ``map_<metric>_<x>_<y>``); returns the paths.
     """
     _check(ds, (x, y), metric)
@@ -255,6 +270,18 @@ def sweep_map(
         codes = np.where((codes == 0) & (st < 0), _NOT_RUN[0], codes)
     codes = np.where((codes == 0) & ~np.isfinite(zz), _NO_RESULT[0], codes)
     handles += shade(ax, xx, yy, codes, dict([_NOT_RUN, _NO_RESULT]))
+    # designs that ran but whose staged model does not hold (sweeps with loads=True)
+    if "stage_model_holds" in sub.data_vars:
+        holds = sub["stage_model_holds"]
+        if others:
+            holds = holds.min(dim=others, skipna=True)
+        fails = np.asarray(holds.transpose(y, x).values) == 0.0
+        mark = hatch_cells(
+            ax, xv * fx, yv * fy, fails, "x", "#c0392b", _model_fails_label(bool(others)),
+            MODEL_FAILS_GID,
+        )  # fmt: skip
+        if mark is not None:
+            handles.append(mark)
     if dense and mark_points(ax, xx, yy, zz, points):
         handles.append(
             Line2D(
