@@ -70,6 +70,9 @@ SLOW = {
     "test_ledger_check.py::test_no_design_the_step_resolves_is_refused": "2,000 designs x 2 x 2",
     "test_reproduce.py": "the paper's whole reproduction",
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
+    "test_explorer.py::test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict": (
+        "Chromium"
+    ),
     "test_explorer_security.py::test_in_a_browser_a_rebound_page_is_refused": "Chromium",
     "test_explorer_security.py::test_islider_explore_refuses_another_host_and_stops_on_ctrl_c": (
         "starts islider explore"

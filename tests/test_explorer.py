@@ -672,3 +672,82 @@ def test_the_choose_a_motor_action_comes_with_a_catalogue_and_shows_the_ranked_t
     m.clicked()
     assert "gear ratios" in m.status.object
     app.pool.shutdown()
+
+
+_LOADS_SHOWN = (
+    "load_peak_O",
+    "load_peak_A",
+    "load_peak_D",
+    "cyl_force_max",
+    "cyl_force_min",
+    "cyl_force_free_max",
+    "stop_force_min_right",
+    "stop_force_min_left",
+    "guide_force_peak",
+)
+
+
+def _expect_loads(page, p, verdict: str) -> None:
+    """The page's load metrics are simulate(..., loads=True)'s for ``p`` (as
+    the page rounds them), its staged-model verdict is ``verdict``, and the
+    loads panel's data are simulate's channels over the reported revolution
+    (bit for bit: Bokeh sends float64 arrays as they are)."""
+    from playwright.sync_api import expect
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", isl.StageModelWarning)
+        r = isl.simulate(p, isl.DcMotor(), loads=True, **RUN)
+    for n in _LOADS_SHOWN:
+        want = units.show(r.metrics[n], isl.METRICS[n].unit, 6)
+        expect(page.locator(f"#m-{n}")).to_have_text(want, timeout=30_000)
+    expect(page.locator("#m-stage_model_holds")).to_have_text(verdict, timeout=10_000)
+    a, b = state.reported_window(r)
+    keep = (r.t >= a) & (r.t <= b)
+    want = {k: getattr(r, k)[keep] for k in state.LOAD_CHANNELS_SHOWN}
+    page.wait_for_function(
+        """(want) => {
+          const m = Bokeh.documents[0].get_model_by_name('isl-loads-series');
+          if (!m) return false;
+          for (const [k, [n, first, last, lo, hi]] of Object.entries(want)) {
+            const v = m.data[k];
+            if (!v || v.length !== n || v[0] !== first || v[n - 1] !== last) return false;
+            let a = Infinity, b = -Infinity;
+            for (const x of v) { a = Math.min(a, x); b = Math.max(b, x); }
+            if (a !== lo || b !== hi) return false;
+          }
+          return true;
+        }""",
+        arg={
+            k: [len(v), float(v[0]), float(v[-1]), float(v.min()), float(v.max())]
+            for k, v in want.items()
+        },
+        timeout=10_000,
+    )
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict(served):
+    """The paper's design holds (the stops push throughout); a heavy rod CD
+    (m3 = 2 kg, typed) makes the right stop pull in mid-dwell: the panel's
+    metrics, its verdict and its channels follow, each simulate's."""
+    from playwright.sync_api import sync_playwright
+
+    url, _ = served
+    errors: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url)
+            p0 = isl.Params()
+            _expect_loads(page, p0, "yes")
+            page.get_by_text("more parameters").click()  # the card that holds the masses
+            m3 = page.locator(".isl-text-m3 input")
+            m3.fill("2 kg")
+            m3.press("Enter")
+            _expect_loads(page, p0.replace(m3=2.0), "NO: a stop would have to pull")
+            assert not errors, errors
+        finally:
+            browser.close()

@@ -150,7 +150,7 @@ class Explorer:
         self.map_legend = pn.pane.HTML("", width=520)
         self.series = SeriesView(CHANNELS_SHOWN)
         # the loads panel: what the cylinder, the stop and the guide carry
-        self.loads = SeriesView(LOAD_CHANNELS_SHOWN)
+        self.loads = SeriesView(LOAD_CHANNELS_SHOWN, name="isl-loads-series")
 
         # --- targets and "find the stops" -----------------------------------
         self.target_right = OptionalControl(

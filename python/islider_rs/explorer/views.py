@@ -249,9 +249,12 @@ class SeriesView:
     """The reported (settled) revolution: θ̇, current, x_D against time,
     stages shaded."""
 
-    def __init__(self, names: Sequence[str], width: int = 520, height: int = 150) -> None:
+    def __init__(
+        self, names: Sequence[str], width: int = 520, height: int = 150, name: str | None = None
+    ) -> None:
         self.names = tuple(names)
-        self.source = ColumnDataSource({"t": [], **{n: [] for n in self.names}})
+        # ``name``: the data source's Bokeh name (the page finds it by it)
+        self.source = ColumnDataSource({"t": [], **{n: [] for n in self.names}}, name=name)
         self.stages = ColumnDataSource({"left": [], "right": [], "colour": [], "label": []})
         self.figures = []
         x_range = Range1d(start=0, end=1)
