@@ -383,3 +383,26 @@ def test_sweep_map_hatches_a_reduced_point_if_any_of_its_designs_fails(tmp_path,
     charts.sweep_map(ds, "d", "e", "dwell_right", reduce="max", out=tmp_path / "r1")
     assert _hatched_designs(figs[1].axes[0]) == set()
     assert not any("staged model" in t.get_text() for lg in figs[1].legends for t in lg.get_texts())
+
+
+def test_line_chart_crosses_exactly_the_designs_whose_staged_model_fails(tmp_path, monkeypatch):
+    """A red cross on each point whose stage_model_holds is 0 (not on NaN
+    or 1), at that design's value, with its legend entry."""
+    ds = _dense_sweep(4)
+    holds = np.ones((4, 4))
+    holds[1, 0], holds[3, 2], holds[2, 2] = 0.0, 0.0, np.nan
+    ds["stage_model_holds"] = (("d", "e"), holds)
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.line_chart(ds, "d", "dwell_right", hue="e", out=tmp_path / "l")
+    ax = figs[0].axes[0]
+    (crosses,) = [ln for ln in ax.lines if ln.get_gid() == sweep_charts.MODEL_FAILS_GID]
+    got = {(round(float(a), 6), round(float(b), 6)) for a, b in crosses.get_xydata()}
+    d, e = ds["d"].values, ds["e"].values
+    want = {
+        (round(d[i] * 1e3, 6), round((0.01 + 0.1 * d[i] + 0.05 * e[j]) * 1e3, 6))
+        for i, j in zip(*np.nonzero(holds == 0.0), strict=True)
+    }
+    assert got == want and len(want) == 2
+    texts = [t.get_text() for lg in figs[0].legends for t in lg.get_texts()]
+    assert any(t.startswith("staged model does not hold") for t in texts)
+    _inside(figs[0])

@@ -346,8 +346,10 @@ def line_chart(
     of ``hue`` (another swept parameter); the others fixed by ``**sel``.
     Up to 8 hue values get a legend, more a colour bar of the hue. Values
     and axes in the display ``units`` (default: ms, mm, rpm), dwell metrics
-    with the kinematic prediction dashed. Writes ``out``.png/.svg (default
-    ``line_<metric>_<x>``); returns the paths."""
+    with the kinematic prediction dashed; with a ``stage_model_holds``
+    column the designs whose staged model does not hold (0) get a red
+    cross. Writes ``out``.png/.svg (default ``line_<metric>_<x>``);
+    returns the paths."""
     _check(ds, [x] + ([hue] if hue else []), metric)
     sub, sel_text = select_nearest(ds, sel)
     rest = [d for d in sub[metric].dims if d not in (x, hue)]
@@ -377,9 +379,15 @@ def line_chart(
         cmap = colours(len(hue_values))
     xv = sub[x].values
     marker = "o" if len(xv) <= 25 and not many else None
+    failed_x: list[np.ndarray] = []
+    failed_y: list[np.ndarray] = []
     for i, hv in enumerate(hue_values):
         pick = {hue: i} if hue else {}
         yv = np.asarray(sub[metric].isel(pick).transpose(x).values, dtype=float) * factor
+        if "stage_model_holds" in sub.data_vars:
+            fails = np.asarray(sub["stage_model_holds"].isel(pick).transpose(x).values) == 0.0
+            failed_x.append(xv[fails] * fx)
+            failed_y.append(yv[fails])
         label = param_value(hue, hv) if hue and not many else ("_" if many else "simulated")
         ax.plot(xv * fx, yv, marker=marker, ms=4, color=cmap[i], label=label)
         if pred is not None:
@@ -397,6 +405,15 @@ def line_chart(
     ax.set_ylabel(f"{text} [{unit}]")
     ax.grid(True, alpha=0.3)
     handles, _ = ax.get_legend_handles_labels()
+    # the designs whose staged model does not hold: a red cross on their point
+    marked = bool(failed_x) and sum(v.size for v in failed_x) > 0
+    if marked:
+        (crosses,) = ax.plot(
+            np.concatenate(failed_x), np.concatenate(failed_y), ls="none", marker="x", ms=8,
+            mew=1.6, color="#c0392b", zorder=4, label=_model_fails_label(False),
+        )  # fmt: skip
+        crosses.set_gid(MODEL_FAILS_GID)
+        handles.append(crosses)
     # the swept values without any result: shaded, with the reason
     vals = np.asarray(sub[metric].transpose(x, ...).values, dtype=float).reshape(len(xv), -1)
     empty = ~np.isfinite(vals).any(axis=1)
@@ -421,10 +438,15 @@ def line_chart(
         if hue:
             handles.append(Line2D([], [], color="0.3", label="solid: simulated"))
         handles.append(Line2D([], [], color="0.3", ls="--", label=f"dashed: kinematic {sym}"))
-    if handles and (hue or pred is not None or empty.any()):
+    if handles and (hue or pred is not None or empty.any() or marked):
         title = param_label(hue, units) if hue and not many else None
         if many:  # below the axes: nothing over the curves
             legend_below(fig, handles, ncols=min(3, len(handles)))
+        elif marked:  # the crosses' long entry: below the axes, off the curves
+            fig.legend(
+                handles=handles, loc="outside lower center", ncols=2 if hue else 1, fontsize=8,
+                title=title, title_fontsize=8, frameon=False,
+            )  # fmt: skip
         else:
             ax.legend(handles=handles, fontsize=8, title=title, title_fontsize=8)
     title = _title(ds, text, unit)
