@@ -19,6 +19,7 @@ import numpy as np
 from .._api import METRIC_NAMES
 from .._params import Params
 from .._vocab import PARAMS, check_name
+from . import model_fails
 from .figure import colours, legend_below, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
 from .labels import (
@@ -34,11 +35,13 @@ from .regions import (
     dense_enough,
     drop_clipped_labels,
     extend,
-    hatch_cells,
     levels,
     mark_points,
     shade,
 )
+
+#: The gid of the mark on designs whose staged model does not hold.
+MODEL_FAILS_GID = model_fails.GID
 
 #: Hue values above which a line chart shows a colour bar, not a legend.
 LEGEND_MAX = 8
@@ -47,16 +50,6 @@ _DWELLS = ("dwell_right", "dwell_left", "dwell_right_avg", "dwell_left_avg")
 # the designs without a number that are not infeasible
 _NOT_RUN = (-1, ("not run yet", "the sweep has not reached these designs"))
 _NO_RESULT = (-2, ("no result", "no complete revolution within t_end"))
-#: The gid of the hatching over designs whose staged model does not hold.
-MODEL_FAILS_GID = "stage_model_fails"
-
-
-def _model_fails_label(reduced: bool) -> str:
-    return (
-        "staged model does not hold (stage_model_holds = 0): a stop would pull or\n"
-        "the cylinder give way, so these values are not the real mechanism's"
-        + ("\n(for at least one of the designs reduced into the point)" if reduced else "")
-    )
 
 
 def _base_from_attrs(attrs: Mapping[str, Any]) -> Params:
@@ -271,17 +264,9 @@ def sweep_map(
     codes = np.where((codes == 0) & ~np.isfinite(zz), _NO_RESULT[0], codes)
     handles += shade(ax, xx, yy, codes, dict([_NOT_RUN, _NO_RESULT]))
     # designs that ran but whose staged model does not hold (sweeps with loads=True)
-    if "stage_model_holds" in sub.data_vars:
-        holds = sub["stage_model_holds"]
-        if others:
-            holds = holds.min(dim=others, skipna=True)
-        fails = np.asarray(holds.transpose(y, x).values) == 0.0
-        mark = hatch_cells(
-            ax, xv * fx, yv * fy, fails, "x", "#c0392b", _model_fails_label(bool(others)),
-            MODEL_FAILS_GID,
-        )  # fmt: skip
-        if mark is not None:
-            handles.append(mark)
+    mark = model_fails.hatch_map(ax, sub, x, y, others, xv * fx, yv * fy)
+    if mark is not None:
+        handles.append(mark)
     if dense and mark_points(ax, xx, yy, zz, points):
         handles.append(
             Line2D(
@@ -406,13 +391,9 @@ def line_chart(
     ax.grid(True, alpha=0.3)
     handles, _ = ax.get_legend_handles_labels()
     # the designs whose staged model does not hold: a red cross on their point
-    marked = bool(failed_x) and sum(v.size for v in failed_x) > 0
-    if marked:
-        (crosses,) = ax.plot(
-            np.concatenate(failed_x), np.concatenate(failed_y), ls="none", marker="x", ms=8,
-            mew=1.6, color="#c0392b", zorder=4, label=_model_fails_label(False),
-        )  # fmt: skip
-        crosses.set_gid(MODEL_FAILS_GID)
+    crosses = model_fails.cross_points(ax, failed_x, failed_y)
+    marked = crosses is not None
+    if crosses is not None:
         handles.append(crosses)
     # the swept values without any result: shaded, with the reason
     vals = np.asarray(sub[metric].transpose(x, ...).values, dtype=float).reshape(len(xv), -1)
