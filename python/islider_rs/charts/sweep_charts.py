@@ -31,6 +31,7 @@ from .labels import (
     run_text,
 )
 from .regions import (
+    cell_edges,
     cells,
     dense_enough,
     drop_clipped_labels,
@@ -310,11 +311,9 @@ def sweep_map(
 
 
 def _cell_edges(v: np.ndarray) -> tuple[float, float]:
-    """The outer edges of cells centred on sorted values v."""
-    v = np.sort(np.asarray(v, dtype=float))
-    if v.size < 2:
-        return float(v[0]) - 0.5, float(v[0]) + 0.5
-    return float(v[0] - 0.5 * (v[1] - v[0])), float(v[-1] + 0.5 * (v[-1] - v[-2]))
+    """The outer edges of cells centred on the values v."""
+    lo, hi = cell_edges(v)
+    return float(lo.min()), float(hi.max())
 
 
 def line_chart(
