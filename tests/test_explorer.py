@@ -7,6 +7,7 @@ port and driven in a real headless Chromium (Playwright)."""
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import io
 import logging
 import math
@@ -517,11 +518,12 @@ def served():
         root.removeHandler(records)
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
-def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
-    from playwright.sync_api import expect, sync_playwright
+@contextlib.contextmanager
+def _browser_page(url):
+    """A page of a headless Chromium at ``url``, and the list its console
+    errors and uncaught exceptions are added to as they come."""
+    from playwright.sync_api import sync_playwright
 
-    url, records = served
     errors: list[str] = []
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
@@ -530,75 +532,80 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(url)
-            right = page.locator("#m-dwell_right")
-            p0 = isl.Params()
-            r0 = isl.simulate(p0, isl.DcMotor(), **RUN)
-            expect(right).to_have_text(
-                units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000
-            )
-
-            # move the d slider by the keyboard: one step to the right (one change
-            # reaches the server, so the box shows the value the page computed for)
-            handle = page.locator(".isl-slider-d .noUi-handle")
-            handle.focus()
-            handle.press("ArrowRight")
-            d_box = page.locator(".isl-text-d input")
-            expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
-            d = units.parse(d_box.input_value(), "d", "m")
-            assert d > p0.d
-            r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
-            expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
-            assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
-            # ... and the page's drawing moved with it: its right stop's face at l1 + d and
-            # the slider's D where isl.kinematics puts it at the angle shown (θ = 60°)
-            want = _points_of_the_model(p0.replace(d=d), math.radians(60))[0]
-            page.wait_for_function(
-                """([face, xd]) => {
-                  const get = (n) => Bokeh.documents[0].get_model_by_name('isl-mech-' + n).data;
-                  const w = get('slider').w[0];
-                  return Math.abs(get('stops').left[0] - w / 2 - face) < 1e-9
-                    && Math.abs(get('joints').x[4] - xd) < 1e-9;
-                }""",
-                arg=[1e3 * (p0.l1 + d), float(want["D"][0])],
-                timeout=10_000,
-            )
-
-            # an infeasible stop: the rule's text, from the core's table
-            code = int(
-                isl.simulate_batch(p0, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][
-                    0
-                ]
-            )
-            d_box.fill("300")
-            d_box.press("Enter")
-            problem = page.locator(".isl-problem")
-            expect(problem).to_contain_text(isl.RULES[code].text, timeout=10_000)
-            expect(page.locator("#m-dwell_right")).to_have_count(0, timeout=10_000)
-
-            # typed nonsense: a message in the page, nothing in the server's log
-            d_box.fill("abc")
-            d_box.press("Enter")
-            expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
-            d_box.fill("151")
-            d_box.press("Enter")
-            # a negative spring: the core's message for it
-            with pytest.raises(isl.DesignError) as refused:
-                isl.Params(k=-5.0)
-            k_box = page.locator(".isl-text-k input")
-            k_box.fill("-5")
-            k_box.press("Enter")
-            expect(problem).to_contain_text(" ".join(str(refused.value).split()), timeout=10_000)
-
-            # back to a good design: the metrics return
-            k_box.fill(f"{p0.k:g}")
-            k_box.press("Enter")
-            r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
-            expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
-            shot = tmp_path / "explorer.png"
-            page.screenshot(path=str(shot), full_page=True)
-            assert shot.stat().st_size > 20_000
+            yield page, errors
         finally:
             browser.close()
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
+    from playwright.sync_api import expect
+
+    url, records = served
+    with _browser_page(url) as (page, errors):
+        right = page.locator("#m-dwell_right")
+        p0 = isl.Params()
+        r0 = isl.simulate(p0, isl.DcMotor(), **RUN)
+        expect(right).to_have_text(units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000)
+
+        # move the d slider by the keyboard: one step to the right (one change
+        # reaches the server, so the box shows the value the page computed for)
+        handle = page.locator(".isl-slider-d .noUi-handle")
+        handle.focus()
+        handle.press("ArrowRight")
+        d_box = page.locator(".isl-text-d input")
+        expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
+        d = units.parse(d_box.input_value(), "d", "m")
+        assert d > p0.d
+        r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
+        expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
+        assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
+        # ... and the page's drawing moved with it: its right stop's face at l1 + d and
+        # the slider's D where isl.kinematics puts it at the angle shown (θ = 60°)
+        want = _points_of_the_model(p0.replace(d=d), math.radians(60))[0]
+        page.wait_for_function(
+            """([face, xd]) => {
+              const get = (n) => Bokeh.documents[0].get_model_by_name('isl-mech-' + n).data;
+              const w = get('slider').w[0];
+              return Math.abs(get('stops').left[0] - w / 2 - face) < 1e-9
+                && Math.abs(get('joints').x[4] - xd) < 1e-9;
+            }""",
+            arg=[1e3 * (p0.l1 + d), float(want["D"][0])],
+            timeout=10_000,
+        )
+
+        # an infeasible stop: the rule's text, from the core's table
+        code = int(
+            isl.simulate_batch(p0, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][0]
+        )
+        d_box.fill("300")
+        d_box.press("Enter")
+        problem = page.locator(".isl-problem")
+        expect(problem).to_contain_text(isl.RULES[code].text, timeout=10_000)
+        expect(page.locator("#m-dwell_right")).to_have_count(0, timeout=10_000)
+
+        # typed nonsense: a message in the page, nothing in the server's log
+        d_box.fill("abc")
+        d_box.press("Enter")
+        expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
+        d_box.fill("151")
+        d_box.press("Enter")
+        # a negative spring: the core's message for it
+        with pytest.raises(isl.DesignError) as refused:
+            isl.Params(k=-5.0)
+        k_box = page.locator(".isl-text-k input")
+        k_box.fill("-5")
+        k_box.press("Enter")
+        expect(problem).to_contain_text(" ".join(str(refused.value).split()), timeout=10_000)
+
+        # back to a good design: the metrics return
+        k_box.fill(f"{p0.k:g}")
+        k_box.press("Enter")
+        r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
+        expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
+        shot = tmp_path / "explorer.png"
+        page.screenshot(path=str(shot), full_page=True)
+        assert shot.stat().st_size > 20_000
     assert errors == []
     bad = [r for r in records.records if r.levelno >= logging.ERROR or r.exc_info]
     assert bad == [], [r.getMessage() for r in bad]
@@ -674,29 +681,26 @@ def test_the_choose_a_motor_action_comes_with_a_catalogue_and_shows_the_ranked_t
     app.pool.shutdown()
 
 
-_LOADS_SHOWN = (
-    "load_peak_O",
-    "load_peak_A",
-    "load_peak_D",
-    "cyl_force_max",
-    "cyl_force_min",
-    "cyl_force_free_max",
-    "stop_force_min_right",
-    "stop_force_min_left",
-    "guide_force_peak",
-)
+# the loads group's numbers (its verdict, stage_model_holds, is checked as text)
+_LOADS_SHOWN = tuple(n for n in views.METRIC_GROUPS["loads"] if n != "stage_model_holds")
 
 
-def _expect_loads(page, p, verdict: str) -> None:
-    """The page's load metrics are simulate(..., loads=True)'s for ``p`` (as
-    the page rounds them), its staged-model verdict is ``verdict``, and the
-    loads panel's data are simulate's channels over the reported revolution
-    (bit for bit: Bokeh sends float64 arrays as they are)."""
-    from playwright.sync_api import expect
-
+def _loads_run(p):
+    """simulate(..., loads=True) of ``p`` as the explorer runs it. (Call it
+    before the page opens: warnings.catch_warnings is not thread-safe, and
+    the server's thread uses it for each evaluation.)"""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", isl.StageModelWarning)
-        r = isl.simulate(p, isl.DcMotor(), loads=True, **RUN)
+        return isl.simulate(p, isl.DcMotor(), loads=True, **RUN)
+
+
+def _expect_loads(page, r, verdict: str) -> None:
+    """The page's load metrics are those of ``r`` = simulate(...,
+    loads=True) (as the page rounds them), its staged-model verdict is
+    ``verdict``, and the loads panel's data are r's channels over the
+    reported revolution (bit for bit: Bokeh sends float64 arrays as they are)."""
+    from playwright.sync_api import expect
+
     for n in _LOADS_SHOWN:
         want = units.show(r.metrics[n], isl.METRICS[n].unit, 6)
         expect(page.locator(f"#m-{n}")).to_have_text(want, timeout=30_000)
@@ -730,24 +734,15 @@ def test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict(serv
     """The paper's design holds (the stops push throughout); a heavy rod CD
     (m3 = 2 kg, typed) makes the right stop pull in mid-dwell: the panel's
     metrics, its verdict and its channels follow, each simulate's."""
-    from playwright.sync_api import sync_playwright
-
     url, _ = served
-    errors: list[str] = []
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        try:
-            page = browser.new_page(viewport={"width": 1500, "height": 1300})
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(url)
-            p0 = isl.Params()
-            _expect_loads(page, p0, "yes")
-            page.get_by_text("more parameters").click()  # the card that holds the masses
-            m3 = page.locator(".isl-text-m3 input")
-            m3.fill("2 kg")
-            m3.press("Enter")
-            _expect_loads(page, p0.replace(m3=2.0), "NO: a stop would have to pull")
-            assert not errors, errors
-        finally:
-            browser.close()
+    p0 = isl.Params()
+    light, heavy = _loads_run(p0), _loads_run(p0.replace(m3=2.0))
+    assert (light.metrics["stage_model_holds"], heavy.metrics["stage_model_holds"]) == (1.0, 0.0)
+    with _browser_page(url) as (page, errors):
+        _expect_loads(page, light, "yes")
+        page.get_by_text("more parameters").click()  # the card that holds the masses
+        m3 = page.locator(".isl-text-m3 input")
+        m3.fill("2 kg")
+        m3.press("Enter")
+        _expect_loads(page, heavy, "NO: a stop would have to pull")
+        assert not errors, errors
