@@ -73,6 +73,9 @@ SLOW = {
     "test_explorer.py::test_in_a_browser_a_served_explorer_object_stays_live": "Chromium",
     "test_explorer.py::test_in_a_browser_a_saved_explorer_says_it_is_static": "Chromium",
     "test_explorer.py::test_in_a_browser_map_clicks_and_refused_values": "Chromium",
+    "test_explorer.py::test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict": (
+        "Chromium"
+    ),
     "test_explorer_security.py::test_in_a_browser_a_rebound_page_is_refused": "Chromium",
     "test_explorer_security.py::test_islider_explore_refuses_another_host_and_stops_on_ctrl_c": (
         "starts islider explore"
@@ -101,6 +104,9 @@ SLOW = {
     "test_charts.py::test_chart_store_zarr_netcdf_and_partial": "store sweeps and charts",
     "test_charts.py::test_coarse_sweep_is_cells_dense_one_contours": "sweep and charts",
     "test_charts.py::test_many_hues_get_a_colour_bar": "sweep and charts",
+    "test_charts.py::test_sweep_map_hatches_exactly_the_designs_whose_staged_model_fails": (
+        "two maps (cells, contours), PNG + SVG each"
+    ),
     "test_charts.py::test_old_names_warn_and_still_work": "sweep and charts",
     "test_charts.py::test_kinematic_map_files": "five chart files",
     "test_charts.py::test_kinematic_map_labels_inside": "chart rendering",

@@ -7,6 +7,7 @@ port and driven in a real headless Chromium (Playwright)."""
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import io
 import logging
 import math
@@ -1016,3 +1017,88 @@ def test_motor_not_big_enough_is_red():
     assert '<td id="m-motor_ok" style="color:#b00020;font-weight:bold">no</td>' in text
     ev.utilisation = isl.check_motor(r, isl.MotorLimits(torque_cont=50.0))
     assert '<td id="m-motor_ok">yes</td>' in views.metrics_html(ev)
+
+
+@contextlib.contextmanager
+def _browser_page(url):
+    """A page of a headless Chromium at ``url``, and the list its console
+    errors and uncaught exceptions are added to as they come."""
+    from playwright.sync_api import sync_playwright
+
+    errors: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url)
+            yield page, errors
+        finally:
+            browser.close()
+
+
+_LOADS_SHOWN = tuple(n for n in views.METRIC_GROUPS["loads"] if n != "stage_model_holds")
+
+
+def _loads_run(p):
+    """simulate(..., loads=True) of ``p`` as the explorer runs it. (Call it
+    before the page opens: warnings.catch_warnings is not thread-safe, and
+    the server's thread uses it for each evaluation.)"""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", isl.StageModelWarning)
+        return isl.simulate(p, isl.DcMotor(), loads=True, **RUN)
+
+
+def _expect_loads(page, r, verdict: str) -> None:
+    """The page's load metrics are those of ``r`` = simulate(...,
+    loads=True) (as the page rounds them), its staged-model verdict is
+    ``verdict``, and the loads panel's data are r's channels over the
+    reported revolution (bit for bit: Bokeh sends float64 arrays as they are)."""
+    from playwright.sync_api import expect
+
+    for n in _LOADS_SHOWN:
+        want = units.show(r.metrics[n], isl.METRICS[n].unit, 6)
+        expect(page.locator(f"#m-{n}")).to_have_text(want, timeout=30_000)
+    expect(page.locator("#m-stage_model_holds")).to_have_text(verdict, timeout=10_000)
+    a, b = state.reported_window(r)
+    keep = (r.t >= a) & (r.t <= b)
+    want = {k: getattr(r, k)[keep] for k in state.LOAD_CHANNELS_SHOWN}
+    page.wait_for_function(
+        """(want) => {
+          const m = Bokeh.documents[0].get_model_by_name('isl-loads-series');
+          if (!m) return false;
+          for (const [k, [n, first, last, lo, hi]] of Object.entries(want)) {
+            const v = m.data[k];
+            if (!v || v.length !== n || v[0] !== first || v[n - 1] !== last) return false;
+            let a = Infinity, b = -Infinity;
+            for (const x of v) { a = Math.min(a, x); b = Math.max(b, x); }
+            if (a !== lo || b !== hi) return false;
+          }
+          return true;
+        }""",
+        arg={
+            k: [len(v), float(v[0]), float(v[-1]), float(v.min()), float(v.max())]
+            for k, v in want.items()
+        },
+        timeout=10_000,
+    )
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict(served):
+    """The paper's design holds (the stops push throughout); a heavy rod CD
+    (m3 = 2 kg, typed) makes the right stop pull in mid-dwell: the panel's
+    metrics, its verdict and its channels follow, each simulate's."""
+    url, _ = served
+    p0 = isl.Params()
+    light, heavy = _loads_run(p0), _loads_run(p0.replace(m3=2.0))
+    assert (light.metrics["stage_model_holds"], heavy.metrics["stage_model_holds"]) == (1.0, 0.0)
+    with _browser_page(url) as (page, errors):
+        _expect_loads(page, light, "yes")
+        page.get_by_text("more parameters").click()  # the card that holds the masses
+        m3 = page.locator(".isl-text-m3 input")
+        m3.fill("2 kg")
+        m3.press("Enter")
+        _expect_loads(page, heavy, "NO: a stop would have to pull")
+        assert not errors, errors

@@ -4,7 +4,8 @@
 design where it is not, the number of designs it rests on in its title)
 and line charts against one (a colour bar instead of a legend for many
 lines), with the kinematic prediction of the dwell times overlaid and the
-designs without a result hatched by their reason."""
+designs without a result hatched by their reason, and the designs whose
+staged model does not hold (``stage_model_holds`` = 0) cross-hatched."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from .._api import METRIC_NAMES
 from .._params import Params
 from .._vocab import PARAMS, check_name
 from ..units import to_si
+from . import model_fails
 from .figure import colours, legend_below, new_figure, output_stem, save
 from .kinematic_grid import dwell_grid
 from .labels import (
@@ -30,6 +32,7 @@ from .labels import (
     run_text,
 )
 from .regions import (
+    cell_edges,
     cells,
     dense_enough,
     drop_clipped_labels,
@@ -38,6 +41,9 @@ from .regions import (
     mark_points,
     shade,
 )
+
+#: The gid of the mark on designs whose staged model does not hold.
+MODEL_FAILS_GID = model_fails.GID
 
 #: Hue values above which a line chart shows a colour bar, not a legend.
 LEGEND_MAX = 8
@@ -157,7 +163,10 @@ def sweep_map(
     sweep's mean speed, is drawn as dashed contours on the same levels
     (written under each value in cells). ``points``: mark each simulated
     design (None: only up to 200 of them, on contour maps). Infeasible
-    designs are hatched and labelled by the rule they break. Writes
+    designs are hatched and labelled by the rule they break; with a
+    ``stage_model_holds`` column (a sweep with ``loads=True``) the designs
+    whose staged model does not hold (0) are cross-hatched in red over
+    their values (with ``reduce``: where any reduced design fails). Writes
     ``out``.png/.svg (default ``map_<metric>_<x>_<y>``); returns the paths.
     """
     metric = _check(ds, (x, y), metric)
@@ -259,6 +268,10 @@ def sweep_map(
         codes = np.where((codes == 0) & (st < 0), _NOT_RUN[0], codes)
     codes = np.where((codes == 0) & ~np.isfinite(zz), _NO_RESULT[0], codes)
     handles += shade(ax, xx, yy, codes, dict([_NOT_RUN, _NO_RESULT]))
+    # designs that ran but whose staged model does not hold (sweeps with loads=True)
+    mark = model_fails.hatch_map(ax, sub, x, y, others, xv * fx, yv * fy)
+    if mark is not None:
+        handles.append(mark)
     if dense and mark_points(ax, xx, yy, zz, points):
         handles.append(
             Line2D(
@@ -302,11 +315,9 @@ def sweep_map(
 
 
 def _cell_edges(v: np.ndarray) -> tuple[float, float]:
-    """The outer edges of cells centred on sorted values v."""
-    v = np.sort(np.asarray(v, dtype=float))
-    if v.size < 2:
-        return float(v[0]) - 0.5, float(v[0]) + 0.5
-    return float(v[0] - 0.5 * (v[1] - v[0])), float(v[-1] + 0.5 * (v[-1] - v[-2]))
+    """The outer edges of cells centred on the values v."""
+    lo, hi = cell_edges(v)
+    return float(lo.min()), float(hi.max())
 
 
 def line_chart(
@@ -323,8 +334,10 @@ def line_chart(
     of ``hue`` (another swept parameter); the others fixed by ``**sel``.
     Up to 8 hue values get a legend, more a colour bar of the hue. Values
     and axes in the display ``units`` (default: ms, mm, rpm), dwell metrics
-    with the kinematic prediction dashed. Writes ``out``.png/.svg (default
-    ``line_<metric>_<x>``); returns the paths."""
+    with the kinematic prediction dashed; with a ``stage_model_holds``
+    column the designs whose staged model does not hold (0) get a red
+    cross. Writes ``out``.png/.svg (default ``line_<metric>_<x>``);
+    returns the paths."""
     metric = _check(ds, [x] + ([hue] if hue else []), metric)
     sub, sel_text = select_nearest(ds, sel)
     rest = [d for d in sub[metric].dims if d not in (x, hue)]
@@ -354,9 +367,15 @@ def line_chart(
         cmap = colours(len(hue_values))
     xv = sub[x].values
     marker = "o" if len(xv) <= 25 and not many else None
+    failed_x: list[np.ndarray] = []
+    failed_y: list[np.ndarray] = []
     for i, hv in enumerate(hue_values):
         pick = {hue: i} if hue else {}
         yv = np.asarray(sub[metric].isel(pick).transpose(x).values, dtype=float) * factor
+        if "stage_model_holds" in sub.data_vars:
+            fails = np.asarray(sub["stage_model_holds"].isel(pick).transpose(x).values) == 0.0
+            failed_x.append(xv[fails] * fx)
+            failed_y.append(yv[fails])
         label = param_value(hue, hv) if hue and not many else ("_" if many else "simulated")
         ax.plot(xv * fx, yv, marker=marker, ms=4, color=cmap[i], label=label)
         if pred is not None:
@@ -374,6 +393,11 @@ def line_chart(
     ax.set_ylabel(f"{text} [{unit}]")
     ax.grid(True, alpha=0.3)
     handles, _ = ax.get_legend_handles_labels()
+    # the designs whose staged model does not hold: a red cross on their point
+    crosses = model_fails.cross_points(ax, failed_x, failed_y)
+    marked = crosses is not None
+    if crosses is not None:
+        handles.append(crosses)
     # the swept values without any result: shaded, with the reason
     vals = np.asarray(sub[metric].transpose(x, ...).values, dtype=float).reshape(len(xv), -1)
     empty = ~np.isfinite(vals).any(axis=1)
@@ -398,10 +422,15 @@ def line_chart(
         if hue:
             handles.append(Line2D([], [], color="0.3", label="solid: simulated"))
         handles.append(Line2D([], [], color="0.3", ls="--", label=f"dashed: kinematic {sym}"))
-    if handles and (hue or pred is not None or empty.any()):
+    if handles and (hue or pred is not None or empty.any() or marked):
         title = param_label(hue, units) if hue and not many else None
         if many:  # below the axes: nothing over the curves
             legend_below(fig, handles, ncols=min(3, len(handles)))
+        elif marked:  # the crosses' long entry: below the axes, off the curves
+            fig.legend(
+                handles=handles, loc="outside lower center", ncols=2 if hue else 1, fontsize=8,
+                title=title, title_fontsize=8, frameon=False,
+            )  # fmt: skip
         else:
             ax.legend(handles=handles, fontsize=8, title=title, title_fontsize=8)
     title = _title(ds, text, unit)
