@@ -1100,5 +1100,5 @@ def test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict(serv
         m3 = page.locator(".isl-text-m3 input")
         m3.fill("2 kg")
         m3.press("Enter")
-        _expect_loads(page, heavy, "NO: a stop would have to pull")
+        _expect_loads(page, heavy, "NO: a stop would have to pull, or the cylinder give way")
         assert not errors, errors

@@ -282,8 +282,9 @@ def test_loads_chart_shows_the_revolution_and_the_verdict(tmp_path):
     assert all(Path(q).stat().st_size > 10_000 for q in paths)
 
 
-def test_check_loads_utilisation_margin_and_verdict():
-    """utilisation = demand / rating, margin = rating / demand − 1, ok iff
+def test_check_loads_utilisation_and_verdict():
+    """utilisation = demand / rating (no margin column: the word means one
+    thing across the limit checks, and check_motor's is gone), ok iff
     every utilisation ≤ 1: a rating just above the demand passes, just below
     fails; the cylinder's demand is its force either way; the result has
     check_motor's shape (floats for one design, arrays for a batch)."""
@@ -295,19 +296,15 @@ def test_check_loads_utilisation_margin_and_verdict():
     c = isl.check_loads(r, lim)
     assert set(c) == {
         "utilisation_bearing_O",
-        "margin_bearing_O",
         "utilisation_cylinder",
-        "margin_cylinder",
         "utilisation_stop",
-        "margin_stop",
         "ok",
     }
     assert c["utilisation_bearing_O"] == m["load_peak_O"] / 2000.0
-    assert c["margin_bearing_O"] == 2000.0 / m["load_peak_O"] - 1.0
     assert c["utilisation_stop"] == pytest.approx(0.8, rel=1e-15)
     assert c["ok"] is True
     tight = isl.check_loads(r, isl.LoadLimits(cylinder=cyl * 0.999))
-    assert tight["utilisation_cylinder"] > 1.0 > 1.0 + tight["margin_cylinder"]
+    assert tight["utilisation_cylinder"] > 1.0
     assert tight["ok"] is False
     # without loads=True there are no load metrics: no verdict
     off = isl.simulate(isl.Params(), isl.DcMotor(), 1.0)

@@ -54,8 +54,8 @@ def check_loads(metrics: Any, limits: LoadLimits) -> Any:
     ``metrics``: a :class:`Result`, a dict of metric values (``r.metrics``),
     a dict of metric arrays (``simulate_batch``) or an xarray.Dataset
     (``sweep``), run with ``loads=True``. Returns, for each limit given,
-    ``utilisation_<limit>`` = demand / limit (≤ 1 passes) and
-    ``margin_<limit>`` = limit / demand − 1 (≥ 0 passes), and ``ok`` (every
+    ``utilisation_<limit>`` = demand / limit (≤ 1 passes; 1.28 is 28 %
+    over, as in :func:`check_motor`) and ``ok`` (every
     utilisation ≤ 1; a load metric that is NaN — not computed — fails):
     floats for one design, arrays (or a Dataset) for a batch — the shape of
     :func:`check_motor`'s result.

@@ -358,7 +358,10 @@ def _cell(name: str, value: float) -> str:
     if name == "settled":
         text = "yes" if value == 1.0 else "no"
     elif name == "stage_model_holds":
-        text = {1.0: "yes", 0.0: "NO: a stop would have to pull"}.get(value, "—")
+        # the two conditions of docs/model.md §10 (the second: the pressure cylinder)
+        text = {1.0: "yes", 0.0: "NO: a stop would have to pull, or the cylinder give way"}.get(
+            value, "—"
+        )
     elif name == "revolutions":
         text = "—" if not math.isfinite(value) else f"{value:.0f}"
     else:

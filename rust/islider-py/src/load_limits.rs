@@ -32,7 +32,7 @@ pub fn validate_load_limits(limits: &Bound<'_, PyDict>) -> PyResult<()> {
 }
 
 /// Utilisation of N designs' hardware: {"utilisation_<limit>": (N,),
-/// "margin_<limit>": (N,), "ok": (N,) bool}, for the limits given;
+/// "ok": (N,) bool}, for the limits given;
 /// `metrics` maps metric names to (N,) arrays.
 #[pyfunction]
 pub fn check_loads<'py>(
@@ -71,16 +71,13 @@ pub fn check_loads<'py>(
             .map(|m| column(m))
             .collect::<PyResult<Vec<_>>>()?;
         let mut util = Vec::with_capacity(n);
-        let mut margin = Vec::with_capacity(n);
         for (i, o) in ok.iter_mut().enumerate() {
             let d: Vec<f64> = cols.iter().map(|c| c[i]).collect();
-            let (u, m, pass) = utilisation(demand(&d), limit);
+            let (u, pass) = utilisation(demand(&d), limit);
             util.push(u);
-            margin.push(m);
             *o &= pass;
         }
         out.set_item(format!("utilisation_{}", e.name), util.into_pyarray(py))?;
-        out.set_item(format!("margin_{}", e.name), margin.into_pyarray(py))?;
     }
     out.set_item("ok", ok.into_pyarray(py))?;
     Ok(out)

@@ -3,8 +3,8 @@
 //! metrics of a run (docs/metrics.md, "Loads"; the run option `loads`).
 //!
 //! A limit's demand is the largest of its metrics (in magnitude); its
-//! utilisation is demand / limit (at most 1 passes) and its margin
-//! limit / demand − 1 (≥ 0 passes). A demand that is NaN (the load metrics
+//! utilisation is demand / limit (at most 1 passes), as `check_motor`'s:
+//! one word, one meaning, across the package's limit checks. A demand that is NaN (the load metrics
 //! not computed) fails: no verdict without the numbers.
 
 use crate::error::{check_positive, Result};
@@ -83,8 +83,8 @@ pub fn demand(values: &[f64]) -> f64 {
     })
 }
 
-/// (utilisation, margin, passes) of a demand against a limit.
-pub fn utilisation(demand: f64, limit: f64) -> (f64, f64, bool) {
+/// (utilisation, passes) of a demand against a limit.
+pub fn utilisation(demand: f64, limit: f64) -> (f64, bool) {
     let u = demand / limit;
-    (u, limit / demand - 1.0, u <= 1.0)
+    (u, u <= 1.0)
 }
