@@ -30,7 +30,7 @@ LAYERS = (
     ("units", ("units",)),  # the one parser of typed values, pint quantities to SI
     ("display", ("display",)),  # the one display vocabulary (shown units, texts)
     ("inputs", ("_params", "_options", "_drives")),
-    ("core calls", ("_api", "_motor", "_load_limits", "")),
+    ("core calls", ("_api", "_limit_columns", "_motor", "_load_limits", "")),
     ("on the core", ("design", "_config")),  # design_for; the one TOML reader
     ("store", ("store",)),  # the one Zarr store, grid and flat layouts
     ("sweeps", ("sweeps",)),

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._limit_columns import metric_columns, shaped_result
 from ._params import params_or_default
 from ._vocab import LOAD_LIMITS
 
@@ -62,37 +63,8 @@ def check_loads(metrics: Any, limits: LoadLimits) -> Any:
     """
     if not isinstance(limits, LoadLimits):
         raise TypeError(f"limits must be LoadLimits, not {type(limits).__name__}")
-    dataset = None
-    if hasattr(metrics, "events") and hasattr(metrics, "metrics"):
-        values = metrics.metrics
-    elif hasattr(metrics, "data_vars"):
-        dataset = metrics
-        values = {k: metrics[k].values for k in metrics.data_vars}
-    elif isinstance(metrics, dict):
-        values = metrics
-    else:
-        raise TypeError(
-            "metrics must be a Result, a dict of metrics or an xarray.Dataset, "
-            f"not {type(metrics).__name__}"
-        )
-    shape = np.shape(next(iter(values.values()))) if values else ()
-    cols = {
-        k: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), shape).ravel())
-        for k, v in values.items()
-        if np.asarray(v).dtype.kind in "fiub"
-    }
-    n = int(np.prod(shape)) if shape else 1
-    out = _core.check_loads(cols, limits.to_dict(), n)
-    if not shape:
-        return {k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()}
-    shaped = {k: v.reshape(shape) for k, v in out.items()}
-    if dataset is not None:
-        import xarray as xr
-
-        dims = next(iter(dataset.data_vars.values())).dims
-        coords = {d: dataset.coords[d] for d in dims if d in dataset.coords}
-        return xr.Dataset({k: (dims, v) for k, v in shaped.items()}, coords=coords)
-    return shaped
+    c = metric_columns(metrics)
+    return shaped_result(_core.check_loads(c.cols, limits.to_dict(), c.n), c)
 
 
 def min_cylinder_force(

@@ -14,6 +14,7 @@ import numpy as np
 
 from . import _core
 from ._api import real_array
+from ._limit_columns import metric_columns, shaped_result
 from ._params import Params, params_or_default
 from ._vocab import MOTOR_LIMITS, Renamed, check_name
 from .units import is_quantity, to_si, warn_implausible
@@ -127,46 +128,18 @@ def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
     if not isinstance(limits, MotorLimits):
         raise TypeError(f"limits must be MotorLimits, not {type(limits).__name__}")
     points = None
-    dataset = None
     if hasattr(metrics, "events") and hasattr(metrics, "metrics"):
         if gr is None:
             gr = metrics.options["params"].gr
         if limits.envelope:
             points = _run_points(metrics)
-        values = metrics.metrics
-    elif hasattr(metrics, "data_vars"):
-        dataset = metrics
-        values = {k: metrics[k].values for k in metrics.data_vars}
-    elif isinstance(metrics, dict):
-        values = metrics
-    else:
-        raise TypeError(
-            "metrics must be a Result, a dict of metrics or an xarray.Dataset, "
-            f"not {type(metrics).__name__}"
-        )
-    shape = np.shape(next(iter(values.values()))) if values else ()
-    cols = {
-        k: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), shape).ravel())
-        for k, v in values.items()
-        if np.asarray(v).dtype.kind in "fiub"
-    }
-    n = int(np.prod(shape)) if shape else 1
+    c = metric_columns(metrics)
     g = real_array("gr", 1.0 if gr is None else gr)
     try:
-        g = np.ascontiguousarray(np.broadcast_to(g, shape).ravel())
+        g = np.ascontiguousarray(np.broadcast_to(g, c.shape).ravel())
     except ValueError:
-        raise ValueError(f"gr has shape {g.shape}: one number, or one per design ({n})") from None
-    out = _core.check_motor(cols, limits.to_dict(), g, points)
-    if not shape:
-        return Renamed({k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()})
-    shaped = Renamed({k: v.reshape(shape) for k, v in out.items()})
-    if dataset is not None:
-        import xarray as xr
-
-        dims = next(iter(dataset.data_vars.values())).dims
-        coords = {d: dataset.coords[d] for d in dims if d in dataset.coords}
-        return xr.Dataset({k: (dims, v) for k, v in shaped.items()}, coords=coords)
-    return shaped
+        raise ValueError(f"gr has shape {g.shape}: one number, or one per design ({c.n})") from None
+    return shaped_result(_core.check_motor(c.cols, limits.to_dict(), g, points), c, Renamed)
 
 
 def load_inertia(
