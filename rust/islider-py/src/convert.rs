@@ -421,3 +421,33 @@ pub fn designs_of<'a>(
         len,
     })
 }
+
+/// A limit check's metric column: `metrics[name]` as n values, else an
+/// error naming the metric (`check`: the check that needs it, `hint`: how
+/// to get it; `per`: what the n values are of).
+pub fn metric_column(
+    metrics: &Bound<'_, PyDict>,
+    name: &str,
+    n: usize,
+    check: &str,
+    hint: &str,
+    per: &str,
+) -> PyResult<Vec<f64>> {
+    let v = metrics.get_item(name)?.ok_or_else(|| {
+        to_py(Error::new(
+            name,
+            Rule::BadOption,
+            format!("{check} needs the metric '{name}'{hint}"),
+        ))
+    })?;
+    let a: PyReadonlyArray1<'_, f64> = v.extract()?;
+    let a = a.as_slice()?.to_vec();
+    if a.len() != n {
+        return Err(to_py(Error::new(
+            name,
+            Rule::BadOption,
+            format!("metric '{name}' has {} values for {n} {per}", a.len()),
+        )));
+    }
+    Ok(a)
+}

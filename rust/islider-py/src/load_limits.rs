@@ -1,12 +1,11 @@
 //! Load limits: the ratings of a design's hardware and their utilisation
 //! by the load metrics (islider_core::design::load_limits).
 
-use crate::convert::{float_of, name_of};
+use crate::convert::{float_of, metric_column, name_of};
 use crate::errors::to_py;
 use islider_core::design::load_limits::{demand, utilisation, LoadLimits, LOAD_LIMITS};
 use islider_core::vocab::lookup;
-use islider_core::{Error, Rule};
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -42,24 +41,15 @@ pub fn check_loads<'py>(
     n: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let lim = load_limits_of(limits)?;
-    let column = |name: &str| -> PyResult<Vec<f64>> {
-        let v = metrics.get_item(name)?.ok_or_else(|| {
-            to_py(Error::new(
-                name,
-                Rule::BadOption,
-                format!("check_loads needs the metric '{name}' (simulate with loads=True)"),
-            ))
-        })?;
-        let a: PyReadonlyArray1<'_, f64> = v.extract()?;
-        let a = a.as_slice()?.to_vec();
-        if a.len() != n {
-            return Err(to_py(Error::new(
-                name,
-                Rule::BadOption,
-                format!("metric '{name}' has {} values for {n} designs", a.len()),
-            )));
-        }
-        Ok(a)
+    let column = |name: &str| {
+        metric_column(
+            metrics,
+            name,
+            n,
+            "check_loads",
+            " (simulate with loads=True)",
+            "designs",
+        )
     };
     let out = PyDict::new(py);
     let mut ok = vec![true; n];

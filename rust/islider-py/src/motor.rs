@@ -1,7 +1,7 @@
 //! Motor sizing: the limits of a motor, the utilisations of designs against
 //! them, and the load inertia reflected to the motor shaft.
 
-use crate::convert::{float_of, mechanism_of, name_of, params_of, shown};
+use crate::convert::{float_of, mechanism_of, metric_column, name_of, params_of, shown};
 use crate::errors::{to_py, wrong_type};
 use islider_core::design::motor::{to_shaft, utilisation_column, MotorLimits, ENVELOPE, LIMITS};
 use islider_core::model::kinematics::{check_angles, kinematics_at};
@@ -85,25 +85,7 @@ pub fn check_motor<'py>(
     let lim = motor_limits_of(limits)?;
     let gr = gr.as_slice()?;
     let n = gr.len();
-    let column = |name: &str| -> PyResult<Vec<f64>> {
-        let v = metrics.get_item(name)?.ok_or_else(|| {
-            to_py(Error::new(
-                name,
-                Rule::BadOption,
-                format!("check_motor needs the metric '{name}'"),
-            ))
-        })?;
-        let a: PyReadonlyArray1<'_, f64> = v.extract()?;
-        let a = a.as_slice()?.to_vec();
-        if a.len() != n {
-            return Err(to_py(Error::new(
-                name,
-                Rule::BadOption,
-                format!("metric '{name}' has {} values for {n} gear ratios", a.len()),
-            )));
-        }
-        Ok(a)
-    };
+    let column = |name: &str| metric_column(metrics, name, n, "check_motor", "", "gear ratios");
     let out = PyDict::new(py);
     let mut ok = vec![true; n];
     for (e, limit) in LIMITS.iter().zip(lim.scalars.iter()) {
