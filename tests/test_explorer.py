@@ -1102,3 +1102,35 @@ def test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict(serv
         m3.press("Enter")
         _expect_loads(page, heavy, "NO: a stop would have to pull, or the cylinder give way")
         assert not errors, errors
+
+
+def test_an_evaluation_leaves_the_process_warnings_alone(monkeypatch):
+    """The explorer evaluates on the server's worker thread, so it must not
+    swap the process's warning filters (warnings.catch_warnings is not
+    thread-safe: another thread's warnings would be lost or filtered): it
+    gets simulate's warnings as values. While the core runs, the filters
+    and the warning display are the caller's; a design that completes no
+    revolution within the time limit comes back with simulate's own
+    NoRevolutionWarning text, and nothing is warned."""
+    from islider_rs import _core
+
+    setting = state.make_setting(
+        isl.Params().to_dict(), "dc", {}, "pneumatic", "plastic", t_limit=0.05
+    )
+    with pytest.warns(isl.NoRevolutionWarning) as said:
+        isl.simulate(setting.params, setting.drive, options=setting.options.replace(loads=True))
+    seen = []
+    real = _core.simulate
+
+    def spy(*args):
+        seen.append((list(warnings.filters), warnings.showwarning))
+        return real(*args)
+
+    monkeypatch.setattr(_core, "simulate", spy)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mine = (list(warnings.filters), warnings.showwarning)
+        ev = state.evaluate(setting)
+    assert seen == [mine]  # the core ran under the caller's filters and display
+    assert not caught
+    assert ev.warning == str(said[0].message)

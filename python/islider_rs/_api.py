@@ -410,22 +410,37 @@ def simulate(
     how large the error is estimated to be.
     """
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
+    r, said = simulate_and_warnings(p, drive, opts)
+    for category, message in said:
+        warnings.warn(message, category, stacklevel=2)
+    return r
+
+
+def simulate_and_warnings(
+    p: Params | None, drive: Drive | None, opts: RunOptions
+) -> tuple[Result, list[tuple[type[Warning], str]]]:
+    """:func:`simulate`'s run and the warnings it gives, as (category,
+    message) pairs instead of given: for a caller on a worker thread (the
+    explorer's), where ``warnings.catch_warnings`` is not safe — it swaps
+    the process's filters under every other thread."""
     raw = _core.simulate(_params(p), drive_spec(drive), opts.to_dict())
     r = Result(raw, {**opts.to_dict(), "drive": drive, "params": p})
+    said: list[tuple[type[Warning], str]] = []
     if raw["warning"] is not None:  # the core's no_revolution, with its fix
-        warnings.warn(raw["warning"], NoRevolutionWarning, stacklevel=2)
+        said.append((NoRevolutionWarning, raw["warning"]))
     elif opts.until == "settled" and not r.settled:
-        warnings.warn(
-            f"the motion has not settled by t_end={opts.t_end:g} s "
-            f"(settle_tol={opts.settle_tol:g}): the metrics are the last revolution's; "
-            "give a longer t_end",
-            NotSettledWarning,
-            stacklevel=2,
+        said.append(
+            (
+                NotSettledWarning,
+                f"the motion has not settled by t_end={opts.t_end:g} s "
+                f"(settle_tol={opts.settle_tol:g}): the metrics are the last revolution's; "
+                "give a longer t_end",
+            )
         )
     msg = _stage_model_message(r)
     if msg is not None:
-        warnings.warn(msg, StageModelWarning, stacklevel=2)
-    return r
+        said.append((StageModelWarning, msg))
+    return r, said
 
 
 def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:

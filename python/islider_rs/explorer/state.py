@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .. import display as units
-from .._api import NoRevolutionWarning, NotSettledWarning, StageModelWarning, dwell_map, simulate
+from .._api import NoRevolutionWarning, NotSettledWarning, dwell_map, simulate_and_warnings
 from .._config import DRIVES
 from .._core import DesignError
 from .._diagnosis import diagnose
@@ -157,13 +157,11 @@ def evaluate(setting: Setting) -> Evaluation:
     t0 = time.perf_counter()
     try:
         setting.params.check()  # the stop rules, before anything runs
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("ignore", NotSettledWarning)  # shown as settled = no
-            warnings.simplefilter("always", NoRevolutionWarning)  # shown with its fix
-            # shown as stage_model_holds = 0 in the loads group
-            warnings.simplefilter("ignore", StageModelWarning)
-            opts = setting.options.replace(loads=True)  # the load metrics for the loads panel
-            r = simulate(setting.params, setting.drive, options=opts)
+        # the warnings as values, not given (this runs on the server's worker
+        # thread): not settled is shown as settled = no, a staged model that
+        # does not hold as stage_model_holds = 0, no revolution with its fix
+        opts = setting.options.replace(loads=True)  # the load metrics for the loads panel
+        r, said = simulate_and_warnings(setting.params, setting.drive, opts)
     except (DesignError, ValueError, TypeError) as exc:
         text, rule = problem(exc)
         return Evaluation(problem=text, rule=rule, seconds=time.perf_counter() - t0)
@@ -179,9 +177,7 @@ def evaluate(setting: Setting) -> Evaluation:
         utilisation=used,
         series=series,
         settled=r.settled,
-        warning=next(
-            (str(w.message) for w in caught if issubclass(w.category, NoRevolutionWarning)), None
-        ),
+        warning=next((m for c, m in said if c is NoRevolutionWarning), None),
         seconds=time.perf_counter() - t0,
     )
 
