@@ -577,12 +577,19 @@ import os, signal, sys, threading, time, islider_rs as isl
 # with SIGINT ignored (from a background shell); restored at the end
 previous = signal.signal(signal.SIGINT, signal.default_int_handler)
 main = threading.main_thread().ident
+def inside(name):
+    # is the main thread inside the function called name (anywhere on its
+    # stack: the core is called from a helper of it)?
+    f = sys._current_frames()[main]
+    while f is not None and f.f_code.co_name != name:
+        f = f.f_back
+    return f is not None
 def interrupt():
     # wait until the main thread is inside the call and the process has
     # burnt 0.2 s of CPU in it (a condition, not a guess: the core's loop is
     # running), then Ctrl-C
     deadline = time.monotonic() + 60
-    while sys._current_frames()[main].f_code.co_name != "{fn}":
+    while not inside("{fn}"):
         assert time.monotonic() < deadline
         time.sleep(0.001)
     cpu0 = time.process_time()
