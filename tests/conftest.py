@@ -70,12 +70,21 @@ SLOW = {
     "test_ledger_check.py::test_no_design_the_step_resolves_is_refused": "2,000 designs x 2 x 2",
     "test_reproduce.py": "the paper's whole reproduction",
     "test_explorer.py::test_in_a_browser_the_d_slider_the_rule_and_bad_input": "Chromium",
+    "test_explorer.py::test_in_a_browser_a_served_explorer_object_stays_live": "Chromium",
+    "test_explorer.py::test_in_a_browser_a_saved_explorer_says_it_is_static": "Chromium",
+    "test_explorer.py::test_in_a_browser_map_clicks_and_refused_values": "Chromium",
+    "test_explorer.py::test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict": (
+        "Chromium"
+    ),
     "test_explorer_security.py::test_in_a_browser_a_rebound_page_is_refused": "Chromium",
     "test_explorer_security.py::test_islider_explore_refuses_another_host_and_stops_on_ctrl_c": (
         "starts islider explore"
     ),
     # long runs (each well over 2 s)
     "test_sweep.py::test_dask_cluster_equals_local": "starts a Dask cluster",
+    "test_loads.py::test_loads_chart_shows_the_revolution_and_the_verdict": (
+        "three runs and a PNG + SVG of a 4-panel figure with a polar plot"
+    ),
     "test_sweep.py::test_store_sweep_does_not_hold_its_results_in_memory": "a large store sweep",
     "test_sweep.py::test_store_written_and_resumed": "store sweep, resumed",
     "test_sweep.py::test_a_failing_write_stops_the_sweep": "store sweep",
@@ -95,6 +104,9 @@ SLOW = {
     "test_charts.py::test_chart_store_zarr_netcdf_and_partial": "store sweeps and charts",
     "test_charts.py::test_coarse_sweep_is_cells_dense_one_contours": "sweep and charts",
     "test_charts.py::test_many_hues_get_a_colour_bar": "sweep and charts",
+    "test_charts.py::test_sweep_map_hatches_exactly_the_designs_whose_staged_model_fails": (
+        "two maps (cells, contours), PNG + SVG each"
+    ),
     "test_charts.py::test_old_names_warn_and_still_work": "sweep and charts",
     "test_charts.py::test_kinematic_map_files": "five chart files",
     "test_charts.py::test_kinematic_map_labels_inside": "chart rendering",

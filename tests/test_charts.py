@@ -14,6 +14,7 @@ import xarray as xr
 
 import islider_rs as isl
 from islider_rs import charts
+from islider_rs._api import design_status
 from islider_rs.charts import kinematic_grid, labels, sweep_charts
 
 sweep_mod = importlib.import_module("islider_rs.sweeps")
@@ -50,14 +51,14 @@ def test_dwell_grid_matches_core_and_rules():
     g = kinematic_grid.dwell_grid(base, ("d", "e"), (d, e))
     assert g["right"][0, 0] == isl.dwell_angles(base)[0]
     assert g["left"][1, 1] == isl.dwell_angles(base.replace(d=0.15, e=0.06))[1]
-    status = isl.simulate_batch(
+    # the rules each design starts a batch with (a run of one step completes
+    # no revolution: status no_revolution, a run's status, not a design's)
+    status = design_status(
         base,
         {"d": d.ravel(), "e": e.ravel()},
         isl.ConstantSpeed(),
-        t_end=1e-3,
-        dt=1e-3,
-        invalid="nan",
-    )["status"]
+        isl.RunOptions(t_end=1e-3, dt=1e-3),
+    )
     np.testing.assert_array_equal(g["rule"].ravel(), status)
     assert np.isnan(g["right"][0, 1]) and np.isnan(g["left"][1, 0])
     # the labels of a region: the rule's condition negated, and its text
@@ -205,6 +206,8 @@ def test_cam_comparison_reports_the_peak_ratios(tmp_path):
             f"{peaks[law]['accel_ratio']:.3f}" in text and f"{peaks[law]['jerk_ratio']:.3f}" in text
         )
     assert "impact" in text and "impulse" in text
+    # the ratios leave out the speed jumps at the stops, and the table says so
+    assert "speed jumps at θ1 … θ4" in text and "left out of it" in text
     # the crank speed in the display unit (rpm: 7 rad/s · 60/2π) and in SI
     assert "constant speed ω = 66.85 rpm (7 rad/s)" in text
     with pytest.raises(isl.UnknownNameError, match="did you mean 'cycloidal'"):
@@ -329,3 +332,92 @@ def test_old_names_warn_and_still_work(tmp_path, ds):
         _valid(charts.dwell_map(out=tmp_path / "old", units="fraction", resolution=31))
     with pytest.warns(DeprecationWarning, match="charts.sweep_map"):
         _valid(charts.dynamic_map(ds, "d", "e", "dwell_right", out=tmp_path / "old2", ms=0.3))
+
+
+def test_study_titles_say_settled_for_a_settled_run():
+    """A study run until settled says so in its charts' titles, t_end only
+    as its time limit (issue 29: "t_end = 4 s", never "settled")."""
+    from islider_rs.charts.labels import run_text
+
+    base = {"drive": "dc", "cylinder": "pneumatic", "impact": "plastic", "t_end": 4.0}
+    assert "settled motion (time limit 4 s)" in run_text({**base, "until": "settled"})
+    assert run_text({**base, "until": "t_end"}).endswith("t_end = 4 s")
+    res = isl.tolerance(isl.Params(), {"d": 1e-4}, n=2, t_end=4.0, until="settled", progress=False)
+    assert "settled motion" in run_text(res.samples.attrs)
+
+
+def _hatched_designs(ax) -> set[tuple[float, float]]:
+    """The (x, y) centres of the cells hatched as 'staged model does not hold'."""
+    (coll,) = [c for c in ax.collections if c.get_gid() == sweep_charts.MODEL_FAILS_GID] or [None]
+    if coll is None:
+        return set()
+    out = set()
+    for path in coll.get_paths():
+        v = path.vertices[:4]
+        out.add((round(float(v[:, 0].mean()), 6), round(float(v[:, 1].mean()), 6)))
+    return out
+
+
+@pytest.mark.parametrize("n", [3, 12])
+def test_sweep_map_hatches_exactly_the_designs_whose_staged_model_fails(tmp_path, monkeypatch, n):
+    """With a stage_model_holds column, the cells hatched are the designs
+    where it is 0 — not the NaN ones (no verdict) nor the 1s — on cells and
+    on contour maps, with a legend entry saying what the hatching means."""
+    ds = _dense_sweep(n)
+    rng = np.random.default_rng(n)
+    holds = (rng.random((n, n)) > 0.3).astype(float)
+    holds[0, 0], holds[-1, -1] = 0.0, np.nan
+    ds["stage_model_holds"] = (("d", "e"), holds)
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.sweep_map(ds, "d", "e", "dwell_right", out=tmp_path / f"m{n}")
+    ax = figs[0].axes[0]
+    dd, ee = np.meshgrid(ds["d"].values * 1e3, ds["e"].values * 1e3, indexing="ij")
+    want = {
+        (round(x, 6), round(y, 6)) for x, y in zip(dd[holds == 0.0], ee[holds == 0.0], strict=True)
+    }
+    assert _hatched_designs(ax) == want and len(want) >= 2
+    texts = [t.get_text() for t in figs[0].legends[0].get_texts()]
+    assert any(t.startswith("staged model does not hold (stage_model_holds = 0)") for t in texts)
+    _inside(figs[0])
+
+
+def test_sweep_map_hatches_a_reduced_point_if_any_of_its_designs_fails(tmp_path, monkeypatch):
+    """reduce over a third parameter: a point is hatched where any of the
+    designs reduced into it fails (the legend says so); all holding: none."""
+    base = _dense_sweep(3)
+    ds = xr.concat([base, base], dim=xr.DataArray([0.3, 0.6], dims="ms", name="ms"))
+    holds = np.ones((2, 3, 3))
+    holds[1, 2, 0] = 0.0  # ms = 0.6, d = 180 mm, e = 50 mm only
+    ds["stage_model_holds"] = (("ms", "d", "e"), holds)
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.sweep_map(ds, "d", "e", "dwell_right", reduce="max", out=tmp_path / "r")
+    assert _hatched_designs(figs[0].axes[0]) == {(180.0, 50.0)}
+    texts = [t.get_text() for t in figs[0].legends[0].get_texts()]
+    assert any("reduced into the point" in t for t in texts)
+    ds["stage_model_holds"] = (("ms", "d", "e"), np.ones((2, 3, 3)))
+    charts.sweep_map(ds, "d", "e", "dwell_right", reduce="max", out=tmp_path / "r1")
+    assert _hatched_designs(figs[1].axes[0]) == set()
+    assert not any("staged model" in t.get_text() for lg in figs[1].legends for t in lg.get_texts())
+
+
+def test_line_chart_crosses_exactly_the_designs_whose_staged_model_fails(tmp_path, monkeypatch):
+    """A red cross on each point whose stage_model_holds is 0 (not on NaN
+    or 1), at that design's value, with its legend entry."""
+    ds = _dense_sweep(4)
+    holds = np.ones((4, 4))
+    holds[1, 0], holds[3, 2], holds[2, 2] = 0.0, 0.0, np.nan
+    ds["stage_model_holds"] = (("d", "e"), holds)
+    figs = _capture(monkeypatch, sweep_charts)
+    charts.line_chart(ds, "d", "dwell_right", hue="e", out=tmp_path / "l")
+    ax = figs[0].axes[0]
+    (crosses,) = [ln for ln in ax.lines if ln.get_gid() == sweep_charts.MODEL_FAILS_GID]
+    got = {(round(float(a), 6), round(float(b), 6)) for a, b in crosses.get_xydata()}
+    d, e = ds["d"].values, ds["e"].values
+    want = {
+        (round(d[i] * 1e3, 6), round((0.01 + 0.1 * d[i] + 0.05 * e[j]) * 1e3, 6))
+        for i, j in zip(*np.nonzero(holds == 0.0), strict=True)
+    }
+    assert got == want and len(want) == 2
+    texts = [t.get_text() for lg in figs[0].legends for t in lg.get_texts()]
+    assert any(t.startswith("staged model does not hold") for t in texts)
+    _inside(figs[0])

@@ -41,12 +41,17 @@ def test_dc_startup_against_scipy(cylinder, impact):
     assert len(got.events) == len(want["events"])
     np.testing.assert_allclose(got.events.t, [e["t"] for e in want["events"]], rtol=0,
                                atol=1e-9)  # fmt: skip
-    # the step and its error estimate describe the run, not the motion
-    assert set(got.metrics) - set(want["metrics"]) == {"settled", "dt", "error_estimate"}
+    # the step and its error estimate describe the run, not the motion; the
+    # load metrics need loads=True (NaN here; tests/test_loads.py checks the loads
+    # against the reference's full-coordinate solve)
+    loads = {k for k, v in got.metrics.items() if k not in want["metrics"] and np.isnan(v)}
+    loads -= {"error_estimate"}
+    assert loads and all("load" in isl.METRICS[k].definition for k in loads)
+    assert set(got.metrics) - set(want["metrics"]) - loads == {"settled", "dt", "error_estimate"}
     for k, v in got.metrics.items():
-        if k in ("settled", "dt", "error_estimate"):
+        if k in ("settled", "dt", "error_estimate") or k in loads:
             # settled: a judgment of the core (is the run settled by t_end?),
-            # not a quantity the reference recomputes; t_settle, its basis,
+            # not a quantity the reference recomputes; t_speed_2pct, its basis,
             # is compared
             continue
         rel, ab = 1e-7, 1e-9
@@ -82,6 +87,7 @@ def test_paper_startup_speed():
     assert 60 < means["plastic"] < 70 < means["continuous"] < 80
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # series checks
 def test_conventional_torque_newton_euler():
     for p in [isl.Params(), isl.Params(l1=0.06, m4=2.0, mu=0.2)]:
         for omega in (4.0, 70.0, -10.0):
@@ -108,6 +114,7 @@ def test_energy_ledger_closes(cylinder, impact):
         assert e["impact_loss"][-1] > 0.1 * flow
 
 
+@pytest.mark.filterwarnings("ignore::islider_rs.NoRevolutionWarning")  # series checks
 @pytest.mark.parametrize("cylinder", ["pneumatic", "spring"])
 def test_free_coast_energy(cylinder):
     p = isl.Params(mu=0.0)

@@ -7,6 +7,7 @@ port and driven in a real headless Chromium (Playwright)."""
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import io
 import logging
 import math
@@ -22,7 +23,8 @@ import islider_rs as isl
 pn = pytest.importorskip("panel")
 pytest.importorskip("pint")
 
-from islider_rs.explorer import state, units  # noqa: E402
+from islider_rs import display as units  # noqa: E402
+from islider_rs.explorer import state, views  # noqa: E402
 from islider_rs.explorer.tasks import Latest  # noqa: E402
 
 RUN = dict(t_end=4.0, dt=1e-4, cylinder="pneumatic", impact="plastic", until="settled")
@@ -32,12 +34,12 @@ RUN = dict(t_end=4.0, dt=1e-4, cylinder="pneumatic", impact="plastic", until="se
 
 
 def test_typed_values_are_read_in_the_shown_unit_or_their_own():
-    assert units.parse("150", "d", "m") == pytest.approx(0.150, rel=1e-15)
-    assert units.parse("0.15 m", "d", "m") == pytest.approx(0.150, rel=1e-15)
-    assert units.parse("15 cm", "d", "m") == pytest.approx(0.150, rel=1e-15)
-    assert units.parse("2 kg", "ms", "kg") == 2.0
-    assert units.parse("0.05 N/mm", "k", "N/m") == pytest.approx(50.0, rel=1e-12)
-    assert units.parse("28", "t", "s") == pytest.approx(0.028, rel=1e-15)
+    assert units.parse_typed("150", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse_typed("0.15 m", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse_typed("15 cm", "d", "m") == pytest.approx(0.150, rel=1e-15)
+    assert units.parse_typed("2 kg", "ms", "kg") == 2.0
+    assert units.parse_typed("0.05 N/mm", "k", "N/m") == pytest.approx(50.0, rel=1e-12)
+    assert units.parse_typed("28", "t", "s") == pytest.approx(0.028, rel=1e-15)
     assert units.to_shown(0.15, "m") == pytest.approx(150.0, rel=1e-15)
     assert units.show(0.0347915, "s", 6) == "34.7915 ms"
 
@@ -54,7 +56,7 @@ def test_typed_values_are_read_in_the_shown_unit_or_their_own():
 )
 def test_a_value_that_cannot_be_read_names_the_field(text, words):
     with pytest.raises(ValueError, match="d") as exc:
-        units.parse(text, "d", "m")
+        units.parse_typed(text, "d", "m")
     assert words in str(exc.value)
 
 
@@ -81,7 +83,7 @@ def test_evaluation_is_simulate_of_the_same_design_and_its_settled_revolution():
     for name in ("dwell_right", "dwell_left", "current_rms", "hit_speed_right"):
         assert ev.metrics[name] == r.metrics[name]  # bit for bit: the same core call
     lim = isl.MotorLimits(torque_cont=15.0, speed_max=100.0)
-    assert ev.margins == isl.check_motor(r, lim)
+    assert ev.utilisation == isl.check_motor(r, lim)
     # the series are one revolution: the crank turns 2π and it lasts one period, to the
     # samples (on the grid t = k dt) nearest inside the revolution's ends: a step at each end
     s = ev.series
@@ -94,13 +96,44 @@ def test_evaluation_is_simulate_of_the_same_design_and_its_settled_revolution():
     assert set(np.unique(s["stage"])) == {1, 2, 3}
 
 
+def test_the_loads_panel_shows_simulates_loads_of_the_settled_revolution():
+    """The explorer runs with loads=True: its load metrics and the loads
+    panel's channels are simulate's, bit for bit, over the reported
+    revolution; the app's loads panel draws them."""
+    p = isl.Params(d=0.152, k=80.0)
+    ev = state.evaluate(_setting(p))
+    r = isl.simulate(p, isl.DcMotor(), loads=True, **RUN)
+    for name in ("load_peak_O", "cyl_force_free_max", "stop_force_min_left", "stage_model_holds"):
+        assert ev.metrics[name] == r.metrics[name]
+    a, b = state.reported_window(r)
+    keep = (r.t >= a) & (r.t <= b)
+    for k in state.LOAD_CHANNELS_SHOWN:
+        np.testing.assert_array_equal(ev.series[k], getattr(r, k)[keep])
+    assert 'id="m-stage_model_holds"' in views.metrics_html(ev)
+    panel = views.SeriesView(state.LOAD_CHANNELS_SHOWN)
+    panel.update(ev)
+    assert len(panel.figures) == 3
+    np.testing.assert_array_equal(panel.source.data["f_cyl"], ev.series["f_cyl"])
+
+
 def test_an_infeasible_design_gives_the_rule_the_batch_reports():
     p = isl.Params(d=0.3)  # beyond l2 + l3 + ls: the slider never reaches the right stop
     ev = state.evaluate(_setting(p))
     code = isl.simulate_batch(p, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][0]
     assert not ev.ok and code != 0
     assert ev.rule == isl.RULES[int(code)]
-    assert "d=0.3" in ev.problem
+    # the core's message, its values in the page's units: d=0.3 m is "d=300 mm",
+    # l2 + l3 + ls = 0.18 m "180 mm", to 6 digits (no float noise)
+    assert "d=300 mm must be < l2+l3+ls = 180 mm" in ev.problem
+
+
+def test_the_cores_messages_read_in_the_units_typed():
+    assert (
+        state.in_shown_units("e=0.1500000018 must be < d=0.05999999552")
+        == "e=150 mm must be < d=60 mm"
+    )
+    assert state.in_shown_units("k=-5 must be >= 0") == "k=-5 N/m must be >= 0"
+    assert state.in_shown_units("m4=3 kg") == "m4=3 kg"  # a value with its unit stays
 
 
 def test_make_setting_refuses_bad_values_with_the_core_message():
@@ -524,7 +557,7 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             handle.press("ArrowRight")
             d_box = page.locator(".isl-text-d input")
             expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
-            d = units.parse(d_box.input_value(), "d", "m")
+            d = units.parse_typed(d_box.input_value(), "d", "m")
             assert d > p0.d
             r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
             expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
@@ -561,17 +594,20 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
             d_box.fill("151")
             d_box.press("Enter")
-            # a negative spring: the core's message for it
+            # a negative cylinder mass: the core's message for it (k, the spring, is
+            # disabled for the pneumatic cylinder)
             with pytest.raises(isl.DesignError) as refused:
-                isl.Params(k=-5.0)
-            k_box = page.locator(".isl-text-k input")
-            k_box.fill("-5")
-            k_box.press("Enter")
-            expect(problem).to_contain_text(" ".join(str(refused.value).split()), timeout=10_000)
+                isl.Params(ms=-5.0)
+            ms_box = page.locator(".isl-text-ms input")
+            ms_box.fill("-5")
+            ms_box.press("Enter")
+            core_text = " ".join(str(refused.value).split())
+            expect(problem).to_contain_text(state.in_shown_units(core_text), timeout=10_000)
+            expect(page.locator(".isl-text-k input")).to_be_disabled()
 
             # back to a good design: the metrics return
-            k_box.fill(f"{p0.k:g}")
-            k_box.press("Enter")
+            ms_box.fill(f"{p0.ms:g}")
+            ms_box.press("Enter")
             r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
             expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
             shot = tmp_path / "explorer.png"
@@ -652,3 +688,449 @@ def test_the_choose_a_motor_action_comes_with_a_catalogue_and_shows_the_ranked_t
     m.clicked()
     assert "gear ratios" in m.status.object
     app.pool.shutdown()
+
+
+def test_speeds_are_shown_in_rpm_like_the_charts_and_the_cli():
+    from islider_rs import display as eu
+    from islider_rs.display import shown
+    from islider_rs.explorer import views
+
+    assert eu.show(2 * math.pi, "rad/s") == "60 rpm"
+    assert eu.factor("rad/s") == pytest.approx(shown("rad/s", "design")[0], rel=1e-15)
+    assert views.metric_text("omega_mean").endswith("[rpm]")
+    assert eu.parse_typed("600", "omega", "rad/s") == pytest.approx(20 * math.pi, rel=1e-15)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_a_served_explorer_object_stays_live():
+    """``pn.serve(isl.explore())``: the object is made before any session
+    (issue 29: the box showed the new value, the metrics never updated, the
+    log said "RuntimeError: _pending_writes should be non-None"). After a
+    change the metrics are simulate's for the new design, and nothing is
+    logged."""
+    import time
+
+    import panel as pn
+    from playwright.sync_api import Error as PlaywrightError
+    from playwright.sync_api import expect, sync_playwright
+
+    from islider_rs.explorer import free_port
+
+    records = _Records()
+    root = logging.getLogger()
+    root.addHandler(records)
+    obj = isl.explore()
+    port = free_port()
+    server = pn.serve(obj, port=port, address="127.0.0.1", show=False, threaded=True)
+    url = f"http://127.0.0.1:{port}/"
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+            try:
+                page = browser.new_page(viewport={"width": 1500, "height": 1300})
+                deadline = time.monotonic() + 30
+                while True:  # until the server thread listens
+                    try:
+                        page.goto(url)
+                        break
+                    except PlaywrightError:
+                        if time.monotonic() > deadline:
+                            raise
+                        page.wait_for_timeout(100)
+                right = page.locator("#m-dwell_right")
+                p0 = isl.Params()
+                r0 = isl.simulate(p0, isl.DcMotor(), **RUN)
+                expect(right).to_have_text(
+                    units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000
+                )
+                d_box = page.locator(".isl-text-d input")
+                d_box.fill("151")
+                d_box.press("Enter")
+                r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
+                assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
+                expect(right).to_have_text(
+                    units.show(r.metrics["dwell_right"], "s", 6), timeout=15_000
+                )
+                d_box.fill("152")  # and again: still live
+                d_box.press("Enter")
+                r2 = isl.simulate(p0.replace(d=0.152), isl.DcMotor(), **RUN)
+                expect(right).to_have_text(
+                    units.show(r2.metrics["dwell_right"], "s", 6), timeout=15_000
+                )
+            finally:
+                browser.close()
+    finally:
+        server.stop()
+        server.join(timeout=10)
+        root.removeHandler(records)
+    bad = [r.getMessage() for r in records.records if "pending_writes" in r.getMessage()]
+    assert not bad and not [r for r in records.records if r.levelno >= logging.ERROR]
+
+
+def test_without_panel_explore_names_the_extra():
+    """isl.explore() without Panel: the message says how to install it
+    (issue 29: a bare "No module named 'panel'"; the CLI named the extra)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['panel'] = None\n"
+        "import islider_rs as isl\n"
+        "try:\n    isl.explore()\nexcept ModuleNotFoundError as e:\n    print(e.name, '|', e)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == (
+        "panel | the design explorer needs panel (not installed): pip install 'islider_rs[explore]'"
+    )
+
+
+def test_a_map_click_uses_the_axes_the_map_shows_and_refused_values_keep_the_slider():
+    """Issue 29: a click on the sweep map before any sweep set d and e from
+    the placeholder; after a d × e sweep with "sweep x" switched to k, a
+    click at d ≈ 158 set k = 158 N/m; typing 1e9 then 160 left the d slider
+    spanning -5 … 1e9 mm."""
+    from bokeh.events import Tap
+
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    p0 = app.read().params
+    # the sweep map shows nothing yet (no fake 0..1 map): a click there does nothing
+    assert np.isnan(app.sweep_map.source.data["z"][0]).all()
+    app._tapped(Tap(app.sweep_map.figure, x=0.5, y=0.5))
+    assert app.read().params == p0
+    # a d x e sweep shown, then the dropdown switched to k: a click is on d x e still
+    app.sweep_ds = state.sweep_around(app.read(), "d", "e", [0.155, 0.16], [0.07, 0.072])[0]
+    app._sweep_setting = app.read()
+    app.sweep_x.value = "k"
+    app._tapped(Tap(app.sweep_map.figure, x=158.0, y=71.0))
+    got = app.read().params
+    assert (got.d, got.e, got.k) == pytest.approx((0.158, 0.071, p0.k))
+    # the dwell map likewise: the axes of the grid it shows
+    if app._map_shown is not None:
+        assert app._shown_axes(app.map.figure) == (app._map_shown[0].x, app._map_shown[0].y)
+    # a refused value does not widen the slider; an accepted one does once evaluated
+    d = app.design.fields["d"]
+    start, end = d.slider.start, d.slider.end
+    d.text.value = "1e9"
+    assert (d.slider.start, d.slider.end) == (start, end) and d.slider.value == end
+    d.text.value = "160"
+    assert (d.slider.start, d.slider.end) == (start, end) and d.slider.value == 160.0
+    app.pool.shutdown()
+
+
+def test_a_find_the_stops_error_goes_once_the_wanted_times_change():
+    """Issue 29: a "find the stops" error stayed after the input was corrected."""
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    app.target_right.text.value = ""
+    app._find_clicked(None)
+    assert app.message.visible and "give both wanted dwell times" in app.message.object
+    app.target_right.text.value = "30"
+    assert not app.message.visible and app.message.object == ""
+    # a refusal of the design itself is not cleared by the targets
+    app._refused_text("d=300 mm must be < l2+l3+ls = 180 mm", None)
+    app.target_left.text.value = "40"
+    assert app.message.visible
+    app.pool.shutdown()
+
+
+def test_k_is_disabled_and_says_why_for_the_pneumatic_cylinder():
+    """k is a main control but the pneumatic cylinder has no spring (issue 29)."""
+    from islider_rs.explorer import Explorer
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        app = Explorer()
+    k = app.design.fields["k"]
+    assert app.run.cylinder.value == "pneumatic"
+    assert k.slider.disabled and k.text.disabled
+    label = k.slider.label if "label" in k.slider.param else k.slider.name
+    assert "not used by the pneumatic cylinder" in label
+    # and it does nothing there: the core's metrics do not depend on k
+    a = isl.simulate(isl.Params(k=50.0), isl.DcMotor(), **RUN).metrics["dwell_right"]
+    b = isl.simulate(isl.Params(k=150.0), isl.DcMotor(), **RUN).metrics["dwell_right"]
+    assert a == b
+    app.run.cylinder.value = "spring"
+    assert not k.slider.disabled and not k.text.disabled
+    label = k.slider.label if "label" in k.slider.param else k.slider.name
+    assert "not used" not in label
+    app.pool.shutdown()
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_a_saved_explorer_says_it_is_static(tmp_path):
+    """``isl.explore().save("x.html")``: the page shows one design and does
+    nothing on input (no Python behind it); it says so (issue 29: it did
+    not). The live page does not show the note."""
+    from playwright.sync_api import expect, sync_playwright
+
+    layout = isl.explore()
+    path = tmp_path / "explorer.html"
+    layout.save(str(path), resources="inline")  # (no CDN on this machine)
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.goto(path.as_uri())
+            note = page.locator(".isl-static-note")
+            expect(note).to_be_visible(timeout=30_000)
+            expect(note).to_contain_text("does nothing when its controls change")
+        finally:
+            browser.close()
+    assert layout.objects[1].objects[1].visible is False  # the live layout: no note
+
+
+# where a figure (found by its css class, through the shadow roots Bokeh draws in) and
+# its canvas lie in the page, and how wide the page scrolls [px]
+_PLACED = """(cls) => {
+  const deep = (root, sel) => {
+    const el = root.querySelector(sel);
+    if (el) return el;
+    for (const n of root.querySelectorAll('*')) {
+      if (n.shadowRoot) { const f = deep(n.shadowRoot, sel); if (f) return f; }
+    }
+    return null;
+  };
+  const fig = deep(document, '.' + cls);
+  if (!fig) return null;
+  const canvas = deep(fig.shadowRoot || fig, 'canvas');
+  const b = fig.getBoundingClientRect();
+  return {left: b.left, right: b.right, width: b.width,
+          canvas: canvas ? canvas.getBoundingClientRect().width : 0,
+          scroll: document.documentElement.scrollWidth};
+}"""
+
+
+def _wait_placed(page, cls, condition):
+    """The figure's placement once ``condition`` (JS, of ``p``) holds."""
+    page.wait_for_function(
+        f"(cls) => {{ const p = ({_PLACED})(cls); return p !== null && ({condition}); }}",
+        arg=cls,
+        timeout=10_000,
+    )
+    return page.evaluate(_PLACED, cls)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_map_clicks_and_refused_values(served):
+    """Issue 29 in a real page: a click on the sweep map before any sweep does
+    nothing (it set d = e = 0.5 mm); after a d × e sweep with "sweep x"
+    switched to k, a click moves d and e, not k (it set k = 158 N/m); a
+    refused typed value (1e9 mm) does not widen the d slider. The layout: no
+    sideways scrolling at 1280 px; at 1920 px the revolution's plots take the
+    640 px more (issue 29: a third of the window stayed empty), drawn (their
+    canvas as wide as they are) before and after the design changes."""
+    import re
+
+    from playwright.sync_api import expect, sync_playwright
+
+    url, records = served
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.goto(url)
+            expect(page.locator("#m-dwell_right")).not_to_have_text("", timeout=30_000)
+            # a 1280 px wide window: no sideways scrolling (issue 29: ~1390 px fixed)
+            page.set_viewport_size({"width": 1280, "height": 1000})
+            page.wait_for_function("document.documentElement.scrollWidth <= 1280", timeout=10_000)
+            narrow = _wait_placed(
+                page,
+                "isl-series-omega",
+                "p.right <= 1280 && p.width >= 380 && p.canvas === p.width",
+            )
+            d_box = page.locator(".isl-text-d input")
+            e_box = page.locator(".isl-text-e input")
+            k_box = page.locator(".isl-text-k input")
+            d0, e0, k0 = d_box.input_value(), e_box.input_value(), k_box.input_value()
+
+            # a refused value: the message, and the slider's range as it was
+            handle = page.locator(".isl-slider-d .noUi-handle")
+            top = handle.get_attribute("aria-valuemax")
+            d_box.fill("1e9")
+            d_box.press("Enter")
+            expect(page.locator(".isl-problem")).to_contain_text("d=", timeout=10_000)
+            d_box.fill(d0)
+            d_box.press("Enter")
+            expect(page.locator(".isl-problem")).to_be_hidden(timeout=15_000)
+            assert handle.get_attribute("aria-valuemax") == top
+
+            # 1920 px wide: the sidebar and the drawing column keep their width, the
+            # revolution's plots (a fixed height) take the rest, drawn at that width
+            page.set_viewport_size({"width": 1920, "height": 1000})
+            wide_enough = (
+                f"p.scroll <= 1920 && p.right <= 1920 && p.left === {narrow['left']}"
+                f" && p.width >= {narrow['width'] + 600} && p.canvas === p.width"
+            )
+            wide = _wait_placed(page, "isl-series-omega", wide_enough)
+            assert wide["width"] > 2.5 * narrow["width"]  # (385 -> 1025 px)
+
+            page.get_by_text("sweep around this design").click()
+            sweep_map = page.locator(".isl-sweep-map")
+            expect(sweep_map).to_be_visible(timeout=10_000)
+            sweep_map.click()  # before any sweep: nothing moves (checked below)
+
+            n_box = page.locator(".isl-sweep-n input")
+            n_box.fill("3")
+            n_box.press("Enter")
+            page.locator(".isl-sweep-run button").click()
+            done = re.compile(r"9 designs in [\d.]+ s")  # (not "running 9 designs ...")
+            expect(page.locator(".isl-sweep-status")).to_contain_text(done, timeout=60_000)
+            # the server handled the click before the sweep (one connection, in order):
+            # d and e are as they were
+            assert (d_box.input_value(), e_box.input_value()) == (d0, e0)
+            page.locator(".isl-sweep-x select").select_option("k")
+            box = sweep_map.bounding_box()
+            assert box is not None
+            # the map shows d x e: d and e move, k stays (a point left of the centre)
+            right_before = page.locator("#m-dwell_right").text_content()
+            sweep_map.click(position={"x": 0.35 * box["width"], "y": 0.5 * box["height"]})
+            expect(d_box).not_to_have_value(d0, timeout=10_000)
+            d = units.parse_typed(d_box.input_value(), "d", "m")
+            assert abs(d - float(d0) * 1e-3) <= 0.05 * float(d0) * 1e-3 * 1.01  # in the span
+            assert k_box.input_value() == k0
+            # the new design's revolution drawn at the full width again
+            design = page.locator(".bk-tab").filter(has_text="design").first
+            design.click()
+            expect(page.locator("#m-dwell_right")).not_to_have_text(right_before, timeout=10_000)
+            _wait_placed(page, "isl-series-omega", wide_enough)
+        finally:
+            browser.close()
+
+
+def test_motor_not_big_enough_is_red():
+    """'motor big enough: no' in red like the limits it exceeds (issue 29)."""
+    from islider_rs.explorer import views
+
+    r = isl.simulate(isl.Params(), isl.DcMotor(), **RUN)
+    small = isl.MotorLimits(torque_cont=5.0)
+    ev = state.Evaluation(metrics=dict(r.metrics), utilisation=isl.check_motor(r, small))
+    text = views.metrics_html(ev)
+    assert ev.utilisation["ok"] is False
+    assert '<td id="m-motor_ok" style="color:#b00020;font-weight:bold">no</td>' in text
+    ev.utilisation = isl.check_motor(r, isl.MotorLimits(torque_cont=50.0))
+    assert '<td id="m-motor_ok">yes</td>' in views.metrics_html(ev)
+
+
+@contextlib.contextmanager
+def _browser_page(url):
+    """A page of a headless Chromium at ``url``, and the list its console
+    errors and uncaught exceptions are added to as they come."""
+    from playwright.sync_api import sync_playwright
+
+    errors: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1500, "height": 1300})
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url)
+            yield page, errors
+        finally:
+            browser.close()
+
+
+_LOADS_SHOWN = tuple(n for n in views.METRIC_GROUPS["loads"] if n != "stage_model_holds")
+
+
+def _loads_run(p):
+    """simulate(..., loads=True) of ``p`` as the explorer runs it. (Call it
+    before the page opens: warnings.catch_warnings is not thread-safe, and
+    the server's thread uses it for each evaluation.)"""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", isl.StageModelWarning)
+        return isl.simulate(p, isl.DcMotor(), loads=True, **RUN)
+
+
+def _expect_loads(page, r, verdict: str) -> None:
+    """The page's load metrics are those of ``r`` = simulate(...,
+    loads=True) (as the page rounds them), its staged-model verdict is
+    ``verdict``, and the loads panel's data are r's channels over the
+    reported revolution (bit for bit: Bokeh sends float64 arrays as they are)."""
+    from playwright.sync_api import expect
+
+    for n in _LOADS_SHOWN:
+        want = units.show(r.metrics[n], isl.METRICS[n].unit, 6)
+        expect(page.locator(f"#m-{n}")).to_have_text(want, timeout=30_000)
+    expect(page.locator("#m-stage_model_holds")).to_have_text(verdict, timeout=10_000)
+    a, b = state.reported_window(r)
+    keep = (r.t >= a) & (r.t <= b)
+    want = {k: getattr(r, k)[keep] for k in state.LOAD_CHANNELS_SHOWN}
+    page.wait_for_function(
+        """(want) => {
+          const m = Bokeh.documents[0].get_model_by_name('isl-loads-series');
+          if (!m) return false;
+          for (const [k, [n, first, last, lo, hi]] of Object.entries(want)) {
+            const v = m.data[k];
+            if (!v || v.length !== n || v[0] !== first || v[n - 1] !== last) return false;
+            let a = Infinity, b = -Infinity;
+            for (const x of v) { a = Math.min(a, x); b = Math.max(b, x); }
+            if (a !== lo || b !== hi) return false;
+          }
+          return true;
+        }""",
+        arg={
+            k: [len(v), float(v[0]), float(v[-1]), float(v.min()), float(v.max())]
+            for k, v in want.items()
+        },
+        timeout=10_000,
+    )
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_the_loads_panel_shows_simulates_loads_and_the_verdict(served):
+    """The paper's design holds (the stops push throughout); a heavy rod CD
+    (m3 = 2 kg, typed) makes the right stop pull in mid-dwell: the panel's
+    metrics, its verdict and its channels follow, each simulate's."""
+    url, _ = served
+    p0 = isl.Params()
+    light, heavy = _loads_run(p0), _loads_run(p0.replace(m3=2.0))
+    assert (light.metrics["stage_model_holds"], heavy.metrics["stage_model_holds"]) == (1.0, 0.0)
+    with _browser_page(url) as (page, errors):
+        _expect_loads(page, light, "yes")
+        page.get_by_text("more parameters").click()  # the card that holds the masses
+        m3 = page.locator(".isl-text-m3 input")
+        m3.fill("2 kg")
+        m3.press("Enter")
+        _expect_loads(page, heavy, "NO: a stop would have to pull, or the cylinder give way")
+        assert not errors, errors
+
+
+def test_an_evaluation_leaves_the_process_warnings_alone(monkeypatch):
+    """The explorer evaluates on the server's worker thread, so it must not
+    swap the process's warning filters (warnings.catch_warnings is not
+    thread-safe: another thread's warnings would be lost or filtered): it
+    gets simulate's warnings as values. While the core runs, the filters
+    and the warning display are the caller's; a design that completes no
+    revolution within the time limit comes back with simulate's own
+    NoRevolutionWarning text, and nothing is warned."""
+    from islider_rs import _core
+
+    setting = state.make_setting(
+        isl.Params().to_dict(), "dc", {}, "pneumatic", "plastic", t_limit=0.05
+    )
+    with pytest.warns(isl.NoRevolutionWarning) as said:
+        isl.simulate(setting.params, setting.drive, options=setting.options.replace(loads=True))
+    seen = []
+    real = _core.simulate
+
+    def spy(*args):
+        seen.append((list(warnings.filters), warnings.showwarning))
+        return real(*args)
+
+    monkeypatch.setattr(_core, "simulate", spy)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mine = (list(warnings.filters), warnings.showwarning)
+        ev = state.evaluate(setting)
+    assert seen == [mine]  # the core ran under the caller's filters and display
+    assert not caught
+    assert ev.warning == str(said[0].message)

@@ -25,10 +25,12 @@ PACKAGES = ("sweeps", "charts", "reproduce", "cli", "studies", "store")
 # name).
 LAYERS = (
     ("vocabulary", ("_vocab",)),  # the core's tables
-    ("errors", ("_errors",)),  # DesignError of a rule by name, values shown short
+    # DesignError of a rule by name, values shown short; the diagnosis across designs
+    ("errors", ("_errors", "_diagnosis")),
     ("units", ("units",)),  # the one parser of typed values, pint quantities to SI
+    ("display", ("display",)),  # the one display vocabulary (shown units, texts)
     ("inputs", ("_params", "_options", "_drives")),
-    ("core calls", ("_api", "_motor", "")),
+    ("core calls", ("_api", "_limit_columns", "_motor", "_load_limits", "")),
     ("on the core", ("design", "_config")),  # design_for; the one TOML reader
     ("store", ("store",)),  # the one Zarr store, grid and flat layouts
     ("sweeps", ("sweeps",)),

@@ -15,7 +15,10 @@ PAPER = dict(
 
 
 def test_defaults_are_the_papers():
-    assert isl.Params().to_dict() == PAPER
+    d = isl.Params().to_dict()
+    # beyond the paper: the pressure cylinder's supply pressure and bore (6 bar, 32 mm)
+    assert (d.pop("pc"), d.pop("bore")) == (6e5, 0.032)
+    assert d == PAPER
 
 
 def test_override_replace_round_trip():
@@ -87,7 +90,7 @@ def test_stop_rules_belong_to_the_intermittent_mechanism():
             call()
         assert exc.value.param == "e" and isl.RULES[exc.value.rule].name == "left_stop_unreached"
     m = isl.simulate_batch(
-        isl.Params(), {"l1": [0.055, 0.065]}, isl.ConstantSpeed(4.0), 2.0, mechanism="conventional"
+        isl.Params(), {"l1": [0.055, 0.065]}, isl.ConstantSpeed(8.0), 2.0, mechanism="conventional"
     )
     assert (m["status"] == 0).all()
     # the conventional mechanism has its own rule: the crank must turn

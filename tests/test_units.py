@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 import islider_rs as isl
-from islider_rs import units
+from islider_rs import display, units
 from islider_rs._drives import FIELD_HELP
-from islider_rs.charts import units as display
 from islider_rs.cli import main
 from islider_rs.sweeps import MostlyInfeasibleWarning, load_config
 
@@ -147,7 +146,7 @@ def test_config_unit_errors_are_one_line_at_the_key(line, words, tmp_path, capsy
 
 
 def test_cli_options_take_units(tmp_path, capsys):
-    argv = ["simulate", "--drive", "constant", "--omega", "600 rpm", "--t-end", "50 ms"]
+    argv = ["simulate", "--drive", "constant", "--omega", "600 rpm", "--t-end", "250 ms"]
     assert main([*argv, "--dt", "1 ms", "--json"]) == 0
     assert '"omega_mean"' in capsys.readouterr().out
     assert main(["simulate", "--l1", "65 kg"]) == 2
@@ -166,7 +165,11 @@ def test_sweep_with_no_feasible_design_names_the_rule():
 def test_mostly_infeasible_sweep_says_so_once():
     with pytest.warns(MostlyInfeasibleWarning, match="2 of the sweep's 3 designs") as rec:
         ds = isl.sweep(
-            {"d": [0.16, 0.3, 0.4]}, drive=isl.ConstantSpeed(), t_end=0.01, dt=1e-3, progress=False
+            {"d": [0.16, 0.3, 0.4]},
+            drive=isl.ConstantSpeed(40.0),
+            t_end=0.4,
+            dt=1e-3,
+            progress=False,
         )
     assert sum(isinstance(w.message, MostlyInfeasibleWarning) for w in rec) == 1
     assert int((ds["status"] > 0).sum()) == 2
@@ -240,21 +243,21 @@ def test_a_decimal_comma_is_refused_everywhere_with_the_dot_form(tmp_path, capsy
     line = _error_line(capsys)
     assert "[params] d (line 2)" in line and 'did you mean "1.5 mm"?' in line
     pytest.importorskip("panel")
-    from islider_rs.explorer import units as typed
+    from islider_rs import display as typed
 
     with pytest.raises(ValueError, match=r'did you mean "1\.5"\?'):
-        typed.parse("1,5", "d", "m")
+        typed.parse_typed("1,5", "d", "m")
 
 
 def test_the_explorer_reads_typed_values_with_the_same_parser():
     pytest.importorskip("panel")
-    from islider_rs.explorer import units as typed
+    from islider_rs import display as typed
 
     for text in ("15 cm", "0.15 m", "150 mm", "6 in"):
-        assert typed.parse(text, "d", "m") == units.parse(text, "m", "d")
+        assert typed.parse_typed(text, "d", "m") == units.parse(text, "m", "d")
     for text in ("1 m; 2", "1/0 m", "9**9**9 mm", "1e400 mm"):
         with pytest.raises(ValueError) as exc:
-            typed.parse(text, "d", "m")
+            typed.parse_typed(text, "d", "m")
         with pytest.raises(ValueError) as same:
             units.parse(text, "m", "d", bare="mm")
         assert str(exc.value) == str(same.value)

@@ -16,8 +16,11 @@ from ._api import (
     SERIES_UNITS,
     Event,
     Events,
+    NoResultWarning,
+    NoRevolutionWarning,
     NotSettledWarning,
     Result,
+    StageModelWarning,
     cam_law,
     critical_angles,
     design_stops,
@@ -30,10 +33,21 @@ from ._api import (
 )
 from ._core import MAX_THREADS, DesignError, UnknownNameError, __version__
 from ._drives import ConstantSpeed, DcMotor, PmServo
+from ._load_limits import LoadLimits, check_loads, min_cylinder_force
 from ._motor import MotorLimits, check_motor, load_inertia
 from ._options import RunOptions
 from ._params import FIELDS, UNITS, Params
-from ._vocab import CHANNELS, CHOICES, METRICS, MOTOR_LIMITS, PARAMS, RULES, RUN_OPTIONS
+from ._vocab import (
+    CHANNELS,
+    CHOICES,
+    METRICS,
+    MOTOR_LIMITS,
+    PARAMS,
+    RENAMED,
+    RULES,
+    RUN_OPTIONS,
+)
+from .units import PlausibilityWarning
 
 if TYPE_CHECKING:  # the names loaded on first use (below), for type checkers
     from . import charts, studies
@@ -78,6 +92,7 @@ __all__ = [
     "METRIC_UNITS",
     "MOTOR_LIMITS",
     "PARAMS",
+    "RENAMED",
     "RULES",
     "RUN_OPTIONS",
     "SERIES",
@@ -89,8 +104,13 @@ __all__ = [
     "Event",
     "Events",
     "MotorCatalogue",
+    "LoadLimits",
     "MotorLimits",
+    "NoResultWarning",
+    "NoRevolutionWarning",
+    "PlausibilityWarning",
     "NotSettledWarning",
+    "StageModelWarning",
     "Params",
     "PmServo",
     "Result",
@@ -99,7 +119,9 @@ __all__ = [
     "__version__",
     "cam_law",
     "charts",
+    "check_loads",
     "check_motor",
+    "min_cylinder_force",
     "critical_angles",
     "design_for",
     "design_stops",

@@ -11,11 +11,16 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._diagnosis import NoResultWarning as NoResultWarning  # the warnings, re-exported
+from ._diagnosis import NoRevolutionWarning as NoRevolutionWarning
+from ._diagnosis import NotSettledWarning as NotSettledWarning
+from ._diagnosis import StageModelWarning as StageModelWarning
+from ._diagnosis import batch_warnings
 from ._drives import Drive, drive_spec
 from ._errors import design_error, shown
 from ._options import RunOptions
 from ._params import Params, params_or_default
-from ._vocab import CHANNELS, METRICS, check_name
+from ._vocab import CHANNELS, METRICS, Renamed, check_name
 from .units import quantities_to_si
 
 METRIC_NAMES: tuple[str, ...] = tuple(METRICS)
@@ -163,8 +168,49 @@ def reduced_dynamics(
     return {k: v.reshape(th.shape) for k, v in out.items()}
 
 
-class NotSettledWarning(UserWarning):
-    """A run asked to stop once settled reached its time limit first."""
+def _stage_model_message(r: Result) -> str | None:
+    """What failed, where and by how much, from the core's metrics (the
+    verdict) and the series (where: the reported revolution's grid sample
+    with the lowest stop force), or None when the model holds."""
+    m = r.metrics
+    if m.get("stage_model_holds") != 0.0:
+        return None
+    starts = r.events.t[r.events.revolution_start]
+    t0, t1 = starts[-2], starts[-1]
+    parts = []
+    for side, stage in (("right", 1), ("left", 2)):
+        low = m[f"stop_force_min_{side}"]
+        if not low < 0.0:
+            continue
+        sel = np.flatnonzero((r.t >= t0) & (r.t <= t1) & (r.stage == stage))
+        where = ""
+        if sel.size:
+            i = sel[np.argmin(r.f_stop[sel])]
+            where = f" near t={r.t[i]:.6g} s, theta={r.theta[i] % (2 * np.pi):.6g} rad"
+        parts.append(
+            f"the {side} stop would have to pull on the slider with {-low:.4g} N{where} "
+            f"(stop_force_min_{side}={low:.4g} N < 0)"
+        )
+    if not parts and r.options.get("cylinder") == "pressure":
+        force = _core.cylinder_force(_params(r.options["params"]))
+        need = m["cyl_force_free_max"]
+        sel = np.flatnonzero((r.t >= t0) & (r.t <= t1) & (r.stage == 3))
+        where = ""
+        if sel.size:
+            i = sel[np.argmax(np.abs(r.f_cyl[sel]))]
+            where = f" near t={r.t[i]:.6g} s, theta={r.theta[i] % (2 * np.pi):.6g} rad"
+        return (
+            "the staged model does not hold over the reported revolution: in the free slide "
+            f"the cylinder would have to take {need:.4g} N{where}, {need - force:.4g} N more "
+            f"than its p·A = {force:.4g} N, so it would not stay at its free length "
+            "(raise pc or the bore: isl.min_cylinder_force; docs/model.md §10)"
+        )
+    return (
+        "the staged model does not hold over the reported revolution: "
+        + "; ".join(parts)
+        + ": the slider would leave the stop early, so the dwell times are not the mechanism's "
+        "(a stiffer cylinder or more force on it keeps it there; docs/model.md §10)"
+    )
 
 
 class Event(NamedTuple):
@@ -243,7 +289,13 @@ class Result:
     Time series on the grid t_k = k dt (arrays): t [s], theta [rad],
     omega [rad/s], alpha [rad/s²], stage, x [m], x_dot [m/s], x_ddot [m/s²],
     phi [rad], phi_dot [rad/s], phi_ddot [rad/s²], xd [m], xd_dot [m/s],
-    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A], xd_dddot [m/s³].
+    xd_ddot [m/s²], torque (τa on the crank) [N m], current [A], xd_dddot [m/s³],
+    and the loads [N, N m] (docs/model.md §10): f_O_x, f_O_y (the ground on the
+    crank at O), f_A_x, f_A_y (the crank on rod AB at A), f_D_x, f_D_y (rod CD on
+    the slider at D), f_cyl (the cylinder's axial force, + in compression),
+    f_cyl_side, m_cyl (force across the axis and bending moment at the
+    cylinder's telescopic joint), f_guide (+ up), f_friction (along x), f_stop
+    (+ when the stop pushes; 0 in the free slide).
     ``events``: the stage changes; ``energy``: the ledger arrays kinetic,
     potential, w_motor, w_damping, w_friction, impact_loss [J] and
     ``closure`` [J]; ``metrics``: docs/model.md §7, last complete
@@ -268,6 +320,18 @@ class Result:
     torque: Array
     current: Array
     xd_dddot: Array
+    f_O_x: Array
+    f_O_y: Array
+    f_A_x: Array
+    f_A_y: Array
+    f_D_x: Array
+    f_D_y: Array
+    f_cyl: Array
+    f_cyl_side: Array
+    m_cyl: Array
+    f_guide: Array
+    f_friction: Array
+    f_stop: Array
 
     def __init__(self, raw: dict[str, Any], options: dict[str, Any]) -> None:
         self._series: dict[str, np.ndarray] = raw["series"]
@@ -278,7 +342,11 @@ class Result:
         self.events = Events(events)
         self.energy: dict[str, Any] = raw["energy"]
         self.closure: float = raw["energy"]["closure"]
-        self.metrics: dict[str, float] = raw["metrics"]
+        # (a renamed metric still reads, with a DeprecationWarning: isl.RENAMED)
+        self.metrics: dict[str, float] = Renamed(raw["metrics"])
+        #: 0, or the code of rule no_revolution (``isl.RULES``) for a run
+        #: that completed no revolution: the status a batch gives it.
+        self.status: int = raw["status"]
         self.options = options
 
     @property
@@ -320,13 +388,19 @@ def simulate(
     §4–7).
 
     drive: ConstantSpeed, DcMotor or PmServo. The run options — t_end, dt,
-    cylinder ("pneumatic", "spring", "hooke"), impact ("plastic",
+    cylinder ("pneumatic", "spring", "hooke", "pressure"), impact ("plastic",
     "continuous"), mechanism ("intermittent", "conventional"), theta0
     [rad], omega0 [rad/s], locate_events, until ("t_end", or "settled":
     stop once the motion is periodic, t_end then being a time limit),
-    settle_tol, tol — come as keywords or as ``options=RunOptions(...)``
+    settle_tol, loads, tol — come as keywords or as ``options=RunOptions(...)``
     (keywords given override it). With until="settled" a run that has not
     settled by t_end warns (NotSettledWarning) and ``r.settled`` is False.
+    A run that completes no revolution by t_end warns
+    (NoRevolutionWarning, naming the fix): its per-revolution metrics are
+    NaN and ``r.status`` is the code of rule ``no_revolution``.
+    With loads=True the load metrics are computed (docs/metrics.md) and a
+    run whose staged model does not hold (a stop would have to pull) warns
+    (StageModelWarning) saying which stop, where and by how much.
 
     ``tol`` (e.g. 1e-7) instead of ``dt``: the step is chosen for that
     relative accuracy of the metrics of accuracy class "events" (dwell
@@ -336,17 +410,37 @@ def simulate(
     how large the error is estimated to be.
     """
     opts = RunOptions.resolve(options, t_end=t_end, dt=dt, **run)
+    r, said = simulate_and_warnings(p, drive, opts)
+    for category, message in said:
+        warnings.warn(message, category, stacklevel=2)
+    return r
+
+
+def simulate_and_warnings(
+    p: Params | None, drive: Drive | None, opts: RunOptions
+) -> tuple[Result, list[tuple[type[Warning], str]]]:
+    """:func:`simulate`'s run and the warnings it gives, as (category,
+    message) pairs instead of given: for a caller on a worker thread (the
+    explorer's), where ``warnings.catch_warnings`` is not safe — it swaps
+    the process's filters under every other thread."""
     raw = _core.simulate(_params(p), drive_spec(drive), opts.to_dict())
     r = Result(raw, {**opts.to_dict(), "drive": drive, "params": p})
-    if opts.until == "settled" and not r.settled:
-        warnings.warn(
-            f"the motion has not settled by t_end={opts.t_end:g} s "
-            f"(settle_tol={opts.settle_tol:g}): the metrics are the last revolution's; "
-            "give a longer t_end",
-            NotSettledWarning,
-            stacklevel=2,
+    said: list[tuple[type[Warning], str]] = []
+    if raw["warning"] is not None:  # the core's no_revolution, with its fix
+        said.append((NoRevolutionWarning, raw["warning"]))
+    elif opts.until == "settled" and not r.settled:
+        said.append(
+            (
+                NotSettledWarning,
+                f"the motion has not settled by t_end={opts.t_end:g} s "
+                f"(settle_tol={opts.settle_tol:g}): the metrics are the last revolution's; "
+                "give a longer t_end",
+            )
         )
-    return r
+    msg = _stage_model_message(r)
+    if msg is not None:
+        said.append((StageModelWarning, msg))
+    return r, said
 
 
 def _design_columns(designs: Any) -> tuple[list[str], list[np.ndarray]]:
@@ -453,12 +547,16 @@ def simulate_batch(
     :func:`simulate` (keywords or ``options=``). Returns a dict of arrays
     (N,): every metric of :class:`Result` (``dwell_right`` ...
     ``revolutions``) and ``status`` (0 = ok, else the code of the rule the
-    design breaks: ``isl.RULES[code]``). invalid="raise" (default) raises
+    design breaks: ``isl.RULES[code]``; ``no_revolution`` for a run that
+    completed no revolution, its run-level metrics given, a
+    NoRevolutionWarning saying how many). invalid="raise" (default) raises
     DesignError naming the first bad design, its parameter and rule;
     invalid="nan" gives NaN metrics there. threads: None = all cores (or
     RAYON_NUM_THREADS), else that many (at most ``isl.MAX_THREADS``). A
     design gives bit-identical metrics here and in :func:`simulate`.
     Ctrl-C stops the designs not yet started and raises KeyboardInterrupt.
+    If no design gives a result, one warning names the rule most break
+    (or that none completed a revolution, or none settled) and the fix.
 
     Nothing per step is kept unless ``record`` names time-series channels
     (any of :data:`SERIES`): then ``out["record"][name]`` is an (N, n_out)
@@ -478,20 +576,14 @@ def simulate_batch(
     metrics, status, recorded = _core.simulate_batch(
         _params(p), names, columns, drive_spec(drive), o, threads, invalid, rec, record_every
     )
-    out: dict[str, Any] = {name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)}
+    out: dict[str, Any] = Renamed({name: metrics[:, i] for i, name in enumerate(METRIC_NAMES)})
     out["status"] = status
     if rec is not None:
         assert recorded is not None  # the core records the channels rec names
         out["record"] = {ch: recorded[:, j, :] for j, ch in enumerate(rec)}
         out["record_t"] = _core.record_times(o, record_every)
-    if opts.until == "settled":
-        unsettled = int(np.count_nonzero((status == 0) & (out["settled"] != 1.0)))
-        if unsettled:
-            warnings.warn(
-                f"{unsettled} of {int(np.count_nonzero(status == 0))} designs did not settle "
-                f"by t_end={opts.t_end:g} s: out['settled'] is 0 there and their metrics "
-                "are the last revolution's; give a longer t_end",
-                NotSettledWarning,
-                stacklevel=2,
-            )
+    for message, category in batch_warnings(
+        status, out["settled"], t_end=opts.t_end, until=opts.until
+    ):
+        warnings.warn(message, category, stacklevel=2)
     return out

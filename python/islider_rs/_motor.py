@@ -1,11 +1,12 @@
 """Motor sizing (docs/metrics.md, "Motor sizing"): the limits of a motor,
-the margins of one design or a batch against them, and the load inertia
+how much of them one design or a batch uses, and the load inertia
 reflected to the motor shaft. The limits' table and every check are the
 core's; this module only shapes the inputs and outputs."""
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -13,8 +14,10 @@ import numpy as np
 
 from . import _core
 from ._api import real_array
+from ._limit_columns import metric_columns, shaped_result
 from ._params import Params, params_or_default
-from ._vocab import MOTOR_LIMITS
+from ._vocab import MOTOR_LIMITS, Renamed, check_name
+from .units import is_quantity, to_si, warn_implausible
 
 
 @dataclass(frozen=True)
@@ -30,7 +33,10 @@ class MotorLimits:
     [rad/s], torque [N m]) points, speeds increasing, linear between them,
     no torque beyond the last speed.
 
-    Checked on construction by the core (DesignError naming the limit).
+    Checked on construction by the core (DesignError naming the limit). A
+    pint Quantity (``speed_max=Q_(3000, "rpm")``) is converted to SI; a bare
+    number far outside a motor's range (``speed_max=3000``: 3000 rad/s)
+    warns (``PlausibilityWarning``) naming the unit probably meant.
     """
 
     torque_cont: float | None = None
@@ -55,6 +61,45 @@ class MotorLimits:
         return dataclasses.asdict(self)
 
 
+_FIELDS_INIT = MotorLimits.__init__
+
+
+def _unknown_limit(name: str) -> TypeError:
+    """The error of a keyword MotorLimits does not take: a metric a limit
+    bounds names that limit (torque_rms -> torque_cont), else the core's
+    did-you-mean."""
+    known = [*MOTOR_LIMITS, "envelope"]
+    bounded = [lim for lim, e in MOTOR_LIMITS.items() if e.metric == name]
+    if bounded:
+        return TypeError(
+            f"MotorLimits has no limit {name!r}: {name} is the metric the limit "
+            f"{bounded[0]!r} is checked against; give MotorLimits({bounded[0]}=...) "
+            f"(the limits: {', '.join(known)})"
+        )
+    try:
+        check_name("motor limit", name, known, "MotorLimits")
+    except TypeError as exc:
+        return exc
+    return TypeError(name)  # (not reached: name is not a limit)
+
+
+@functools.wraps(_FIELDS_INIT)
+def _init(self: MotorLimits, *args: Any, **kwargs: Any) -> None:
+    for name in kwargs:
+        if name not in MOTOR_LIMITS and name != "envelope":
+            raise _unknown_limit(name)
+    units = {name: e.unit for name, e in MOTOR_LIMITS.items()}
+    # a pint Quantity ("3000 rpm") converted; a bare number far off warns
+    kwargs = {
+        k: to_si(v, units[k], k) if k in units and is_quantity(v) else v for k, v in kwargs.items()
+    }
+    warn_implausible({k: v for k, v in kwargs.items() if k in units}, units)
+    _FIELDS_INIT(self, *args, **kwargs)
+
+
+MotorLimits.__init__ = _init  # type: ignore[method-assign]  # (the dataclass's, checked)
+
+
 def _run_points(r: Any) -> tuple[np.ndarray, np.ndarray]:
     """(crank speed, crank torque) at every sample of a Result: the peak
     envelope bounds the intermittent torque, start-up included."""
@@ -62,7 +107,7 @@ def _run_points(r: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
-    """Margins of a design or a batch against a motor's limits.
+    """How much of a motor's limits a design or a batch uses.
 
     ``metrics``: a :class:`Result` (its metrics, and for the envelope every
     (speed, torque) sample of the run, start-up included), a dict of metric
@@ -70,56 +115,31 @@ def check_motor(metrics: Any, limits: MotorLimits, *, gr: Any = None) -> Any:
     or an xarray.Dataset (``sweep``). ``gr``: the gear ratio (a number or
     an array per design); default the Result's, else 1.
 
-    Returns ``margin_<limit>`` = value at the motor shaft / limit for each
-    limit given (``margin_envelope``: the largest torque / envelope torque
-    at that speed; for metrics alone, of the corner (speed_peak,
-    torque_peak_run): the run's peak torque as if at the peak speed),
-    and ``ok`` (every margin ≤ 1) — floats for one design, arrays (or
-    DataArrays) for a batch.
+    Returns ``utilisation_<limit>`` = value at the motor shaft / limit (the
+    demand over the capacity: ≤ 1 passes, 1.28 is 28 % over the limit) for
+    each limit given (``utilisation_envelope``: the largest torque /
+    envelope torque at that speed; for metrics alone, of the corner
+    (speed_peak, torque_peak_run): the run's peak torque as if at the peak
+    speed), and ``ok`` (every utilisation ≤ 1) — floats for one design,
+    arrays (or DataArrays) for a batch. The columns were called
+    ``margin_<limit>`` before: a dict result still reads them for one
+    release, with a DeprecationWarning.
     """
     if not isinstance(limits, MotorLimits):
         raise TypeError(f"limits must be MotorLimits, not {type(limits).__name__}")
     points = None
-    dataset = None
     if hasattr(metrics, "events") and hasattr(metrics, "metrics"):
         if gr is None:
             gr = metrics.options["params"].gr
         if limits.envelope:
             points = _run_points(metrics)
-        values = metrics.metrics
-    elif hasattr(metrics, "data_vars"):
-        dataset = metrics
-        values = {k: metrics[k].values for k in metrics.data_vars}
-    elif isinstance(metrics, dict):
-        values = metrics
-    else:
-        raise TypeError(
-            "metrics must be a Result, a dict of metrics or an xarray.Dataset, "
-            f"not {type(metrics).__name__}"
-        )
-    shape = np.shape(next(iter(values.values()))) if values else ()
-    cols = {
-        k: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), shape).ravel())
-        for k, v in values.items()
-        if np.asarray(v).dtype.kind in "fiub"
-    }
-    n = int(np.prod(shape)) if shape else 1
+    c = metric_columns(metrics)
     g = real_array("gr", 1.0 if gr is None else gr)
     try:
-        g = np.ascontiguousarray(np.broadcast_to(g, shape).ravel())
+        g = np.ascontiguousarray(np.broadcast_to(g, c.shape).ravel())
     except ValueError:
-        raise ValueError(f"gr has shape {g.shape}: one number, or one per design ({n})") from None
-    out = _core.check_motor(cols, limits.to_dict(), g, points)
-    if not shape:
-        return {k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in out.items()}
-    shaped = {k: v.reshape(shape) for k, v in out.items()}
-    if dataset is not None:
-        import xarray as xr
-
-        dims = next(iter(dataset.data_vars.values())).dims
-        coords = {d: dataset.coords[d] for d in dims if d in dataset.coords}
-        return xr.Dataset({k: (dims, v) for k, v in shaped.items()}, coords=coords)
-    return shaped
+        raise ValueError(f"gr has shape {g.shape}: one number, or one per design ({c.n})") from None
+    return shaped_result(_core.check_motor(c.cols, limits.to_dict(), g, points), c, Renamed)
 
 
 def load_inertia(

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any, TypedDict
 
 from . import _core
 from ._vocab import PARAMS
-from .units import quantities_to_si
+from .units import quantities_to_si, warn_implausible
 
 if TYPE_CHECKING:  # typing.Unpack is Python >= 3.11; the annotations are never evaluated
     from typing_extensions import Unpack
@@ -24,7 +24,7 @@ _DEFAULTS: dict[str, float] = {name: f.default for name, f in PARAMS.items()}
 
 class ParamsKw(TypedDict, total=False):
     """The fields as keywords of ``Params(...)`` and ``p.replace(...)``
-    [m, kg, m/s², 1, N/m]."""
+    [m, kg, m/s², 1, N/m, Pa]."""
 
     l1: float
     l2: float
@@ -41,6 +41,8 @@ class ParamsKw(TypedDict, total=False):
     mu: float
     k: float
     gr: float
+    pc: float
+    bore: float
 
 
 class Params:
@@ -59,8 +61,11 @@ class Params:
     Fields: l1, l2, l3 (crank, rod AB, rod CD) [m]; ls (cylinder free length)
     [m]; d, e (right and left stop, x_D = l1 + d, l1 + e) [m]; m1, m2, m3, m4,
     ms (crank, AB, CD, slider, cylinder) [kg]; g [m/s²]; mu (slider friction)
-    [-]; k (spring) [N/m]; gr (gear ratio) [-]. A ``pint.Quantity``
-    (``l1=Q_(65, "mm")``) is converted to SI.
+    [-]; k (spring) [N/m]; gr (gear ratio) [-]; pc (supply pressure, gauge)
+    [Pa] and bore [m] of the pressure cylinder (``cylinder="pressure"``). A
+    ``pint.Quantity`` (``l1=Q_(65, "mm")``) is converted to SI; a bare number
+    far outside this mechanism's conventions (``l1=65``, 65 m) warns
+    (``PlausibilityWarning``) naming the unit probably meant.
     """
 
     __slots__ = FIELDS
@@ -79,10 +84,14 @@ class Params:
     mu: float
     k: float
     gr: float
+    pc: float
+    bore: float
 
     def __init__(self, **kwargs: Unpack[ParamsKw]) -> None:
-        values = {**_DEFAULTS, **quantities_to_si(dict(kwargs), UNITS)}  # pint.Quantity too
+        typed: dict[str, Any] = dict(kwargs)
+        values = {**_DEFAULTS, **quantities_to_si(typed, UNITS)}  # pint.Quantity too
         _core.validate_params(values)  # unknown names too (UnknownNameError)
+        warn_implausible(typed, UNITS)  # Params(l1=65): mm? (bare numbers only)
         for name, value in values.items():
             object.__setattr__(self, name, float(value))
 

@@ -31,9 +31,10 @@ from typing import Any
 import numpy as np
 
 from ._errors import design_error, rule_code, shown
-from ._vocab import RULES
+from ._vocab import PLAUSIBLE, RULES
 
 __all__ = [
+    "PlausibilityWarning",
     "UnitError",
     "is_quantity",
     "parse",
@@ -41,25 +42,16 @@ __all__ = [
     "plausible_range",
     "registry",
     "to_si",
+    "warn_implausible",
 ]
 
 # How the core's unit strings are spelt for pint (the rest pint reads as they are).
 _PINT_SPELLING = {"1": "dimensionless", "-": "dimensionless"}
 
-# Magnitudes that can be right for this mechanism, by the key's SI unit and
-# what the key is, with the units a designer may have meant instead (tried in
-# order). A value outside gets an error that suggests the first unit that
-# brings it inside. Keys without an entry are only converted.
-_LENGTH = ((1e-4, 5.0), ("mm", "cm", "m", "in"))
-_MASS = ((0.0, 1e4), ("g", "kg"))
-_DWELL = ((1e-4, 10.0), ("ms", "s"))
-_SPEED = ((0.0, 2000.0), ("rpm", "rad/s", "deg/s"))
-_PLAUSIBLE = {
-    "length": _LENGTH,
-    "mass": _MASS,
-    "dwell": _DWELL,
-    "speed": _SPEED,
-}
+# Magnitudes that can be right for this mechanism, by kind: the core's table
+# (isl._vocab.PLAUSIBLE). A value outside gets a message that suggests the
+# first unit that brings it inside; keys of no kind are only converted.
+_PLAUSIBLE = PLAUSIBLE
 
 
 class UnitError(ValueError):
@@ -94,17 +86,18 @@ def _pint_unit(unit: str) -> str:
     return _PINT_SPELLING.get(unit, unit)
 
 
+def _of_kind(name: str, names: tuple[str, ...]) -> bool:
+    return any(
+        n == "*" or n == name or (n.endswith("*") and name.startswith(n[:-1])) for n in names
+    )
+
+
 def _kind(name: str, unit: str) -> str | None:
-    """What a key is, for its plausible range: a length, a mass, a dwell
-    time, a crank speed (None: no range)."""
-    if unit == "m":
-        return "length"
-    if unit == "kg":
-        return "mass"
-    if unit == "s" and name.startswith("dwell_"):
-        return "dwell"
-    if unit == "rad/s" and name in ("omega", "speed_ref"):
-        return "speed"
+    """What a key is, for its plausible range (the core's table): a length,
+    a mass, a dwell time, a crank speed, ... (None: no range)."""
+    for kind, (si, names, _, _) in _PLAUSIBLE.items():
+        if si == unit and _of_kind(name, names):
+            return kind
     return None
 
 
@@ -112,20 +105,31 @@ def plausible_range(name: str, unit: str) -> tuple[float, float] | None:
     """(lowest, highest) SI magnitude of key ``name`` (SI ``unit``) that can
     be right for this mechanism; None if the key has no such range."""
     kind = _kind(name, unit)
-    return None if kind is None else _PLAUSIBLE[kind][0]
+    return None if kind is None else _PLAUSIBLE[kind][2]
 
 
 def _fmt(v: float) -> str:
     return f"{v:.6g}"
 
 
-def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: str) -> None:
+class PlausibilityWarning(UserWarning):
+    """A bare number far outside what this mechanism's conventions suggest
+    (a length of 65 m, a crank speed of 600 rad/s, a dwell of 30 s): the
+    message names the unit that was probably meant. The value is used as
+    given (SI); give it with a unit ("65 mm", ``Q_(65, "mm")``) or in SI to
+    say what is meant."""
+
+
+def _implausible(name: str, unit: str, si: float, magnitude: float, given: str) -> str | None:
+    """Why ``si`` (``magnitude`` as given, in ``given``; "" for a bare number)
+    cannot be right for key ``name``, with the unit probably meant; None if
+    it can."""
     kind = _kind(name, unit)
     if kind is None or not math.isfinite(si):
-        return
-    (lo, hi), candidates = _PLAUSIBLE[kind]
+        return None
+    _, _, (lo, hi), candidates = _PLAUSIBLE[kind]
     if lo <= abs(si) <= hi or si == 0.0:
-        return
+        return None
     ureg = registry()
     target = _pint_unit(unit)
     hint = ""
@@ -137,11 +141,42 @@ def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: s
             hint = f'; did you mean "{_fmt(magnitude)} {cand}"?'
             break
     text = f"{_fmt(magnitude)} {given}" if given else f"{_fmt(magnitude)} (a bare number: {unit})"
-    raise UnitError(
+    return (
         f"{name}={text} is {_fmt(si)} {unit}: not a plausible {kind} for this mechanism "
-        f"(expected {_fmt(lo)} to {_fmt(hi)} {unit}){hint}",
-        "implausible",
+        f"(expected {_fmt(lo)} to {_fmt(hi)} {unit}){hint}"
     )
+
+
+def _check_plausible(name: str, unit: str, si: float, magnitude: float, given: str) -> None:
+    why = _implausible(name, unit, si, magnitude, given)
+    if why is not None:
+        raise UnitError(why, "implausible")
+
+
+def warn_implausible(values: dict[str, Any], units: dict[str, str], stacklevel: int = 3) -> None:
+    """A :class:`PlausibilityWarning` for each bare number of ``values``
+    (key -> value; ``units``: key -> SI unit) that cannot be right for this
+    mechanism, naming the unit probably meant (``Params(l1=65)``: "did you
+    mean 65 mm?"). Values with a unit were checked when converted; the
+    value is used as given."""
+    import warnings
+
+    for name, v in values.items():
+        if name not in units or isinstance(v, (bool, np.bool_)):
+            continue
+        if not isinstance(v, numbers.Real):
+            continue
+        try:
+            x = float(v)
+        except OverflowError:  # too large for a float: the caller's check says so
+            continue
+        why = _implausible(name, units[name], x, x, "")
+        if why is not None:
+            warnings.warn(
+                f"{why} (used as given: {_fmt(x)} {units[name]})",
+                PlausibilityWarning,
+                stacklevel=stacklevel,
+            )
 
 
 #: Longest typed value, and longest unit in it, in characters.

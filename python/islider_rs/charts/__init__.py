@@ -6,6 +6,7 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
     figure.py          matplotlib plumbing: figures, PNG + SVG, colours
                        (the reproduction's figures use it too)
     labels.py          the words on the charts, from the vocabulary tables
+                       (units: islider_rs.display, the one display vocabulary)
     regions.py         filled contours and hatched infeasible regions
     kinematic_grid.py  dwell angles and rule codes over a grid (the core)
     kinematic_map.py   kinematic_map(): kinematic maps over two Params fields
@@ -14,12 +15,13 @@ drive, cylinder model and impact law ("kinematic" for kinematic maps).
                        (dynamic_map, sweep_map's old name, deprecated)
     cam.py             cam_comparison(): the slider's motion beside cam laws
     motor.py           motor_sizing(): torque–speed demand and load inertia
+    loads_chart.py     loads(): the forces over the revolution, polar bearing loads
     motor_select.py    motor_selection(), utilisation_chart(): a motor selection's
                        candidates against their motors' zones, the best few's limits
     store.py           open_store(), chart_store(): charts of a store on disk
     study_charts.py    tolerance_histograms(), variance_share_chart(),
                        tornado(), pareto_front(): charts of the design studies
-    units.py           display units (mm, ms, deg, rpm; factors from pint)
+    run_chart.py       run_chart(), run_figure(): one run's traces and dwells
     linkage.py         mechanism_points(): the linkage's points, from the kinematics
     mechanism.py       mechanism(): the linkage drawn to scale at a crank angle
     drawings.py        conventions(), poses(): figures made of mechanism drawings
@@ -33,19 +35,21 @@ motion from :func:`islider_rs.kinematics` and the cam laws from
 :func:`islider_rs.cam_law`.
 """
 
+from ..display import set_display_units
 from .animate import animate, frame_samples
 from .cam import cam_comparison, cam_peaks
 from .drawings import conventions, poses
 from .kinematic_map import dwell_map, kinematic_map
 from .linkage import LinkagePoints, mechanism_points
+from .loads_chart import loads
 from .mechanism import LinkageDrawing, mechanism
 from .motor import motor_sizing
 from .motor_select import motor_selection, utilisation_chart
+from .run_chart import run_chart, run_figure
 from .store import chart_store, open_store
 from .study_charts import pareto_front, tolerance_histograms, tornado, variance_share_chart
 from .sweep_charts import dynamic_map, line_chart, sweep_map
 from .target_map import target_grid, target_intersections, target_map
-from .units import set_display_units
 
 __all__ = [
     "LinkageDrawing",
@@ -56,6 +60,8 @@ __all__ = [
     "mechanism",
     "mechanism_points",
     "poses",
+    "run_chart",
+    "run_figure",
     "set_display_units",
     "target_grid",
     "target_intersections",
@@ -67,6 +73,7 @@ __all__ = [
     "dynamic_map",
     "kinematic_map",
     "line_chart",
+    "loads",
     "motor_selection",
     "motor_sizing",
     "open_store",

@@ -23,9 +23,9 @@ from .._api import cam_law, critical_angles, kinematics
 from .._drives import ConstantSpeed
 from .._params import Params
 from .._vocab import CHANNELS, CHOICES, check_name
+from ..display import shown
 from .figure import colours, legend_below, new_figure_grid, output_stem, save
 from .labels import fmt, others_text, unit_text
-from .units import shown
 
 LAWS = ("cycloidal", "modified_sine", "poly345")
 _LAW_TEXT = {
@@ -228,8 +228,11 @@ def cam_comparison(
     tab.auto_set_font_size(False)
     tab.set_fontsize(8.5)
     tab.scale(1.0, 1.5)
-    tax.set_title("Peaks over the revolution (the mechanism's: its finite parts, impulses at "
-                  "the impacts excluded)", fontsize=9)  # fmt: skip
+    tax.set_title("Peaks over the revolution (the mechanism's: its finite parts only). A ratio "
+                  "below 1 is not 'gentler than a cam':\nthe mechanism's speed jumps at θ1 … θ4 "
+                  "(impulses: its acceleration and jerk unbounded) are left out of it; a cam "
+                  "has none",
+                  fontsize=9)  # fmt: skip
 
     beta = (t[1] - t[0]) * deg
     fig.suptitle(

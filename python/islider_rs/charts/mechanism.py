@@ -22,8 +22,8 @@ import numpy as np
 
 from .._api import critical_angles, kinematics
 from .._params import Params, params_or_default
-from .linkage import LinkagePoints, mechanism_points
-from .units import resolve, shown
+from ..display import denoise, resolve, shown
+from .linkage import LinkagePoints, barrel, mechanism_points
 
 #: The stages' names and what the slider does in each (docs/model.md §2).
 STAGE_TEXT = {
@@ -75,8 +75,7 @@ class LinkageDrawing:
         # body over the whole range of x (sampled from the core's kinematics)
         xs = kinematics(p, np.linspace(0.0, 2 * np.pi, 721))["x"] * k
         x_lo, x_hi = float(xs.min()), float(xs.max())
-        self.rod_len = 0.9 * x_lo
-        self.body_len = float(np.clip(0.5 * (x_hi - self.rod_len + x_lo), 0.3 * x_lo, 0.95 * x_lo))
+        self.body_len, self.rod_len = barrel(x_lo, x_hi)
         self.body_w = 0.065 * big_l
         self.dim_gap = 0.07 * big_l
         y_rail = -self.sh / 2
@@ -244,9 +243,11 @@ class LinkageDrawing:
             *self.stops.values(),
         ]
         if lean:
-            for a in (*self.len_names.values(), self.x_text, self.xd_text):
+            for a in (*self.len_names.values(), self.x_text):
                 a.set_visible(False)
                 self.moving.remove(a)
+            self.moving.remove(self.xd_text)  # x_D's arrow keeps a still label at O
+            self.xd_text.set(text="x_D (from O)", x=0.02 * big_l, ha="left")
 
     def _critical_angles(self, l1: float) -> None:
         """Rays at θ1…θ4 on the crank circle, the stages' sectors shaded."""
@@ -384,8 +385,9 @@ class LinkageDrawing:
         # x_D, from O
         y0 = self.y_dims[0]
         self.xd_dim.set_positions((0.0, y0), (D[0], y0))
-        self.xd_text.set_text(f"x_D = {float(pts.xd) * k:.4g} {self.lu} (from O)")
-        self.xd_text.set_x(0.5 * D[0])
+        if not self.lean:
+            self.xd_text.set_text(f"x_D = {float(pts.xd) * k:.4g} {self.lu} (from O)")
+            self.xd_text.set_x(0.5 * D[0])
         self.xd_ext.set_data([D[0], D[0]], [-self.sh / 2, y0 - 0.02 * big_l])
         fa, ang = shown("rad", self.units)
         sep = "" if ang == "°" else " "
@@ -397,7 +399,8 @@ class LinkageDrawing:
         else:
             self.info.set_text(
                 f"{STAGE_TEXT.get(stage, f'stage {stage}')}\n"
-                f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  φ = {phi * fa:+.3g}{sep}{ang},  "
+                f"θ = {(theta % (2 * np.pi)) * fa:.4g}{sep}{ang},  "
+                f"φ = {denoise(phi * fa):+.3g}{sep}{ang},  "
                 f"x = {x:.4g} {self.lu},  x_D = {float(pts.xd) * k:.4g} {self.lu}"
             )
         self.info.set_bbox(

@@ -55,21 +55,24 @@ def _check_outputs(args) -> tuple[Path | None, Path | None]:
     return series, plot
 
 
-def run_design(args, motor_t_end: float = 4.0, settle: bool = True):
+def run_design(args):
     """(result, drive kind): simulate the design of the settings. Without
-    t_end: two revolutions at constant speed; for a motor ``motor_t_end``
-    from start-up, until settled if ``settle``."""
+    t_end: two periods (4π/ω) at constant speed; for a motor the command's
+    ``args.motor_run`` = (t_end, until settled?) from start-up (the parser's,
+    which its help states)."""
     from .._api import simulate
     from .._options import RunOptions
     from .._params import Params
 
+    motor_t_end, settle = args.motor_run
     s = settings(args)
     kind = s.drive_kind()
     try:
         p = Params(**s.params)
         drive = make_drive(kind, s.drive)
         given = dict(s.options)
-        if "t_end" not in given:  # two revolutions at constant speed
+        given.setdefault("loads", True)  # the load metrics, printed below
+        if "t_end" not in given:  # two periods (4π/ω) at constant speed
             omega = getattr(drive, "omega", None)
             if omega:
                 given["t_end"] = 4 * math.pi / abs(omega)
@@ -88,7 +91,7 @@ def run_design(args, motor_t_end: float = 4.0, settle: bool = True):
 def cmd_simulate(args) -> int:
     from .._api import METRIC_NAMES
     from .._vocab import METRICS
-    from ..charts.units import resolve, shown
+    from ..display import resolve, shown
 
     series, plot = _check_outputs(args)
     r, kind = run_design(args)
@@ -105,18 +108,19 @@ def cmd_simulate(args) -> int:
         print(
             f"{kind} drive, {o['cylinder']} cylinder, {o['impact']} impacts, "
             f"{o['mechanism']}: {len(r.t)} samples to t = {r.t[-1]:.6g} s, "
-            f"{len(r.events)} stage changes, {int(m['revolutions'])} complete revolutions, "
+            f"{len(r.events)} stage changes, {int(m['revolutions'])} complete "
+            f"revolution{'' if m['revolutions'] == 1 else 's'}, "
             f"energy closure {r.closure:.3g} J"
         )
         print(_step_line(r))
         print(_settled_line(r))
         head = "settled rev" if o["until"] == "settled" and r.settled else "last rev"
-        print(f"{'metric':<18} {head:>13} {'average':>13}  unit")
+        print(f"{'metric':<22} {head:>13} {'average':>13}  unit")
         for name in METRIC_NAMES:
             if name.endswith("_avg") or f"{name}_avg" not in m:
                 continue
             f, u = shown(METRICS[name].unit, units)
-            print(f"{name:<18} {m[name] * f:>13.6g} {m[f'{name}_avg'] * f:>13.6g}  {u}")
+            print(f"{name:<22} {m[name] * f:>13.6g} {m[f'{name}_avg'] * f:>13.6g}  {u}")
         for line in _design_lines(m, r.options["params"].gr, units):
             print(line)
     out = sys.stderr if args.json else sys.stdout
@@ -152,12 +156,17 @@ def _step_line(r) -> str:
 def _settled_line(r) -> str:
     m, o = r.metrics, r.options
     n = int(m["revolutions"])
+    if r.status != 0:  # no revolution: the metrics of a revolution are NaN
+        return (
+            f"NO complete revolution by t_end = {o['t_end']:g} s: the metrics of a "
+            "revolution are NaN; give a longer --t-end"
+        )
     if r.settled:
         stop = "stopped there" if o["until"] == "settled" else f"by t_end = {o['t_end']:g} s"
         return (
             f"settled (periodic to settle_tol = {o['settle_tol']:g}) after {n} revolutions, "
             f"{stop}; the one-revolution mean speed stays within ±2 % from "
-            f"t = {m['t_settle']:.3g} s"
+            f"t = {m['t_speed_2pct']:.3g} s"
         )
     if o["until"] == "settled":
         return (
@@ -174,7 +183,7 @@ def _design_lines(m, gr: float, units) -> list[str]:
     """The stops' and the motor's figures, as a designer reads them (in the
     display ``units``, each value with its unit)."""
     from .._vocab import METRICS
-    from ..charts.units import shown
+    from ..display import shown
 
     def f(name: str, fmt: str = ".4g") -> str:
         v = m[name]
@@ -204,6 +213,32 @@ def _design_lines(m, gr: float, units) -> list[str]:
         f"peak speed {f('speed_peak')}; returned to the drive {f('regen_energy')}",
         f"  load inertia at the motor shaft {f('j_load_min')} … {f('j_load_max')}, "
         f"ratio to the rotor {f('inertia_ratio', '.3g')}",
+    ]
+    holds = m.get("stage_model_holds", math.nan)
+    verdict = (
+        "holds (every dwell's stop force >= 0)"
+        if holds == 1.0
+        else "FAILS: a stop would have to pull (StageModelWarning)"
+        if holds == 0.0
+        else "n/a (run with loads = true)"
+    )
+    lines += [
+        "",
+        "loads (per revolution; docs/metrics.md, Loads):",
+        "  bearings: "
+        + "; ".join(
+            f"{b} peak {f(f'load_peak_{b}')}, RMS {f(f'load_rms_{b}')}" for b in ("O", "A", "D")
+        ),
+        f"  cylinder: axial {f('cyl_force_min')} … {f('cyl_force_max')} (+ compression), "
+        f"to hold ls in the free slide {f('cyl_force_free_max')}; telescopic joint side "
+        f"force {f('cyl_side_peak')}, bending {f('cyl_moment_peak')}",
+        f"  guide: normal force peak {f('guide_force_peak')}",
+        "  stops while dwelling: "
+        + "; ".join(
+            f"{side} min {f(f'stop_force_min_{side}')}, peak {f(f'stop_force_peak_{side}')}"
+            for side in ("right", "left")
+        ),
+        f"  staged model: {verdict}",
     ]
     return lines
 

@@ -9,8 +9,12 @@ import math
 from .._vocab import METRICS
 
 
-def _unit(u: str) -> str:
-    return "-" if u == "1" else u
+def _unit(unit: str) -> str:
+    """A unit as the help and the examples write it, as it is typed (the
+    display vocabulary's input_text)."""
+    from ..display import input_text
+
+    return input_text(unit)
 
 
 def _m(name: str) -> str:
@@ -45,7 +49,8 @@ until = "settled"            # "t_end" or "settled": the periodic motion's metri
 _TOLERANCE = (
     """\
 # An islider_rs tolerance study: `islider tolerance tolerance.toml`.
-# Values in SI units. Writes tolerance.zarr, *_summary.csv, *_variance_share.csv and charts.
+# Values in SI units, or with a unit: "0.1 mm", "20 ms", "4 s".
+# Writes tolerance.zarr, *_summary.csv, *_variance_share.csv and charts.
 
 [study]
 n = 400                      # samples
@@ -120,7 +125,7 @@ current_peak = ["<=", 60.0]  # {current_peak}
 dwell_left = [">=", 0.025]   # {dwell_left}
 
 [motor]
-# MotorLimits at the motor shaft; every margin must be <= 1
+# MotorLimits at the motor shaft; every utilisation (demand / limit) must be <= 1
 torque_peak = 45.0
 speed_max = 100.0
 

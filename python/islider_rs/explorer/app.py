@@ -29,14 +29,18 @@ from bokeh.events import Tap
 from tornado.ioloop import IOLoop
 from tornado.web import Application as TornadoApplication
 
+from .. import display as units
+from .._diagnosis import NO_REVOLUTION
 from .._params import Params
 from .._vocab import METRICS, PARAMS
 from ..charts.linkage import mechanism_points
-from . import drawing, units
+from . import drawing
 from .controls import DesignControls, DriveControls, LimitControls, OptionalControl, RunControls
 from .hosts import WILDCARDS, Allowed, refuse_other_hosts
 from .motor_choice import MotorChoice
 from .state import (
+    CHANNELS_SHOWN,
+    LOAD_CHANNELS_SHOWN,
     Evaluation,
     Setting,
     around,
@@ -48,6 +52,7 @@ from .state import (
     problem,
     sweep_around,
     sweep_csv,
+    sweep_diagnosis,
     sweep_netcdf,
 )
 from .tasks import Latest
@@ -69,6 +74,7 @@ SWEEP_POINTS = 40
 SWEEP_SPAN = 0.05
 
 _CSS = """
+.isl-metrics { width: 100%; }
 .isl-metrics td, .isl-metrics th { padding: 2px 8px; border-bottom: 1px solid #eee; }
 .isl-metrics th.isl-group { text-align: left; background: #f3f3f3; }
 .isl-metrics td.isl-value { text-align: right; font-variant-numeric: tabular-nums; }
@@ -96,6 +102,7 @@ class Explorer:
         self._refused_gen = -1  # the last change that could not be read
         self._grid: tuple | None = None  # (its inputs, the last kinematic Grid computed)
         self._map_shown: tuple | None = None  # (the Grid, the angle) the dwell map shows
+        self._message_source = ""  # what the message is about ("find": find the stops)
 
         # --- views ---------------------------------------------------------
         self.message = pn.pane.HTML(
@@ -113,7 +120,12 @@ class Explorer:
         )
         self.status = pn.pane.Markdown("", css_classes=["isl-status"], width=560)
         self.metrics = pn.pane.HTML(
-            "", width=430, css_classes=["isl-metrics-pane"], stylesheets=[_CSS]
+            "",
+            sizing_mode="stretch_width",
+            min_width=380,
+            max_width=640,  # wider, a value would sit far from its name
+            css_classes=["isl-metrics-pane"],
+            stylesheets=[_CSS],
         )
         self.theta = pn.widgets.Player(
             label="crank angle θ [deg]",
@@ -143,10 +155,12 @@ class Explorer:
             value="dwell_right",
             width=160,
         )
-        self.map = MapView("Kinematic dwell map (click to move the design)")
+        self.map = MapView("Kinematic dwell map (click to move the design)", css="isl-dwell-map")
         self.map.figure.on_event(Tap, self._tapped)
         self.map_legend = pn.pane.HTML("", width=520)
-        self.series = SeriesView(("omega", "current", "xd"))
+        self.series = SeriesView(CHANNELS_SHOWN)
+        # the loads panel: what the cylinder, the stop and the guide carry
+        self.loads = SeriesView(LOAD_CHANNELS_SHOWN, name="isl-loads-series")
 
         # --- targets and "find the stops" -----------------------------------
         self.target_right = OptionalControl(
@@ -162,7 +176,7 @@ class Explorer:
 
         # --- sweep ------------------------------------------------------------
         self.sweep_x = pn.widgets.Select(
-            label="sweep x", options=list(PARAMS), value="d", width=110
+            label="sweep x", options=list(PARAMS), value="d", width=110, css_classes=["isl-sweep-x"]
         )
         self.sweep_y = pn.widgets.Select(
             label="sweep y", options=list(PARAMS), value="e", width=110
@@ -171,7 +185,12 @@ class Explorer:
             label="± span [%]", value=100 * SWEEP_SPAN, start=0.1, end=90, step=0.5, width=100
         )
         self.sweep_n = pn.widgets.IntInput(
-            label="points per side", value=SWEEP_POINTS, start=2, end=200, width=110
+            label="points per side",
+            value=SWEEP_POINTS,
+            start=2,
+            end=200,
+            width=110,
+            css_classes=["isl-sweep-n"],
         )
         self.sweep_metric = pn.widgets.Select(
             label="show",
@@ -179,13 +198,19 @@ class Explorer:
             value="dwell_right",
             width=330,
         )
-        self.sweep_button = pn.widgets.Button(label="run the sweep", width=220, color="success")
+        self.sweep_button = pn.widgets.Button(
+            label="run the sweep", width=220, color="success", css_classes=["isl-sweep-run"]
+        )
         self.sweep_button.on_click(self._sweep_clicked)
         self.sweep_progress = pn.indicators.Progress(value=0, max=100, width=330, visible=False)
         self.sweep_status = pn.pane.Markdown("", width=520, css_classes=["isl-sweep-status"])
-        self.sweep_map = MapView("Sweep around the design (simulated)")
+        self.sweep_map = MapView(
+            "Sweep around the design (simulated)", css="isl-sweep-map", max_width=900
+        )
         self.sweep_map.figure.on_event(Tap, self._tapped)
-        self.sweep_legend = pn.pane.HTML("", width=520)
+        self.sweep_legend = pn.pane.HTML(
+            "<em>no sweep yet: the map fills once a sweep has run</em>", width=520
+        )
         self.download_nc = pn.widgets.FileDownload(
             callback=self._netcdf,
             filename="sweep.nc",
@@ -225,8 +250,11 @@ class Explorer:
         ):
             w.param.watch(lambda e: self.changed(), "value")
         self.theta.param.watch(lambda e: self._held(self.redraw), "value")
+        self.run.cylinder.param.watch(lambda e: self._spring_used(), "value")
+        self._spring_used()
         for c in (self.target_right, self.target_left):
             c.on_change(self._show_sweep)
+            c.on_change(self._targets_changed)
         if self._doc is not None and self._doc.session_context is not None:
             self._doc.on_session_destroyed(lambda ctx: self.pool.shutdown(wait=False))
         self.layout = self._layout()
@@ -269,8 +297,14 @@ class Explorer:
                     self.metrics,
                     pn.pane.Markdown("#### The settled revolution"),
                     *self.series.figures,
+                    pn.pane.Markdown("#### Loads over the settled revolution"),
+                    *self.loads.figures,
+                    sizing_mode="stretch_width",  # the revolution's plots take the width left
+                    min_width=380,
                 ),
+                sizing_mode="stretch_width",
             ),
+            sizing_mode="stretch_width",
         )
         sweep_tab = pn.Column(
             pn.Row(self.sweep_x, self.sweep_y, self.sweep_span, self.sweep_n),
@@ -280,14 +314,51 @@ class Explorer:
             self.sweep_map.figure,
             self.sweep_legend,
             pn.Row(self.download_nc, self.download_csv),
+            sizing_mode="stretch_width",
         )
         tabs = pn.Tabs(
             ("design", design_tab),
             ("sweep around this design", sweep_tab),
             ("choose a motor", self.motor.panel),
             dynamic=False,
+            sizing_mode="stretch_width",
         )
-        return pn.Row(sidebar, pn.Column(pn.pane.Markdown("## islider explorer"), tabs))
+        # shown only in a saved page (layout.save): a snapshot, not the app
+        self.static_note = pn.pane.HTML(
+            "<p><b>A static snapshot of the explorer</b>: this page shows one design and "
+            "does nothing when its controls change (no Python runs behind it). For the live "
+            "explorer run <code>islider explore</code>, or "
+            "<code>pn.serve(isl.explore())</code>.</p>",
+            visible=False,
+            css_classes=["isl-static-note"],
+            styles={"background": "#fff4e5", "border": "1px solid #f0a040", "padding": "4px 8px"},
+        )
+        # the sidebar and the drawing column fixed; the rest stretches with the window
+        # (every stretching Bokeh figure has a fixed height, every container up to the
+        # page stretches too: a stretching figure in a fixed-size parent collapses)
+        layout = pn.Row(
+            sidebar,
+            pn.Column(
+                pn.pane.Markdown("## islider explorer"),
+                self.static_note,
+                tabs,
+                sizing_mode="stretch_width",
+                margin=(5, 20, 5, 5),  # [px] nothing touches the window's right edge
+            ),
+            sizing_mode="stretch_width",
+        )
+        save = layout.save
+
+        def saved(filename, *args, **kwargs):
+            """Panel's save, the page saying it is a static snapshot."""
+            self.static_note.visible = True
+            try:
+                return save(filename, *args, **kwargs)
+            finally:
+                self.static_note.visible = False
+
+        layout.save = saved  # type: ignore[method-assign]  # (this layout's save only)
+        return layout
 
     def _later(self, fn):
         """``fn`` as a callback that runs on the session's document with its
@@ -295,24 +366,40 @@ class Explorer:
         the page in one message (``pn.io.hold``: the page applies them and
         paints once, not once per model); called at once when there is no
         server session (a notebook, a test)."""
-        doc = self._doc
 
-        def held(*args):
+        def held(doc, *args):
             with pn.io.hold(doc):
                 fn(*args)
 
         def run(*args):
-            if doc is not None and doc.session_context is not None:
-                doc.add_next_tick_callback(functools.partial(held, *args))
+            doc = self._document()  # at the time of the call: the object may be served later
+            if doc is not None:
+                doc.add_next_tick_callback(functools.partial(held, doc, *args))
             else:
                 fn(*args)
 
         return run
 
+    def _document(self):
+        """The server session's document the page shows, or None (a
+        notebook, a test): the one current when the explorer was made
+        (``islider explore``, a function served), else the one its layout
+        was rendered into (``pn.serve(isl.explore())``: the object is made
+        before any session, and is rendered into one when a page opens)."""
+        if self._doc is not None and self._doc.session_context is not None:
+            return self._doc
+        layout = getattr(self, "layout", None)
+        for model, _ in list(getattr(layout, "_models", {}).values()):
+            doc = model.document
+            if doc is not None and doc.session_context is not None:
+                return doc
+        return None
+
     def _held(self, fn) -> None:
         """``fn()`` with the session's changes sent in one message."""
-        if self._doc is not None and self._doc.session_context is not None:
-            with pn.io.hold(self._doc):
+        doc = self._document()
+        if doc is not None:
+            with pn.io.hold(doc):
                 fn()
         else:
             fn()
@@ -439,6 +526,9 @@ class Explorer:
         else:
             self.message.visible = False
             self.message.object = ""
+            self._message_source = ""
+            for c in self.design.fields.values():  # accepted: a typed value may widen its slider
+                c.accept()
             drive = type(setting.drive).__name__
             # (the time it took is under the metrics: this line changes only with
             # what it names, and a change of d sends nothing for it)
@@ -447,6 +537,7 @@ class Explorer:
                 f"impacts — {'settled' if ev.settled else 'not settled'}"
             )
             self.series.update(ev)
+            self.loads.update(ev)
             if pic is not None:
                 self.drawing.show(pic)
                 if pic.theta != self._theta():  # the angle moved while it was computed
@@ -476,6 +567,7 @@ class Explorer:
         self._refused_text(text, rule)
 
     def _refused_text(self, text: str | None, rule) -> None:
+        self._message_source = ""  # about the design: only a computed design clears it
         body = html.escape(text or "refused")
         if rule is not None:
             body += (
@@ -487,28 +579,57 @@ class Explorer:
         self.status.object = "*the views show the last design that could be computed*"
         self.metrics.object = metrics_html(Evaluation(problem=body))
 
-    def _failed(self, message: str) -> None:
+    def _spring_used(self) -> None:
+        """k is the spring's stiffness: the pneumatic cylinder has no spring,
+        so its control is disabled, and says why, while that model is chosen."""
+        pneumatic = self.run.cylinder.value == "pneumatic"
+        self.design.fields["k"].set_disabled(
+            pneumatic, "k [N/m]: not used by the pneumatic cylinder"
+        )
+
+    def _failed(self, message: str, source: str = "") -> None:
+        """Show ``message``; ``source`` ("find": find the stops) lets a change
+        of what it was about clear it (:meth:`_targets_changed`)."""
         self.message.object = f"<p>{html.escape(message)}</p>"
         self.message.visible = True
+        self._message_source = source
+
+    def _targets_changed(self) -> None:
+        """The wanted dwell times changed: an error of "find the stops" about
+        the old ones is stale (the next click says what holds now)."""
+        if getattr(self, "_message_source", "") == "find":
+            self.message.visible = False
+            self.message.object = ""
+            self._message_source = ""
 
     # --- the map ---------------------------------------------------------------------
     def _tapped(self, event) -> None:
-        """A tap on a map: move the design to that point (mapped axes)."""
-        fig_map = self.map if event.model is self.map.figure else self.sweep_map
-        x = self.map_x.value if fig_map is self.map else self.sweep_x.value
-        y = self.map_y.value if fig_map is self.map else self.sweep_y.value
-        if event.x is None or event.y is None or x == y:
+        """A tap on a map: move the design to that point, on the axes the map
+        shows (not the dropdowns, which may have changed since); nothing on a
+        map that shows nothing yet (no sweep run)."""
+        axes = self._shown_axes(event.model)
+        if axes is None or event.x is None or event.y is None:
             return
+        x, y = axes
         fx, fy = units.factor(PARAMS[x].unit), units.factor(PARAMS[y].unit)
         self.design.fields[x].set(float(event.x) / fx)
         self.design.fields[y].set(float(event.y) / fy)
+
+    def _shown_axes(self, figure) -> tuple[str, str] | None:
+        """(x, y) parameters of what the map ``figure`` shows now, or None."""
+        if figure is self.map.figure:
+            return None if self._map_shown is None else (self._map_shown[0].x, self._map_shown[0].y)
+        if self.sweep_ds is None:
+            return None
+        x, y = (str(d) for d in self.sweep_ds["status"].dims)
+        return x, y
 
     # --- find the stops --------------------------------------------------------------
     def _find_clicked(self, event) -> None:
         errs = [c.error for c in (self.target_right, self.target_left) if c.error]
         tr, tl = self.target_right.value, self.target_left.value
         if errs or tr is None or tl is None:
-            self._failed("; ".join(errs) or "give both wanted dwell times [ms]")
+            self._failed("; ".join(errs) or "give both wanted dwell times [ms]", "find")
             return
         try:
             setting = self.read()
@@ -530,7 +651,7 @@ class Explorer:
     def _found(self, stops, message) -> None:
         self.find.loading = False
         if stops is None:
-            self._failed(message)
+            self._failed(message, "find")
             return
         self.design.fields["d"].set(stops[0])
         self.design.fields["e"].set(stops[1])
@@ -565,11 +686,17 @@ class Explorer:
         except (ValueError, TypeError) as exc:
             self._later(self._swept)(None, f"**cannot sweep**: {problem(exc)[0]}")
             return
-        bad = int((ds["status"] != 0).sum())
+        status = ds["status"].values
+        no_rev = int((status == NO_REVOLUTION).sum())
+        bad = int((status != 0).sum()) - no_rev
         text = (
             f"{ds.sizes[x] * ds.sizes[y]} designs in {loop.time() - t0:.2f} s"
             f" — {bad} infeasible, {unsettled} not settled within the time limit"
+            + (f", {no_rev} without a complete revolution" if no_rev else "")
         )
+        why = sweep_diagnosis(ds, setting)
+        if why is not None:
+            text += f"<br>**{why}**"
         self._later(self._swept)((ds, setting), text)
 
     def _swept(self, result, text: str) -> None:

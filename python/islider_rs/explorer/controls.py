@@ -4,7 +4,7 @@ drive and its fields; the cylinder model, impact law and run limits; the
 motor's limits; the wanted dwell times. Names, long names, units and
 defaults come from the core's tables (``PARAMS``, ``RUN_OPTIONS``,
 ``CHOICES``, ``MOTOR_LIMITS``) and the drive classes; a typed value is
-read by :func:`islider_rs.explorer.units.parse`. Whether a value is
+read by :func:`islider_rs.display.parse_typed`. Whether a value is
 allowed is for the core to say (:mod:`islider_rs.explorer.state`).
 """
 
@@ -17,11 +17,11 @@ from collections.abc import Callable
 import numpy as np
 import panel as pn
 
+from .. import display as units
 from .._config import DRIVE_KIND_HELP, DRIVES
 from .._drives import FIELD_HELP
 from .._params import Params
 from .._vocab import CHOICES, MOTOR_LIMITS, PARAMS, RUN_OPTIONS
-from . import units
 from .state import T_LIMIT, default_range
 
 #: The fields shown first; the others are under "more".
@@ -124,7 +124,7 @@ class ValueControl:
     def _slid(self, event) -> None:
         if self._quiet:
             return
-        self.value = units.to_si(float(event.new), self.si_unit)
+        self.value = units.from_shown(float(event.new), self.si_unit)
         self.error = None
         self._quiet = True
         try:
@@ -137,28 +137,45 @@ class ValueControl:
         if self._quiet:
             return
         try:
-            self.value = units.parse(event.new, self.name, self.si_unit)
+            self.value = units.parse_typed(event.new, self.name, self.si_unit)
             self.error = None
         except ValueError as exc:
             self.error = str(exc)
             self._notify()
         else:
             self._notify()  # the work first (it starts in the pool), then the slider
-            self._move_slider(self.value)
+            # (at its end for a value beyond its range: it widens only once the
+            # core has accepted the design, accept(); a refused value leaves it)
+            self._move_slider(self.value, widen=False)
 
-    def _move_slider(self, si: float) -> None:
+    def _move_slider(self, si: float, widen: bool = True) -> None:
         if self.slider is None:
             return
         v = units.to_shown(si, self.si_unit)
         self._quiet = True
-        try:  # a value beyond the slider's range widens it
-            if v < self.slider.start:
+        try:  # a value beyond the slider's range widens it (or the slider stops at its end)
+            if widen and v < self.slider.start:
                 self.slider.start = v
-            if v > self.slider.end:
+            if widen and v > self.slider.end:
                 self.slider.end = v
-            self.slider.value = v
+            self.slider.value = float(np.clip(v, self.slider.start, self.slider.end))
         finally:
             self._quiet = False
+
+    def set_disabled(self, disabled: bool, label: str) -> None:
+        """Disable the control (its value kept), its label ``label`` (short:
+        one line of the sidebar), or enable it again with its own label."""
+        label = label if disabled else self.label
+        for w in (self.slider, self.text):
+            if w is not None:
+                w.disabled = disabled
+        shown = self.slider if self.slider is not None else self.text  # the one labelled
+        setattr(shown, "label" if "label" in shown.param else "name", label)
+
+    def accept(self) -> None:
+        """The core accepted the design with this value: a typed value beyond
+        the slider's range widens it now (a refused one never does)."""
+        self._move_slider(self.value, widen=True)
 
     def set(self, si: float) -> None:
         """Set the value [SI] (from the map or "find the stops"), notify."""
@@ -207,7 +224,7 @@ class OptionalControl:
             self.value = (
                 None
                 if raw.lower() in ("", "none")
-                else units.parse(raw, self.name, self.si_unit, self.shown)
+                else units.parse_typed(raw, self.name, self.si_unit, self.shown)
             )
             self.error = None
         except ValueError as exc:

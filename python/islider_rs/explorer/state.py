@@ -1,7 +1,7 @@
 """The explorer's state and work, without any user interface: what the
 designer set (a :class:`Setting`: the design, the drive, the run options,
 the motor's limits), what one design gives (:func:`evaluate`: the settled
-metrics, the margins against the motor, the settled revolution's time
+metrics, the motor's limits they use, the settled revolution's time
 series, or the rule the design breaks), the kinematic dwell map around the
 design (:func:`kinematic_grid`), a sweep around it in parts so that its
 progress can be shown (:func:`sweep_around`), the stops for wanted dwell
@@ -17,6 +17,7 @@ knows the user interface: the unit tests drive it directly.
 from __future__ import annotations
 
 import math
+import re
 import time
 import warnings
 from collections.abc import Callable, Mapping
@@ -25,9 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from .._api import NotSettledWarning, dwell_map, simulate
+from .. import display as units
+from .._api import NoRevolutionWarning, NotSettledWarning, dwell_map, simulate_and_warnings
 from .._config import DRIVES
 from .._core import DesignError
+from .._diagnosis import diagnose
 from .._motor import MotorLimits, check_motor
 from .._options import RunOptions
 from .._params import Params
@@ -38,6 +41,9 @@ from .._vocab import PARAMS, RULES, Rule
 T_LIMIT = 4.0
 #: The crank angles at which the drawing is shown, per revolution.
 CHANNELS_SHOWN = ("omega", "current", "xd")
+#: The loads panel's channels (docs/model.md §10): what the cylinder, the
+#: stop and the guide carry over the settled revolution.
+LOAD_CHANNELS_SHOWN = ("f_cyl", "f_stop", "f_guide")
 
 
 @dataclass(frozen=True)
@@ -74,23 +80,55 @@ def make_setting(
     return Setting(p, drive, opts, lim)
 
 
+#: "e=0.1500000018": a parameter's SI value in a message of the core
+# (or "l2+l3+ls = 0.18": a sum of parameters of one unit)
+_NAME = "(?:" + "|".join(sorted(PARAMS, key=len, reverse=True)) + ")"
+_VALUE_IN_TEXT = re.compile(
+    rf"\b({_NAME}(?:[+\-−]{_NAME})*)( ?= ?)"
+    r"([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)(?!\w|\.\d)"
+)
+
+
+def in_shown_units(text: str) -> str:
+    """A message of the core with each ``name=<SI value>`` of a parameter in
+    the unit the page shows and the designer types it in, to 6 significant
+    digits (no float noise): "e=0.1500000018 must be < d=0.05999999552"
+    -> "e=150 mm must be < d=60 mm"."""
+
+    def one(m: re.Match) -> str:
+        names = re.split("[+\\-−]", m[1])
+        unit = {PARAMS[n].unit for n in names}
+        given = len(unit) == 1 and re.match(
+            rf" {re.escape(next(iter(unit)))}(?![\w/^²³·])", m.string[m.end() :]
+        )
+        if len(unit) != 1 or given:
+            return m[0]  # mixed units, or a value that has its unit already
+        return f"{m[1]}{m[2]}{units.show(float(m[3]), unit.pop(), digits=6)}"
+
+    return _VALUE_IN_TEXT.sub(one, text)
+
+
 def problem(exc: BaseException) -> tuple[str, Rule | None]:
-    """(the message to show, the core's rule) for an error the core raised."""
+    """(the message to show, the core's rule) for an error the core raised,
+    its parameters' values in the page's units."""
     code = getattr(exc, "rule", None)
     rule = RULES.get(code) if isinstance(code, int) else None
     text = " ".join(str(exc).split()) or type(exc).__name__
-    return text, rule
+    return in_shown_units(text), rule
 
 
 @dataclass
 class Evaluation:
-    """What one design gives: the settled metrics, the margins against the
+    """What one design gives: the settled metrics, the utilisation of the
     motor's limits, the reported revolution's series — or the problem."""
 
     metrics: dict[str, float] = field(default_factory=dict)
-    margins: dict[str, Any] = field(default_factory=dict)
+    #: check_motor's utilisations (demand / limit) and ok
+    utilisation: dict[str, Any] = field(default_factory=dict)
     series: dict[str, np.ndarray] = field(default_factory=dict)
     settled: bool = False
+    #: what the run warns of (no revolution completed, with the fix), or None
+    warning: str | None = None
     problem: str | None = None
     rule: Rule | None = None
     seconds: float = 0.0
@@ -112,31 +150,34 @@ def reported_window(r) -> tuple[float, float]:
 
 
 def evaluate(setting: Setting) -> Evaluation:
-    """Simulate the design to its settled motion; the metrics, the margins,
+    """Simulate the design to its settled motion; the metrics, the utilisation,
     the reported revolution's series (t, theta, omega, current, torque, xd,
     stage). A design the core refuses gives an Evaluation with the message
     and the rule instead."""
     t0 = time.perf_counter()
     try:
         setting.params.check()  # the stop rules, before anything runs
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", NotSettledWarning)  # shown as settled = no
-            r = simulate(setting.params, setting.drive, options=setting.options)
+        # the warnings as values, not given (this runs on the server's worker
+        # thread): not settled is shown as settled = no, a staged model that
+        # does not hold as stage_model_holds = 0, no revolution with its fix
+        opts = setting.options.replace(loads=True)  # the load metrics for the loads panel
+        r, said = simulate_and_warnings(setting.params, setting.drive, opts)
     except (DesignError, ValueError, TypeError) as exc:
         text, rule = problem(exc)
         return Evaluation(problem=text, rule=rule, seconds=time.perf_counter() - t0)
     metrics = dict(r.metrics)
-    margins = check_motor(r, setting.limits) if _any_limit(setting.limits) else {}
+    used = check_motor(r, setting.limits) if _any_limit(setting.limits) else {}
     a, b = reported_window(r)
     keep = (r.t >= a) & (r.t <= b)
     series = {k: np.asarray(getattr(r, k))[keep] for k in ("t", "theta", "torque", "stage")}
-    for k in CHANNELS_SHOWN:
+    for k in (*CHANNELS_SHOWN, *LOAD_CHANNELS_SHOWN):
         series[k] = np.asarray(getattr(r, k))[keep]
     return Evaluation(
         metrics=metrics,
-        margins=margins,
+        utilisation=used,
         series=series,
         settled=r.settled,
+        warning=next((m for c, m in said if c is NoRevolutionWarning), None),
         seconds=time.perf_counter() - t0,
     )
 
@@ -229,6 +270,7 @@ def sweep_around(
     for ys in np.array_split(yv, max(1, min(parts, yv.size))):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", NotSettledWarning)  # counted below
+            warnings.simplefilter("ignore", NoRevolutionWarning)  # sweep_diagnosis
             pieces.append(
                 sweep(
                     {x: xv, y: ys},
@@ -245,6 +287,19 @@ def sweep_around(
     ds = xr.concat(pieces, dim=y)
     unsettled = int(((ds["status"] == 0) & (ds["settled"] != 1.0)).sum())
     return ds, unsettled
+
+
+def sweep_diagnosis(ds, setting: Setting) -> str | None:
+    """What went wrong across every design of a sweep (none settled, none
+    completed a revolution, all refused by one rule) and the fix; None if
+    some gave a result."""
+    d = diagnose(
+        ds["status"].values,
+        ds["settled"].values,
+        t_end=setting.options.t_end,
+        until=setting.options.until,
+    )
+    return None if d is None else d.message.replace("t_end", "the time limit t_end")
 
 
 def find_stops(setting: Setting, dwell_time_right: float, dwell_time_left: float):

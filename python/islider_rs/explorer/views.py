@@ -3,7 +3,7 @@ place (the kinematic dwell map, the settled revolution's time series, the
 sweep map with the target contours), the metrics table (HTML), and the
 mechanism drawing as a PNG (``charts.mechanism``: the download; the page
 draws it with Bokeh glyphs, drawing.py). Words and units come from the core's tables through
-:mod:`islider_rs.charts.labels` and :mod:`islider_rs.explorer.units`.
+:mod:`islider_rs.charts.labels` and :mod:`islider_rs.display`.
 """
 
 from __future__ import annotations
@@ -22,15 +22,17 @@ from bokeh.models.annotations.legends import ColorBar
 from bokeh.palettes import Viridis256
 from bokeh.plotting import figure
 
+from .. import display as units
 from .._params import Params
 from .._vocab import CHANNELS, METRICS, MOTOR_LIMITS, PARAMS
 from ..charts.labels import rule_labels
 from ..charts.mechanism import STAGE_COLOURS  # one palette: the drawing, the traces, here
-from . import units
 from .state import Evaluation, Grid
 
 # the infeasible regions, one colour per rule present (grey to brown)
-_RULE_COLOURS = ("#9e9e9e", "#bcaaa4", "#757575", "#d7ccc8", "#616161", "#a1887f")
+#: The infeasible regions' colours, one per rule present: far apart from each
+#: other and from viridis's data colours (greys, brown, pink, salmon).
+_RULE_COLOURS = ("#9e9e9e", "#6d4c41", "#f06292", "#303030", "#ffab91", "#e0e0e0")
 _STAGE_TEXT = {1: "stage 1: at the right stop", 2: "stage 2: at the left stop", 3: "stage 3: free"}
 
 #: The metrics in the table, in groups.
@@ -55,7 +57,19 @@ METRIC_GROUPS: dict[str, Sequence[str]] = {
         "hit_loss_right",
         "hit_loss_left",
     ),
-    "run": ("settled", "t_settle", "revolutions"),
+    "loads": (
+        "load_peak_O",
+        "load_peak_A",
+        "load_peak_D",
+        "cyl_force_max",
+        "cyl_force_min",
+        "cyl_force_free_max",
+        "stop_force_min_right",
+        "stop_force_min_left",
+        "guide_force_peak",
+        "stage_model_holds",
+    ),
+    "run": ("settled", "t_speed_2pct", "revolutions"),
 }
 
 
@@ -73,7 +87,7 @@ def metric_text(name: str) -> str:
 def _image_source() -> ColumnDataSource:
     return ColumnDataSource(
         {
-            "z": [np.zeros((2, 2))],
+            "z": [np.full((2, 2), np.nan)],  # nothing shown before the first map (no fake)
             "bad": [np.full((2, 2), np.nan)],
             "x0": [0.0],
             "y0": [0.0],
@@ -121,15 +135,29 @@ class MapView:
     regions coloured by the rule they break, contour lines, the design
     marked. ``figure`` takes taps (the app moves the design there)."""
 
-    def __init__(self, title: str, width: int = 520, height: int = 430) -> None:
+    def __init__(
+        self,
+        title: str,
+        width: int = 520,
+        height: int = 430,
+        css: str = "",
+        max_width: int | None = None,
+    ) -> None:
+        """``width`` [px] fixed, or with ``max_width`` [px] the least width of
+        a map that stretches (its height fixed) up to max_width."""
         self.source = _image_source()
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color="rgba(0,0,0,0)")
         self.rule_mapper = LinearColorMapper(
             palette=list(_RULE_COLOURS[:1]), low=-0.5, high=0.5, nan_color="rgba(0,0,0,0)"
         )
         self.lines = {colour: ColumnDataSource({"xs": [], "ys": []}) for colour in ("white", "red")}
+        stretch: dict[str, Any] = (
+            {"width": width}
+            if max_width is None
+            else {"sizing_mode": "stretch_width", "min_width": width, "max_width": max_width}
+        )
         fig = figure(
-            width=width,
+            **stretch,
             height=height,
             title=title,
             tools="tap,pan,wheel_zoom,box_zoom,reset,save",
@@ -178,6 +206,8 @@ class MapView:
         # (bokeh types figure.title as Title | str | None; a figure has a Title)
         fig.title.text_font_size = "11pt"  # type: ignore[union-attr]
         fig.grid.visible = False  # the images cover the whole frame: nothing to paint
+        if css:
+            fig.css_classes = [css]  # (the page's handle on it: the browser tests)
         self.figure = fig
 
     def update(self, xv, yv, z, status, x_name, y_name, z_title, design) -> list[int]:
@@ -237,9 +267,14 @@ class SeriesView:
     """The reported (settled) revolution: θ̇, current, x_D against time,
     stages shaded."""
 
-    def __init__(self, names: Sequence[str], width: int = 520, height: int = 150) -> None:
+    def __init__(
+        self, names: Sequence[str], width: int = 380, height: int = 150, name: str | None = None
+    ) -> None:
+        """Plots at least ``width`` [px] wide, stretched to the width of their
+        column (their height fixed, ``height`` [px])."""
         self.names = tuple(names)
-        self.source = ColumnDataSource({"t": [], **{n: [] for n in self.names}})
+        # ``name``: the data source's Bokeh name (the page finds it by it)
+        self.source = ColumnDataSource({"t": [], **{n: [] for n in self.names}}, name=name)
         self.stages = ColumnDataSource({"left": [], "right": [], "colour": [], "label": []})
         self.figures = []
         x_range = Range1d(start=0, end=1)
@@ -247,13 +282,15 @@ class SeriesView:
             c = CHANNELS[n]
             unit = units.unit_text(units.shown_unit(c.unit))
             fig = figure(
-                width=width,
+                sizing_mode="stretch_width",  # (a fixed height: stretching never collapses it)
+                min_width=width,
                 height=height + (30 if i == len(self.names) - 1 else 0),
                 x_range=x_range,
                 y_range=Range1d(start=0, end=1),
                 tools="xpan,xwheel_zoom,reset",
                 toolbar_location=None,
                 min_border_left=80,  # the three plots' axes aligned, no label clipped
+                css_classes=[f"isl-series-{n}"],  # (the page's handle on it: the browser tests)
             )
             shade: dict[str, Any] = dict(
                 left="left",
@@ -320,6 +357,11 @@ def _cell(name: str, value: float) -> str:
     unit = METRICS[name].unit
     if name == "settled":
         text = "yes" if value == 1.0 else "no"
+    elif name == "stage_model_holds":
+        # the two conditions of docs/model.md §10 (the second: the pressure cylinder)
+        text = {1.0: "yes", 0.0: "NO: a stop would have to pull, or the cylinder give way"}.get(
+            value, "—"
+        )
     elif name == "revolutions":
         text = "—" if not math.isfinite(value) else f"{value:.0f}"
     else:
@@ -328,7 +370,7 @@ def _cell(name: str, value: float) -> str:
 
 
 def metrics_html(ev: Evaluation) -> str:
-    """The settled metrics and the motor margins as an HTML table."""
+    """The settled metrics and the motor limits' utilisation as an HTML table."""
     if not ev.ok:
         return "<p><em>no metrics: the design is refused (see above)</em></p>"
     rows = []
@@ -339,13 +381,16 @@ def metrics_html(ev: Evaluation) -> str:
                 rows.append(
                     f"<tr><td>{html.escape(metric_text(n))}</td>{_cell(n, ev.metrics[n])}</tr>"
                 )
-    if ev.margins:
-        rows.append('<tr><th colspan="2" class="isl-group">motor limits (value / limit)</th></tr>')
+    if ev.utilisation:
+        rows.append(
+            '<tr><th colspan="2" class="isl-group">motor limits used (demand / limit, '
+            "at most 1 passes)</th></tr>"
+        )
         for lim in MOTOR_LIMITS:
-            key = f"margin_{lim}"
-            if key not in ev.margins:
+            key = f"utilisation_{lim}"
+            if key not in ev.utilisation:
                 continue
-            v = float(ev.margins[key])
+            v = float(ev.utilisation[key])
             over = math.isfinite(v) and v > 1.0
             style = ' style="color:#b00020;font-weight:bold"' if over else ""
             text = "—" if not math.isfinite(v) else f"{v:.3f}" + (" exceeded" if over else "")
@@ -354,18 +399,19 @@ def metrics_html(ev: Evaluation) -> str:
                 f"({html.escape(MOTOR_LIMITS[lim].metric)})</td>"
                 f'<td id="m-{key}"{style}>{text}</td></tr>'
             )
-        ok = bool(ev.margins.get("ok"))
-        rows.append(
-            f'<tr><td>motor big enough</td><td id="m-motor_ok">{"yes" if ok else "no"}</td></tr>'
-        )
-    note = (
-        ""
-        if ev.settled
-        else (
+        ok = bool(ev.utilisation.get("ok"))
+        no = "" if ok else ' style="color:#b00020;font-weight:bold"'
+        verdict = "yes" if ok else "no"
+        rows.append(f'<tr><td>motor big enough</td><td id="m-motor_ok"{no}>{verdict}</td></tr>')
+    if ev.warning is not None:  # no revolution: the core's message and fix
+        note = f'<p id="m-not-settled" style="color:#b00020">{html.escape(ev.warning)}</p>'
+    elif ev.settled:
+        note = ""
+    else:
+        note = (
             '<p id="m-not-settled" style="color:#b00020">not settled within the time limit: the '
             "metrics are the last complete revolution's; give a longer time limit</p>"
         )
-    )
     return (
         '<table class="isl-metrics" style="border-collapse:collapse;font-size:13px">'
         + "".join(rows)

@@ -19,7 +19,8 @@ from .._params import Params
 from .._vocab import METRICS, RULES, check_name
 from ..store.layouts import FlatLayout
 from ..sweeps.run import run_options
-from .batch import Runner
+from ..units import to_si
+from .batch import Runner, warn_diagnosis
 from .results import ToleranceResult
 from .sampling import tolerance_draws, tolerance_widths
 from .spec import study_attrs, study_spec
@@ -34,21 +35,25 @@ PERCENTILES = (1.0, 50.0, 99.0)
 
 
 def check_spec(spec: Any) -> dict[str, tuple[float, float]]:
-    """{metric: (lo, hi)}; None for an open side (stored as ∓inf)."""
+    """{metric: (lo, hi)} [the metric's SI unit]; None for an open side
+    (stored as ∓inf); a side may be a quantity ("29.95 ms", a pint
+    Quantity), converted to the metric's unit."""
     if spec is None:
         return {}
     if not isinstance(spec, Mapping):
         raise TypeError(f"spec must be a mapping of metric -> (lo, hi), not {type(spec).__name__}")
     out = {}
     for name, limits in spec.items():
-        check_name("metric", name, METRIC_NAMES, "spec")
+        name = check_name("metric", name, METRIC_NAMES, "spec")
         where = f"spec[{name!r}]"
         try:
             lo, hi = limits
         except (TypeError, ValueError):
             raise TypeError(f"{where} must be a pair (lo, hi) [{METRICS[name].unit}]") from None
-        lo = -math.inf if lo is None else lo
-        hi = math.inf if hi is None else hi
+        # a quantity ("29.95 ms", a pint Quantity) in the metric's unit
+        unit = METRICS[name].unit
+        lo = -math.inf if lo is None else to_si(lo, unit, f"{where} lo", plausible=False)
+        hi = math.inf if hi is None else to_si(hi, unit, f"{where} hi", plausible=False)
         for side, v in (("lo", lo), ("hi", hi)):
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
                 raise TypeError(f"{where} {side} must be a real number or None, not {v!r}")
@@ -85,7 +90,10 @@ def summarise(metrics: Mapping[str, np.ndarray], feasible: np.ndarray):
 def variance_shares(columns: Mapping[str, np.ndarray], metrics: Mapping[str, np.ndarray], feasible):
     """pandas.DataFrame, a row per metric: each parameter's
     b_j² var(x_j) / var(y) from a least-squares linear fit y ≈ a + Σ b_j x_j
-    (numpy.linalg.lstsq) on the feasible samples with a finite y, and r2."""
+    (numpy.linalg.lstsq) on the feasible samples with a finite y, and r2
+    (= Σ shares + the cross terms Σ_{j≠k} b_j b_k cov(x_j, x_k) / var(y):
+    the shares add up to r2 only where the sample's parameters are
+    uncorrelated, on average for independent draws)."""
     import pandas as pd
 
     names = list(columns)
@@ -178,7 +186,10 @@ def tolerance(
     A draw that breaks a rule of the mechanism (the core's status code) is
     not an error: it counts as outside spec, under its rule's name in
     ``failures``. With until="settled", a draw that has not settled by the
-    time limit counts as "not_settled". The nominal design itself must be
+    time limit counts as "not_settled", one that completes no revolution
+    as "no_revolution". If no draw gives a result (none settled, none
+    completed a revolution, all refused by a rule), a warning says why and
+    the fix (e.g. "raise t_end"). The nominal design itself must be
     feasible (DesignError otherwise).
 
     store: a Zarr directory the samples and their metrics are written to
@@ -213,6 +224,7 @@ def tolerance(
         spec_ = study_spec("tolerance", p, drive, opts, columns)
         st = runner.open_store(store, "sample", columns, attrs, spec_)
     metrics = runner.run(columns, desc="tolerance", store=st)
+    warn_diagnosis("tolerance", metrics, opts, "samples")
     in_spec, failure = judge(metrics, limits, opts.until == "settled")
     feasible = metrics["status"] == 0
     ds = FlatLayout("sample", columns).dataset(metrics, attrs)

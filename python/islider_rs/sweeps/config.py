@@ -213,8 +213,12 @@ def _quoted(choices) -> str:
     return _or(f'"{c}"' for c in choices)
 
 
-def _unit(u: str) -> str:
-    return "-" if u == "1" else u
+def _unit(unit: str) -> str:
+    """A unit as the help and the examples write it, as it is typed (the
+    display vocabulary's input_text)."""
+    from ..display import input_text
+
+    return input_text(unit)
 
 
 def _param(name: str) -> str:
@@ -265,7 +269,7 @@ mu = 0.1           # ${mu}
 [drive]
 kind = "dc"        # ${kinds}
 vt = 60.0          # armature voltage [V]; also ${dc_others}
-# kind = "constant" takes omega [rad/s] (and kt, bm for the current);
+# kind = "constant_speed" takes omega [rad/s] (and kt, bm for the current);
 # kind = "pm" takes kt, bm, jm and iq, or speed_ref, kp, ki, iq_max.
 
 [options]

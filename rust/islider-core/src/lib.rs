@@ -18,13 +18,16 @@
 //! - [`model`]: the mechanism as functions of the design and θ:
 //!   - [`model::params`]: the design parameters (their table) and the feasibility rules;
 //!   - [`model::kinematics`]: stages, critical angles, x, φ, x_D and their θ-derivatives;
+//!   - [`model::pressure`]: the pressure cylinder's area and force p·A, the pressure for a force;
 //!   - [`model::dynamics`]: per-design constants, reduced mass M̂, M̂', V', friction;
+//!   - [`model::loads`]: every joint and contact force at a node, from its accelerations;
 //!   - [`model::inertia`]: the load inertia reflected to the motor shaft, its range;
 //!   - [`model::partition`]: the paper's coordinate-partitioning route to M̂ (reference);
 //! - [`design`]: around a design, outside a run:
 //!   - [`design::inverse`]: inverse design, the stops (d, e) for wanted dwell angles;
 //!   - [`design::cam`]: the standard cam rise laws the slider's motion is compared with;
-//!   - [`design::motor`]: motor limits and the margins of a design against them;
+//!   - [`design::motor`]: motor limits and the limits' utilisation by a design against them;
+//!   - [`design::load_limits`]: the ratings of the hardware and their utilisation by the loads;
 //! - [`solver`]: the state equation and its integration:
 //!   - [`solver::state`]: the integrated state, a node, a stage change, the sink;
 //!   - [`solver::rhs`]: the right-hand side of eq. (43) and one RK4 step;
@@ -33,6 +36,7 @@
 //!   - [`solver::step_limits`]: the limits a fixed step must respect;
 //! - [`metrics`]: the summary metrics, computed while a run streams past:
 //!   - [`metrics::table`]: the metric tables, their accuracy classes and columns;
+//!   - [`metrics::loads`]: the per-revolution load metrics (run option `loads`);
 //!   - [`metrics::revolution`]: the revolution being accumulated;
 //!   - [`metrics::settle`]: when a run counts as settled, and its settling time;
 //!   - [`metrics::run_level`]: the run's peaks with their times, the regen sum;

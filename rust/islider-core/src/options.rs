@@ -60,6 +60,11 @@ choice!(
         Spring = "spring",
         /// Hooke's law (beyond the paper): V = ½k(x − ls)² in stages 1 and 2.
         Hooke = "hooke",
+        /// A double-acting cylinder at the supply pressure pc with bore
+        /// `bore`: its force p·A (A = π bore²/4) resists any change from ls,
+        /// V = pA|x − ls| in stages 1 and 2; in the free slide it holds ls
+        /// while the axial force it takes is within ±pA (docs/model.md §4, §10).
+        Pressure = "pressure",
     }
 );
 
@@ -142,7 +147,7 @@ pub const SETTLE_TOL: f64 = 1e-9;
 /// none (and settle_tol may not be smaller).
 pub const SETTLE_NOISE: f64 = 4e-13;
 /// Band of the settling time: the one-revolution mean crank speed stays
-/// within ±2 % of its final value from `t_settle` on.
+/// within ±2 % of its final value from `t_speed_2pct` on.
 pub const SETTLE_BAND: f64 = 0.02;
 
 /// What kind of value an option takes.
@@ -358,6 +363,12 @@ options_table! {
     /// orbit [1].
     settle_tol ["1"]: f64 = SETTLE_TOL,
         "relative distance from the periodic orbit that counts as settled";
+    /// Compute the per-revolution load metrics (docs/metrics.md, "Loads"):
+    /// off by default (NaN), as they cost a batch its SIMD kernel — with
+    /// `loads` each design of a batch runs on the scalar path, which gives
+    /// `simulate`'s bits. The load channels of `simulate` are always there.
+    loads: bool = false,
+        "compute the load metrics (bearing, cylinder, guide and stop forces; off by default: NaN)";
     /// Relative accuracy target [1]: `Some(tol)` chooses each design's step
     /// for it ([`crate::run::step_choice`], docs/accuracy.md) and `dt` is not used;
     /// `None` (the default) runs the fixed step `dt`.
@@ -596,12 +607,13 @@ mod tests {
                 "locate_events",
                 "until",
                 "settle_tol",
+                "loads",
                 "tol"
             ]
         );
         assert_eq!((d.dt, d.settle_tol, d.tol), (DT, SETTLE_TOL, None));
         assert_eq!((d.cylinder, d.until), (Cylinder::Pneumatic, Until::TEnd));
-        assert!(d.locate_events);
+        assert!(d.locate_events && !d.loads);
         d.validate().unwrap();
         // each default set back by name gives the default again, and its
         // value is of the entry's kind
@@ -618,6 +630,7 @@ mod tests {
                 locate_events: false,
                 until: Until::Settled,
                 settle_tol: 1e-6,
+                loads: true,
                 tol: Some(1e-5),
             };
             o.set(name, v).unwrap();

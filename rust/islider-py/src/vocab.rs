@@ -17,7 +17,7 @@ use pyo3::types::{PyDict, PyList};
 /// "metrics": [(name, unit, long_name, definition, accuracy)], "accuracy":
 /// [(class, what it means)], "channels": [(name,
 /// unit, long_name)], "choices": {option or "cam_law": [names]}, "rules":
-/// [(code, name, condition, text, lhs, op, rhs)], "run_options": [(name,
+/// [(code, name, condition, text, lhs, op, rhs, fix)], "run_options": [(name,
 /// kind, unit, choices, text, default)]} (a number's unit, a choice's
 /// names; the default as Python has it, None for off).
 #[pyfunction]
@@ -56,7 +56,16 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let rules = PyList::empty(py);
     for r in RULES {
         let (lhs, op, rhs) = r.comparison();
-        rules.append((r.code(), r.name(), r.condition(), r.text(), lhs, op, rhs))?;
+        rules.append((
+            r.code(),
+            r.name(),
+            r.condition(),
+            r.text(),
+            lhs,
+            op,
+            rhs,
+            r.fix(),
+        ))?;
     }
     d.set_item("rules", rules)?;
     let opts = PyList::empty(py);
@@ -76,6 +85,38 @@ pub fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         limits.append((e.name, e.unit, e.metric, e.definition))?;
     }
     d.set_item("motor_limits", limits)?;
+    // the magnitudes a typed value can plausibly have, by kind
+    let plausible = PyList::empty(py);
+    for e in islider_core::vocab::PLAUSIBLE {
+        plausible.append((
+            e.kind,
+            e.unit,
+            e.names.to_vec(),
+            e.lo,
+            e.hi,
+            e.meant.to_vec(),
+        ))?;
+    }
+    d.set_item("plausible", plausible)?;
+    // names renamed to say what they are: (old, new), read for one release
+    // with a deprecation warning (the metrics', and the motor check's columns)
+    let renamed = PyList::empty(py);
+    for (old, new) in islider_core::metrics::table::RENAMED {
+        renamed.append((*old, *new))?;
+    }
+    let limit_names = islider_core::design::motor::LIMITS.iter().map(|e| e.name);
+    for name in limit_names.chain([islider_core::design::motor::ENVELOPE]) {
+        renamed.append((
+            format!("{}{name}", islider_core::design::motor::FORMER_PREFIX),
+            islider_core::design::motor::utilisation_column(name),
+        ))?;
+    }
+    d.set_item("renamed", renamed)?;
+    let loads = PyList::empty(py);
+    for e in islider_core::design::load_limits::LOAD_LIMITS {
+        loads.append((e.name, e.unit, e.metrics.to_vec(), e.definition))?;
+    }
+    d.set_item("load_limits", loads)?;
     Ok(d)
 }
 

@@ -16,7 +16,7 @@ use crate::metrics::table::{Metrics, N_METRICS};
 use crate::model::dynamics::Model;
 use crate::model::params::{Params, FIELDS};
 use crate::options::MAX_STEPS;
-use crate::run::simulate::{simulate_metrics, stamp, RunSpec};
+use crate::run::simulate::{run_status, simulate_metrics, stamp, RunSpec};
 use crate::run::step_choice::{self, Plan};
 use crate::series::record::Record;
 use rayon::prelude::*;
@@ -218,7 +218,7 @@ pub fn run_batch_recording(
                 let row = &mut rows[j * N_METRICS..(j + 1) * N_METRICS];
                 match r {
                     Ok(m) => {
-                        st[j] = 0;
+                        st[j] = run_status(&m);
                         row.copy_from_slice(&m.to_array());
                     }
                     Err(e) => {
@@ -233,8 +233,9 @@ pub fn run_batch_recording(
 /// Run a group of at most one SIMD width of models at the fixed step of
 /// `spec`, metrics only: in lockstep, or (a nearly empty group costs a
 /// whole vector pass) on the scalar path, which computes the same bits.
+/// The load metrics (option `loads`) are computed on the scalar path only.
 fn run_models(models: &[Model], spec: &RunSpec) -> Vec<Result<Metrics>> {
-    if 2 * models.len() < Isa::current().lanes() {
+    if spec.opts.loads || 2 * models.len() < Isa::current().lanes() {
         models
             .iter()
             .map(|m| simulate_metrics(m, &spec.drive, &spec.opts))
@@ -349,7 +350,7 @@ fn run_batch_tol(
         }
         match plan.result() {
             Ok((m, _)) => {
-                status[i] = 0;
+                status[i] = run_status(&m);
                 row.copy_from_slice(&m.to_array());
             }
             Err(e) => status[i] = e.rule.code(),
@@ -375,18 +376,13 @@ pub fn check_threads(threads: usize) -> Result<usize> {
     Ok(threads)
 }
 
-/// Check that a design table is consistent (column lengths broadcast).
+/// Check that a design table is consistent (column lengths broadcast, as
+/// numpy's do: a length-1 column with any length, an empty one giving an
+/// empty batch); the batch's length.
 pub fn check_lengths(columns: &[(usize, &[f64])]) -> Result<usize> {
     let mut n = 1usize;
     for (field, col) in columns {
         let l = col.len();
-        if l == 0 {
-            return Err(Error::new(
-                FIELDS[*field],
-                Rule::BadOption,
-                format!("designs['{}'] is empty", FIELDS[*field]),
-            ));
-        }
         if l != 1 {
             if n != 1 && n != l {
                 return Err(Error::new(

@@ -4,10 +4,12 @@
 //! accumulators.
 
 use crate::metrics::ledger::LedgerTrack;
+use crate::metrics::loads::cylinder_condition;
 use crate::metrics::revolution::Open;
 use crate::metrics::run_level::{Regen, RunPeak};
 use crate::metrics::settle::{SettleRule, Settling};
 use crate::metrics::table::{Metrics, RevStats, N_REV};
+use crate::model::dynamics::Model;
 use crate::solver::state::{ix, power_back, Event, Point, Sink};
 use std::f64::consts::TAU;
 
@@ -24,6 +26,8 @@ pub struct MetricsSink {
     current_run: RunPeak,
     regen: Regen,
     ledger: LedgerTrack,
+    /// The model whose loads the load metrics take in (run option `loads`).
+    loads: Option<Model>,
 }
 
 impl Default for MetricsSink {
@@ -45,7 +49,14 @@ impl MetricsSink {
             current_run: RunPeak::NONE,
             regen: Regen::default(),
             ledger: LedgerTrack::default(),
+            loads: None,
         }
+    }
+
+    /// Also take in the loads of `model` at every node (the load metrics).
+    pub fn with_loads(mut self, model: &Model) -> Self {
+        self.loads = Some(*model);
+        self
     }
 
     /// The regen sum's state (for a batch's vector path).
@@ -116,9 +127,18 @@ impl MetricsSink {
             m.avg = RevStats::from_array(&avg);
             m.run.revolutions = n;
             m.run.settled = if self.settling.settled { 1.0 } else { 0.0 };
-            m.run.t_settle = self.settling.t_settle();
+            m.run.t_speed_2pct = self.settling.t_speed_2pct();
         }
         m
+    }
+}
+
+/// A node into the open revolution, its loads too when `loads` is given.
+#[inline(always)]
+fn observe(open: &mut Open, loads: Option<&Model>, pt: &Point) {
+    open.observe(pt);
+    if let Some(model) = loads {
+        open.loads.observe(pt.t, pt.stage, &pt.loads(model));
     }
 }
 
@@ -130,7 +150,7 @@ impl Sink for MetricsSink {
         }
         self.observe_run(pt);
         if let Some(open) = self.open.as_mut() {
-            open.observe(pt);
+            observe(open, self.loads.as_ref(), pt);
         }
     }
 
@@ -143,13 +163,16 @@ impl Sink for MetricsSink {
         self.observe_run(after);
         let mut closed = None;
         if let Some(open) = self.open.as_mut() {
-            open.observe(before);
+            observe(open, self.loads.as_ref(), before);
             if ev.from_stage == 1 || ev.from_stage == 2 {
                 open.dwell[(ev.from_stage - 1) as usize] += ev.t - open.seg_t0;
             }
             open.seg_t0 = ev.t;
             if ev.revolution_start {
-                let stats = open.close(before, TAU, self.regen.total);
+                let mut stats = open.close(before, TAU, self.regen.total);
+                if let Some(model) = &self.loads {
+                    cylinder_condition(&mut stats, model);
+                }
                 for (s, v) in self.sum.iter_mut().zip(stats.to_array().iter()) {
                     *s += v;
                 }
@@ -167,7 +190,7 @@ impl Sink for MetricsSink {
             self.open = Some(Open::start(after, self.regen.total));
         }
         if let Some(open) = self.open.as_mut() {
-            open.observe(after);
+            observe(open, self.loads.as_ref(), after);
             open.take_event(ev);
         }
     }

@@ -21,6 +21,7 @@ use crate::error::check_nonnegative;
 use crate::error::{Error, Result, Rule};
 use crate::model::kinematics::{kin_free, kin_stop, Geometry, Kin, KinT, Stage};
 use crate::model::params::Params;
+use crate::model::pressure::cylinder_force;
 pub use crate::options::Cylinder;
 use crate::options::Mechanism;
 use crate::simd::lanes::{Real, F};
@@ -111,13 +112,15 @@ pub struct Consts<R> {
     pub g: R,
     pub k: R,
     pub gr: R,
+    /// The pressure cylinder's force p·A = pc π bore²/4 [N] ([`cylinder_force`]).
+    pub pa: R,
 }
 
 macro_rules! consts_fields {
     ($m:ident) => {
         $m!(
             l1, l2, l3, ls, big_l, l1_over_l, l23, cd, ce, i0, i2, i3, is12, a2, a3, gm1h, fric,
-            m1, m2, ms, m3, m4, g, k, gr
+            m1, m2, ms, m3, m4, g, k, gr, pa
         )
     };
 }
@@ -387,13 +390,24 @@ fn spring_p<R: Real>(c: &Consts<R>, cyl: Cylinder, stage: R, k: &KinT<R>) -> R {
         // eq. (39): −k x x' in stage 1, +k x x' in stage 2
         Cylinder::Spring => R::select(stage.eq(R::splat(1.0)), -c.k, c.k) * k.x * k.x_p,
         Cylinder::Hooke => c.k * (k.x - c.ls) * k.x_p,
+        // pA (ls − x) in stage 1 (x ≤ ls), pA (x − ls) in stage 2 (x ≥ ls)
+        Cylinder::Pressure => R::select(stage.eq(R::splat(1.0)), -c.pa, c.pa) * k.x_p,
     }
 }
 
 /// Generalized friction force on θ in the free slide [N m]:
-/// −μ m4 g tanh(x_D' θ̇ / v_ε) x_D' (zero while the slider is held, x_D' = 0).
+/// −μ m4 g tanh(x_D' θ̇ / v_ε) x_D' (zero while the slider is held, x_D' = 0):
+/// the slider's friction force ([`friction_force`]) times x_D'.
 #[inline(always)]
 pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
+    friction_force(c, k, omega) * k.xd_p
+}
+
+/// The guide's friction force on the slider along x [N]:
+/// −μ m4 g tanh(ẋ_D / v_ε), ẋ_D = x_D' θ̇ (the model's normal force m4 g,
+/// docs/model.md §4; 0 while the slider is held).
+#[inline(always)]
+pub fn friction_force<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
     let z = k.xd_p * omega * R::splat(1.0 / V_EPS);
     // tanh z rounds to ±1 for |z| ≥ 20, and a held slider (x_D' = 0) feels
     // none: when every lane is one or the other, skip the polynomial (the
@@ -404,17 +418,19 @@ pub fn friction<R: Real>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
     } else {
         R::select(z.lt(R::splat(0.0)), R::splat(-1.0), R::splat(1.0))
     };
-    -c.fric * th * k.xd_p
+    -c.fric * th
 }
 
-/// [`friction`] for lanes of class `C` (see [`class`]): a held slider
-/// (x_D' = 0) feels none, −0 exactly as [`friction`] gives it.
+/// [`friction`] and [`friction_force`] for lanes of class `C` (see
+/// [`class`]): a held slider (x_D' = 0) feels none, −0 exactly as
+/// [`friction`] gives it. Returns (generalized force on θ, force on the slider).
 #[inline(always)]
-pub fn friction_in<R: Real, const C: u8>(c: &Consts<R>, k: &KinT<R>, omega: R) -> R {
+pub fn friction_in<R: Real, const C: u8>(c: &Consts<R>, k: &KinT<R>, omega: R) -> (R, R) {
     if C == class::HELD {
-        R::splat(-0.0)
+        (R::splat(-0.0), R::splat(-0.0))
     } else {
-        friction(c, k, omega)
+        let f = friction_force(c, k, omega);
+        (f * k.xd_p, f)
     }
 }
 
@@ -475,6 +491,7 @@ impl Model {
             g: p.g,
             k: p.k,
             gr: p.gr,
+            pa: cylinder_force(p.pc, p.bore),
         };
         Ok(Model {
             geom,
@@ -530,6 +547,8 @@ impl Model {
             (Cylinder::Spring, 1) => 0.5 * kk * (ls * ls - k.x * k.x),
             (Cylinder::Spring, _) => 0.5 * kk * (k.x * k.x - ls * ls),
             (Cylinder::Hooke, _) => 0.5 * kk * (k.x - ls) * (k.x - ls),
+            (Cylinder::Pressure, 1) => p.pa * (ls - k.x),
+            (Cylinder::Pressure, _) => p.pa * (k.x - ls),
         };
         p.g * (p.m1 * y1 + p.m2 * y2 + p.ms * ys + p.m3 * y3) + vk
     }
