@@ -26,7 +26,7 @@ use crate::run::simulate::RunSpec;
 use crate::series::record::Record;
 use crate::simd::lanes::{build, Mask, Real, F};
 use crate::simd::maths::sin_cos;
-use crate::solver::rhs::{rhs_in, Shared};
+use crate::solver::rhs::{rhs_in, rk4_in, Shared};
 use crate::solver::state::{ix, lane_state, power_back, Point, Sink, State, NY};
 use crate::solver::stepper::{diverged, FullStep, Lane, Stepper};
 
@@ -390,26 +390,10 @@ pub(super) fn step<const N: usize, const C: u8, K: LaneOps<N>>(
     to: &mut Node<N>,
 ) -> NodeSample<N> {
     let hv = F::splat(h);
-    // the RK4 step out of line, the one instance of `rk4_in` for these
-    // lanes and this class (the landing's steps call it too): inlined here
-    // as well, it had two callers, and LLVM left its `array::from_fn`s out
-    // of line, compiled without the kernel's FMA (a call of software fma
-    // per lane); loops instead of `from_fn` were vectorised across the
-    // state's components, with gathers and scatters (2.5x slower)
-    // (written straight into the new node: no copy of the arrays)
-    K::rk4(
-        C,
-        c,
-        sh,
-        stage,
-        &from.y,
-        from.sc,
-        &from.comp,
-        &from.k1,
-        hv,
-        &mut to.y,
-        &mut to.comp,
-    );
+    // the RK4 step inlined here (the landing's `rk4_lanes` is another
+    // instance: with `build!`, nothing of it is left out of line)
+    (to.y, to.comp) =
+        rk4_in::<F<N>, MB, C>(c, sh, stage, &from.y, from.sc, &from.comp, &from.k1, hv);
     let sc1 = sin_cos(to.y[ix::THETA]);
     let (k1_full, aux) = rhs_in::<F<N>, MB, C>(c, sh, stage, &to.y, sc1);
     let kin = &aux.red.kin;
