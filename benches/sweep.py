@@ -88,14 +88,15 @@ def main() -> None:
     import reference_model as ref
 
     k = args.scipy_designs
-    t0 = time.perf_counter()
-    for i in range(k):
-        p = base.replace(**{name: float(col[i]) for name, col in designs.items()}).to_dict()
-        ref.simulate_dc(p, kw["t_end"], cylinder="spring", impact="plastic", grid_dt=kw["dt"])
-    per_design = (time.perf_counter() - t0) / k
-    out["scipy_seconds_per_design"] = per_design
-    out["scipy_extrapolated_seconds_1t"] = per_design * n
-    out["speedup_vs_scipy_2t"] = per_design * n / out["seconds_2t"]
+    if k > 0:  # --scipy-designs 0 skips the reference
+        t0 = time.perf_counter()
+        for i in range(k):
+            p = base.replace(**{name: float(col[i]) for name, col in designs.items()}).to_dict()
+            ref.simulate_dc(p, kw["t_end"], cylinder="spring", impact="plastic", grid_dt=kw["dt"])
+        per_design = (time.perf_counter() - t0) / k
+        out["scipy_seconds_per_design"] = per_design
+        out["scipy_extrapolated_seconds_1t"] = per_design * n
+        out["speedup_vs_scipy_2t"] = per_design * n / out["seconds_2t"]
     out["cpu"] = os.cpu_count()
     print(json.dumps({k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}))
 

@@ -56,7 +56,7 @@ fn main() {
         hash = (hash ^ v.to_bits()).wrapping_mul(0x100_0000_01b3);
     }
     let bad = status.iter().filter(|&&s| s != 0).count();
-    let [lanes, continued, refined, scalar] = islider_core::batch::landing::counts();
+    let [lanes, continued, refined, scalar, packed] = islider_core::batch::landing::counts();
     println!(
         "kernel {:?} threads {threads}: {best:.4} s, {:.2} M RK4 steps/s, {:.1} ns/step/core, hash {hash:016x}, {bad} failed",
         (Isa::current().name(), Isa::current().lanes()),
@@ -65,9 +65,10 @@ fn main() {
     );
     let per_run = |v: u64| v / repeat as u64;
     println!(
-        "crossings a run: {} landed in the lanes ({} continued by the scalar path), {} refined, {} scalar alone",
+        "crossings a run: {} landed in the lanes ({} continued by the scalar path; {} given to a pack of 4), {} refined, {} scalar alone",
         per_run(lanes),
         per_run(continued),
+        per_run(packed),
         per_run(refined),
         per_run(scalar)
     );

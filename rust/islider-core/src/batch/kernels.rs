@@ -163,7 +163,7 @@ macro_rules! kernel {
                 e: &Ends<$n>,
                 stage: F<$n>,
                 t: (f64, f64),
-            ) -> [Landed; $n] {
+            ) -> ([Landed; $n], usize) {
                 land_group::<$n, Self, $pack>(lanes_in, c, sh, steppers, lanes, sinks, e, stage, t)
             }
         }
@@ -219,7 +219,7 @@ macro_rules! kernel {
                 e: &Ends<$n>,
                 stage: F<$n>,
                 t: (f64, f64),
-            ) -> [Landed; $n] {
+            ) -> ([Landed; $n], usize) {
                 // SAFETY: as above.
                 unsafe { Self::land_in(lanes_in, c, sh, steppers, lanes, sinks, e, stage, t) }
             }

@@ -104,9 +104,10 @@ pub(super) enum Landed {
 
 /// Crossings of every batch run so far: landed in the lanes (of them,
 /// continued by the scalar path after a second crossing), refined by the
-/// scalar path, and taken by the scalar path alone (fewer than
-/// [`LANES_MIN`] lanes crossing in the step, or `locate_events = false`).
-static COUNTS: [AtomicU64; 4] = [const { AtomicU64::new(0) }; 4];
+/// scalar path, taken by the scalar path alone (fewer than [`LANES_MIN`]
+/// lanes crossing in the step, or `locate_events = false`), and of those
+/// given to the lanes, how many in a pack of [`PACK`].
+static COUNTS: [AtomicU64; 5] = [const { AtomicU64::new(0) }; 5];
 
 /// One group's crossings, by how they were landed (see [`counts`]).
 #[derive(Clone, Copy, Debug, Default)]
@@ -115,12 +116,19 @@ pub(super) struct Tally {
     pub continued: u64,
     pub refined: u64,
     pub scalar: u64,
+    pub packed: u64,
 }
 
 impl Tally {
     /// Add the group's figures to the process-wide ones.
     pub fn publish(&self) {
-        let v = [self.lanes, self.continued, self.refined, self.scalar];
+        let v = [
+            self.lanes,
+            self.continued,
+            self.refined,
+            self.scalar,
+            self.packed,
+        ];
         for (c, v) in COUNTS.iter().zip(v) {
             if v > 0 {
                 c.fetch_add(v, Ordering::Relaxed);
@@ -131,9 +139,9 @@ impl Tally {
 
 /// The crossings of every batch run in this process so far: [landed in
 /// the lanes, of them continued by the scalar path, refined by the scalar
-/// path, taken by the scalar path alone] (a diagnostic for the examples and
-/// benchmarks).
-pub fn counts() -> [u64; 4] {
+/// path, taken by the scalar path alone, given to the lanes in a pack] (a
+/// diagnostic for the examples, benchmarks and tests).
+pub fn counts() -> [u64; 5] {
     std::array::from_fn(|i| COUNTS[i].load(Ordering::Relaxed))
 }
 
@@ -141,7 +149,8 @@ pub fn counts() -> [u64; 4] {
 /// when at most that many cross, in the group's width (ops `L`) else.
 /// `c`: the group's constants, as lanes and per lane; `sinks`: the
 /// group's, and spares for a pack's unused lanes. A lane computes the same
-/// bits in either (its numbers, lane-wise operations).
+/// bits in either (its numbers, lane-wise operations). Also returns how
+/// many lanes went into a pack (0: the group's width).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn land_group<const N: usize, L: LaneOps<N>, P: LaneOps<PACK>>(
@@ -154,12 +163,13 @@ pub(super) fn land_group<const N: usize, L: LaneOps<N>, P: LaneOps<PACK>>(
     e: &Ends<N>,
     stage: F<N>,
     t: (f64, f64),
-) -> [Landed; N] {
+) -> ([Landed; N], usize) {
     let count = (0..N).filter(|&i| lanes_in.get(i)).count();
     if PACK >= N || count > PACK || count == 0 {
         let st: [&Stepper; N] = steppers.each_ref();
         let mut sk: [&mut MetricsSink; N] = sinks.each_mut();
-        return land::<N, L, MetricsSink>(lanes_in, c, sh, &st, lanes, &mut sk, e, stage, t);
+        let landed = land::<N, L, MetricsSink>(lanes_in, c, sh, &st, lanes, &mut sk, e, stage, t);
+        return (landed, 0);
     }
     // the lanes that cross, in order; the pack's unused lanes repeat the
     // first (the same numbers: nothing new to fail on), and are not landed
@@ -221,7 +231,7 @@ pub(super) fn land_group<const N: usize, L: LaneOps<N>, P: LaneOps<PACK>>(
         lanes[idx[s]] = ln[s];
         out[idx[s]] = landed[s];
     }
-    out
+    (out, count)
 }
 
 /// Land the crossings of the lanes in `lanes_in`, whose grid step from t to

@@ -222,7 +222,7 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
             in_lanes.set(i, true);
             n_cross += 1;
         }
-        let landed = if opts.locate_events && n_cross >= LANES_MIN {
+        let (landed, packed) = if opts.locate_events && n_cross >= LANES_MIN {
             let ends = Ends {
                 y0: &now.y,
                 comp0: &now.comp,
@@ -243,8 +243,9 @@ pub(super) fn run_lockstep<const N: usize, K: Kernel<N>>(
                 (t, t_next),
             )
         } else {
-            [Landed::Not; N]
+            ([Landed::Not; N], 0)
         };
+        tally.packed += packed as u64;
         for i in 0..N {
             if !in_lanes.get(i) {
                 continue;
@@ -452,7 +453,7 @@ pub(super) trait Kernel<const N: usize>: LaneOps<N> {
         e: &Ends<N>,
         stage: F<N>,
         t: (f64, f64),
-    ) -> [Landed; N];
+    ) -> ([Landed; N], usize);
 }
 
 /// Per-lane running extremes of the metrics' samples (see [`MetricsSink`]).

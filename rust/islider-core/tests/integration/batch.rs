@@ -643,8 +643,13 @@ fn crossings_landed_in_the_lanes_are_the_scalar_paths() {
         }
     }
     let after = counts();
-    let d: Vec<u64> = (0..4).map(|j| after[j] - before[j]).collect();
-    println!("landed in the lanes, continued, refined, scalar alone: {d:?}");
+    let d: Vec<u64> = (0..5).map(|j| after[j] - before[j]).collect();
+    println!("landed in the lanes, continued, refined, scalar alone, packed: {d:?}");
     // other tests' batches only add to the counts
     assert!(d[0] > 0 && d[1] > 0 && d[2] > 0, "{d:?}");
+    // landings both in packs of PACK lanes and in the group's width, where
+    // the group is wider than a pack (not the portable kernel's 4 lanes)
+    if islider_core::batch::isa::Isa::current().lanes() > islider_core::batch::landing::PACK {
+        assert!(d[4] > 0 && d[0] + d[2] > d[4], "{d:?}");
+    }
 }
