@@ -25,10 +25,10 @@ use crate::solver::stepper::{FullStep, Lane, Stepper};
 
 /// The vector parts of the landing for lanes of type `$ty` ($n lanes),
 /// compiled out of line with the target features `$feat`: one RK4 step
-/// and one right-hand side of each stage class ([`LaneOps`]). The grid
-/// step calls the same `rk4_lanes`: one instance of `rk4_in` per lane
-/// type and class (with two, LLVM left its `array::from_fn`s out of line,
-/// compiled without the kernel's FMA).
+/// and one right-hand side of each stage class ([`LaneOps`]). (The grid
+/// step inlines its own `rk4_in`; with the arrays written by
+/// [`crate::simd::lanes::build`], neither instance leaves anything out of
+/// line.)
 macro_rules! lane_ops {
     ($ty:ident, $n:literal $(, $feat:literal)?) => {
         impl $ty {
@@ -133,7 +133,7 @@ macro_rules! kernel {
                 h: f64,
                 to: &mut Node<$n>,
             ) -> NodeSample<$n> {
-                step::<$n, C, Self>(c, sh, stage, from, h, to)
+                step::<$n, C>(c, sh, stage, from, h, to)
             }
 
             $(#[target_feature(enable = $feat)])?

@@ -1,11 +1,13 @@
-//! The stage changes of a lockstep group, landed in its lanes: every lane
-//! whose grid step crossed a segment bound is located, landed, mapped and
+//! The stage changes of a lockstep group, landed in its lanes: when two or
+//! more lanes' grid step crossed a segment bound ([`LANES_MIN`]; a lone
+//! crossing goes to the scalar path), they are located, landed, mapped and
 //! finished at once, masked, with the scalar stepper's algorithm and bits
 //! (`solver::stepper`: the quintic Hermite fraction, RK4 over it, the shift
-//! onto θb, the impact map, the rest of the step); a lane that needs more
-//! (a landing to refine by Newton, a second crossing in the step, a state
-//! that is not finite) is left to the scalar path, from where the vector
-//! left it, and counted.
+//! onto θb, the impact map, the rest of the step) — in a pack of [`PACK`]
+//! lanes when at most that many cross ([`land_group`]), in the group's
+//! width else; a lane that needs more (a landing to refine by Newton, a
+//! second crossing in the step, a state that is not finite) is left to the
+//! scalar path, from where the vector left it, and counted.
 //!
 //! The right-hand sides and RK4 steps run in the vector, in the formulas
 //! of the crossing lanes' stage class (the other lanes compute a crossing
@@ -23,15 +25,17 @@ use crate::solver::events::{crossing, landing_ok, landing_shift, shift_landing};
 use crate::solver::rhs::Shared;
 use crate::solver::state::{ix, lane_state, AuxT, Sink, State, NY};
 use crate::solver::stepper::{FullStep, Lane, Stepper};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Components of the state a batch carries (see [`ix::CHECK_STATE`]).
 pub(super) const MB: usize = ix::CHECK_STATE;
 
 /// The least number of a group's lanes crossing in one step for the
-/// vector to land them: one lane's landing costs about as much in the
-/// scalar path as in a vector of two registers' lanes, so a lone crossing
-/// stays scalar (the same bits either way).
+/// vector to land them: a lone crossing stays scalar (the same bits either
+/// way), since landing it in a pack of [`PACK`] cost more instructions
+/// than the scalar path (callgrind, AVX2, 64 canonical designs at
+/// dt = 1e-3: 42.0 M against 41.5 M).
 pub const LANES_MIN: usize = 2;
 
 /// The lanes of a packed landing: a step in which at most this many of a
@@ -119,8 +123,14 @@ pub(super) struct Tally {
     pub packed: u64,
 }
 
+thread_local! {
+    /// [`COUNTS`] of the groups run on this thread.
+    static HERE: Cell<[u64; 5]> = const { Cell::new([0; 5]) };
+}
+
 impl Tally {
-    /// Add the group's figures to the process-wide ones.
+    /// Add the group's figures to the process-wide ones and to this
+    /// thread's.
     pub fn publish(&self) {
         let v = [
             self.lanes,
@@ -134,7 +144,21 @@ impl Tally {
                 c.fetch_add(v, Ordering::Relaxed);
             }
         }
+        HERE.with(|h| {
+            let mut a = h.get();
+            for (a, v) in a.iter_mut().zip(v) {
+                *a += v;
+            }
+            h.set(a);
+        });
     }
+}
+
+/// [`counts`] of the groups run on the calling thread only (a test that
+/// runs its batch on a one-thread pool of its own reads its own figures
+/// there, whatever other tests run beside it).
+pub fn counts_here() -> [u64; 5] {
+    HERE.with(Cell::get)
 }
 
 /// The crossings of every batch run in this process so far: [landed in
@@ -172,7 +196,9 @@ pub(super) fn land_group<const N: usize, L: LaneOps<N>, P: LaneOps<PACK>>(
         return (landed, 0);
     }
     // the lanes that cross, in order; the pack's unused lanes repeat the
-    // first (the same numbers: nothing new to fail on), and are not landed
+    // first lane's values and are not in the pack's mask: `land` treats
+    // them as lanes that did not cross (lane-wise, they touch no other
+    // lane's numbers) and never writes them back
     let mut idx = [0usize; PACK];
     let mut k = 0;
     for i in 0..N {

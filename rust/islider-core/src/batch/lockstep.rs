@@ -382,7 +382,7 @@ pub(super) struct NodeSample<const N: usize> {
 /// side at the new node; returns the new node's samples (computing only
 /// what the lockstep loop reads).
 #[inline(always)]
-pub(super) fn step<const N: usize, const C: u8, K: LaneOps<N>>(
+pub(super) fn step<const N: usize, const C: u8>(
     c: &Consts<F<N>>,
     sh: &Shared,
     stage: F<N>,
@@ -441,7 +441,10 @@ pub(super) trait Kernel<const N: usize>: LaneOps<N> {
         n_events: usize,
     ) -> Result<(), Error>;
 
-    /// [`crate::batch::landing::land`] into metrics sinks.
+    /// [`crate::batch::landing::land_group`] into metrics sinks: the
+    /// crossings of `lanes_in` landed in a pack of
+    /// [`crate::batch::landing::PACK`] lanes or in the group's width;
+    /// returns what became of each lane and how many went into a pack.
     #[allow(clippy::too_many_arguments)]
     fn land(
         lanes_in: Mask<N>,

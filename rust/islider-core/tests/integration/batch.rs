@@ -607,7 +607,13 @@ fn nan_row(row: &[f64]) -> bool {
 /// 0.09 rad between the stops, crossed within one step).
 #[test]
 fn crossings_landed_in_the_lanes_are_the_scalar_paths() {
-    use islider_core::batch::landing::counts;
+    use islider_core::batch::landing::counts_here;
+    // the batch on a one-thread pool of this test's own: its thread's
+    // counts are this test's alone (other tests run beside it)
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
     let mut designs = Vec::new();
     for e in [0.155, 0.158, 0.159] {
         for ms in [0.3, 0.5, 0.7] {
@@ -621,7 +627,7 @@ fn crossings_landed_in_the_lanes_are_the_scalar_paths() {
             }
         }
     }
-    let before = counts();
+    let before = pool.install(counts_here);
     for dt in [1e-3, 4e-3] {
         let s = RunSpec {
             opts: RunOptions {
@@ -631,7 +637,7 @@ fn crossings_landed_in_the_lanes_are_the_scalar_paths() {
             },
             ..spec()
         };
-        let (out, status) = run(&designs, &s);
+        let (out, status) = pool.install(|| run(&designs, &s));
         for (i, p) in designs.iter().enumerate() {
             let (st, m) = s.run_design(p);
             assert_eq!(status[i], st, "dt {dt} design {i}");
@@ -642,10 +648,9 @@ fn crossings_landed_in_the_lanes_are_the_scalar_paths() {
             );
         }
     }
-    let after = counts();
+    let after = pool.install(counts_here);
     let d: Vec<u64> = (0..5).map(|j| after[j] - before[j]).collect();
     println!("landed in the lanes, continued, refined, scalar alone, packed: {d:?}");
-    // other tests' batches only add to the counts
     assert!(d[0] > 0 && d[1] > 0 && d[2] > 0, "{d:?}");
     // landings both in packs of PACK lanes and in the group's width, where
     // the group is wider than a pack (not the portable kernel's 4 lanes)
