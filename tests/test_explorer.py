@@ -530,11 +530,12 @@ def served():
         root.removeHandler(records)
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
-def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
-    from playwright.sync_api import expect, sync_playwright
+@contextlib.contextmanager
+def _browser_page(url):
+    """A page of a headless Chromium at ``url``, and the list its console
+    errors and uncaught exceptions are added to as they come."""
+    from playwright.sync_api import sync_playwright
 
-    url, records = served
     errors: list[str] = []
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
@@ -543,78 +544,83 @@ def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(url)
-            right = page.locator("#m-dwell_right")
-            p0 = isl.Params()
-            r0 = isl.simulate(p0, isl.DcMotor(), **RUN)
-            expect(right).to_have_text(
-                units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000
-            )
-
-            # move the d slider by the keyboard: one step to the right (one change
-            # reaches the server, so the box shows the value the page computed for)
-            handle = page.locator(".isl-slider-d .noUi-handle")
-            handle.focus()
-            handle.press("ArrowRight")
-            d_box = page.locator(".isl-text-d input")
-            expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
-            d = units.parse_typed(d_box.input_value(), "d", "m")
-            assert d > p0.d
-            r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
-            expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
-            assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
-            # ... and the page's drawing moved with it: its right stop's face at l1 + d and
-            # the slider's D where isl.kinematics puts it at the angle shown (θ = 60°)
-            want = _points_of_the_model(p0.replace(d=d), math.radians(60))[0]
-            page.wait_for_function(
-                """([face, xd]) => {
-                  const get = (n) => Bokeh.documents[0].get_model_by_name('isl-mech-' + n).data;
-                  const w = get('slider').w[0];
-                  return Math.abs(get('stops').left[0] - w / 2 - face) < 1e-9
-                    && Math.abs(get('joints').x[4] - xd) < 1e-9;
-                }""",
-                arg=[1e3 * (p0.l1 + d), float(want["D"][0])],
-                timeout=10_000,
-            )
-
-            # an infeasible stop: the rule's text, from the core's table
-            code = int(
-                isl.simulate_batch(p0, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][
-                    0
-                ]
-            )
-            d_box.fill("300")
-            d_box.press("Enter")
-            problem = page.locator(".isl-problem")
-            expect(problem).to_contain_text(isl.RULES[code].text, timeout=10_000)
-            expect(page.locator("#m-dwell_right")).to_have_count(0, timeout=10_000)
-
-            # typed nonsense: a message in the page, nothing in the server's log
-            d_box.fill("abc")
-            d_box.press("Enter")
-            expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
-            d_box.fill("151")
-            d_box.press("Enter")
-            # a negative cylinder mass: the core's message for it (k, the spring, is
-            # disabled for the pneumatic cylinder)
-            with pytest.raises(isl.DesignError) as refused:
-                isl.Params(ms=-5.0)
-            ms_box = page.locator(".isl-text-ms input")
-            ms_box.fill("-5")
-            ms_box.press("Enter")
-            core_text = " ".join(str(refused.value).split())
-            expect(problem).to_contain_text(state.in_shown_units(core_text), timeout=10_000)
-            expect(page.locator(".isl-text-k input")).to_be_disabled()
-
-            # back to a good design: the metrics return
-            ms_box.fill(f"{p0.ms:g}")
-            ms_box.press("Enter")
-            r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
-            expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
-            shot = tmp_path / "explorer.png"
-            page.screenshot(path=str(shot), full_page=True)
-            assert shot.stat().st_size > 20_000
+            yield page, errors
         finally:
             browser.close()
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+def test_in_a_browser_the_d_slider_the_rule_and_bad_input(served, tmp_path):
+    from playwright.sync_api import expect
+
+    url, records = served
+    with _browser_page(url) as (page, errors):
+        right = page.locator("#m-dwell_right")
+        p0 = isl.Params()
+        r0 = isl.simulate(p0, isl.DcMotor(), **RUN)
+        expect(right).to_have_text(units.show(r0.metrics["dwell_right"], "s", 6), timeout=30_000)
+
+        # move the d slider by the keyboard: one step to the right (one change
+        # reaches the server, so the box shows the value the page computed for)
+        handle = page.locator(".isl-slider-d .noUi-handle")
+        handle.focus()
+        handle.press("ArrowRight")
+        d_box = page.locator(".isl-text-d input")
+        expect(d_box).not_to_have_value(f"{p0.d * 1e3:.6g}", timeout=10_000)
+        d = units.parse_typed(d_box.input_value(), "d", "m")
+        assert d > p0.d
+        r = isl.simulate(p0.replace(d=d), isl.DcMotor(), **RUN)
+        expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
+        assert r.metrics["dwell_right"] != r0.metrics["dwell_right"]
+        # ... and the page's drawing moved with it: its right stop's face at l1 + d and
+        # the slider's D where isl.kinematics puts it at the angle shown (θ = 60°)
+        want = _points_of_the_model(p0.replace(d=d), math.radians(60))[0]
+        page.wait_for_function(
+            """([face, xd]) => {
+              const get = (n) => Bokeh.documents[0].get_model_by_name('isl-mech-' + n).data;
+              const w = get('slider').w[0];
+              return Math.abs(get('stops').left[0] - w / 2 - face) < 1e-9
+                && Math.abs(get('joints').x[4] - xd) < 1e-9;
+            }""",
+            arg=[1e3 * (p0.l1 + d), float(want["D"][0])],
+            timeout=10_000,
+        )
+
+        # an infeasible stop: the rule's text, from the core's table
+        code = int(
+            isl.simulate_batch(p0, {"d": [0.3]}, isl.DcMotor(), invalid="nan", **RUN)["status"][0]
+        )
+        d_box.fill("300")
+        d_box.press("Enter")
+        problem = page.locator(".isl-problem")
+        expect(problem).to_contain_text(isl.RULES[code].text, timeout=10_000)
+        expect(page.locator("#m-dwell_right")).to_have_count(0, timeout=10_000)
+
+        # typed nonsense: a message in the page, nothing in the server's log
+        d_box.fill("abc")
+        d_box.press("Enter")
+        expect(problem).to_contain_text("d='abc' is not a number", timeout=10_000)
+        d_box.fill("151")
+        d_box.press("Enter")
+        # a negative cylinder mass: the core's message for it (k, the spring, is
+        # disabled for the pneumatic cylinder)
+        with pytest.raises(isl.DesignError) as refused:
+            isl.Params(ms=-5.0)
+        ms_box = page.locator(".isl-text-ms input")
+        ms_box.fill("-5")
+        ms_box.press("Enter")
+        core_text = " ".join(str(refused.value).split())
+        expect(problem).to_contain_text(state.in_shown_units(core_text), timeout=10_000)
+        expect(page.locator(".isl-text-k input")).to_be_disabled()
+
+        # back to a good design: the metrics return
+        ms_box.fill(f"{p0.ms:g}")
+        ms_box.press("Enter")
+        r = isl.simulate(p0.replace(d=0.151), isl.DcMotor(), **RUN)
+        expect(right).to_have_text(units.show(r.metrics["dwell_right"], "s", 6), timeout=10_000)
+        shot = tmp_path / "explorer.png"
+        page.screenshot(path=str(shot), full_page=True)
+        assert shot.stat().st_size > 20_000
     assert errors == []
     bad = [r for r in records.records if r.levelno >= logging.ERROR or r.exc_info]
     assert bad == [], [r.getMessage() for r in bad]
@@ -869,21 +875,15 @@ def test_in_a_browser_a_saved_explorer_says_it_is_static(tmp_path):
     """``isl.explore().save("x.html")``: the page shows one design and does
     nothing on input (no Python behind it); it says so (issue 29: it did
     not). The live page does not show the note."""
-    from playwright.sync_api import expect, sync_playwright
+    from playwright.sync_api import expect
 
     layout = isl.explore()
     path = tmp_path / "explorer.html"
     layout.save(str(path), resources="inline")  # (no CDN on this machine)
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        try:
-            page = browser.new_page(viewport={"width": 1500, "height": 1300})
-            page.goto(path.as_uri())
-            note = page.locator(".isl-static-note")
-            expect(note).to_be_visible(timeout=30_000)
-            expect(note).to_contain_text("does nothing when its controls change")
-        finally:
-            browser.close()
+    with _browser_page(path.as_uri()) as (page, errors):
+        note = page.locator(".isl-static-note")
+        expect(note).to_be_visible(timeout=30_000)
+        expect(note).to_contain_text("does nothing when its controls change")
     assert layout.objects[1].objects[1].visible is False  # the live layout: no note
 
 
@@ -929,80 +929,74 @@ def test_in_a_browser_map_clicks_and_refused_values(served):
     canvas as wide as they are) before and after the design changes."""
     import re
 
-    from playwright.sync_api import expect, sync_playwright
+    from playwright.sync_api import expect
 
     url, records = served
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        try:
-            page = browser.new_page(viewport={"width": 1500, "height": 1300})
-            page.goto(url)
-            expect(page.locator("#m-dwell_right")).not_to_have_text("", timeout=30_000)
-            # a 1280 px wide window: no sideways scrolling (issue 29: ~1390 px fixed)
-            page.set_viewport_size({"width": 1280, "height": 1000})
-            page.wait_for_function("document.documentElement.scrollWidth <= 1280", timeout=10_000)
-            narrow = _wait_placed(
-                page,
-                "isl-series-omega",
-                "p.right <= 1280 && p.width >= 380 && p.canvas === p.width",
-            )
-            d_box = page.locator(".isl-text-d input")
-            e_box = page.locator(".isl-text-e input")
-            k_box = page.locator(".isl-text-k input")
-            d0, e0, k0 = d_box.input_value(), e_box.input_value(), k_box.input_value()
+    with _browser_page(url) as (page, errors):
+        expect(page.locator("#m-dwell_right")).not_to_have_text("", timeout=30_000)
+        # a 1280 px wide window: no sideways scrolling (issue 29: ~1390 px fixed)
+        page.set_viewport_size({"width": 1280, "height": 1000})
+        page.wait_for_function("document.documentElement.scrollWidth <= 1280", timeout=10_000)
+        narrow = _wait_placed(
+            page,
+            "isl-series-omega",
+            "p.right <= 1280 && p.width >= 380 && p.canvas === p.width",
+        )
+        d_box = page.locator(".isl-text-d input")
+        e_box = page.locator(".isl-text-e input")
+        k_box = page.locator(".isl-text-k input")
+        d0, e0, k0 = d_box.input_value(), e_box.input_value(), k_box.input_value()
 
-            # a refused value: the message, and the slider's range as it was
-            handle = page.locator(".isl-slider-d .noUi-handle")
-            top = handle.get_attribute("aria-valuemax")
-            d_box.fill("1e9")
-            d_box.press("Enter")
-            expect(page.locator(".isl-problem")).to_contain_text("d=", timeout=10_000)
-            d_box.fill(d0)
-            d_box.press("Enter")
-            expect(page.locator(".isl-problem")).to_be_hidden(timeout=15_000)
-            assert handle.get_attribute("aria-valuemax") == top
+        # a refused value: the message, and the slider's range as it was
+        handle = page.locator(".isl-slider-d .noUi-handle")
+        top = handle.get_attribute("aria-valuemax")
+        d_box.fill("1e9")
+        d_box.press("Enter")
+        expect(page.locator(".isl-problem")).to_contain_text("d=", timeout=10_000)
+        d_box.fill(d0)
+        d_box.press("Enter")
+        expect(page.locator(".isl-problem")).to_be_hidden(timeout=15_000)
+        assert handle.get_attribute("aria-valuemax") == top
 
-            # 1920 px wide: the sidebar and the drawing column keep their width, the
-            # revolution's plots (a fixed height) take the rest, drawn at that width
-            page.set_viewport_size({"width": 1920, "height": 1000})
-            wide_enough = (
-                f"p.scroll <= 1920 && p.right <= 1920 && p.left === {narrow['left']}"
-                f" && p.width >= {narrow['width'] + 600} && p.canvas === p.width"
-            )
-            wide = _wait_placed(page, "isl-series-omega", wide_enough)
-            assert wide["width"] > 2.5 * narrow["width"]  # (385 -> 1025 px)
+        # 1920 px wide: the sidebar and the drawing column keep their width, the
+        # revolution's plots (a fixed height) take the rest, drawn at that width
+        page.set_viewport_size({"width": 1920, "height": 1000})
+        wide_enough = (
+            f"p.scroll <= 1920 && p.right <= 1920 && p.left === {narrow['left']}"
+            f" && p.width >= {narrow['width'] + 600} && p.canvas === p.width"
+        )
+        wide = _wait_placed(page, "isl-series-omega", wide_enough)
+        assert wide["width"] > 2.5 * narrow["width"]  # (385 -> 1025 px)
 
-            page.get_by_text("sweep around this design").click()
-            sweep_map = page.locator(".isl-sweep-map")
-            expect(sweep_map).to_be_visible(timeout=10_000)
-            sweep_map.click()  # before any sweep: nothing moves (checked below)
+        page.get_by_text("sweep around this design").click()
+        sweep_map = page.locator(".isl-sweep-map")
+        expect(sweep_map).to_be_visible(timeout=10_000)
+        sweep_map.click()  # before any sweep: nothing moves (checked below)
 
-            n_box = page.locator(".isl-sweep-n input")
-            n_box.fill("3")
-            n_box.press("Enter")
-            page.locator(".isl-sweep-run button").click()
-            done = re.compile(r"9 designs in [\d.]+ s")  # (not "running 9 designs ...")
-            expect(page.locator(".isl-sweep-status")).to_contain_text(done, timeout=60_000)
-            # the server handled the click before the sweep (one connection, in order):
-            # d and e are as they were
-            assert (d_box.input_value(), e_box.input_value()) == (d0, e0)
-            page.locator(".isl-sweep-x select").select_option("k")
-            box = sweep_map.bounding_box()
-            assert box is not None
-            # the map shows d x e: d and e move, k stays (a point left of the centre)
-            right_before = page.locator("#m-dwell_right").text_content()
-            sweep_map.click(position={"x": 0.35 * box["width"], "y": 0.5 * box["height"]})
-            expect(d_box).not_to_have_value(d0, timeout=10_000)
-            d = units.parse_typed(d_box.input_value(), "d", "m")
-            assert abs(d - float(d0) * 1e-3) <= 0.05 * float(d0) * 1e-3 * 1.01  # in the span
-            assert k_box.input_value() == k0
-            # the new design's revolution drawn at the full width again
-            design = page.locator(".bk-tab").filter(has_text="design").first
-            design.click()
-            expect(page.locator("#m-dwell_right")).not_to_have_text(right_before, timeout=10_000)
-            _wait_placed(page, "isl-series-omega", wide_enough)
-        finally:
-            browser.close()
+        n_box = page.locator(".isl-sweep-n input")
+        n_box.fill("3")
+        n_box.press("Enter")
+        page.locator(".isl-sweep-run button").click()
+        done = re.compile(r"9 designs in [\d.]+ s")  # (not "running 9 designs ...")
+        expect(page.locator(".isl-sweep-status")).to_contain_text(done, timeout=60_000)
+        # the server handled the click before the sweep (one connection, in order):
+        # d and e are as they were
+        assert (d_box.input_value(), e_box.input_value()) == (d0, e0)
+        page.locator(".isl-sweep-x select").select_option("k")
+        box = sweep_map.bounding_box()
+        assert box is not None
+        # the map shows d x e: d and e move, k stays (a point left of the centre)
+        right_before = page.locator("#m-dwell_right").text_content()
+        sweep_map.click(position={"x": 0.35 * box["width"], "y": 0.5 * box["height"]})
+        expect(d_box).not_to_have_value(d0, timeout=10_000)
+        d = units.parse_typed(d_box.input_value(), "d", "m")
+        assert abs(d - float(d0) * 1e-3) <= 0.05 * float(d0) * 1e-3 * 1.01  # in the span
+        assert k_box.input_value() == k0
+        # the new design's revolution drawn at the full width again
+        design = page.locator(".bk-tab").filter(has_text="design").first
+        design.click()
+        expect(page.locator("#m-dwell_right")).not_to_have_text(right_before, timeout=10_000)
+        _wait_placed(page, "isl-series-omega", wide_enough)
 
 
 def test_motor_not_big_enough_is_red():
@@ -1017,25 +1011,6 @@ def test_motor_not_big_enough_is_red():
     assert '<td id="m-motor_ok" style="color:#b00020;font-weight:bold">no</td>' in text
     ev.utilisation = isl.check_motor(r, isl.MotorLimits(torque_cont=50.0))
     assert '<td id="m-motor_ok">yes</td>' in views.metrics_html(ev)
-
-
-@contextlib.contextmanager
-def _browser_page(url):
-    """A page of a headless Chromium at ``url``, and the list its console
-    errors and uncaught exceptions are added to as they come."""
-    from playwright.sync_api import sync_playwright
-
-    errors: list[str] = []
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        try:
-            page = browser.new_page(viewport={"width": 1500, "height": 1300})
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(url)
-            yield page, errors
-        finally:
-            browser.close()
 
 
 _LOADS_SHOWN = tuple(n for n in views.METRIC_GROUPS["loads"] if n != "stage_model_holds")
